@@ -1,0 +1,108 @@
+cmake_minimum_required(VERSION 3.25)
+project(anisofit VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ANISOFIT_WERROR "Treat compiler warnings as errors" OFF)
+option(ANISOFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ANISOFIT_BUILD_TESTS "Build the test suite" ON)
+option(ANISOFIT_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(OpenEXR 3 REQUIRED CONFIG)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings apply to the project's own targets only (dependencies come in as system headers).
+add_library(anisofit_warnings INTERFACE)
+target_compile_options(anisofit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor $<$<BOOL:${ANISOFIT_WERROR}>:-Werror>)
+if(ANISOFIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# A library of one folder's .cc files (header-only while the folder has none).
+function(anisofit_library name folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cc)
+  if(sources)
+    add_library(${name} STATIC ${sources})
+    target_link_libraries(${name} PRIVATE anisofit_warnings)
+  else()
+    add_library(${name} INTERFACE)
+  endif()
+endfunction()
+function(anisofit_link name)
+  get_target_property(type ${name} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    target_link_libraries(${name} INTERFACE ${ARGN})
+  else()
+    target_link_libraries(${name} PUBLIC ${ARGN})
+  endif()
+endfunction()
+
+# brdf/: frames, chord, models T and O, parameter tables. Eigen only.
+anisofit_library(anisofit_brdf brdf)
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+anisofit_link(anisofit_brdf Eigen3::Eigen)
+
+# fit/: dataset, synthetic designs, residuals, Ceres solver, covariance, model selection.
+anisofit_library(anisofit_fit fit)
+anisofit_link(anisofit_fit anisofit_brdf Ceres::ceres Threads::Threads)
+
+# io/: sample files, JSON results, atomic writes.
+anisofit_library(anisofit_io io)
+anisofit_link(anisofit_io anisofit_fit nlohmann_json::nlohmann_json)
+
+# report/: charts, renders (EXR + PNG), the comparison report.
+anisofit_library(anisofit_report report)
+anisofit_link(anisofit_report anisofit_io ${OpenCV_LIBS} OpenEXR::OpenEXR)
+target_include_directories(anisofit_report SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+
+# app/: the command line.
+file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)
+add_executable(anisofit ${ANISOFIT_APP_SOURCES})
+target_link_libraries(anisofit PRIVATE anisofit_report CLI11::CLI11 anisofit_warnings)
+target_compile_definitions(anisofit PRIVATE
+  ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  ANISOFIT_VERSION="${PROJECT_VERSION}")
+
+if(ANISOFIT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB ANISOFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
+  foreach(test_source ${ANISOFIT_TEST_SOURCES})
+    get_filename_component(test_name ${test_source} NAME_WE)
+    add_executable(${test_name} ${test_source})
+    target_link_libraries(${test_name} PRIVATE anisofit_report GTest::gtest_main GTest::gmock
+                          anisofit_warnings)
+    target_compile_definitions(${test_name} PRIVATE
+      ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+      ANISOFIT_BINARY="$<TARGET_FILE:anisofit>")
+    add_dependencies(${test_name} anisofit)
+    gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  endforeach()
+endif()
+
+if(ANISOFIT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB ANISOFIT_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cc)
+  foreach(bench_source ${ANISOFIT_BENCH_SOURCES})
+    get_filename_component(bench_name ${bench_source} NAME_WE)
+    add_executable(${bench_name} ${bench_source})
+    target_link_libraries(${bench_name} PRIVATE anisofit_report benchmark::benchmark
+                          anisofit_warnings)
+    target_compile_definitions(${bench_name} PRIVATE
+      ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endforeach()
+endif()

@@ -1,0 +1,55 @@
+// The chord of an ellipsoid resting on the origin (MODELS.md, "The chord of an ellipsoid").
+//
+// Ellipsoid with semi-axes (s1, s2, s3) along orthonormal axes (e1, e2, e3), touching the
+// origin: x1^2/s1^2 + x2^2/s2^2 + (x3 - s3)^2/s3^2 = 1. The chord from the origin along a
+// unit direction with components (x1, x2, x3) in that frame is
+//
+//   chord = 2 (x3 / s3) / D,  D = (x1/s1)^2 + (x2/s2)^2 + (x3/s3)^2,  for x3 > 0,
+//   chord = 0                                                          for x3 <= 0.
+//
+// Its maximum is 2 s3 (along e3). It is homogeneous of degree 1 in (s1, s2, s3).
+// Semi-axes must be positive and finite; callers validate them (see params.h).
+#pragma once
+
+namespace anisofit {
+
+// Partial derivatives of the chord: with respect to the semi-axes and the direction
+// components (the latter let callers chain through a moving frame).
+template <typename T>
+struct ChordGradient {
+  T d_s1, d_s2, d_s3;  // d chord / d s_k
+  T d_x1, d_x2, d_x3;  // d chord / d x_k (x treated as free components)
+};
+
+template <typename T>
+T chord(const T& x1, const T& x2, const T& x3, const T& s1, const T& s2, const T& s3) {
+  if (!(x3 > T(0))) return T(0);
+  const T q1 = x1 / s1, q2 = x2 / s2, q3 = x3 / s3;
+  const T d = q1 * q1 + q2 * q2 + q3 * q3;
+  return T(2) * q3 / d;
+}
+
+// Chord and its gradient. For x3 <= 0 the chord is identically 0 in a neighbourhood
+// (x3 < 0) and every derivative is 0; at x3 = 0 exactly the one-sided value 0 is used.
+template <typename T>
+T chord(const T& x1, const T& x2, const T& x3, const T& s1, const T& s2, const T& s3,
+        ChordGradient<T>* g) {
+  if (!(x3 > T(0))) {
+    *g = {T(0), T(0), T(0), T(0), T(0), T(0)};
+    return T(0);
+  }
+  const T q1 = x1 / s1, q2 = x2 / s2, q3 = x3 / s3;
+  const T d = q1 * q1 + q2 * q2 + q3 * q3;
+  const T phi = T(2) * q3 / d;
+  // k = 4 x3 / (s3 D^2), the factor shared by every derivative of 1/D.
+  const T k = T(4) * q3 / (d * d);
+  g->d_s1 = k * q1 * q1 / s1;
+  g->d_s2 = k * q2 * q2 / s2;
+  g->d_s3 = -phi / s3 + k * q3 * q3 / s3;
+  g->d_x1 = -k * q1 / s1;
+  g->d_x2 = -k * q2 / s2;
+  g->d_x3 = phi / x3 - k * q3 / s3;
+  return phi;
+}
+
+}  // namespace anisofit

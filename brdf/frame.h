@@ -1,0 +1,50 @@
+// Local frames and directions shared by every model.
+//
+// Local frame of a surface point: z = surface normal N, x = the nominal scratch (brushing)
+// direction (azimuth phi = 0), y = z x x. Directions point away from the surface:
+//   dir(theta, phi) = (sin theta cos phi, sin theta sin phi, cos theta).
+// The actual scratch direction may be turned about N by psi: M = (cos psi, sin psi, 0).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+namespace anisofit {
+
+template <typename T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kDegToRad = kPi / 180.0;
+inline constexpr double kRadToDeg = 180.0 / kPi;
+
+// Unit direction from polar angle theta and azimuth phi, both in degrees.
+inline Vec3<double> direction_from_degrees(double theta_deg, double phi_deg) {
+  const double t = theta_deg * kDegToRad, p = phi_deg * kDegToRad;
+  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+}
+
+// H = (L + V) / |L + V|. L and V unit vectors, not exactly opposite (|L + V| > 0);
+// when they are opposite H is undefined and the normal (0, 0, 1) is returned, whose
+// lobe value is then computed for a direction the models never reach in practice.
+template <typename T>
+Vec3<T> half_vector(const Vec3<T>& l, const Vec3<T>& v) {
+  using std::sqrt;
+  Vec3<T> h = l + v;
+  const T n2 = h.squaredNorm();
+  if (n2 <= T(1e-300)) return Vec3<T>(T(0), T(0), T(1));
+  return h / sqrt(n2);
+}
+
+// Mirror direction of L about the normal: W = IR = 2 (N.L) N - L.
+template <typename T>
+Vec3<T> mirror_direction(const Vec3<T>& l) {
+  return Vec3<T>(-l.x(), -l.y(), l.z());
+}
+
+// Angle in degrees between two unit vectors, robust near 0 and 180 degrees.
+inline double angle_between_degrees(const Vec3<double>& a, const Vec3<double>& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * kRadToDeg;
+}
+
+}  // namespace anisofit

@@ -1,0 +1,92 @@
+// The full reflection model of one surface point (paper eq. 7, MODELS.md "Frames and
+// conventions"), for either lobe:
+//
+//   I = ka + kd max(0, cos theta_i) + ks lobe(L, V)          per colour channel,
+//
+// lobe = lobe_T (takagi.h) or lobe_O (ohira.h). Shape parameters (s1, s2, s3, psi) are
+// shared by every channel; ks, kd and ka are per channel (1 or 3 channels).
+//
+// Parameter vector layout ("full parameters"), used by the gradient and by the fitter:
+//   x[0..2]          s1, s2, s3  = (a, b, c) for takagi, (p, q, r) for ohira
+//   x[3]             psi, radians
+//   x[4 + ch]        ks of channel ch
+//   x[4 + C + ch]    kd of channel ch
+//   x[4 + 2C + ch]   ka of channel ch           (C = number of channels)
+#pragma once
+
+#include <array>
+#include <cmath>
+
+#include "brdf/frame.h"
+#include "brdf/ohira.h"
+#include "brdf/takagi.h"
+
+namespace anisofit {
+
+enum class Lobe { kTakagi, kOhira };
+
+inline constexpr int kIndexS1 = 0, kIndexS2 = 1, kIndexS3 = 2, kIndexPsi = 3;
+inline constexpr int kMaxChannels = 3;
+inline constexpr int num_full_params(int channels) { return 4 + 3 * channels; }
+inline constexpr int index_ks(int channels, int ch) { (void)channels; return 4 + ch; }
+inline constexpr int index_kd(int channels, int ch) { return 4 + channels + ch; }
+inline constexpr int index_ka(int channels, int ch) { return 4 + 2 * channels + ch; }
+
+// Lobe value and d lobe / d (s1, s2, s3, psi) for either model.
+template <typename T>
+T lobe_value(Lobe lobe, const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& h, const T& s1,
+             const T& s2, const T& s3, const T& cos_psi, const T& sin_psi) {
+  if (lobe == Lobe::kTakagi) return takagi_lobe(h, s1, s2, s3, cos_psi, sin_psi);
+  return ohira_lobe(l, v, s1, s2, s3, cos_psi, sin_psi);
+}
+
+template <typename T>
+T lobe_value(Lobe lobe, const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& h, const T& s1,
+             const T& s2, const T& s3, const T& cos_psi, const T& sin_psi, T grad[4]) {
+  if (lobe == Lobe::kTakagi) {
+    TakagiGradient<T> g;
+    const T value = takagi_lobe(h, s1, s2, s3, cos_psi, sin_psi, &g);
+    grad[0] = g.d_a, grad[1] = g.d_b, grad[2] = g.d_c, grad[3] = g.d_psi;
+    return value;
+  }
+  OhiraGradient<T> g;
+  const T value = ohira_lobe(l, v, s1, s2, s3, cos_psi, sin_psi, &g);
+  grad[0] = g.d_p, grad[1] = g.d_q, grad[2] = g.d_r, grad[3] = g.d_psi;
+  return value;
+}
+
+// Intensity of every channel for light l and view v (unit, local frame), full parameters x.
+// out[ch] receives I of channel ch. If jacobian is not null it receives, row-major,
+// d out[ch] / d x[j] for ch < channels, j < num_full_params(channels).
+template <typename T>
+void model_intensity(Lobe lobe, int channels, const T* x, const Vec3<T>& l, const Vec3<T>& v,
+                     T* out, T* jacobian = nullptr) {
+  using std::cos;
+  using std::sin;
+  const T cos_psi = cos(x[kIndexPsi]), sin_psi = sin(x[kIndexPsi]);
+  const Vec3<T> h = half_vector(l, v);
+  const T cos_i = l.z() > T(0) ? l.z() : T(0);
+  if (jacobian == nullptr) {
+    const T value = lobe_value(lobe, l, v, h, x[0], x[1], x[2], cos_psi, sin_psi);
+    for (int ch = 0; ch < channels; ++ch) {
+      out[ch] = x[index_ka(channels, ch)] + x[index_kd(channels, ch)] * cos_i +
+                x[index_ks(channels, ch)] * value;
+    }
+    return;
+  }
+  T grad[4];
+  const T value = lobe_value(lobe, l, v, h, x[0], x[1], x[2], cos_psi, sin_psi, grad);
+  const int n = num_full_params(channels);
+  for (int ch = 0; ch < channels; ++ch) {
+    const T ks = x[index_ks(channels, ch)];
+    out[ch] = x[index_ka(channels, ch)] + x[index_kd(channels, ch)] * cos_i + ks * value;
+    T* row = jacobian + ch * n;
+    for (int j = 0; j < n; ++j) row[j] = T(0);
+    for (int j = 0; j < 4; ++j) row[j] = ks * grad[j];
+    row[index_ks(channels, ch)] = value;
+    row[index_kd(channels, ch)] = cos_i;
+    row[index_ka(channels, ch)] = T(1);
+  }
+}
+
+}  // namespace anisofit

@@ -1,0 +1,77 @@
+// Named parameters of the two models: the table that the command line, the fitter and the
+// docs all read, the plain-data parameter set, parsing of "name=value" and validation.
+//
+// Names are exactly those of MODELS.md: a b c ks kd ka psi (takagi), p q r ks kd ka psi
+// (ohira). psi is given and reported in degrees; ModelParams stores it in radians.
+// Per-channel parameters (ks, kd, ka) take one value or three comma-separated values (RGB).
+#pragma once
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "brdf/model.h"
+
+namespace anisofit {
+
+enum class Domain { kPositive, kNonNegative, kAnyReal };
+
+struct ParamSpec {
+  std::string_view name;
+  std::string_view meaning;
+  std::string_view unit;
+  Domain domain;
+  double default_value;  // in the unit shown (degrees for psi)
+  bool per_channel;
+  int full_index;        // index in the full parameter vector for channel 0 (model.h)
+};
+
+// The seven parameters of a lobe, in the order s1, s2, s3, ks, kd, ka, psi.
+const std::vector<ParamSpec>& param_table(Lobe lobe);
+const ParamSpec* find_param(Lobe lobe, std::string_view name);  // nullptr if unknown
+
+std::string_view lobe_name(Lobe lobe);  // "takagi" or "ohira"
+Lobe lobe_from_name(std::string_view name);  // throws Error naming the accepted names
+
+// One model: lobe, channel count, shape and per-channel coefficients. psi in radians.
+struct ModelParams {
+  Lobe lobe = Lobe::kTakagi;
+  int channels = 1;
+  double s1 = 0.1, s2 = 0.3, s3 = 1.0;
+  double psi = 0.0;
+  std::array<double, kMaxChannels> ks{1.0, 1.0, 1.0};
+  std::array<double, kMaxChannels> kd{0.0, 0.0, 0.0};
+  std::array<double, kMaxChannels> ka{0.0, 0.0, 0.0};
+
+  // Table defaults for the lobe, one channel.
+  static ModelParams defaults(Lobe lobe);
+
+  // Full parameter vector (model.h layout), size num_full_params(channels).
+  std::vector<double> full_vector() const;
+  static ModelParams from_full_vector(Lobe lobe, int channels, const double* x);
+
+  // Value of a named parameter for a channel (psi in degrees).
+  double get(std::string_view name, int channel = 0) const;
+  void set(std::string_view name, int channel, double value);  // psi in degrees
+};
+
+// Applies assignments such as "a=0.05", "ks=0.9,0.6,0.3", "psi=30" to the table defaults.
+// Any per-channel parameter given three values makes the model RGB; single values are then
+// shared by all channels. Throws Error for unknown names, malformed numbers, repeats, or a
+// channel count other than 1 or 3. Validates the result (validate()).
+ModelParams params_from_assignments(Lobe lobe, const std::vector<std::string>& assignments);
+
+// Refuses impossible parameters: NaN or infinite values, semi-axes <= 0, ks or kd < 0.
+// The message names the parameter and its value. Throws Error.
+void validate(const ModelParams& params);
+
+// Ways the parameters leave the paper's domain (0 < a <= b <= c; p != q, p, q < r), in
+// words; empty when inside. These are legitimate to evaluate but worth telling the user.
+std::vector<std::string> domain_warnings(const ModelParams& params);
+
+// Intensity of each channel for unit local directions l and v.
+std::array<double, kMaxChannels> intensity(const ModelParams& params, const Vec3<double>& l,
+                                           const Vec3<double>& v);
+
+}  // namespace anisofit

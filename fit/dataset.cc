@@ -1,0 +1,56 @@
+#include "fit/dataset.h"
+
+#include <cassert>
+
+namespace anisofit {
+
+void Dataset::reserve(std::size_t n) {
+  for (auto* v : {&theta_i, &phi_i, &theta_o, &phi_o, &lx, &ly, &lz, &vx, &vy, &vz, &hx, &hy,
+                  &hz}) {
+    v->reserve(n);
+  }
+  for (int ch = 0; ch < channels; ++ch) {
+    brdf[ch].reserve(n);
+    if (has_sigma) sigma[ch].reserve(n);
+  }
+}
+
+void Dataset::add_sample(double ti, double pi, double to, double po, const double* values,
+                         const double* sigmas) {
+  assert(values != nullptr);
+  assert(!has_sigma || sigmas != nullptr);
+  const Vec3<double> l = direction_from_degrees(ti, pi);
+  const Vec3<double> v = direction_from_degrees(to, po);
+  const Vec3<double> h = half_vector(l, v);
+  theta_i.push_back(ti), phi_i.push_back(pi), theta_o.push_back(to), phi_o.push_back(po);
+  lx.push_back(l.x()), ly.push_back(l.y()), lz.push_back(l.z());
+  vx.push_back(v.x()), vy.push_back(v.y()), vz.push_back(v.z());
+  hx.push_back(h.x()), hy.push_back(h.y()), hz.push_back(h.z());
+  for (int ch = 0; ch < channels; ++ch) {
+    brdf[ch].push_back(values[ch]);
+    if (has_sigma) sigma[ch].push_back(sigmas[ch]);
+  }
+}
+
+Dataset Dataset::subset(const std::vector<std::size_t>& indices) const {
+  Dataset out;
+  out.channels = channels;
+  out.has_sigma = has_sigma;
+  out.source = source;
+  out.reserve(indices.size());
+  auto copy = [&](const std::vector<double>& from, std::vector<double>& to) {
+    for (std::size_t i : indices) to.push_back(from[i]);
+  };
+  copy(theta_i, out.theta_i), copy(phi_i, out.phi_i), copy(theta_o, out.theta_o);
+  copy(phi_o, out.phi_o);
+  copy(lx, out.lx), copy(ly, out.ly), copy(lz, out.lz);
+  copy(vx, out.vx), copy(vy, out.vy), copy(vz, out.vz);
+  copy(hx, out.hx), copy(hy, out.hy), copy(hz, out.hz);
+  for (int ch = 0; ch < channels; ++ch) {
+    copy(brdf[ch], out.brdf[ch]);
+    if (has_sigma) copy(sigma[ch], out.sigma[ch]);
+  }
+  return out;
+}
+
+}  // namespace anisofit

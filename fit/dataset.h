@@ -1,0 +1,56 @@
+// A loaded, validated set of gonioreflectometer samples, structure-of-arrays.
+//
+// Angles (degrees, as given by the instrument) become local unit vectors once, when a sample
+// is added, so nothing downstream calls trig functions per sample. Every array has size().
+// Values are BRDFs in 1/sr (units.h converts to model intensity, I = f cos theta_i).
+// sigma, when present, is the standard deviation of the BRDF value, also in 1/sr.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "brdf/frame.h"
+#include "brdf/model.h"
+#include "brdf/units.h"
+
+namespace anisofit {
+
+struct Dataset {
+  int channels = 1;        // 1 or 3
+  bool has_sigma = false;  // sigma arrays are filled (all channels) when true
+  std::string source;      // file name or description, for messages and reports
+
+  // Angles in degrees as given: theta in [0, 90], phi any (0 along the scratch direction).
+  std::vector<double> theta_i, phi_i, theta_o, phi_o;
+  // Local unit vectors: light L, view V, half vector H.
+  std::vector<double> lx, ly, lz, vx, vy, vz, hx, hy, hz;
+  std::array<std::vector<double>, kMaxChannels> brdf;   // 1/sr
+  std::array<std::vector<double>, kMaxChannels> sigma;  // 1/sr, only when has_sigma
+
+  std::size_t size() const { return lx.size(); }
+  bool empty() const { return lx.empty(); }
+  void reserve(std::size_t n);
+
+  // Appends a sample. values and sigmas hold `channels` numbers; sigmas may be null only
+  // when has_sigma is false.
+  void add_sample(double theta_i_deg, double phi_i_deg, double theta_o_deg, double phi_o_deg,
+                  const double* values, const double* sigmas = nullptr);
+
+  Vec3<double> light(std::size_t i) const { return {lx[i], ly[i], lz[i]}; }
+  Vec3<double> view(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
+  Vec3<double> half(std::size_t i) const { return {hx[i], hy[i], hz[i]}; }
+  double cos_theta_i(std::size_t i) const { return lz[i]; }
+
+  // Measured intensity (model units) and its standard deviation.
+  double intensity(std::size_t i, int ch) const { return intensity_from_brdf(brdf[ch][i], lz[i]); }
+  double sigma_intensity(std::size_t i, int ch) const {
+    return intensity_from_brdf(sigma[ch][i], lz[i]);
+  }
+
+  // The samples whose indices are listed, in that order (for held-out splits).
+  Dataset subset(const std::vector<std::size_t>& indices) const;
+};
+
+}  // namespace anisofit
