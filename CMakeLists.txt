@@ -24,7 +24,9 @@ find_package(Threads REQUIRED)
 # Warnings apply to the project's own targets only (dependencies come in as system headers).
 add_library(anisofit_warnings INTERFACE)
 target_compile_options(anisofit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       -Wnon-virtual-dtor $<$<BOOL:${ANISOFIT_WERROR}>:-Werror>)
+                       -Wnon-virtual-dtor $<$<BOOL:${ANISOFIT_WERROR}>:-Werror>
+                       # GCC 12 reports false -Wrestrict on std::string concatenation (GCC bug 105329).
+                       $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(ANISOFIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
