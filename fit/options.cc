@@ -1,0 +1,162 @@
+#include "fit/options.h"
+
+#include <charconv>
+#include <cmath>
+
+#include "brdf/error.h"
+#include "brdf/params.h"
+
+namespace anisofit {
+namespace {
+
+double parse_positive(const std::string& text, const std::string& what) {
+  double v = 0.0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty() || !std::isfinite(v) ||
+      !(v > 0.0)) {
+    throw Error(what + ": '" + text + "' is not a positive number");
+  }
+  return v;
+}
+
+std::string shape_scale_name(FamilyMember model) {
+  return model == FamilyMember::kOhira ? "r" : "c";
+}
+
+}  // namespace
+
+ResidualSpace parse_residual_space(const std::string& text) {
+  if (text == "linear") return ResidualSpace::kLinear;
+  if (text == "log") return ResidualSpace::kLog;
+  throw Error("--residual: unknown space '" + text + "' (expected linear or log)");
+}
+
+std::string residual_space_name(ResidualSpace s) {
+  return s == ResidualSpace::kLinear ? "linear" : "log";
+}
+
+LossSpec parse_loss(const std::string& text) {
+  LossSpec loss;
+  if (text.empty() || text == "none") return loss;
+  const auto colon = text.find(':');
+  const std::string kind = text.substr(0, colon);
+  if (kind == "huber") {
+    loss.kind = LossSpec::Kind::kHuber;
+  } else if (kind == "cauchy") {
+    loss.kind = LossSpec::Kind::kCauchy;
+  } else {
+    throw Error("--loss: unknown loss '" + text + "' (expected none, huber:S or cauchy:S)");
+  }
+  if (colon == std::string::npos) {
+    throw Error("--loss: '" + text + "' needs a scale in residual units, e.g. " + kind + ":0.1");
+  }
+  loss.scale = parse_positive(text.substr(colon + 1), "--loss scale");
+  return loss;
+}
+
+std::string loss_name(const LossSpec& loss) {
+  char buf[64];
+  switch (loss.kind) {
+    case LossSpec::Kind::kNone: return "none";
+    case LossSpec::Kind::kHuber: std::snprintf(buf, sizeof buf, "huber:%g", loss.scale); return buf;
+    case LossSpec::Kind::kCauchy: std::snprintf(buf, sizeof buf, "cauchy:%g", loss.scale); return buf;
+  }
+  return "none";
+}
+
+Gauge parse_gauge(const std::string& text, FamilyMember model) {
+  const std::string scale = shape_scale_name(model);
+  const std::string why =
+      "the lobe is homogeneous of degree 1 in its semi-axes, so scaling (" +
+      std::string(model == FamilyMember::kOhira ? "p, q, r" : "a, b, c") +
+      ") by s and ks by 1/s gives identical intensities: the data cannot determine both " + scale +
+      " and ks, and exactly one of them must be held (e.g. --gauge " + scale + "=1 or --gauge ks=1)";
+  if (text == "none" || text == "all" || text == "free") {
+    throw Error("--gauge " + text + " refused: " + why);
+  }
+  const auto eq = text.find('=');
+  if (eq == std::string::npos) {
+    throw Error("--gauge: expected " + scale + "=V or ks=V, got '" + text + "'");
+  }
+  const std::string name = text.substr(0, eq);
+  Gauge g;
+  g.value = parse_positive(text.substr(eq + 1), "--gauge " + name);
+  if (name == scale) {
+    g.kind = Gauge::Kind::kShapeScale;
+  } else if (name == "ks") {
+    g.kind = Gauge::Kind::kSpecular;
+  } else {
+    throw Error("--gauge: can hold " + scale + " or ks for model " + std::string(member_name(model)) +
+                ", not '" + name + "'");
+  }
+  if (model == FamilyMember::kLambert && g.kind == Gauge::Kind::kSpecular) {
+    throw Error("--gauge ks=... makes no sense for lambert, which has no specular term");
+  }
+  return g;
+}
+
+std::string gauge_name(const Gauge& gauge, FamilyMember model) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s=%g",
+                gauge.kind == Gauge::Kind::kSpecular ? "ks" : shape_scale_name(model).c_str(),
+                gauge.value);
+  return buf;
+}
+
+void apply_free(const std::string& name, FamilyMember model, FitOptions* options) {
+  const std::string scale = shape_scale_name(model);
+  if (name == "psi") {
+    if (model == FamilyMember::kLambert || model == FamilyMember::kTakagiIso) {
+      throw Error("--free psi: model " + std::string(member_name(model)) +
+                  " is isotropic, so the scratch angle psi is not identifiable");
+    }
+    options->free_psi = true;
+  } else if (name == "ka") {
+    options->free_ka = true;
+  } else if (name == scale || name == "all") {
+    throw Error("--free " + name + " refused: " + scale + " and ks cannot both be free. " +
+                "The lobe is homogeneous of degree 1 in its semi-axes, so scaling the semi-axes "
+                "by s and ks by 1/s leaves every intensity unchanged; the Jacobian has the null "
+                "vector (semi-axes, -ks) and the parameters would wander. Hold one with "
+                "--gauge " + scale + "=V or --gauge ks=V.");
+  } else {
+    throw Error("--free: '" + name + "' cannot be freed (expected psi or ka; the other "
+                "parameters of the model are always free)");
+  }
+}
+
+void apply_init(const std::string& assignment, FamilyMember model, FitOptions* options) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) throw Error("--init: expected name=value, got '" + assignment + "'");
+  const std::string name = assignment.substr(0, eq);
+  const Lobe lobe = member_lobe(model);
+  const ParamSpec* spec = find_param(lobe, name);
+  if (spec == nullptr) {
+    throw Error("--init: unknown parameter '" + name + "' for model " +
+                std::string(member_name(model)));
+  }
+  std::vector<double> values;
+  std::string rest = assignment.substr(eq + 1);
+  while (true) {
+    const auto comma = rest.find(',');
+    const std::string item = rest.substr(0, comma);
+    double v = 0.0;
+    auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
+    if (ec != std::errc() || ptr != item.data() + item.size() || item.empty() || !std::isfinite(v)) {
+      throw Error("--init " + name + ": '" + item + "' is not a finite number");
+    }
+    values.push_back(v);
+    if (comma == std::string::npos) break;
+    rest = rest.substr(comma + 1);
+  }
+  if (values.size() != 1 && !(spec->per_channel && values.size() == 3)) {
+    throw Error("--init " + name + ": expected " +
+                std::string(spec->per_channel ? "1 or 3 values" : "one value"));
+  }
+  if (spec->domain == Domain::kPositive && !(values[0] > 0.0)) {
+    throw Error("--init " + name + ": must be > 0");
+  }
+  options->init[name] = values;
+}
+
+}  // namespace anisofit

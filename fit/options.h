@@ -1,0 +1,61 @@
+// What a fit is asked to do: the model, which parameters are free, the gauge, the residual
+// space and loss, and how it starts. Parsed from the command line's words by the functions
+// below (each throws Error with a message naming the bad value).
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "brdf/family.h"
+
+namespace anisofit {
+
+// Residual spaces: linear  r = (I_model - I_data) / sigma_I   (sigma_I = 1 without sigma)
+//                  log     r = (log(1 + I_model) - log(1 + I_data)) / (sigma_I / (1 + I_data))
+enum class ResidualSpace { kLinear, kLog };
+
+struct LossSpec {
+  enum class Kind { kNone, kHuber, kCauchy };
+  Kind kind = Kind::kNone;
+  double scale = 1.0;  // S, in residual units
+};
+
+// The gauge (MODELS.md "Gauge"): exactly one of {c, ks} ({r, ks} for ohira) is held.
+// kShapeScale holds c (or r) at `value`; kSpecular holds ks of the first channel at `value`.
+struct Gauge {
+  enum class Kind { kShapeScale, kSpecular };
+  Kind kind = Kind::kShapeScale;
+  double value = 1.0;
+};
+
+struct FitOptions {
+  FamilyMember model = FamilyMember::kTakagi;
+  bool free_psi = false;  // psi stays at its initial value (0 unless --init psi=...) otherwise
+  bool free_ka = false;   // the ambient term is a scene hack: held at 0 unless freed
+  Gauge gauge;
+  ResidualSpace residual = ResidualSpace::kLinear;
+  LossSpec loss;
+  int starts = 4;          // grid starts polished by Ceres
+  int threads = 0;         // 0: all hardware threads
+  bool paper_domain = true;  // 0 < a <= b <= c; p, q <= r
+  int max_iterations = 200;
+  // User initial values, by MODELS.md name (psi in degrees); per-channel ones 1 or 3 values.
+  // When any is given the grid search is skipped; missing shape values take the table
+  // defaults and missing linear coefficients are solved for.
+  std::map<std::string, std::vector<double>> init;
+};
+
+ResidualSpace parse_residual_space(const std::string& text);
+std::string residual_space_name(ResidualSpace s);
+LossSpec parse_loss(const std::string& text);  // "none", "huber:S", "cauchy:S"
+std::string loss_name(const LossSpec& loss);
+// "c=1", "r=1", "ks=0.5", ... for the member; "all" or "none" is refused with the reason.
+Gauge parse_gauge(const std::string& text, FamilyMember model);
+std::string gauge_name(const Gauge& gauge, FamilyMember model);
+// --free: "psi", "ka", or a gauge-breaking request ("c", "r", "all") that is refused.
+void apply_free(const std::string& name, FamilyMember model, FitOptions* options);
+// --init name=value[,g,b]
+void apply_init(const std::string& assignment, FamilyMember model, FitOptions* options);
+
+}  // namespace anisofit

@@ -1,0 +1,338 @@
+#include "fit/problem.h"
+
+#include <ceres/loss_function.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "brdf/error.h"
+#include "brdf/params.h"
+
+namespace anisofit {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kRowsPerBlock = 256;
+
+}  // namespace
+
+Parametrization::Parametrization(FamilyMember m, int ch, const FitOptions& options, double psi0)
+    : model(m), lobe(member_lobe(m)), channels(ch), gauge(options.gauge), fixed_psi(psi0) {
+  const bool paper = options.paper_domain;
+  auto add = [&](const std::string& name, double lo, double hi) {
+    names.push_back(name);
+    lower.push_back(lo);
+    upper.push_back(hi);
+    return n() - 1;
+  };
+  const std::string s1 = m == FamilyMember::kOhira ? "p" : "a";
+  const std::string s2 = m == FamilyMember::kOhira ? "q" : "b";
+  const std::string s3 = m == FamilyMember::kOhira ? "r" : "c";
+  const double ratio_hi = paper ? 1.0 : kInf;
+  switch (m) {
+    case FamilyMember::kLambert:
+      mode = ShapeMode::kNone;
+      break;
+    case FamilyMember::kTakagiIso:
+      mode = ShapeMode::kIso;
+      i_r1 = add("a/c", kRatioLowerBound, ratio_hi);
+      break;
+    case FamilyMember::kTakagi:
+      if (options.free_psi || !paper) {
+        mode = ShapeMode::kRatios;
+        i_r1 = add("a/c", kRatioLowerBound, ratio_hi);
+        i_r2 = add("b/c", kRatioLowerBound, ratio_hi);
+      } else {
+        mode = ShapeMode::kOrdered;
+        i_r1 = add("b/c", kRatioLowerBound, 1.0);
+        i_r2 = add("a/b", kRatioLowerBound, 1.0);
+      }
+      break;
+    case FamilyMember::kOhira:
+      mode = ShapeMode::kRatios;
+      i_r1 = add("p/r", kRatioLowerBound, ratio_hi);
+      i_r2 = add("q/r", kRatioLowerBound, ratio_hi);
+      break;
+  }
+  if (mode != ShapeMode::kNone && gauge.kind == Gauge::Kind::kSpecular) {
+    i_scale = add(s3, 1e-12, kInf);
+  }
+  if (options.free_psi && (m == FamilyMember::kTakagi || m == FamilyMember::kOhira)) {
+    i_psi = add("psi", -kInf, kInf);
+  }
+  const std::array<std::string, 3> suffix = {"[0]", "[1]", "[2]"};
+  for (int c = 0; c < channels; ++c) {
+    if (mode == ShapeMode::kNone) continue;
+    if (c == 0 && gauge.kind == Gauge::Kind::kSpecular) continue;
+    i_ks[c] = add("ks" + (channels > 1 ? suffix[c] : ""), 0.0, kInf);
+  }
+  for (int c = 0; c < channels; ++c) i_kd[c] = add("kd" + (channels > 1 ? suffix[c] : ""), 0.0, kInf);
+  if (options.free_ka) {
+    for (int c = 0; c < channels; ++c) i_ka[c] = add("ka" + (channels > 1 ? suffix[c] : ""), -kInf, kInf);
+  }
+}
+
+void Parametrization::to_full(const double* y, double* x) const {
+  const double scale = i_scale >= 0 ? y[i_scale] : gauge.value;
+  switch (mode) {
+    case ShapeMode::kNone: x[0] = x[1] = x[2] = 1.0; break;
+    case ShapeMode::kIso: x[0] = x[1] = scale * y[i_r1], x[2] = scale; break;
+    case ShapeMode::kOrdered:
+      x[1] = scale * y[i_r1], x[0] = scale * y[i_r1] * y[i_r2], x[2] = scale;
+      break;
+    case ShapeMode::kRatios: x[0] = scale * y[i_r1], x[1] = scale * y[i_r2], x[2] = scale; break;
+  }
+  x[kIndexPsi] = i_psi >= 0 ? y[i_psi] : fixed_psi;
+  for (int c = 0; c < channels; ++c) {
+    double ks = 0.0;
+    if (i_ks[c] >= 0) ks = y[i_ks[c]];
+    else if (mode != ShapeMode::kNone) ks = gauge.value;  // held by the ks gauge
+    x[index_ks(channels, c)] = ks;
+    x[index_kd(channels, c)] = y[i_kd[c]];
+    x[index_ka(channels, c)] = i_ka[c] >= 0 ? y[i_ka[c]] : 0.0;
+  }
+}
+
+void Parametrization::shape_jacobian(const double* y, double* g) const {
+  const int k = n();
+  std::fill(g, g + 4 * k, 0.0);
+  const double scale = i_scale >= 0 ? y[i_scale] : gauge.value;
+  switch (mode) {
+    case ShapeMode::kNone: break;
+    case ShapeMode::kIso:
+      g[0 * k + i_r1] = scale, g[1 * k + i_r1] = scale;
+      if (i_scale >= 0) g[0 * k + i_scale] = g[1 * k + i_scale] = y[i_r1], g[2 * k + i_scale] = 1.0;
+      break;
+    case ShapeMode::kOrdered:
+      g[1 * k + i_r1] = scale;
+      g[0 * k + i_r1] = scale * y[i_r2];
+      g[0 * k + i_r2] = scale * y[i_r1];
+      if (i_scale >= 0) {
+        g[0 * k + i_scale] = y[i_r1] * y[i_r2], g[1 * k + i_scale] = y[i_r1];
+        g[2 * k + i_scale] = 1.0;
+      }
+      break;
+    case ShapeMode::kRatios:
+      g[0 * k + i_r1] = scale, g[1 * k + i_r2] = scale;
+      if (i_scale >= 0) {
+        g[0 * k + i_scale] = y[i_r1], g[1 * k + i_scale] = y[i_r2], g[2 * k + i_scale] = 1.0;
+      }
+      break;
+  }
+  if (i_psi >= 0) g[3 * k + i_psi] = 1.0;
+}
+
+Eigen::MatrixXd Parametrization::full_jacobian(const double* y) const {
+  const int k = n();
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(num_full_params(channels), k);
+  std::vector<double> g(4 * k);
+  shape_jacobian(y, g.data());
+  for (int r = 0; r < 4; ++r) {
+    for (int j = 0; j < k; ++j) d(r, j) = g[r * k + j];
+  }
+  for (int c = 0; c < channels; ++c) {
+    if (i_ks[c] >= 0) d(index_ks(channels, c), i_ks[c]) = 1.0;
+    d(index_kd(channels, c), i_kd[c]) = 1.0;
+    if (i_ka[c] >= 0) d(index_ka(channels, c), i_ka[c]) = 1.0;
+  }
+  return d;
+}
+
+std::vector<double> Parametrization::from_full(const double* x) const {
+  std::vector<double> y(n(), 0.0);
+  const double scale = i_scale >= 0 ? x[2] : gauge.value;
+  switch (mode) {
+    case ShapeMode::kNone: break;
+    case ShapeMode::kIso: y[i_r1] = 0.5 * (x[0] + x[1]) / scale; break;
+    case ShapeMode::kOrdered: y[i_r1] = x[1] / scale, y[i_r2] = x[0] / x[1]; break;
+    case ShapeMode::kRatios: y[i_r1] = x[0] / scale, y[i_r2] = x[1] / scale; break;
+  }
+  if (i_scale >= 0) y[i_scale] = x[2];
+  if (i_psi >= 0) y[i_psi] = x[kIndexPsi];
+  for (int c = 0; c < channels; ++c) {
+    if (i_ks[c] >= 0) y[i_ks[c]] = x[index_ks(channels, c)];
+    y[i_kd[c]] = x[index_kd(channels, c)];
+    if (i_ka[c] >= 0) y[i_ka[c]] = x[index_ka(channels, c)];
+  }
+  for (int j = 0; j < n(); ++j) y[j] = std::clamp(y[j], lower[j], upper[j]);
+  return y;
+}
+
+ResidualData make_residual_data(const Dataset& data, FamilyMember model, ResidualSpace space,
+                                const ceres::LossFunction* loss, std::size_t* excluded) {
+  ResidualData rd;
+  rd.data = &data;
+  rd.channels = data.channels;
+  rd.has_lobe = member_has_lobe(model);
+  rd.lobe = member_lobe(model);
+  rd.space = space;
+  rd.loss = loss;
+  std::size_t skipped = 0;
+  const std::size_t n = data.size();
+  for (int c = 0; c < data.channels; ++c) {
+    rd.target[c].resize(n);
+    rd.weight[c].resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double cos_i = data.cos_theta_i(i);
+      if (!(cos_i > 1e-12)) {
+        rd.target[c][i] = 0.0, rd.weight[c][i] = 0.0;
+        if (c == 0) ++skipped;
+        continue;
+      }
+      const double intensity = data.intensity(i, c);
+      const double sigma = data.has_sigma ? data.sigma_intensity(i, c) : 1.0;
+      if (space == ResidualSpace::kLinear) {
+        rd.target[c][i] = intensity;
+        rd.weight[c][i] = 1.0 / sigma;
+      } else {
+        if (!(intensity > -1.0)) {
+          throw Error(data.source + ": sample " + std::to_string(i + 1) +
+                      " has intensity <= -1, where the log residual log(1 + I) is undefined; "
+                      "use --residual linear");
+        }
+        rd.target[c][i] = std::log1p(intensity);
+        rd.weight[c][i] = data.has_sigma ? (1.0 + intensity) / sigma : 1.0;
+      }
+      ++rd.n_used;
+    }
+  }
+  if (excluded != nullptr) *excluded = skipped;
+  return rd;
+}
+
+void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
+                std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
+                Accumulation* acc) {
+  const Dataset& d = *rd.data;
+  const int k = p.n();
+  const int channels = rd.channels;
+  double x[num_full_params(kMaxChannels)];
+  p.to_full(y, x);
+  const double cos_psi = std::cos(x[kIndexPsi]), sin_psi = std::sin(x[kIndexPsi]);
+  double g[4 * 16];
+  if (with_jacobian) p.shape_jacobian(y, g);
+  const bool ordered_shape = p.mode != ShapeMode::kNone;
+
+  acc->rtr = 0.0;
+  if (with_jacobian) {
+    acc->jtj.setZero(k, k);
+    acc->jtr.setZero(k);
+    if (with_meat) acc->meat.setZero(k, k);
+  }
+  Eigen::MatrixXd rows(k, kRowsPerBlock);
+  Eigen::VectorXd res(kRowsPerBlock);
+  int filled = 0;
+  auto flush = [&]() {
+    if (filled == 0) return;
+    const auto jb = rows.leftCols(filled);
+    const auto rb = res.head(filled);
+    acc->jtj.selfadjointView<Eigen::Lower>().rankUpdate(jb);
+    acc->jtr.noalias() += jb * rb;
+    if (with_meat) {
+      const Eigen::MatrixXd scaled = jb * rb.asDiagonal();
+      acc->meat.selfadjointView<Eigen::Lower>().rankUpdate(scaled);
+    }
+    filled = 0;
+  };
+
+  double shape_grad[4] = {0, 0, 0, 0};
+  double dlobe[16];
+  for (std::size_t i = begin; i < end; ++i) {
+    double lobe = 0.0;
+    if (ordered_shape) {
+      if (rd.lobe == Lobe::kTakagi) {
+        const Vec3<double> h(d.hx[i], d.hy[i], d.hz[i]);
+        if (with_jacobian) {
+          TakagiGradient<double> tg;
+          lobe = takagi_lobe(h, x[0], x[1], x[2], cos_psi, sin_psi, &tg);
+          shape_grad[0] = tg.d_a, shape_grad[1] = tg.d_b, shape_grad[2] = tg.d_c;
+          shape_grad[3] = tg.d_psi;
+        } else {
+          lobe = takagi_lobe(h, x[0], x[1], x[2], cos_psi, sin_psi);
+        }
+      } else {
+        const Vec3<double> l(d.lx[i], d.ly[i], d.lz[i]), v(d.vx[i], d.vy[i], d.vz[i]);
+        if (with_jacobian) {
+          OhiraGradient<double> og;
+          lobe = ohira_lobe(l, v, x[0], x[1], x[2], cos_psi, sin_psi, &og);
+          shape_grad[0] = og.d_p, shape_grad[1] = og.d_q, shape_grad[2] = og.d_r;
+          shape_grad[3] = og.d_psi;
+        } else {
+          lobe = ohira_lobe(l, v, x[0], x[1], x[2], cos_psi, sin_psi);
+        }
+      }
+      if (with_jacobian) {
+        for (int j = 0; j < k; ++j) {
+          dlobe[j] = shape_grad[0] * g[j] + shape_grad[1] * g[k + j] + shape_grad[2] * g[2 * k + j] +
+                     shape_grad[3] * g[3 * k + j];
+        }
+      }
+    }
+    const double cos_i = d.lz[i] > 0.0 ? d.lz[i] : 0.0;
+    for (int c = 0; c < channels; ++c) {
+      const double w = rd.weight[c][i];
+      if (w == 0.0) continue;
+      const double ks = x[index_ks(channels, c)];
+      const double model = x[index_ka(channels, c)] + x[index_kd(channels, c)] * cos_i + ks * lobe;
+      double r, dr_dmodel;
+      if (rd.space == ResidualSpace::kLinear) {
+        r = w * (model - rd.target[c][i]);
+        dr_dmodel = w;
+      } else {
+        const double one_plus = std::max(1.0 + model, 1e-300);
+        r = w * (std::log(one_plus) - rd.target[c][i]);
+        dr_dmodel = w / one_plus;
+      }
+      double scale = 1.0;
+      if (rd.loss != nullptr) {
+        // Robustified residual sign(r) sqrt(rho(r^2)): its square is exactly rho(r^2), so the
+        // objective Ceres sees is the robust one, and its derivative is rho'(s) r / sqrt(rho(s)).
+        const double s = r * r;
+        double rho[3];
+        rd.loss->Evaluate(s, rho);
+        const double root = std::sqrt(rho[0]);
+        scale = root > 1e-300 ? rho[1] * std::fabs(r) / root : 1.0;
+        r = std::copysign(root, r);
+      }
+      acc->rtr += r * r;
+      if (!with_jacobian) continue;
+      const double f = dr_dmodel * scale;
+      double* row = rows.col(filled).data();
+      if (ordered_shape) {
+        for (int j = 0; j < k; ++j) row[j] = f * ks * dlobe[j];
+      } else {
+        for (int j = 0; j < k; ++j) row[j] = 0.0;
+      }
+      if (p.i_ks[c] >= 0) row[p.i_ks[c]] = f * lobe;
+      row[p.i_kd[c]] = f * cos_i;
+      if (p.i_ka[c] >= 0) row[p.i_ka[c]] = f;
+      res[filled] = r;
+      if (++filled == kRowsPerBlock) flush();
+    }
+  }
+  if (with_jacobian) {
+    flush();
+    acc->jtj.triangularView<Eigen::StrictlyUpper>() = acc->jtj.transpose();
+    if (with_meat) acc->meat.triangularView<Eigen::StrictlyUpper>() = acc->meat.transpose();
+  }
+}
+
+std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, FamilyMember model,
+                                                      const ModelParams& params) {
+  std::array<std::vector<double>, kMaxChannels> out;
+  const int channels = data.channels;
+  for (int c = 0; c < channels; ++c) out[c].resize(data.size());
+  ModelParams p = params;
+  p.channels = channels;
+  if (!member_has_lobe(model)) p.ks = {0.0, 0.0, 0.0};
+  const std::vector<double> x = p.full_vector();
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    double v[kMaxChannels];
+    model_intensity(p.lobe, channels, x.data(), data.light(i), data.view(i), v);
+    for (int c = 0; c < channels; ++c) out[c][i] = v[c];
+  }
+  return out;
+}
+
+}  // namespace anisofit

@@ -1,0 +1,92 @@
+// The least-squares problem behind a fit, independent of Ceres: how the solver's variables
+// map to model parameters (gauge, domain, psi), and the batched evaluation of residuals and
+// their Jacobian over a range of samples with the analytic gradients of brdf/.
+//
+// Solver variables y (size n()), by shape mode:
+//   iso       y = [b/c]                         a = b = S*y0
+//   ordered   y = [b/c, a/b], both in (0, 1]    b = S*y0, a = S*y0*y1   (paper: a <= b <= c)
+//   ratios    y = [s1/s3, s2/s3]                s1 = S*y0, s2 = S*y1  (psi free, or ohira)
+// then [S] when the gauge holds ks (S = s3 free; otherwise S is the gauge value), [psi] when
+// free, then ks (every channel except the first under a ks gauge), kd, [ka] per channel.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "brdf/family.h"
+#include "fit/dataset.h"
+#include "fit/options.h"
+#include "brdf/params.h"
+
+namespace ceres {
+class LossFunction;
+}
+
+namespace anisofit {
+
+enum class ShapeMode { kNone, kIso, kOrdered, kRatios };
+
+inline constexpr double kRatioLowerBound = 1e-4;
+
+class Parametrization {
+ public:
+  Parametrization(FamilyMember model, int channels, const FitOptions& options, double fixed_psi);
+
+  int n() const { return static_cast<int>(names.size()); }
+  void to_full(const double* y, double* x) const;
+  // d(s1, s2, s3, psi)/dy, row-major 4 x n().
+  void shape_jacobian(const double* y, double* g) const;
+  // d x / d y, row-major num_full_params(channels) x n().
+  Eigen::MatrixXd full_jacobian(const double* y) const;
+  // Solver variables for a full parameter vector (clamped into the bounds).
+  std::vector<double> from_full(const double* x) const;
+
+  FamilyMember model;
+  Lobe lobe;
+  int channels;
+  ShapeMode mode;
+  Gauge gauge;
+  double fixed_psi;
+  int i_r1 = -1, i_r2 = -1, i_scale = -1, i_psi = -1;
+  std::array<int, kMaxChannels> i_ks{-1, -1, -1}, i_kd{-1, -1, -1}, i_ka{-1, -1, -1};
+  std::vector<double> lower, upper;  // +-infinity where unbounded
+  std::vector<std::string> names;    // solver variable names, e.g. "b/c", "ks[1]"
+};
+
+// The data as the residuals see it: target, weight per residual, and the loss.
+struct ResidualData {
+  const Dataset* data = nullptr;
+  int channels = 1;
+  bool has_lobe = true;
+  Lobe lobe = Lobe::kTakagi;
+  ResidualSpace space = ResidualSpace::kLinear;
+  const ceres::LossFunction* loss = nullptr;  // not owned; null for plain least squares
+  // Per channel, per sample. weight 0 leaves the sample out (theta_i = 90 deg).
+  std::array<std::vector<double>, kMaxChannels> target, weight;
+  std::size_t n_used = 0;  // residuals with weight > 0
+};
+
+// linear: target = I_data, weight = 1/sigma_I (or 1); log: target = log(1 + I_data),
+// weight = (1 + I_data)/sigma_I (or 1). Throws Error when a log residual cannot be formed.
+ResidualData make_residual_data(const Dataset& data, FamilyMember model, ResidualSpace space,
+                                const ceres::LossFunction* loss, std::size_t* excluded);
+
+// Sums over samples [begin, end) of the (robustified) residuals r_k and their rows j_k:
+// jtj = sum j j^T, jtr = sum j r, rtr = sum r^2, and, when asked, meat = sum r^2 j j^T.
+struct Accumulation {
+  Eigen::MatrixXd jtj, meat;
+  Eigen::VectorXd jtr;
+  double rtr = 0.0;
+};
+void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
+                std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
+                Accumulation* acc);
+
+// Model intensities of every sample and channel for full parameters x (member's lobe).
+std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, FamilyMember model,
+                                                      const ModelParams& params);
+
+}  // namespace anisofit

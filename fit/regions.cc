@@ -1,0 +1,38 @@
+#include "fit/regions.h"
+
+#include <cmath>
+
+namespace anisofit {
+
+std::string_view region_name(Region r) {
+  switch (r) {
+    case Region::kGrazingSameSide: return "grazing_same_side";
+    case Region::kSpecular: return "specular";
+    case Region::kRetro: return "retro";
+    case Region::kOther: return "other";
+  }
+  return "?";
+}
+
+double azimuth_difference_deg(double phi_i_deg, double phi_o_deg) {
+  double d = std::fmod(std::fabs(phi_o_deg - phi_i_deg), 360.0);
+  return d > 180.0 ? 360.0 - d : d;
+}
+
+bool is_grazing_same_side(double theta_i_deg, double phi_i_deg, double theta_o_deg,
+                          double phi_o_deg) {
+  return theta_i_deg >= kGrazingThetaDeg && theta_o_deg >= kGrazingThetaDeg &&
+         azimuth_difference_deg(phi_i_deg, phi_o_deg) <= kGrazingDeltaPhiDeg;
+}
+
+Region classify_sample(const Dataset& d, std::size_t i) {
+  if (is_grazing_same_side(d.theta_i[i], d.phi_i[i], d.theta_o[i], d.phi_o[i])) {
+    return Region::kGrazingSameSide;
+  }
+  const Vec3<double> l = d.light(i), v = d.view(i);
+  if (angle_between_degrees(v, mirror_direction(l)) <= kSpecularConeDeg) return Region::kSpecular;
+  if (angle_between_degrees(v, l) <= kRetroConeDeg) return Region::kRetro;
+  return Region::kOther;
+}
+
+}  // namespace anisofit

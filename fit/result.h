@@ -1,0 +1,58 @@
+// The outcome of one fit: plain data from which every output (summary, JSON, report,
+// charts, renders) is made.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "brdf/family.h"
+#include "brdf/params.h"
+#include "fit/regions.h"
+
+namespace anisofit {
+
+// A named value: one number for shape parameters, one per channel for ks, kd, ka.
+struct NamedValue {
+  std::string name;
+  std::vector<double> values;  // NaN where unknown (e.g. not identifiable)
+};
+
+struct RegionError {
+  std::size_t count = 0;
+  double rmse = 0.0;            // sqrt(mean((I_model - I_data)^2)), intensity units
+  double relative_error = 0.0;  // |I_model - I_data| / |I_data| (2-norms over the region)
+};
+
+struct FitResult {
+  FamilyMember model = FamilyMember::kTakagi;
+  std::string gauge;           // e.g. "c=1"
+  std::string residual;        // "linear" or "log"
+  std::string loss;            // "none", "huber:0.1", ...
+  ModelParams params;          // the fitted model (canonical form), psi in radians
+  std::vector<NamedValue> values;      // every parameter of the member (psi in degrees)
+  std::vector<NamedValue> stderrs;     // free parameters only
+  std::vector<NamedValue> invariants;  // a/c, b/c, ks*c (p/r, q/r, ks*r)
+  std::vector<NamedValue> invariant_stderrs;
+  std::vector<std::string> free_names;           // rows/columns of `correlation`
+  std::vector<std::vector<double>> correlation;  // NaN where undefined
+  std::string covariance_kind;  // what the standard errors assume, in words
+  bool rank_deficient = false;
+
+  double rmse = 0.0;  // intensity units, unweighted, whatever space was fitted
+  std::array<RegionError, kNumRegions> by_region;
+  double cost = 0.0;  // 1/2 sum of squared (weighted, robustified) residuals at the solution
+  double aic = 0.0, bic = 0.0;
+  std::size_t n_samples = 0;    // rows of the dataset
+  std::size_t n_residuals = 0;  // residuals used (channels x samples with theta_i < 90)
+  int n_free = 0;
+  int iterations = 0;           // Ceres iterations of the polish that won
+  int starts_tried = 0;
+  double seconds = 0.0;         // wall time from loaded dataset to result
+  bool converged = false;
+  std::string termination;
+  std::vector<std::string> active_bounds;
+  std::vector<std::string> warnings;
+};
+
+}  // namespace anisofit
