@@ -1,0 +1,396 @@
+#include "fit/synthetic.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "brdf/error.h"
+#include "brdf/frame.h"
+#include "brdf/units.h"
+
+namespace anisofit {
+namespace {
+
+constexpr double kGrazingLow = 70.0;           // deg, MODELS.md claim 2
+constexpr double kGrazingHigh = 89.9;          // deg
+constexpr double kGrazingAzimuthSpread = 60.0;  // deg, |phi_o - phi_i| <= this
+constexpr double kMaxSamples = 1e8;
+constexpr double kAngleSlack = 1e-9;  // tolerance when a step lands on a limit
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+double wrap_degrees(double phi) {
+  double r = std::fmod(phi, 360.0);
+  if (r < 0.0) r += 360.0;
+  if (r >= 360.0) r -= 360.0;
+  return r + 0.0;  // no negative zero
+}
+
+// 0, step, 2 step, ... <= max, each clamped to the ceiling, without repeats.
+std::vector<double> polar_values(double step, double max, double ceiling) {
+  std::vector<double> out;
+  for (int k = 0;; ++k) {
+    double t = k * step;
+    if (t > max + kAngleSlack) break;
+    t = std::min(t, ceiling);
+    if (out.empty() || t != out.back()) out.push_back(t);
+  }
+  return out;
+}
+
+// 0, step, 2 step, ... < 360.
+std::vector<double> azimuth_values(double step) {
+  std::vector<double> out;
+  for (int k = 0; k * step < 360.0 - kAngleSlack; ++k) out.push_back(k * step);
+  return out;
+}
+
+// All directions of a regular polar x azimuth grid, the normal once (at phi = 0).
+std::vector<std::array<double, 2>> grid_directions(const std::vector<double>& thetas,
+                                                   const std::vector<double>& phis) {
+  std::vector<std::array<double, 2>> out;
+  for (double t : thetas) {
+    if (t == 0.0) {
+      out.push_back({0.0, 0.0});
+      continue;
+    }
+    for (double p : phis) out.push_back({t, p});
+  }
+  return out;
+}
+
+bool in_retro_cone(const SampleAngles& s, double cone) {
+  if (cone <= 0.0) return false;
+  const Vec3<double> l = direction_from_degrees(s.theta_i, s.phi_i);
+  const Vec3<double> v = direction_from_degrees(s.theta_o, s.phi_o);
+  return angle_between_degrees(l, v) < cone;
+}
+
+// Collects samples of a regular design: wraps azimuths, drops retro-cone samples and
+// repeats of a physically identical geometry (the azimuth of theta = 0 does not matter).
+class RegularCollector {
+ public:
+  RegularCollector(double retro_cone, std::vector<SampleAngles>* out)
+      : retro_cone_(retro_cone), out_(out) {}
+  void add(double ti, double pi, double to, double po) {
+    SampleAngles s{ti, wrap_degrees(pi), to, wrap_degrees(po)};
+    const std::array<double, 4> key{s.theta_i, s.theta_i == 0.0 ? 0.0 : s.phi_i, s.theta_o,
+                                    s.theta_o == 0.0 ? 0.0 : s.phi_o};
+    if (!seen_.insert(key).second) return;
+    if (in_retro_cone(s, retro_cone_)) return;
+    out_->push_back(s);
+  }
+
+ private:
+  double retro_cone_;
+  std::vector<SampleAngles>* out_;
+  std::set<std::array<double, 4>> seen_;
+};
+
+// theta in degrees, uniform in solid angle over the cap theta <= max_deg.
+double uniform_polar_in_cap(RandomStream& rng, double max_deg) {
+  const double cos_max = std::cos(max_deg * kDegToRad);
+  const double cos_t = 1.0 - rng.uniform() * (1.0 - cos_max);
+  return std::acos(std::clamp(cos_t, -1.0, 1.0)) * kRadToDeg;
+}
+
+// Draws until `count` samples lie outside the retro cone.
+template <typename Draw>
+void draw_outside_retro_cone(std::size_t count, double cone, Draw draw,
+                             std::vector<SampleAngles>* out) {
+  const std::size_t max_attempts = 1000 * count + 1000;
+  std::size_t accepted = 0;
+  for (std::size_t attempt = 0; accepted < count; ++attempt) {
+    if (attempt >= max_attempts) {
+      throw Error("cannot draw " + std::to_string(count) +
+                  " samples outside the retro-reflection cone of " + fmt(cone) + " deg");
+    }
+    const SampleAngles s = draw();
+    if (in_retro_cone(s, cone)) continue;
+    out->push_back(s);
+    ++accepted;
+  }
+}
+
+double expected_regular_count(const Design& d) {
+  switch (d.kind) {
+    case DesignKind::kGrid: {
+      const double dirs =
+          1.0 + (d.theta_max / d.theta_step) * std::ceil(360.0 / d.phi_step);
+      return dirs * dirs;
+    }
+    case DesignKind::kPlanes:
+      return static_cast<double>(d.plane_phi_i.size()) * (d.theta_max / d.theta_step + 1.0) *
+             4.0 * (d.theta_max / d.scan_step + 1.0);
+    case DesignKind::kUtia:
+      return 241.0 * 241.0;
+    case DesignKind::kRandom:
+      return static_cast<double>(d.count);
+  }
+  return 0.0;
+}
+
+void require_finite(double v, const std::string& what) {
+  if (!std::isfinite(v)) throw Error(what + " must be finite, got " + fmt(v));
+}
+
+}  // namespace
+
+std::string_view design_kind_name(DesignKind kind) {
+  switch (kind) {
+    case DesignKind::kGrid: return "grid";
+    case DesignKind::kPlanes: return "planes";
+    case DesignKind::kUtia: return "utia";
+    case DesignKind::kRandom: return "random";
+  }
+  return "grid";
+}
+
+DesignKind design_kind_from_name(std::string_view name) {
+  for (DesignKind k :
+       {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kUtia, DesignKind::kRandom}) {
+    if (design_kind_name(k) == name) return k;
+  }
+  throw Error("unknown design '" + std::string(name) +
+              "' (expected grid, planes, utia or random)");
+}
+
+void validate(const Design& d) {
+  for (auto [v, what] : {std::pair{d.theta_step, "design theta step"},
+                         std::pair{d.phi_step, "design phi step"},
+                         std::pair{d.theta_max, "design theta max"},
+                         std::pair{d.scan_step, "design scan step"},
+                         std::pair{d.retro_cone, "retro-reflection cone"},
+                         std::pair{d.theta_ceiling, "theta ceiling"}}) {
+    require_finite(v, what);
+  }
+  if (!(d.theta_step > 0.0)) throw Error("design theta step must be > 0, got " + fmt(d.theta_step));
+  if (!(d.phi_step > 0.0)) throw Error("design phi step must be > 0, got " + fmt(d.phi_step));
+  if (!(d.scan_step > 0.0)) throw Error("design scan step must be > 0, got " + fmt(d.scan_step));
+  if (!(d.theta_max > 0.0 && d.theta_max <= 90.0)) {
+    throw Error("design theta max must be in (0, 90] deg, got " + fmt(d.theta_max));
+  }
+  if (!(d.theta_ceiling > 0.0 && d.theta_ceiling < 90.0)) {
+    throw Error("theta ceiling must be in (0, 90) deg (at 90 the model BRDF is undefined), got " +
+                fmt(d.theta_ceiling));
+  }
+  if (!(d.retro_cone >= 0.0 && d.retro_cone < 90.0)) {
+    throw Error("retro-reflection cone must be in [0, 90) deg, got " + fmt(d.retro_cone));
+  }
+  if (d.kind == DesignKind::kPlanes) {
+    if (d.plane_phi_i.empty()) throw Error("planes design needs at least one light azimuth");
+    for (double p : d.plane_phi_i) require_finite(p, "planes light azimuth");
+  }
+  if (d.kind == DesignKind::kRandom && d.count == 0) {
+    throw Error("random design needs a sample count > 0");
+  }
+  if (d.grazing > 0 && d.theta_ceiling <= kGrazingLow) {
+    throw Error("grazing samples need theta ceiling above " + fmt(kGrazingLow) + " deg, got " +
+                fmt(d.theta_ceiling));
+  }
+  if (expected_regular_count(d) + static_cast<double>(d.grazing) > kMaxSamples) {
+    throw Error("design would have more than 1e8 samples; use coarser steps");
+  }
+}
+
+std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed) {
+  validate(d);
+  std::vector<SampleAngles> out;
+  RegularCollector regular(d.retro_cone, &out);
+  switch (d.kind) {
+    case DesignKind::kGrid: {
+      const auto dirs = grid_directions(polar_values(d.theta_step, d.theta_max, d.theta_ceiling),
+                                        azimuth_values(d.phi_step));
+      for (const auto& l : dirs) {
+        for (const auto& v : dirs) regular.add(l[0], l[1], v[0], v[1]);
+      }
+      break;
+    }
+    case DesignKind::kPlanes: {
+      const auto incidence = polar_values(d.theta_step, d.theta_max, d.theta_ceiling);
+      const auto scan = polar_values(d.scan_step, d.theta_max, d.theta_ceiling);
+      for (double pi : d.plane_phi_i) {
+        for (double ti : incidence) {
+          for (double offset : {180.0, 0.0, 90.0, -90.0}) {
+            for (double to : scan) regular.add(ti, pi, to, pi + offset);
+          }
+        }
+      }
+      break;
+    }
+    case DesignKind::kUtia: {
+      const auto dirs = grid_directions(polar_values(15.0, 75.0, d.theta_ceiling),
+                                        azimuth_values(7.5));
+      for (const auto& l : dirs) {
+        for (const auto& v : dirs) regular.add(l[0], l[1], v[0], v[1]);
+      }
+      break;
+    }
+    case DesignKind::kRandom: {
+      RandomStream rng(derived_seed(seed, 1));
+      const double cap = std::min(d.theta_max, d.theta_ceiling);
+      draw_outside_retro_cone(
+          d.count, d.retro_cone,
+          [&] {
+            SampleAngles s;
+            s.theta_i = uniform_polar_in_cap(rng, cap);
+            s.phi_i = rng.uniform(0.0, 360.0);
+            s.theta_o = uniform_polar_in_cap(rng, cap);
+            s.phi_o = rng.uniform(0.0, 360.0);
+            return s;
+          },
+          &out);
+      break;
+    }
+  }
+  if (d.grazing > 0) {
+    RandomStream rng(derived_seed(seed, 2));
+    const double high = std::min(kGrazingHigh, d.theta_ceiling);
+    draw_outside_retro_cone(
+        d.grazing, d.retro_cone,
+        [&] {
+          SampleAngles s;
+          s.theta_i = rng.uniform(kGrazingLow, high);
+          s.theta_o = rng.uniform(kGrazingLow, high);
+          s.phi_i = rng.uniform(0.0, 360.0);
+          s.phi_o = wrap_degrees(
+              s.phi_i + rng.uniform(-kGrazingAzimuthSpread, kGrazingAzimuthSpread));
+          return s;
+        },
+        &out);
+  }
+  return out;
+}
+
+std::string_view outlier_mode_name(OutlierMode mode) {
+  return mode == OutlierMode::kMultiply ? "multiply" : "replace";
+}
+
+OutlierMode outlier_mode_from_name(std::string_view name) {
+  if (name == "multiply") return OutlierMode::kMultiply;
+  if (name == "replace") return OutlierMode::kReplace;
+  throw Error("unknown outlier mode '" + std::string(name) + "' (expected multiply or replace)");
+}
+
+void validate(const Noise& n) {
+  for (auto [v, what] : {std::pair{n.relative, "relative noise"},
+                         std::pair{n.floor, "noise floor"},
+                         std::pair{n.photon_gain, "photon gain"},
+                         std::pair{n.outlier_fraction, "outlier fraction"},
+                         std::pair{n.outlier_factor, "outlier factor"}}) {
+    require_finite(v, what);
+  }
+  if (n.relative < 0.0) throw Error("relative noise must be >= 0, got " + fmt(n.relative));
+  if (n.floor < 0.0) throw Error("noise floor must be >= 0, got " + fmt(n.floor));
+  if (n.photon_gain < 0.0) throw Error("photon gain must be >= 0, got " + fmt(n.photon_gain));
+  if (!(n.outlier_fraction >= 0.0 && n.outlier_fraction <= 1.0)) {
+    throw Error("outlier fraction must be in [0, 1], got " + fmt(n.outlier_fraction));
+  }
+  if (!(n.outlier_factor > 0.0)) {
+    throw Error("outlier factor must be > 0, got " + fmt(n.outlier_factor));
+  }
+}
+
+double noise_sigma(const Noise& n, double f) {
+  const double rel = n.relative * f;
+  return std::sqrt(rel * rel + n.floor * n.floor + n.photon_gain * std::max(f, 0.0));
+}
+
+double RandomStream::uniform() {
+  return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+}
+
+double RandomStream::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+
+double RandomStream::gaussian() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  const double u1 = 1.0 - uniform();  // (0, 1], so the log is finite
+  const double u2 = uniform();
+  const double radius = std::sqrt(-2.0 * std::log(u1));
+  const double angle = 2.0 * kPi * u2;
+  spare_ = radius * std::sin(angle);
+  has_spare_ = true;
+  return radius * std::cos(angle);
+}
+
+std::uint64_t derived_seed(std::uint64_t seed, std::uint64_t stream) {
+  // splitmix64 of the seed offset by the stream number.
+  std::uint64_t z = seed + (stream + 1) * 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+Dataset synthesize(const ModelParams& params, const Design& design, const Noise& noise,
+                   std::uint64_t seed, SynthesisLog* log) {
+  validate(params);
+  validate(noise);
+  const std::vector<SampleAngles> samples = design_samples(design, seed);
+  const int channels = params.channels;
+
+  // True BRDF values first: kReplace outliers need the largest of each channel.
+  std::vector<double> truth(samples.size() * channels);
+  std::array<double, kMaxChannels> max_truth{0.0, 0.0, 0.0};
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const SampleAngles& s = samples[i];
+    const Vec3<double> l = direction_from_degrees(s.theta_i, s.phi_i);
+    const Vec3<double> v = direction_from_degrees(s.theta_o, s.phi_o);
+    const std::array<double, kMaxChannels> in = intensity(params, l, v);
+    for (int ch = 0; ch < channels; ++ch) {
+      const double f = brdf_from_intensity(in[ch], l.z());
+      truth[i * channels + ch] = f;
+      max_truth[ch] = std::max(max_truth[ch], f);
+    }
+  }
+
+  Dataset data;
+  data.channels = channels;
+  data.has_sigma = noise.record_sigma;
+  data.source = "synthetic " + std::string(lobe_name(params.lobe)) + " samples, " +
+                std::string(design_kind_name(design.kind)) + " design, seed " +
+                std::to_string(seed);
+  data.reserve(samples.size());
+  SynthesisLog local_log;
+  RandomStream rng(derived_seed(seed, 3));
+  std::array<double, kMaxChannels> values{}, sigmas{};
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const SampleAngles& s = samples[i];
+    for (int ch = 0; ch < channels; ++ch) {
+      const double f = truth[i * channels + ch];
+      sigmas[ch] = noise_sigma(noise, f);
+      values[ch] = f + sigmas[ch] * rng.gaussian();
+      if (noise.record_sigma && !(sigmas[ch] > 0.0)) {
+        throw Error("sample " + std::to_string(i) + " (theta_i " + fmt(s.theta_i) + ", phi_i " +
+                    fmt(s.phi_i) + ", theta_o " + fmt(s.theta_o) + ", phi_o " + fmt(s.phi_o) +
+                    ") has true BRDF " + fmt(f) +
+                    " and noise sigma 0, which a sample file cannot record; add a noise floor");
+      }
+    }
+    if (rng.uniform() < noise.outlier_fraction) {
+      local_log.outlier_rows.push_back(i);
+      for (int ch = 0; ch < channels; ++ch) {
+        values[ch] = noise.outlier_mode == OutlierMode::kMultiply
+                         ? values[ch] * noise.outlier_factor
+                         : rng.uniform(0.0, max_truth[ch]);
+      }
+    }
+    for (int ch = 0; ch < channels; ++ch) {
+      if (values[ch] < 0.0) ++local_log.negative_values;
+    }
+    data.add_sample(s.theta_i, s.phi_i, s.theta_o, s.phi_o, values.data(), sigmas.data());
+  }
+  if (log != nullptr) *log = std::move(local_log);
+  return data;
+}
+
+}  // namespace anisofit
