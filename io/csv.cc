@@ -1,0 +1,668 @@
+#include "io/csv.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <ostream>
+#include <string_view>
+#include <system_error>
+
+#include "brdf/error.h"
+#include "brdf/frame.h"
+#include "brdf/units.h"
+#include "io/atomic_file.h"
+
+namespace anisofit {
+namespace {
+
+constexpr std::size_t kChunkBytes = std::size_t{8} << 20;     // read size
+constexpr std::size_t kMaxLineBytes = std::size_t{64} << 20;  // refuse longer lines
+constexpr std::size_t kFlushBytes = std::size_t{1} << 20;     // writer buffer
+
+// ---------------------------------------------------------------------------------------
+// Reading lines in large chunks.
+
+// Physical lines of a file, without their "\n" or "\r\n". A returned view is valid until
+// the next call.
+class LineSource {
+ public:
+  explicit LineSource(const std::string& path) : path_(path) {
+    file_ = std::fopen(path.c_str(), "rb");
+    if (file_ == nullptr) {
+      throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
+    }
+    std::setvbuf(file_, nullptr, _IONBF, 0);  // we buffer ourselves
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    file_size_ = ec ? 0 : static_cast<std::uint64_t>(size);
+    buffer_.resize(kChunkBytes);
+  }
+  ~LineSource() { std::fclose(file_); }
+  LineSource(const LineSource&) = delete;
+  LineSource& operator=(const LineSource&) = delete;
+
+  bool next(std::string_view* line, bool* ended_by_newline) {
+    while (true) {
+      const char* start = buffer_.data() + begin_;
+      const void* nl = std::memchr(start, '\n', end_ - begin_);
+      if (nl != nullptr) {
+        const std::size_t len = static_cast<const char*>(nl) - start;
+        emit(start, len, len + 1, true, line, ended_by_newline);
+        return true;
+      }
+      if (eof_) {
+        if (begin_ == end_) return false;
+        emit(start, end_ - begin_, end_ - begin_, false, line, ended_by_newline);
+        return true;
+      }
+      fill();
+    }
+  }
+
+  std::size_t line_number() const { return line_number_; }
+  std::uint64_t bytes_consumed() const { return consumed_; }
+  std::uint64_t file_size() const { return file_size_; }  // 0 when unknown
+
+ private:
+  void emit(const char* start, std::size_t len, std::size_t advance, bool newline,
+            std::string_view* line, bool* ended_by_newline) {
+    if (len > 0 && start[len - 1] == '\r') --len;
+    if (line_number_ == 0 && len >= 3 && std::memcmp(start, "\xEF\xBB\xBF", 3) == 0) {
+      start += 3, len -= 3;  // UTF-8 byte order mark
+    }
+    *line = std::string_view(start, len);
+    *ended_by_newline = newline;
+    begin_ += advance;
+    consumed_ += advance;
+    ++line_number_;
+  }
+
+  void fill() {
+    if (begin_ > 0) {
+      std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
+      end_ -= begin_;
+      begin_ = 0;
+    }
+    if (end_ == buffer_.size()) {
+      if (buffer_.size() >= kMaxLineBytes) {
+        throw Error(path_ + ":" + std::to_string(line_number_ + 1) +
+                    ":1: line longer than 64 MiB (not a sample file?)");
+      }
+      buffer_.resize(buffer_.size() * 2);
+    }
+    const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
+    if (got == 0) {
+      if (std::ferror(file_)) throw Error("cannot read '" + path_ + "': read error");
+      eof_ = true;
+    }
+    end_ += got;
+  }
+
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::vector<char> buffer_;
+  std::size_t begin_ = 0, end_ = 0;
+  bool eof_ = false;
+  std::size_t line_number_ = 0;
+  std::uint64_t consumed_ = 0;
+  std::uint64_t file_size_ = 0;
+};
+
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+enum class LineKind { kBlank, kComment, kContent };
+
+LineKind classify(std::string_view line) {
+  for (char c : line) {
+    if (is_blank(c)) continue;
+    return c == '#' ? LineKind::kComment : LineKind::kContent;
+  }
+  return LineKind::kBlank;
+}
+
+std::string comment_text(std::string_view line) {
+  line = trim(line);
+  line.remove_prefix(1);  // '#'
+  if (!line.empty() && line.front() == ' ') line.remove_prefix(1);
+  return std::string(line);
+}
+
+[[noreturn]] void fail(const std::string& path, std::size_t line, std::size_t column,
+                       const std::string& message) {
+  throw Error(path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + message);
+}
+
+// ---------------------------------------------------------------------------------------
+// Columns.
+
+enum Role : std::uint8_t {
+  kThetaI,
+  kPhiI,
+  kThetaO,
+  kPhiO,
+  kBrdf0,
+  kBrdf1,
+  kBrdf2,
+  kSigma0,
+  kSigma1,
+  kSigma2,
+  kIgnored,
+};
+constexpr int kValueRoles = kIgnored;
+
+constexpr std::array<const char*, 4> kAngleNames{"theta_i", "phi_i", "theta_o", "phi_o"};
+constexpr std::array<const char*, 3> kChannelSuffix{"_r", "_g", "_b"};
+
+struct Layout {
+  std::vector<Role> roles;                 // per cell
+  std::vector<std::string> names;          // per cell, trimmed
+  std::array<int, kValueRoles> column{};   // cell index of each role, -1 when absent
+  int channels = 0;                        // 0 when there is no BRDF column
+  bool has_sigma = false;
+  std::vector<std::size_t> cell_start;     // byte column (from 0) of each header cell
+};
+
+// What a header name means. One-channel names map onto the channel-0 role; rgb tells
+// which family the name belongs to.
+struct NameMeaning {
+  int role = kIgnored;
+  bool rgb = false;
+};
+
+NameMeaning meaning_of(std::string_view name) {
+  for (int k = 0; k < 4; ++k) {
+    if (name == kAngleNames[k]) return {k, false};
+  }
+  if (name == "brdf") return {kBrdf0, false};
+  if (name == "sigma") return {kSigma0, false};
+  for (int ch = 0; ch < 3; ++ch) {
+    if (name == std::string("brdf") + kChannelSuffix[ch]) return {kBrdf0 + ch, true};
+    if (name == std::string("sigma") + kChannelSuffix[ch]) return {kSigma0 + ch, true};
+  }
+  return {};
+}
+
+bool is_annotation_name(std::string_view name) {
+  if (name == "intensity" || name == "brdf_model") return true;
+  for (const char* suffix : kChannelSuffix) {
+    if (name == std::string("intensity") + suffix || name == std::string("brdf_model") + suffix) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// Parses and checks the header. require_brdf: the reader needs values, the annotator not.
+Layout parse_header(std::string_view line, const std::string& path, std::size_t line_no,
+                    bool require_brdf, bool annotating, CsvReadReport* report) {
+  Layout layout;
+  layout.column.fill(-1);
+  std::array<bool, 2> single{false, false};  // brdf, sigma given as one channel
+  std::array<int, 2> rgb_count{0, 0};         // how many of _r, _g, _b given
+  std::size_t pos = 0;
+  for (int cell = 0;; ++cell) {
+    const std::size_t comma = line.find(',', pos);
+    const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
+    std::string_view raw = line.substr(pos, end - pos);
+    std::size_t start = pos;
+    while (start < end && is_blank(line[start])) ++start;
+    std::string_view name = trim(raw);
+    if (name.size() >= 2 && name.front() == '"' && name.back() == '"') {
+      name = name.substr(1, name.size() - 2);
+    }
+    const std::size_t col = start + 1;
+    if (annotating && is_annotation_name(name)) {
+      fail(path, line_no, col,
+           "the input already has a column '" + std::string(name) +
+               "' (is it an annotated file?); remove it first");
+    }
+    const NameMeaning m = meaning_of(name);
+    if (m.role != kIgnored && layout.column[m.role] != -1 &&
+        layout.names[layout.column[m.role]] == name) {
+      fail(path, line_no, col, "duplicate column '" + std::string(name) + "'");
+    }
+    layout.names.emplace_back(name);
+    layout.cell_start.push_back(start);
+    if (m.role == kIgnored) {
+      layout.roles.push_back(kIgnored);
+      if (report != nullptr) {
+        const std::string shown = name.empty() ? "(unnamed)" : "'" + std::string(name) + "'";
+        report->ignored_columns.emplace_back(name);
+        report->warnings.push_back(path + ":" + std::to_string(line_no) + ":" +
+                                   std::to_string(col) + ": column " + shown +
+                                   " is not a sample column and is ignored");
+      }
+    } else {
+      const bool is_sigma = m.role >= kSigma0;
+      const int family = is_sigma ? 1 : 0;
+      const char* base = is_sigma ? "sigma" : "brdf";
+      if (m.role >= kBrdf0) {
+        // brdf and brdf_r (or sigma and sigma_r) cannot both be given.
+        if ((m.rgb && single[family]) || (!m.rgb && rgb_count[family] > 0)) {
+          fail(path, line_no, col,
+               "column '" + std::string(name) + "' mixes one-channel and RGB " + base +
+                   " columns: give '" + base + "' or '" + base + "_r', '" + base + "_g', '" +
+                   base + "_b'");
+        }
+        if (m.rgb) {
+          ++rgb_count[family];
+        } else {
+          single[family] = true;
+        }
+      }
+      layout.column[m.role] = cell;
+      layout.roles.push_back(static_cast<Role>(m.role));
+    }
+    if (comma == std::string_view::npos) break;
+    pos = comma + 1;
+  }
+  std::string header_names;
+  for (const std::string& n : layout.names) header_names += (header_names.empty() ? "" : ",") + n;
+  for (int k = 0; k < 4; ++k) {
+    if (layout.column[k] == -1) {
+      fail(path, line_no, 1,
+           std::string("missing column '") + kAngleNames[k] + "' (header: " + header_names + ")");
+    }
+  }
+  for (int family = 0; family < 2; ++family) {
+    if (rgb_count[family] > 0 && rgb_count[family] < 3) {
+      const int first = family == 0 ? kBrdf0 : kSigma0;
+      const char* base = family == 0 ? "brdf" : "sigma";
+      for (int ch = 0; ch < 3; ++ch) {
+        if (layout.column[first + ch] == -1) {
+          fail(path, line_no, 1,
+               std::string("missing column '") + base + kChannelSuffix[ch] + "': RGB " + base +
+                   " needs " + base + "_r, " + base + "_g and " + base + "_b");
+        }
+      }
+    }
+  }
+  layout.channels = single[0] ? 1 : rgb_count[0] == 3 ? 3 : 0;
+  const int sigma_channels = single[1] ? 1 : rgb_count[1] == 3 ? 3 : 0;
+  if (layout.channels == 0) {
+    if (require_brdf) {
+      fail(path, line_no, 1,
+           "missing column 'brdf' (or brdf_r, brdf_g, brdf_b) (header: " + header_names + ")");
+    }
+    if (sigma_channels > 0) {
+      fail(path, line_no, static_cast<std::size_t>(layout.cell_start[layout.column[kSigma0]]) + 1,
+           "a sigma column without brdf values");
+    }
+  } else if (sigma_channels > 0 && sigma_channels != layout.channels) {
+    fail(path, line_no,
+         static_cast<std::size_t>(layout.cell_start[layout.column[kSigma0]]) + 1,
+         layout.channels == 3
+             ? "RGB brdf values need sigma_r, sigma_g and sigma_b, not a single sigma"
+             : "one-channel brdf values need a single 'sigma' column, not sigma_r/g/b");
+  }
+  layout.has_sigma = sigma_channels > 0;
+  return layout;
+}
+
+// ---------------------------------------------------------------------------------------
+// Cells.
+
+// std::from_chars plus an optional leading '+'. Returns the errc of the conversion, or
+// invalid_argument when the cell is not entirely a number.
+std::errc parse_double(const char* begin, const char* end, double* out) {
+  if (begin != end && *begin == '+') {
+    ++begin;
+    if (begin == end || *begin == '-' || *begin == '+') return std::errc::invalid_argument;
+  }
+  const auto [ptr, ec] = std::from_chars(begin, end, *out);
+  if (ec != std::errc()) return ec;
+  return ptr == end ? std::errc() : std::errc::invalid_argument;
+}
+
+struct RowContext {
+  const std::string* path;
+  const Layout* layout;
+  std::size_t line_no;
+};
+
+[[noreturn]] void fail_cell(const RowContext& ctx, std::size_t col, int cell,
+                            const std::string& message) {
+  fail(*ctx.path, ctx.line_no, col,
+       "column '" + ctx.layout->names[cell] + "': " + message);
+}
+
+// Parses one data row: values[role] for every role present. Throws with the location.
+void parse_row(std::string_view line, bool ended_by_newline, const RowContext& ctx,
+               double* values) {
+  const Layout& layout = *ctx.layout;
+  const std::size_t n = layout.roles.size();
+  if (!ended_by_newline) {
+    // The last line of the file has no line end: with too few cells it was cut short.
+    const std::size_t cells = std::count(line.begin(), line.end(), ',') + 1;
+    if (cells < n) {
+      fail(*ctx.path, ctx.line_no, line.size() + 1,
+           "truncated last line: the file ends after " + std::to_string(cells) + " of " +
+               std::to_string(n) + " cells");
+    }
+  }
+  const char* const base = line.data();
+  const char* const line_end = base + line.size();
+  const char* p = base;
+  std::size_t cell = 0;
+  while (true) {
+    const char* comma = static_cast<const char*>(std::memchr(p, ',', line_end - p));
+    const char* cell_end = comma == nullptr ? line_end : comma;
+    if (cell >= n) {
+      fail(*ctx.path, ctx.line_no, (p - base) + 1,
+           "row has more cells than the header's " + std::to_string(n));
+    }
+    const Role role = layout.roles[cell];
+    if (role != kIgnored) {
+      const char* b = p;
+      const char* e = cell_end;
+      while (b < e && is_blank(*b)) ++b;
+      while (e > b && is_blank(e[-1])) --e;
+      const std::size_t col = (b - base) + 1;
+      if (b == e) fail_cell(ctx, col, static_cast<int>(cell), "empty cell");
+      double v = 0.0;
+      const std::errc ec = parse_double(b, e, &v);
+      if (ec != std::errc()) {
+        const std::string text(b, e);
+        fail_cell(ctx, col, static_cast<int>(cell),
+                  ec == std::errc::result_out_of_range
+                      ? "'" + text + "' is out of the range of a double"
+                      : "'" + text + "' is not a number");
+      }
+      if (!std::isfinite(v)) {
+        fail_cell(ctx, col, static_cast<int>(cell),
+                  "'" + std::string(b, e) + "' is not a finite number");
+      }
+      if ((role == kThetaI || role == kThetaO) && !(v >= 0.0 && v <= 90.0)) {
+        fail_cell(ctx, col, static_cast<int>(cell),
+                  std::string(b, e) + " is outside [0, 90] degrees");
+      }
+      if (role >= kSigma0 && !(v > 0.0)) {
+        fail_cell(ctx, col, static_cast<int>(cell),
+                  "sigma must be > 0, got " + std::string(b, e));
+      }
+      values[role] = v;
+    }
+    ++cell;
+    if (comma == nullptr) break;
+    p = comma + 1;
+  }
+  if (cell < n) {
+    fail(*ctx.path, ctx.line_no, line.size() + 1,
+         "row has " + std::to_string(cell) + " cells, the header has " + std::to_string(n));
+  }
+}
+
+// Skips blank lines and comments (passing them to on_other) up to the header.
+template <typename OnOther>
+bool find_header(LineSource& src, std::string_view* header, OnOther on_other) {
+  std::string_view line;
+  bool newline = false;
+  while (src.next(&line, &newline)) {
+    const LineKind kind = classify(line);
+    if (kind == LineKind::kContent) {
+      *header = line;
+      return true;
+    }
+    on_other(kind, line);
+  }
+  return false;
+}
+
+void append_number(std::string& out, double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+void shrink_if_loose(std::vector<double>& v) {
+  if (v.capacity() > v.size() + v.size() / 4 + 1024) v.shrink_to_fit();
+}
+
+}  // namespace
+
+// -----------------------------------------------------------------------------------------
+
+Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
+  CsvReadReport local;
+  CsvReadReport& rep = report != nullptr ? *report : local;
+  rep = CsvReadReport{};
+  LineSource src(path);
+
+  std::string_view header;
+  const auto on_other = [&](LineKind kind, std::string_view line) {
+    if (kind == LineKind::kComment) {
+      ++rep.comment_lines;
+      rep.comments.push_back(comment_text(line));
+    }
+  };
+  if (!find_header(src, &header, on_other)) {
+    fail(path, std::max<std::size_t>(src.line_number(), 1), 1,
+         src.line_number() == 0 ? "empty file: no header row"
+                                : "no header row (only comments or blank lines)");
+  }
+  const std::size_t header_line = src.line_number();
+  const Layout layout = parse_header(header, path, header_line, /*require_brdf=*/true,
+                                     /*annotating=*/false, &rep);
+
+  Dataset data;
+  data.channels = layout.channels;
+  data.has_sigma = layout.has_sigma;
+  data.source = path;
+  const std::uint64_t data_start = src.bytes_consumed();
+  constexpr std::size_t kRowsBeforeReserve = 1024;
+
+  RowContext ctx{&path, &layout, 0};
+  std::array<double, kValueRoles> values{};
+  std::string_view line;
+  bool newline = false;
+  while (src.next(&line, &newline)) {
+    const LineKind kind = classify(line);
+    if (kind != LineKind::kContent) {
+      on_other(kind, line);
+      continue;
+    }
+    ctx.line_no = src.line_number();
+    parse_row(line, newline, ctx, values.data());
+    for (int ch = 0; ch < layout.channels; ++ch) {
+      if (values[kBrdf0 + ch] < 0.0) ++rep.negative_values;
+    }
+    data.add_sample(values[kThetaI], values[kPhiI], values[kThetaO], values[kPhiO],
+                    &values[kBrdf0], layout.has_sigma ? &values[kSigma0] : nullptr);
+    if (data.size() == kRowsBeforeReserve && src.file_size() > src.bytes_consumed()) {
+      // Reserve for the rest of the file from the mean row length so far, so a large
+      // file does not pay for repeated growth (and its transient double memory).
+      const double row_bytes =
+          static_cast<double>(src.bytes_consumed() - data_start) / kRowsBeforeReserve;
+      const double rest = static_cast<double>(src.file_size() - src.bytes_consumed());
+      const auto expected = static_cast<std::size_t>(rest / row_bytes * 1.02) + 64;
+      data.reserve(data.size() + expected);
+    }
+  }
+  if (data.empty()) fail(path, header_line, 1, "no data rows after the header");
+  rep.data_rows = data.size();
+  for (auto* v : {&data.theta_i, &data.phi_i, &data.theta_o, &data.phi_o, &data.lx, &data.ly,
+                  &data.lz, &data.vx, &data.vy, &data.vz, &data.hx, &data.hy, &data.hz}) {
+    shrink_if_loose(*v);
+  }
+  for (int ch = 0; ch < data.channels; ++ch) {
+    shrink_if_loose(data.brdf[ch]);
+    if (data.has_sigma) shrink_if_loose(data.sigma[ch]);
+  }
+  return data;
+}
+
+void write_samples_csv(const std::string& path, const Dataset& data,
+                       const std::vector<std::string>& comment_lines) {
+  const std::string where = "cannot write samples to '" + path + "': ";
+  if (data.channels != 1 && data.channels != 3) {
+    throw Error(where + "channel count must be 1 or 3, got " + std::to_string(data.channels));
+  }
+  const std::size_t n = data.size();
+  if (data.theta_i.size() != n || data.phi_i.size() != n || data.theta_o.size() != n ||
+      data.phi_o.size() != n) {
+    throw Error(where + "the dataset has no angles for every sample");
+  }
+  // Refuse what the reader would refuse, before anything is written.
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto bad = [&](const std::string& what, double v) {
+      std::string text;
+      append_number(text, v);
+      throw Error(where + "sample " + std::to_string(i) + " has " + what + " = " + text +
+                  ", which a sample file cannot hold");
+    };
+    for (auto [v, name] : {std::pair{data.theta_i[i], "theta_i"},
+                           std::pair{data.theta_o[i], "theta_o"}}) {
+      if (!(v >= 0.0 && v <= 90.0)) bad(name, v);
+    }
+    if (!std::isfinite(data.phi_i[i])) bad("phi_i", data.phi_i[i]);
+    if (!std::isfinite(data.phi_o[i])) bad("phi_o", data.phi_o[i]);
+    for (int ch = 0; ch < data.channels; ++ch) {
+      if (!std::isfinite(data.brdf[ch][i])) bad("brdf", data.brdf[ch][i]);
+      if (data.has_sigma && !(std::isfinite(data.sigma[ch][i]) && data.sigma[ch][i] > 0.0)) {
+        bad("sigma", data.sigma[ch][i]);
+      }
+    }
+  }
+
+  write_file_atomically(path, [&](std::ostream& os) {
+    std::string out;
+    out.reserve(kFlushBytes + 4096);
+    for (const std::string& comment : comment_lines) {
+      std::string_view rest(comment);
+      while (true) {
+        const std::size_t nl = rest.find('\n');
+        std::string_view piece = rest.substr(0, nl);
+        if (!piece.empty() && piece.back() == '\r') piece.remove_suffix(1);
+        out += piece.empty() ? "#" : "# ";
+        out += piece;
+        out += '\n';
+        if (nl == std::string_view::npos) break;
+        rest.remove_prefix(nl + 1);
+      }
+    }
+    out += "theta_i,phi_i,theta_o,phi_o";
+    if (data.channels == 1) {
+      out += data.has_sigma ? ",brdf,sigma\n" : ",brdf\n";
+    } else {
+      out += ",brdf_r,brdf_g,brdf_b";
+      out += data.has_sigma ? ",sigma_r,sigma_g,sigma_b\n" : "\n";
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      append_number(out, data.theta_i[i]);
+      out += ',';
+      append_number(out, data.phi_i[i]);
+      out += ',';
+      append_number(out, data.theta_o[i]);
+      out += ',';
+      append_number(out, data.phi_o[i]);
+      for (int ch = 0; ch < data.channels; ++ch) {
+        out += ',';
+        append_number(out, data.brdf[ch][i]);
+      }
+      if (data.has_sigma) {
+        for (int ch = 0; ch < data.channels; ++ch) {
+          out += ',';
+          append_number(out, data.sigma[ch][i]);
+        }
+      }
+      out += '\n';
+      if (out.size() >= kFlushBytes) {
+        os.write(out.data(), static_cast<std::streamsize>(out.size()));
+        out.clear();
+      }
+    }
+    os.write(out.data(), static_cast<std::streamsize>(out.size()));
+  });
+}
+
+CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::string& out_path,
+                                       const ModelParams& model) {
+  validate(model);
+  CsvAnnotateReport rep;
+  const std::vector<double> x = model.full_vector();
+  write_file_atomically(out_path, [&](std::ostream& os) {
+    LineSource src(in_path);
+    std::string out;
+    out.reserve(kFlushBytes + 4096);
+    const auto flush_if_full = [&] {
+      if (out.size() >= kFlushBytes) {
+        os.write(out.data(), static_cast<std::streamsize>(out.size()));
+        out.clear();
+      }
+    };
+    const auto copy_line = [&](LineKind, std::string_view line) {
+      out += line;
+      out += '\n';
+      flush_if_full();
+    };
+    std::string_view header;
+    if (!find_header(src, &header, copy_line)) {
+      fail(in_path, std::max<std::size_t>(src.line_number(), 1), 1,
+           src.line_number() == 0 ? "empty file: no header row"
+                                  : "no header row (only comments or blank lines)");
+    }
+    const std::size_t header_line = src.line_number();
+    CsvReadReport header_report;
+    const Layout layout = parse_header(header, in_path, header_line, /*require_brdf=*/false,
+                                       /*annotating=*/true, &header_report);
+    rep.warnings = header_report.warnings;
+    out += header;
+    if (model.channels == 1) {
+      out += ",intensity,brdf_model\n";
+    } else {
+      out += ",intensity_r,intensity_g,intensity_b,brdf_model_r,brdf_model_g,brdf_model_b\n";
+    }
+
+    RowContext ctx{&in_path, &layout, 0};
+    std::array<double, kValueRoles> values{};
+    std::array<double, kMaxChannels> in{};
+    std::string_view line;
+    bool newline = false;
+    while (src.next(&line, &newline)) {
+      const LineKind kind = classify(line);
+      if (kind != LineKind::kContent) {
+        copy_line(kind, line);
+        continue;
+      }
+      ctx.line_no = src.line_number();
+      parse_row(line, newline, ctx, values.data());
+      for (int ch = 0; ch < layout.channels; ++ch) {
+        if (values[kBrdf0 + ch] < 0.0) ++rep.negative_values;
+      }
+      const Vec3<double> l = direction_from_degrees(values[kThetaI], values[kPhiI]);
+      const Vec3<double> v = direction_from_degrees(values[kThetaO], values[kPhiO]);
+      model_intensity(model.lobe, model.channels, x.data(), l, v, in.data());
+      // At theta_i = 90 cos theta_i is 0 (6e-17 in floating point): no model BRDF.
+      const bool brdf_defined = values[kThetaI] < 90.0;
+      if (!brdf_defined) ++rep.undefined_brdf_rows;
+      out += line;
+      for (int ch = 0; ch < model.channels; ++ch) {
+        out += ',';
+        append_number(out, in[ch]);
+      }
+      for (int ch = 0; ch < model.channels; ++ch) {
+        out += ',';
+        if (brdf_defined) append_number(out, brdf_from_intensity(in[ch], l.z()));
+      }
+      out += '\n';
+      ++rep.data_rows;
+      flush_if_full();
+    }
+    if (rep.data_rows == 0) fail(in_path, header_line, 1, "no data rows after the header");
+    os.write(out.data(), static_cast<std::streamsize>(out.size()));
+  });
+  return rep;
+}
+
+}  // namespace anisofit
