@@ -1,12 +1,183 @@
-// Placeholder registration; the real command replaces this file.
+// anisofit eval: the model's intensity and BRDF at one geometry, or at every row of a
+// sample file (written back with the model's columns added).
+//
+//   anisofit eval --model takagi --param a=1 --param b=5 --param c=40
+//       --theta-i 30 --phi-i 0 --theta-o 30 --phi-o 180 [--json]
+//   anisofit eval --model ohira --param p=0.1 ... --samples IN.csv --out OUT.csv
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
 #include "app/commands.h"
 #include "brdf/error.h"
+#include "brdf/frame.h"
+#include "brdf/model.h"
+#include "brdf/params.h"
+#include "brdf/units.h"
+#include "io/csv.h"
+#include "io/json_util.h"
 
 namespace anisofit::app {
+namespace {
+
+struct EvalOptions {
+  std::string model;
+  std::vector<std::string> params;
+  std::optional<double> theta_i, phi_i, theta_o, phi_o;
+  bool json = false;
+  std::string samples;
+  std::string out;
+};
+
+std::string number(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+void warn(const std::string& message) { std::cerr << "anisofit: warning: " << message << "\n"; }
+
+double require_angle(const std::optional<double>& value, const char* flag, bool polar) {
+  if (!value) {
+    throw Error(std::string(flag) + " is required (or give --samples FILE --out FILE)");
+  }
+  if (!std::isfinite(*value)) throw Error(std::string(flag) + " must be finite");
+  if (polar && !(*value >= 0.0 && *value <= 90.0)) {
+    throw Error(std::string(flag) + " must be in [0, 90] degrees, got " + number(*value));
+  }
+  return *value;
+}
+
+std::string params_text(const ModelParams& p) {
+  std::string text;
+  for (const ParamSpec& spec : param_table(p.lobe)) {
+    text += (text.empty() ? "" : " ") + std::string(spec.name) + "=";
+    const int n = spec.per_channel ? p.channels : 1;
+    for (int ch = 0; ch < n; ++ch) text += (ch ? "," : "") + number(p.get(spec.name, ch));
+    if (!spec.unit.empty()) text += " " + std::string(spec.unit);
+  }
+  return text;
+}
+
+std::string channels_text(const std::array<double, kMaxChannels>& v, int channels) {
+  std::string text;
+  for (int ch = 0; ch < channels; ++ch) text += (ch ? " " : "") + number(v[ch]);
+  return channels == 3 ? text + " (r g b)" : text;
+}
+
+void eval_point(const EvalOptions& o, const ModelParams& params,
+                const std::vector<std::string>& warnings_in) {
+  std::vector<std::string> warnings = warnings_in;
+  const double ti = require_angle(o.theta_i, "--theta-i", true);
+  const double pi = require_angle(o.phi_i, "--phi-i", false);
+  const double to = require_angle(o.theta_o, "--theta-o", true);
+  const double po = require_angle(o.phi_o, "--phi-o", false);
+  const Vec3<double> l = direction_from_degrees(ti, pi);
+  const Vec3<double> v = direction_from_degrees(to, po);
+  const std::array<double, kMaxChannels> in = intensity(params, l, v);
+  const double lobe = lobe_value(params.lobe, l, v, half_vector(l, v), params.s1, params.s2,
+                                 params.s3, std::cos(params.psi), std::sin(params.psi));
+  // cos(90 deg) is 6e-17 in floating point, not 0: decide on the angle itself.
+  const bool brdf_defined = ti < 90.0;
+  std::array<double, kMaxChannels> brdf{};
+  for (int ch = 0; ch < params.channels; ++ch) brdf[ch] = brdf_from_intensity(in[ch], l.z());
+  const std::string undefined_why =
+      "brdf is undefined at theta_i = 90 deg: brdf = intensity / cos theta_i and cos theta_i = 0";
+  if (!brdf_defined) warnings.push_back(undefined_why);
+
+  if (o.json) {
+    Json out = Json::object();
+    out["intensity"] = channel_values_to_json(in, params.channels);
+    out["brdf"] = brdf_defined ? channel_values_to_json(brdf, params.channels) : Json(nullptr);
+    out["lobe"] = lobe;
+    out["warnings"] = warnings;
+    std::cout << out.dump() << "\n";
+    return;
+  }
+  std::cout << "model      " << lobe_name(params.lobe) << ": " << params_text(params) << "\n"
+            << "light      theta_i " << number(ti) << " deg, phi_i " << number(pi) << " deg\n"
+            << "view       theta_o " << number(to) << " deg, phi_o " << number(po) << " deg\n"
+            << "lobe       " << number(lobe) << "\n"
+            << "intensity  " << channels_text(in, params.channels) << "\n";
+  if (brdf_defined) {
+    std::cout << "brdf       " << channels_text(brdf, params.channels) << " 1/sr\n";
+  } else {
+    std::cout << "brdf       undefined (theta_i = 90 deg: brdf = intensity / cos theta_i, and "
+                 "cos theta_i = 0)\n";
+  }
+}
+
+void eval_samples(const EvalOptions& o, const ModelParams& params,
+                  const std::vector<std::string>& warnings) {
+  if (o.out.empty()) throw Error("--samples needs --out FILE for the annotated samples");
+  const CsvAnnotateReport rep = annotate_samples_csv(o.samples, o.out, params);
+  for (const std::string& w : rep.warnings) warn(w);
+  if (rep.negative_values > 0) {
+    warn(o.samples + ": " + std::to_string(rep.negative_values) +
+         " negative BRDF values (kept as measured)");
+  }
+  if (rep.undefined_brdf_rows > 0) {
+    warn(std::to_string(rep.undefined_brdf_rows) +
+         " rows at theta_i = 90 deg: the model BRDF is undefined there, its cells are empty");
+  }
+  if (o.json) {
+    Json out = Json::object();
+    out["samples"] = o.samples;
+    out["out"] = o.out;
+    out["rows"] = rep.data_rows;
+    out["undefined_brdf_rows"] = rep.undefined_brdf_rows;
+    std::vector<std::string> all = warnings;
+    all.insert(all.end(), rep.warnings.begin(), rep.warnings.end());
+    out["warnings"] = all;
+    std::cout << out.dump() << "\n";
+  } else {
+    std::cout << "wrote " << rep.data_rows << " rows of " << o.samples << " with the "
+              << lobe_name(params.lobe) << " model's values to " << o.out << "\n";
+  }
+}
+
+}  // namespace
 
 void register_eval(CLI::App& root) {
-  auto* cmd = root.add_subcommand("eval", "(not built yet)");
-  cmd->callback([] { throw Error("'eval' is not built yet"); });
+  auto o = std::make_shared<EvalOptions>();
+  auto* cmd = root.add_subcommand(
+      "eval", "Evaluate a model: intensity and BRDF at one geometry, or at every sample of a file");
+  cmd->add_option("--model", o->model, "takagi or ohira")->required();
+  cmd->add_option("--param", o->params,
+                  "name=value (repeatable); takagi: a b c ks kd ka psi, ohira: p q r ks kd ka "
+                  "psi; psi in degrees; ks, kd, ka take 1 or 3 (r,g,b) values")
+      ->expected(1)
+      ->take_all();
+  cmd->add_option("--theta-i", o->theta_i, "light polar angle, degrees [0, 90]");
+  cmd->add_option("--phi-i", o->phi_i, "light azimuth, degrees (0 along the scratches)");
+  cmd->add_option("--theta-o", o->theta_o, "view polar angle, degrees [0, 90]");
+  cmd->add_option("--phi-o", o->phi_o, "view azimuth, degrees");
+  cmd->add_flag("--json", o->json, "print JSON on stdout");
+  cmd->add_option("--samples", o->samples, "sample file (CSV) to evaluate at every row");
+  cmd->add_option("--out", o->out, "with --samples: where to write the annotated samples");
+  cmd->callback([o] {
+    const Lobe lobe = lobe_from_name(o->model);
+    const ModelParams params = params_from_assignments(lobe, o->params);
+    const std::vector<std::string> warnings = domain_warnings(params);
+    for (const std::string& w : warnings) warn(w);
+    if (!o->samples.empty()) {
+      if (o->theta_i || o->phi_i || o->theta_o || o->phi_o) {
+        throw Error("--samples takes the angles from the file: drop --theta-i/--phi-i/"
+                    "--theta-o/--phi-o");
+      }
+      eval_samples(*o, params, warnings);
+    } else {
+      if (!o->out.empty()) throw Error("--out needs --samples FILE");
+      eval_point(*o, params, warnings);
+    }
+  });
 }
 
 }  // namespace anisofit::app

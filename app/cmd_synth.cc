@@ -1,12 +1,239 @@
-// Placeholder registration; the real command replaces this file.
+// anisofit synth: synthetic samples of a model under a measurement design and a noise model,
+// with a JSON manifest beside them (FILE.csv -> FILE.json) that records the true
+// parameters, their gauge-invariant quantities, the design, the noise, the seed and the
+// command line (as given, so a manifest regenerated from the same directory is identical).
+//
+//   anisofit synth --model takagi --param a=0.05 --param b=0.25 --param c=1
+//       --design planes --grazing 100 --noise-rel 0.01 --seed 1 --out brushed.csv
+#include <algorithm>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
 #include "app/commands.h"
 #include "brdf/error.h"
+#include "brdf/params.h"
+#include "fit/synthetic.h"
+#include "io/atomic_file.h"
+#include "io/csv.h"
+#include "io/json_util.h"
 
 namespace anisofit::app {
+namespace {
+
+struct SynthOptions {
+  std::string model;
+  std::vector<std::string> params;
+  std::string design = "grid";
+  Design d;
+  std::string plane_phi_i;  // comma-separated list
+  Noise noise;
+  std::string outlier_mode = "multiply";
+  std::uint64_t seed = 0;
+  std::string out;
+  bool json = false;
+};
+
+void warn(const std::string& message) { std::cerr << "anisofit: warning: " << message << "\n"; }
+
+// A word as a POSIX shell reads it back.
+std::string shell_quote(const std::string& word) {
+  const bool plain =
+      !word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUV"
+                                              "WXYZ0123456789_-+=.,/:@%") == std::string::npos;
+  if (plain) return word;
+  std::string quoted = "'";
+  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+// The command line as parsed: every option with its value as given, in the order given
+// ("--name=value" comes back as "--name value").
+std::string command_line(const CLI::App& cmd) {
+  std::string line = "anisofit " + cmd.get_name();
+  std::map<const CLI::Option*, std::size_t> used;
+  for (const CLI::Option* opt : cmd.parse_order()) {
+    const std::size_t k = used[opt]++;
+    line += " " + opt->get_name();
+    if (opt->get_expected_min() == 0) {  // a flag
+      continue;
+    }
+    if (k < opt->results().size()) line += " " + shell_quote(opt->results()[k]);
+  }
+  return line;
+}
+
+std::vector<double> parse_angle_list(const std::string& text, const char* flag) {
+  std::vector<double> out;
+  std::size_t pos = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', pos);
+    const std::string item = text.substr(pos, comma - pos);
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (item.empty() || used != item.size()) {
+      throw Error(std::string(flag) + ": '" + item + "' is not a number (expected e.g. 0,45,90)");
+    }
+    out.push_back(v);
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  return out;
+}
+
+// FILE.csv -> FILE.json; FILE -> FILE.json.
+std::string manifest_path(const std::string& out) {
+  std::filesystem::path p(out);
+  if (p.extension() == ".json") {
+    throw Error("--out " + out + ": the samples need a name whose manifest (.json) differs");
+  }
+  p.replace_extension(".json");
+  return p.string();
+}
+
+void run(const CLI::App& cmd, SynthOptions& o) {
+  const Lobe lobe = lobe_from_name(o.model);
+  const ModelParams params = params_from_assignments(lobe, o.params);
+  for (const std::string& w : domain_warnings(params)) warn(w);
+
+  o.d.kind = design_kind_from_name(o.design);
+  // Options that the chosen design does not use are refused rather than ignored.
+  const std::map<std::string, std::vector<DesignKind>> applies = {
+      {"--theta-step", {DesignKind::kGrid, DesignKind::kPlanes}},
+      {"--phi-step", {DesignKind::kGrid}},
+      {"--theta-max", {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kRandom}},
+      {"--scan-step", {DesignKind::kPlanes}},
+      {"--phi-i", {DesignKind::kPlanes}},
+      {"--count", {DesignKind::kRandom}},
+  };
+  for (const auto& [flag, kinds] : applies) {
+    if (cmd.count(flag) == 0) continue;
+    if (std::find(kinds.begin(), kinds.end(), o.d.kind) == kinds.end()) {
+      throw Error(flag + " does not apply to --design " + o.design);
+    }
+  }
+  if (!o.plane_phi_i.empty()) o.d.plane_phi_i = parse_angle_list(o.plane_phi_i, "--phi-i");
+  o.noise.outlier_mode = outlier_mode_from_name(o.outlier_mode);
+  if (cmd.count("--outlier-mode") + cmd.count("--outlier-factor") > 0 &&
+      o.noise.outlier_fraction == 0.0) {
+    throw Error("--outlier-mode and --outlier-factor need --outliers FRACTION");
+  }
+
+  SynthesisLog log;
+  const Dataset data = synthesize(params, o.d, o.noise, o.seed, &log);
+
+  const std::string manifest_file = manifest_path(o.out);
+  const std::string command = command_line(cmd);
+  Json manifest = Json::object();
+  manifest["format"] = "anisofit synthetic dataset 1";
+  manifest["samples_file"] = std::filesystem::path(o.out).filename().string();
+  manifest["sample_count"] = data.size();
+  manifest["channels"] = data.channels;
+  manifest["true_model"] = model_to_json(params);
+  manifest["design"] = design_to_json(o.d);
+  manifest["noise"] = noise_to_json(o.noise);
+  manifest["seed"] = o.seed;
+  manifest["outlier_rows"] = log.outlier_rows;
+  manifest["negative_values"] = log.negative_values;
+  manifest["command"] = command;
+
+  // Both files are complete before either is renamed into place.
+  AtomicPath manifest_out(manifest_file);
+  {
+    std::ofstream os(manifest_out.temp_path(), std::ios::binary | std::ios::trunc);
+    os << manifest.dump(2) << "\n";
+    os.flush();
+    if (!os) throw Error("cannot write '" + manifest_file + "'");
+  }
+  write_samples_csv(o.out, data,
+                    {"anisofit synthetic samples; true parameters, design and noise in " +
+                         std::filesystem::path(manifest_file).filename().string(),
+                     command});
+  manifest_out.commit();
+
+  if (log.negative_values > 0) {
+    warn(std::to_string(log.negative_values) +
+         " BRDF values are negative after noise (kept, as a measurement would)");
+  }
+  if (o.json) {
+    Json out = Json::object();
+    out["samples"] = o.out;
+    out["manifest"] = manifest_file;
+    out["sample_count"] = data.size();
+    std::cout << out.dump() << "\n";
+  } else {
+    std::cout << "wrote " << data.size() << " samples to " << o.out << " and the manifest to "
+              << manifest_file << "\n";
+  }
+}
+
+}  // namespace
 
 void register_synth(CLI::App& root) {
-  auto* cmd = root.add_subcommand("synth", "(not built yet)");
-  cmd->callback([] { throw Error("'synth' is not built yet"); });
+  auto o = std::make_shared<SynthOptions>();
+  auto* cmd = root.add_subcommand(
+      "synth", "Synthetic samples of a model under a measurement design and noise, with a "
+               "manifest (FILE.json) of the truth");
+  cmd->add_option("--model", o->model, "takagi or ohira")->required();
+  cmd->add_option("--param", o->params,
+                  "name=value (repeatable); takagi: a b c ks kd ka psi, ohira: p q r ks kd ka "
+                  "psi; psi in degrees; ks, kd, ka take 1 or 3 (r,g,b) values")
+      ->expected(1)
+      ->take_all();
+  cmd->add_option("--design", o->design, "grid, planes, utia or random")->required();
+  cmd->add_option("--theta-step", o->d.theta_step,
+                  "grid: light and view polar step; planes: incidence step (deg)")
+      ->capture_default_str();
+  cmd->add_option("--phi-step", o->d.phi_step, "grid: azimuth step (deg)")
+      ->capture_default_str();
+  cmd->add_option("--theta-max", o->d.theta_max, "grid, planes, random: largest polar angle (deg)")
+      ->capture_default_str();
+  cmd->add_option("--scan-step", o->d.scan_step, "planes: view polar step along each scan (deg)")
+      ->capture_default_str();
+  cmd->add_option("--phi-i", o->plane_phi_i,
+                  "planes: light azimuths, comma-separated (deg; default 0,45,90)");
+  cmd->add_option("--count", o->d.count, "random: number of samples")->capture_default_str();
+  cmd->add_option("--retro-cone", o->d.retro_cone,
+                  "drop samples whose view is within this angle of the light (deg)")
+      ->capture_default_str();
+  cmd->add_option("--grazing", o->d.grazing,
+                  "add N same-side grazing samples (theta_i, theta_o in [70, 89.9], "
+                  "|phi_o - phi_i| <= 60)")
+      ->capture_default_str();
+  cmd->add_option("--theta-ceiling", o->d.theta_ceiling,
+                  "largest polar angle of any sample, < 90 (deg)")
+      ->capture_default_str();
+  cmd->add_option("--noise-rel", o->noise.relative, "relative Gaussian noise: sigma = REL * f");
+  cmd->add_option("--noise-floor", o->noise.floor, "additive noise: sigma = FLOOR (1/sr)");
+  cmd->add_option("--noise-photon", o->noise.photon_gain,
+                  "photon-count noise: variance = GAIN * f, GAIN the BRDF of one count (1/sr)");
+  cmd->add_option("--outliers", o->noise.outlier_fraction,
+                  "fraction of samples made outliers");
+  cmd->add_option("--outlier-mode", o->outlier_mode,
+                  "multiply (value * factor) or replace (uniform in [0, max true value])")
+      ->capture_default_str();
+  cmd->add_option("--outlier-factor", o->noise.outlier_factor, "multiply mode: the factor")
+      ->capture_default_str();
+  cmd->add_flag("--write-sigma", o->noise.record_sigma,
+                "record each sample's noise standard deviation (sigma columns)");
+  cmd->add_option("--seed", o->seed, "seed of the random streams (design and noise)")
+      ->required();
+  cmd->add_option("--out", o->out, "samples file to write (the manifest goes beside it, .json)")
+      ->required();
+  cmd->add_flag("--json", o->json, "print a JSON summary on stdout");
+  cmd->callback([cmd, o] { run(*cmd, *o); });
 }
 
 }  // namespace anisofit::app
