@@ -1,12 +1,76 @@
-// Placeholder registration; the real command replaces this file.
+// anisofit fit DATA.csv --model ... : fit one member of the model family to a sample file.
+#include <chrono>
+#include <iostream>
+
 #include "app/commands.h"
 #include "brdf/error.h"
+#include "fit/solver.h"
+#include "io/atomic_file.h"
+#include "io/csv.h"
+#include "io/fit_json.h"
 
 namespace anisofit::app {
 
 void register_fit(CLI::App& root) {
-  auto* cmd = root.add_subcommand("fit", "(not built yet)");
-  cmd->callback([] { throw Error("'fit' is not built yet"); });
+  auto* cmd = root.add_subcommand(
+      "fit", "Fit a model (takagi, ohira, takagi-iso, lambert) to a sample file; no initial "
+             "guess needed");
+  struct Args {
+    std::string data, model = "takagi", gauge, residual = "linear", loss = "none", json;
+    std::vector<std::string> free, init;
+    int starts = 4, threads = 0;
+    bool outside_domain = false;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("data", args->data, "sample file (CSV, see docs/sample-format.md)")->required();
+  cmd->add_option("--model", args->model, "takagi | ohira | takagi-iso | lambert")
+      ->capture_default_str();
+  cmd->add_option("--free", args->free, "also fit psi (scratch angle) or ka (ambient)");
+  cmd->add_option("--gauge", args->gauge,
+                  "hold c=V (r=V for ohira; default c=1 / r=1) or ks=V");
+  cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
+  cmd->add_option("--loss", args->loss, "none | huber:S | cauchy:S (S in residual units)")
+      ->capture_default_str();
+  cmd->add_option("--starts", args->starts, "grid starts polished by Ceres")->capture_default_str();
+  cmd->add_option("--init", args->init, "start from name=value instead of the grid (psi in deg)");
+  cmd->add_option("--threads", args->threads, "threads (0: all)")->capture_default_str();
+  cmd->add_flag("--outside-paper-domain", args->outside_domain,
+                "drop the paper's domain bounds (a <= b <= c; p, q < r), keep positivity");
+  cmd->add_option("--json", args->json, "write the result as JSON to this file ('-': stdout)");
+  cmd->callback([args] {
+    FitOptions options;
+    options.model = member_from_name(args->model);
+    for (const std::string& f : args->free) apply_free(f, options.model, &options);
+    if (!args->gauge.empty()) options.gauge = parse_gauge(args->gauge, options.model);
+    options.residual = parse_residual_space(args->residual);
+    options.loss = parse_loss(args->loss);
+    for (const std::string& i : args->init) apply_init(i, options.model, &options);
+    options.starts = args->starts;
+    options.threads = args->threads;
+    options.paper_domain = !args->outside_domain;
+
+    const auto t0 = std::chrono::steady_clock::now();
+    CsvReadReport report;
+    const Dataset data = read_samples_csv(args->data, &report);
+    const double load_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const std::string& w : report.warnings) std::cerr << "warning: " << w << "\n";
+
+    const FitResult result = fit(data, options);
+    nlohmann::json j = fit_result_json(result);
+    j["data"] = args->data;
+    j["load_seconds"] = load_seconds;
+    if (args->json == "-") {
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
+    std::cout << "data " << args->data << " (loaded in " << load_seconds << " s)\n"
+              << fit_result_summary(result);
+    if (!args->json.empty()) {
+      write_file_atomically(args->json, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+      std::cout << "wrote " << args->json << "\n";
+    }
+  });
 }
 
 }  // namespace anisofit::app

@@ -1,0 +1,134 @@
+#include "io/fit_json.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace anisofit {
+namespace {
+
+nlohmann::json number(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  return v;
+}
+
+nlohmann::json values_json(const std::vector<double>& v) {
+  if (v.size() == 1) return number(v[0]);
+  nlohmann::json a = nlohmann::json::array();
+  for (double x : v) a.push_back(number(x));
+  return a;
+}
+
+nlohmann::json named_json(const std::vector<NamedValue>& list) {
+  nlohmann::json o = nlohmann::json::object();
+  for (const NamedValue& nv : list) o[nv.name] = values_json(nv.values);
+  return o;
+}
+
+std::string num(double v) {
+  if (std::isnan(v)) return "unknown";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+}  // namespace
+
+nlohmann::json fit_result_json(const FitResult& r) {
+  nlohmann::json j;
+  j["model"] = std::string(member_name(r.model));
+  j["gauge"] = r.gauge;
+  j["params"] = named_json(r.values);
+  j["stderr"] = named_json(r.stderrs);
+  j["invariants"] = named_json(r.invariants);
+  j["invariants_stderr"] = named_json(r.invariant_stderrs);
+  j["rmse"] = number(r.rmse);
+  nlohmann::json by = nlohmann::json::object(), rel = nlohmann::json::object(),
+                 counts = nlohmann::json::object();
+  for (Region region : kRegions) {
+    const RegionError& e = r.by_region[static_cast<int>(region)];
+    const std::string name(region_name(region));
+    by[name] = e.count ? number(e.rmse) : nlohmann::json(nullptr);
+    rel[name] = e.count ? number(e.relative_error) : nlohmann::json(nullptr);
+    counts[name] = e.count;
+  }
+  j["rmse_by_region"] = by;
+  j["relative_error_by_region"] = rel;
+  j["n_by_region"] = counts;
+  j["cost"] = number(r.cost);
+  j["aic"] = number(r.aic);
+  j["bic"] = number(r.bic);
+  j["n_samples"] = r.n_samples;
+  j["n_residuals"] = r.n_residuals;
+  j["n_free"] = r.n_free;
+  j["iterations"] = r.iterations;
+  j["starts"] = r.starts_tried;
+  j["seconds"] = r.seconds;
+  j["converged"] = r.converged;
+  j["termination"] = r.termination;
+  j["residual"] = r.residual;
+  j["loss"] = r.loss;
+  j["free"] = r.free_names;
+  nlohmann::json corr = nlohmann::json::array();
+  for (const auto& row : r.correlation) {
+    nlohmann::json jr = nlohmann::json::array();
+    for (double v : row) jr.push_back(number(v));
+    corr.push_back(jr);
+  }
+  j["correlation"] = corr;
+  j["covariance"] = r.covariance_kind;
+  j["rank_deficient"] = r.rank_deficient;
+  j["active_bounds"] = r.active_bounds;
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+std::string fit_result_summary(const FitResult& r) {
+  std::ostringstream os;
+  os << "model " << member_name(r.model) << " (gauge " << r.gauge << ", residual " << r.residual
+     << ", loss " << r.loss << ")\n";
+  os << "  " << r.n_samples << " samples, " << r.n_free << " free parameters, " << r.starts_tried
+     << " start(s), " << r.iterations << " iterations, " << num(r.seconds) << " s, "
+     << (r.converged ? "converged" : "NOT converged") << " (" << r.termination << ")\n";
+  os << "parameters (+- standard error):\n";
+  for (const NamedValue& v : r.values) {
+    const NamedValue* e = nullptr;
+    for (const NamedValue& s : r.stderrs) {
+      if (s.name == v.name) e = &s;
+    }
+    os << "  " << v.name << (v.name == "psi" ? " (deg)" : "") << " =";
+    for (std::size_t c = 0; c < v.values.size(); ++c) {
+      os << " " << num(v.values[c]);
+      if (e != nullptr) os << " +- " << num(e->values[c]);
+    }
+    if (e == nullptr) os << "  (held)";
+    os << "\n";
+  }
+  if (!r.invariants.empty()) {
+    os << "gauge-invariant:";
+    for (std::size_t i = 0; i < r.invariants.size(); ++i) {
+      os << "  " << r.invariants[i].name << " =";
+      for (std::size_t c = 0; c < r.invariants[i].values.size(); ++c) {
+        os << " " << num(r.invariants[i].values[c]) << " +- "
+           << num(r.invariant_stderrs[i].values[c]);
+      }
+    }
+    os << "\n";
+  }
+  os << "standard errors: " << r.covariance_kind << "\n";
+  os << "rmse " << num(r.rmse) << " (intensity units); by region:";
+  for (Region region : kRegions) {
+    const RegionError& e = r.by_region[static_cast<int>(region)];
+    os << "  " << region_name(region) << " ";
+    if (e.count == 0) {
+      os << "(none)";
+    } else {
+      os << num(e.rmse) << " [rel " << num(e.relative_error) << ", n " << e.count << "]";
+    }
+  }
+  os << "\ncost " << num(r.cost) << ", AIC " << num(r.aic) << ", BIC " << num(r.bic) << "\n";
+  for (const std::string& w : r.warnings) os << "warning: " << w << "\n";
+  return os.str();
+}
+
+}  // namespace anisofit

@@ -1,0 +1,22 @@
+// JSON form of a FitResult (the `fit --json` file and the entries of report.json).
+//
+// Top-level keys: model, gauge, params, stderr, invariants, rmse, rmse_by_region, cost, aic,
+// bic, n_samples, iterations, seconds, converged, warnings; and also invariants_stderr,
+// relative_error_by_region, n_by_region, free, correlation, covariance, rank_deficient,
+// residual, loss, n_residuals, n_free, starts, termination, active_bounds.
+// params/stderr map MODELS.md names (psi in degrees) to a number, or [r, g, b] for
+// per-channel parameters of an RGB fit. Unknown values (not identifiable) are null.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "fit/result.h"
+
+namespace anisofit {
+
+nlohmann::json fit_result_json(const FitResult& result);
+
+// The readable summary printed by `anisofit fit`.
+std::string fit_result_summary(const FitResult& result);
+
+}  // namespace anisofit
