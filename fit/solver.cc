@@ -507,14 +507,24 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
   }
   // Rank: eigenvalues of J^T J in correlation scaling (unit-free).
   {
-    Eigen::VectorXd dscale(k);
+    // A parameter the data does not feel: the change of the residuals for a relative change
+    // of the parameter (|column| * max(|y|, 0.01)) is negligible against the largest one.
+    Eigen::VectorXd dscale(k), sensitivity(k);
+    for (int j = 0; j < k; ++j) {
+      sensitivity[j] = std::sqrt(std::max(acc.jtj(j, j), 0.0)) * std::max(std::fabs(y[j]), 0.01);
+    }
+    std::vector<bool> unfelt(k, false);
     bool zero_column = false;
     for (int j = 0; j < k; ++j) {
       const double dj = acc.jtj(j, j);
-      zero_column |= !(dj > 0.0);
-      dscale[j] = dj > 0.0 ? 1.0 / std::sqrt(dj) : 0.0;
+      unfelt[j] = !(sensitivity[j] > 1e-9 * sensitivity.maxCoeff());
+      zero_column |= unfelt[j];
+      dscale[j] = !unfelt[j] ? 1.0 / std::sqrt(dj) : 0.0;
     }
-    const Eigen::MatrixXd scaled = dscale.asDiagonal() * acc.jtj * dscale.asDiagonal();
+    Eigen::MatrixXd scaled = dscale.asDiagonal() * acc.jtj * dscale.asDiagonal();
+    for (int j = 0; j < k; ++j) {
+      if (unfelt[j]) scaled(j, j) = 1.0;  // judged above; keep it out of the collinearity test
+    }
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scaled);
     const double ratio = es.eigenvalues()[0] / std::max(es.eigenvalues()[k - 1], 1e-300);
     if (zero_column || ratio < 1e-10) {
@@ -522,7 +532,7 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
       std::string involved;
       const Eigen::VectorXd v = es.eigenvectors().col(0);
       for (int j = 0; j < k; ++j) {
-        if (std::fabs(v[j]) > 0.2 || acc.jtj(j, j) <= 0.0) {
+        if ((ratio < 1e-10 && std::fabs(v[j]) > 0.2) || unfelt[j]) {
           involved += (involved.empty() ? "" : ", ") + p.names[j];
         }
       }
@@ -531,7 +541,7 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
           " separately (smallest/largest eigenvalue of the scaled normal matrix " + fmt(ratio, 3) +
           "); their standard errors are reported as unknown");
       for (int j = 0; j < k; ++j) {
-        if (std::fabs(v[j]) > 0.2 || acc.jtj(j, j) <= 0.0) {
+        if ((ratio < 1e-10 && std::fabs(v[j]) > 0.2) || unfelt[j]) {
           cov_y.row(j).setConstant(std::numeric_limits<double>::quiet_NaN());
           cov_y.col(j).setConstant(std::numeric_limits<double>::quiet_NaN());
         }
