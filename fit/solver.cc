@@ -697,27 +697,28 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
                               fmt(bound) + why);
   }
   if (member_has_lobe(options.model)) {
-    // Samples where the fitted lobe is above half its peak (2 s3) carry the shape.
+    // The samples that carry the lobe's shape are those on its shoulder, between 20 % and
+    // 80 % of its peak 2 s3: samples at the very peak only tell its height, samples far
+    // outside only its tails.
     const ModelParams& mp = result.params;
     const double cp = std::cos(mp.psi), sp = std::sin(mp.psi);
-    std::size_t in_lobe = 0;
+    std::size_t shoulder = 0;
     for (std::size_t i = 0; i < data.size(); ++i) {
       if (rd.weight[0][i] == 0.0) continue;
-      if (lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1, mp.s2, mp.s3, cp, sp) >=
-          mp.s3) {
-        ++in_lobe;
-      }
+      const double lobe = lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1,
+                                     mp.s2, mp.s3, cp, sp);
+      if (lobe >= 0.4 * mp.s3 && lobe <= 1.6 * mp.s3) ++shoulder;
     }
     const std::size_t needed = std::max<std::size_t>(10, 2 * k);
-    if (in_lobe < needed) {
+    if (shoulder < needed) {
       const bool ohira = options.model == FamilyMember::kOhira;
       result.warnings.push_back(
-          "the lobe is narrower than the sampling: only " + std::to_string(in_lobe) +
-          " samples lie where the fitted lobe is above half its peak (half-widths about " +
+          "the lobe is narrower than the sampling: only " + std::to_string(shoulder) +
+          " samples lie on the fitted lobe's shoulder (20-80 % of its peak; half-widths about " +
           fmt(std::atan(mp.s1 / mp.s3) * kRadToDeg, 3) + " and " +
           fmt(std::atan(mp.s2 / mp.s3) * kRadToDeg, 3) + " deg " +
           (ohira ? "around the mirror direction" : "in the half vector") +
-          "), so the lobe shape is not reliably determined; sample more finely near the "
+          "), so the lobe's width is not reliably determined; sample more finely near the "
           "specular peak");
     }
   }

@@ -91,6 +91,8 @@ TEST(FitGauge, RankDeficiencyIsReported) {
   EXPECT_TRUE(r.rank_deficient);
   EXPECT_TRUE(any_warning_contains(r, "rank deficient")) << ::testing::PrintToString(r.warnings);
   EXPECT_TRUE(any_warning_contains(r, "b/c"));
+  // No sample lies on the lobe's shoulder, and the user is told so in words.
+  EXPECT_TRUE(any_warning_contains(r, "narrower than the sampling"));
   // ks*c and kd are still determined by the data (2 ks c + kd cos theta_i).
   EXPECT_NEAR(r.params.ks[0] * r.params.s3, 1.0, 1e-6);
   EXPECT_NEAR(r.params.kd[0], 0.3, 1e-6);

@@ -167,3 +167,83 @@ TEST(FitRecovery, UserInitAndLogResidual) {
 
 }  // namespace
 }  // namespace anisofit
+
+namespace anisofit {
+namespace {
+
+// Property: on the coarse UTIA-style grid (15 degree polar steps) a narrow lobe can fall
+// between samples; then the fit must either still recover the truth or say, in a warning,
+// that the lobe is narrower than the sampling. Never a silent wrong answer.
+TEST(FitRecovery, CoarseGridRecoversOrWarns) {
+  Design design;
+  design.kind = DesignKind::kUtia;
+  std::mt19937_64 rng(13);
+  int recovered = 0, warned = 0, silent_misses = 0;
+  for (int draw = 0; draw < 20; ++draw) {
+    const ModelParams truth = testing::random_truth(rng, Lobe::kTakagi, false);
+    const Dataset data = synthesize(truth, design, Noise{}, 40 + draw);
+    FitOptions options;
+    options.model = FamilyMember::kTakagi;
+    const FitResult r = fit(data, options);
+    const bool ok = testing::invariant_errors(r.params, truth).max_shape() <= 1e-6;
+    bool warning = false;
+    for (const std::string& w : r.warnings) warning |= w.find("narrower than the sampling") != std::string::npos;
+    recovered += ok;
+    warned += warning;
+    if (!ok && !warning) {
+      ++silent_misses;
+      std::printf("silent miss: truth %s fit %s\n", testing::describe(truth).c_str(),
+                  testing::describe(r.params).c_str());
+    }
+  }
+  std::printf("utia grid: %d of 20 recovered, %d warned of a lobe narrower than the sampling\n",
+              recovered, warned);
+  EXPECT_EQ(silent_misses, 0);
+}
+
+}  // namespace
+}  // namespace anisofit
+
+namespace anisofit {
+namespace {
+
+// Property: the same with 1 % noise and narrow lobes (a/c in [0.02, 0.1]): either the
+// gauge-invariant quantities lie within 4 reported standard errors of the truth, or the
+// fit warns that the lobe is narrower than the sampling.
+TEST(FitRecovery, CoarseGridNoisyNarrowLobesRecoverOrWarn) {
+  Design design;
+  design.kind = DesignKind::kUtia;
+  Noise noise;
+  noise.relative = 0.01;
+  noise.record_sigma = true;
+  std::mt19937_64 rng(14);
+  int warned = 0, silent_misses = 0;
+  for (int draw = 0; draw < 20; ++draw) {
+    ModelParams truth = testing::random_truth(rng, Lobe::kTakagi, false);
+    truth.s1 = testing::log_uniform(rng, 0.02, 0.1);
+    truth.s2 = testing::log_uniform(rng, truth.s1, 0.15);
+    const Dataset data = synthesize(truth, design, noise, 60 + draw);
+    FitOptions options;
+    options.model = FamilyMember::kTakagi;
+    const FitResult r = fit(data, options);
+    const double truths[] = {truth.s1 / truth.s3, truth.s2 / truth.s3, truth.ks[0] * truth.s3};
+    bool within = true;
+    for (int q = 0; q < 3; ++q) {
+      const double v = r.invariants[q].values[0], se = r.invariant_stderrs[q].values[0];
+      within &= std::isfinite(se) && std::fabs(v - truths[q]) <= 4.0 * se;
+    }
+    bool warning = false;
+    for (const std::string& w : r.warnings) warning |= w.find("narrower than the sampling") != std::string::npos;
+    warned += warning;
+    if (!within && !warning) {
+      ++silent_misses;
+      std::printf("silent miss: truth %s fit %s\n", testing::describe(truth).c_str(),
+                  testing::describe(r.params).c_str());
+    }
+  }
+  std::printf("utia grid, 1%% noise, narrow lobes: %d of 20 warned\n", warned);
+  EXPECT_EQ(silent_misses, 0);
+}
+
+}  // namespace
+}  // namespace anisofit
