@@ -307,9 +307,29 @@ std::vector<Start> grid_starts(const Dataset& data, const ResidualData& rd_full,
   scoring_arrays(rd, &t, &w);
   const bool has_lobe = member_has_lobe(p.model);
   std::vector<Start> starts;
+  // The lobe's frame depends on psi only, so the components of H (takagi) or V (ohira) in it
+  // are computed once per psi and each shape costs one chord per sample.
+  const std::size_t n = sub.size();
+  std::vector<double> x1(n), x2(n), x3(n), lobe(n, 0.0);
+  double frame_psi = std::numeric_limits<double>::quiet_NaN();
   for (const GridShape& s : grid_shapes(p.model, options.free_psi, p.fixed_psi)) {
-    const std::vector<double> lobe =
-        has_lobe ? lobe_at(sub, p.lobe, s.r1, s.r2, 1.0, s.psi) : std::vector<double>(sub.size());
+    if (has_lobe && !(s.psi == frame_psi)) {
+      frame_psi = s.psi;
+      const double cp = std::cos(s.psi), sp = std::sin(s.psi);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (p.lobe == Lobe::kTakagi) {
+          takagi_frame_components(sub.half(i), cp, sp, &x1[i], &x2[i], &x3[i]);
+        } else {
+          Vec3<double> u, vo, w;
+          ohira_frame(sub.light(i), cp, sp, &u, &vo, &w);
+          const Vec3<double> v = sub.view(i);
+          x1[i] = v.dot(u), x2[i] = v.dot(vo), x3[i] = v.dot(w);
+        }
+      }
+    }
+    if (has_lobe) {
+      for (std::size_t i = 0; i < n; ++i) lobe[i] = chord(x1[i], x2[i], x3[i], s.r1, s.r2, 1.0);
+    }
     const LinearSolution lin =
         solve_linear(lobe, sub.lz, t, w, data.channels, has_lobe, options.free_ka);
     const std::vector<double> x = to_gauge(s, lin, data.channels, p.gauge, has_lobe);

@@ -1,0 +1,66 @@
+// Model selection: "model no more than the data needs".
+//
+// Every member of the family is fitted (lambert, takagi-iso, takagi with psi held and with
+// psi free, ohira with psi held and with psi free), compared by BIC and by k-fold held-out
+// error, and the simplest model the evidence supports is named, with a sentence that says
+// why in numbers.
+//
+// Noise: BIC needs a likelihood. When the file gives sigma it is used. When it does not, a
+// noise model sigma_I^2 = s0^2 + (s1 I)^2 (an additive floor plus relative noise, the two
+// terms instruments have) is estimated from the residuals of the most flexible candidates,
+// and every candidate is then fitted with those weights, so that the comparison does not
+// assume that bright and dark samples are equally noisy. The estimate is reported.
+//
+// Rule: the candidate with the lowest BIC wins, except that a simpler candidate (fewer free
+// parameters) whose BIC is within kBicIndifference of the winner's is preferred: a BIC
+// difference that small is not positive evidence for the extra parameters. Held-out errors
+// are computed for every candidate (folds refit from the full-data solution) and reported
+// beside BIC; when they disagree with the choice, the reason says so.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fit/dataset.h"
+#include "fit/options.h"
+#include "fit/result.h"
+
+namespace anisofit {
+
+inline constexpr double kBicIndifference = 2.0;
+
+struct CompareOptions {
+  int folds = 5;            // 0: no held-out error
+  std::uint64_t seed = 1;   // fold assignment
+  ResidualSpace residual = ResidualSpace::kLinear;
+  LossSpec loss;
+  int threads = 0;
+  bool with_psi_free = true;  // also try psi free for the anisotropic members
+  // Members to try; empty means the whole family.
+  std::vector<FamilyMember> members;
+};
+
+struct Candidate {
+  std::string label;  // "takagi", "takagi (psi free)", ...
+  FitOptions options;
+  FitResult fit;
+  double heldout_rmse = 0.0;     // intensity units, NaN without folds
+  double heldout_stderr = 0.0;   // standard error of the mean over folds
+  double delta_bic = 0.0;        // BIC - lowest BIC
+};
+
+struct Selection {
+  std::vector<Candidate> candidates;  // in order of complexity
+  int selected = 0;                   // index into candidates
+  std::string selected_model;         // member name of the selected candidate
+  std::string reason;                 // one sentence with numbers
+  std::string noise_model;            // where the weights came from, in words
+  double noise_floor = 0.0;           // s0 (intensity units), when estimated
+  double noise_relative = 0.0;        // s1, when estimated
+  double seconds = 0.0;
+};
+
+Selection compare_models(const Dataset& data, const CompareOptions& options);
+
+}  // namespace anisofit
