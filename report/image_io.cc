@@ -1,0 +1,208 @@
+#include "report/image_io.h"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "brdf/error.h"
+
+namespace anisofit {
+namespace {
+
+constexpr size_t kPixelStride = 3 * sizeof(float);
+
+void check_not_empty(const RgbImage& image, const std::string& path) {
+  if (image.width <= 0 || image.height <= 0 ||
+      image.pixels.size() != 3 * static_cast<size_t>(image.width) * image.height) {
+    throw Error("cannot write '" + path + "': the image is empty or inconsistent (" +
+                std::to_string(image.width) + "x" + std::to_string(image.height) + ")");
+  }
+}
+
+double srgb_from_linear(double x) {
+  return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+}
+
+}  // namespace
+
+RgbImage hstack(const std::vector<RgbImage>& images, float fill) {
+  int width = 0, height = 0;
+  for (const RgbImage& image : images) {
+    width += image.width;
+    height = std::max(height, image.height);
+  }
+  RgbImage out(width, height);
+  std::fill(out.pixels.begin(), out.pixels.end(), fill);
+  int x0 = 0;
+  for (const RgbImage& image : images) {
+    for (int y = 0; y < image.height; ++y) {
+      std::copy(image.at(0, y), image.at(0, y) + 3 * image.width, out.at(x0, y));
+    }
+    x0 += image.width;
+  }
+  return out;
+}
+
+void write_exr_uncommitted(AtomicPath& out, const RgbImage& image) {
+  check_not_empty(image, out.destination());
+  try {
+    Imf::Header header(image.width, image.height);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    for (const char* name : {"R", "G", "B"}) header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+    // OpenEXR only reads through the slices; the cast does not lead to a write.
+    char* base = reinterpret_cast<char*>(const_cast<float*>(image.pixels.data()));
+    const size_t row_stride = kPixelStride * image.width;
+    Imf::FrameBuffer frame;
+    frame.insert("R", Imf::Slice(Imf::FLOAT, base + 0 * sizeof(float), kPixelStride, row_stride));
+    frame.insert("G", Imf::Slice(Imf::FLOAT, base + 1 * sizeof(float), kPixelStride, row_stride));
+    frame.insert("B", Imf::Slice(Imf::FLOAT, base + 2 * sizeof(float), kPixelStride, row_stride));
+    // The file is complete (offset table written) when the OutputFile is destroyed.
+    Imf::OutputFile file(out.temp_path().c_str(), header);
+    file.setFrameBuffer(frame);
+    file.writePixels(image.height);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error("cannot write '" + out.destination() + "': " + e.what());
+  }
+}
+
+void write_exr(const std::string& path, const RgbImage& image) {
+  AtomicPath out(path);
+  write_exr_uncommitted(out, image);
+  out.commit();
+}
+
+RgbImage read_exr(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) {
+    throw Error("cannot read '" + path + "': no such file");
+  }
+  try {
+    Imf::InputFile file(path.c_str());
+    const Imath::Box2i window = file.header().dataWindow();
+    const int width = window.max.x - window.min.x + 1;
+    const int height = window.max.y - window.min.y + 1;
+    if (width <= 0 || height <= 0) throw Error("cannot read '" + path + "': empty data window");
+    RgbImage image(width, height);
+    const Imf::ChannelList& channels = file.header().channels();
+    const bool rgb = channels.findChannel("R") && channels.findChannel("G") &&
+                     channels.findChannel("B");
+    const bool grey = channels.findChannel("Y") != nullptr;
+    if (!rgb && !grey) throw Error("cannot read '" + path + "': no R, G, B or Y channels");
+    // Slices are addressed with absolute data-window coordinates.
+    const size_t row_stride = kPixelStride * width;
+    char* base = reinterpret_cast<char*>(image.pixels.data()) -
+                 static_cast<ptrdiff_t>(window.min.x) * static_cast<ptrdiff_t>(kPixelStride) -
+                 static_cast<ptrdiff_t>(window.min.y) * static_cast<ptrdiff_t>(row_stride);
+    Imf::FrameBuffer frame;
+    const char* names[3] = {"R", "G", "B"};
+    for (int ch = 0; ch < 3; ++ch) {
+      frame.insert(rgb ? names[ch] : "Y",
+                   Imf::Slice(Imf::FLOAT, base + ch * sizeof(float), kPixelStride, row_stride));
+      if (!rgb) break;
+    }
+    file.setFrameBuffer(frame);
+    file.readPixels(window.min.y, window.max.y);
+    if (!rgb) {
+      for (size_t i = 0; i < image.pixels.size(); i += 3) {
+        image.pixels[i + 1] = image.pixels[i + 2] = image.pixels[i];
+      }
+    }
+    return image;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error("cannot read '" + path + "': " + e.what());
+  }
+}
+
+ToneCurve tone_curve_from_name(const std::string& name) {
+  if (name == "clamp") return ToneCurve::kClamp;
+  if (name == "reinhard") return ToneCurve::kReinhard;
+  throw Error("unknown tone curve '" + name + "' (expected clamp or reinhard)");
+}
+
+cv::Mat tone_map(const RgbImage& image, const ToneMap& tone) {
+  cv::Mat out(image.height, image.width, CV_8UC3);
+  for (int y = 0; y < image.height; ++y) {
+    auto* row = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < image.width; ++x) {
+      const float* p = image.at(x, y);
+      for (int ch = 0; ch < 3; ++ch) {
+        double v = tone.exposure * p[ch];
+        if (tone.curve == ToneCurve::kReinhard && v > 0.0) v = v / (1.0 + v);
+        v = std::isfinite(v) ? std::clamp(v, 0.0, 1.0) : (v > 0 ? 1.0 : 0.0);
+        // OpenCV stores BGR.
+        row[x][2 - ch] = static_cast<unsigned char>(std::lround(255.0 * srgb_from_linear(v)));
+      }
+    }
+  }
+  return out;
+}
+
+cv::Mat add_captions(const cv::Mat& bgr8, int cell_width, const std::vector<std::string>& captions) {
+  const int font = cv::FONT_HERSHEY_SIMPLEX;
+  const int thickness = 1;
+  // Text scaled to the cell: readable at 200 px and up, never wider than the cell.
+  double scale = std::clamp(cell_width / 420.0, 0.4, 0.8);
+  int baseline = 0;
+  for (const std::string& text : captions) {
+    while (scale > 0.3 &&
+           cv::getTextSize(text, font, scale, thickness, &baseline).width > cell_width - 8) {
+      scale *= 0.9;
+    }
+  }
+  const int text_height = cv::getTextSize("Ag", font, scale, thickness, &baseline).height;
+  const int strip = text_height + baseline + 12;
+  cv::Mat out(bgr8.rows + strip, bgr8.cols, CV_8UC3, cv::Scalar(40, 40, 40));
+  bgr8.copyTo(out(cv::Rect(0, 0, bgr8.cols, bgr8.rows)));
+  for (size_t i = 0; i < captions.size(); ++i) {
+    const cv::Size size = cv::getTextSize(captions[i], font, scale, thickness, &baseline);
+    const int x = static_cast<int>(i) * cell_width + (cell_width - size.width) / 2;
+    const int y = bgr8.rows + 6 + text_height;
+    cv::putText(out, captions[i], cv::Point(std::max(x, 2), y), font, scale,
+                cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
+  }
+  return out;
+}
+
+void write_png_uncommitted(AtomicPath& out, const cv::Mat& bgr8) {
+  if (bgr8.empty() || bgr8.type() != CV_8UC3) {
+    throw Error("cannot write '" + out.destination() + "': not an 8-bit colour image");
+  }
+  // The temporary name has no .png extension, so encode in memory rather than imwrite.
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".png", bgr8, bytes)) {
+    throw Error("cannot write '" + out.destination() + "': PNG encoding failed");
+  }
+  FILE* f = std::fopen(out.temp_path().c_str(), "wb");
+  if (f == nullptr) throw Error("cannot write '" + out.destination() + "': cannot create a file there");
+  const size_t written = std::fwrite(bytes.data(), 1, bytes.size(), f);
+  const bool closed = std::fclose(f) == 0;
+  if (written != bytes.size() || !closed) {
+    throw Error("cannot write '" + out.destination() + "': write failed (disk full?)");
+  }
+}
+
+void write_png(const std::string& path, const cv::Mat& bgr8) {
+  AtomicPath out(path);
+  write_png_uncommitted(out, bgr8);
+  out.commit();
+}
+
+void write_png(const std::string& path, const RgbImage& image, const ToneMap& tone) {
+  check_not_empty(image, path);
+  write_png(path, tone_map(image, tone));
+}
+
+}  // namespace anisofit
