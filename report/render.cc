@@ -1,0 +1,334 @@
+#include "report/render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "brdf/error.h"
+#include "brdf/model.h"
+
+namespace anisofit {
+namespace {
+
+constexpr int kMaxSize = 16384;
+constexpr double kViewMargin = 1.06;
+// Below this |x - (x.n) n| the straight-brushing direction of the sphere is undefined.
+constexpr double kSpherePole = 1e-9;
+
+Vec3<double> unit_or_throw(const Vec3<double>& d, const char* what) {
+  const double n = d.norm();
+  if (!std::isfinite(n) || n <= 0.0) throw Error(std::string(what) + " direction is zero or not finite");
+  return d / n;
+}
+
+// Local values of L and V in the brushing frame, then the model.
+struct PointShade {
+  std::array<double, 3> rgb{0.0, 0.0, 0.0};
+  double lobe = 0.0;
+};
+
+PointShade shade(const ModelParams& params, const std::vector<double>& x, double cos_psi,
+                 double sin_psi, const SurfaceHit& hit, const Vec3<double>& light,
+                 const Vec3<double>& view) {
+  const Vec3<double> l(light.dot(hit.u), light.dot(hit.v), light.dot(hit.w));
+  const Vec3<double> v(view.dot(hit.u), view.dot(hit.v), view.dot(hit.w));
+  PointShade out;
+  const int channels = params.channels;
+  if (!(l.z() > 0.0) || !(v.z() > 0.0)) {
+    // Unlit or unseen: the direct terms vanish, the ambient term stays.
+    for (int ch = 0; ch < 3; ++ch) out.rgb[ch] = params.ka[channels == 1 ? 0 : ch];
+    return out;
+  }
+  double value[kMaxChannels] = {0.0, 0.0, 0.0};
+  model_intensity(params.lobe, channels, x.data(), l, v, value);
+  for (int ch = 0; ch < 3; ++ch) out.rgb[ch] = value[channels == 1 ? 0 : ch];
+  out.lobe = lobe_value(params.lobe, l, v, half_vector(l, v), params.s1, params.s2, params.s3,
+                        cos_psi, sin_psi);
+  return out;
+}
+
+// Points whose projection bounds the object's outline.
+std::vector<Vec3<double>> outline_points(const Scene& scene, const Camera& camera) {
+  std::vector<Vec3<double>> points;
+  if (scene.kind == SceneKind::kSphere) {
+    for (const Vec3<double>& d : {camera.right, Vec3<double>(-camera.right), camera.up,
+                                  Vec3<double>(-camera.up)}) {
+      points.push_back(d);
+    }
+    return points;
+  }
+  constexpr int kSteps = 720;
+  for (int i = 0; i < kSteps; ++i) {
+    const double t = 2.0 * kPi * i / kSteps;
+    points.emplace_back(std::cos(t), 0.0, std::sin(t));
+    if (scene.kind == SceneKind::kCylinder) {
+      points.emplace_back(std::cos(t), -scene.height, std::sin(t));
+    }
+  }
+  return points;
+}
+
+}  // namespace
+
+namespace {
+
+// Sine and cosine of an angle in degrees, exact at multiples of 90 degrees (so that a light
+// given as 180,0 is exactly (0, -1, 0) and not 1e-16 above a vertical face).
+void sin_cos_degrees(double degrees, double* s, double* c) {
+  const double reduced = std::remainder(degrees, 360.0);  // [-180, 180]
+  if (reduced == 0.0) *s = 0.0, *c = 1.0;
+  else if (reduced == 90.0) *s = 1.0, *c = 0.0;
+  else if (reduced == -90.0) *s = -1.0, *c = 0.0;
+  else if (reduced == 180.0 || reduced == -180.0) *s = 0.0, *c = -1.0;
+  else *s = std::sin(reduced * kDegToRad), *c = std::cos(reduced * kDegToRad);
+}
+
+}  // namespace
+
+Vec3<double> world_direction(double theta_deg, double phi_deg) {
+  double st, ct, sp, cp;
+  sin_cos_degrees(theta_deg, &st, &ct);
+  sin_cos_degrees(phi_deg, &sp, &cp);
+  return {st * cp, ct, st * sp};
+}
+
+std::string_view scene_name(SceneKind kind) {
+  switch (kind) {
+    case SceneKind::kCylinder: return "cylinder";
+    case SceneKind::kSphere: return "sphere";
+    case SceneKind::kDisk: return "disk";
+  }
+  return "cylinder";
+}
+
+SceneKind scene_from_name(std::string_view name) {
+  if (name == "cylinder") return SceneKind::kCylinder;
+  if (name == "sphere") return SceneKind::kSphere;
+  if (name == "disk") return SceneKind::kDisk;
+  throw Error("unknown scene '" + std::string(name) + "' (expected cylinder, sphere or disk)");
+}
+
+std::string_view face_name(Face face) {
+  switch (face) {
+    case Face::kBackground: return "background";
+    case Face::kTop: return "top";
+    case Face::kSide: return "side";
+    case Face::kBottom: return "bottom";
+    case Face::kSphere: return "sphere";
+  }
+  return "background";
+}
+
+void brushing_frame(Face face, const Vec3<double>& point, Vec3<double>* u, Vec3<double>* v,
+                    Vec3<double>* w) {
+  if (face == Face::kSphere) {
+    *w = point.normalized();
+    const Vec3<double> x_axis(1.0, 0.0, 0.0);
+    Vec3<double> m = x_axis - x_axis.dot(*w) * (*w);
+    const double m_norm = m.norm();
+    if (m_norm < kSpherePole) {
+      // Pole n = +-x: the world x axis has no tangential part. Any tangent will do for a
+      // single point; the world z axis is tangent there.
+      m = Vec3<double>(0.0, 0.0, 1.0);
+    } else {
+      m /= m_norm;
+    }
+    *u = m;
+    *v = w->cross(*u);
+    return;
+  }
+  const double t = std::atan2(point.z(), point.x());
+  const double c = std::cos(t), s = std::sin(t);
+  *u = Vec3<double>(-s, 0.0, c);
+  switch (face) {
+    case Face::kTop:
+      *w = Vec3<double>(0.0, 1.0, 0.0);
+      break;
+    case Face::kSide:
+      *w = Vec3<double>(c, 0.0, s);
+      break;
+    default:  // bottom
+      *w = Vec3<double>(0.0, -1.0, 0.0);
+      break;
+  }
+  *v = w->cross(*u);  // top: (c, 0, s); side: (0, -1, 0); bottom: (-c, 0, -s)
+}
+
+bool intersect(const Scene& scene, const Vec3<double>& origin, const Vec3<double>& direction,
+               SurfaceHit* hit) {
+  constexpr double kMinT = 1e-9;
+  double best_t = std::numeric_limits<double>::infinity();
+  Face best_face = Face::kBackground;
+  auto consider = [&](Face face, double t) {
+    if (t > kMinT && t < best_t) best_t = t, best_face = face;
+  };
+  auto plane = [&](Face face, double y) {
+    if (std::abs(direction.y()) < 1e-15) return;
+    const double t = (y - origin.y()) / direction.y();
+    const Vec3<double> p = origin + t * direction;
+    if (p.x() * p.x() + p.z() * p.z() <= 1.0) consider(face, t);
+  };
+  switch (scene.kind) {
+    case SceneKind::kDisk:
+      plane(Face::kTop, 0.0);
+      break;
+    case SceneKind::kCylinder: {
+      plane(Face::kTop, 0.0);
+      plane(Face::kBottom, -scene.height);
+      // (ox + t dx)^2 + (oz + t dz)^2 = 1
+      const double a = direction.x() * direction.x() + direction.z() * direction.z();
+      if (a > 1e-15) {
+        const double b = origin.x() * direction.x() + origin.z() * direction.z();
+        const double c = origin.x() * origin.x() + origin.z() * origin.z() - 1.0;
+        const double disc = b * b - a * c;
+        if (disc >= 0.0) {
+          const double root = std::sqrt(disc);
+          for (const double t : {(-b - root) / a, (-b + root) / a}) {
+            const double y = origin.y() + t * direction.y();
+            if (y <= 0.0 && y >= -scene.height) consider(Face::kSide, t);
+          }
+        }
+      }
+      break;
+    }
+    case SceneKind::kSphere: {
+      const double b = origin.dot(direction);
+      const double c = origin.squaredNorm() - 1.0;
+      const double disc = b * b - c;
+      if (disc >= 0.0) {
+        const double root = std::sqrt(disc);
+        consider(Face::kSphere, -b - root);
+        consider(Face::kSphere, -b + root);
+      }
+      break;
+    }
+  }
+  if (best_face == Face::kBackground) return false;
+  hit->face = best_face;
+  hit->t = best_t;
+  hit->point = origin + best_t * direction;
+  if (best_face == Face::kSide) {
+    // Put the point exactly on the unit circle so that the frame is exactly orthonormal.
+    const double t = std::atan2(hit->point.z(), hit->point.x());
+    hit->point.x() = std::cos(t);
+    hit->point.z() = std::sin(t);
+  }
+  hit->theta = std::atan2(hit->point.z(), hit->point.x());
+  brushing_frame(best_face, hit->point, &hit->u, &hit->v, &hit->w);
+  return true;
+}
+
+Vec3<double> Camera::ray_origin(double px, double py) const {
+  return centre + (px - 0.5 * width) * pixel_size * right + (0.5 * height - py) * pixel_size * up +
+         distance * view;
+}
+
+Eigen::Vector2d Camera::project(const Vec3<double>& point) const {
+  const Vec3<double> d = point - centre;
+  return {d.dot(right) / pixel_size + 0.5 * width, 0.5 * height - d.dot(up) / pixel_size};
+}
+
+Camera make_camera(const Scene& scene, const Vec3<double>& view, int width, int height) {
+  Camera camera;
+  camera.view = view.normalized();
+  camera.width = width;
+  camera.height = height;
+  const Vec3<double> y_axis(0.0, 1.0, 0.0);
+  Vec3<double> right = y_axis.cross(camera.view);
+  if (right.norm() < 1e-9) right = Vec3<double>(0.0, 0.0, -1.0).cross(camera.view);
+  camera.right = right.normalized();
+  camera.up = camera.view.cross(camera.right);
+  double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
+  double y_min = x_min, y_max = -x_min;
+  for (const Vec3<double>& p : outline_points(scene, camera)) {
+    const double x = p.dot(camera.right), y = p.dot(camera.up);
+    x_min = std::min(x_min, x), x_max = std::max(x_max, x);
+    y_min = std::min(y_min, y), y_max = std::max(y_max, y);
+  }
+  camera.centre = 0.5 * (x_min + x_max) * camera.right + 0.5 * (y_min + y_max) * camera.up;
+  camera.pixel_size = kViewMargin * std::max((x_max - x_min) / width, (y_max - y_min) / height);
+  camera.distance = 4.0 + 2.0 * scene.height;
+  return camera;
+}
+
+Render render(const ModelParams& params, const Scene& scene, const Vec3<double>& light,
+              const Vec3<double>& view, const RenderOptions& options) {
+  validate(params);
+  if (options.width < 1 || options.height < 1 || options.width > kMaxSize ||
+      options.height > kMaxSize) {
+    throw Error("image size must be between 1x1 and " + std::to_string(kMaxSize) + "x" +
+                std::to_string(kMaxSize) + ", got " + std::to_string(options.width) + "x" +
+                std::to_string(options.height));
+  }
+  if (options.samples < 1 || options.samples > 64) {
+    throw Error("samples per pixel axis must be between 1 and 64, got " +
+                std::to_string(options.samples));
+  }
+  if (scene.kind == SceneKind::kCylinder && !(scene.height > 0.0 && std::isfinite(scene.height))) {
+    throw Error("cylinder height must be > 0 and finite");
+  }
+  Render out;
+  out.params = params;
+  out.scene = scene;
+  out.light = unit_or_throw(light, "light");
+  out.view = unit_or_throw(view, "view");
+  out.camera = make_camera(scene, out.view, options.width, options.height);
+  out.image = RgbImage(options.width, options.height);
+  const size_t n = static_cast<size_t>(options.width) * options.height;
+  out.face.assign(n, Face::kBackground);
+  out.theta.assign(n, std::numeric_limits<double>::quiet_NaN());
+  out.lobe.assign(n, 0.0);
+
+  const std::vector<double> x = params.full_vector();
+  const double cos_psi = std::cos(params.psi), sin_psi = std::sin(params.psi);
+  const Vec3<double> direction = out.camera.ray_direction();
+  const int s = options.samples;
+  for (int py = 0; py < options.height; ++py) {
+    for (int px = 0; px < options.width; ++px) {
+      const size_t i = out.index(px, py);
+      SurfaceHit hit;
+      if (intersect(scene, out.camera.ray_origin(px + 0.5, py + 0.5), direction, &hit)) {
+        const PointShade centre = shade(params, x, cos_psi, sin_psi, hit, out.light, out.view);
+        out.face[i] = hit.face;
+        out.theta[i] = hit.theta;
+        out.lobe[i] = centre.lobe;
+        if (s == 1) {
+          for (int ch = 0; ch < 3; ++ch) out.image.at(px, py)[ch] = static_cast<float>(centre.rgb[ch]);
+          continue;
+        }
+      } else if (s == 1) {
+        for (int ch = 0; ch < 3; ++ch) out.image.at(px, py)[ch] = options.background[ch];
+        continue;
+      }
+      // Regular s x s grid of samples inside the pixel, box-filtered.
+      std::array<double, 3> sum{0.0, 0.0, 0.0};
+      for (int sy = 0; sy < s; ++sy) {
+        for (int sx = 0; sx < s; ++sx) {
+          const Vec3<double> origin =
+              out.camera.ray_origin(px + (sx + 0.5) / s, py + (sy + 0.5) / s);
+          SurfaceHit sample;
+          if (intersect(scene, origin, direction, &sample)) {
+            const PointShade p = shade(params, x, cos_psi, sin_psi, sample, out.light, out.view);
+            for (int ch = 0; ch < 3; ++ch) sum[ch] += p.rgb[ch];
+          } else {
+            for (int ch = 0; ch < 3; ++ch) sum[ch] += options.background[ch];
+          }
+        }
+      }
+      for (int ch = 0; ch < 3; ++ch) {
+        out.image.at(px, py)[ch] = static_cast<float>(sum[ch] / (s * s));
+      }
+    }
+  }
+  return out;
+}
+
+ModelParams with_specular_peak(const ModelParams& params, double peak) {
+  if (!(peak >= 0.0) || !std::isfinite(peak)) throw Error("specular peak must be >= 0 and finite");
+  ModelParams out = params;
+  for (int ch = 0; ch < kMaxChannels; ++ch) out.ks[ch] = peak / (2.0 * params.s3);
+  return out;
+}
+
+}  // namespace anisofit

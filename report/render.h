@@ -1,0 +1,132 @@
+// Renders of brushed objects under one reflection model (MODELS.md claim 1 and figure 17).
+//
+// World frame: right-handed, y up. A direction given as (theta, phi) in degrees is
+//   world_direction(theta, phi) = (sin theta cos phi, cos theta, sin theta sin phi),
+// theta measured from +y (0 = straight above, 90 = horizontal), phi from +x towards +z.
+// Light and eye are distant: L and V are the same at every point (both point away from the
+// surface, V towards the eye).
+//
+// Scenes (all of unit radius):
+//   cylinder  axis y, origin at the centre of the top face, body y in [-height, 0].
+//             A point at angle theta from the x axis lies along (cos theta, 0, sin theta),
+//             theta = atan2(z, x). Top face brushed in concentric circles, side brushed
+//             around the circumference (MODELS.md claim 1):
+//               top   u = (-sin t, 0, cos t)  v = (cos t, 0, sin t)  w = (0, 1, 0)
+//               side  u = (-sin t, 0, cos t)  v = (0, -1, 0)         w = (cos t, 0, sin t)
+//             The bottom face (not in the paper; seen only from below) mirrors the top:
+//               bottom u = (-sin t, 0, cos t)  w = (0, -1, 0)  v = w x u.
+//   disk      the top face alone (an infinitely thin disk at y = 0, facing +y).
+//   sphere    centre at the origin, straight brushing: the scratch direction at a point
+//             with normal n is the world x axis projected onto the tangent plane,
+//             u = (x - (x.n) n) / |x - (x.n) n|, w = n. At the two poles n = +-x the
+//             projection vanishes; there u is taken as the world z axis (itself tangent at
+//             the poles), a single point whose shading is then well defined but arbitrary.
+// In every case the model's local frame is x = u (scratch), y = w x u = v, z = w (normal),
+// a right-handed orthonormal frame; L and V are expressed in it and the model is called.
+//
+// Shading: direct light from one distant light of unit intensity plus the model's ambient
+// ka. Where N.L <= 0 or N.V <= 0 the direct terms are 0 (the only shadowing: no cast
+// shadows, no interreflection) and only ka remains. The lobe buffer holds the lobe value
+// (ks-free) of the ray through the pixel centre, 0 where the direct terms are 0.
+//
+// Camera: orthographic, looking along -V. Image right = normalise(y x V) (horizontal), image
+// up = V x right; when V is vertical, right = normalise(-z x V). The view is fitted to the
+// projected outline of the object with a 6% margin; pixels are square.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "brdf/frame.h"
+#include "brdf/params.h"
+#include "report/image_io.h"
+
+namespace anisofit {
+
+Vec3<double> world_direction(double theta_deg, double phi_deg);
+
+enum class SceneKind { kCylinder, kSphere, kDisk };
+std::string_view scene_name(SceneKind kind);       // "cylinder", "sphere", "disk"
+SceneKind scene_from_name(std::string_view name);  // throws Error naming the accepted names
+
+struct Scene {
+  SceneKind kind = SceneKind::kCylinder;
+  double height = 1.0;  // cylinder height (> 0); the radius is 1
+};
+
+enum class Face : std::uint8_t { kBackground = 0, kTop = 1, kSide = 2, kBottom = 3, kSphere = 4 };
+std::string_view face_name(Face face);  // "background", "top", "side", "bottom", "sphere"
+
+// The nearest surface point along a ray, with its brushing frame.
+struct SurfaceHit {
+  Face face = Face::kBackground;
+  double t = 0.0;          // ray parameter of the hit
+  Vec3<double> point;      // world position
+  Vec3<double> u, v, w;    // scratch direction, across the scratches, normal (world)
+  double theta = 0.0;      // surface angle atan2(z, x) of the point, radians in (-pi, pi]
+};
+
+// Nearest hit with t > 0 of the ray origin + t direction (direction unit). False if none.
+bool intersect(const Scene& scene, const Vec3<double>& origin, const Vec3<double>& direction,
+               SurfaceHit* hit);
+
+// Brushing frame (u, v, w) at a point of a face, as listed above.
+void brushing_frame(Face face, const Vec3<double>& point, Vec3<double>* u, Vec3<double>* v,
+                    Vec3<double>* w);
+
+struct Camera {
+  Vec3<double> view;    // towards the eye (unit); rays travel along -view
+  Vec3<double> right;   // image x axis (world, unit)
+  Vec3<double> up;      // image up (world, unit); image y grows downwards
+  Vec3<double> centre;  // world point at the image centre
+  double pixel_size = 0.0;  // world length of one pixel side
+  double distance = 0.0;    // rays start this far from the image plane through `centre`
+  int width = 0, height = 0;
+
+  // Start of the ray through image position (px, py), in pixels from the top-left corner
+  // (pixel (i, j) covers [i, i + 1) x [j, j + 1); its centre is (i + 0.5, j + 0.5)).
+  Vec3<double> ray_origin(double px, double py) const;
+  Vec3<double> ray_direction() const { return -view; }
+  // Image position (px, py), in the same pixel units, of a world point.
+  Eigen::Vector2d project(const Vec3<double>& point) const;
+};
+
+// Camera looking along -view whose image (width x height pixels) holds the whole object.
+Camera make_camera(const Scene& scene, const Vec3<double>& view, int width, int height);
+
+struct RenderOptions {
+  int width = 256;
+  int height = 256;
+  int samples = 1;  // samples per pixel along each axis (samples^2 in a regular grid)
+  std::array<float, 3> background{0.0f, 0.0f, 0.0f};  // linear RGB where no surface is hit
+};
+
+// A rendered image and the per-pixel buffers of the ray through each pixel centre.
+struct Render {
+  RgbImage image;           // linear RGB; 1-channel models are grey
+  std::vector<Face> face;   // width * height, row-major from the top
+  std::vector<double> theta;  // surface angle of the hit (radians, (-pi, pi]); NaN on background
+  std::vector<double> lobe;   // lobe value at the hit; 0 where unlit, unseen or background
+  ModelParams params;
+  Scene scene;
+  Camera camera;
+  Vec3<double> light, view;  // unit, world
+
+  int width() const { return image.width; }
+  int height() const { return image.height; }
+  size_t index(int x, int y) const { return static_cast<size_t>(y) * image.width + x; }
+};
+
+// Renders `scene` under `params` for distant light and eye directions (world, need not be
+// unit; they are normalised). Throws Error for invalid parameters (validate()), a size or
+// sample count below 1 or above 16384, a cylinder height <= 0, or zero/NaN directions.
+Render render(const ModelParams& params, const Scene& scene, const Vec3<double>& light,
+              const Vec3<double>& view, const RenderOptions& options);
+
+// The same model with ks set, in every channel, so that the lobe's peak ks * 2 s3 (reached
+// where H is the normal) equals `peak`. Lets a row of materials share one display range.
+ModelParams with_specular_peak(const ModelParams& params, double peak);
+
+}  // namespace anisofit
