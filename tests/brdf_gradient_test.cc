@@ -367,18 +367,19 @@ void central_difference_jacobian(const Draw<M>& d, Jacobian<M>* jac,
 // Running statistics of one comparison.
 struct Stats {
   int draws = 0, failures = 0, skipped = 0;
-  double max_error = 0.0;
+  double max_error = 0.0, max_tolerance = 0.0;
   void add(double e, double tol) {
     ++draws;
     max_error = std::max(max_error, e);
+    max_tolerance = std::max(max_tolerance, tol);
     if (!(e <= tol)) ++failures;
   }
 };
 
-void print_stats(const char* model, const char* what, const char* family, const Stats& s,
-                 double tol) {
-  std::printf("[ summary  ] %-13s %-19s %-13s draws %6d  max error %.3e  (tolerance %.1e)%s\n",
-              model, what, family, s.draws, s.max_error, tol,
+void print_stats(const char* model, const char* what, const char* family, const Stats& s) {
+  std::printf("[ summary  ] %-13s %-19s %-13s draws %6d  max error %.3e  (largest tolerance "
+              "%.1e)%s\n",
+              model, what, family, s.draws, s.max_error, s.max_tolerance,
               s.skipped > 0 ? ("  kink-skipped components " + std::to_string(s.skipped)).c_str()
                             : "");
 }
@@ -447,7 +448,7 @@ TYPED_TEST(BrdfGradientTest, AnalyticGradientMatchesJet) {
                       << Eigen::Map<const Eigen::VectorXd>(jj.data(), jj.size()).transpose();
       }
     }
-    print_stats(M::kName, "analytic vs Jet", family_name(kFamilies[fi]), stats, kTolerance);
+    print_stats(M::kName, "analytic vs Jet", family_name(kFamilies[fi]), stats);
     EXPECT_EQ(stats.failures, 0) << family_name(kFamilies[fi]);
   }
 }
@@ -457,8 +458,11 @@ TYPED_TEST(BrdfGradientTest, AnalyticGradientMatchesJet) {
 // relative tolerance kFactor * (eps / s)^(2/3) of the gradient's scale. kFactor = 2e4 covers
 // the lobes' narrowness: for a lobe of angular width w the higher derivatives grow like
 // 1/w^3 (w ~ a/c down to 0.02, and less at grazing), which the step, chosen from the
-// parameter's scale and not the lobe's width, does not follow. Even so the tolerance is at
-// most ~2e-2 at |m| = 1e-7 and ~1e-6 elsewhere, while a wrong formula gives errors of order 1.
+// parameter's scale and not the lobe's width, does not follow. The tolerance is then 7.3e-7
+// where the angle scale is 1 and grows to 3.4e-2 at |m| = 1e-7, while a wrong formula gives
+// errors of order 1 (and near the singular frame the Jet comparison above stays at 1e-12).
+// Measured: the worst error is about a fifth of its tolerance (chord), a twentieth for the
+// lobes; the printed summary gives each model's maximum.
 // Components whose step would reach a kink (chord: x3 within two steps of 0) are skipped; no
 // parameter of the lobes moves their kinks (H.w = 0 for T, V.W = 0 for O: H and W depend on
 // the directions only), so only the chord has skips.
@@ -501,8 +505,7 @@ TYPED_TEST(BrdfGradientTest, AnalyticGradientMatchesCentralDifferences) {
                       << Eigen::Map<const Eigen::VectorXd>(cd.data(), cd.size()).transpose();
       }
     }
-    print_stats(M::kName, "analytic vs central", family_name(kFamilies[fi]), stats,
-                kFactor * std::pow(kEps, 2.0 / 3.0));
+    print_stats(M::kName, "analytic vs central", family_name(kFamilies[fi]), stats);
     std::printf("[ summary  ] %-13s %-19s %-13s worst error / its tolerance %.3e\n", M::kName,
                 "analytic vs central", family_name(kFamilies[fi]), worst_ratio);
     EXPECT_EQ(stats.failures, 0) << family_name(kFamilies[fi]);

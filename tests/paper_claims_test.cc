@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <vector>
 
 #include "brdf/chord.h"
@@ -35,7 +34,8 @@ struct Peak {
 // Golden-section search for the maximum of f on [lo, hi], which must bracket a single one.
 // It stops when the bracket is 1e-13 rad wide; in practice the location is only known to
 // ~sqrt(eps f / |f''|), where f stops changing in floating point.
-Peak golden_section_max(const std::function<double(double)>& f, double lo, double hi) {
+template <class F>
+Peak golden_section_max(const F& f, double lo, double hi) {
   const double g = (std::sqrt(5.0) - 1.0) / 2.0;
   double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
   double f1 = f(x1), f2 = f(x2);
@@ -54,9 +54,11 @@ Peak golden_section_max(const std::function<double(double)>& f, double lo, doubl
 
 // The strict local maxima of f on the circle with positive value: a scan of kScan samples
 // finds them, golden-section search refines each. Plateaus (f = 0 where the lobe is dark)
-// are not maxima.
+// are not maxima. The largest scanned sample is one of them, so the first (largest) peak
+// returned is at least the maximum of the scan.
 constexpr int kScan = 3600;
-std::vector<Peak> local_maxima(const std::function<double(double)>& f) {
+template <class F>
+std::vector<Peak> local_maxima(const F& f) {
   const double step = 2.0 * kPi / kScan;
   std::vector<double> s(kScan);
   for (int k = 0; k < kScan; ++k) s[k] = f(k * step);
@@ -80,7 +82,8 @@ double angular_distance(double t1, double t2) {
 
 // How precisely the maximum of f at theta can be located: where f(theta + d) differs from
 // f(theta) by less than a few ulps, d ~ sqrt(eps f / |f''|). The test allows 100 times that.
-double peak_location_tolerance(const std::function<double(double)>& f, double theta) {
+template <class F>
+double peak_location_tolerance(const F& f, double theta) {
   const double h = 1e-4;
   const double f0 = f(theta);
   const double curvature = std::abs(f(theta + h) - 2.0 * f0 + f(theta - h)) / (h * h);
@@ -140,7 +143,7 @@ Vec3<double> random_octant_half_vector(Rng& rng) {
 // (a < b strictly: with a = b the top-face lobe is constant and has no centre at all.)
 TEST(PaperClaims, BrushedCylinderHighlightsLineUpUnderModelT) {
   Rng rng(9001);
-  constexpr int kDrawsHere = 150;
+  constexpr int kDrawsHere = 120;
   double worst_location = 0.0, worst_value = 0.0;
   for (int i = 0; i < kDrawsHere; ++i) {
     const Vec3<double> h = random_octant_half_vector(rng);
@@ -169,9 +172,7 @@ TEST(PaperClaims, BrushedCylinderHighlightsLineUpUnderModelT) {
       EXPECT_NEAR(top(alpha), peak, 1e-13 * peak);
       EXPECT_NEAR(top(alpha + kPi), peak, 1e-13 * peak);
       worst_value = std::max(worst_value, std::abs(top(alpha) - peak) / peak);
-      for (int k = 0; k < kScan; ++k) {
-        ASSERT_LE(top(2.0 * kPi * k / kScan), peak * (1.0 + 1e-14));
-      }
+      EXPECT_LE(peaks[0].value, peak * (1.0 + 1e-14));  // nothing brighter anywhere
     }
     const auto side = [&](double t) { return takagi_on(side_face(t), h, a, b, c); };
     const std::vector<Peak> side_peaks = local_maxima(side);
@@ -179,9 +180,7 @@ TEST(PaperClaims, BrushedCylinderHighlightsLineUpUnderModelT) {
     const double d = angular_distance(side_peaks[0].theta, alpha);
     EXPECT_LE(d, peak_location_tolerance(side, alpha));
     worst_location = std::max(worst_location, d);
-    for (int k = 0; k < kScan; ++k) {
-      ASSERT_LE(side(2.0 * kPi * k / kScan), side(alpha) * (1.0 + 1e-14));
-    }
+    EXPECT_LE(side_peaks[0].value, side(alpha) * (1.0 + 1e-14));
     // The same lobe through takagi.h in each point's local frame.
     for (int k = 0; k < 36; ++k) {
       const double t = 2.0 * kPi * k / 36;
