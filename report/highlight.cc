@@ -123,10 +123,10 @@ void set_expected(FaceHighlight* h, bool alpha_defined, double expected_deg) {
   h->error_deg = wrap_180(h->theta_deg - expected_deg);
 }
 
-std::string number(double v, int decimals = 2) {
+std::string number(double v, int decimals = 2, int width = 0) {
   if (!std::isfinite(v)) return "n/a";
   char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  std::snprintf(buffer, sizeof buffer, "%*.*f", width, decimals, v);
   return buffer;
 }
 
@@ -149,7 +149,7 @@ nlohmann::json face_json(const FaceHighlight& h) {
 std::string face_line(const char* label, const FaceHighlight& h) {
   std::string line = label;
   if (!h.found) return line + "none (no lit pixel with a positive lobe)";
-  line += number(h.theta_deg) + " deg  (expected " + number(h.expected_deg) + ", error " +
+  line += number(h.theta_deg, 2, 6) + " deg  (expected " + number(h.expected_deg) + ", error " +
           number(h.error_deg) + ", pixel angle " + number(h.pixel_angle_deg) + " deg, " +
           h.method + ")";
   return line;
@@ -266,9 +266,9 @@ std::string format_highlights(const CylinderHighlights& h) {
      << ", " << number(h.half_vector.z(), 4) << "), alpha = atan2(hz, hx) = "
      << (h.alpha_defined ? number(h.alpha_deg) + " deg" : std::string("undefined (H vertical)"))
      << "\n";
-  os << face_line("  top            ", h.top) << "\n";
-  os << face_line("  top, opposite  ", h.top_opposite) << "\n";
-  os << face_line("  side           ", h.side);
+  os << face_line("  top           ", h.top) << "\n";
+  os << face_line("  top, opposite ", h.top_opposite) << "\n";
+  os << face_line("  side          ", h.side);
   if (h.comparable) {
     os << "\n  side - nearest top highlight: " << number(h.side_minus_top_deg) << " deg: "
        << (h.aligned ? "aligned" : "not aligned") << " (resolution "
