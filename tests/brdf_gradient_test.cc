@@ -58,6 +58,9 @@ enum class Kind {
 //   draw_params(rng)         a random parameter vector in realistic ranges
 //   value<T>(x, l, v, out)   the templated value function (double and ceres::Jet)
 //   analytic(x, l, v, out, jac)  the hand-written value and Jacobian under test
+//   x3_conditioning(x, l, v) eps times the relative condition of the chord's third component
+//                            (T: H.w, O: V.W, chord: x3), whose rounding limits how well two
+//                            evaluations can agree (see the Jet test)
 // and optionally kink_margin(x, j): how far parameter j can move before the value function
 // has a kink (central differences of j are skipped when the step would reach it).
 
@@ -87,6 +90,10 @@ struct TakagiLobe {
                          &g);
     jac[0] = g.d_a, jac[1] = g.d_b, jac[2] = g.d_c, jac[3] = g.d_psi;
   }
+  // H.w = (lz + vz) / |L + V|, a sum of positive terms: relative accuracy ~eps.
+  static double x3_conditioning(const double*, const Vec3<double>&, const Vec3<double>&) {
+    return kEps;
+  }
 };
 
 struct OhiraLobe {
@@ -107,6 +114,12 @@ struct OhiraLobe {
     OhiraGradient<double> g;
     out[0] = ohira_lobe(l, v, x[0], x[1], x[2], std::cos(x[3]), std::sin(x[3]), &g);
     jac[0] = g.d_p, jac[1] = g.d_q, jac[2] = g.d_r, jac[3] = g.d_psi;
+  }
+  // V.W = sum of v_k w_k: absolute rounding ~eps sum |v_k w_k|, relative that over |V.W|.
+  static double x3_conditioning(const double*, const Vec3<double>& l, const Vec3<double>& v) {
+    const Vec3<double> w = mirror_direction(l);
+    const double x3 = std::abs(v.dot(w));
+    return x3 > 0.0 ? kEps * v.cwiseProduct(w).cwiseAbs().sum() / x3 : 0.0;
   }
 };
 
@@ -139,6 +152,10 @@ struct ChordFunction {
     out[0] = chord(x[0], x[1], x[2], x[3], x[4], x[5], &g);
     jac[0] = g.d_x1, jac[1] = g.d_x2, jac[2] = g.d_x3;
     jac[3] = g.d_s1, jac[4] = g.d_s2, jac[5] = g.d_s3;
+  }
+  // x3 is an input here, exact.
+  static double x3_conditioning(const double*, const Vec3<double>&, const Vec3<double>&) {
+    return 0.0;
   }
   static double kink_margin(const double* x, int j) { return j == 2 ? std::abs(x[2]) : kInf; }
 };
@@ -178,6 +195,10 @@ struct FullModel {
                        double* out, double* jac) {
     model_intensity<double>(kLobe, kChannels, x, l, v, out, jac);
   }
+  static double x3_conditioning(const double* x, const Vec3<double>& l, const Vec3<double>& v) {
+    return kLobe == Lobe::kTakagi ? TakagiLobe::x3_conditioning(x, l, v)
+                                  : OhiraLobe::x3_conditioning(x, l, v);
+  }
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -201,6 +222,7 @@ enum class Family {
   kGeneral,       // L and V with theta uniform in [0, 89.9] degrees
   kGrazing,       // L with theta in [85, 89.9], V in [0, 89.9] or also grazing
   kNearSingular,  // W (mirror of L) within 1e-7 ... 1e-3 rad of +-M: model O's near-singular frame
+  kLobeEdge,      // V.W in [1e-12, 1e-3]: at the edge of model O's lobe, next to its kink
 };
 
 template <class M>
@@ -240,6 +262,15 @@ Draw<M> make_draw(Rng& rng, Family family) {
         d.v = test::random_direction(rng, 0.0, 89.9);
         if (d.v.dot(w) > 0.05) break;
       }
+      break;
+    }
+    case Family::kLobeEdge: {
+      d.l = test::random_direction(rng, 0.0, 89.9);
+      const Vec3<double> w = mirror_direction(d.l);
+      const double x3 = rng.log_uniform(1e-12, 1e-3);
+      do {
+        d.v = std::sqrt(1.0 - x3 * x3) * test::random_perpendicular(rng, w) + x3 * w;
+      } while (d.v.z() <= 0.0);
       break;
     }
   }
@@ -389,12 +420,15 @@ const char* family_name(Family f) {
     case Family::kGeneral: return "general";
     case Family::kGrazing: return "grazing";
     case Family::kNearSingular: return "near-singular";
+    case Family::kLobeEdge: return "lobe edge";
   }
   return "";
 }
 
-constexpr int kDraws[3] = {10000, 2000, 2000};  // per family, per model
-constexpr Family kFamilies[3] = {Family::kGeneral, Family::kGrazing, Family::kNearSingular};
+constexpr int kNumFamilies = 4;
+constexpr int kDraws[kNumFamilies] = {10000, 2000, 2000, 2000};  // per family, per model
+constexpr Family kFamilies[kNumFamilies] = {Family::kGeneral, Family::kGrazing,
+                                            Family::kNearSingular, Family::kLobeEdge};
 
 template <class M>
 class BrdfGradientTest : public ::testing::Test {};
@@ -419,12 +453,21 @@ TYPED_TEST_SUITE(BrdfGradientTest, ModelsUnderTest, ModelNames);
 // d s3, is a difference of two terms each at most 2 lobe / s3), so a disagreement above
 // 1e-12 of the scale (4500 ulps) is not rounding: it is a wrong formula (a wrong sign or factor
 // of any term gives an error of order 1). The values must agree to the same tolerance.
+//
+// One input is ill-conditioned: at the edge of model O's lobe x3 = V.W is a small difference
+// of O(1) products, which Eigen sums in a different order for double (SIMD) and for Jet
+// (scalar), so the two evaluations see x3 values differing by up to ~4 eps sum|v_k w_k|, a
+// relative difference of 4 kappa with kappa = eps sum|v_k w_k| / |x3| (x3_conditioning). The
+// lobe and each gradient component vary like x3^k with |k| <= 3 there, so they can only agree
+// to ~12 kappa; the tolerance adds 16 kappa. (Checked: with Eigen's vectorisation off, a draw
+// at x3 = 3.8e-11 that disagreed by 1.75e-7 agrees to 2e-16.) Away from the edge, and for
+// model T and the chord, the added term is below 1e-13.
 TYPED_TEST(BrdfGradientTest, AnalyticGradientMatchesJet) {
   using M = TypeParam;
-  constexpr double kTolerance = 1e-12;
   Rng rng(20240601);
-  for (int fi = 0; fi < 3; ++fi) {
+  for (int fi = 0; fi < kNumFamilies; ++fi) {
     Stats stats;
+    double worst_ratio = 0.0;  // error / tolerance
     for (int i = 0; i < kDraws[fi]; ++i) {
       const Draw<M> d = make_draw<M>(rng, kFamilies[fi]);
       Outputs<M> f, fj;
@@ -436,8 +479,10 @@ TYPED_TEST(BrdfGradientTest, AnalyticGradientMatchesJet) {
         const double fe = std::abs(f[o] - fj[o]) / std::max(std::abs(fj[o]), 1e-300);
         e = std::max(e, f[o] == fj[o] ? 0.0 : fe);
       }
-      stats.add(e, kTolerance);
-      if (!(e <= kTolerance) && stats.failures <= 3) {
+      const double tolerance = 1e-12 + 16.0 * M::x3_conditioning(d.x.data(), d.l, d.v);
+      stats.add(e, tolerance);
+      worst_ratio = std::max(worst_ratio, e / tolerance);
+      if (!(e <= tolerance) && stats.failures <= 3) {
         ADD_FAILURE() << M::kName << " " << family_name(kFamilies[fi]) << " draw " << i
                       << ": analytic vs Jet error " << e << "\n  x = "
                       << Eigen::Map<const Eigen::VectorXd>(d.x.data(), M::kNumParams).transpose()
@@ -449,6 +494,8 @@ TYPED_TEST(BrdfGradientTest, AnalyticGradientMatchesJet) {
       }
     }
     print_stats(M::kName, "analytic vs Jet", family_name(kFamilies[fi]), stats);
+    std::printf("[ summary  ] %-13s %-19s %-13s worst error / its tolerance %.3e\n", M::kName,
+                "analytic vs Jet", family_name(kFamilies[fi]), worst_ratio);
     EXPECT_EQ(stats.failures, 0) << family_name(kFamilies[fi]);
   }
 }
@@ -465,12 +512,13 @@ TYPED_TEST(BrdfGradientTest, AnalyticGradientMatchesJet) {
 // lobes; the printed summary gives each model's maximum.
 // Components whose step would reach a kink (chord: x3 within two steps of 0) are skipped; no
 // parameter of the lobes moves their kinks (H.w = 0 for T, V.W = 0 for O: H and W depend on
-// the directions only), so only the chord has skips.
+// the directions only), so only the chord has skips, and the "lobe edge" draws, with V.W
+// down to 1e-12, check that model O's gradient is right right next to its kink.
 TYPED_TEST(BrdfGradientTest, AnalyticGradientMatchesCentralDifferences) {
   using M = TypeParam;
   constexpr double kFactor = 2e4;
   Rng rng(20240602);
-  for (int fi = 0; fi < 3; ++fi) {
+  for (int fi = 0; fi < kNumFamilies; ++fi) {
     Stats stats;
     double worst_ratio = 0.0;  // error / tolerance
     for (int i = 0; i < kDraws[fi]; ++i) {
