@@ -97,9 +97,10 @@ TEST(Gauge, JacobianAnnihilatesTheScalingVector) {
         EXPECT_GT(std::abs(plus), 0.1 * terms) << c.name << " draw " << i;
       }
     }
-    std::printf("[ summary  ] %-9s gauge null vector: %d rows, max |J g| / sum|terms| %.2e; "
-                "control (+ks): min |J g+| / sum|terms| %.3f\n",
-                c.name, nonzero, worst_null, least_plus);
+    std::printf(
+        "[ summary  ] %-9s gauge null vector: %d rows, max |J g| / sum|terms| %.2e; "
+        "control (+ks): min |J g+| / sum|terms| %.3f\n",
+        c.name, nonzero, worst_null, least_plus);
     EXPECT_GT(nonzero, 2500) << c.name;
   }
 }
@@ -175,23 +176,24 @@ TEST(Gauge, DiscreteSymmetriesOfThePsiParametrisation) {
     random_geometry(rng, Lobe::kOhira, &l, &v);
     const Vec3<double> h = half_vector(l, v);
     const double t = takagi_lobe(h, s.s1, s.s2, s.s3, std::cos(psi), std::sin(psi));
-    const double t_swap = takagi_lobe(h, s.s2, s.s1, s.s3, std::cos(psi + kPi / 2),
-                                      std::sin(psi + kPi / 2));
+    const double t_swap =
+        takagi_lobe(h, s.s2, s.s1, s.s3, std::cos(psi + kPi / 2), std::sin(psi + kPi / 2));
     EXPECT_NEAR(t_swap, t, 1e-12 * t) << "draw " << i;
     const double o = ohira_lobe(l, v, s.s1, s.s2, s.s3, std::cos(psi), std::sin(psi));
-    const double o_turn = ohira_lobe(l, v, s.s1, s.s2, s.s3, std::cos(psi + kPi),
-                                     std::sin(psi + kPi));
+    const double o_turn =
+        ohira_lobe(l, v, s.s1, s.s2, s.s3, std::cos(psi + kPi), std::sin(psi + kPi));
     EXPECT_NEAR(o_turn, o, 1e-12 * o) << "draw " << i;
     if (o > 0.0) {
       ++ohira_nonzero;
-      const double o_swap = ohira_lobe(l, v, s.s2, s.s1, s.s3, std::cos(psi + kPi / 2),
-                                       std::sin(psi + kPi / 2));
+      const double o_swap =
+          ohira_lobe(l, v, s.s2, s.s1, s.s3, std::cos(psi + kPi / 2), std::sin(psi + kPi / 2));
       if (std::abs(o_swap - o) > 1e-6 * o) ++ohira_swap_differs;
     }
   }
-  std::printf("[ summary  ] model O: (q, p, psi + 90) differs from (p, q, psi) in %d of %d "
-              "draws with lobe_O > 0\n",
-              ohira_swap_differs, ohira_nonzero);
+  std::printf(
+      "[ summary  ] model O: (q, p, psi + 90) differs from (p, q, psi) in %d of %d "
+      "draws with lobe_O > 0\n",
+      ohira_swap_differs, ohira_nonzero);
   EXPECT_GT(ohira_swap_differs, ohira_nonzero / 2);
   // At normal incidence the projection of M perpendicular to W = N is M itself, and the swap
   // is a symmetry of model O too.
@@ -200,8 +202,8 @@ TEST(Gauge, DiscreteSymmetriesOfThePsiParametrisation) {
     const double psi = rng.uniform(-kPi, kPi);
     const Vec3<double> l(0.0, 0.0, 1.0), v = test::random_direction(rng, 0.0, 89.9);
     const double o = ohira_lobe(l, v, s.s1, s.s2, s.s3, std::cos(psi), std::sin(psi));
-    const double o_swap = ohira_lobe(l, v, s.s2, s.s1, s.s3, std::cos(psi + kPi / 2),
-                                     std::sin(psi + kPi / 2));
+    const double o_swap =
+        ohira_lobe(l, v, s.s2, s.s1, s.s3, std::cos(psi + kPi / 2), std::sin(psi + kPi / 2));
     EXPECT_NEAR(o_swap, o, 1e-12 * o);
   }
 }

@@ -73,8 +73,8 @@ std::array<double, 4> draw_lobe_params(Rng& rng) {
 struct TakagiLobe {
   static constexpr const char* kName = "TakagiLobe";
   static constexpr int kNumParams = 4, kNumOutputs = 1;
-  static constexpr std::array<Kind, 4> kKinds = {Kind::kSemiAxis, Kind::kSemiAxis,
-                                                 Kind::kSemiAxis, Kind::kAngle};
+  static constexpr std::array<Kind, 4> kKinds = {Kind::kSemiAxis, Kind::kSemiAxis, Kind::kSemiAxis,
+                                                 Kind::kAngle};
   static constexpr bool kFrameFollowsMirror = false;
   static std::array<double, 4> draw_params(Rng& rng) { return draw_lobe_params(rng); }
   template <typename T>
@@ -83,11 +83,10 @@ struct TakagiLobe {
     using std::sin;
     out[0] = takagi_lobe(half_vector(l, v), x[0], x[1], x[2], T(cos(x[3])), T(sin(x[3])));
   }
-  static void analytic(const double* x, const Vec3<double>& l, const Vec3<double>& v,
-                       double* out, double* jac) {
+  static void analytic(const double* x, const Vec3<double>& l, const Vec3<double>& v, double* out,
+                       double* jac) {
     TakagiGradient<double> g;
-    out[0] = takagi_lobe(half_vector(l, v), x[0], x[1], x[2], std::cos(x[3]), std::sin(x[3]),
-                         &g);
+    out[0] = takagi_lobe(half_vector(l, v), x[0], x[1], x[2], std::cos(x[3]), std::sin(x[3]), &g);
     jac[0] = g.d_a, jac[1] = g.d_b, jac[2] = g.d_c, jac[3] = g.d_psi;
   }
   // H.w = (lz + vz) / |L + V|, a sum of positive terms: relative accuracy ~eps.
@@ -99,8 +98,8 @@ struct TakagiLobe {
 struct OhiraLobe {
   static constexpr const char* kName = "OhiraLobe";
   static constexpr int kNumParams = 4, kNumOutputs = 1;
-  static constexpr std::array<Kind, 4> kKinds = {Kind::kSemiAxis, Kind::kSemiAxis,
-                                                 Kind::kSemiAxis, Kind::kAngle};
+  static constexpr std::array<Kind, 4> kKinds = {Kind::kSemiAxis, Kind::kSemiAxis, Kind::kSemiAxis,
+                                                 Kind::kAngle};
   static constexpr bool kFrameFollowsMirror = true;
   static std::array<double, 4> draw_params(Rng& rng) { return draw_lobe_params(rng); }
   template <typename T>
@@ -109,8 +108,8 @@ struct OhiraLobe {
     using std::sin;
     out[0] = ohira_lobe(l, v, x[0], x[1], x[2], T(cos(x[3])), T(sin(x[3])));
   }
-  static void analytic(const double* x, const Vec3<double>& l, const Vec3<double>& v,
-                       double* out, double* jac) {
+  static void analytic(const double* x, const Vec3<double>& l, const Vec3<double>& v, double* out,
+                       double* jac) {
     OhiraGradient<double> g;
     out[0] = ohira_lobe(l, v, x[0], x[1], x[2], std::cos(x[3]), std::sin(x[3]), &g);
     jac[0] = g.d_p, jac[1] = g.d_q, jac[2] = g.d_r, jac[3] = g.d_psi;
@@ -138,7 +137,7 @@ struct ChordFunction {
     Vec3<double> d = test::random_direction(rng, 0.0, 89.9);
     const double u = rng.uniform(0.0, 1.0);
     if (u < 0.1) d.z() = rng.sign() * rng.log_uniform(1e-12, 1e-6);  // at the kink
-    if (u > 0.9) d.z() = -d.z();                                      // beyond it
+    if (u > 0.9) d.z() = -d.z();                                     // beyond it
     const test::Shape s = test::random_shape(rng);
     return {d.x(), d.y(), d.z(), s.s1, s.s2, s.s3};
   }
@@ -164,9 +163,9 @@ struct ChordFunction {
 // full-parameter layout: shape (s1, s2, s3, psi), then ks, kd, ka per channel.
 template <Lobe kLobe, int kChannels>
 struct FullModel {
-  static constexpr const char* kName =
-      kLobe == Lobe::kTakagi ? (kChannels == 1 ? "TakagiModel1" : "TakagiModel3")
-                             : (kChannels == 1 ? "OhiraModel1" : "OhiraModel3");
+  static constexpr const char* kName = kLobe == Lobe::kTakagi
+                                           ? (kChannels == 1 ? "TakagiModel1" : "TakagiModel3")
+                                           : (kChannels == 1 ? "OhiraModel1" : "OhiraModel3");
   static constexpr int kNumParams = num_full_params(kChannels), kNumOutputs = kChannels;
   static constexpr std::array<Kind, kNumParams> kKinds = [] {
     std::array<Kind, kNumParams> k{};
@@ -191,8 +190,8 @@ struct FullModel {
   static void value(const T* x, const Vec3<T>& l, const Vec3<T>& v, T* out) {
     model_intensity<T>(kLobe, kChannels, x, l, v, out);
   }
-  static void analytic(const double* x, const Vec3<double>& l, const Vec3<double>& v,
-                       double* out, double* jac) {
+  static void analytic(const double* x, const Vec3<double>& l, const Vec3<double>& v, double* out,
+                       double* jac) {
     model_intensity<double>(kLobe, kChannels, x, l, v, out, jac);
   }
   static double x3_conditioning(const double* x, const Vec3<double>& l, const Vec3<double>& v) {
@@ -288,9 +287,12 @@ template <class M>
 double param_scale(const Draw<M>& d, int j) {
   switch (M::kKinds[j]) {
     case Kind::kSemiAxis:
-    case Kind::kCoefficient: return std::abs(d.x[j]);
-    case Kind::kComponent: return 1.0;
-    case Kind::kAngle: return angle_scale(d);
+    case Kind::kCoefficient:
+      return std::abs(d.x[j]);
+    case Kind::kComponent:
+      return 1.0;
+    case Kind::kAngle:
+      return angle_scale(d);
   }
   return 1.0;
 }
@@ -408,19 +410,23 @@ struct Stats {
 };
 
 void print_stats(const char* model, const char* what, const char* family, const Stats& s) {
-  std::printf("[ summary  ] %-13s %-19s %-13s draws %6d  max error %.3e  (largest tolerance "
-              "%.1e)%s\n",
-              model, what, family, s.draws, s.max_error, s.max_tolerance,
-              s.skipped > 0 ? ("  kink-skipped components " + std::to_string(s.skipped)).c_str()
-                            : "");
+  std::printf(
+      "[ summary  ] %-13s %-19s %-13s draws %6d  max error %.3e  (largest tolerance "
+      "%.1e)%s\n",
+      model, what, family, s.draws, s.max_error, s.max_tolerance,
+      s.skipped > 0 ? ("  kink-skipped components " + std::to_string(s.skipped)).c_str() : "");
 }
 
 const char* family_name(Family f) {
   switch (f) {
-    case Family::kGeneral: return "general";
-    case Family::kGrazing: return "grazing";
-    case Family::kNearSingular: return "near-singular";
-    case Family::kLobeEdge: return "lobe edge";
+    case Family::kGeneral:
+      return "general";
+    case Family::kGrazing:
+      return "grazing";
+    case Family::kNearSingular:
+      return "near-singular";
+    case Family::kLobeEdge:
+      return "lobe edge";
   }
   return "";
 }
@@ -440,10 +446,9 @@ struct ModelNames {
   }
 };
 
-using ModelsUnderTest =
-    ::testing::Types<TakagiLobe, OhiraLobe, ChordFunction, FullModel<Lobe::kTakagi, 1>,
-                     FullModel<Lobe::kTakagi, 3>, FullModel<Lobe::kOhira, 1>,
-                     FullModel<Lobe::kOhira, 3>>;
+using ModelsUnderTest = ::testing::Types<TakagiLobe, OhiraLobe, ChordFunction,
+                                         FullModel<Lobe::kTakagi, 1>, FullModel<Lobe::kTakagi, 3>,
+                                         FullModel<Lobe::kOhira, 1>, FullModel<Lobe::kOhira, 3>>;
 TYPED_TEST_SUITE(BrdfGradientTest, ModelsUnderTest, ModelNames);
 
 // Property: the hand-written gradient equals forward-mode automatic differentiation of the
@@ -653,13 +658,14 @@ TEST(OhiraSingularFrame, FallbackIsTheLimitInThePlaneOfScratchesAndNormal) {
     // The alternative fallback U' = N x W (hence V_O' = W x U' = -N here).
     const Vec3<double> n(0.0, 0.0, 1.0);
     const Vec3<double> u_alt = n.cross(w0).normalized();
-    const double lobe_alt = chord(v.dot(u_alt), v.dot(w0.cross(u_alt)), v.dot(w0), s.s1, s.s2,
-                                  s.s3);
+    const double lobe_alt =
+        chord(v.dot(u_alt), v.dot(w0.cross(u_alt)), v.dot(w0), s.s1, s.s2, s.s3);
     if (std::abs(lobe_alt - lobe0) > 1e-3 * lobe0) ++swapped_detected;
   }
-  std::printf("[ summary  ] fallback frame: worst relative jump %.2e at d = 1e-6; the p<->q "
-              "swapped fallback would be detected in %d of %d draws\n",
-              worst, swapped_detected, kDrawsHere);
+  std::printf(
+      "[ summary  ] fallback frame: worst relative jump %.2e at d = 1e-6; the p<->q "
+      "swapped fallback would be detected in %d of %d draws\n",
+      worst, swapped_detected, kDrawsHere);
   EXPECT_GT(swapped_detected, kDrawsHere * 9 / 10);
 }
 

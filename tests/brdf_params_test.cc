@@ -49,13 +49,11 @@ TEST(ParamTable, NamesDomainsAndLayoutFollowModelsMd) {
     const std::vector<ParamSpec>& table = param_table(lobe);
     const std::vector<std::string>& names = lobe == Lobe::kTakagi ? takagi : ohira;
     ASSERT_EQ(table.size(), 7u);
-    const std::array<int, 7> index = {kIndexS1,          kIndexS2,          kIndexS3,
-                                      index_ks(1, 0),    index_kd(1, 0),    index_ka(1, 0),
-                                      kIndexPsi};
-    const std::array<Domain, 7> domain = {Domain::kPositive,    Domain::kPositive,
-                                          Domain::kPositive,    Domain::kNonNegative,
-                                          Domain::kNonNegative, Domain::kAnyReal,
-                                          Domain::kAnyReal};
+    const std::array<int, 7> index = {kIndexS1,       kIndexS2,       kIndexS3, index_ks(1, 0),
+                                      index_kd(1, 0), index_ka(1, 0), kIndexPsi};
+    const std::array<Domain, 7> domain = {
+        Domain::kPositive,    Domain::kPositive, Domain::kPositive, Domain::kNonNegative,
+        Domain::kNonNegative, Domain::kAnyReal,  Domain::kAnyReal};
     for (int k = 0; k < 7; ++k) {
       EXPECT_EQ(table[k].name, names[k]);
       EXPECT_EQ(table[k].full_index, index[k]) << names[k];
@@ -92,9 +90,8 @@ TEST(ParamsFromAssignments, DefaultsAndSingleValues) {
     }
     EXPECT_EQ(refusal(p), "");
   }
-  const ModelParams t =
-      params_from_assignments(Lobe::kTakagi, {"a=0.05", "b=0.25", "c=2", "ks=0.7", "kd=0.2",
-                                              "ka=-0.01"});
+  const ModelParams t = params_from_assignments(
+      Lobe::kTakagi, {"a=0.05", "b=0.25", "c=2", "ks=0.7", "kd=0.2", "ka=-0.01"});
   EXPECT_EQ(t.s1, 0.05);
   EXPECT_EQ(t.s2, 0.25);
   EXPECT_EQ(t.s3, 2.0);
@@ -116,11 +113,11 @@ TEST(ParamsFromAssignments, RefusesImpossibleSemiAxes) {
     Lobe lobe;
     std::string assignment, name, value_text;
   } cases[] = {
-      {Lobe::kTakagi, "a=0", "'a'", "0"},       {Lobe::kTakagi, "a=-0.1", "'a'", "-0.1"},
-      {Lobe::kTakagi, "b=-1", "'b'", "-1"},     {Lobe::kTakagi, "c=0", "'c'", "0"},
-      {Lobe::kTakagi, "a=nan", "'a'", "nan"},   {Lobe::kTakagi, "b=inf", "'b'", "inf"},
-      {Lobe::kTakagi, "c=-inf", "'c'", "inf"},  {Lobe::kOhira, "p=0", "'p'", "0"},
-      {Lobe::kOhira, "q=-2", "'q'", "-2"},      {Lobe::kOhira, "r=nan", "'r'", "nan"},
+      {Lobe::kTakagi, "a=0", "'a'", "0"},      {Lobe::kTakagi, "a=-0.1", "'a'", "-0.1"},
+      {Lobe::kTakagi, "b=-1", "'b'", "-1"},    {Lobe::kTakagi, "c=0", "'c'", "0"},
+      {Lobe::kTakagi, "a=nan", "'a'", "nan"},  {Lobe::kTakagi, "b=inf", "'b'", "inf"},
+      {Lobe::kTakagi, "c=-inf", "'c'", "inf"}, {Lobe::kOhira, "p=0", "'p'", "0"},
+      {Lobe::kOhira, "q=-2", "'q'", "-2"},     {Lobe::kOhira, "r=nan", "'r'", "nan"},
       {Lobe::kTakagi, "a=-0", "'a'", "0"},
   };
   for (const auto& c : cases) {
@@ -164,14 +161,15 @@ TEST(ParamsFromAssignments, RefusesUnknownRepeatedAndMalformed) {
   EXPECT_THAT(refusal(Lobe::kTakagi, {"A=1"}), HasSubstr("unknown parameter 'A'"));
   EXPECT_THAT(refusal(Lobe::kTakagi, {"a=0.1", "b=0.2", "a=0.3"}),
               HasSubstr("parameter 'a' given twice"));
-  EXPECT_THAT(refusal(Lobe::kTakagi, {"ks=1", "ks=1,2,3"}), HasSubstr("parameter 'ks' given twice"));
+  EXPECT_THAT(refusal(Lobe::kTakagi, {"ks=1", "ks=1,2,3"}),
+              HasSubstr("parameter 'ks' given twice"));
   EXPECT_THAT(refusal(Lobe::kTakagi, {"a0.1"}), HasSubstr("parameter 'a0.1': expected name=value"));
   const struct {
     std::string assignment, quoted_value;
   } malformed[] = {
-      {"a=", "''"},         {"a=abc", "'abc'"},     {"a=0.1x", "'0.1x'"}, {"a= 0.1", "' 0.1'"},
-      {"a=0.1 ", "'0.1 '"}, {"a==0.1", "'=0.1'"},   {"a=0,1", "'0,1'"},   {"b=0x10", "'0x10'"},
-      {"ks=1,,1", "''"},    {"ks=1,2,", "''"},      {"c=1e", "'1e'"},     {"psi=--1", "'--1'"},
+      {"a=", "''"},         {"a=abc", "'abc'"},   {"a=0.1x", "'0.1x'"}, {"a= 0.1", "' 0.1'"},
+      {"a=0.1 ", "'0.1 '"}, {"a==0.1", "'=0.1'"}, {"a=0,1", "'0,1'"},   {"b=0x10", "'0x10'"},
+      {"ks=1,,1", "''"},    {"ks=1,2,", "''"},    {"c=1e", "'1e'"},     {"psi=--1", "'--1'"},
   };
   for (const auto& m : malformed) {
     const std::string name = m.assignment.substr(0, m.assignment.find('='));
@@ -228,7 +226,8 @@ TEST(ParamsFromAssignments, ParsesRgb) {
   const ModelParams back = ModelParams::from_full_vector(Lobe::kTakagi, 3, x.data());
   EXPECT_EQ(back.full_vector(), x);
 
-  const Vec3<double> l = direction_from_degrees(30.0, 10.0), v = direction_from_degrees(40.0, 200.0);
+  const Vec3<double> l = direction_from_degrees(30.0, 10.0),
+                     v = direction_from_degrees(40.0, 200.0);
   const std::array<double, kMaxChannels> rgb = intensity(p, l, v);
   const double lobe = takagi_lobe(half_vector(l, v), 0.1, 0.3, 1.0, 1.0, 0.0);
   ASSERT_GT(lobe, 0.0);
@@ -262,10 +261,10 @@ TEST(ParamsFromAssignments, PsiInDegreesRoundTrip) {
   // psi = 0 with the light at azimuth 0 (a degrees/radians mix-up fails this).
   const ModelParams turned = params_from_assignments(Lobe::kTakagi, {"psi=30"});
   const ModelParams plain = params_from_assignments(Lobe::kTakagi, {});
-  const double i_turned = intensity(turned, direction_from_degrees(60.0, 30.0),
-                                    direction_from_degrees(50.0, 170.0))[0];
-  const double i_plain = intensity(plain, direction_from_degrees(60.0, 0.0),
-                                   direction_from_degrees(50.0, 140.0))[0];
+  const double i_turned =
+      intensity(turned, direction_from_degrees(60.0, 30.0), direction_from_degrees(50.0, 170.0))[0];
+  const double i_plain =
+      intensity(plain, direction_from_degrees(60.0, 0.0), direction_from_degrees(50.0, 140.0))[0];
   EXPECT_NEAR(i_turned, i_plain, 1e-12 * i_plain);
 }
 

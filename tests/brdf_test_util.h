@@ -19,9 +19,7 @@ class Rng {
     return std::uniform_real_distribution<double>(lo, hi)(engine_);
   }
   // Log-uniform on [lo, hi], lo > 0.
-  double log_uniform(double lo, double hi) {
-    return std::exp(uniform(std::log(lo), std::log(hi)));
-  }
+  double log_uniform(double lo, double hi) { return std::exp(uniform(std::log(lo), std::log(hi))); }
   bool chance(double p) { return uniform(0.0, 1.0) < p; }
   double sign() { return chance(0.5) ? 1.0 : -1.0; }
 

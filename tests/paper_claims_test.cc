@@ -120,8 +120,8 @@ double takagi_on(const Frame& f, const Vec3<double>& h, double a, double b, doub
 }
 
 // lobe_O on a face, with O's frame at the point (x = u, y = v, z = w, psi = 0).
-double ohira_on(const Frame& f, const Vec3<double>& l, const Vec3<double>& v, double p,
-                double q, double r) {
+double ohira_on(const Frame& f, const Vec3<double>& l, const Vec3<double>& v, double p, double q,
+                double r) {
   return ohira_lobe(f.local(l), f.local(v), p, q, r, 1.0, 0.0);
 }
 
@@ -151,10 +151,10 @@ TEST(PaperClaims, BrushedCylinderHighlightsLineUpUnderModelT) {
     const double b = c * rng.log_uniform(0.02, 1.0);
     const double a = b * rng.log_uniform(0.02, 0.9), a2 = b * rng.log_uniform(0.02, 0.9);
     const double alpha = std::atan2(h.z(), h.x());
-    const double peak = 2.0 * (h.y() / c) /
-                        ((h.x() * h.x() + h.z() * h.z()) / (b * b) + h.y() * h.y() / (c * c));
-    SCOPED_TRACE(::testing::Message() << "draw " << i << " H = " << h.transpose() << " a = "
-                                      << a << " b = " << b << " c = " << c);
+    const double peak =
+        2.0 * (h.y() / c) / ((h.x() * h.x() + h.z() * h.z()) / (b * b) + h.y() * h.y() / (c * c));
+    SCOPED_TRACE(::testing::Message() << "draw " << i << " H = " << h.transpose() << " a = " << a
+                                      << " b = " << b << " c = " << c);
     for (const double aa : {a, a2}) {
       const auto top = [&](double t) { return takagi_on(top_face(t), h, aa, b, c); };
       const std::vector<Peak> peaks = local_maxima(top);
@@ -190,9 +190,10 @@ TEST(PaperClaims, BrushedCylinderHighlightsLineUpUnderModelT) {
       }
     }
   }
-  std::printf("[ summary  ] cylinder, model T: %d draws, highlight centres within %.2e rad of "
-              "alpha (alpha + pi), top peak matches the closed form to %.2e\n",
-              kDrawsHere, worst_location, worst_value);
+  std::printf(
+      "[ summary  ] cylinder, model T: %d draws, highlight centres within %.2e rad of "
+      "alpha (alpha + pi), top peak matches the closed form to %.2e\n",
+      kDrawsHere, worst_location, worst_value);
 }
 
 // Light and eye for a half vector h: L at angle gamma from h, V its mirror about h, so that
@@ -205,8 +206,7 @@ void place_light_and_eye(Rng& rng, const Vec3<double>& h, Vec3<double>* l, Vec3<
     const double gamma = rng.uniform(2.0, 80.0) * kDegToRad;
     *l = test::rotate(h, test::random_perpendicular(rng, h), gamma);
     *v = 2.0 * l->dot(h) * h - *l;
-    if (l->y() > 0.0 && v->y() > 0.0 && l->dot(n_side_alpha) > 0.0 &&
-        v->dot(n_side_alpha) > 0.0) {
+    if (l->y() > 0.0 && v->y() > 0.0 && l->dot(n_side_alpha) > 0.0 && v->dot(n_side_alpha) > 0.0) {
       return;
     }
   }
@@ -279,16 +279,17 @@ TEST(PaperClaims, BrushedCylinderHighlightsDisagreeUnderModelO) {
         return lit_and_seen(f) ? takagi_on(f, h, a, b, s.s3) : 0.0;
       };
       const std::vector<Peak> tt = local_maxima(t_top), ts = local_maxima(t_side);
-      const bool t_ok = !tt.empty() && !ts.empty() &&
-                        std::min(angular_distance(ts[0].theta, tt[0].theta),
-                                 angular_distance(ts[0].theta, tt[0].theta + kPi)) <
-                            1e-3 * kDegToRad;
+      const bool t_ok =
+          !tt.empty() && !ts.empty() &&
+          std::min(angular_distance(ts[0].theta, tt[0].theta),
+                   angular_distance(ts[0].theta, tt[0].theta + kPi)) < 1e-3 * kDegToRad;
       if (!t_ok) ++t_misaligned;
     }
   }
   std::sort(offsets_deg.begin(), offsets_deg.end());
   const auto quantile = [&](double q) {
-    return offsets_deg.empty() ? 0.0 : offsets_deg[static_cast<size_t>(q * (offsets_deg.size() - 1))];
+    return offsets_deg.empty() ? 0.0
+                               : offsets_deg[static_cast<size_t>(q * (offsets_deg.size() - 1))];
   };
   std::printf(
       "[ summary  ] cylinder, model O: %d draws; top highlight missing %d, side missing %d; "
@@ -297,9 +298,10 @@ TEST(PaperClaims, BrushedCylinderHighlightsDisagreeUnderModelO) {
       kDrawsHere, top_missing, side_missing, offsets_deg.size(), quantile(0.0), quantile(0.1),
       quantile(0.5), quantile(0.9), offsets_deg.empty() ? 0.0 : offsets_deg.back(), misaligned,
       100.0 * misaligned / kDrawsHere, both_misaligned);
-  std::printf("[ summary  ] cylinder, model T in the same light: misaligned or missing in %d "
-              "draws\n",
-              t_misaligned);
+  std::printf(
+      "[ summary  ] cylinder, model T in the same light: misaligned or missing in %d "
+      "draws\n",
+      t_misaligned);
   EXPECT_EQ(t_misaligned, 0);
   EXPECT_GE(misaligned, kDrawsHere * 9 / 10);
   EXPECT_GE(both_misaligned, static_cast<int>(offsets_deg.size()) * 8 / 10);
@@ -375,7 +377,8 @@ TEST(PaperClaims, GrazingHighlightIsBrighterAcrossTheScratches) {
     for (const double theta : {70.0, 75.0, 80.0, 85.0, 89.0}) {
       const Vec3<double> across = direction_from_degrees(theta, 90.0);
       const Vec3<double> along = direction_from_degrees(theta, 0.0);
-      const double i_across = takagi_lobe(half_vector(across, across), mat.a, mat.b, mat.c, 1.0, 0.0);
+      const double i_across =
+          takagi_lobe(half_vector(across, across), mat.a, mat.b, mat.c, 1.0, 0.0);
       const double i_along = takagi_lobe(half_vector(along, along), mat.a, mat.b, mat.c, 1.0, 0.0);
       const double s2 = std::pow(std::sin(theta * kDegToRad), 2);
       const double c2 = std::pow(std::cos(theta * kDegToRad), 2);
@@ -458,7 +461,7 @@ TEST(PaperClaims, ModelTHighlightSpreadsAlongTheCone) {
     const double sin_rho = std::sqrt(1.0 - w.x() * w.x());  // sine of the cone's half-angle
     const double a = b * sin_rho * rng.log_uniform(0.02, 0.5);
     const Vec3<double> t_cone = x_axis.cross(w).normalized();  // cone tangent at W
-    const Vec3<double> t_off = w.cross(t_cone);                  // perpendicular to the cone
+    const Vec3<double> t_off = w.cross(t_cone);                // perpendicular to the cone
     const auto lobe_t = [&](const Vec3<double>& v) {
       return takagi_lobe(half_vector(l, v), a, b, c, 1.0, 0.0);
     };
@@ -477,9 +480,8 @@ TEST(PaperClaims, ModelTHighlightSpreadsAlongTheCone) {
           const Vec3<double> off = std::cos(delta) * w + side * std::sin(delta) * t_off;
           if (on.z() <= 0.0 || off.z() <= 0.0) continue;
           ++compared;
-          EXPECT_GT(lobe_t(on), lobe_t(off))
-              << "delta " << deltas_deg[k] << " L " << l.transpose() << " a " << a << " b " << b
-              << " c " << c;
+          EXPECT_GT(lobe_t(on), lobe_t(off)) << "delta " << deltas_deg[k] << " L " << l.transpose()
+                                             << " a " << a << " b " << b << " c " << c;
         }
         const Vec3<double> tangent = std::cos(delta) * w + sign * std::sin(delta) * t_cone;
         if (on.z() > 0.0 && tangent.z() > 0.0 && lobe_t(tangent) > 0.0 && lobe_o(tangent) > 0.0) {
@@ -490,9 +492,10 @@ TEST(PaperClaims, ModelTHighlightSpreadsAlongTheCone) {
     }
   }
   EXPECT_GT(compared, 10000);
-  std::printf("[ summary  ] cone: %d on/off-cone comparisons; median lobe(on cone) / lobe(on the "
-              "tangent great circle) by delta:",
-              compared);
+  std::printf(
+      "[ summary  ] cone: %d on/off-cone comparisons; median lobe(on cone) / lobe(on the "
+      "tangent great circle) by delta:",
+      compared);
   for (size_t k = 0; k < deltas_deg.size(); ++k) {
     auto median = [](std::vector<double> v) {
       std::sort(v.begin(), v.end());
