@@ -387,7 +387,7 @@ void central_difference_jacobian(const Draw<M>& d, Jacobian<M>* jac,
     Params<M> xp = d.x, xm = d.x;
     xp[j] += h;
     xm[j] -= h;
-    const double step = xp[j] - xm[j];  // the step actually taken, exact in binary
+    const double step = xp[j] - xm[j];  // the step actually taken, after x +- h is rounded
     Outputs<M> fp, fm;
     M::template value<double>(xp.data(), d.l, d.v, fp.data());
     M::template value<double>(xm.data(), d.l, d.v, fm.data());
