@@ -1,5 +1,7 @@
 #include "io/csv.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -425,6 +427,22 @@ void append_number(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
+// Asks the kernel to back a large reserved array with huge pages (Linux, when transparent
+// huge pages are in "madvise" mode): first touches of a multi-gigabyte Dataset then fault
+// 512 times less often. Only advice; nothing changes if it is refused.
+void advise_huge_pages(std::vector<double>& v) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data() + v.size());
+  const auto end = reinterpret_cast<std::uintptr_t>(v.data() + v.capacity());
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t last = end & ~(kHuge - 1);
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#else
+  (void)v;
+#endif
+}
+
 void shrink_if_loose(std::vector<double>& v) {
   if (v.capacity() > v.size() + v.size() / 4 + 1024) v.shrink_to_fit();
 }
@@ -487,6 +505,15 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
       const double rest = static_cast<double>(src.file_size() - src.bytes_consumed());
       const auto expected = static_cast<std::size_t>(rest / row_bytes * 1.02) + 64;
       data.reserve(data.size() + expected);
+      for (auto* v : {&data.theta_i, &data.phi_i, &data.theta_o, &data.phi_o, &data.lx,
+                      &data.ly, &data.lz, &data.vx, &data.vy, &data.vz, &data.hx, &data.hy,
+                      &data.hz}) {
+        advise_huge_pages(*v);
+      }
+      for (int ch = 0; ch < data.channels; ++ch) {
+        advise_huge_pages(data.brdf[ch]);
+        if (data.has_sigma) advise_huge_pages(data.sigma[ch]);
+      }
     }
   }
   if (data.empty()) fail(path, header_line, 1, "no data rows after the header");
