@@ -1,0 +1,129 @@
+// Load speed and memory of the CSV sample reader.
+//
+// Writes a sample file of N rows (default 10 million; angles to 0.01 degree, BRDF values
+// with full double precision, like an instrument export) to a temporary directory, times
+// read_samples_csv on it (wall and CPU time, warm page cache: the file was just written)
+// and reports the peak resident set size (getrusage) and the bytes per sample it implies.
+//
+//   csv_load [ROWS] [--keep]     --keep leaves the file in place and prints its path
+#include <stdlib.h>
+#include <sys/resource.h>
+
+#include <charconv>
+#include <cmath>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "fit/dataset.h"
+#include "fit/synthetic.h"
+#include "io/csv.h"
+
+namespace {
+
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const auto sec = [](const timeval& t) { return t.tv_sec + t.tv_usec * 1e-6; };
+  return sec(usage.ru_utime) + sec(usage.ru_stime);
+}
+
+double peak_rss_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+void append(std::string& out, double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+// Streams `rows` rows to `path` through a small buffer, so writing adds little to the RSS.
+void write_rows(const std::string& path, long rows) {
+  std::ofstream os(path, std::ios::binary);
+  std::string out = "# csv_load benchmark samples\ntheta_i,phi_i,theta_o,phi_o,brdf\n";
+  anisofit::RandomStream rng(2024);
+  for (long i = 0; i < rows; ++i) {
+    append(out, std::round(rng.uniform(0.0, 90.0) * 100.0) / 100.0);
+    out += ',';
+    append(out, std::round(rng.uniform(0.0, 360.0) * 100.0) / 100.0);
+    out += ',';
+    append(out, std::round(rng.uniform(0.0, 90.0) * 100.0) / 100.0);
+    out += ',';
+    append(out, std::round(rng.uniform(0.0, 360.0) * 100.0) / 100.0);
+    out += ',';
+    append(out, rng.uniform() * rng.uniform() * 3.0);
+    out += '\n';
+    if (out.size() > (1 << 20)) {
+      os.write(out.data(), static_cast<std::streamsize>(out.size()));
+      out.clear();
+    }
+  }
+  os.write(out.data(), static_cast<std::streamsize>(out.size()));
+  if (!os) {
+    std::cerr << "csv_load: cannot write " << path << "\n";
+    std::exit(1);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long rows = 10'000'000;
+  bool keep = false;
+  for (int k = 1; k < argc; ++k) {
+    if (std::strcmp(argv[k], "--keep") == 0) {
+      keep = true;
+    } else {
+      rows = std::atol(argv[k]);
+    }
+  }
+  if (rows <= 0) {
+    std::cerr << "usage: csv_load [ROWS] [--keep]\n";
+    return 2;
+  }
+  std::string dir = (std::filesystem::temp_directory_path() / "anisofit-csv-load-XXXXXX").string();
+  if (mkdtemp(dir.data()) == nullptr) {
+    std::perror("mkdtemp");
+    return 1;
+  }
+  const std::string path = dir + "/samples.csv";
+  write_rows(path, rows);
+  const double file_mib = static_cast<double>(std::filesystem::file_size(path)) / (1 << 20);
+  const double rss_before = peak_rss_mib();
+
+  const double cpu_start = cpu_seconds();
+  const auto start = std::chrono::steady_clock::now();
+  anisofit::CsvReadReport report;
+  const anisofit::Dataset data = anisofit::read_samples_csv(path, &report);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu = cpu_seconds() - cpu_start;
+  const double rss_peak = peak_rss_mib();
+
+  const double n = static_cast<double>(data.size());
+  const double payload = (13.0 + data.channels) * sizeof(double);  // angles, L, V, H, brdf
+  std::printf("rows                 %zu\n", data.size());
+  std::printf("file                 %.1f MiB (%.1f bytes per row)\n", file_mib,
+              file_mib * (1 << 20) / n);
+  std::printf("read_samples_csv     %.2f s wall, %.2f s CPU (%.1f MiB/s, %.2f M rows/s of wall "
+              "time)\n",
+              seconds, cpu, file_mib / seconds, n / seconds / 1e6);
+  std::printf("peak RSS             %.1f MiB (before reading: %.1f MiB)\n", rss_peak, rss_before);
+  std::printf("bytes per sample     %.1f peak RSS / rows; %.1f added by reading; Dataset "
+              "payload %.0f\n",
+              rss_peak * (1 << 20) / n, (rss_peak - rss_before) * (1 << 20) / n, payload);
+  if (keep) {
+    std::printf("file kept            %s\n", path.c_str());
+  } else {
+    std::filesystem::remove_all(dir);
+  }
+  return 0;
+}
