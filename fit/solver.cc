@@ -320,10 +320,10 @@ std::vector<Start> grid_starts(const Dataset& data, const ResidualData& rd_full,
         if (p.lobe == Lobe::kTakagi) {
           takagi_frame_components(sub.half(i), cp, sp, &x1[i], &x2[i], &x3[i]);
         } else {
-          Vec3<double> u, vo, w;
-          ohira_frame(sub.light(i), cp, sp, &u, &vo, &w);
+          Vec3<double> u, vo, mirror;
+          ohira_frame(sub.light(i), cp, sp, &u, &vo, &mirror);
           const Vec3<double> v = sub.view(i);
-          x1[i] = v.dot(u), x2[i] = v.dot(vo), x3[i] = v.dot(w);
+          x1[i] = v.dot(u), x2[i] = v.dot(vo), x3[i] = v.dot(mirror);
         }
       }
     }
