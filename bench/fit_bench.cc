@@ -1354,6 +1354,14 @@ std::string cpu_model() {
   return "unknown";
 }
 
+// The 1-minute load average: on a shared machine, how many other runnable threads competed.
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string one;
+  in >> one;
+  return one.empty() ? "unknown" : one;
+}
+
 int run(int argc, char** argv) {
   std::vector<std::size_t> sizes = {10000, 100000, 1000000};
   int repeats = 3;
@@ -1388,8 +1396,10 @@ int run(int argc, char** argv) {
       throw Error("unknown argument '" + a + "' (see the top of bench/fit_bench.cc)");
     }
   }
-  std::printf("machine: %u hardware threads, %s; fits use %d threads; %d repeats, median\n",
-              std::thread::hardware_concurrency(), cpu_model().c_str(), threads, repeats);
+  std::printf("machine: %u hardware threads, %s; fits use %d threads; %d repeats, median; "
+              "1-minute load average at start %s\n",
+              std::thread::hardware_concurrency(), cpu_model().c_str(), threads, repeats,
+              load_average().c_str());
   std::printf("truth: takagi a=%g b=%g c=%g ks=%g kd=%g psi=0 (held); random design + 5%% grazing, "
               "1%% relative noise, seed %llu; shared start a=b=%g, (ks, kd) linear\n\n",
               kTrueA, kTrueB, kTrueC, kTrueKs, kTrueKd, static_cast<unsigned long long>(seed),
@@ -1397,7 +1407,11 @@ int run(int argc, char** argv) {
   std::vector<SizeResult> results;
   for (std::size_t n : sizes) results.push_back(measure_size(n, seed, repeats, threads, production_only));
   print_table(results, production_only);
-  if (with_profile) profile(*std::max_element(sizes.begin(), sizes.end()), seed, repeats, threads);
+  std::printf("\n1-minute load average after the table: %s\n", load_average().c_str());
+  if (with_profile) {
+    profile(*std::max_element(sizes.begin(), sizes.end()), seed, repeats, threads);
+    std::printf("\n1-minute load average after the profile: %s\n", load_average().c_str());
+  }
   if (!chart.empty() && !production_only) {
     Series prod{"anisofit::fit, default options", cv::Scalar(180, 90, 20), false, true, false, {}, {}};
     Series polish{"batched polish alone, shared start", cv::Scalar(60, 160, 60), false, false, false, {}, {}};
