@@ -93,6 +93,16 @@ std::vector<double> parse_angle_list(const std::string& text, const char* flag) 
   return out;
 }
 
+// Counts and seeds: plain non-negative integers (CLI11 would wrap "-5" into a huge unsigned).
+const CLI::Validator kWholeNumber(
+    [](std::string& text) -> std::string {
+      if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
+        return "expected a non-negative whole number, got '" + text + "'";
+      }
+      return "";
+    },
+    "", "whole number");
+
 // FILE.csv -> FILE.json; FILE -> FILE.json.
 std::string manifest_path(const std::string& out) {
   std::filesystem::path p(out);
@@ -204,13 +214,16 @@ void register_synth(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--phi-i", o->plane_phi_i,
                   "planes: light azimuths, comma-separated (deg; default 0,45,90)");
-  cmd->add_option("--count", o->d.count, "random: number of samples")->capture_default_str();
+  cmd->add_option("--count", o->d.count, "random: number of samples")
+      ->check(kWholeNumber)
+      ->capture_default_str();
   cmd->add_option("--retro-cone", o->d.retro_cone,
                   "drop samples whose view is within this angle of the light (deg)")
       ->capture_default_str();
   cmd->add_option("--grazing", o->d.grazing,
                   "add N same-side grazing samples (theta_i, theta_o in [70, 89.9], "
                   "|phi_o - phi_i| <= 60)")
+      ->check(kWholeNumber)
       ->capture_default_str();
   cmd->add_option("--theta-ceiling", o->d.theta_ceiling,
                   "largest polar angle of any sample, < 90 (deg)")
@@ -229,6 +242,7 @@ void register_synth(CLI::App& root) {
   cmd->add_flag("--write-sigma", o->noise.record_sigma,
                 "record each sample's noise standard deviation (sigma columns)");
   cmd->add_option("--seed", o->seed, "seed of the random streams (design and noise)")
+      ->check(kWholeNumber)
       ->required();
   cmd->add_option("--out", o->out, "samples file to write (the manifest goes beside it, .json)")
       ->required();
