@@ -43,8 +43,13 @@ double parse_number(std::string_view text, std::string_view name) {
   double value = 0.0;
   const char* begin = text.data();
   const char* end = text.data() + text.size();
+  if (end - begin > 1 && *begin == '+' && begin[1] != '-') ++begin;  // from_chars takes no '+'
   auto [ptr, ec] = std::from_chars(begin, end, value);
-  if (ec != std::errc() || ptr != end || text.empty()) {
+  if (ec == std::errc::result_out_of_range && ptr == end) {
+    throw Error("parameter '" + std::string(name) + "': '" + std::string(text) +
+                "' is out of the range of a double");
+  }
+  if (ec != std::errc() || ptr != end || text.empty() || begin == end) {
     throw Error("parameter '" + std::string(name) + "': '" + std::string(text) +
                 "' is not a number");
   }
