@@ -25,7 +25,10 @@
 // Error: max over a/c, b/c, ks*c of |fitted / true - 1|.
 //
 // Usage: fit_bench [--sizes 10000,100000,1000000] [--repeats 3] [--seed 1] [--threads N]
-//                  [--chart docs/figures/speed_accuracy.png] [--profile] [--production-only]
+//                  [--chart docs/figures/speed_accuracy.png] [--chart-time cpu|wall]
+//                  [--profile] [--production-only]
+//   --chart-time       x axis of the chart: process CPU time of all threads (default; steady
+//                      on a shared machine) or wall time (what a user waits, on an idle machine).
 //   --profile          phase breakdown of fit() at the largest size, rebuilt stage by stage
 //                      from the public fit/ API, and prototypes of faster stages.
 //   --production-only  only fit() with default options (for perf record).
@@ -1184,7 +1187,7 @@ struct Series {
   std::string name;
   cv::Scalar colour;
   bool square;       // marker: square or circle
-  bool label_above;  // size labels above the markers, else below
+  int label_dy;      // vertical offset of the size labels from the markers (px; < 0: above)
   bool dashed;       // dashed line: a prototype, not what the library does today
   std::vector<std::pair<double, double>> points;  // (ms, error)
   std::vector<std::size_t> sizes;
@@ -1207,7 +1210,8 @@ std::string size_label(std::size_t n) {
   return std::to_string(n);
 }
 
-void write_chart(const std::string& path, const std::vector<Series>& series, int threads) {
+void write_chart(const std::string& path, const std::vector<Series>& series, int threads,
+                 const std::string& x_label) {
   const int width = 1000, height = 680, left = 120, right = 40, top = 70, bottom = 90;
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   double xmin = 1e300, xmax = 0, ymin = 1e300, ymax = 0;
@@ -1258,7 +1262,7 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
   cv::putText(img, "Model T fit: time against parameter error (" + std::to_string(threads) +
                        " threads, 1% noise)",
               {left, 40}, font, 0.7, ink, 1, cv::LINE_AA);
-  const std::string xl = "fit time, ms (log scale)";
+  const std::string& xl = x_label;
   const cv::Size xs = cv::getTextSize(xl, font, 0.6, 1, nullptr);
   cv::putText(img, xl, {left + (width - left - right - xs.width) / 2, height - 35}, font, 0.6, ink,
               1, cv::LINE_AA);
@@ -1299,8 +1303,8 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
       }
       const std::string label = size_label(s.sizes[i]);
       const cv::Size sz = cv::getTextSize(label, font, 0.45, 1, nullptr);
-      const cv::Point at = s.label_above ? cv::Point(c.x - sz.width / 2, c.y - 12)
-                                         : cv::Point(c.x - sz.width / 2, c.y + 12 + sz.height);
+      const cv::Point at(c.x - sz.width / 2,
+                         s.label_dy < 0 ? c.y + s.label_dy : c.y + s.label_dy + sz.height);
       cv::putText(img, label, at, font, 0.45, s.colour, 1, cv::LINE_AA);
     }
   }
@@ -1368,6 +1372,7 @@ int run(int argc, char** argv) {
   std::uint64_t seed = 1;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string chart;
+  bool chart_cpu = true;
   bool with_profile = false, production_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -1388,6 +1393,10 @@ int run(int argc, char** argv) {
       threads = std::max(1, std::stoi(value()));
     } else if (a == "--chart") {
       chart = value();
+    } else if (a == "--chart-time") {
+      const std::string v = value();
+      if (v != "cpu" && v != "wall") throw Error("--chart-time takes cpu or wall, got '" + v + "'");
+      chart_cpu = v == "cpu";
     } else if (a == "--profile") {
       with_profile = true;
     } else if (a == "--production-only") {
@@ -1413,21 +1422,24 @@ int run(int argc, char** argv) {
     std::printf("\n1-minute load average after the profile: %s\n", load_average().c_str());
   }
   if (!chart.empty() && !production_only) {
-    Series prod{"anisofit::fit, default options", cv::Scalar(180, 90, 20), false, true, false, {}, {}};
-    Series polish{"batched polish alone, shared start", cv::Scalar(60, 160, 60), false, false, false, {}, {}};
-    Series text{"textbook: autodiff block per sample", cv::Scalar(40, 40, 200), true, true, false, {}, {}};
-    Series proto{"prototype: fit() with measured speedups", cv::Scalar(150, 60, 150), true, false, true, {}, {}};
+    // Label offsets differ per series so that labels of nearby points stack instead of overlap.
+    Series prod{"anisofit::fit, default options", cv::Scalar(180, 90, 20), false, -28, false, {}, {}};
+    Series polish{"batched polish alone, shared start", cv::Scalar(60, 160, 60), false, 12, false, {}, {}};
+    Series text{"textbook: autodiff block per sample", cv::Scalar(40, 40, 200), true, -12, false, {}, {}};
+    Series proto{"prototype: fit() with measured speedups", cv::Scalar(150, 60, 150), true, 28, true, {}, {}};
     for (const SizeResult& r : results) {
-      prod.points.push_back({r.production_s * 1e3, r.production_err});
+      prod.points.push_back({(chart_cpu ? r.production_cpu : r.production_s) * 1e3, r.production_err});
       prod.sizes.push_back(r.n);
-      polish.points.push_back({r.polish_s * 1e3, r.polish_err});
+      polish.points.push_back({(chart_cpu ? r.polish_cpu : r.polish_s) * 1e3, r.polish_err});
       polish.sizes.push_back(r.n);
-      text.points.push_back({r.textbook_s * 1e3, r.textbook_err});
+      text.points.push_back({(chart_cpu ? r.textbook_cpu : r.textbook_s) * 1e3, r.textbook_err});
       text.sizes.push_back(r.n);
-      proto.points.push_back({r.proposed_s * 1e3, r.proposed_err});
+      proto.points.push_back({(chart_cpu ? r.proposed_cpu : r.proposed_s) * 1e3, r.proposed_err});
       proto.sizes.push_back(r.n);
     }
-    write_chart(chart, {prod, polish, text, proto}, threads);
+    write_chart(chart, {prod, polish, text, proto}, threads,
+                chart_cpu ? "fit time: process CPU ms, all threads (median; log scale)"
+                          : "fit time: wall ms (median; log scale)");
   }
   return 0;
 }
