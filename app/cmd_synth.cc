@@ -121,9 +121,11 @@ void run(const CLI::App& cmd, SynthOptions& o) {
   o.d.kind = design_kind_from_name(o.design);
   // Options that the chosen design does not use are refused rather than ignored.
   const std::map<std::string, std::vector<DesignKind>> applies = {
-      {"--theta-step", {DesignKind::kGrid, DesignKind::kPlanes}},
-      {"--phi-step", {DesignKind::kGrid}},
-      {"--theta-max", {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kRandom}},
+      {"--theta-step", {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kHalfDiff}},
+      {"--phi-step", {DesignKind::kGrid, DesignKind::kHalfDiff}},
+      {"--theta-max",
+       {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kRandom, DesignKind::kHalfDiff}},
+      {"--rings", {DesignKind::kHalfDiff}},
       {"--scan-step", {DesignKind::kPlanes}},
       {"--phi-i", {DesignKind::kPlanes}},
       {"--count", {DesignKind::kRandom}},
@@ -202,13 +204,18 @@ void register_synth(CLI::App& root) {
                   "psi; psi in degrees; ks, kd, ka take 1 or 3 (r,g,b) values")
       ->expected(1)
       ->take_all();
-  cmd->add_option("--design", o->design, "grid, planes, utia or random")->required();
+  cmd->add_option("--design", o->design, "grid, planes, utia, random or halfdiff")->required();
   cmd->add_option("--theta-step", o->d.theta_step,
-                  "grid: light and view polar step; planes: incidence step (deg)")
+                  "grid: light and view polar step; planes: incidence step; halfdiff: theta_d "
+                  "step (deg)")
       ->capture_default_str();
-  cmd->add_option("--phi-step", o->d.phi_step, "grid: azimuth step (deg)")
+  cmd->add_option("--phi-step", o->d.phi_step, "grid: azimuth step; halfdiff: phi_h, phi_d step (deg)")
       ->capture_default_str();
-  cmd->add_option("--theta-max", o->d.theta_max, "grid, planes, random: largest polar angle (deg)")
+  cmd->add_option("--theta-max", o->d.theta_max,
+                  "grid, planes, random: largest polar angle; halfdiff: largest theta_d (deg)")
+      ->capture_default_str();
+  cmd->add_option("--rings", o->d.rings, "halfdiff: number of theta_h values, 90 (k/rings)^2")
+      ->check(kWholeNumber)
       ->capture_default_str();
   cmd->add_option("--scan-step", o->d.scan_step, "planes: view polar step along each scan (deg)")
       ->capture_default_str();

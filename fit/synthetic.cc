@@ -133,6 +133,9 @@ double expected_regular_count(const Design& d) {
       return 241.0 * 241.0;
     case DesignKind::kRandom:
       return static_cast<double>(d.count);
+    case DesignKind::kHalfDiff:
+      return static_cast<double>(d.rings) * std::ceil(360.0 / d.phi_step) *
+             std::ceil(360.0 / d.phi_step) * (d.theta_max / d.theta_step + 1.0);
   }
   return 0.0;
 }
@@ -149,17 +152,18 @@ std::string_view design_kind_name(DesignKind kind) {
     case DesignKind::kPlanes: return "planes";
     case DesignKind::kUtia: return "utia";
     case DesignKind::kRandom: return "random";
+    case DesignKind::kHalfDiff: return "halfdiff";
   }
   return "grid";
 }
 
 DesignKind design_kind_from_name(std::string_view name) {
-  for (DesignKind k :
-       {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kUtia, DesignKind::kRandom}) {
+  for (DesignKind k : {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kUtia,
+                       DesignKind::kRandom, DesignKind::kHalfDiff}) {
     if (design_kind_name(k) == name) return k;
   }
   throw Error("unknown design '" + std::string(name) +
-              "' (expected grid, planes, utia or random)");
+              "' (expected grid, planes, utia, random or halfdiff)");
 }
 
 void validate(const Design& d) {
@@ -187,6 +191,9 @@ void validate(const Design& d) {
   if (d.kind == DesignKind::kPlanes) {
     if (d.plane_phi_i.empty()) throw Error("planes design needs at least one light azimuth");
     for (double p : d.plane_phi_i) require_finite(p, "planes light azimuth");
+  }
+  if (d.kind == DesignKind::kHalfDiff && d.rings == 0) {
+    throw Error("halfdiff design needs at least one theta_h ring");
   }
   if (d.kind == DesignKind::kRandom && d.count == 0) {
     throw Error("random design needs a sample count > 0");
@@ -230,6 +237,34 @@ std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed) {
                                         azimuth_values(7.5));
       for (const auto& l : dirs) {
         for (const auto& v : dirs) regular.add(l[0], l[1], v[0], v[1]);
+      }
+      break;
+    }
+    case DesignKind::kHalfDiff: {
+      const auto phis = azimuth_values(d.phi_step);
+      const auto theta_d = polar_values(d.theta_step, d.theta_max, 90.0);
+      for (std::size_t k = 0; k < d.rings; ++k) {
+        const double th = 90.0 * (k / double(d.rings)) * (k / double(d.rings));
+        for (double ph : (th == 0.0 ? std::vector<double>{0.0} : phis)) {
+          const Vec3<double> h = direction_from_degrees(th, ph);
+          const double ct = std::cos(th * kDegToRad), st = std::sin(th * kDegToRad);
+          const double cp = std::cos(ph * kDegToRad), sp = std::sin(ph * kDegToRad);
+          for (double td : theta_d) {
+            for (double pd : (td == 0.0 ? std::vector<double>{0.0} : phis)) {
+              // L = Rz(phi_h) Ry(theta_h) D, with D the difference direction about H.
+              const Vec3<double> dd = direction_from_degrees(td, pd);
+              const Vec3<double> ry(ct * dd.x() + st * dd.z(), dd.y(), -st * dd.x() + ct * dd.z());
+              const Vec3<double> l(cp * ry.x() - sp * ry.y(), sp * ry.x() + cp * ry.y(), ry.z());
+              const Vec3<double> v = 2.0 * h.dot(l) * h - l;
+              if (l.z() <= 0.0 || v.z() <= 0.0) continue;
+              const double ti = std::acos(std::min(l.z(), 1.0)) * kRadToDeg;
+              const double to = std::acos(std::min(v.z(), 1.0)) * kRadToDeg;
+              if (ti > d.theta_ceiling || to > d.theta_ceiling) continue;
+              regular.add(ti, std::atan2(l.y(), l.x()) * kRadToDeg, to,
+                          std::atan2(v.y(), v.x()) * kRadToDeg);
+            }
+          }
+        }
       }
       break;
     }

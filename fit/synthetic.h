@@ -22,6 +22,11 @@
 //           plane (phi_o = phi_i +- 90).
 //   utia    the UTIA gonioreflectometer grid: theta 0..75 step 15, phi step 7.5, for light and
 //           view (the normal direction once instead of 48 times).
+//   halfdiff a full 4D grid in Rusinkiewicz's half/difference angles, dense near the specular
+//           peak as gonioreflectometers that resolve narrow lobes are: theta_h = 90 (k/rings)^2
+//           for k = 0 .. rings-1, phi_h and phi_d = 0, phi_step, ... < 360, theta_d = 0,
+//           theta_step, ... <= theta_max; geometries with light or view above theta_ceiling
+//           are dropped.
 //   random  `count` samples, light and view each uniform in solid angle over the cap
 //           theta <= min(theta_max, theta_ceiling); retro-cone draws are redrawn, so exactly
 //           `count` samples result.
@@ -64,9 +69,9 @@ struct SampleAngles {
   double theta_i, phi_i, theta_o, phi_o;
 };
 
-enum class DesignKind { kGrid, kPlanes, kUtia, kRandom };
+enum class DesignKind { kGrid, kPlanes, kUtia, kRandom, kHalfDiff };
 
-std::string_view design_kind_name(DesignKind kind);     // "grid", "planes", "utia", "random"
+std::string_view design_kind_name(DesignKind kind);     // "grid", "planes", "utia", "random", "halfdiff"
 DesignKind design_kind_from_name(std::string_view name);  // throws Error
 
 struct Design {
@@ -77,6 +82,7 @@ struct Design {
   double scan_step = 5.0;    // planes: view polar step along each scan (deg)
   std::vector<double> plane_phi_i = {0.0, 45.0, 90.0};  // planes: light azimuths (deg)
   std::size_t count = 1000;  // random: number of samples
+  std::size_t rings = 24;    // halfdiff: number of theta_h values
   // Shared by every design (see the top of this file).
   double retro_cone = 5.0;        // deg, in [0, 90)
   std::size_t grazing = 0;        // extra same-side grazing samples

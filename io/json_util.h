@@ -88,6 +88,12 @@ inline Json design_to_json(const Design& d) {
       out["count"] = d.count;
       out["theta_max_deg"] = d.theta_max;
       break;
+    case DesignKind::kHalfDiff:
+      out["rings"] = d.rings;
+      out["theta_d_step_deg"] = d.theta_step;
+      out["phi_step_deg"] = d.phi_step;
+      out["theta_d_max_deg"] = d.theta_max;
+      break;
   }
   out["retro_cone_deg"] = d.retro_cone;
   out["grazing"] = d.grazing;

@@ -247,3 +247,32 @@ TEST(FitRecovery, CoarseGridNoisyNarrowLobesRecoverOrWarn) {
 
 }  // namespace
 }  // namespace anisofit
+
+namespace anisofit {
+namespace {
+
+// Property: noise-free recovery within 1e-6 on a full 4D grid fine enough for the lobe: the
+// half/difference grid, whose theta_h rings crowd towards the specular peak, for 50 random
+// surfaces per model (psi free, no initial guess).
+TEST(FitRecovery, TakagiHalfDifferenceGrid) {
+  Design design;
+  design.kind = DesignKind::kHalfDiff;
+  design.rings = 24;
+  design.theta_step = 10.0;
+  design.phi_step = 30.0;
+  design.theta_max = 80.0;
+  run_recovery(Lobe::kTakagi, design, "takagi/halfdiff");
+}
+
+TEST(FitRecovery, OhiraHalfDifferenceGrid) {
+  Design design;
+  design.kind = DesignKind::kHalfDiff;
+  design.rings = 24;
+  design.theta_step = 10.0;
+  design.phi_step = 30.0;
+  design.theta_max = 80.0;
+  run_recovery(Lobe::kOhira, design, "ohira/halfdiff");
+}
+
+}  // namespace
+}  // namespace anisofit
