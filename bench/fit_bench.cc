@@ -22,6 +22,10 @@
 //                      and DENSE_NORMAL_CHOLESKY are both tried on the first repeat and the
 //                      faster one is kept. Its time includes building and freeing the
 //                      problem (a million cost-function objects is part of the approach).
+//   prototype          fit() rebuilt with the speedups that --profile measures (no projected
+//                      line search, a pass specialised to this case, Gauss-Newton full polish,
+//                      covariance from its last pass, one-pass diagnostics): same grid, same
+//                      subsample, same decisions. Not what the library does today.
 // Error: max over a/c, b/c, ks*c of |fitted / true - 1|.
 //
 // Usage: fit_bench [--sizes 10000,100000,1000000] [--repeats 3] [--seed 1] [--threads N]
