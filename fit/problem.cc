@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "brdf/error.h"
 #include "brdf/params.h"
@@ -318,6 +319,34 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
   }
 }
 
+void accumulate_all(const ResidualData& rd, const Parametrization& p, const double* y,
+                    bool with_jacobian, bool with_meat, int threads, Accumulation* acc) {
+  const std::size_t n = rd.data->size();
+  const int parts = static_cast<int>(std::clamp<std::size_t>(n / 16384, 1, std::max(threads, 1)));
+  if (parts == 1) {
+    accumulate(rd, p, y, 0, n, with_jacobian, with_meat, acc);
+    return;
+  }
+  std::vector<Accumulation> partial(parts);
+  std::vector<std::thread> workers;
+  for (int t = 0; t < parts; ++t) {
+    workers.emplace_back([&, t] {
+      accumulate(rd, p, y, n * t / parts, n * (t + 1) / parts, with_jacobian, with_meat,
+                 &partial[t]);
+    });
+  }
+  for (std::thread& w : workers) w.join();
+  *acc = std::move(partial[0]);
+  for (int t = 1; t < parts; ++t) {
+    acc->rtr += partial[t].rtr;
+    if (with_jacobian) {
+      acc->jtj += partial[t].jtj;
+      acc->jtr += partial[t].jtr;
+      if (with_meat) acc->meat += partial[t].meat;
+    }
+  }
+}
+
 std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, FamilyMember model,
                                                       const ModelParams& params) {
   std::array<std::vector<double>, kMaxChannels> out;
@@ -327,10 +356,17 @@ std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, Famil
   p.channels = channels;
   if (!member_has_lobe(model)) p.ks = {0.0, 0.0, 0.0};
   const std::vector<double> x = p.full_vector();
+  const bool has_lobe = member_has_lobe(model);
+  const double cp = std::cos(p.psi), sp = std::sin(p.psi);
   for (std::size_t i = 0; i < data.size(); ++i) {
-    double v[kMaxChannels];
-    model_intensity(p.lobe, channels, x.data(), data.light(i), data.view(i), v);
-    for (int c = 0; c < channels; ++c) out[c][i] = v[c];
+    const double lobe = has_lobe ? lobe_value(p.lobe, data.light(i), data.view(i), data.half(i),
+                                              p.s1, p.s2, p.s3, cp, sp)
+                                 : 0.0;
+    const double cos_i = data.lz[i] > 0.0 ? data.lz[i] : 0.0;
+    for (int c = 0; c < channels; ++c) {
+      out[c][i] = x[index_ka(channels, c)] + x[index_kd(channels, c)] * cos_i +
+                  x[index_ks(channels, c)] * lobe;
+    }
   }
   return out;
 }

@@ -85,6 +85,10 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
                 std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
                 Accumulation* acc);
 
+// The same over every sample, split across `threads` threads and summed.
+void accumulate_all(const ResidualData& rd, const Parametrization& p, const double* y,
+                    bool with_jacobian, bool with_meat, int threads, Accumulation* acc);
+
 // Model intensities of every sample and channel for full parameters x (member's lobe).
 std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, FamilyMember model,
                                                       const ModelParams& params);

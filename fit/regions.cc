@@ -29,9 +29,13 @@ Region classify_sample(const Dataset& d, std::size_t i) {
   if (is_grazing_same_side(d.theta_i[i], d.phi_i[i], d.theta_o[i], d.phi_o[i])) {
     return Region::kGrazingSameSide;
   }
-  const Vec3<double> l = d.light(i), v = d.view(i);
-  if (angle_between_degrees(v, mirror_direction(l)) <= kSpecularConeDeg) return Region::kSpecular;
-  if (angle_between_degrees(v, l) <= kRetroConeDeg) return Region::kRetro;
+  // Cones by dot products of unit vectors: angle <= A exactly when cos(angle) >= cos(A).
+  static const double cos_specular = std::cos(kSpecularConeDeg * kDegToRad);
+  static const double cos_retro = std::cos(kRetroConeDeg * kDegToRad);
+  const double lv = d.lx[i] * d.vx[i] + d.ly[i] * d.vy[i] + d.lz[i] * d.vz[i];
+  const double wv = -d.lx[i] * d.vx[i] - d.ly[i] * d.vy[i] + d.lz[i] * d.vz[i];
+  if (wv >= cos_specular) return Region::kSpecular;
+  if (lv >= cos_retro) return Region::kRetro;
   return Region::kOther;
 }
 

@@ -81,6 +81,32 @@ class BatchCost final : public ceres::CostFunction {
   std::size_t begin_, end_;
 };
 
+// A residual block whose Jacobian R satisfies R^T R = N for a given normal matrix N (the
+// residuals themselves are 0: only the Jacobian matters to ceres::Covariance).
+class NormalMatrixCost final : public ceres::CostFunction {
+ public:
+  explicit NormalMatrixCost(const Eigen::MatrixXd& normal) {
+    const int k = static_cast<int>(normal.rows());
+    set_num_residuals(k);
+    mutable_parameter_block_sizes()->push_back(k);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(normal);
+    root_ = es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+  }
+  bool Evaluate(double const* const* /*parameters*/, double* residuals,
+                double** jacobians) const override {
+    const int k = static_cast<int>(root_.rows());
+    std::fill(residuals, residuals + k, 0.0);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          jacobians[0], k, k) = root_;
+    }
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd root_;
+};
+
 int thread_count(const FitOptions& o) {
   if (o.threads > 0) return o.threads;
   return std::max(1u, std::thread::hardware_concurrency());
@@ -128,12 +154,15 @@ Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<doub
   so.parameter_tolerance = 1e-13;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
+  // With bounds, Ceres 2.1 follows each trust-region step by a projected line search that
+  // costs a Jacobian pass; the trust region alone already controls the step.
+  so.max_num_line_search_step_size_iterations = 0;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   Polish out;
   out.y = y;
   out.cost = summary.final_cost;
-  out.iterations = static_cast<int>(summary.iterations.size());
+  out.iterations = static_cast<int>(summary.iterations.size()) - 1;  // without iteration 0
   out.converged = summary.termination_type == ceres::CONVERGENCE;
   out.termination = ceres::TerminationTypeToString(summary.termination_type);
   if (summary.termination_type == ceres::FAILURE) out.termination += ": " + summary.message;
@@ -460,7 +489,7 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
 
   // Polish every start (on a subsample first when the data is large), keep the best.
   std::vector<double> best_y;
-  if (data.size() > 2 * kPolishSubsample && starts.size() > 1) {
+  if (data.size() > 2 * kPolishSubsample) {
     const Dataset sub = data.subset(subsample_indices(data.size(), kPolishSubsample));
     const ResidualData rd_sub = make_residual_data(sub, options.model, options.residual,
                                                    loss.get(), nullptr);
@@ -498,7 +527,7 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
 
   // Cost, Jacobian products and the covariance at the solution.
   Accumulation acc;
-  accumulate(rd, p, y.data(), 0, data.size(), true, true, &acc);
+  accumulate_all(rd, p, y.data(), true, true, thread_count(options), &acc);
   result.cost = 0.5 * acc.rtr;
   result.n_residuals = rd.n_used;
   result.n_free = k;
@@ -507,14 +536,17 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
 
   Eigen::MatrixXd cov_y = Eigen::MatrixXd::Constant(k, k, std::numeric_limits<double>::quiet_NaN());
   {
+    // ceres::Covariance needs only the Jacobian, and J^T J of all samples is already at hand:
+    // a single block whose Jacobian R has R^T R = J^T J gives it the same problem without
+    // another pass over the data.
     std::vector<double> yc = y;
     ceres::Problem problem;
-    add_blocks(&problem, rd, p, yc.data(), threads);
+    problem.AddResidualBlock(new NormalMatrixCost(acc.jtj), nullptr, yc.data());
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
     co.null_space_rank = -1;
     co.min_reciprocal_condition_number = 1e-14;
-    co.num_threads = threads;
+    co.num_threads = 1;
     ceres::Covariance covariance(co);
     std::vector<std::pair<const double*, const double*>> blocks = {{yc.data(), yc.data()}};
     if (covariance.Compute(blocks, &problem)) {
