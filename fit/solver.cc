@@ -532,7 +532,6 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
   result.n_residuals = rd.n_used;
   result.n_free = k;
   const double n = static_cast<double>(rd.n_used);
-  const int threads = thread_count(options);
 
   Eigen::MatrixXd cov_y = Eigen::MatrixXd::Constant(k, k, std::numeric_limits<double>::quiet_NaN());
   {
