@@ -66,8 +66,8 @@ Vec3<double> parse_direction(const std::string& option, const std::string& text,
                              double* phi) {
   const std::vector<std::string> parts = split(text, ',');
   if (parts.size() != 2 || !parse_double(parts[0], theta) || !parse_double(parts[1], phi)) {
-    throw Error(option + ": expected THETA,PHI in degrees (two numbers, e.g. 45,30), got '" +
-                text + "'");
+    throw Error(option + ": expected THETA,PHI in degrees (two numbers, e.g. 45,30), got '" + text +
+                "'");
   }
   if (*theta < 0.0 || *theta > 180.0) {
     throw Error(option + ": THETA is measured from the +y axis and must be in [0, 180], got " +
@@ -182,7 +182,8 @@ std::vector<Cell> make_cells(const RenderArgs& args) {
   std::vector<double> vary_values;
   if (!args.vary.empty()) {
     const auto eq = args.vary.find('=');
-    if (eq == std::string::npos) throw Error("--vary: expected NAME=V1,V2,..., got '" + args.vary + "'");
+    if (eq == std::string::npos)
+      throw Error("--vary: expected NAME=V1,V2,..., got '" + args.vary + "'");
     vary_name = args.vary.substr(0, eq);
     for (const std::string& v : split(args.vary.substr(eq + 1), ',')) {
       double value = 0.0;
@@ -261,7 +262,8 @@ void run_render(const RenderArgs& args) {
   scene.kind = scene_from_name(args.scene);
   scene.height = args.height;
   if (!(scene.height > 0.0) || !std::isfinite(scene.height)) throw Error("--height must be > 0");
-  if (!has_extension(args.out, ".exr")) throw Error("--out must name an .exr file, got '" + args.out + "'");
+  if (!has_extension(args.out, ".exr"))
+    throw Error("--out must name an .exr file, got '" + args.out + "'");
   if (!args.png.empty() && !has_extension(args.png, ".png")) {
     throw Error("--png must name a .png file, got '" + args.png + "'");
   }
@@ -324,17 +326,20 @@ void run_render(const RenderArgs& args) {
             << ", linear RGB)" << (args.png.empty() ? "" : " and " + args.png) << "\n";
 
   if (args.json) {
-    nlohmann::json j = {
-        {"scene", args.scene},
-        {"light", {{"theta_deg", light_theta}, {"phi_deg", light_phi},
-                   {"world", {light.x(), light.y(), light.z()}}}},
-        {"view", {{"theta_deg", view_theta}, {"phi_deg", view_phi},
-                  {"world", {view.x(), view.y(), view.z()}}}},
-        {"cell_size", {options.width, options.height}},
-        {"image_size", {image.width, image.height}},
-        {"exr", args.out},
-        {"png", args.png.empty() ? nlohmann::json() : nlohmann::json(args.png)},
-        {"cells", cells_json}};
+    nlohmann::json j = {{"scene", args.scene},
+                        {"light",
+                         {{"theta_deg", light_theta},
+                          {"phi_deg", light_phi},
+                          {"world", {light.x(), light.y(), light.z()}}}},
+                        {"view",
+                         {{"theta_deg", view_theta},
+                          {"phi_deg", view_phi},
+                          {"world", {view.x(), view.y(), view.z()}}}},
+                        {"cell_size", {options.width, options.height}},
+                        {"image_size", {image.width, image.height}},
+                        {"exr", args.out},
+                        {"png", args.png.empty() ? nlohmann::json() : nlohmann::json(args.png)},
+                        {"cells", cells_json}};
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << text.str();
@@ -360,7 +365,8 @@ void register_render(CLI::App& root) {
   cmd->add_option("--light", args->light, "direction towards the light, THETA,PHI (deg)")
       ->required();
   cmd->add_option("--view", args->view, "direction towards the eye, THETA,PHI (deg)")->required();
-  cmd->add_option("--size", args->size, "WIDTHxHEIGHT of each image, pixels")->capture_default_str();
+  cmd->add_option("--size", args->size, "WIDTHxHEIGHT of each image, pixels")
+      ->capture_default_str();
   cmd->add_option("--samples", args->samples, "samples per pixel along each axis (N x N)")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "output .exr (linear RGB, 32-bit float)")->required();

@@ -1,11 +1,11 @@
 #include "report/highlight.h"
 
 #include <Eigen/Dense>
-#include <opencv2/imgproc.hpp>
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "brdf/error.h"
@@ -130,7 +130,9 @@ std::string number(double v, int decimals = 2, int width = 0) {
   return buffer;
 }
 
-nlohmann::json number_json(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json number_json(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 nlohmann::json face_json(const FaceHighlight& h) {
   if (!h.found) return {{"found", false}};
@@ -150,8 +152,8 @@ std::string face_line(const char* label, const FaceHighlight& h) {
   std::string line = label;
   if (!h.found) return line + "none (no lit pixel with a positive lobe)";
   line += number(h.theta_deg, 2, 6) + " deg  (expected " + number(h.expected_deg) + ", error " +
-          number(h.error_deg) + ", pixel angle " + number(h.pixel_angle_deg) + " deg, " +
-          h.method + ")";
+          number(h.error_deg) + ", pixel angle " + number(h.pixel_angle_deg) + " deg, " + h.method +
+          ")";
   return line;
 }
 
@@ -178,7 +180,8 @@ CylinderHighlights measure_cylinder_highlights(const Render& r) {
       const size_t i = r.index(x, y);
       if (r.face[i] != Face::kTop) continue;
       SurfaceHit hit;
-      if (intersect(r.scene, r.camera.ray_origin(x + 0.5, y + 0.5), r.camera.ray_direction(), &hit)) {
+      if (intersect(r.scene, r.camera.ray_origin(x + 0.5, y + 0.5), r.camera.ray_direction(),
+                    &hit)) {
         outer[i] = std::hypot(hit.point.x(), hit.point.z()) >= kTopMinRadius;
       }
     }
@@ -213,7 +216,8 @@ CylinderHighlights measure_cylinder_highlights(const Render& r) {
 
   if (r.scene.kind == SceneKind::kCylinder) {
     double side_theta = 0.0;
-    out.side = measure_face(r, Face::kSide, [](int, int) { return true; }, &side_theta);
+    out.side = measure_face(
+        r, Face::kSide, [](int, int) { return true; }, &side_theta);
     set_expected(&out.side, out.alpha_defined, out.alpha_deg);
   }
 
@@ -229,8 +233,8 @@ CylinderHighlights measure_cylinder_highlights(const Render& r) {
     }
     out.comparable = true;
     out.side_minus_top_deg = wrap_180(out.side.theta_deg - nearest->theta_deg);
-    out.aligned = std::abs(out.side_minus_top_deg) <=
-                  out.side.pixel_angle_deg + nearest->pixel_angle_deg;
+    out.aligned =
+        std::abs(out.side_minus_top_deg) <= out.side.pixel_angle_deg + nearest->pixel_angle_deg;
   }
   return out;
 }
@@ -253,9 +257,10 @@ void draw_marks(cv::Mat& bgr8, int x_offset, const std::vector<RimMark>& marks) 
     const double x = m.x + x_offset;
     const double sign = m.below ? 1.0 : -1.0;
     const double tip = m.y + sign * 4.0, base = m.y + sign * 14.0;
-    const cv::Point points[3] = {cv::Point(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(tip))),
-                                 cv::Point(static_cast<int>(std::lround(x - 5.0)), static_cast<int>(std::lround(base))),
-                                 cv::Point(static_cast<int>(std::lround(x + 5.0)), static_cast<int>(std::lround(base)))};
+    const cv::Point points[3] = {
+        cv::Point(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(tip))),
+        cv::Point(static_cast<int>(std::lround(x - 5.0)), static_cast<int>(std::lround(base))),
+        cv::Point(static_cast<int>(std::lround(x + 5.0)), static_cast<int>(std::lround(base)))};
     cv::fillConvexPoly(bgr8, points, 3, orange, cv::LINE_AA);
   }
 }
@@ -270,8 +275,8 @@ std::string format_highlights(const CylinderHighlights& h) {
   os << face_line("  top, opposite ", h.top_opposite) << "\n";
   os << face_line("  side          ", h.side);
   if (h.comparable) {
-    os << "\n  side - nearest top highlight: " << number(h.side_minus_top_deg) << " deg: "
-       << (h.aligned ? "aligned" : "not aligned") << " (resolution "
+    os << "\n  side - nearest top highlight: " << number(h.side_minus_top_deg)
+       << " deg: " << (h.aligned ? "aligned" : "not aligned") << " (resolution "
        << "= the two pixel angles)";
   }
   return os.str();

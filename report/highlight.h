@@ -45,7 +45,7 @@ struct FaceHighlight {
 };
 
 struct CylinderHighlights {
-  Vec3<double> half_vector;  // world
+  Vec3<double> half_vector;    // world
   bool alpha_defined = false;  // false when hx = hz = 0 (H vertical): no preferred angle
   double alpha_deg = 0.0;      // atan2(hz, hx) in [0, 360)
   FaceHighlight top;           // top-face highlight nearer alpha

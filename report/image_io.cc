@@ -58,7 +58,8 @@ void write_exr_uncommitted(AtomicPath& out, const RgbImage& image) {
   try {
     Imf::Header header(image.width, image.height);
     header.compression() = Imf::ZIP_COMPRESSION;
-    for (const char* name : {"R", "G", "B"}) header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+    for (const char* name : {"R", "G", "B"})
+      header.channels().insert(name, Imf::Channel(Imf::FLOAT));
     // OpenEXR only reads through the slices; the cast does not lead to a write.
     char* base = reinterpret_cast<char*>(const_cast<float*>(image.pixels.data()));
     const size_t row_stride = kPixelStride * image.width;
@@ -95,8 +96,8 @@ RgbImage read_exr(const std::string& path) {
     if (width <= 0 || height <= 0) throw Error("cannot read '" + path + "': empty data window");
     RgbImage image(width, height);
     const Imf::ChannelList& channels = file.header().channels();
-    const bool rgb = channels.findChannel("R") && channels.findChannel("G") &&
-                     channels.findChannel("B");
+    const bool rgb =
+        channels.findChannel("R") && channels.findChannel("G") && channels.findChannel("B");
     const bool grey = channels.findChannel("Y") != nullptr;
     if (!rgb && !grey) throw Error("cannot read '" + path + "': no R, G, B or Y channels");
     // Slices are addressed with absolute data-window coordinates.
@@ -150,7 +151,8 @@ cv::Mat tone_map(const RgbImage& image, const ToneMap& tone) {
   return out;
 }
 
-cv::Mat add_captions(const cv::Mat& bgr8, int cell_width, const std::vector<std::string>& captions) {
+cv::Mat add_captions(const cv::Mat& bgr8, int cell_width,
+                     const std::vector<std::string>& captions) {
   const int font = cv::FONT_HERSHEY_SIMPLEX;
   const int thickness = 1;
   // Text scaled to the cell: readable at 200 px and up, never wider than the cell.
@@ -186,7 +188,8 @@ void write_png_uncommitted(AtomicPath& out, const cv::Mat& bgr8) {
     throw Error("cannot write '" + out.destination() + "': PNG encoding failed");
   }
   FILE* f = std::fopen(out.temp_path().c_str(), "wb");
-  if (f == nullptr) throw Error("cannot write '" + out.destination() + "': cannot create a file there");
+  if (f == nullptr)
+    throw Error("cannot write '" + out.destination() + "': cannot create a file there");
   const size_t written = std::fwrite(bytes.data(), 1, bytes.size(), f);
   const bool closed = std::fclose(f) == 0;
   if (written != bytes.size() || !closed) {

@@ -18,7 +18,8 @@ constexpr double kSpherePole = 1e-9;
 
 Vec3<double> unit_or_throw(const Vec3<double>& d, const char* what) {
   const double n = d.norm();
-  if (!std::isfinite(n) || n <= 0.0) throw Error(std::string(what) + " direction is zero or not finite");
+  if (!std::isfinite(n) || n <= 0.0)
+    throw Error(std::string(what) + " direction is zero or not finite");
   return d / n;
 }
 
@@ -52,8 +53,8 @@ PointShade shade(const ModelParams& params, const std::vector<double>& x, double
 std::vector<Vec3<double>> outline_points(const Scene& scene, const Camera& camera) {
   std::vector<Vec3<double>> points;
   if (scene.kind == SceneKind::kSphere) {
-    for (const Vec3<double>& d : {camera.right, Vec3<double>(-camera.right), camera.up,
-                                  Vec3<double>(-camera.up)}) {
+    for (const Vec3<double>& d :
+         {camera.right, Vec3<double>(-camera.right), camera.up, Vec3<double>(-camera.up)}) {
       points.push_back(d);
     }
     return points;
@@ -77,11 +78,16 @@ namespace {
 // given as 180,0 is exactly (0, -1, 0) and not 1e-16 above a vertical face).
 void sin_cos_degrees(double degrees, double* s, double* c) {
   const double reduced = std::remainder(degrees, 360.0);  // [-180, 180]
-  if (reduced == 0.0) *s = 0.0, *c = 1.0;
-  else if (reduced == 90.0) *s = 1.0, *c = 0.0;
-  else if (reduced == -90.0) *s = -1.0, *c = 0.0;
-  else if (reduced == 180.0 || reduced == -180.0) *s = 0.0, *c = -1.0;
-  else *s = std::sin(reduced * kDegToRad), *c = std::cos(reduced * kDegToRad);
+  if (reduced == 0.0)
+    *s = 0.0, *c = 1.0;
+  else if (reduced == 90.0)
+    *s = 1.0, *c = 0.0;
+  else if (reduced == -90.0)
+    *s = -1.0, *c = 0.0;
+  else if (reduced == 180.0 || reduced == -180.0)
+    *s = 0.0, *c = -1.0;
+  else
+    *s = std::sin(reduced * kDegToRad), *c = std::cos(reduced * kDegToRad);
 }
 
 }  // namespace
@@ -95,9 +101,12 @@ Vec3<double> world_direction(double theta_deg, double phi_deg) {
 
 std::string_view scene_name(SceneKind kind) {
   switch (kind) {
-    case SceneKind::kCylinder: return "cylinder";
-    case SceneKind::kSphere: return "sphere";
-    case SceneKind::kDisk: return "disk";
+    case SceneKind::kCylinder:
+      return "cylinder";
+    case SceneKind::kSphere:
+      return "sphere";
+    case SceneKind::kDisk:
+      return "disk";
   }
   return "cylinder";
 }
@@ -111,11 +120,16 @@ SceneKind scene_from_name(std::string_view name) {
 
 std::string_view face_name(Face face) {
   switch (face) {
-    case Face::kBackground: return "background";
-    case Face::kTop: return "top";
-    case Face::kSide: return "side";
-    case Face::kBottom: return "bottom";
-    case Face::kSphere: return "sphere";
+    case Face::kBackground:
+      return "background";
+    case Face::kTop:
+      return "top";
+    case Face::kSide:
+      return "side";
+    case Face::kBottom:
+      return "bottom";
+    case Face::kSphere:
+      return "sphere";
   }
   return "background";
 }
@@ -294,7 +308,8 @@ Render render(const ModelParams& params, const Scene& scene, const Vec3<double>&
         out.theta[i] = hit.theta;
         out.lobe[i] = centre.lobe;
         if (s == 1) {
-          for (int ch = 0; ch < 3; ++ch) out.image.at(px, py)[ch] = static_cast<float>(centre.rgb[ch]);
+          for (int ch = 0; ch < 3; ++ch)
+            out.image.at(px, py)[ch] = static_cast<float>(centre.rgb[ch]);
           continue;
         }
       } else if (s == 1) {

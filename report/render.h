@@ -62,10 +62,10 @@ std::string_view face_name(Face face);  // "background", "top", "side", "bottom"
 // The nearest surface point along a ray, with its brushing frame.
 struct SurfaceHit {
   Face face = Face::kBackground;
-  double t = 0.0;          // ray parameter of the hit
-  Vec3<double> point;      // world position
-  Vec3<double> u, v, w;    // scratch direction, across the scratches, normal (world)
-  double theta = 0.0;      // surface angle atan2(z, x) of the point, radians in (-pi, pi]
+  double t = 0.0;        // ray parameter of the hit
+  Vec3<double> point;    // world position
+  Vec3<double> u, v, w;  // scratch direction, across the scratches, normal (world)
+  double theta = 0.0;    // surface angle atan2(z, x) of the point, radians in (-pi, pi]
 };
 
 // Nearest hit with t > 0 of the ray origin + t direction (direction unit). False if none.
@@ -77,10 +77,10 @@ void brushing_frame(Face face, const Vec3<double>& point, Vec3<double>* u, Vec3<
                     Vec3<double>* w);
 
 struct Camera {
-  Vec3<double> view;    // towards the eye (unit); rays travel along -view
-  Vec3<double> right;   // image x axis (world, unit)
-  Vec3<double> up;      // image up (world, unit); image y grows downwards
-  Vec3<double> centre;  // world point at the image centre
+  Vec3<double> view;        // towards the eye (unit); rays travel along -view
+  Vec3<double> right;       // image x axis (world, unit)
+  Vec3<double> up;          // image up (world, unit); image y grows downwards
+  Vec3<double> centre;      // world point at the image centre
   double pixel_size = 0.0;  // world length of one pixel side
   double distance = 0.0;    // rays start this far from the image plane through `centre`
   int width = 0, height = 0;
@@ -105,8 +105,8 @@ struct RenderOptions {
 
 // A rendered image and the per-pixel buffers of the ray through each pixel centre.
 struct Render {
-  RgbImage image;           // linear RGB; 1-channel models are grey
-  std::vector<Face> face;   // width * height, row-major from the top
+  RgbImage image;             // linear RGB; 1-channel models are grey
+  std::vector<Face> face;     // width * height, row-major from the top
   std::vector<double> theta;  // surface angle of the hit (radians, (-pi, pi]); NaN on background
   std::vector<double> lobe;   // lobe value at the hit; 0 where unlit, unseen or background
   ModelParams params;

@@ -1,5 +1,7 @@
 // Renders of brushed objects: frames, MODELS.md claim 1 on the rendered cylinder, EXR and PNG
 // output, and the render command's errors.
+#include "report/render.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,7 +19,6 @@
 #include "brdf/params.h"
 #include "report/highlight.h"
 #include "report/image_io.h"
-#include "report/render.h"
 
 namespace anisofit {
 namespace {
@@ -47,8 +48,8 @@ class RenderFiles : public ::testing::Test {
 };
 
 ModelParams takagi(double a, double b, double c) {
-  return params_from_assignments(
-      Lobe::kTakagi, {"a=" + std::to_string(a), "b=" + std::to_string(b), "c=" + std::to_string(c)});
+  return params_from_assignments(Lobe::kTakagi, {"a=" + std::to_string(a), "b=" + std::to_string(b),
+                                                 "c=" + std::to_string(c)});
 }
 
 ModelParams ohira(double p, double q, double r) {
@@ -133,7 +134,7 @@ struct Config {
 };
 
 // Light/view pairs with hx, hy, hz > 0 whose top face and side at theta = alpha are seen and lit.
-const Config kConfigs[] = {{50, 20, 60, 90}, {60, 0, 50, 90}, {45, -10, 55, 100},
+const Config kConfigs[] = {{50, 20, 60, 90}, {60, 0, 50, 90},  {45, -10, 55, 100},
                            {55, 10, 40, 80}, {70, 20, 60, 60}, {40, 60, 65, 30}};
 
 // Claim 1 on the rendered T cylinder: the top highlights lie at alpha and alpha + 180 and the
@@ -141,13 +142,15 @@ const Config kConfigs[] = {{50, 20, 60, 90}, {60, 0, 50, 90}, {45, -10, 55, 100}
 // shapes, both for the brightest pixel alone and for the refined centre. The brightest top
 // pixel also reaches the claimed peak 2 (hy/c) / ((hx^2 + hz^2)/b^2 + hy^2/c^2).
 TEST(CylinderHighlights, TakagiTopAndSideLineUpAtAlpha) {
-  for (const ModelParams& params : {takagi(0.3, 0.6, 1.0), takagi(0.5, 5, 40), takagi(0.1, 0.3, 1)}) {
+  for (const ModelParams& params :
+       {takagi(0.3, 0.6, 1.0), takagi(0.5, 5, 40), takagi(0.1, 0.3, 1)}) {
     for (const Config& c : kConfigs) {
-      SCOPED_TRACE(testing::Message() << "a=" << params.s1 << " b=" << params.s2
-                                      << " c=" << params.s3 << " light " << c.light_theta << ","
-                                      << c.light_phi << " view " << c.view_theta << ","
-                                      << c.view_phi);
-      const Render r = render_cylinder(params, c.light_theta, c.light_phi, c.view_theta, c.view_phi);
+      SCOPED_TRACE(testing::Message()
+                   << "a=" << params.s1 << " b=" << params.s2 << " c=" << params.s3 << " light "
+                   << c.light_theta << "," << c.light_phi << " view " << c.view_theta << ","
+                   << c.view_phi);
+      const Render r =
+          render_cylinder(params, c.light_theta, c.light_phi, c.view_theta, c.view_phi);
       const CylinderHighlights h = measure_cylinder_highlights(r);
       ASSERT_GT(h.half_vector.x(), 0.0);
       ASSERT_GT(h.half_vector.y(), 0.0);
@@ -161,10 +164,10 @@ TEST(CylinderHighlights, TakagiTopAndSideLineUpAtAlpha) {
       ASSERT_GT(r.view.y(), 0.1);
       for (const FaceHighlight* f : {&h.top, &h.top_opposite, &h.side}) {
         ASSERT_TRUE(f->found);
-        EXPECT_TRUE(f->within_one_pixel())
-            << "measured " << f->theta_deg << " expected " << f->expected_deg << " pixel "
-            << f->pixel_angle_deg;
-        EXPECT_LE(std::abs(wrap_180(f->peak_pixel_theta_deg - f->expected_deg)), f->pixel_angle_deg);
+        EXPECT_TRUE(f->within_one_pixel()) << "measured " << f->theta_deg << " expected "
+                                           << f->expected_deg << " pixel " << f->pixel_angle_deg;
+        EXPECT_LE(std::abs(wrap_180(f->peak_pixel_theta_deg - f->expected_deg)),
+                  f->pixel_angle_deg);
         EXPECT_GT(f->pixel_angle_deg, 0.0);
         EXPECT_LT(f->pixel_angle_deg, 10.0);
       }
@@ -188,10 +191,12 @@ TEST(CylinderHighlights, OhiraTopAndSideDoNotLineUp) {
   ASSERT_TRUE(ho.side.found);
   ASSERT_TRUE(ho.comparable);
   EXPECT_FALSE(ho.aligned);
-  EXPECT_GT(std::abs(ho.side_minus_top_deg), 3 * (ho.top.pixel_angle_deg + ho.side.pixel_angle_deg));
+  EXPECT_GT(std::abs(ho.side_minus_top_deg),
+            3 * (ho.top.pixel_angle_deg + ho.side.pixel_angle_deg));
   EXPECT_FALSE(ho.top.within_one_pixel());
 
-  const CylinderHighlights ht = measure_cylinder_highlights(render_cylinder(takagi(0.5, 5, 40), 60, 0, 50, 90));
+  const CylinderHighlights ht =
+      measure_cylinder_highlights(render_cylinder(takagi(0.5, 5, 40), 60, 0, 50, 90));
   EXPECT_TRUE(ht.aligned);
 }
 
@@ -199,8 +204,8 @@ TEST(CylinderHighlights, OhiraTopAndSideDoNotLineUp) {
 TEST(CylinderHighlights, DiskHasTopHighlightsOnly) {
   RenderOptions options;
   options.width = options.height = kSize;
-  const Render r = render(takagi(0.3, 0.6, 1), Scene{SceneKind::kDisk, 1.0}, world_direction(50, 20),
-                          world_direction(60, 90), options);
+  const Render r = render(takagi(0.3, 0.6, 1), Scene{SceneKind::kDisk, 1.0},
+                          world_direction(50, 20), world_direction(60, 90), options);
   for (const Face f : r.face) EXPECT_TRUE(f == Face::kBackground || f == Face::kTop);
   const CylinderHighlights h = measure_cylinder_highlights(r);
   EXPECT_TRUE(h.top.within_one_pixel());
@@ -246,8 +251,8 @@ TEST(Shading, SpherePoleIsFinite) {
 // An EXR written by write_exr reads back through OpenEXR bit for bit (three distinct channels,
 // a non-square image, values that are not representable in half precision).
 TEST_F(RenderFiles, ExrRoundTripIsExact) {
-  ModelParams p = params_from_assignments(Lobe::kTakagi, {"a=0.3", "b=0.6", "c=1", "kd=0.5,0.2,0.1",
-                                                          "ks=0.9,0.7,0.3"});
+  ModelParams p = params_from_assignments(
+      Lobe::kTakagi, {"a=0.3", "b=0.6", "c=1", "kd=0.5,0.2,0.1", "ks=0.9,0.7,0.3"});
   RenderOptions options;
   options.width = 41;
   options.height = 23;
@@ -279,7 +284,7 @@ TEST_F(RenderFiles, PngIsWrittenAndToneMapped) {
   EXPECT_EQ(read.at<cv::Vec3b>(0, 0)[0], 0);
   EXPECT_EQ(read.at<cv::Vec3b>(0, 1)[0], 188);  // srgb(0.5) = 0.7354
   EXPECT_EQ(read.at<cv::Vec3b>(0, 2)[0], 255);
-  EXPECT_EQ(read.at<cv::Vec3b>(0, 3)[0], 255);  // clamped
+  EXPECT_EQ(read.at<cv::Vec3b>(0, 3)[0], 255);                // clamped
   EXPECT_EQ(read.at<cv::Vec3b>(1, 0), cv::Vec3b(0, 0, 255));  // BGR
   const cv::Mat reinhard = tone_map(image, ToneMap{1.0, ToneCurve::kReinhard});
   EXPECT_EQ(reinhard.at<cv::Vec3b>(0, 2)[0], 188);  // 1 / (1 + 1) = 0.5
@@ -319,7 +324,9 @@ TEST_F(RenderFiles, CommandValidatesAndLeavesNoPartialOutput) {
   EXPECT_TRUE(fs::exists(path("a.exr")));
   EXPECT_TRUE(fs::exists(path("a.png")));
   EXPECT_EQ(read_exr(path("a.exr")).width, 32);
-  EXPECT_EQ(run_cli(base + "--light 180,0 --view 60,90 --out " + path("below.exr"), dir_.string(), &err), 0)
+  EXPECT_EQ(
+      run_cli(base + "--light 180,0 --view 60,90 --out " + path("below.exr"), dir_.string(), &err),
+      0)
       << err;
   fs::remove(path("a.exr")), fs::remove(path("a.png")), fs::remove(path("below.exr"));
 
