@@ -1,0 +1,471 @@
+// The comparison report, through the built binary as a user runs it: `compare` on a small
+// synthetic model-T dataset writes report.json (the fit --json keys for every candidate),
+// a self-contained report.html that escapes the file name and embeds every image, PNGs that
+// decode and are not blank, EXRs that read back; it refuses a missing or malformed file and
+// leaves no directory behind; rerunning into an existing directory keeps foreign files;
+// `demo` runs and prints the report's path. Also the chart helpers the report is drawn with.
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "brdf/params.h"
+#include "fit/synthetic.h"
+#include "io/csv.h"
+#include "report/charts.h"
+#include "report/image_io.h"
+#include "report/report.h"
+
+namespace anisofit {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_all(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string shell_quoted(const std::string& word) {
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+// Runs the binary with `args` in `cwd`; stdout and stderr are captured in files of `scratch`.
+CommandResult run_cli(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& scratch) {
+  std::string shell = "cd " + shell_quoted(cwd.string()) + " && " + shell_quoted(ANISOFIT_BINARY);
+  for (const std::string& a : args) shell += " " + shell_quoted(a);
+  shell += " > " + shell_quoted((scratch / "stdout").string()) + " 2> " +
+           shell_quoted((scratch / "stderr").string());
+  const int status = std::system(shell.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_all(scratch / "stdout");
+  r.err = read_all(scratch / "stderr");
+  return r;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<unsigned char> base64_decode(const std::string& text) {
+  auto value = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  std::vector<unsigned char> out;
+  unsigned buffer = 0;
+  int bits = 0;
+  for (char c : text) {
+    const int v = value(c);
+    if (v < 0) break;  // '=' padding or the end of the URI
+    buffer = (buffer << 6) | static_cast<unsigned>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<unsigned char>((buffer >> bits) & 0xff));
+    }
+  }
+  return out;
+}
+
+// One compare run on a small model-T dataset, shared by the tests of its output.
+class CompareReport : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string pattern = (fs::temp_directory_path() / "anisofit-report-XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    root_ = new fs::path(pattern);
+    // A surface of model T, 1350 random geometries plus 150 same-side grazing ones.
+    const ModelParams truth =
+        params_from_assignments(Lobe::kTakagi, {"a=0.08", "b=0.3", "c=1", "ks=0.8", "kd=0.05"});
+    Design design;
+    design.kind = DesignKind::kRandom;
+    design.count = 1350;
+    design.grazing = 150;
+    Noise noise;
+    noise.relative = 0.02;
+    noise.floor = 0.002;
+    data_file_ = new fs::path(*root_ / "brushed <b>&'x'.csv");
+    write_samples_csv(data_file_->string(), synthesize(truth, design, noise, 7));
+    report_dir_ = new fs::path(*root_ / "out" / "report");
+    result_ = new CommandResult(run_cli({"compare", data_file_->string(), "--out", report_dir_->string(),
+                                         "--folds", "2", "--threads", "2"},
+                                        *root_, *root_));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*root_);
+    delete result_;
+    delete report_dir_;
+    delete data_file_;
+    delete root_;
+  }
+  void SetUp() override { ASSERT_EQ(result_->exit_code, 0) << result_->err; }
+
+  static nlohmann::json report_json() { return nlohmann::json::parse(read_all(*report_dir_ / "report.json")); }
+
+  static fs::path* root_;
+  static fs::path* data_file_;
+  static fs::path* report_dir_;
+  static CommandResult* result_;
+};
+
+fs::path* CompareReport::root_ = nullptr;
+fs::path* CompareReport::data_file_ = nullptr;
+fs::path* CompareReport::report_dir_ = nullptr;
+CommandResult* CompareReport::result_ = nullptr;
+
+TEST_F(CompareReport, PrintsThePathAndAThreeLineSummary) {
+  const std::vector<std::string> out = lines_of(result_->out);
+  ASSERT_EQ(out.size(), 4u) << result_->out;
+  EXPECT_EQ(fs::path(out[0]), *report_dir_ / "report.html");
+  EXPECT_EQ(out[1].rfind("selected: takagi", 0), 0u) << out[1];
+  EXPECT_EQ(out[2].rfind("parameters (gauge c=1): a/c = ", 0), 0u) << out[2];
+  // The region where the selected model and its main rival (of the other lobe) differ most.
+  EXPECT_EQ(out[3].rfind("where the models part: ", 0), 0u) << out[3];
+  EXPECT_NE(out[3].find("relative error takagi"), std::string::npos) << out[3];
+  EXPECT_NE(out[3].find(" vs ohira"), std::string::npos) << out[3];
+  // Progress went to stderr, as lines.
+  EXPECT_NE(result_->err.find("fitting 6 candidates"), std::string::npos) << result_->err;
+  EXPECT_NE(result_->err.find("rendering the brushed cylinder"), std::string::npos);
+  EXPECT_EQ(result_->err.find('\r'), std::string::npos);
+}
+
+TEST_F(CompareReport, JsonHasTheSelectionAndEveryFitWithTheFitJsonKeys) {
+  const nlohmann::json j = report_json();
+  ASSERT_TRUE(j.contains("selected_model"));
+  EXPECT_EQ(j["selected_model"], "takagi");
+  ASSERT_TRUE(j["reason"].is_string());
+  EXPECT_FALSE(j["reason"].get<std::string>().empty());
+  ASSERT_TRUE(j["noise_model"].is_string());
+  ASSERT_TRUE(j["models"].is_array());
+  ASSERT_EQ(j["models"].size(), 6u);
+  const std::vector<std::string> fit_keys = {
+      "model", "gauge", "params", "stderr", "invariants", "rmse", "rmse_by_region", "cost", "aic",
+      "bic", "n_samples", "iterations", "seconds", "converged", "warnings"};
+  std::set<std::string> labels;
+  for (const nlohmann::json& m : j["models"]) {
+    for (const std::string& k : fit_keys) EXPECT_TRUE(m.contains(k)) << k << " missing in " << m["label"];
+    for (const char* k : {"label", "heldout_rmse", "heldout_stderr", "delta_bic"}) {
+      EXPECT_TRUE(m.contains(k)) << k;
+    }
+    EXPECT_EQ(m["n_samples"], 1500);
+    EXPECT_TRUE(m["heldout_rmse"].is_number()) << "2 folds give a held-out error";
+    EXPECT_GE(m["delta_bic"].get<double>(), 0.0);
+    labels.insert(m["label"].get<std::string>());
+  }
+  EXPECT_EQ(labels, (std::set<std::string>{"lambert", "takagi-iso", "takagi", "takagi (psi free)",
+                                            "ohira", "ohira (psi free)"}));
+  const nlohmann::json& selected = j["models"][j["selected_index"].get<int>()];
+  EXPECT_EQ(selected["model"], j["selected_model"]);
+
+  // Where the models part: T data, so O cannot follow the grazing samples that T fits.
+  double takagi_grazing = 0, ohira_grazing = 0;
+  for (const nlohmann::json& m : j["models"]) {
+    const double rel = m["relative_error_by_region"]["grazing_same_side"].get<double>();
+    if (m["label"] == "takagi") takagi_grazing = rel;
+    if (m["label"] == "ohira") ohira_grazing = rel;
+  }
+  EXPECT_LT(takagi_grazing, 0.1);
+  EXPECT_GT(ohira_grazing, 3 * takagi_grazing);
+
+  const nlohmann::json& d = j["dataset"];
+  EXPECT_EQ(d["file"], data_file_->string());
+  EXPECT_EQ(d["n_samples"], 1500);
+  EXPECT_EQ(d["channels"], 1);
+  EXPECT_EQ(d["has_sigma"], false);
+  int total = 0;
+  for (const auto& [name, n] : d["counts_by_region"].items()) total += n.get<int>();
+  EXPECT_EQ(total, 1500);
+  EXPECT_GE(d["counts_by_region"]["grazing_same_side"].get<int>(), 150);
+  EXPECT_EQ(d["theta_i_deg"].size(), 2u);
+
+  // One cylinder measurement per model with a lobe; T's highlights line up (claim 1).
+  ASSERT_TRUE(j["highlights"].is_array());
+  EXPECT_EQ(j["highlights"].size(), 5u);
+  for (const nlohmann::json& h : j["highlights"]) {
+    ASSERT_TRUE(h.contains("measurement"));
+    if (h["label"] == "takagi") {
+      EXPECT_EQ(h["measurement"]["aligned"], true) << h["text"];
+    }
+  }
+  ASSERT_TRUE(j["images"].is_array());
+  for (const nlohmann::json& f : j["images"]) {
+    EXPECT_TRUE(fs::exists(*report_dir_ / f.get<std::string>())) << f;
+  }
+}
+
+TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
+  const std::string html = read_all(*report_dir_ / "report.html");
+  ASSERT_FALSE(html.empty());
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  // No resource from elsewhere: no http(s) or protocol-relative src/href/url(), no scripts,
+  // no stylesheets by link.
+  const std::regex external(R"((src|href)\s*=\s*["']?\s*(https?:)?//|url\(\s*["']?\s*(https?:)?//)",
+                            std::regex::icase);
+  EXPECT_FALSE(std::regex_search(html, external));
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  // The file name "brushed <b>&'x'.csv" appears only escaped.
+  EXPECT_EQ(html.find("brushed <b>"), std::string::npos);
+  EXPECT_NE(html.find("brushed &lt;b&gt;&amp;&#39;x&#39;.csv"), std::string::npos);
+
+  // Every PNG is embedded, and the embedded bytes decode to the image on disk.
+  const nlohmann::json j = report_json();
+  std::size_t pngs = 0;
+  for (const nlohmann::json& f : j["images"]) pngs += f.get<std::string>().ends_with(".png");
+  const std::string marker = "src=\"data:image/png;base64,";
+  std::size_t embedded = 0;
+  for (std::size_t at = html.find(marker); at != std::string::npos; at = html.find(marker, at + 1)) {
+    ++embedded;
+    const std::size_t begin = at + marker.size();
+    const std::vector<unsigned char> bytes = base64_decode(html.substr(begin, html.find('"', begin) - begin));
+    const cv::Mat img = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    EXPECT_FALSE(img.empty()) << "embedded image " << embedded << " does not decode";
+  }
+  EXPECT_EQ(embedded, pngs);
+  EXPECT_GE(pngs, 7u);
+  // The sections the reader looks for.
+  for (const char* s : {"id=\"selected\"", "id=\"data\"", "id=\"models\"", "id=\"part\"",
+                               "id=\"slices\"", "id=\"renders\"", "id=\"noise\""}) {
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  }
+  EXPECT_NE(html.find(html_escape(j["reason"].get<std::string>())), std::string::npos);
+}
+
+TEST_F(CompareReport, PngsDecodeAndAreNotBlankExrsReadBack) {
+  const nlohmann::json j = report_json();
+  int exrs = 0;
+  for (const nlohmann::json& f : j["images"]) {
+    const fs::path path = *report_dir_ / f.get<std::string>();
+    if (path.extension() == ".png") {
+      const cv::Mat img = cv::imread(path.string(), cv::IMREAD_COLOR);
+      ASSERT_FALSE(img.empty()) << path;
+      EXPECT_GT(img.cols, 200) << path;
+      cv::Scalar mean, stddev;
+      cv::meanStdDev(img, mean, stddev);
+      EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 5.0) << path << " looks blank";
+    } else {
+      ASSERT_EQ(path.extension(), ".exr");
+      ++exrs;
+      const RgbImage img = read_exr(path.string());
+      ASSERT_GT(img.width, 0);
+      ASSERT_GT(img.height, 0);
+      const auto [lo, hi] = std::minmax_element(img.pixels.begin(), img.pixels.end());
+      EXPECT_GT(*hi, *lo) << path << " is constant";
+      EXPECT_TRUE(std::all_of(img.pixels.begin(), img.pixels.end(), [](float v) { return std::isfinite(v); }));
+    }
+  }
+  EXPECT_EQ(exrs, 2);
+  // No staging directory is left beside the report.
+  for (const auto& e : fs::directory_iterator(report_dir_->parent_path())) {
+    EXPECT_EQ(e.path(), *report_dir_) << "left behind: " << e.path();
+  }
+}
+
+class CompareErrors : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "anisofit-report-err-XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(CompareErrors, MissingFileExitsNonZeroAndLeavesNoDirectory) {
+  const CommandResult r = run_cli({"compare", (dir_ / "nowhere.csv").string(), "--out",
+                                   (dir_ / "out" / "report").string()},
+                                  dir_, dir_);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("error"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nowhere.csv"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(CompareErrors, MalformedFileNamesTheLineAndLeavesNoDirectory) {
+  {
+    std::ofstream f(dir_ / "bad.csv");
+    f << "theta_i,phi_i,theta_o,phi_o,brdf\n10,0,20,180,0.5\n10,0,abc,180,0.5\n";
+  }
+  const CommandResult r = run_cli({"compare", (dir_ / "bad.csv").string(), "--out", (dir_ / "report").string()},
+                                  dir_, dir_);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("bad.csv:3:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "report"));
+}
+
+TEST_F(CompareErrors, OutputThatIsAFileIsRefusedBeforeFitting) {
+  {
+    std::ofstream f(dir_ / "taken");
+    f << "keep me\n";
+  }
+  const CommandResult r = run_cli({"compare", (dir_ / "whatever.csv").string(), "--out", (dir_ / "taken").string()},
+                                  dir_, dir_);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("not a directory"), std::string::npos) << r.err;
+  EXPECT_EQ(read_all(dir_ / "taken"), "keep me\n");
+}
+
+// A second report into an existing directory replaces the report files and keeps others.
+TEST_F(CompareErrors, ExistingDirectoryKeepsForeignFiles) {
+  const ModelParams truth =
+      params_from_assignments(Lobe::kOhira, {"p=0.1", "q=0.3", "r=1", "ks=0.6", "kd=0.05"});
+  Design design;
+  design.kind = DesignKind::kRandom;
+  design.count = 600;
+  Noise noise;
+  noise.relative = 0.02;
+  noise.floor = 0.002;
+  write_samples_csv((dir_ / "o.csv").string(), synthesize(truth, design, noise, 3));
+  fs::create_directories(dir_ / "report");
+  {
+    std::ofstream f(dir_ / "report" / "notes.txt");
+    f << "mine\n";
+    std::ofstream g(dir_ / "report" / "report.html");
+    g << "old\n";
+  }
+  const CommandResult r = run_cli({"compare", (dir_ / "o.csv").string(), "--out", (dir_ / "report").string(),
+                                   "--folds", "0", "--threads", "2"},
+                                  dir_, dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_all(dir_ / "report" / "notes.txt"), "mine\n");
+  EXPECT_NE(read_all(dir_ / "report" / "report.html"), "old\n");
+  EXPECT_TRUE(fs::exists(dir_ / "report" / "report.json"));
+  const nlohmann::json j = nlohmann::json::parse(read_all(dir_ / "report" / "report.json"));
+  EXPECT_EQ(j["selected_model"], "ohira");
+  EXPECT_TRUE(j["models"][0]["heldout_rmse"].is_null()) << "--folds 0: no held-out error";
+  for (const auto& e : fs::directory_iterator(dir_ / "report")) {
+    EXPECT_NE(e.path().filename().string().front(), '.') << "left behind: " << e.path();
+  }
+}
+
+TEST(Demo, RunsOnTheBundledDatasetAndPrintsThePath) {
+  std::string pattern = (fs::temp_directory_path() / "anisofit-demo-XXXXXX").string();
+  ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+  const fs::path dir = pattern;
+  const CommandResult r = run_cli({"demo", "--folds", "2", "--threads", "2"}, dir, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> out = lines_of(r.out);
+  ASSERT_EQ(out.size(), 4u) << r.out;
+  EXPECT_EQ(out[0], "anisofit-demo/report.html");
+  EXPECT_TRUE(fs::exists(dir / "anisofit-demo" / "report.html"));
+  EXPECT_EQ(out[1].rfind("selected: takagi", 0), 0u) << out[1];
+  EXPECT_NE(out[3].find("grazing_same_side"), std::string::npos) << out[3];
+  EXPECT_NE(r.err.find("loading"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// ---- the pieces the report is made of
+
+TEST(Charts, LinearTicksAreRoundAndInsideTheRange) {
+  EXPECT_EQ(charts::linear_ticks(0, 90, 6), (std::vector<double>{0, 20, 40, 60, 80}));
+  EXPECT_EQ(charts::linear_ticks(-1, 1, 4), (std::vector<double>{-1, -0.5, 0, 0.5, 1}));
+  for (double t : charts::linear_ticks(0.013, 0.047, 5)) {
+    EXPECT_GE(t, 0.013);
+    EXPECT_LE(t, 0.047);
+  }
+  EXPECT_EQ(charts::tick_label(0.5, charts::Scale::kLinear, 0.5), "0.5");
+  EXPECT_EQ(charts::tick_label(40, charts::Scale::kLinear, 20), "40");
+  EXPECT_EQ(charts::tick_label(1e-5, charts::Scale::kLog, 10), "1e-5");
+  EXPECT_EQ(charts::tick_label(0.01, charts::Scale::kLog, 10), "0.01");
+}
+
+TEST(Charts, LogTicksAreDecadesOrFinerWhenFew) {
+  EXPECT_EQ(charts::log_ticks(0.001, 10), (std::vector<double>{0.001, 0.01, 0.1, 1, 10}));
+  const std::vector<double> fine = charts::log_ticks(0.3, 4);
+  EXPECT_GE(fine.size(), 2u);
+  for (double t : fine) {
+    EXPECT_GE(t, 0.3);
+    EXPECT_LE(t, 4);
+  }
+}
+
+TEST(Charts, DivergingMapIsWhiteAtZeroAndSymmetricInLightness) {
+  const cv::Scalar zero = charts::diverging_colour(0.0);
+  for (int c = 0; c < 3; ++c) EXPECT_GT(zero[c], 240);
+  for (double t : {0.25, 0.5, 0.75, 1.0}) {
+    const cv::Scalar neg = charts::diverging_colour(-t), pos = charts::diverging_colour(t);
+    EXPECT_GT(neg[0], neg[2]) << "negative is blue";
+    EXPECT_GT(pos[2], pos[0]) << "positive is red";
+    const double ln = neg[0] + neg[1] + neg[2], lp = pos[0] + pos[1] + pos[2];
+    EXPECT_NEAR(ln, lp, 0.25 * std::max(ln, lp)) << t;
+  }
+  EXPECT_DOUBLE_EQ(charts::symlog_position(1.0, 0.01, 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(charts::symlog_position(-5.0, 0.01, 1.0), -1.0);
+  EXPECT_DOUBLE_EQ(charts::symlog_position(0.0, 0.01, 1.0), 0.0);
+  EXPECT_NEAR(charts::symlog_position(0.01, 0.01, 1.0), std::log(2.0) / std::log(101.0), 1e-12);
+}
+
+TEST(Charts, PlotDrawsCurvesAndRefusesBadRanges) {
+  charts::Plot plot;
+  plot.x = {"x (deg)", -90, 90, charts::Scale::kLinear, {}, {}};
+  plot.y = {"BRDF (1/sr)", 1e-3, 10, charts::Scale::kLog, {}, {}};
+  charts::Series s;
+  s.name = "curve";
+  for (int k = -90; k <= 90; ++k) s.x.push_back(k), s.y.push_back(std::exp(-k * k / 400.0));
+  s.colour = charts::rgb(200, 0, 0);
+  plot.series.push_back(s);
+  const cv::Mat img = charts::draw(plot);
+  ASSERT_EQ(img.type(), CV_8UC3);
+  EXPECT_EQ(img.cols, plot.width);
+  EXPECT_EQ(img.rows, plot.height);
+  // Red pixels of the curve are there.
+  int red = 0;
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      red += p[2] > 150 && p[1] < 80 && p[0] < 80;
+    }
+  }
+  EXPECT_GT(red, 100);
+  plot.y.min = 0.0;
+  EXPECT_THROW(charts::draw(plot), Error);
+  plot.y = {"y", 1, 1, charts::Scale::kLinear, {}, {}};
+  EXPECT_THROW(charts::draw(plot), Error);
+}
+
+TEST(ReportText, HtmlEscapeAndBase64) {
+  EXPECT_EQ(html_escape("a<b>&\"c\"'d'"), "a&lt;b&gt;&amp;&quot;c&quot;&#39;d&#39;");
+  auto b64 = [](const std::string& s) { return base64_encode(std::vector<unsigned char>(s.begin(), s.end())); };
+  // RFC 4648 section 10.
+  EXPECT_EQ(b64(""), "");
+  EXPECT_EQ(b64("f"), "Zg==");
+  EXPECT_EQ(b64("fo"), "Zm8=");
+  EXPECT_EQ(b64("foo"), "Zm9v");
+  EXPECT_EQ(b64("foob"), "Zm9vYg==");
+  EXPECT_EQ(b64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(b64("foobar"), "Zm9vYmFy");
+}
+
+}  // namespace
+}  // namespace anisofit
