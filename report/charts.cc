@@ -62,7 +62,8 @@ void put_vertical_text(cv::Mat& img, const std::string& text, cv::Point centre, 
 }
 
 cv::Point sub_point(double x, double y) {
-  return cv::Point(static_cast<int>(std::lround(x * kSub)), static_cast<int>(std::lround(y * kSub)));
+  return cv::Point(static_cast<int>(std::lround(x * kSub)),
+                   static_cast<int>(std::lround(y * kSub)));
 }
 
 void line_segment(cv::Mat& img, cv::Point2d a, cv::Point2d b, const cv::Scalar& c, int thickness) {
@@ -74,7 +75,8 @@ void polyline(cv::Mat& img, const std::vector<cv::Point2d>& pts, const cv::Scala
               int thickness, Stroke stroke) {
   if (pts.size() < 2) return;
   if (stroke == Stroke::kSolid) {
-    for (std::size_t i = 1; i < pts.size(); ++i) line_segment(img, pts[i - 1], pts[i], colour, thickness);
+    for (std::size_t i = 1; i < pts.size(); ++i)
+      line_segment(img, pts[i - 1], pts[i], colour, thickness);
     return;
   }
   const double on = stroke == Stroke::kDashed ? 9.0 : 2.0;
@@ -108,10 +110,13 @@ void draw_marker(cv::Mat& img, cv::Point2d p, Marker marker, int radius, bool fi
     case Marker::kNone:
       return;
     case Marker::kCircle:
-      if (filled) cv::circle(img, sub_point(p.x, p.y), static_cast<int>(r * kSub), fill, cv::FILLED, cv::LINE_AA, kShift);
+      if (filled)
+        cv::circle(img, sub_point(p.x, p.y), static_cast<int>(r * kSub), fill, cv::FILLED,
+                   cv::LINE_AA, kShift);
       if (is_colour(outline) || !filled) {
         cv::circle(img, sub_point(p.x, p.y), static_cast<int>(r * kSub),
-                   is_colour(outline) ? outline : fill, std::max(1, outline_thickness), cv::LINE_AA, kShift);
+                   is_colour(outline) ? outline : fill, std::max(1, outline_thickness), cv::LINE_AA,
+                   kShift);
       }
       return;
     case Marker::kSquare:
@@ -123,8 +128,8 @@ void draw_marker(cv::Mat& img, cv::Point2d p, Marker marker, int radius, bool fi
               sub_point(p.x - 1.1 * r, p.y + 0.8 * r)};
       break;
     case Marker::kDiamond:
-      poly = {sub_point(p.x, p.y - 1.3 * r), sub_point(p.x + 1.3 * r, p.y), sub_point(p.x, p.y + 1.3 * r),
-              sub_point(p.x - 1.3 * r, p.y)};
+      poly = {sub_point(p.x, p.y - 1.3 * r), sub_point(p.x + 1.3 * r, p.y),
+              sub_point(p.x, p.y + 1.3 * r), sub_point(p.x - 1.3 * r, p.y)};
       break;
   }
   const cv::Point* pp = poly.data();
@@ -151,7 +156,8 @@ struct Transform {
   // y clamped into the axis (a log axis sends values <= 0 to its floor).
   double py_clamped(double v) const {
     if (y.scale == Scale::kLog && !(v > 0.0)) return area.y + area.height;
-    return std::clamp(py(v), static_cast<double>(area.y), static_cast<double>(area.y + area.height));
+    return std::clamp(py(v), static_cast<double>(area.y),
+                      static_cast<double>(area.y + area.height));
   }
   double px_clamped(double v) const {
     if (x.scale == Scale::kLog && !(v > 0.0)) return area.x;
@@ -194,11 +200,13 @@ int legend_row_height() { return text_size("Ag", kLegendScale).height + 9; }
 
 void draw_legend_symbol(cv::Mat& img, const LegendEntry& e, cv::Point2d left_mid, double length) {
   if (e.shade) {
-    cv::rectangle(img, cv::Rect(static_cast<int>(left_mid.x), static_cast<int>(left_mid.y - 6),
-                                static_cast<int>(length), 12),
+    cv::rectangle(img,
+                  cv::Rect(static_cast<int>(left_mid.x), static_cast<int>(left_mid.y - 6),
+                           static_cast<int>(length), 12),
                   e.colour, cv::FILLED);
-    cv::rectangle(img, cv::Rect(static_cast<int>(left_mid.x), static_cast<int>(left_mid.y - 6),
-                                static_cast<int>(length), 12),
+    cv::rectangle(img,
+                  cv::Rect(static_cast<int>(left_mid.x), static_cast<int>(left_mid.y - 6),
+                           static_cast<int>(length), 12),
                   cv::Scalar(170, 170, 170), 1);
     return;
   }
@@ -216,7 +224,8 @@ void draw_legend_box(cv::Mat& img, const std::vector<LegendEntry>& entries, cons
   if (entries.empty() || place == LegendPlace::kNone) return;
   const double symbol = 28.0;
   int text_w = 0;
-  for (const LegendEntry& e : entries) text_w = std::max(text_w, text_size(e.name, kLegendScale).width);
+  for (const LegendEntry& e : entries)
+    text_w = std::max(text_w, text_size(e.name, kLegendScale).width);
   const int row = legend_row_height();
   const int w = static_cast<int>(symbol) + 18 + text_w;
   const int h = row * static_cast<int>(entries.size()) + 6;
@@ -233,8 +242,9 @@ void draw_legend_box(cv::Mat& img, const std::vector<LegendEntry>& entries, cons
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const double yc = y0 + 3 + row * (i + 0.5);
     draw_legend_symbol(img, entries[i], cv::Point2d(x0 + 6, yc), symbol);
-    put_text(img, entries[i].name, cv::Point(x0 + 12 + static_cast<int>(symbol),
-                                             static_cast<int>(yc + text_size("A", kLegendScale).height / 2)),
+    put_text(img, entries[i].name,
+             cv::Point(x0 + 12 + static_cast<int>(symbol),
+                       static_cast<int>(yc + text_size("A", kLegendScale).height / 2)),
              kLegendScale, kText);
   }
 }
@@ -276,8 +286,8 @@ void draw_frame_and_ticks(cv::Mat& img, const Transform& t, bool grid, bool x_ti
       if (grid) line_segment(img, {x, double(a.y)}, {x, double(a.y + a.height)}, kGrid, 1);
       line_segment(img, {x, double(a.y + a.height)}, {x, double(a.y + a.height + 5)}, kBlack, 1);
       if (i < xl.size()) {
-        put_text(img, xl[i], cv::Point(static_cast<int>(x), a.y + a.height + 9 + tick_h), kTickScale,
-                 kText, Align::kCentre);
+        put_text(img, xl[i], cv::Point(static_cast<int>(x), a.y + a.height + 9 + tick_h),
+                 kTickScale, kText, Align::kCentre);
       }
     }
   }
@@ -381,7 +391,8 @@ std::string tick_label(double value, Scale scale, double step) {
   }
   int decimals = 0;
   if (step > 0.0 && step < 1.0) decimals = static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
-  if (step > 0.0 && std::abs(step * std::pow(10.0, decimals) - std::round(step * std::pow(10.0, decimals))) > 1e-6) {
+  if (step > 0.0 && std::abs(step * std::pow(10.0, decimals) -
+                             std::round(step * std::pow(10.0, decimals))) > 1e-6) {
     ++decimals;  // steps of 2.5 units of the last place
   }
   std::snprintf(buf, sizeof buf, "%.*f", std::min(decimals, 8), value);
@@ -526,7 +537,8 @@ cv::Mat draw(const BarChart& chart) {
   draw_frame_and_ticks(img, t, true, /*x_ticks=*/false);
 
   const int n_groups = std::max<int>(1, static_cast<int>(chart.groups.size()));
-  const double slot = static_cast<double>(area.width) / std::max<std::size_t>(chart.categories.size(), 1);
+  const double slot =
+      static_cast<double>(area.width) / std::max<std::size_t>(chart.categories.size(), 1);
   const double bar_w = slot * 0.8 / n_groups;
   const double floor_y = area.y + area.height;
   for (std::size_t c = 0; c < chart.categories.size(); ++c) {
@@ -536,7 +548,8 @@ cv::Mat draw(const BarChart& chart) {
       if (c >= group.values.size() || !std::isfinite(group.values[c])) continue;
       const double v = group.values[c];
       const double y = t.py_clamped(v);
-      const cv::Rect bar(cv::Point(static_cast<int>(std::lround(x0 + g * bar_w + 1)), static_cast<int>(std::lround(y))),
+      const cv::Rect bar(cv::Point(static_cast<int>(std::lround(x0 + g * bar_w + 1)),
+                                   static_cast<int>(std::lround(y))),
                          cv::Point(static_cast<int>(std::lround(x0 + (g + 1) * bar_w - 1)),
                                    static_cast<int>(floor_y)));
       cv::rectangle(img, bar, group.colour, cv::FILLED);
@@ -545,21 +558,23 @@ cv::Mat draw(const BarChart& chart) {
         const std::string text = chart.value_label(v);
         const double scale = 0.34;
         if (text_size(text, scale).width <= bar_w + 6) {
-          put_text(img, text, cv::Point(static_cast<int>(x0 + (g + 0.5) * bar_w), static_cast<int>(y) - 4),
+          put_text(img, text,
+                   cv::Point(static_cast<int>(x0 + (g + 0.5) * bar_w), static_cast<int>(y) - 4),
                    scale, kText, Align::kCentre);
         } else {
           // Too narrow for the text: write it upwards beside the top of the bar.
           const cv::Size s = text_size(text, scale);
           put_vertical_text(img, text,
                             cv::Point(static_cast<int>(x0 + (g + 0.5) * bar_w),
-                                      static_cast<int>(std::max<double>(y - s.width / 2.0 - 4, area.y + s.width / 2.0))),
+                                      static_cast<int>(std::max<double>(y - s.width / 2.0 - 4,
+                                                                        area.y + s.width / 2.0))),
                             scale, kText);
         }
       }
     }
     const int xc = static_cast<int>(area.x + slot * (c + 0.5));
-    put_text(img, chart.categories[c], cv::Point(xc, area.y + area.height + 8 + tick_h), kTickScale + 0.04,
-             kText, Align::kCentre);
+    put_text(img, chart.categories[c], cv::Point(xc, area.y + area.height + 8 + tick_h),
+             kTickScale + 0.04, kText, Align::kCentre);
     if (c < chart.category_notes.size() && !chart.category_notes[c].empty()) {
       put_text(img, chart.category_notes[c], cv::Point(xc, area.y + area.height + 16 + 2 * tick_h),
                kNoteScale, kNote, Align::kCentre);
@@ -583,11 +598,8 @@ cv::Mat draw(const BarChart& chart) {
 cv::Scalar diverging_colour(double t) {
   // Control points (R, G, B) at t = -1, -0.5, 0, 0.5, 1: a cool-to-warm map whose two
   // halves fall equally in lightness from white.
-  static const double kStops[5][3] = {{33, 64, 154},
-                                      {120, 165, 218},
-                                      {247, 247, 247},
-                                      {232, 137, 110},
-                                      {165, 20, 35}};
+  static const double kStops[5][3] = {
+      {33, 64, 154}, {120, 165, 218}, {247, 247, 247}, {232, 137, 110}, {165, 20, 35}};
   if (!std::isfinite(t)) return rgb(128, 128, 128);
   const double u = (std::clamp(t, -1.0, 1.0) + 1.0) * 2.0;  // [0, 4]
   const int i = std::min(3, static_cast<int>(std::floor(u)));
@@ -650,7 +662,8 @@ cv::Mat legend_strip(const std::vector<LegendEntry>& entries, int width) {
   for (const auto& [at, e] : placed) {
     const double yc = at.y + row / 2.0;
     draw_legend_symbol(img, *e, cv::Point2d(at.x, yc), symbol);
-    put_text(img, e->name, cv::Point(at.x + static_cast<int>(symbol) + 8, static_cast<int>(yc + h / 2)),
+    put_text(img, e->name,
+             cv::Point(at.x + static_cast<int>(symbol) + 8, static_cast<int>(yc + h / 2)),
              kLegendScale, kText);
   }
   return img;

@@ -26,7 +26,7 @@ cv::Scalar rgb(int r, int g, int b);
 enum class Scale { kLinear, kLog };
 
 struct Axis {
-  std::string label;  // quantity and unit, e.g. "theta_o (deg)", "BRDF (1/sr)"
+  std::string label;            // quantity and unit, e.g. "theta_o (deg)", "BRDF (1/sr)"
   double min = 0.0, max = 1.0;  // log axes need 0 < min < max
   Scale scale = Scale::kLinear;
   std::vector<double> ticks;             // empty: linear_ticks or log_ticks of the range

@@ -1,5 +1,7 @@
 #include "report/report.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -15,8 +17,6 @@
 #include <random>
 #include <sstream>
 #include <system_error>
-
-#include <unistd.h>
 
 #include "brdf/error.h"
 #include "brdf/params.h"
@@ -174,7 +174,8 @@ struct Context {
 std::vector<int> render_order(const Selection& sel, int rival) {
   std::vector<int> order;
   if (has_lobe(sel.candidates[sel.selected])) order.push_back(sel.selected);
-  if (rival >= 0 && rival != sel.selected && has_lobe(sel.candidates[rival])) order.push_back(rival);
+  if (rival >= 0 && rival != sel.selected && has_lobe(sel.candidates[rival]))
+    order.push_back(rival);
   std::vector<int> rest;
   for (int i = 0; i < static_cast<int>(sel.candidates.size()); ++i) {
     if (has_lobe(sel.candidates[i]) && std::find(order.begin(), order.end(), i) == order.end()) {
@@ -271,15 +272,18 @@ cv::Mat coverage_figure(const Context& ctx) {
     b.series.push_back(s);
   }
   b.labels.push_back({-99.0, -90.0, "light side", ch::rgb(90, 90, 90), 0.4, ch::Align::kLeft});
-  b.labels.push_back({-99.0, -97.0, "(phi_o = phi_i)", ch::rgb(90, 90, 90), 0.36, ch::Align::kLeft});
+  b.labels.push_back(
+      {-99.0, -97.0, "(phi_o = phi_i)", ch::rgb(90, 90, 90), 0.36, ch::Align::kLeft});
   b.labels.push_back({99.0, -90.0, "mirror side", ch::rgb(90, 90, 90), 0.4, ch::Align::kRight});
-  b.labels.push_back({99.0, -97.0, "(phi_o = phi_i + 180)", ch::rgb(90, 90, 90), 0.36, ch::Align::kRight});
+  b.labels.push_back(
+      {99.0, -97.0, "(phi_o = phi_i + 180)", ch::rgb(90, 90, 90), 0.36, ch::Align::kRight});
 
   // Regions drawn from the most common to the rarest, so rare ones stay visible.
   const std::array<Region, kNumRegions> order = {Region::kOther, Region::kRetro, Region::kSpecular,
                                                  Region::kGrazingSameSide};
   std::vector<ch::LegendEntry> legend;
-  legend.push_back(grazing_shade_legend("grazing_same_side: theta_i, theta_o >= 70 deg, |phi_o - phi_i| <= 60 deg"));
+  legend.push_back(grazing_shade_legend(
+      "grazing_same_side: theta_i, theta_o >= 70 deg, |phi_o - phi_i| <= 60 deg"));
   for (Region r : order) {
     ch::Series sa, sb;
     for (std::size_t i = 0; i < d.size(); ++i) {
@@ -299,7 +303,8 @@ cv::Mat coverage_figure(const Context& ctx) {
   }
   for (Region r : kRegions) {
     ch::LegendEntry e;
-    e.name = std::string(region_name(r)) + " (" + std::to_string(ctx.region_count[static_cast<int>(r)]) + ")";
+    e.name = std::string(region_name(r)) + " (" +
+             std::to_string(ctx.region_count[static_cast<int>(r)]) + ")";
     e.colour = kRegionColour[static_cast<int>(r)];
     e.line = false;
     e.marker = ch::Marker::kCircle;
@@ -348,12 +353,16 @@ cv::Mat slice_panel(const Context& ctx, double target, double phi_i, bool in_pla
   const double theta_i = slice_theta_i(d, target, phi_i);
   ch::Plot plot;
   plot.width = 500, plot.height = 390;
-  plot.title = std::string(in_plane ? "in plane" : "cross plane") + ", theta_i = " +
-               fmt(theta_i, "%.3g") + " deg";
+  plot.title = std::string(in_plane ? "in plane" : "cross plane") +
+               ", theta_i = " + fmt(theta_i, "%.3g") + " deg";
   plot.legend = ch::LegendPlace::kNone;
   plot.x = {in_plane ? "theta_o (deg): + mirror side, - light side"
                      : "theta_o (deg): + at phi_i + 90, - at phi_i - 90",
-            -90.0, 90.0, ch::Scale::kLinear, {-90, -60, -30, 0, 30, 60, 90}, {}};
+            -90.0,
+            90.0,
+            ch::Scale::kLinear,
+            {-90, -60, -30, 0, 30, 60, 90},
+            {}};
 
   // Curves of every candidate, densely along the slice.
   std::vector<double> all_values;
@@ -394,7 +403,8 @@ cv::Mat slice_panel(const Context& ctx, double target, double phi_i, bool in_pla
   std::vector<double> dot_values;
   for (std::size_t i = 0; i < d.size(); ++i) {
     if (std::abs(d.theta_i[i] - theta_i) > kSliceThetaTolerance) continue;
-    if (d.theta_i[i] > 0.5 && azimuth_difference_deg(d.phi_i[i], phi_i) > kSlicePlaneTolerance) continue;
+    if (d.theta_i[i] > 0.5 && azimuth_difference_deg(d.phi_i[i], phi_i) > kSlicePlaneTolerance)
+      continue;
     const double rel = signed_azimuth(d.phi_i[i], d.phi_o[i]);
     double x = std::numeric_limits<double>::quiet_NaN();
     if (d.theta_o[i] <= 1.0) {
@@ -424,7 +434,8 @@ cv::Mat slice_panel(const Context& ctx, double target, double phi_i, bool in_pla
     top = v.back();
     const double p10 = v[v.size() / 10];
     log_scale = top > 30.0 * p10;
-    const double smallest = dot_values.empty() ? p10 : *std::min_element(dot_values.begin(), dot_values.end());
+    const double smallest =
+        dot_values.empty() ? p10 : *std::min_element(dot_values.begin(), dot_values.end());
     low = std::max(top * 1e-4, std::min(p10, smallest) / 1.5);
   }
   const std::string y_label = "BRDF (1/sr)";
@@ -443,7 +454,8 @@ cv::Mat slice_panel(const Context& ctx, double target, double phi_i, bool in_pla
     band.x0 = -90.0, band.x1 = -kGrazingThetaDeg;
     band.colour = kGrazingShade;
     plot.shades.push_back(band);
-    plot.labels.push_back({-89.0, plot.y.scale == ch::Scale::kLog ? plot.y.max / 1.25 : plot.y.max * 0.95,
+    plot.labels.push_back({-89.0,
+                           plot.y.scale == ch::Scale::kLog ? plot.y.max / 1.25 : plot.y.max * 0.95,
                            "grazing", ch::rgb(170, 80, 0), 0.38, ch::Align::kLeft});
   }
   if (in_plane) {
@@ -457,19 +469,22 @@ cv::Mat slice_panel(const Context& ctx, double target, double phi_i, bool in_pla
   }
   for (ch::Series& s : curves) plot.series.push_back(std::move(s));
   plot.series.push_back(dots);
-  plot.notes.push_back(dots.x.empty() ? "no measured sample near this slice"
-                                       : std::to_string(dots.x.size()) + " measured samples near the slice");
+  plot.notes.push_back(dots.x.empty()
+                           ? "no measured sample near this slice"
+                           : std::to_string(dots.x.size()) + " measured samples near the slice");
   return ch::draw(plot);
 }
 
 cv::Mat slice_figure(const Context& ctx, double phi_i) {
   std::vector<cv::Mat> panels;
   for (bool in_plane : {true, false}) {
-    for (double target : {30.0, 60.0, 80.0}) panels.push_back(slice_panel(ctx, target, phi_i, in_plane));
+    for (double target : {30.0, 60.0, 80.0})
+      panels.push_back(slice_panel(ctx, target, phi_i, in_plane));
   }
   const cv::Mat grid = ch::tile(panels, 3);
   std::vector<ch::LegendEntry> legend;
-  for (int k = 0; k < static_cast<int>(ctx.sel.candidates.size()); ++k) legend.push_back(candidate_legend(ctx, k));
+  for (int k = 0; k < static_cast<int>(ctx.sel.candidates.size()); ++k)
+    legend.push_back(candidate_legend(ctx, k));
   ch::LegendEntry dots;
   dots.name = "measured";
   dots.colour = kMeasured;
@@ -477,22 +492,24 @@ cv::Mat slice_figure(const Context& ctx, double phi_i) {
   dots.marker = ch::Marker::kCircle;
   legend.push_back(dots);
   legend.push_back(grazing_shade_legend("grazing_same_side (theta_o >= 70 deg, light side)"));
-  const std::string title =
-      "BRDF along slices, light at phi_i = " + fmt(phi_i, "%g") + " deg (" +
-      (phi_i == 0.0 ? "along" : "across") + " the scratches)" +
-      (ctx.data.channels == 3 ? ", mean of R, G, B" : "");
+  const std::string title = "BRDF along slices, light at phi_i = " + fmt(phi_i, "%g") + " deg (" +
+                            (phi_i == 0.0 ? "along" : "across") + " the scratches)" +
+                            (ctx.data.channels == 3 ? ", mean of R, G, B" : "");
   const std::string subtitle =
       "curves: fitted models; dots: measured samples within " + fmt(kSliceThetaTolerance, "%g") +
-      " deg of the slice's theta_i, light and view azimuths within " + fmt(kSlicePlaneTolerance, "%g") +
-      " deg of the slice; dotted line: mirror direction";
-  return ch::stack_vertical({ch::title_strip(title, grid.cols, 0.55), ch::title_strip(subtitle, grid.cols, 0.42),
-                             grid, ch::legend_strip(legend, grid.cols)});
+      " deg of the slice's theta_i, light and view azimuths within " +
+      fmt(kSlicePlaneTolerance, "%g") + " deg of the slice; dotted line: mirror direction";
+  return ch::stack_vertical({ch::title_strip(title, grid.cols, 0.55),
+                             ch::title_strip(subtitle, grid.cols, 0.42), grid,
+                             ch::legend_strip(legend, grid.cols)});
 }
 
 constexpr double kResidualLinear = 0.01;  // symmetric-log colour scale: linear within 1 %
 constexpr double kResidualLimit = 1.0;    // saturated at 100 %
 
-double residual_position(double r) { return ch::symlog_position(r, kResidualLinear, kResidualLimit); }
+double residual_position(double r) {
+  return ch::symlog_position(r, kResidualLinear, kResidualLimit);
+}
 
 cv::Mat residual_figure(const Context& ctx) {
   const Dataset& d = ctx.data;
@@ -513,8 +530,10 @@ cv::Mat residual_figure(const Context& ctx) {
     const RegionError& g = c.fit.by_region[static_cast<int>(Region::kGrazingSameSide)];
     plot.notes = {"RMSE " + fmt(c.fit.rmse, "%.3g") + "; grazing_same_side rel. error " +
                   (g.count ? percent(g.relative_error) : std::string("(no samples)"))};
-    plot.x = {"h_x (along the scratches)", -1.05, 1.05, ch::Scale::kLinear, {-1, -0.5, 0, 0.5, 1}, {}};
-    plot.y = {"h_y (across the scratches)", -1.05, 1.05, ch::Scale::kLinear, {-1, -0.5, 0, 0.5, 1}, {}};
+    plot.x = {"h_x (along the scratches)", -1.05, 1.05, ch::Scale::kLinear,
+              {-1, -0.5, 0, 0.5, 1},       {}};
+    plot.y = {"h_y (across the scratches)", -1.05, 1.05, ch::Scale::kLinear,
+              {-1, -0.5, 0, 0.5, 1},        {}};
     plot.equal_aspect = true;
     plot.grid = false;
     plot.legend = ch::LegendPlace::kNone;
@@ -528,8 +547,9 @@ cv::Mat residual_figure(const Context& ctx) {
       ring.colour = ch::rgb(205, 205, 205);
       ring.thickness = 1;
       plot.series.push_back(ring);
-      plot.labels.push_back({r * std::cos(225 * kDegToRad) - 0.02, r * std::sin(225 * kDegToRad) - 0.02,
-                             fmt(theta_h, "%.0f"), ch::rgb(140, 140, 140), 0.36, ch::Align::kRight});
+      plot.labels.push_back({r * std::cos(225 * kDegToRad) - 0.02,
+                             r * std::sin(225 * kDegToRad) - 0.02, fmt(theta_h, "%.0f"),
+                             ch::rgb(140, 140, 140), 0.36, ch::Align::kRight});
     }
     struct Point {
       double x, y, r;
@@ -601,7 +621,8 @@ cv::Mat residual_figure(const Context& ctx) {
                             fmt(ctx.residual_floor, "%.2g") + " in intensity units" +
                             (d.channels == 3 ? ", mean of R, G, B)" : ")") +
                             "; blue: model too low, red: too high";
-  return ch::stack_vertical({ch::title_strip(title, grid.cols, 0.55), grid, ch::legend_strip(legend, grid.cols)});
+  return ch::stack_vertical(
+      {ch::title_strip(title, grid.cols, 0.55), grid, ch::legend_strip(legend, grid.cols)});
 }
 
 cv::Mat region_figure(const Context& ctx) {
@@ -623,7 +644,8 @@ cv::Mat region_figure(const Context& ctx) {
     g.colour = candidate_style(c, false).colour;
     for (Region r : kRegions) {
       const RegionError& e = c.fit.by_region[static_cast<int>(r)];
-      const double v = e.count ? 100.0 * e.relative_error : std::numeric_limits<double>::quiet_NaN();
+      const double v =
+          e.count ? 100.0 * e.relative_error : std::numeric_limits<double>::quiet_NaN();
       g.values.push_back(v);
       if (std::isfinite(v) && v > 0) lo = std::min(lo, v), hi = std::max(hi, v);
     }
@@ -672,7 +694,8 @@ double white_point_exposure(std::vector<float>* lit) {
 // applies; the top face and the side at theta = alpha are both lit and seen.
 constexpr double kLightTheta = 60.0, kLightPhi = 0.0, kViewTheta = 50.0, kViewPhi = 90.0;
 
-RenderSet make_renders(const Context& ctx, const ReportOptions& options, const ProgressFn& progress) {
+RenderSet make_renders(const Context& ctx, const ReportOptions& options,
+                       const ProgressFn& progress) {
   RenderSet set;
   set.cells = render_order(ctx.sel, ctx.rival);
   if (set.cells.empty()) return set;
@@ -727,8 +750,8 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options, const P
     draw_marks(png, static_cast<int>(i) * ro.width, marks[i]);
   }
   set.cylinder_png = add_captions(png, ro.width, captions);
-  set.sphere_png =
-      add_captions(tone_map(set.sphere, ToneMap{set.sphere_exposure, ToneCurve::kClamp}), ro.width, captions);
+  set.sphere_png = add_captions(
+      tone_map(set.sphere, ToneMap{set.sphere_exposure, ToneCurve::kClamp}), ro.width, captions);
   return set;
 }
 
@@ -753,7 +776,8 @@ nlohmann::json range_json(const std::vector<double>& v) {
 nlohmann::json dataset_json(const Context& ctx) {
   const Dataset& d = ctx.data;
   nlohmann::json regions = nlohmann::json::object();
-  for (Region r : kRegions) regions[std::string(region_name(r))] = ctx.region_count[static_cast<int>(r)];
+  for (Region r : kRegions)
+    regions[std::string(region_name(r))] = ctx.region_count[static_cast<int>(r)];
   return {{"file", ctx.in.data_path},
           {"n_samples", d.size()},
           {"channels", d.channels},
@@ -778,7 +802,8 @@ std::string esc(std::string_view s) { return html_escape(s); }
 std::vector<unsigned char> read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot read back '" + path + "'");
-  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in),
+                                    std::istreambuf_iterator<char>());
 }
 
 std::string data_uri_png(const std::string& path) {
@@ -840,7 +865,8 @@ std::string figure(const std::string& dir, const ImageFile& img, const std::stri
 
 std::string make_html(const Context& ctx, const std::string& stage, const ReportOptions& options,
                       const std::vector<std::string>& summary, const RenderSet& renders,
-                      const std::vector<ImageFile>& images, const std::vector<std::string>& exr_files) {
+                      const std::vector<ImageFile>& images,
+                      const std::vector<std::string>& exr_files) {
   const Selection& sel = ctx.sel;
   const Dataset& d = ctx.data;
   const Candidate& chosen = sel.candidates[sel.selected];
@@ -853,13 +879,15 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
     << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-    << "<title>anisofit model comparison: " << esc(ctx.in.data_path) << "</title>\n<style>"
-    << kCss << "</style>\n</head>\n<body>\n";
+    << "<title>anisofit model comparison: " << esc(ctx.in.data_path) << "</title>\n<style>" << kCss
+    << "</style>\n</head>\n<body>\n";
   h << "<h1>Model comparison: <code>" << esc(ctx.in.data_path) << "</code></h1>\n";
   h << "<p class=\"meta\">" << d.size() << " samples, " << d.channels
     << (d.channels == 1 ? " channel" : " channels (R, G, B)") << ", "
     << (d.has_sigma ? "with sigma" : "without sigma") << "; " << sel.candidates.size()
-    << " candidate models, " << (ctx.in.compare.folds >= 2 ? std::to_string(ctx.in.compare.folds) + "-fold held-out error" : std::string("no held-out error"))
+    << " candidate models, "
+    << (ctx.in.compare.folds >= 2 ? std::to_string(ctx.in.compare.folds) + "-fold held-out error"
+                                  : std::string("no held-out error"))
     << ", residual " << esc(residual_space_name(ctx.in.compare.residual)) << "; fitted in "
     << fmt(sel.seconds, "%.1f") << " s";
   if (!options.generator.empty()) h << "; " << esc(options.generator);
@@ -885,7 +913,8 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
   h << "</ul>\n<p class=\"meta\">Rule: the lowest BIC wins, except that a simpler candidate within "
     << fmt(kBicIndifference, "%g")
     << " of it is preferred (a BIC difference that small is not positive evidence for the extra "
-       "parameters). Held-out errors are shown beside BIC; the reason says when they disagree.</p>\n"
+       "parameters). Held-out errors are shown beside BIC; the reason says when they "
+       "disagree.</p>\n"
     << "</div>\n";
 
   // Dataset.
@@ -909,24 +938,28 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
       << ctx.region_count[static_cast<int>(r)] << "</td></tr>\n";
   }
   h << "</table>\n";
-  h << "<p>Regions: <b>grazing_same_side</b> &theta;<sub>i</sub>, &theta;<sub>o</sub> &ge; 70&deg; and "
-       "|&phi;<sub>o</sub> &minus; &phi;<sub>i</sub>| &le; 60&deg; (light and eye low on the same side, "
+  h << "<p>Regions: <b>grazing_same_side</b> &theta;<sub>i</sub>, &theta;<sub>o</sub> &ge; 70&deg; "
+       "and "
+       "|&phi;<sub>o</sub> &minus; &phi;<sub>i</sub>| &le; 60&deg; (light and eye low on the same "
+       "side, "
        "where model O is exactly 0 and model T is not); <b>specular</b> eye within 10&deg; of the "
        "mirror direction; <b>retro</b> eye within 10&deg; of the light; <b>other</b> the rest. "
        "&phi; = 0 is the nominal scratch direction.</p>\n";
   for (const std::string& w : ctx.in.csv_warnings) h << "<p class=\"warn\">" << esc(w) << "</p>\n";
-  h << figure(stage, image("coverage.png"),
-              "Where the samples are. Left: incidence against view polar angle. Right: view "
-              "directions about the light&rsquo;s azimuth (radius &theta;<sub>o</sub>, angle "
-              "&phi;<sub>o</sub> &minus; &phi;<sub>i</sub>). Shaded: the grazing_same_side region "
-              "(on the left it is only the polar part of the condition; the colour of a dot gives its "
-              "region).");
+  h << figure(
+      stage, image("coverage.png"),
+      "Where the samples are. Left: incidence against view polar angle. Right: view "
+      "directions about the light&rsquo;s azimuth (radius &theta;<sub>o</sub>, angle "
+      "&phi;<sub>o</sub> &minus; &phi;<sub>i</sub>). Shaded: the grazing_same_side region "
+      "(on the left it is only the polar part of the condition; the colour of a dot gives its "
+      "region).");
 
   // Models.
   h << "<h2 id=\"models\">The models</h2>\n";
   h << "<p>Every member of the family was fitted to the same data and weights. Standard errors: "
     << esc(chosen.fit.covariance_kind)
-    << (d.has_sigma ? "" : " (the sigma being the estimated noise model below, as the file has none)")
+    << (d.has_sigma ? ""
+                    : " (the sigma being the estimated noise model below, as the file has none)")
     << ". Gauge of each fit in the parameter table "
        "(one of c, ks is held; the gauge-invariant quantities do not depend on it).</p>\n";
   h << "<table>\n<tr><th>model</th><th>free</th><th>RMSE</th><th>held-out RMSE</th><th>AIC</th>"
@@ -936,11 +969,13 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
     h << "<tr" << (k == sel.selected ? " class=\"selected\"" : "") << "><td>" << esc(c.label)
       << (k == sel.selected ? " (selected)" : "") << "</td><td class=\"num\">" << c.fit.n_free
       << "</td><td class=\"num\">" << fmt(c.fit.rmse) << "</td><td class=\"num\">"
-      << (std::isfinite(c.heldout_rmse) ? fmt(c.heldout_rmse) + " &plusmn; " + fmt(c.heldout_stderr, "%.2g") : "n/a")
+      << (std::isfinite(c.heldout_rmse)
+              ? fmt(c.heldout_rmse) + " &plusmn; " + fmt(c.heldout_stderr, "%.2g")
+              : "n/a")
       << "</td><td class=\"num\">" << fmt(c.fit.aic, "%.1f") << "</td><td class=\"num\">"
       << fmt(c.fit.bic, "%.1f") << "</td><td class=\"num\">" << fmt(c.delta_bic, "%.1f")
-      << "</td><td>" << (c.fit.converged ? "yes" : "<span class=\"warn\">no</span>") << "</td><td class=\"num\">"
-      << fmt(c.fit.seconds, "%.2f") << "</td></tr>\n";
+      << "</td><td>" << (c.fit.converged ? "yes" : "<span class=\"warn\">no</span>")
+      << "</td><td class=\"num\">" << fmt(c.fit.seconds, "%.2f") << "</td></tr>\n";
   }
   h << "</table>\n<p class=\"meta\">RMSE in intensity units (I = f cos &theta;<sub>i</sub>), "
        "unweighted, over all channels. Held-out RMSE: refits on k&minus;1 folds predicting the "
@@ -953,12 +988,14 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
     h << "<tr" << (k == sel.selected ? " class=\"selected\"" : "") << "><td>" << esc(c.label)
       << "</td><td>" << esc(c.fit.gauge) << "</td><td>";
     for (const NamedValue& v : c.fit.values) {
-      h << esc(v.name) << (v.name == "psi" ? " (deg)" : "") << " = " << html_param(c.fit, v) << "<br>";
+      h << esc(v.name) << (v.name == "psi" ? " (deg)" : "") << " = " << html_param(c.fit, v)
+        << "<br>";
     }
     h << "</td><td>";
     for (std::size_t i = 0; i < c.fit.invariants.size(); ++i) {
       const NamedValue& v = c.fit.invariants[i];
-      const NamedValue* e = i < c.fit.invariant_stderrs.size() ? &c.fit.invariant_stderrs[i] : nullptr;
+      const NamedValue* e =
+          i < c.fit.invariant_stderrs.size() ? &c.fit.invariant_stderrs[i] : nullptr;
       h << esc(v.name) << " = " << esc(value_with_error(v, e, "%.4g", " \u00b1 ")) << "<br>";
     }
     if (c.fit.invariants.empty()) h << "&mdash;";
@@ -973,13 +1010,15 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
   h << "</tr>\n";
   for (int k = 0; k < static_cast<int>(sel.candidates.size()); ++k) {
     const Candidate& c = sel.candidates[k];
-    h << "<tr" << (k == sel.selected ? " class=\"selected\"" : "") << "><td>" << esc(c.label) << "</td>";
+    h << "<tr" << (k == sel.selected ? " class=\"selected\"" : "") << "><td>" << esc(c.label)
+      << "</td>";
     for (Region r : kRegions) {
       const RegionError& e = c.fit.by_region[static_cast<int>(r)];
       if (e.count == 0) {
         h << "<td>&mdash;</td>";
       } else {
-        h << "<td class=\"num\">RMSE " << fmt(e.rmse, "%.3g") << "; rel. " << percent(e.relative_error) << "</td>";
+        h << "<td class=\"num\">RMSE " << fmt(e.rmse, "%.3g") << "; rel. "
+          << percent(e.relative_error) << "</td>";
       }
     }
     h << "</tr>\n";
@@ -1004,9 +1043,10 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
 
   // Where the models part.
   h << "<h2 id=\"part\">Where the models part</h2>\n";
-  h << figure(stage, image("region_errors.png"),
-              "Relative error of each candidate in each angular region (log scale). Model O&rsquo;s "
-              "lobe is exactly 0 in grazing_same_side: there it has only its diffuse term to offer.");
+  h << figure(
+      stage, image("region_errors.png"),
+      "Relative error of each candidate in each angular region (log scale). Model O&rsquo;s "
+      "lobe is exactly 0 in grazing_same_side: there it has only its diffuse term to offer.");
   h << figure(stage, image("residuals.png"),
               "Signed relative residual (model &minus; data) / max(data, floor) of every sample, "
               "placed at the projection (h<sub>x</sub>, h<sub>y</sub>) of its half vector in the "
@@ -1016,14 +1056,20 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
 
   // Slices.
   h << "<h2 id=\"slices\">Slices</h2>\n<p>Each candidate&rsquo;s BRDF along a slice of fixed "
-       "light, evaluated densely (curves), and the measured samples that lie near the slice (dots). "
+       "light, evaluated densely (curves), and the measured samples that lie near the slice "
+       "(dots). "
        "<b>In plane</b>: &phi;<sub>o</sub> = &phi;<sub>i</sub> + 180&deg; for positive "
-       "&theta;<sub>o</sub> (the mirror side) and &phi;<sub>o</sub> = &phi;<sub>i</sub> for negative "
-       "&theta;<sub>o</sub> (the light&rsquo;s side, where grazing_same_side lies). <b>Cross plane</b>: "
-       "&phi;<sub>o</sub> = &phi;<sub>i</sub> &plusmn; 90&deg;. The polar angle of the light is the "
+       "&theta;<sub>o</sub> (the mirror side) and &phi;<sub>o</sub> = &phi;<sub>i</sub> for "
+       "negative "
+       "&theta;<sub>o</sub> (the light&rsquo;s side, where grazing_same_side lies). <b>Cross "
+       "plane</b>: "
+       "&phi;<sub>o</sub> = &phi;<sub>i</sub> &plusmn; 90&deg;. The polar angle of the light is "
+       "the "
        "measured one nearest 30&deg;, 60&deg; and 80&deg; (shown in each title).</p>\n";
-  h << figure(stage, image("slices_phi0.png"), "Light along the scratches (&phi;<sub>i</sub> = 0).");
-  h << figure(stage, image("slices_phi90.png"), "Light across the scratches (&phi;<sub>i</sub> = 90&deg;).");
+  h << figure(stage, image("slices_phi0.png"),
+              "Light along the scratches (&phi;<sub>i</sub> = 0).");
+  h << figure(stage, image("slices_phi90.png"),
+              "Light across the scratches (&phi;<sub>i</sub> = 90&deg;).");
 
   // Renders.
   h << "<h2 id=\"renders\">Renders</h2>\n";
@@ -1031,14 +1077,20 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
     h << "<p>No candidate has a specular lobe: nothing to render.</p>\n";
   } else {
     h << "<p>The paper&rsquo;s brushed cylinder (top face brushed in circles, side around the "
-         "circumference; MODELS.md claim 1) under each fitted model with a lobe, same light, eye and "
-         "exposure (" << fmt(renders.exposure, "%.3g") << "&times;, clamped; the EXR files hold the linear values). Light &theta; = "
-      << fmt(kLightTheta, "%g") << "&deg;, &phi; = " << fmt(kLightPhi, "%g") << "&deg;; eye &theta; = "
-      << fmt(kViewTheta, "%g") << "&deg;, &phi; = " << fmt(kViewPhi, "%g")
+         "circumference; MODELS.md claim 1) under each fitted model with a lobe, same light, eye "
+         "and "
+         "exposure ("
+      << fmt(renders.exposure, "%.3g")
+      << "&times;, clamped; the EXR files hold the linear values). Light &theta; = "
+      << fmt(kLightTheta, "%g") << "&deg;, &phi; = " << fmt(kLightPhi, "%g")
+      << "&deg;; eye &theta; = " << fmt(kViewTheta, "%g")
+      << "&deg;, &phi; = " << fmt(kViewPhi, "%g")
       << "&deg; (world frame, &theta; from +y). Orange triangles mark the rim points at "
-         "&theta; = &alpha; and &alpha; + 180&deg;, where claim 1 puts model T&rsquo;s highlights.</p>\n";
+         "&theta; = &alpha; and &alpha; + 180&deg;, where claim 1 puts model T&rsquo;s "
+         "highlights.</p>\n";
     h << figure(stage, image("cylinder.png"), "Brushed cylinder, one model per cell.");
-    h << "<table>\n<tr><th>model</th><th>&alpha;</th><th>top</th><th>top, opposite</th><th>side</th>"
+    h << "<table>\n<tr><th>model</th><th>&alpha;</th><th>top</th><th>top, "
+         "opposite</th><th>side</th>"
          "<th>side &minus; top</th><th>lined up</th></tr>\n";
     for (std::size_t i = 0; i < renders.cells.size(); ++i) {
       const CylinderHighlights& hl = renders.highlights[i];
@@ -1050,8 +1102,10 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
         << "</td><td>" << (flat ? flat_cell : face_cell(hl.top, hl.alpha_defined)) << "</td><td>"
         << (flat ? flat_cell : face_cell(hl.top_opposite, hl.alpha_defined)) << "</td><td>"
         << face_cell(hl.side, hl.alpha_defined) << "</td><td class=\"num\">"
-        << (hl.comparable && !flat ? fmt(hl.side_minus_top_deg, "%+.1f") + "&deg;" : std::string("&mdash;"))
-        << "</td><td>" << (hl.comparable && !flat ? (hl.aligned ? "yes" : "no") : "&mdash;") << "</td></tr>\n";
+        << (hl.comparable && !flat ? fmt(hl.side_minus_top_deg, "%+.1f") + "&deg;"
+                                   : std::string("&mdash;"))
+        << "</td><td>" << (hl.comparable && !flat ? (hl.aligned ? "yes" : "no") : "&mdash;")
+        << "</td></tr>\n";
     }
     h << "</table>\n<p class=\"meta\">Highlight angles are surface angles &theta; = atan2(z, x) of "
          "the brightest point on each face, refined by a parabola; &lsquo;claim&rsquo; is where "
@@ -1060,18 +1114,21 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
          "generally do not.</p>\n";
     h << figure(stage, image("sphere.png"),
                 "Sphere brushed straight along the world x axis, same models, light and eye; one "
-                "exposure for all cells (" + fmt(renders.sphere_exposure, "%.3g") + "&times;, clamped).");
+                "exposure for all cells (" +
+                    fmt(renders.sphere_exposure, "%.3g") + "&times;, clamped).");
   }
 
   // Noise.
   std::string noise = sel.noise_model;
-  if (!noise.empty()) noise[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(noise[0])));
+  if (!noise.empty())
+    noise[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(noise[0])));
   h << "<h2 id=\"noise\">How the noise was modelled</h2>\n<p>" << esc(noise) << ".</p>\n";
   if (!d.has_sigma) {
     h << "<p>Estimated noise: floor s<sub>0</sub> = " << fmt(sel.noise_floor)
       << " (intensity units), relative s<sub>1</sub> = " << fmt(sel.noise_relative)
       << " (a fraction of the intensity). Every candidate was fitted with the weights "
-         "1/&sigma;<sub>I</sub>, so that its likelihood (and hence AIC and BIC) does not treat bright "
+         "1/&sigma;<sub>I</sub>, so that its likelihood (and hence AIC and BIC) does not treat "
+         "bright "
          "and dark samples as equally noisy.</p>\n";
   }
   h << "<p>Residual space: " << esc(residual_space_name(ctx.in.compare.residual))
@@ -1083,7 +1140,8 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
   if (!exr_files.empty()) {
     h << ", and the linear renders ";
     for (std::size_t i = 0; i < exr_files.size(); ++i) {
-      h << (i ? ", " : "") << "<a href=\"" << esc(exr_files[i]) << "\"><code>" << esc(exr_files[i]) << "</code></a>";
+      h << (i ? ", " : "") << "<a href=\"" << esc(exr_files[i]) << "\"><code>" << esc(exr_files[i])
+        << "</code></a>";
     }
     h << " (OpenEXR, 32-bit float RGB, no tone mapping)";
   }
@@ -1162,7 +1220,8 @@ class Staging {
     }
     for (const std::string& f : files) {
       fs::rename(path_ / f, target_ / f, ec);
-      if (ec) throw Error("cannot move '" + f + "' into '" + target_.string() + "': " + ec.message());
+      if (ec)
+        throw Error("cannot move '" + f + "' into '" + target_.string() + "': " + ec.message());
     }
     for (const std::string& f : stale) {
       if (std::find(files.begin(), files.end(), f) != files.end()) continue;
@@ -1207,12 +1266,23 @@ std::string html_escape(std::string_view text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -1269,16 +1339,17 @@ std::vector<std::string> summary_lines(const Selection& sel) {
   std::string params = "parameters (gauge " + s.fit.gauge + "):";
   bool first = true;
   auto add = [&](const NamedValue& v, const NamedValue* e, const std::string& unit) {
-    params += std::string(first ? " " : ", ") + v.name + " = " +
-              (v.values.size() > 1 ? "[" : "") + value_with_error(v, e) +
-              (v.values.size() > 1 ? "]" : "") + unit;
+    params += std::string(first ? " " : ", ") + v.name + " = " + (v.values.size() > 1 ? "[" : "") +
+              value_with_error(v, e) + (v.values.size() > 1 ? "]" : "") + unit;
     first = false;
   };
   for (std::size_t i = 0; i < s.fit.invariants.size(); ++i) {
-    add(s.fit.invariants[i], i < s.fit.invariant_stderrs.size() ? &s.fit.invariant_stderrs[i] : nullptr, "");
+    add(s.fit.invariants[i],
+        i < s.fit.invariant_stderrs.size() ? &s.fit.invariant_stderrs[i] : nullptr, "");
   }
   if (s.options.free_psi) {
-    if (const NamedValue* psi = find_named(s.fit.values, "psi")) add(*psi, find_named(s.fit.stderrs, "psi"), " deg");
+    if (const NamedValue* psi = find_named(s.fit.values, "psi"))
+      add(*psi, find_named(s.fit.stderrs, "psi"), " deg");
   }
   // kd when the fit says it is there (more than two standard errors above 0 in a channel).
   if (const NamedValue* kd = find_named(s.fit.values, "kd")) {
@@ -1305,7 +1376,8 @@ std::vector<std::string> summary_lines(const Selection& sel) {
     const RegionError& a = s.fit.by_region[k];
     const RegionError& b = r.fit.by_region[k];
     if (a.count == 0) continue;
-    const double gap = std::abs(std::log(std::max(a.relative_error, 1e-12) / std::max(b.relative_error, 1e-12)));
+    const double gap =
+        std::abs(std::log(std::max(a.relative_error, 1e-12) / std::max(b.relative_error, 1e-12)));
     if (gap > most) most = gap, where = k;
   }
   if (where < 0) {
@@ -1321,8 +1393,8 @@ std::vector<std::string> summary_lines(const Selection& sel) {
   return lines;
 }
 
-ReportFiles write_report(const ReportInput& in, const std::string& dir, const ReportOptions& options,
-                         const ProgressFn& progress) {
+ReportFiles write_report(const ReportInput& in, const std::string& dir,
+                         const ReportOptions& options, const ProgressFn& progress) {
   if (in.data == nullptr || in.selection == nullptr || in.selection->candidates.empty()) {
     throw Error("internal: write_report needs a dataset and a selection with candidates");
   }
@@ -1355,7 +1427,8 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir, const Re
       slice_figure(ctx, 0.0));
   png("slices_phi90.png", "BRDF along in-plane and cross-plane slices, light across the scratches",
       slice_figure(ctx, 90.0));
-  png("residuals.png", "signed relative residual over the half vector, per model", residual_figure(ctx));
+  png("residuals.png", "signed relative residual over the half vector, per model",
+      residual_figure(ctx));
   png("region_errors.png", "relative error by angular region, per model", region_figure(ctx));
 
   const RenderSet renders = make_renders(ctx, options, progress);
@@ -1390,13 +1463,15 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir, const Re
   j["selected_model"] = sel.selected_model;
   j["selected_label"] = sel.candidates[sel.selected].label;
   j["selected_index"] = sel.selected;
-  j["main_rival_label"] = ctx.rival >= 0 ? nlohmann::json(sel.candidates[ctx.rival].label) : nlohmann::json();
+  j["main_rival_label"] =
+      ctx.rival >= 0 ? nlohmann::json(sel.candidates[ctx.rival].label) : nlohmann::json();
   j["reason"] = sel.reason;
   j["summary"] = summary;
   j["models"] = nlohmann::json::array();
   for (const Candidate& c : sel.candidates) j["models"].push_back(candidate_json(c));
   j["noise_model"] = sel.noise_model;
-  j["noise"] = {{"from_file", d.has_sigma}, {"floor", number(sel.noise_floor)},
+  j["noise"] = {{"from_file", d.has_sigma},
+                {"floor", number(sel.noise_floor)},
                 {"relative", number(sel.noise_relative)}};
   j["dataset"] = dataset_json(ctx);
   j["highlights"] = highlights;
@@ -1408,8 +1483,10 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir, const Re
   }
   for (const std::string& e : exr_files) {
     j["images"].push_back(e);
-    j["figures"].push_back({{"file", e}, {"what", "linear render (OpenEXR, float RGB) of " +
-                                                      std::string(e == "cylinder.exr" ? "the cylinder" : "the sphere")}});
+    j["figures"].push_back(
+        {{"file", e},
+         {"what", "linear render (OpenEXR, float RGB) of " +
+                      std::string(e == "cylinder.exr" ? "the cylinder" : "the sphere")}});
   }
   j["residual_floor"] = ctx.residual_floor;
   j["options"] = {{"folds", in.compare.folds},
@@ -1419,10 +1496,12 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir, const Re
                   {"threads", in.compare.threads},
                   {"with_psi_free", in.compare.with_psi_free}};
   j["seconds"] = sel.seconds;
-  write_file_atomically(staging.file("report.json"), [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+  write_file_atomically(staging.file("report.json"),
+                        [&](std::ostream& out) { out << j.dump(2) << "\n"; });
   files.push_back("report.json");
 
-  const std::string html = make_html(ctx, staging.path(), options, summary, renders, images, exr_files);
+  const std::string html =
+      make_html(ctx, staging.path(), options, summary, renders, images, exr_files);
   write_file_atomically(staging.file("report.html"), [&](std::ostream& out) { out << html; });
   files.push_back("report.html");
 
@@ -1453,29 +1532,33 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
   const Dataset data = read_samples_csv(request.data_path, &csv);
   outcome.load_seconds = seconds_since(t0);
   if (progress) {
-    progress("loaded " + std::to_string(data.size()) + " samples, " + std::to_string(data.channels) +
-             (data.channels == 1 ? " channel" : " channels") + (data.has_sigma ? ", with sigma" : ", no sigma") +
-             " (" + fmt(outcome.load_seconds, "%.2f") + " s)");
+    progress("loaded " + std::to_string(data.size()) + " samples, " +
+             std::to_string(data.channels) + (data.channels == 1 ? " channel" : " channels") +
+             (data.has_sigma ? ", with sigma" : ", no sigma") + " (" +
+             fmt(outcome.load_seconds, "%.2f") + " s)");
     for (const std::string& w : csv.warnings) progress("warning: " + w);
   }
 
   std::vector<std::string> labels;
-  const std::vector<FamilyMember> members = request.compare.members.empty()
-                                                ? std::vector<FamilyMember>(kFamily.begin(), kFamily.end())
-                                                : request.compare.members;
+  const std::vector<FamilyMember> members =
+      request.compare.members.empty() ? std::vector<FamilyMember>(kFamily.begin(), kFamily.end())
+                                      : request.compare.members;
   for (FamilyMember m : members) {
     labels.push_back(std::string(member_name(m)));
     const bool anisotropic = m == FamilyMember::kTakagi || m == FamilyMember::kOhira;
-    if (anisotropic && request.compare.with_psi_free) labels.push_back(std::string(member_name(m)) + " (psi free)");
+    if (anisotropic && request.compare.with_psi_free)
+      labels.push_back(std::string(member_name(m)) + " (psi free)");
   }
   if (progress) {
-    if (!data.has_sigma) progress("estimating the noise model from takagi and ohira with psi free...");
+    if (!data.has_sigma)
+      progress("estimating the noise model from takagi and ohira with psi free...");
     std::string list;
     for (std::size_t i = 0; i < labels.size(); ++i) list += (i ? ", " : "") + labels[i];
     progress("fitting " + std::to_string(labels.size()) + " candidates (" + list + ")" +
-             (request.compare.folds >= 2 ? ", each refitted on " + std::to_string(request.compare.folds) +
-                                               " folds for its held-out error"
-                                         : std::string()) +
+             (request.compare.folds >= 2
+                  ? ", each refitted on " + std::to_string(request.compare.folds) +
+                        " folds for its held-out error"
+                  : std::string()) +
              "...");
   }
   t0 = Clock::now();
@@ -1483,10 +1566,12 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
   outcome.compare_seconds = seconds_since(t0);
   if (progress) {
     for (const Candidate& c : sel.candidates) {
-      progress("  " + c.label + ": RMSE " + fmt(c.fit.rmse, "%.4g") + ", BIC " + fmt(c.fit.bic, "%.1f") +
-               " (delta " + fmt(c.delta_bic, "%.1f") + ")" +
-               (std::isfinite(c.heldout_rmse) ? ", held-out RMSE " + fmt(c.heldout_rmse, "%.4g") : std::string()) +
-               ", " + fmt(c.fit.seconds, "%.2f") + " s" + (c.fit.converged ? "" : ", NOT converged"));
+      progress("  " + c.label + ": RMSE " + fmt(c.fit.rmse, "%.4g") + ", BIC " +
+               fmt(c.fit.bic, "%.1f") + " (delta " + fmt(c.delta_bic, "%.1f") + ")" +
+               (std::isfinite(c.heldout_rmse) ? ", held-out RMSE " + fmt(c.heldout_rmse, "%.4g")
+                                              : std::string()) +
+               ", " + fmt(c.fit.seconds, "%.2f") + " s" +
+               (c.fit.converged ? "" : ", NOT converged"));
     }
     progress("compared in " + fmt(outcome.compare_seconds, "%.1f") + " s");
   }

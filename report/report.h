@@ -44,8 +44,8 @@ namespace anisofit {
 using ProgressFn = std::function<void(const std::string&)>;
 
 struct ReportOptions {
-  int render_size = 256;    // pixels of each render cell (square)
-  int render_samples = 2;   // samples per pixel along each axis
+  int render_size = 256;     // pixels of each render cell (square)
+  int render_samples = 2;    // samples per pixel along each axis
   std::string command_line;  // how the report was made, shown in it (may be empty)
   std::string generator;     // e.g. "anisofit 0.1.0"
 };
@@ -63,7 +63,7 @@ struct ReportFiles {
   std::string dir;
   std::string html;  // DIR/report.html
   std::string json_path;
-  nlohmann::json json;  // the content of report.json
+  nlohmann::json json;             // the content of report.json
   std::vector<std::string> files;  // every file written, names relative to DIR
 };
 

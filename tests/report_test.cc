@@ -4,6 +4,8 @@
 // decode and are not blank, EXRs that read back; it refuses a missing or malformed file and
 // leaves no directory behind; rerunning into an existing directory keeps foreign files;
 // `demo` runs and prints the report's path. Also the chart helpers the report is drawn with.
+#include "report/report.h"
+
 #include <gtest/gtest.h>
 #include <stdlib.h>
 #include <sys/wait.h>
@@ -26,7 +28,6 @@
 #include "io/csv.h"
 #include "report/charts.h"
 #include "report/image_io.h"
-#include "report/report.h"
 
 namespace anisofit {
 namespace {
@@ -52,7 +53,8 @@ struct CommandResult {
 };
 
 // Runs the binary with `args` in `cwd`; stdout and stderr are captured in files of `scratch`.
-CommandResult run_cli(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& scratch) {
+CommandResult run_cli(const std::vector<std::string>& args, const fs::path& cwd,
+                      const fs::path& scratch) {
   std::string shell = "cd " + shell_quoted(cwd.string()) + " && " + shell_quoted(ANISOFIT_BINARY);
   for (const std::string& a : args) shell += " " + shell_quoted(a);
   shell += " > " + shell_quoted((scratch / "stdout").string()) + " 2> " +
@@ -117,8 +119,8 @@ class CompareReport : public ::testing::Test {
     data_file_ = new fs::path(*root_ / "brushed <b>&'x'.csv");
     write_samples_csv(data_file_->string(), synthesize(truth, design, noise, 7));
     report_dir_ = new fs::path(*root_ / "out" / "report");
-    result_ = new CommandResult(run_cli({"compare", data_file_->string(), "--out", report_dir_->string(),
-                                         "--folds", "2", "--threads", "2"},
+    result_ = new CommandResult(run_cli({"compare", data_file_->string(), "--out",
+                                         report_dir_->string(), "--folds", "2", "--threads", "2"},
                                         *root_, *root_));
   }
   static void TearDownTestSuite() {
@@ -130,7 +132,9 @@ class CompareReport : public ::testing::Test {
   }
   void SetUp() override { ASSERT_EQ(result_->exit_code, 0) << result_->err; }
 
-  static nlohmann::json report_json() { return nlohmann::json::parse(read_all(*report_dir_ / "report.json")); }
+  static nlohmann::json report_json() {
+    return nlohmann::json::parse(read_all(*report_dir_ / "report.json"));
+  }
 
   static fs::path* root_;
   static fs::path* data_file_;
@@ -169,11 +173,13 @@ TEST_F(CompareReport, JsonHasTheSelectionAndEveryFitWithTheFitJsonKeys) {
   ASSERT_TRUE(j["models"].is_array());
   ASSERT_EQ(j["models"].size(), 6u);
   const std::vector<std::string> fit_keys = {
-      "model", "gauge", "params", "stderr", "invariants", "rmse", "rmse_by_region", "cost", "aic",
-      "bic", "n_samples", "iterations", "seconds", "converged", "warnings"};
+      "model",     "gauge",          "params",  "stderr",    "invariants",
+      "rmse",      "rmse_by_region", "cost",    "aic",       "bic",
+      "n_samples", "iterations",     "seconds", "converged", "warnings"};
   std::set<std::string> labels;
   for (const nlohmann::json& m : j["models"]) {
-    for (const std::string& k : fit_keys) EXPECT_TRUE(m.contains(k)) << k << " missing in " << m["label"];
+    for (const std::string& k : fit_keys)
+      EXPECT_TRUE(m.contains(k)) << k << " missing in " << m["label"];
     for (const char* k : {"label", "heldout_rmse", "heldout_stderr", "delta_bic"}) {
       EXPECT_TRUE(m.contains(k)) << k;
     }
@@ -183,7 +189,7 @@ TEST_F(CompareReport, JsonHasTheSelectionAndEveryFitWithTheFitJsonKeys) {
     labels.insert(m["label"].get<std::string>());
   }
   EXPECT_EQ(labels, (std::set<std::string>{"lambert", "takagi-iso", "takagi", "takagi (psi free)",
-                                            "ohira", "ohira (psi free)"}));
+                                           "ohira", "ohira (psi free)"}));
   const nlohmann::json& selected = j["models"][j["selected_index"].get<int>()];
   EXPECT_EQ(selected["model"], j["selected_model"]);
 
@@ -244,10 +250,12 @@ TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
   for (const nlohmann::json& f : j["images"]) pngs += f.get<std::string>().ends_with(".png");
   const std::string marker = "src=\"data:image/png;base64,";
   std::size_t embedded = 0;
-  for (std::size_t at = html.find(marker); at != std::string::npos; at = html.find(marker, at + 1)) {
+  for (std::size_t at = html.find(marker); at != std::string::npos;
+       at = html.find(marker, at + 1)) {
     ++embedded;
     const std::size_t begin = at + marker.size();
-    const std::vector<unsigned char> bytes = base64_decode(html.substr(begin, html.find('"', begin) - begin));
+    const std::vector<unsigned char> bytes =
+        base64_decode(html.substr(begin, html.find('"', begin) - begin));
     const cv::Mat img = cv::imdecode(bytes, cv::IMREAD_COLOR);
     EXPECT_FALSE(img.empty()) << "embedded image " << embedded << " does not decode";
   }
@@ -255,7 +263,7 @@ TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
   EXPECT_GE(pngs, 7u);
   // The sections the reader looks for.
   for (const char* s : {"id=\"selected\"", "id=\"data\"", "id=\"models\"", "id=\"part\"",
-                               "id=\"slices\"", "id=\"renders\"", "id=\"noise\""}) {
+                        "id=\"slices\"", "id=\"renders\"", "id=\"noise\""}) {
     EXPECT_NE(html.find(s), std::string::npos) << s;
   }
   EXPECT_NE(html.find(html_escape(j["reason"].get<std::string>())), std::string::npos);
@@ -281,7 +289,8 @@ TEST_F(CompareReport, PngsDecodeAndAreNotBlankExrsReadBack) {
       ASSERT_GT(img.height, 0);
       const auto [lo, hi] = std::minmax_element(img.pixels.begin(), img.pixels.end());
       EXPECT_GT(*hi, *lo) << path << " is constant";
-      EXPECT_TRUE(std::all_of(img.pixels.begin(), img.pixels.end(), [](float v) { return std::isfinite(v); }));
+      EXPECT_TRUE(std::all_of(img.pixels.begin(), img.pixels.end(),
+                              [](float v) { return std::isfinite(v); }));
     }
   }
   EXPECT_EQ(exrs, 2);
@@ -303,9 +312,9 @@ class CompareErrors : public ::testing::Test {
 };
 
 TEST_F(CompareErrors, MissingFileExitsNonZeroAndLeavesNoDirectory) {
-  const CommandResult r = run_cli({"compare", (dir_ / "nowhere.csv").string(), "--out",
-                                   (dir_ / "out" / "report").string()},
-                                  dir_, dir_);
+  const CommandResult r = run_cli(
+      {"compare", (dir_ / "nowhere.csv").string(), "--out", (dir_ / "out" / "report").string()},
+      dir_, dir_);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("error"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("nowhere.csv"), std::string::npos) << r.err;
@@ -317,8 +326,8 @@ TEST_F(CompareErrors, MalformedFileNamesTheLineAndLeavesNoDirectory) {
     std::ofstream f(dir_ / "bad.csv");
     f << "theta_i,phi_i,theta_o,phi_o,brdf\n10,0,20,180,0.5\n10,0,abc,180,0.5\n";
   }
-  const CommandResult r = run_cli({"compare", (dir_ / "bad.csv").string(), "--out", (dir_ / "report").string()},
-                                  dir_, dir_);
+  const CommandResult r = run_cli(
+      {"compare", (dir_ / "bad.csv").string(), "--out", (dir_ / "report").string()}, dir_, dir_);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("bad.csv:3:"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "report"));
@@ -329,8 +338,9 @@ TEST_F(CompareErrors, OutputThatIsAFileIsRefusedBeforeFitting) {
     std::ofstream f(dir_ / "taken");
     f << "keep me\n";
   }
-  const CommandResult r = run_cli({"compare", (dir_ / "whatever.csv").string(), "--out", (dir_ / "taken").string()},
-                                  dir_, dir_);
+  const CommandResult r =
+      run_cli({"compare", (dir_ / "whatever.csv").string(), "--out", (dir_ / "taken").string()},
+              dir_, dir_);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("not a directory"), std::string::npos) << r.err;
   EXPECT_EQ(read_all(dir_ / "taken"), "keep me\n");
@@ -354,8 +364,8 @@ TEST_F(CompareErrors, ExistingDirectoryKeepsForeignFiles) {
     std::ofstream g(dir_ / "report" / "report.html");
     g << "old\n";
   }
-  const CommandResult r = run_cli({"compare", (dir_ / "o.csv").string(), "--out", (dir_ / "report").string(),
-                                   "--folds", "0", "--threads", "2"},
+  const CommandResult r = run_cli({"compare", (dir_ / "o.csv").string(), "--out",
+                                   (dir_ / "report").string(), "--folds", "0", "--threads", "2"},
                                   dir_, dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_all(dir_ / "report" / "notes.txt"), "mine\n");
@@ -456,7 +466,9 @@ TEST(Charts, PlotDrawsCurvesAndRefusesBadRanges) {
 
 TEST(ReportText, HtmlEscapeAndBase64) {
   EXPECT_EQ(html_escape("a<b>&\"c\"'d'"), "a&lt;b&gt;&amp;&quot;c&quot;&#39;d&#39;");
-  auto b64 = [](const std::string& s) { return base64_encode(std::vector<unsigned char>(s.begin(), s.end())); };
+  auto b64 = [](const std::string& s) {
+    return base64_encode(std::vector<unsigned char>(s.begin(), s.end()));
+  };
   // RFC 4648 section 10.
   EXPECT_EQ(b64(""), "");
   EXPECT_EQ(b64("f"), "Zg==");
