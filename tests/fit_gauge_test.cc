@@ -57,8 +57,12 @@ TEST(FitGauge, InvariantsAgreeAcrossGauges) {
     o.gauge = parse_gauge(g, FamilyMember::kTakagi);
     const FitResult r = fit(data, o);
     SCOPED_TRACE(g);
-    if (g == "c=40") EXPECT_EQ(r.params.s3, 40.0);
-    if (g == "ks=0.5") EXPECT_EQ(r.params.ks[0], 0.5);
+    if (g == "c=40") {
+      EXPECT_EQ(r.params.s3, 40.0);
+    }
+    if (g == "ks=0.5") {
+      EXPECT_EQ(r.params.ks[0], 0.5);
+    }
     EXPECT_NEAR(r.params.s1 / r.params.s3, base.params.s1 / base.params.s3, 1e-7);
     EXPECT_NEAR(r.params.s2 / r.params.s3, base.params.s2 / base.params.s3, 1e-7);
     EXPECT_NEAR(r.params.ks[0] * r.params.s3, base.params.ks[0] * base.params.s3, 1e-6);
