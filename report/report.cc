@@ -704,6 +704,7 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
   RenderOptions ro;
   ro.width = ro.height = options.render_size;
   ro.samples = options.render_samples;
+  ro.background = {0.03f, 0.03f, 0.03f};  // dark grey, so unlit faces stand out from it
   std::vector<RgbImage> cyl, sph;
   std::vector<std::vector<RimMark>> marks;
   std::vector<float> lit_cylinder, lit_sphere;
