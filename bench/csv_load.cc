@@ -110,6 +110,8 @@ int main(int argc, char** argv) {
 
   const double n = static_cast<double>(data.size());
   const double payload = (13.0 + data.channels) * sizeof(double);  // angles, L, V, H, brdf
+  double load[1] = {0.0};
+  const bool have_load = getloadavg(load, 1) == 1;
   std::printf("rows                 %zu\n", data.size());
   std::printf("file                 %.1f MiB (%.1f bytes per row)\n", file_mib,
               file_mib * (1 << 20) / n);
@@ -120,6 +122,10 @@ int main(int argc, char** argv) {
   std::printf("bytes per sample     %.1f peak RSS / rows; %.1f added by reading; Dataset "
               "payload %.0f\n",
               rss_peak * (1 << 20) / n, (rss_peak - rss_before) * (1 << 20) / n, payload);
+  if (have_load) {
+    std::printf("load average         %.2f (1 min; on a shared machine wall time depends on it)\n",
+                load[0]);
+  }
   if (keep) {
     std::printf("file kept            %s\n", path.c_str());
   } else {
