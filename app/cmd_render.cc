@@ -1,6 +1,6 @@
 // anisofit render: renders a brushed cylinder, disk or sphere under model T or O (or both
 // side by side), writes linear EXR and optionally a tone-mapped PNG, and for the cylinder and
-// disk prints where the highlights are against MODELS.md claim 1.
+// disk prints where the highlights are against docs/models.md claim 1.
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -354,7 +354,7 @@ void register_render(CLI::App& root) {
       "render",
       "Render a brushed cylinder, disk or sphere under a model (linear EXR, optional PNG). "
       "World frame: y up; directions THETA,PHI in degrees, THETA from +y, PHI from +x towards "
-      "+z. For the cylinder and disk, prints where the highlights are against MODELS.md claim 1.");
+      "+z. For the cylinder and disk, prints where the highlights are against docs/models.md claim 1.");
   cmd->add_option("--model", args->model, "takagi, ohira, or takagi,ohira (side by side)")
       ->required();
   cmd->add_option("--param", args->params,

@@ -1,4 +1,4 @@
-// The chord of an ellipsoid resting on the origin (MODELS.md, "The chord of an ellipsoid").
+// The chord of an ellipsoid resting on the origin (docs/models.md, "The chord of an ellipsoid").
 //
 // Ellipsoid with semi-axes (s1, s2, s3) along orthonormal axes (e1, e2, e3), touching the
 // origin: x1^2/s1^2 + x2^2/s2^2 + (x3 - s3)^2/s3^2 = 1. The chord from the origin along a

@@ -1,4 +1,4 @@
-// The nested family of models (MODELS.md, "The nested family"): the fitter chooses among
+// The nested family of models (docs/models.md, "The nested family"): the fitter chooses among
 // them by evidence. Free parameters are listed for the default gauge (c = 1 or r = 1).
 //
 //   lambert       kd                      (no specular lobe)

@@ -1,4 +1,4 @@
-// The full reflection model of one surface point (paper eq. 7, MODELS.md "Frames and
+// The full reflection model of one surface point (paper eq. 7, docs/models.md "Frames and
 // conventions"), for either lobe:
 //
 //   I = ka + kd max(0, cos theta_i) + ks lobe(L, V)          per colour channel,

@@ -1,6 +1,6 @@
 // Model O: Ohira's ellipsoid of reflected intensity around the mirror direction, as
 // described in section 2 (eqs. 1-5) of Takagi et al., "A study of anisotropic reflection
-// models" (MODELS.md, "Model O").
+// models" (docs/models.md, "Model O").
 //
 // The reflected intensity is the chord of an ellipsoid resting on the surface point whose
 // long axis is the mirror direction of L:

@@ -1,7 +1,7 @@
 // Named parameters of the two models: the table that the command line, the fitter and the
 // docs all read, the plain-data parameter set, parsing of "name=value" and validation.
 //
-// Names are exactly those of MODELS.md: a b c ks kd ka psi (takagi), p q r ks kd ka psi
+// Names are exactly those of docs/models.md: a b c ks kd ka psi (takagi), p q r ks kd ka psi
 // (ohira). psi is given and reported in degrees; ModelParams stores it in radians.
 // Per-channel parameters (ks, kd, ka) take one value or three comma-separated values (RGB).
 #pragma once

@@ -1,5 +1,5 @@
 // Model T: the microfacet ellipsoid of Takagi, Yokoi, Tsuruoka, Kimura and Miyake,
-// "A study of anisotropic reflection models" (eqs. 6-9; MODELS.md, "Model T").
+// "A study of anisotropic reflection models" (eqs. 6-9; docs/models.md, "Model T").
 //
 // The share of microfacets whose normal points along a direction is the chord of an
 // ellipsoid resting on the surface point, flattened along the scratches:

@@ -21,7 +21,7 @@ struct LossSpec {
   double scale = 1.0;  // S, in residual units
 };
 
-// The gauge (MODELS.md "Gauge"): exactly one of {c, ks} ({r, ks} for ohira) is held.
+// The gauge (docs/models.md "Gauge"): exactly one of {c, ks} ({r, ks} for ohira) is held.
 // kShapeScale holds c (or r) at `value`; kSpecular holds ks of the first channel at `value`.
 struct Gauge {
   enum class Kind { kShapeScale, kSpecular };
@@ -40,7 +40,7 @@ struct FitOptions {
   int threads = 0;         // 0: all hardware threads
   bool paper_domain = true;  // 0 < a <= b <= c; p, q <= r
   int max_iterations = 200;
-  // User initial values, by MODELS.md name (psi in degrees); per-channel ones 1 or 3 values.
+  // User initial values, by docs/models.md name (psi in degrees); per-channel ones 1 or 3 values.
   // When any is given the grid search is skipped; missing shape values take the table
   // defaults and missing linear coefficients are solved for.
   std::map<std::string, std::vector<double>> init;

@@ -1,7 +1,7 @@
 // Angular regions of a measurement, used to report errors where they arise.
 //
 //   grazing_same_side  theta_i >= 70, theta_o >= 70 and |phi_o - phi_i| <= 60 degrees:
-//                      light and eye low on the same side (MODELS.md claim 2). Model O is
+//                      light and eye low on the same side (docs/models.md claim 2). Model O is
 //                      exactly 0 there; model T is not.
 //   specular           eye within 10 degrees of the mirror direction of the light
 //   retro              eye within 10 degrees of the light

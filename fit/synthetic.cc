@@ -13,7 +13,7 @@
 namespace anisofit {
 namespace {
 
-constexpr double kGrazingLow = 70.0;           // deg, MODELS.md claim 2
+constexpr double kGrazingLow = 70.0;           // deg, docs/models.md claim 2
 constexpr double kGrazingHigh = 89.9;          // deg
 constexpr double kGrazingAzimuthSpread = 60.0;  // deg, |phi_o - phi_i| <= this
 constexpr double kMaxSamples = 1e8;

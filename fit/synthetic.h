@@ -7,7 +7,7 @@
 //     is dropped, as a real instrument cannot put the detector on the source (0 keeps all);
 //   - grazing: that many extra same-side grazing samples, theta_i and theta_o uniform in
 //     [70, min(89.9, theta_ceiling)] degrees, phi_i uniform in [0, 360),
-//     phi_o - phi_i uniform in [-60, 60] (the regime of MODELS.md, claim 2);
+//     phi_o - phi_i uniform in [-60, 60] (the regime of docs/models.md, claim 2);
 //   - theta_ceiling (default 89.9, must be < 90): polar angles of regular designs above it
 //     are clamped to it, random ones are drawn below it. At 90 degrees every model intensity
 //     is 0 and the model BRDF (I / cos theta_i) is undefined.

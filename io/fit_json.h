@@ -4,7 +4,7 @@
 // bic, n_samples, iterations, seconds, converged, warnings; and also invariants_stderr,
 // relative_error_by_region, n_by_region, free, correlation, covariance, rank_deficient,
 // residual, loss, n_residuals, n_free, starts, termination, active_bounds.
-// params/stderr map MODELS.md names (psi in degrees) to a number, or [r, g, b] for
+// params/stderr map docs/models.md names (psi in degrees) to a number, or [r, g, b] for
 // per-channel parameters of an RGB fit. Unknown values (not identifiable) are null.
 #pragma once
 

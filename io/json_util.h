@@ -41,7 +41,7 @@ inline Json params_to_json(const ModelParams& params) {
   return out;
 }
 
-// The quantities the data determine whatever the gauge (MODELS.md, "Gauge"):
+// The quantities the data determine whatever the gauge (docs/models.md, "Gauge"):
 // a/c, b/c, ks*c for takagi; p/r, q/r, ks*r for ohira.
 inline Json gauge_invariants_to_json(const ModelParams& params) {
   const bool t = params.lobe == Lobe::kTakagi;

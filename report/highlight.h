@@ -1,4 +1,4 @@
-// Where the highlights of a brushed cylinder (or disk) are, compared with MODELS.md claim 1.
+// Where the highlights of a brushed cylinder (or disk) are, compared with docs/models.md claim 1.
 //
 // With H the world half vector of L and V, alpha = atan2(hz, hx). Claim 1: under model T the
 // lobe, as a function of the surface angle theta, peaks on the top face at theta = alpha and

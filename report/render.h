@@ -1,4 +1,4 @@
-// Renders of brushed objects under one reflection model (MODELS.md claim 1 and figure 17).
+// Renders of brushed objects under one reflection model (docs/models.md claim 1 and figure 17).
 //
 // World frame: right-handed, y up. A direction given as (theta, phi) in degrees is
 //   world_direction(theta, phi) = (sin theta cos phi, cos theta, sin theta sin phi),
@@ -10,7 +10,7 @@
 //   cylinder  axis y, origin at the centre of the top face, body y in [-height, 0].
 //             A point at angle theta from the x axis lies along (cos theta, 0, sin theta),
 //             theta = atan2(z, x). Top face brushed in concentric circles, side brushed
-//             around the circumference (MODELS.md claim 1):
+//             around the circumference (docs/models.md claim 1):
 //               top   u = (-sin t, 0, cos t)  v = (cos t, 0, sin t)  w = (0, 1, 0)
 //               side  u = (-sin t, 0, cos t)  v = (0, -1, 0)         w = (cos t, 0, sin t)
 //             The bottom face (not in the paper; seen only from below) mirrors the top:

@@ -1078,7 +1078,7 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
     h << "<p>No candidate has a specular lobe: nothing to render.</p>\n";
   } else {
     h << "<p>The paper&rsquo;s brushed cylinder (top face brushed in circles, side around the "
-         "circumference; MODELS.md claim 1) under each fitted model with a lobe, same light, eye "
+         "circumference; docs/models.md claim 1) under each fitted model with a lobe, same light, eye "
          "and "
          "exposure ("
       << fmt(renders.exposure, "%.3g")

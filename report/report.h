@@ -15,7 +15,7 @@
 //   residuals.png         signed relative residual of each candidate over the half vector's
 //                         (h_x, h_y), grazing_same_side samples outlined, with a colour bar;
 //   region_errors.png     relative error by angular region for each candidate (log scale);
-//   cylinder.exr/.png     the brushed cylinder (MODELS.md claim 1) under every candidate
+//   cylinder.exr/.png     the brushed cylinder (docs/models.md claim 1) under every candidate
 //                         with a lobe, side by side (linear EXR, tone-mapped PNG with the
 //                         rim marks of claim 1), the selected model first;
 //   sphere.exr/.png       a sphere with straight brushing under the same models.

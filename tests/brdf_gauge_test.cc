@@ -1,4 +1,4 @@
-// What the data cannot tell (MODELS.md, "Gauge"): both lobes are homogeneous of degree 1 in
+// What the data cannot tell (docs/models.md, "Gauge"): both lobes are homogeneous of degree 1 in
 // their semi-axes, so (s1, s2, s3, ks) and (s s1, s s2, s s3, ks / s) give the same
 // intensities, and the Jacobian of model_intensity has the null vector (s1, s2, s3, -ks).
 // Also the discrete symmetries: model T's (a, b, psi) ~ (b, a, psi + 90 deg), model O's
@@ -141,7 +141,7 @@ TEST(Gauge, ScalingSemiAxesAndInverseKsLeavesIntensitiesUnchanged) {
   }
 }
 
-// Property: the lobes peak at 2 s3, the value that makes ks s3 gauge-invariant (MODELS.md: the
+// Property: the lobes peak at 2 s3, the value that makes ks s3 gauge-invariant (docs/models.md: the
 // peak intensity is 2 ks c): lobe_T = 2c for H = N, lobe_O = 2r for V = W, and no random
 // direction exceeds it.
 TEST(Gauge, LobesPeakAtTwiceTheNormalSemiAxis) {
@@ -160,7 +160,7 @@ TEST(Gauge, LobesPeakAtTwiceTheNormalSemiAxis) {
   }
 }
 
-// Property (MODELS.md, psi): model T's (a, b, psi) and (b, a, psi + 90 deg) are the same
+// Property (docs/models.md, psi): model T's (a, b, psi) and (b, a, psi + 90 deg) are the same
 // surface, to rounding; model O's psi and psi + 180 deg are the same. Model O has no 90-degree
 // swap: (q, p, psi + 90 deg) differs from (p, q, psi) except in special geometry (normal
 // incidence). The last is a measured statement: the test prints the fraction of draws in which

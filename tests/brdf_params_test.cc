@@ -39,7 +39,7 @@ std::string refusal(const ModelParams& p) {
   return "";
 }
 
-// Property: the table lists the seven parameters of each lobe under MODELS.md's names, in the
+// Property: the table lists the seven parameters of each lobe under docs/models.md's names, in the
 // order s1, s2, s3, ks, kd, ka, psi, with their domains and per-channel flags, and the full
 // indices of model.h for one channel.
 TEST(ParamTable, NamesDomainsAndLayoutFollowModelsMd) {

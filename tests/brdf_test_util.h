@@ -55,7 +55,7 @@ inline Vec3<double> random_perpendicular(Rng& rng, const Vec3<double>& n) {
   }
 }
 
-// Semi-axes in the ranges of MODELS.md's use: s1/s3 and s2/s3 in [0.02, 1] (log-uniform, so
+// Semi-axes in the ranges of docs/models.md's use: s1/s3 and s2/s3 in [0.02, 1] (log-uniform, so
 // narrow lobes are as common as round ones), s3 in [0.5, 50].
 struct Shape {
   double s1, s2, s3;

@@ -1,5 +1,5 @@
 // The eval and synth commands, run as a user runs them (the built binary): eval --json
-// reproduces the formulas of MODELS.md at hand-checked points, bad options give a message
+// reproduces the formulas of docs/models.md at hand-checked points, bad options give a message
 // and a non-zero exit, sample files are annotated, synth writes samples and manifest or
 // nothing.
 #include <gtest/gtest.h>
@@ -85,7 +85,7 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
   return a;
 }
 
-// MODELS.md, model T, written out independently of brdf/: H = (L + V)/|L + V|,
+// docs/models.md, model T, written out independently of brdf/: H = (L + V)/|L + V|,
 // (hu, hv, hw) = (H.M, H.(N x M), H.N), lobe = 2 (hw/c) / ((hu/a)^2 + (hv/b)^2 + (hw/c)^2).
 double takagi_lobe_by_hand(double ti, double pi, double to, double po, double a, double b,
                            double c, double psi_deg) {
@@ -115,7 +115,7 @@ TEST_F(Cli, EvalTakagiAtTheMirrorGeometry) {
 }
 
 // Off the peak, with psi, kd and ks: intensity = kd cos theta_i + ks lobe_T, the lobe
-// computed by hand from MODELS.md.
+// computed by hand from docs/models.md.
 TEST_F(Cli, EvalTakagiOffPeakMatchesTheFormula) {
   const double lobe = takagi_lobe_by_hand(45, 0, 20, 150, 0.1, 0.3, 1.0, 30.0);
   const double expected = 0.5 * std::cos(45 * kDeg) + 2.0 * lobe;
@@ -130,7 +130,7 @@ TEST_F(Cli, EvalTakagiOffPeakMatchesTheFormula) {
 
 // Model O: with the view along the mirror direction W the lobe is 2r; at grazing
 // same-side geometry (80, 0, 80, 0) the eye is more than 90 degrees from W and the lobe is
-// exactly 0 (MODELS.md claim 2), leaving kd cos theta_i.
+// exactly 0 (docs/models.md claim 2), leaving kd cos theta_i.
 TEST_F(Cli, EvalOhiraMirrorAndGrazing) {
   const std::vector<std::string> model = {"--model", "ohira", "--param", "p=0.1", "--param",
                                           "q=0.3", "--param", "r=1.5", "--param", "ks=0.5",

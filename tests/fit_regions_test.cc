@@ -53,7 +53,7 @@ std::vector<double> measured(const Dataset& d) {
   return out;
 }
 
-// Property (MODELS.md claim 2 on data): on model T brushed-metal data (kd = 0) with
+// Property (docs/models.md claim 2 on data): on model T brushed-metal data (kd = 0) with
 // same-side grazing samples and 1 % noise, the T fit is at the noise level in every region,
 // while the fitted O lobe is exactly 0 at every grazing_same_side sample although the data
 // is not, so O's relative error there exceeds its relative error elsewhere.

@@ -1,4 +1,4 @@
-// The three claims of Takagi et al.'s paper that MODELS.md ("Claims of the paper") asks the
+// The three claims of Takagi et al.'s paper that docs/models.md ("Claims of the paper") asks the
 // implementation to reproduce: (1) the brushed cylinder, whose top and side highlights line up
 // under model T but generally not under model O; (2) light and eye at grazing angles on the
 // same side, where model O is dark and model T is not; (3) the cone of mirror directions of a
@@ -91,11 +91,11 @@ double peak_location_tolerance(const F& f, double theta) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Claim 1: the brushed cylinder (MODELS.md, section 4.2 of the paper).
+// Claim 1: the brushed cylinder (docs/models.md, section 4.2 of the paper).
 //
 // Cylinder axis y (up), origin at the centre of the top face; the point of the top face at
 // angle theta from the x axis lies along (cos theta, 0, sin theta). The frames (u along the
-// brushing, v, w = normal) are exactly those of MODELS.md; both are right-handed with
+// brushing, v, w = normal) are exactly those of docs/models.md; both are right-handed with
 // v = w x u, so a global direction d has local components (d.u, d.v, d.w) in the frame of
 // frame.h (x = scratch direction, z = normal).
 
@@ -114,7 +114,7 @@ Frame side_face(double theta) {
   return {{-s, 0.0, c}, {0.0, -1.0, 0.0}, {c, 0.0, s}};
 }
 
-// lobe_T on a face: the chord of the facet ellipsoid along H, straight from MODELS.md.
+// lobe_T on a face: the chord of the facet ellipsoid along H, straight from docs/models.md.
 double takagi_on(const Frame& f, const Vec3<double>& h, double a, double b, double c) {
   return chord(h.dot(f.u), h.dot(f.v), h.dot(f.w), a, b, c);
 }
@@ -139,7 +139,7 @@ Vec3<double> random_octant_half_vector(Rng& rng) {
 // alpha + pi with tan alpha = hz / hx, of value 2 (hy/c) / ((hx^2 + hz^2)/b^2 + hy^2/c^2),
 // and the same with a second, different a; on the side it has exactly one maximum, at alpha.
 // No scanned theta exceeds the value at alpha. The lobe is also computed through takagi.h
-// with the local-frame transform, which must agree with the chord of MODELS.md's frames.
+// with the local-frame transform, which must agree with the chord of docs/models.md's frames.
 // (a < b strictly: with a = b the top-face lobe is constant and has no centre at all.)
 TEST(PaperClaims, BrushedCylinderHighlightsLineUpUnderModelT) {
   Rng rng(9001);

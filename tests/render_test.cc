@@ -1,4 +1,4 @@
-// Renders of brushed objects: frames, MODELS.md claim 1 on the rendered cylinder, EXR and PNG
+// Renders of brushed objects: frames, docs/models.md claim 1 on the rendered cylinder, EXR and PNG
 // output, and the render command's errors.
 #include "report/render.h"
 
@@ -84,7 +84,7 @@ int run_cli(const std::string& arguments, const std::string& scratch, std::strin
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-// The brushing frames are exactly those of MODELS.md claim 1 and right-handed
+// The brushing frames are exactly those of docs/models.md claim 1 and right-handed
 // (u x v = w, orthonormal) on every face, including the sphere's straight brushing.
 TEST(BrushingFrame, MatchesClaimOneAndIsRightHanded) {
   std::mt19937 rng(7);
