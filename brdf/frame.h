@@ -20,9 +20,11 @@ inline constexpr double kDegToRad = kPi / 180.0;
 inline constexpr double kRadToDeg = 180.0 / kPi;
 
 // Unit direction from polar angle theta and azimuth phi, both in degrees.
+// Exact at theta = 90 (cos(pi/2) rounds to 6e-17, which would make a grazing light "lit").
 inline Vec3<double> direction_from_degrees(double theta_deg, double phi_deg) {
   const double t = theta_deg * kDegToRad, p = phi_deg * kDegToRad;
-  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+  const double cos_t = theta_deg == 90.0 ? 0.0 : std::cos(t);
+  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), cos_t};
 }
 
 // H = (L + V) / |L + V|. L and V unit vectors, not exactly opposite (|L + V| > 0);
