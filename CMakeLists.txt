@@ -28,8 +28,11 @@ target_compile_options(anisofit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
                        # GCC 12 reports false -Wrestrict on std::string concatenation (GCC bug 105329).
                        $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(ANISOFIT_SANITIZE)
+  # Sanitizer instrumentation makes GCC 12's -Wmaybe-uninitialized report false positives
+  # inside the standard library (std::regex, std::function); the plain build keeps it.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+                      -fno-sanitize-recover=undefined
+                      $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
