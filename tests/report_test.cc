@@ -11,13 +11,13 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -97,6 +97,25 @@ std::vector<unsigned char> base64_decode(const std::string& text) {
     }
   }
   return out;
+}
+
+// The first src=, href= or url( whose target is on another host (http:, https: or //), or "".
+std::string external_reference(const std::string& html) {
+  std::string lower = html;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const std::string opener : {"src=", "href=", "url("}) {
+    for (std::size_t at = lower.find(opener); at != std::string::npos;
+         at = lower.find(opener, at + 1)) {
+      std::size_t k = at + opener.size();
+      while (k < lower.size() && (lower[k] == '"' || lower[k] == '\'' || lower[k] == ' ')) ++k;
+      const std::string target = lower.substr(k, 8);
+      if (target.starts_with("http:") || target.starts_with("https:") || target.starts_with("//")) {
+        return html.substr(at, 60);
+      }
+    }
+  }
+  return "";
 }
 
 // One compare run on a small model-T dataset, shared by the tests of its output.
@@ -235,9 +254,7 @@ TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   // No resource from elsewhere: no http(s) or protocol-relative src/href/url(), no scripts,
   // no stylesheets by link.
-  const std::regex external(R"((src|href)\s*=\s*["']?\s*(https?:)?//|url\(\s*["']?\s*(https?:)?//)",
-                            std::regex::icase);
-  EXPECT_FALSE(std::regex_search(html, external));
+  EXPECT_EQ(external_reference(html), "");
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("<link"), std::string::npos);
   // The file name "brushed <b>&'x'.csv" appears only escaped.
