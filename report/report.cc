@@ -706,6 +706,9 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
   ro.samples = options.render_samples;
   ro.background = {0.03f, 0.03f, 0.03f};  // dark grey, so unlit faces stand out from it
   std::vector<RgbImage> cyl, sph;
+  // Background pixels of each scene, side by side as in the images: the PNGs paint them one
+  // fixed dark grey whatever the exposure (which would otherwise scale the grey with it).
+  std::vector<cv::Mat> cyl_background, sph_background;
   std::vector<std::vector<RimMark>> marks;
   std::vector<float> lit_cylinder, lit_sphere;
   Scene cylinder_scene;
@@ -737,6 +740,15 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
     }
     cyl.push_back(rc.image);
     sph.push_back(rs.image);
+    for (const Render* r : {&rc, &rs}) {
+      cv::Mat mask(r->height(), r->width(), CV_8U, cv::Scalar(0));
+      for (int y = 0; y < r->height(); ++y) {
+        for (int x = 0; x < r->width(); ++x) {
+          if (r->face[r->index(x, y)] == Face::kBackground) mask.at<unsigned char>(y, x) = 255;
+        }
+      }
+      (r == &rc ? cyl_background : sph_background).push_back(mask);
+    }
   }
   set.cylinder = hstack(cyl);
   set.sphere = hstack(sph);
@@ -746,13 +758,19 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
   set.sphere_exposure = white_point_exposure(&lit_sphere);
   std::vector<std::string> captions;
   for (int k : set.cells) captions.push_back(ctx.display(k));
+  const cv::Scalar grey(48, 48, 48);
+  cv::Mat background;
   cv::Mat png = tone_map(set.cylinder, ToneMap{set.exposure, ToneCurve::kClamp});
+  cv::hconcat(cyl_background, background);
+  png.setTo(grey, background);
   for (std::size_t i = 0; i < marks.size(); ++i) {
     draw_marks(png, static_cast<int>(i) * ro.width, marks[i]);
   }
   set.cylinder_png = add_captions(png, ro.width, captions);
-  set.sphere_png = add_captions(
-      tone_map(set.sphere, ToneMap{set.sphere_exposure, ToneCurve::kClamp}), ro.width, captions);
+  cv::Mat sphere_png = tone_map(set.sphere, ToneMap{set.sphere_exposure, ToneCurve::kClamp});
+  cv::hconcat(sph_background, background);
+  sphere_png.setTo(grey, background);
+  set.sphere_png = add_captions(sphere_png, ro.width, captions);
   return set;
 }
 
@@ -1078,7 +1096,8 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
     h << "<p>No candidate has a specular lobe: nothing to render.</p>\n";
   } else {
     h << "<p>The paper&rsquo;s brushed cylinder (top face brushed in circles, side around the "
-         "circumference; docs/models.md claim 1) under each fitted model with a lobe, same light, eye "
+         "circumference; docs/models.md claim 1) under each fitted model with a lobe, same light, "
+         "eye "
          "and "
          "exposure ("
       << fmt(renders.exposure, "%.3g")
