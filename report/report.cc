@@ -1389,16 +1389,22 @@ std::vector<std::string> summary_lines(const Selection& sel) {
     return lines;
   }
   const Candidate& r = sel.candidates[rival];
+  // Regions of at least kMinRegionSamples samples first: a ratio of errors over a handful
+  // of samples says little.
+  constexpr std::size_t kMinRegionSamples = 10;
   int where = -1;
-  double most = -1.0;
-  for (Region region : kRegions) {
-    const int k = static_cast<int>(region);
-    const RegionError& a = s.fit.by_region[k];
-    const RegionError& b = r.fit.by_region[k];
-    if (a.count == 0) continue;
-    const double gap =
-        std::abs(std::log(std::max(a.relative_error, 1e-12) / std::max(b.relative_error, 1e-12)));
-    if (gap > most) most = gap, where = k;
+  for (const std::size_t min_count : {kMinRegionSamples, std::size_t{1}}) {
+    double most = -1.0;
+    for (Region region : kRegions) {
+      const int k = static_cast<int>(region);
+      const RegionError& a = s.fit.by_region[k];
+      const RegionError& b = r.fit.by_region[k];
+      if (a.count < min_count) continue;
+      const double gap =
+          std::abs(std::log(std::max(a.relative_error, 1e-12) / std::max(b.relative_error, 1e-12)));
+      if (gap > most) most = gap, where = k;
+    }
+    if (where >= 0) break;
   }
   if (where < 0) {
     lines.push_back("where the models part: no region holds samples");
@@ -1407,9 +1413,10 @@ std::vector<std::string> summary_lines(const Selection& sel) {
   const RegionError& a = s.fit.by_region[where];
   const RegionError& b = r.fit.by_region[where];
   lines.push_back("where the models part: " + std::string(region_name(kRegions[where])) + " (" +
-                  std::to_string(a.count) + " samples), relative error " + s.label + " " +
-                  percent(a.relative_error) + " vs " + r.label + " " + percent(b.relative_error) +
-                  "; overall RMSE " + fmt(s.fit.rmse, "%.3g") + " vs " + fmt(r.fit.rmse, "%.3g"));
+                  std::to_string(a.count) + (a.count == 1 ? " sample" : " samples") +
+                  "), relative error " + s.label + " " + percent(a.relative_error) + " vs " +
+                  r.label + " " + percent(b.relative_error) + "; overall RMSE " +
+                  fmt(s.fit.rmse, "%.3g") + " vs " + fmt(r.fit.rmse, "%.3g"));
   return lines;
 }
 
