@@ -164,6 +164,18 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       c.options.loss = options.loss;
       c.options.threads = options.threads;
       c.fit = fit(*fitted, c.options);
+      if (!data.has_sigma) {
+        // The weights are the estimated noise model, not a sigma from the file: say so.
+        c.fit.covariance_kind =
+            "from the noise model estimated from the residuals (see the comparison's noise "
+            "model), not rescaled";
+        for (std::string& w : c.fit.warnings) {
+          const std::string from = "the sigma in the file";
+          for (auto pos = w.find(from); pos != std::string::npos; pos = w.find(from)) {
+            w.replace(pos, from.size(), "the estimated noise model");
+          }
+        }
+      }
       sel.candidates.push_back(std::move(c));
     }
   }

@@ -976,10 +976,7 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
   // Models.
   h << "<h2 id=\"models\">The models</h2>\n";
   h << "<p>Every member of the family was fitted to the same data and weights. Standard errors: "
-    << esc(chosen.fit.covariance_kind)
-    << (d.has_sigma ? ""
-                    : " (the sigma being the estimated noise model below, as the file has none)")
-    << ". Gauge of each fit in the parameter table "
+    << esc(chosen.fit.covariance_kind) << ". Gauge of each fit in the parameter table "
        "(one of c, ks is held; the gauge-invariant quantities do not depend on it).</p>\n";
   h << "<table>\n<tr><th>model</th><th>free</th><th>RMSE</th><th>held-out RMSE</th><th>AIC</th>"
        "<th>BIC</th><th>&Delta;BIC</th><th>converged</th><th>seconds</th></tr>\n";
