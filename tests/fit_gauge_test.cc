@@ -12,13 +12,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-bool any_warning_contains(const FitResult& r, const std::string& text) {
-  for (const std::string& w : r.warnings) {
-    if (w.find(text) != std::string::npos) return true;
-  }
-  return false;
-}
-
 // Property: asking to free the shape scale together with ks is refused, with the reason
 // (the lobe is homogeneous of degree 1 in its semi-axes).
 TEST(FitGauge, FreeingAllFourIsRefusedWithTheReason) {
@@ -93,10 +86,10 @@ TEST(FitGauge, RankDeficiencyIsReported) {
   o.model = FamilyMember::kTakagi;
   const FitResult r = fit(data, o);
   EXPECT_TRUE(r.rank_deficient);
-  EXPECT_TRUE(any_warning_contains(r, "rank deficient")) << ::testing::PrintToString(r.warnings);
-  EXPECT_TRUE(any_warning_contains(r, "b/c"));
+  EXPECT_TRUE(testing::has_warning(r, "rank deficient")) << ::testing::PrintToString(r.warnings);
+  EXPECT_TRUE(testing::has_warning(r, "b/c"));
   // No sample lies on the lobe's shoulder, and the user is told so in words.
-  EXPECT_TRUE(any_warning_contains(r, "narrower than the sampling"));
+  EXPECT_TRUE(testing::has_warning(r, "narrower than the sampling"));
   // ks*c and kd are still determined by the data (2 ks c + kd cos theta_i).
   EXPECT_NEAR(r.params.ks[0] * r.params.s3, 1.0, 1e-6);
   EXPECT_NEAR(r.params.kd[0], 0.3, 1e-6);
@@ -118,8 +111,8 @@ TEST(FitGauge, CollinearAmbientAndDiffuseAreReported) {
   o.free_ka = true;
   const FitResult r = fit(data, o);
   EXPECT_TRUE(r.rank_deficient);
-  EXPECT_TRUE(any_warning_contains(r, "kd")) << ::testing::PrintToString(r.warnings);
-  EXPECT_TRUE(any_warning_contains(r, "ka"));
+  EXPECT_TRUE(testing::has_warning(r, "kd")) << ::testing::PrintToString(r.warnings);
+  EXPECT_TRUE(testing::has_warning(r, "ka"));
 }
 
 }  // namespace

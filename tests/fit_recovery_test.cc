@@ -186,8 +186,7 @@ TEST(FitRecovery, CoarseGridRecoversOrWarns) {
     options.model = FamilyMember::kTakagi;
     const FitResult r = fit(data, options);
     const bool ok = testing::invariant_errors(r.params, truth).max_shape() <= 1e-6;
-    bool warning = false;
-    for (const std::string& w : r.warnings) warning |= w.find("narrower than the sampling") != std::string::npos;
+    const bool warning = testing::has_warning(r, "narrower than the sampling");
     recovered += ok;
     warned += warning;
     if (!ok && !warning) {
@@ -232,8 +231,7 @@ TEST(FitRecovery, CoarseGridNoisyNarrowLobesRecoverOrWarn) {
       const double v = r.invariants[q].values[0], se = r.invariant_stderrs[q].values[0];
       within &= std::isfinite(se) && std::fabs(v - truths[q]) <= 4.0 * se;
     }
-    bool warning = false;
-    for (const std::string& w : r.warnings) warning |= w.find("narrower than the sampling") != std::string::npos;
+    const bool warning = testing::has_warning(r, "narrower than the sampling");
     warned += warning;
     if (!within && !warning) {
       ++silent_misses;

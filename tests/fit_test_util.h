@@ -65,6 +65,14 @@ inline std::string describe(const ModelParams& p) {
   return buf;
 }
 
+// Whether one of the result's warnings contains `text`.
+inline bool has_warning(const FitResult& r, const std::string& text) {
+  for (const std::string& w : r.warnings) {
+    if (w.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
 // The value of a region's relative error in a result.
 inline double relative_error(const FitResult& r, Region region) {
   return r.by_region[static_cast<int>(region)].relative_error;
