@@ -66,6 +66,7 @@
 #include "brdf/takagi.h"
 #include "fit/dataset.h"
 #include "fit/options.h"
+#include "fit/batch_cost.h"
 #include "fit/problem.h"
 #include "fit/regions.h"
 #include "fit/solver.h"
@@ -310,51 +311,8 @@ double textbook_error(const TextbookRun& r) { return invariant_error(r.x[0], r.x
 // The batched polish of fit/solver.cc, rebuilt from fit/problem.h: each block reduces its
 // samples to k + 1 residuals with the same cost, gradient and Gauss-Newton model.
 
-class BatchBlock final : public ceres::CostFunction {
- public:
-  BatchBlock(const ResidualData* rd, const Parametrization* p, std::size_t begin, std::size_t end)
-      : rd_(rd), p_(p), begin_(begin), end_(end) {
-    set_num_residuals(p->n() + 1);
-    mutable_parameter_block_sizes()->push_back(p->n());
-  }
-
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const int k = p_->n();
-    const bool with_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
-    Accumulation acc;
-    accumulate(*rd_, *p_, parameters[0], begin_, end_, with_jacobian, false, &acc);
-    if (!std::isfinite(acc.rtr)) return false;
-    std::fill(residuals, residuals + k + 1, 0.0);
-    if (!with_jacobian) {
-      residuals[k] = std::sqrt(acc.rtr);
-      return true;
-    }
-    // J^T J = V diag(lambda) V^T: R = diag(sqrt(lambda)) V^T, Q^T r = diag(1/sqrt(lambda)) V^T J^T r.
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(acc.jtj);
-    const Eigen::VectorXd vtr = es.eigenvectors().transpose() * acc.jtr;
-    const double tiny = std::max(es.eigenvalues().maxCoeff(), 0.0) * 1e-15 + 1e-300;
-    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac(
-        jacobians[0], k + 1, k);
-    jac.setZero();
-    double explained = 0.0;
-    for (int i = 0; i < k; ++i) {
-      const double lambda = es.eigenvalues()[i];
-      if (lambda <= tiny) continue;
-      const double root = std::sqrt(lambda);
-      jac.row(i) = root * es.eigenvectors().col(i).transpose();
-      residuals[i] = vtr[i] / root;
-      explained += residuals[i] * residuals[i];
-    }
-    residuals[k] = std::sqrt(std::max(acc.rtr - explained, 0.0));
-    return true;
-  }
-
- private:
-  const ResidualData* rd_;
-  const Parametrization* p_;
-  std::size_t begin_, end_;
-};
+// The fitter's own batched block (fit/batch_cost.h).
+using BatchBlock = BatchCost;
 
 // A specialised pass for the common case (takagi, psi held, ordered shape y = (b/c, a/b, ks,
 // kd), gauge c held, one channel, linear residuals, no loss): the same J^T J, J^T r, r^T r and

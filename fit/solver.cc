@@ -13,6 +13,7 @@
 
 #include "brdf/error.h"
 #include "brdf/params.h"
+#include "fit/batch_cost.h"
 #include "fit/problem.h"
 
 namespace anisofit {
@@ -28,58 +29,6 @@ std::string fmt(double v, int precision = 4) {
   return os.str();
 }
 
-// One Ceres residual block for samples [begin, end). With J the block's Jacobian and r its
-// residuals, J = Q R gives |r + J d|^2 = |Q^T r + R d|^2 + |r_perp|^2 for every step d, so the
-// block reports the k + 1 residuals (Q^T r, |r_perp|) with Jacobian (R; 0): the same cost, the
-// same gradient J^T r and the same Gauss-Newton model as the samples themselves, at the price
-// of one pass over them. R is formed from J^T J = V L V^T as L^(1/2) V^T and Q^T r as
-// L^(-1/2) V^T J^T r (exact where L > 0; J^T r has no component where L = 0).
-class BatchCost final : public ceres::CostFunction {
- public:
-  BatchCost(const ResidualData* rd, const Parametrization* p, std::size_t begin, std::size_t end)
-      : rd_(rd), p_(p), begin_(begin), end_(end) {
-    set_num_residuals(p->n() + 1);
-    mutable_parameter_block_sizes()->push_back(p->n());
-  }
-
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const int k = p_->n();
-    const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
-    Accumulation acc;
-    accumulate(*rd_, *p_, parameters[0], begin_, end_, want_jacobian, false, &acc);
-    if (!std::isfinite(acc.rtr)) return false;
-    std::fill(residuals, residuals + k + 1, 0.0);
-    if (!want_jacobian) {
-      residuals[k] = std::sqrt(acc.rtr);
-      return true;
-    }
-    if (!acc.jtj.allFinite() || !acc.jtr.allFinite()) return false;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(acc.jtj);
-    const Eigen::VectorXd& lambda = es.eigenvalues();
-    const Eigen::MatrixXd& v = es.eigenvectors();
-    const double tiny = std::max(lambda.maxCoeff(), 0.0) * 1e-15 + 1e-300;
-    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac(
-        jacobians[0], k + 1, k);
-    jac.setZero();
-    const Eigen::VectorXd vtr = v.transpose() * acc.jtr;
-    double z2 = 0.0;
-    for (int i = 0; i < k; ++i) {
-      if (lambda[i] <= tiny) continue;
-      const double root = std::sqrt(lambda[i]);
-      jac.row(i) = root * v.col(i).transpose();
-      residuals[i] = vtr[i] / root;
-      z2 += residuals[i] * residuals[i];
-    }
-    residuals[k] = std::sqrt(std::max(acc.rtr - z2, 0.0));
-    return true;
-  }
-
- private:
-  const ResidualData* rd_;
-  const Parametrization* p_;
-  std::size_t begin_, end_;
-};
 
 // A residual block whose Jacobian R satisfies R^T R = N for a given normal matrix N (the
 // residuals themselves are 0: only the Jacobian matters to ceres::Covariance).
