@@ -83,8 +83,9 @@ std::string heldout_text(const Candidate& c) {
 
 // sigma_I^2 = s0^2 + (s1 I)^2 by non-negative least squares of e^2 on (1, I^2), with I the
 // model intensity of the best flexible fit and e its residual.
-void estimate_noise(const Dataset& data, const FitResult& flexible, double* s0, double* s1) {
-  const auto pred = predict(data, flexible.model, flexible.params);
+using Predictions = std::array<std::vector<double>, kMaxChannels>;
+
+void estimate_noise(const Dataset& data, const Predictions& pred, double* s0, double* s1) {
   double s11 = 0, s1x = 0, sxx = 0, sy = 0, sxy = 0;
   for (std::size_t i = 0; i < data.size(); ++i) {
     if (!(data.cos_theta_i(i) > 1e-12)) continue;
@@ -105,9 +106,8 @@ void estimate_noise(const Dataset& data, const FitResult& flexible, double* s0, 
   *s0 = std::sqrt(a), *s1 = std::sqrt(b);
 }
 
-Dataset with_estimated_sigma(const Dataset& data, const FitResult& flexible, double s0,
+Dataset with_estimated_sigma(const Dataset& data, const Predictions& pred, double s0,
                              double s1) {
-  const auto pred = predict(data, flexible.model, flexible.params);
   Dataset out = data;
   out.has_sigma = true;
   for (int c = 0; c < data.channels; ++c) {
@@ -144,8 +144,9 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       FitResult r = fit(data, o);
       if (!have || r.cost < flexible.cost) flexible = std::move(r), have = true;
     }
-    estimate_noise(data, flexible, &sel.noise_floor, &sel.noise_relative);
-    weighted = with_estimated_sigma(data, flexible, sel.noise_floor, sel.noise_relative);
+    const Predictions pred = predict(data, flexible.model, flexible.params);
+    estimate_noise(data, pred, &sel.noise_floor, &sel.noise_relative);
+    weighted = with_estimated_sigma(data, pred, sel.noise_floor, sel.noise_relative);
     fitted = &weighted;
     sel.noise_model = "the file gives no sigma: estimated from the residuals of " +
                       std::string(member_name(flexible.model)) +
