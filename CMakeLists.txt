@@ -55,23 +55,35 @@ function(anisofit_link name)
   endif()
 endfunction()
 
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+
+# core/: the error type and small shared utilities. Standard library only.
+anisofit_library(anisofit_core core)
+
 # brdf/: frames, chord, models T and O, parameter tables. Eigen only.
 anisofit_library(anisofit_brdf brdf)
-include_directories(${CMAKE_CURRENT_SOURCE_DIR})
-anisofit_link(anisofit_brdf Eigen3::Eigen)
+anisofit_link(anisofit_brdf anisofit_core Eigen3::Eigen)
 
-# fit/: dataset, synthetic designs, residuals, Ceres solver, covariance, model selection.
+# samples/: the Dataset, angular regions, synthetic designs and noise. No Ceres.
+anisofit_library(anisofit_samples samples)
+anisofit_link(anisofit_samples anisofit_brdf)
+
+# fit/: residuals, the Ceres solver, covariance, model selection.
 anisofit_library(anisofit_fit fit)
-anisofit_link(anisofit_fit anisofit_brdf Ceres::ceres Threads::Threads)
+anisofit_link(anisofit_fit anisofit_samples Ceres::ceres Threads::Threads)
 
-# io/: sample files, JSON results, atomic writes.
+# io/: sample files, JSON results, atomic writes. No Ceres.
 anisofit_library(anisofit_io io)
-anisofit_link(anisofit_io anisofit_fit nlohmann_json::nlohmann_json)
+anisofit_link(anisofit_io anisofit_samples nlohmann_json::nlohmann_json)
 
-# report/: charts, renders (EXR + PNG), the comparison report.
+# render/: scenes, the ray caster, highlight measurement, EXR and PNG images.
+anisofit_library(anisofit_render render)
+anisofit_link(anisofit_render anisofit_io ${OpenCV_LIBS} OpenEXR::OpenEXR)
+target_include_directories(anisofit_render SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+
+# report/: charts and the comparison report.
 anisofit_library(anisofit_report report)
-anisofit_link(anisofit_report anisofit_io ${OpenCV_LIBS} OpenEXR::OpenEXR)
-target_include_directories(anisofit_report SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+anisofit_link(anisofit_report anisofit_fit anisofit_render)
 
 # app/: the command line.
 file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)

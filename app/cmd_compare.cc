@@ -5,7 +5,7 @@
 #include <string>
 
 #include "app/commands.h"
-#include "brdf/error.h"
+#include "core/error.h"
 #include "fit/options.h"
 #include "report/report.h"
 

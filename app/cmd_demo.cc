@@ -6,7 +6,7 @@
 #include <string>
 
 #include "app/commands.h"
-#include "brdf/error.h"
+#include "core/error.h"
 #include "report/report.h"
 
 namespace anisofit::app {

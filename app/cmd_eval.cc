@@ -9,18 +9,17 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "app/commands.h"
-#include "brdf/error.h"
 #include "brdf/frame.h"
 #include "brdf/model.h"
 #include "brdf/params.h"
 #include "brdf/units.h"
+#include "core/error.h"
 #include "io/csv.h"
 #include "io/json_util.h"
 
@@ -169,8 +168,9 @@ void register_eval(CLI::App& root) {
     for (const std::string& w : warnings) warn(w);
     if (!o->samples.empty()) {
       if (o->theta_i || o->phi_i || o->theta_o || o->phi_o) {
-        throw Error("--samples takes the angles from the file: drop --theta-i/--phi-i/"
-                    "--theta-o/--phi-o");
+        throw Error(
+            "--samples takes the angles from the file: drop --theta-i/--phi-i/"
+            "--theta-o/--phi-o");
       }
       eval_samples(*o, params, warnings);
     } else {

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "app/commands.h"
-#include "brdf/error.h"
+#include "core/error.h"
 #include "fit/solver.h"
 #include "io/atomic_file.h"
 #include "io/csv.h"
@@ -13,8 +13,9 @@ namespace anisofit::app {
 
 void register_fit(CLI::App& root) {
   auto* cmd = root.add_subcommand(
-      "fit", "Fit a model (takagi, ohira, takagi-iso, lambert) to a sample file; no initial "
-             "guess needed");
+      "fit",
+      "Fit a model (takagi, ohira, takagi-iso, lambert) to a sample file; no initial "
+      "guess needed");
   struct Args {
     std::string data, model = "takagi", gauge, residual = "linear", loss = "none", json;
     std::vector<std::string> free, init;
@@ -26,8 +27,7 @@ void register_fit(CLI::App& root) {
   cmd->add_option("--model", args->model, "takagi | ohira | takagi-iso | lambert")
       ->capture_default_str();
   cmd->add_option("--free", args->free, "also fit psi (scratch angle) or ka (ambient)");
-  cmd->add_option("--gauge", args->gauge,
-                  "hold c=V (r=V for ohira; default c=1 / r=1) or ks=V");
+  cmd->add_option("--gauge", args->gauge, "hold c=V (r=V for ohira; default c=1 / r=1) or ks=V");
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
   cmd->add_option("--loss", args->loss, "none | huber:S | cauchy:S (S in residual units)")
       ->capture_default_str();

@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "app/commands.h"
-#include "brdf/error.h"
 #include "brdf/params.h"
-#include "report/highlight.h"
-#include "report/image_io.h"
-#include "report/render.h"
+#include "core/error.h"
+#include "render/highlight.h"
+#include "render/image_io.h"
+#include "render/render.h"
 
 namespace anisofit::app {
 namespace {
@@ -354,7 +354,8 @@ void register_render(CLI::App& root) {
       "render",
       "Render a brushed cylinder, disk or sphere under a model (linear EXR, optional PNG). "
       "World frame: y up; directions THETA,PHI in degrees, THETA from +y, PHI from +x towards "
-      "+z. For the cylinder and disk, prints where the highlights are against docs/models.md claim 1.");
+      "+z. For the cylinder and disk, prints where the highlights are against docs/models.md claim "
+      "1.");
   cmd->add_option("--model", args->model, "takagi, ohira, or takagi,ohira (side by side)")
       ->required();
   cmd->add_option("--param", args->params,

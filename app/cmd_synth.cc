@@ -12,18 +12,17 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "app/commands.h"
-#include "brdf/error.h"
 #include "brdf/params.h"
-#include "fit/synthetic.h"
+#include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/csv.h"
 #include "io/json_util.h"
+#include "samples/synthetic.h"
 
 namespace anisofit::app {
 namespace {
@@ -45,9 +44,9 @@ void warn(const std::string& message) { std::cerr << "anisofit: warning: " << me
 
 // A word as a POSIX shell reads it back.
 std::string shell_quote(const std::string& word) {
-  const bool plain =
-      !word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUV"
-                                              "WXYZ0123456789_-+=.,/:@%") == std::string::npos;
+  const bool plain = !word.empty() && word.find_first_not_of(
+                                          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUV"
+                                          "WXYZ0123456789_-+=.,/:@%") == std::string::npos;
   if (plain) return word;
   std::string quoted = "'";
   for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -196,8 +195,9 @@ void run(const CLI::App& cmd, SynthOptions& o) {
 void register_synth(CLI::App& root) {
   auto o = std::make_shared<SynthOptions>();
   auto* cmd = root.add_subcommand(
-      "synth", "Synthetic samples of a model under a measurement design and noise, with a "
-               "manifest (FILE.json) of the truth");
+      "synth",
+      "Synthetic samples of a model under a measurement design and noise, with a "
+      "manifest (FILE.json) of the truth");
   cmd->add_option("--model", o->model, "takagi or ohira")->required();
   cmd->add_option("--param", o->params,
                   "name=value (repeatable); takagi: a b c ks kd ka psi, ohira: p q r ks kd ka "
@@ -209,7 +209,8 @@ void register_synth(CLI::App& root) {
                   "grid: light and view polar step; planes: incidence step; halfdiff: theta_d "
                   "step (deg)")
       ->capture_default_str();
-  cmd->add_option("--phi-step", o->d.phi_step, "grid: azimuth step; halfdiff: phi_h, phi_d step (deg)")
+  cmd->add_option("--phi-step", o->d.phi_step,
+                  "grid: azimuth step; halfdiff: phi_h, phi_d step (deg)")
       ->capture_default_str();
   cmd->add_option("--theta-max", o->d.theta_max,
                   "grid, planes, random: largest polar angle; halfdiff: largest theta_d (deg)")
@@ -239,8 +240,7 @@ void register_synth(CLI::App& root) {
   cmd->add_option("--noise-floor", o->noise.floor, "additive noise: sigma = FLOOR (1/sr)");
   cmd->add_option("--noise-photon", o->noise.photon_gain,
                   "photon-count noise: variance = GAIN * f, GAIN the BRDF of one count (1/sr)");
-  cmd->add_option("--outliers", o->noise.outlier_fraction,
-                  "fraction of samples made outliers");
+  cmd->add_option("--outliers", o->noise.outlier_fraction, "fraction of samples made outliers");
   cmd->add_option("--outlier-mode", o->outlier_mode,
                   "multiply (value * factor) or replace (uniform in [0, max true value])")
       ->capture_default_str();

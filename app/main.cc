@@ -4,11 +4,12 @@
 #include <iostream>
 
 #include "app/commands.h"
-#include "brdf/error.h"
+#include "core/error.h"
 
 int main(int argc, char** argv) {
-  CLI::App root{"anisofit: fit anisotropic reflection models (Takagi et al.'s microfacet "
-                "ellipsoid, Ohira's intensity ellipsoid) to gonioreflectometer samples"};
+  CLI::App root{
+      "anisofit: fit anisotropic reflection models (Takagi et al.'s microfacet "
+      "ellipsoid, Ohira's intensity ellipsoid) to gonioreflectometer samples"};
   root.set_version_flag("--version", std::string("anisofit ") + ANISOFIT_VERSION);
   root.require_subcommand(1);
   anisofit::app::register_eval(root);

@@ -10,8 +10,8 @@
 #include <sys/resource.h>
 
 #include <charconv>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -20,9 +20,9 @@
 #include <iostream>
 #include <string>
 
-#include "fit/dataset.h"
-#include "fit/synthetic.h"
 #include "io/csv.h"
+#include "samples/dataset.h"
+#include "samples/synthetic.h"
 
 namespace {
 
@@ -115,13 +115,15 @@ int main(int argc, char** argv) {
   std::printf("rows                 %zu\n", data.size());
   std::printf("file                 %.1f MiB (%.1f bytes per row)\n", file_mib,
               file_mib * (1 << 20) / n);
-  std::printf("read_samples_csv     %.2f s wall, %.2f s CPU (%.1f MiB/s, %.2f M rows/s of wall "
-              "time)\n",
-              seconds, cpu, file_mib / seconds, n / seconds / 1e6);
+  std::printf(
+      "read_samples_csv     %.2f s wall, %.2f s CPU (%.1f MiB/s, %.2f M rows/s of wall "
+      "time)\n",
+      seconds, cpu, file_mib / seconds, n / seconds / 1e6);
   std::printf("peak RSS             %.1f MiB (before reading: %.1f MiB)\n", rss_peak, rss_before);
-  std::printf("bytes per sample     %.1f peak RSS / rows; %.1f added by reading; Dataset "
-              "payload %.0f\n",
-              rss_peak * (1 << 20) / n, (rss_peak - rss_before) * (1 << 20) / n, payload);
+  std::printf(
+      "bytes per sample     %.1f peak RSS / rows; %.1f added by reading; Dataset "
+      "payload %.0f\n",
+      rss_peak * (1 << 20) / n, (rss_peak - rss_before) * (1 << 20) / n, payload);
   if (have_load) {
     std::printf("load average         %.2f (1 min; on a shared machine wall time depends on it)\n",
                 load[0]);

@@ -1,7 +1,7 @@
 // Speed and accuracy of the production fitter against the textbook Ceres formulation.
 //
 // Data: model T, a = 0.08, b = 0.3, c = 1, ks = 1, kd = 0.2, psi = 0 (held), random-hemisphere
-// design (fit/synthetic.h) with 5% extra same-side grazing samples, 1% relative Gaussian noise,
+// design (samples/synthetic.h) with 5% extra same-side grazing samples, 1% relative Gaussian noise,
 // no sigma recorded (so both fits minimise the same unweighted linear intensity residuals).
 //
 // Contenders, run on the same data in the same process, interleaved repeat by repeat so that
@@ -61,17 +61,17 @@
 #include <thread>
 #include <vector>
 
-#include "brdf/error.h"
 #include "brdf/params.h"
 #include "brdf/takagi.h"
-#include "fit/dataset.h"
-#include "fit/options.h"
+#include "core/error.h"
 #include "fit/batch_cost.h"
+#include "fit/options.h"
 #include "fit/problem.h"
-#include "fit/regions.h"
 #include "fit/solver.h"
-#include "fit/synthetic.h"
 #include "io/atomic_file.h"
+#include "samples/dataset.h"
+#include "samples/regions.h"
+#include "samples/synthetic.h"
 
 namespace anisofit {
 namespace {
@@ -80,8 +80,8 @@ namespace {
 // Truth, data, error.
 
 constexpr double kTrueA = 0.08, kTrueB = 0.3, kTrueC = 1.0, kTrueKs = 1.0, kTrueKd = 0.2;
-constexpr double kStartShape = 0.2;          // a = b = 0.2 for the shared start
-constexpr double kUsableCosine = 1e-12;      // fit/problem.cc leaves out cos theta_i <= this
+constexpr double kStartShape = 0.2;      // a = b = 0.2 for the shared start
+constexpr double kUsableCosine = 1e-12;  // fit/problem.cc leaves out cos theta_i <= this
 constexpr double kRatioLower = kRatioLowerBound;
 
 ModelParams truth() {
@@ -202,7 +202,8 @@ LinearFit linear_ks_kd(const std::vector<double>& lobe, const std::vector<double
     const double w2 = weight[i] * weight[i];
     if (w2 == 0.0) continue;
     ll += w2 * lobe[i] * lobe[i], lc += w2 * lobe[i] * cos_i[i], cc += w2 * cos_i[i] * cos_i[i];
-    lt += w2 * lobe[i] * target[i], ct += w2 * cos_i[i] * target[i], tt += w2 * target[i] * target[i];
+    lt += w2 * lobe[i] * target[i], ct += w2 * cos_i[i] * target[i],
+        tt += w2 * target[i] * target[i];
   }
   auto cost = [&](double ks, double kd) {
     return tt - 2 * (ks * lt + kd * ct) + ks * ks * ll + 2 * ks * kd * lc + kd * kd * cc;
@@ -234,10 +235,10 @@ struct StartPoint {
 };
 
 StartPoint shared_start(const Dataset& d) {
-  const ResidualData rd = make_residual_data(d, FamilyMember::kTakagi, ResidualSpace::kLinear,
-                                             nullptr, nullptr);
-  const LinearFit lin = linear_ks_kd(lobes(d, kStartShape, kStartShape, 1.0), d.lz, rd.target[0],
-                                     rd.weight[0]);
+  const ResidualData rd =
+      make_residual_data(d, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr);
+  const LinearFit lin =
+      linear_ks_kd(lobes(d, kStartShape, kStartShape, 1.0), d.lz, rd.target[0], rd.weight[0]);
   return {kStartShape, kStartShape, lin.ks, lin.kd};
 }
 
@@ -438,9 +439,9 @@ void add_batches(ceres::Problem* problem, const ResidualData& rd, const Parametr
   const std::size_t size = std::clamp<std::size_t>(n / (4 * threads) + 1, 2048, 32768);
   for (std::size_t b = 0; b < n; b += size) {
     const std::size_t e = std::min(n, b + size);
-    ceres::CostFunction* cost = specialised
-                                    ? static_cast<ceres::CostFunction*>(new FastBatchBlock(&rd, &p, b, e))
-                                    : new BatchBlock(&rd, &p, b, e);
+    ceres::CostFunction* cost =
+        specialised ? static_cast<ceres::CostFunction*>(new FastBatchBlock(&rd, &p, b, e))
+                    : new BatchBlock(&rd, &p, b, e);
     problem->AddResidualBlock(cost, nullptr, y);
   }
 }
@@ -530,22 +531,23 @@ std::vector<std::size_t> evenly_spaced(std::size_t n, std::size_t m) {
 // every pair r1 <= r2 (45 shapes), each scored at its best (ks, kd).
 std::vector<std::vector<double>> grid_starts(const Dataset& data, const Parametrization& p) {
   const Dataset sub = data.subset(evenly_spaced(data.size(), kGridSubsample));
-  const ResidualData rd = make_residual_data(sub, FamilyMember::kTakagi, ResidualSpace::kLinear,
-                                             nullptr, nullptr);
+  const ResidualData rd =
+      make_residual_data(sub, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr);
   std::vector<double> ratios;
   for (int i = 0; i < 9; ++i) ratios.push_back(0.012 * std::pow(1.0 / 0.012, i / 8.0));
   std::vector<std::pair<double, std::vector<double>>> scored;
   for (std::size_t i = 0; i < ratios.size(); ++i) {
     for (std::size_t j = i; j < ratios.size(); ++j) {
-      const LinearFit lin = linear_ks_kd(lobes(sub, ratios[i], ratios[j], 1.0), sub.lz,
-                                         rd.target[0], rd.weight[0]);
+      const LinearFit lin =
+          linear_ks_kd(lobes(sub, ratios[i], ratios[j], 1.0), sub.lz, rd.target[0], rd.weight[0]);
       scored.push_back({lin.cost, solver_variables(p, {ratios[i], ratios[j], lin.ks, lin.kd})});
     }
   }
   std::sort(scored.begin(), scored.end(),
             [](const auto& x, const auto& y) { return x.first < y.first; });
   std::vector<std::vector<double>> out;
-  for (int s = 0; s < kStarts && s < static_cast<int>(scored.size()); ++s) out.push_back(scored[s].second);
+  for (int s = 0; s < kStarts && s < static_cast<int>(scored.size()); ++s)
+    out.push_back(scored[s].second);
   return out;
 }
 
@@ -594,8 +596,8 @@ Diagnostics diagnostics_as_fit(const Dataset& data, const ResidualData& rd, cons
   const double cp = std::cos(mp.psi), sp = std::sin(mp.psi);
   for (std::size_t i = 0; i < data.size(); ++i) {
     if (rd.weight[0][i] == 0.0) continue;
-    const double lobe = lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1,
-                                   mp.s2, mp.s3, cp, sp);
+    const double lobe =
+        lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1, mp.s2, mp.s3, cp, sp);
     g.shoulder += lobe >= 0.4 * mp.s3 && lobe <= 1.6 * mp.s3;
   }
   return g;
@@ -634,8 +636,8 @@ Diagnostics diagnostics_fused(const Dataset& data, const ResidualData& rd, const
 }
 
 // The final Jacobian products (J^T J, J^T r, meat) split over threads.
-Accumulation accumulate_parallel(const ResidualData& rd, const Parametrization& p,
-                                 const double* y, int threads) {
+Accumulation accumulate_parallel(const ResidualData& rd, const Parametrization& p, const double* y,
+                                 int threads) {
   std::vector<Accumulation> parts(std::max(1, threads));
   parallel_ranges(rd.data->size(), threads, [&](std::size_t b, std::size_t e, int slot) {
     accumulate(rd, p, y, b, e, true, true, &parts[slot]);
@@ -691,7 +693,8 @@ NewtonRun gauss_newton_polish(const ResidualData& rd, const Parametrization& p,
     double scale = 1.0;
     Normal4 nt;
     for (int halving = 0; halving < 30; ++halving, scale *= 0.5) {
-      for (int j = 0; j < 4; ++j) trial[j] = std::clamp(y[j] + scale * delta[j], p.lower[j], p.upper[j]);
+      for (int j = 0; j < 4; ++j)
+        trial[j] = std::clamp(y[j] + scale * delta[j], p.lower[j], p.upper[j]);
       nt = fast_pass_parallel(rd, p, trial.data(), threads, true);
       ++run.passes;
       if (nt.rtr <= n.rtr) break;
@@ -715,8 +718,8 @@ struct ProposedRun {
 
 ProposedRun proposed_fit(const Dataset& data, const Parametrization& p, int threads) {
   ProposedRun out;
-  const ResidualData rd = make_residual_data(data, FamilyMember::kTakagi, ResidualSpace::kLinear,
-                                             nullptr, nullptr);
+  const ResidualData rd =
+      make_residual_data(data, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr);
   const std::vector<std::vector<double>> starts = grid_starts(data, p);
   // As fit(): every start is polished on a subsample when the data is large, else on all data.
   std::vector<double> best_y = starts.front();
@@ -725,8 +728,8 @@ ProposedRun proposed_fit(const Dataset& data, const Parametrization& p, int thre
   double best = std::numeric_limits<double>::infinity();
   if (data.size() > 2 * kPolishSubsample) {
     const Dataset sub = data.subset(evenly_spaced(data.size(), kPolishSubsample));
-    const ResidualData rd_sub = make_residual_data(sub, FamilyMember::kTakagi,
-                                                   ResidualSpace::kLinear, nullptr, nullptr);
+    const ResidualData rd_sub =
+        make_residual_data(sub, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr);
     for (const auto& s : starts) {
       const PolishRun pol = batched_polish(rd_sub, p, s, threads, fast);
       if (pol.cost < best) best = pol.cost, best_y = pol.y;
@@ -810,9 +813,8 @@ void profile(std::size_t n, std::uint64_t seed, int repeats, int threads) {
     tight_err = invariant_error(params_of(p, full.y));
     const ModelParams mp = params_of(p, full.y);
     Accumulation acc;
-    record("final J^T J, J^T r, meat: accumulate(), 1 thread", timed([&] {
-             accumulate(rd, p, full.y.data(), 0, data.size(), true, true, &acc);
-           }));
+    record("final J^T J, J^T r, meat: accumulate(), 1 thread",
+           timed([&] { accumulate(rd, p, full.y.data(), 0, data.size(), true, true, &acc); }));
     Eigen::MatrixXd cov(p.n(), p.n());
     record("ceres::Covariance (DENSE_SVD; evaluates every block again)", timed([&] {
              std::vector<double> yc = full.y;
@@ -826,7 +828,8 @@ void profile(std::size_t n, std::uint64_t seed, int repeats, int threads) {
              ceres::Covariance covariance(co);
              std::vector<std::pair<const double*, const double*>> blocks = {{yc.data(), yc.data()}};
              if (covariance.Compute(blocks, &problem)) {
-               Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(p.n(), p.n());
+               Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(p.n(),
+                                                                                        p.n());
                covariance.GetCovarianceBlock(yc.data(), yc.data(), c.data());
                cov = c;
              }
@@ -836,7 +839,8 @@ void profile(std::size_t n, std::uint64_t seed, int repeats, int threads) {
            timed([&] { model_i = predict(data, FamilyMember::kTakagi, mp); }));
     double sink = 0.0;
     record("classify_sample() per sample, 1 thread", timed([&] {
-             for (std::size_t i = 0; i < data.size(); ++i) sink += static_cast<int>(classify_sample(data, i));
+             for (std::size_t i = 0; i < data.size(); ++i)
+               sink += static_cast<int>(classify_sample(data, i));
            }));
     benchmark::DoNotOptimize(sink);
     std::size_t shoulder = 0;
@@ -863,7 +867,8 @@ void profile(std::size_t n, std::uint64_t seed, int repeats, int threads) {
     region_mismatch = 0;
     {
       const FastRegions fast;
-      for (std::size_t i = 0; i < data.size(); ++i) region_mismatch += fast(data, i) != classify_sample(data, i);
+      for (std::size_t i = 0; i < data.size(); ++i)
+        region_mismatch += fast(data, i) != classify_sample(data, i);
     }
     Accumulation acc_par;
     record("[proto] accumulate() with meat split over threads",
@@ -910,10 +915,11 @@ void profile(std::size_t n, std::uint64_t seed, int repeats, int threads) {
     newton_passes = nr.passes;
     {
       const Dataset sub = data.subset(evenly_spaced(data.size(), kPolishSubsample));
-      const ResidualData rd_sub = make_residual_data(sub, FamilyMember::kTakagi,
-                                                     ResidualSpace::kLinear, nullptr, nullptr);
+      const ResidualData rd_sub =
+          make_residual_data(sub, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr);
       record("[proto] subsample polish, specialised pass, no line search", timed([&] {
-               for (const auto& s : starts) benchmark::DoNotOptimize(batched_polish(rd_sub, p, s, threads, special));
+               for (const auto& s : starts)
+                 benchmark::DoNotOptimize(batched_polish(rd_sub, p, s, threads, special));
              }));
     }
     ProposedRun proposed;
@@ -921,7 +927,8 @@ void profile(std::size_t n, std::uint64_t seed, int repeats, int threads) {
            timed([&] { proposed = proposed_fit(data, p, threads); }));
     proposed_passes = proposed.passes;
     // Differences from the Ceres full polish, in units of the standard errors of y.
-    const Eigen::VectorXd se = cov.diagonal().cwiseSqrt() * std::sqrt(acc.rtr / (rd.n_used - p.n()));
+    const Eigen::VectorXd se =
+        cov.diagonal().cwiseSqrt() * std::sqrt(acc.rtr / (rd.n_used - p.n()));
     fast_vs_full = newton_vs_full = no_ls_vs_full = proposed_vs_fit = 0.0;
     const std::vector<double> fit_y = p.from_full(whole.params.full_vector().data());
     for (int j = 0; j < p.n(); ++j) {
@@ -931,9 +938,10 @@ void profile(std::size_t n, std::uint64_t seed, int repeats, int threads) {
       newton_vs_full = std::max(newton_vs_full, std::fabs(nr.y[j] - full.y[j]) / se[j]);
       proposed_vs_fit = std::max(proposed_vs_fit, std::fabs(proposed.y[j] - fit_y[j]) / se[j]);
     }
-    newton_cov_diff =
-        (covariance_from_normal_matrix(nr.last.jtj) - cov).cwiseAbs().maxCoeff() / cov.cwiseAbs().maxCoeff();
-    proposed_rmse_diff = std::fabs(std::sqrt(proposed.diagnostics.se_all / rd.n_used) / whole.rmse - 1.0);
+    newton_cov_diff = (covariance_from_normal_matrix(nr.last.jtj) - cov).cwiseAbs().maxCoeff() /
+                      cov.cwiseAbs().maxCoeff();
+    proposed_rmse_diff =
+        std::fabs(std::sqrt(proposed.diagnostics.se_all / rd.n_used) / whole.rmse - 1.0);
     proposed_stderr_diff = 0.0;
     for (const NamedValue& v : whole.stderrs) {
       double mine = std::numeric_limits<double>::quiet_NaN();
@@ -943,45 +951,52 @@ void profile(std::size_t n, std::uint64_t seed, int repeats, int threads) {
       if (v.name == "b") mine = std::sqrt(cx(kIndexS2, kIndexS2));
       if (v.name == "ks") mine = std::sqrt(cx(index_ks(1, 0), index_ks(1, 0)));
       if (v.name == "kd") mine = std::sqrt(cx(index_kd(1, 0), index_kd(1, 0)));
-      if (!std::isnan(mine)) proposed_stderr_diff = std::max(proposed_stderr_diff, std::fabs(mine / v.values[0] - 1.0));
+      if (!std::isnan(mine))
+        proposed_stderr_diff = std::max(proposed_stderr_diff, std::fabs(mine / v.values[0] - 1.0));
     }
   }
 
-  std::printf("\nPhase breakdown of fit() at %zu samples, %d threads (median of %d; stages rebuilt "
-              "from fit/problem.h in fit/solver.cc's order; CPU = all threads of the process):\n\n",
-              n, threads, repeats);
+  std::printf(
+      "\nPhase breakdown of fit() at %zu samples, %d threads (median of %d; stages rebuilt "
+      "from fit/problem.h in fit/solver.cc's order; CPU = all threads of the process):\n\n",
+      n, threads, repeats);
   std::printf("| stage | wall ms | CPU ms | share of pipeline CPU |\n|:---|---:|---:|---:|\n");
   const double total_cpu = median(t["sum of stages (rebuilt pipeline)"].cpu);
   for (const std::string& name : order) {
     const double w = median(t[name].wall), c = median(t[name].cpu);
-    const bool part = name.rfind("[proto]", 0) != 0 && name.rfind("fit()", 0) != 0 &&
-                      name.rfind("sum", 0) != 0;
+    const bool part =
+        name.rfind("[proto]", 0) != 0 && name.rfind("fit()", 0) != 0 && name.rfind("sum", 0) != 0;
     std::printf("| %s | %s | %s | %s |\n", name.c_str(), ms(w).c_str(), ms(c).c_str(),
                 part ? (fixed(100.0 * c / total_cpu, 0) + "%").c_str() : "");
   }
-  std::printf("\nsubsample polish: %d iterations over 4 starts; full polish: %d iterations "
-              "(%d Jacobian, %d residual evaluations), error %s\n",
-              sub_iterations, full_iterations, full_jacobians, full_residuals,
-              sci(tight_err, 2).c_str());
+  std::printf(
+      "\nsubsample polish: %d iterations over 4 starts; full polish: %d iterations "
+      "(%d Jacobian, %d residual evaluations), error %s\n",
+      sub_iterations, full_iterations, full_jacobians, full_residuals, sci(tight_err, 2).c_str());
   std::printf("looser Ceres tolerances: %d iterations, error %s\n", loose_iterations,
               sci(loose_err, 2).c_str());
-  std::printf("no projected line search: %d passes over the data instead of %d, result within %s "
-              "standard errors of the full polish\n",
-              no_ls_passes, full_jacobians + full_residuals, sci(no_ls_vs_full).c_str());
-  std::printf("specialised pass vs accumulate(): max |J^T J difference| / max |J^T J| = %s; Ceres "
-              "LM with it: %d iterations, result within %s standard errors of the full polish\n",
-              sci(pass_diff).c_str(), fast_iterations, sci(fast_vs_full).c_str());
-  std::printf("Gauss-Newton polish: %d passes over the data, result within %s standard errors of the "
-              "full polish, its covariance within %s (relative) of ceres::Covariance's\n",
-              newton_passes, sci(newton_vs_full).c_str(), sci(newton_cov_diff).c_str());
-  std::printf("fit() with all prototypes: %d full passes in the polish; parameters within %s "
-              "standard errors of fit()'s, rmse within %s and standard errors within %s (relative)\n",
-              proposed_passes, sci(proposed_vs_fit).c_str(), sci(proposed_rmse_diff).c_str(),
-              sci(proposed_stderr_diff).c_str());
-  std::printf("one-pass diagnostics: rmse differs from fit()'s way by %s (relative), shoulder "
-              "count %zu vs %zu; dot-product regions disagree with classify_sample() on %zu of %zu "
-              "samples\n",
-              sci(fused_vs_fit_rmse).c_str(), fused_shoulder, fit_shoulder, region_mismatch, n);
+  std::printf(
+      "no projected line search: %d passes over the data instead of %d, result within %s "
+      "standard errors of the full polish\n",
+      no_ls_passes, full_jacobians + full_residuals, sci(no_ls_vs_full).c_str());
+  std::printf(
+      "specialised pass vs accumulate(): max |J^T J difference| / max |J^T J| = %s; Ceres "
+      "LM with it: %d iterations, result within %s standard errors of the full polish\n",
+      sci(pass_diff).c_str(), fast_iterations, sci(fast_vs_full).c_str());
+  std::printf(
+      "Gauss-Newton polish: %d passes over the data, result within %s standard errors of the "
+      "full polish, its covariance within %s (relative) of ceres::Covariance's\n",
+      newton_passes, sci(newton_vs_full).c_str(), sci(newton_cov_diff).c_str());
+  std::printf(
+      "fit() with all prototypes: %d full passes in the polish; parameters within %s "
+      "standard errors of fit()'s, rmse within %s and standard errors within %s (relative)\n",
+      proposed_passes, sci(proposed_vs_fit).c_str(), sci(proposed_rmse_diff).c_str(),
+      sci(proposed_stderr_diff).c_str());
+  std::printf(
+      "one-pass diagnostics: rmse differs from fit()'s way by %s (relative), shoulder "
+      "count %zu vs %zu; dot-product regions disagree with classify_sample() on %zu of %zu "
+      "samples\n",
+      sci(fused_vs_fit_rmse).c_str(), fused_shoulder, fit_shoulder, region_mismatch, n);
   std::printf("covariance from J^T J vs ceres::Covariance: max |difference| / max |entry| = %s\n",
               sci(cov_diff).c_str());
 }
@@ -993,7 +1008,7 @@ struct SizeResult {
   std::size_t n = 0;
   double production_s = 0, same_start_s = 0, polish_s = 0, textbook_s = 0, textbook_solve_s = 0;
   double production_cpu = 0, polish_cpu = 0, textbook_cpu = 0;  // process CPU seconds
-  double proposed_s = 0, proposed_cpu = 0, proposed_err = 0;     // fit() with the prototypes
+  double proposed_s = 0, proposed_cpu = 0, proposed_err = 0;    // fit() with the prototypes
   double production_stderr = 0;  // largest relative standard error fit() reports for the invariants
   double qr_first_s = 0, cholesky_first_s = 0;
   std::string textbook_solver;
@@ -1013,8 +1028,8 @@ SizeResult measure_size(std::size_t n, std::uint64_t seed, int repeats, int thre
   FitOptions defaults;
   defaults.threads = threads;
   const FitOptions same = same_start_options(threads);
-  const ResidualData rd = make_residual_data(data, FamilyMember::kTakagi, ResidualSpace::kLinear,
-                                             nullptr, nullptr);
+  const ResidualData rd =
+      make_residual_data(data, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr);
   const Parametrization p(FamilyMember::kTakagi, 1, defaults, 0.0);
   const std::vector<double> y0 = solver_variables(p, start);
 
@@ -1032,7 +1047,8 @@ SizeResult measure_size(std::size_t n, std::uint64_t seed, int repeats, int thre
     const std::array<double, 3> truths = {kTrueA / kTrueC, kTrueB / kTrueC, kTrueKs * kTrueC};
     out.production_stderr = 0.0;
     for (std::size_t k = 0; k < prod.invariant_stderrs.size() && k < truths.size(); ++k) {
-      out.production_stderr = std::max(out.production_stderr, prod.invariant_stderrs[k].values[0] / truths[k]);
+      out.production_stderr =
+          std::max(out.production_stderr, prod.invariant_stderrs[k].values[0] / truths[k]);
     }
     if (production_only) continue;
 
@@ -1095,7 +1111,8 @@ SizeResult measure_size(std::size_t n, std::uint64_t seed, int repeats, int thre
 
 void print_table(const std::vector<SizeResult>& results, bool production_only) {
   if (production_only) {
-    std::printf("| samples | production total, wall ms | CPU ms | error |\n|---:|---:|---:|---:|\n");
+    std::printf(
+        "| samples | production total, wall ms | CPU ms | error |\n|---:|---:|---:|---:|\n");
     for (const SizeResult& r : results) {
       std::printf("| %zu | %s | %s | %s |\n", r.n, ms(r.production_s).c_str(),
                   ms(r.production_cpu).c_str(), sci(r.production_err).c_str());
@@ -1103,9 +1120,10 @@ void print_table(const std::vector<SizeResult>& results, bool production_only) {
     return;
   }
   std::printf("Times (median; wall ms, process CPU ms in brackets):\n\n");
-  std::printf("| samples | production total | production, same start | batched polish alone | "
-              "textbook | textbook solver | textbook / production total | textbook / batched "
-              "polish | prototype: fit() with the speedups below |\n");
+  std::printf(
+      "| samples | production total | production, same start | batched polish alone | "
+      "textbook | textbook solver | textbook / production total | textbook / batched "
+      "polish | prototype: fit() with the speedups below |\n");
   std::printf("|---:|---:|---:|---:|---:|:---|---:|---:|---:|\n");
   for (const SizeResult& r : results) {
     std::printf("| %zu | %s (%s) | %s | %s (%s) | %s (%s) | %s | %s (%s) | %s (%s) | %s (%s) |\n",
@@ -1118,10 +1136,12 @@ void print_table(const std::vector<SizeResult>& results, bool production_only) {
                 fixed(r.textbook_cpu / r.polish_cpu, 1).c_str(), ms(r.proposed_s).c_str(),
                 ms(r.proposed_cpu).c_str());
   }
-  std::printf("\nErrors (max relative error of a/c, b/c, ks*c; one noise draw) and iterations:\n\n");
-  std::printf("| samples | production total | production, same start | batched polish alone | "
-              "textbook | prototype | largest relative standard error fit() reports | "
-              "iterations: production full polish / batched polish / textbook |\n");
+  std::printf(
+      "\nErrors (max relative error of a/c, b/c, ks*c; one noise draw) and iterations:\n\n");
+  std::printf(
+      "| samples | production total | production, same start | batched polish alone | "
+      "textbook | prototype | largest relative standard error fit() reports | "
+      "iterations: production full polish / batched polish / textbook |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const SizeResult& r : results) {
     std::printf("| %zu | %s | %s | %s | %s | %s | %s | %d / %d / %d |\n", r.n,
@@ -1130,15 +1150,17 @@ void print_table(const std::vector<SizeResult>& results, bool production_only) {
                 sci(r.proposed_err, 2).c_str(), sci(r.production_stderr, 2).c_str(),
                 r.production_iterations, r.polish_iterations, r.textbook_iterations);
   }
-  std::printf("\nTextbook details (first repeat, build + solve + free: DENSE_QR vs "
-              "DENSE_NORMAL_CHOLESKY; median ceres::Solve alone; termination) and the check of the "
-              "batched polish against fit() with the same start:\n");
+  std::printf(
+      "\nTextbook details (first repeat, build + solve + free: DENSE_QR vs "
+      "DENSE_NORMAL_CHOLESKY; median ceres::Solve alone; termination) and the check of the "
+      "batched polish against fit() with the same start:\n");
   for (const SizeResult& r : results) {
-    std::printf("  %8zu samples: DENSE_QR %s ms, DENSE_NORMAL_CHOLESKY %s ms, Solve alone %s ms, "
-                "%s; max |difference| of invariants, batched polish vs fit(--init) %s\n",
-                r.n, ms(r.qr_first_s).c_str(), ms(r.cholesky_first_s).c_str(),
-                ms(r.textbook_solve_s).c_str(), r.textbook_termination.c_str(),
-                sci(r.polish_vs_fit_param_diff).c_str());
+    std::printf(
+        "  %8zu samples: DENSE_QR %s ms, DENSE_NORMAL_CHOLESKY %s ms, Solve alone %s ms, "
+        "%s; max |difference| of invariants, batched polish vs fit(--init) %s\n",
+        r.n, ms(r.qr_first_s).c_str(), ms(r.cholesky_first_s).c_str(),
+        ms(r.textbook_solve_s).c_str(), r.textbook_termination.c_str(),
+        sci(r.polish_vs_fit_param_diff).c_str());
   }
 }
 
@@ -1148,9 +1170,9 @@ void print_table(const std::vector<SizeResult>& results, bool production_only) {
 struct Series {
   std::string name;
   cv::Scalar colour;
-  bool square;       // marker: square or circle
-  int label_dy;      // vertical offset of the size labels from the markers (px; < 0: above)
-  bool dashed;       // dashed line: a prototype, not what the library does today
+  bool square;   // marker: square or circle
+  int label_dy;  // vertical offset of the size labels from the markers (px; < 0: above)
+  bool dashed;   // dashed line: a prototype, not what the library does today
   std::vector<std::pair<double, double>> points;  // (ms, error)
   std::vector<std::size_t> sizes;
 };
@@ -1184,14 +1206,17 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
       ymin = std::min(ymin, yy), ymax = std::max(ymax, yy);
     }
   }
-  const int ex0 = static_cast<int>(std::floor(std::log10(xmin))), ex1 = static_cast<int>(std::ceil(std::log10(xmax)));
-  const int ey0 = static_cast<int>(std::floor(std::log10(ymin))), ey1 = static_cast<int>(std::ceil(std::log10(ymax)));
+  const int ex0 = static_cast<int>(std::floor(std::log10(xmin))),
+            ex1 = static_cast<int>(std::ceil(std::log10(xmax)));
+  const int ey0 = static_cast<int>(std::floor(std::log10(ymin))),
+            ey1 = static_cast<int>(std::ceil(std::log10(ymax)));
   const int ex1b = std::max(ex1, ex0 + 1), ey1b = std::max(ey1, ey0 + 1);
   auto px = [&](double x) {
     return left + (std::log10(x) - ex0) / (ex1b - ex0) * (width - left - right);
   };
   auto py = [&](double y) {
-    return height - bottom - (std::log10(std::max(y, 1e-12)) - ey0) / (ey1b - ey0) * (height - top - bottom);
+    return height - bottom -
+           (std::log10(std::max(y, 1e-12)) - ey0) / (ey1b - ey0) * (height - top - bottom);
   };
   auto pt = [&](double x, double y) { return cv::Point(cvRound(px(x)), cvRound(py(y))); };
   const cv::Scalar grid(225, 225, 225), minor(242, 242, 242), ink(40, 40, 40);
@@ -1206,7 +1231,8 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
     cv::line(img, {x, top}, {x, height - bottom}, grid, 1);
     const std::string label = decade_label(e);
     const cv::Size sz = cv::getTextSize(label, font, 0.5, 1, nullptr);
-    cv::putText(img, label, {x - sz.width / 2, height - bottom + 22}, font, 0.5, ink, 1, cv::LINE_AA);
+    cv::putText(img, label, {x - sz.width / 2, height - bottom + 22}, font, 0.5, ink, 1,
+                cv::LINE_AA);
   }
   for (int e = ey0; e <= ey1b; ++e) {
     for (int m = 2; m <= 9 && e < ey1b; ++m) {
@@ -1221,8 +1247,9 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
   }
   cv::rectangle(img, {left, top}, {width - right, height - bottom}, ink, 1);
   // Titles.
-  cv::putText(img, "Model T fit: time against parameter error (" + std::to_string(threads) +
-                       " threads, 1% noise)",
+  cv::putText(img,
+              "Model T fit: time against parameter error (" + std::to_string(threads) +
+                  " threads, 1% noise)",
               {left, 40}, font, 0.7, ink, 1, cv::LINE_AA);
   const std::string& xl = x_label;
   const cv::Size xs = cv::getTextSize(xl, font, 0.6, 1, nullptr);
@@ -1236,7 +1263,8 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
     cv::Mat rotated;
     cv::rotate(text, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
     const int y0 = top + (height - top - bottom - rotated.rows) / 2;
-    if (y0 >= 0 && y0 + rotated.rows <= height) rotated.copyTo(img(cv::Rect(14, y0, rotated.cols, rotated.rows)));
+    if (y0 >= 0 && y0 + rotated.rows <= height)
+      rotated.copyTo(img(cv::Rect(14, y0, rotated.cols, rotated.rows)));
   }
   // Series: lines through the sizes, markers, size labels.
   for (const Series& s : series) {
@@ -1252,14 +1280,15 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
       for (double d = 0.0; d < length; d += 14.0) {
         const double e = std::min(d + 8.0, length);
         const cv::Point2d from = pa + (pb - pa) * (d / length), to = pa + (pb - pa) * (e / length);
-        cv::line(img, cv::Point(cvRound(from.x), cvRound(from.y)), cv::Point(cvRound(to.x), cvRound(to.y)),
-                 s.colour, 2, cv::LINE_AA);
+        cv::line(img, cv::Point(cvRound(from.x), cvRound(from.y)),
+                 cv::Point(cvRound(to.x), cvRound(to.y)), s.colour, 2, cv::LINE_AA);
       }
     }
     for (std::size_t i = 0; i < s.points.size(); ++i) {
       const cv::Point c = pt(s.points[i].first, s.points[i].second);
       if (s.square) {
-        cv::rectangle(img, {c.x - 6, c.y - 6}, {c.x + 6, c.y + 6}, s.colour, cv::FILLED, cv::LINE_AA);
+        cv::rectangle(img, {c.x - 6, c.y - 6}, {c.x + 6, c.y + 6}, s.colour, cv::FILLED,
+                      cv::LINE_AA);
       } else {
         cv::circle(img, c, 7, s.colour, cv::FILLED, cv::LINE_AA);
       }
@@ -1276,10 +1305,11 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
     legend_text = std::max(legend_text, cv::getTextSize(s.name, font, 0.5, 1, nullptr).width);
   }
   const int lx = width - right - legend_text - 50, ly = top + 16;
-  cv::rectangle(img, {lx - 10, ly - 14}, {width - right - 10, ly + 22 * static_cast<int>(series.size()) + 16},
+  cv::rectangle(img, {lx - 10, ly - 14},
+                {width - right - 10, ly + 22 * static_cast<int>(series.size()) + 16},
                 cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::rectangle(img, {lx - 10, ly - 14}, {width - right - 10, ly + 22 * static_cast<int>(series.size()) + 16},
-                grid, 1);
+  cv::rectangle(img, {lx - 10, ly - 14},
+                {width - right - 10, ly + 22 * static_cast<int>(series.size()) + 16}, grid, 1);
   for (std::size_t i = 0; i < series.size(); ++i) {
     const Series& s = series[i];
     const cv::Point c(lx + 8, ly + 22 * static_cast<int>(i) + 4);
@@ -1294,11 +1324,13 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
               font, 0.45, cv::Scalar(110, 110, 110), 1, cv::LINE_AA);
 
   std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", img, bytes)) throw Error("cannot write '" + path + "': PNG encoding failed");
+  if (!cv::imencode(".png", img, bytes))
+    throw Error("cannot write '" + path + "': PNG encoding failed");
   AtomicPath out(path);
   {
     std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    f.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
     f.flush();
     if (!f) throw Error("cannot write '" + path + "': write failed");
   }
@@ -1346,7 +1378,8 @@ int run(int argc, char** argv) {
       sizes.clear();
       std::stringstream ss(value());
       std::string item;
-      while (std::getline(ss, item, ',')) sizes.push_back(static_cast<std::size_t>(std::stod(item)));
+      while (std::getline(ss, item, ','))
+        sizes.push_back(static_cast<std::size_t>(std::stod(item)));
     } else if (a == "--repeats") {
       repeats = std::max(1, std::stoi(value()));
     } else if (a == "--seed") {
@@ -1367,16 +1400,18 @@ int run(int argc, char** argv) {
       throw Error("unknown argument '" + a + "' (see the top of bench/fit_bench.cc)");
     }
   }
-  std::printf("machine: %u hardware threads, %s; fits use %d threads; %d repeats, median; "
-              "1-minute load average at start %s\n",
-              std::thread::hardware_concurrency(), cpu_model().c_str(), threads, repeats,
-              load_average().c_str());
-  std::printf("truth: takagi a=%g b=%g c=%g ks=%g kd=%g psi=0 (held); random design + 5%% grazing, "
-              "1%% relative noise, seed %llu; shared start a=b=%g, (ks, kd) linear\n\n",
-              kTrueA, kTrueB, kTrueC, kTrueKs, kTrueKd, static_cast<unsigned long long>(seed),
-              kStartShape);
+  std::printf(
+      "machine: %u hardware threads, %s; fits use %d threads; %d repeats, median; "
+      "1-minute load average at start %s\n",
+      std::thread::hardware_concurrency(), cpu_model().c_str(), threads, repeats,
+      load_average().c_str());
+  std::printf(
+      "truth: takagi a=%g b=%g c=%g ks=%g kd=%g psi=0 (held); random design + 5%% grazing, "
+      "1%% relative noise, seed %llu; shared start a=b=%g, (ks, kd) linear\n\n",
+      kTrueA, kTrueB, kTrueC, kTrueKs, kTrueKd, static_cast<unsigned long long>(seed), kStartShape);
   std::vector<SizeResult> results;
-  for (std::size_t n : sizes) results.push_back(measure_size(n, seed, repeats, threads, production_only));
+  for (std::size_t n : sizes)
+    results.push_back(measure_size(n, seed, repeats, threads, production_only));
   print_table(results, production_only);
   std::printf("\n1-minute load average after the table: %s\n", load_average().c_str());
   if (with_profile) {
@@ -1385,12 +1420,22 @@ int run(int argc, char** argv) {
   }
   if (!chart.empty() && !production_only) {
     // Label offsets differ per series so that labels of nearby points stack instead of overlap.
-    Series prod{"anisofit::fit, default options", cv::Scalar(180, 90, 20), false, -28, false, {}, {}};
-    Series polish{"batched polish alone, shared start", cv::Scalar(60, 160, 60), false, 12, false, {}, {}};
-    Series text{"textbook: autodiff block per sample", cv::Scalar(40, 40, 200), true, -12, false, {}, {}};
-    Series proto{"prototype: fit() with measured speedups", cv::Scalar(150, 60, 150), true, 28, true, {}, {}};
+    Series prod{
+        "anisofit::fit, default options", cv::Scalar(180, 90, 20), false, -28, false, {}, {}};
+    Series polish{
+        "batched polish alone, shared start", cv::Scalar(60, 160, 60), false, 12, false, {}, {}};
+    Series text{
+        "textbook: autodiff block per sample", cv::Scalar(40, 40, 200), true, -12, false, {}, {}};
+    Series proto{"prototype: fit() with measured speedups",
+                 cv::Scalar(150, 60, 150),
+                 true,
+                 28,
+                 true,
+                 {},
+                 {}};
     for (const SizeResult& r : results) {
-      prod.points.push_back({(chart_cpu ? r.production_cpu : r.production_s) * 1e3, r.production_err});
+      prod.points.push_back(
+          {(chart_cpu ? r.production_cpu : r.production_s) * 1e3, r.production_err});
       prod.sizes.push_back(r.n);
       polish.points.push_back({(chart_cpu ? r.polish_cpu : r.polish_s) * 1e3, r.polish_err});
       polish.sizes.push_back(r.n);

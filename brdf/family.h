@@ -11,23 +11,26 @@
 #include <string>
 #include <string_view>
 
-#include "brdf/error.h"
 #include "brdf/model.h"
+#include "core/error.h"
 
 namespace anisofit {
 
 enum class FamilyMember { kLambert, kTakagiIso, kTakagi, kOhira };
 
 inline constexpr std::array<FamilyMember, 4> kFamily = {
-    FamilyMember::kLambert, FamilyMember::kTakagiIso, FamilyMember::kTakagi,
-    FamilyMember::kOhira};
+    FamilyMember::kLambert, FamilyMember::kTakagiIso, FamilyMember::kTakagi, FamilyMember::kOhira};
 
 inline std::string_view member_name(FamilyMember m) {
   switch (m) {
-    case FamilyMember::kLambert: return "lambert";
-    case FamilyMember::kTakagiIso: return "takagi-iso";
-    case FamilyMember::kTakagi: return "takagi";
-    case FamilyMember::kOhira: return "ohira";
+    case FamilyMember::kLambert:
+      return "lambert";
+    case FamilyMember::kTakagiIso:
+      return "takagi-iso";
+    case FamilyMember::kTakagi:
+      return "takagi";
+    case FamilyMember::kOhira:
+      return "ohira";
   }
   return "?";
 }

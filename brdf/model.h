@@ -28,7 +28,10 @@ enum class Lobe { kTakagi, kOhira };
 inline constexpr int kIndexS1 = 0, kIndexS2 = 1, kIndexS3 = 2, kIndexPsi = 3;
 inline constexpr int kMaxChannels = 3;
 inline constexpr int num_full_params(int channels) { return 4 + 3 * channels; }
-inline constexpr int index_ks(int channels, int ch) { (void)channels; return 4 + ch; }
+inline constexpr int index_ks(int channels, int ch) {
+  (void)channels;
+  return 4 + ch;
+}
 inline constexpr int index_kd(int channels, int ch) { return 4 + channels + ch; }
 inline constexpr int index_ka(int channels, int ch) { return 4 + 2 * channels + ch; }
 

@@ -5,7 +5,7 @@
 #include <set>
 #include <sstream>
 
-#include "brdf/error.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {
@@ -123,13 +123,20 @@ double ModelParams::get(std::string_view name, int channel) const {
   const ParamSpec* spec = find_param(lobe, name);
   if (spec == nullptr) throw Error("unknown parameter '" + std::string(name) + "'");
   switch (spec->full_index) {
-    case kIndexS1: return s1;
-    case kIndexS2: return s2;
-    case kIndexS3: return s3;
-    case kIndexPsi: return psi * kRadToDeg;
-    case 4: return ks[channel];
-    case 5: return kd[channel];
-    default: return ka[channel];
+    case kIndexS1:
+      return s1;
+    case kIndexS2:
+      return s2;
+    case kIndexS3:
+      return s3;
+    case kIndexPsi:
+      return psi * kRadToDeg;
+    case 4:
+      return ks[channel];
+    case 5:
+      return kd[channel];
+    default:
+      return ka[channel];
   }
 }
 
@@ -137,13 +144,27 @@ void ModelParams::set(std::string_view name, int channel, double value) {
   const ParamSpec* spec = find_param(lobe, name);
   if (spec == nullptr) throw Error("unknown parameter '" + std::string(name) + "'");
   switch (spec->full_index) {
-    case kIndexS1: s1 = value; break;
-    case kIndexS2: s2 = value; break;
-    case kIndexS3: s3 = value; break;
-    case kIndexPsi: psi = value * kDegToRad; break;
-    case 4: ks[channel] = value; break;
-    case 5: kd[channel] = value; break;
-    default: ka[channel] = value; break;
+    case kIndexS1:
+      s1 = value;
+      break;
+    case kIndexS2:
+      s2 = value;
+      break;
+    case kIndexS3:
+      s3 = value;
+      break;
+    case kIndexPsi:
+      psi = value * kDegToRad;
+      break;
+    case 4:
+      ks[channel] = value;
+      break;
+    case 5:
+      kd[channel] = value;
+      break;
+    default:
+      ka[channel] = value;
+      break;
   }
 }
 
@@ -161,7 +182,8 @@ ModelParams params_from_assignments(Lobe lobe, const std::vector<std::string>& a
     const ParamSpec* spec = find_param(lobe, name);
     if (spec == nullptr) {
       std::string names;
-      for (const ParamSpec& s : param_table(lobe)) names += std::string(names.empty() ? "" : " ") + std::string(s.name);
+      for (const ParamSpec& s : param_table(lobe))
+        names += std::string(names.empty() ? "" : " ") + std::string(s.name);
       throw Error("unknown parameter '" + name + "' for model " + std::string(lobe_name(lobe)) +
                   " (expected one of: " + names + ")");
     }
@@ -219,11 +241,16 @@ std::vector<std::string> domain_warnings(const ModelParams& p) {
   std::vector<std::string> w;
   if (p.lobe == Lobe::kTakagi) {
     if (p.s1 > p.s2) {
-      w.push_back("a > b (" + fmt(p.s1) + " > " + fmt(p.s2) +
-                  "): outside the paper's domain a <= b; the same surface is a <-> b with psi + 90");
+      w.push_back(
+          "a > b (" + fmt(p.s1) + " > " + fmt(p.s2) +
+          "): outside the paper's domain a <= b; the same surface is a <-> b with psi + 90");
     }
-    if (p.s2 > p.s3) w.push_back("b > c (" + fmt(p.s2) + " > " + fmt(p.s3) + "): outside the paper's domain b <= c");
-    if (p.s1 > p.s3) w.push_back("a > c (" + fmt(p.s1) + " > " + fmt(p.s3) + "): outside the paper's domain a <= c");
+    if (p.s2 > p.s3)
+      w.push_back("b > c (" + fmt(p.s2) + " > " + fmt(p.s3) +
+                  "): outside the paper's domain b <= c");
+    if (p.s1 > p.s3)
+      w.push_back("a > c (" + fmt(p.s1) + " > " + fmt(p.s3) +
+                  "): outside the paper's domain a <= c");
   } else {
     if (p.s1 == p.s2) w.push_back("p = q: the paper's domain asks p != q (the lobe is isotropic)");
     if (!(p.s1 < p.s3)) w.push_back("p >= r: outside the paper's domain p < r");

@@ -24,15 +24,15 @@ struct ParamSpec {
   Domain domain;
   double default_value;  // in the unit shown (degrees for psi)
   bool per_channel;
-  int full_index;        // index in a one-channel full parameter vector (model.h); for
-                         // per-channel parameters of C channels use index_ks/kd/ka (model.h)
+  int full_index;  // index in a one-channel full parameter vector (model.h); for
+                   // per-channel parameters of C channels use index_ks/kd/ka (model.h)
 };
 
 // The seven parameters of a lobe, in the order s1, s2, s3, ks, kd, ka, psi.
 const std::vector<ParamSpec>& param_table(Lobe lobe);
 const ParamSpec* find_param(Lobe lobe, std::string_view name);  // nullptr if unknown
 
-std::string_view lobe_name(Lobe lobe);  // "takagi" or "ohira"
+std::string_view lobe_name(Lobe lobe);       // "takagi" or "ohira"
 Lobe lobe_from_name(std::string_view name);  // throws Error naming the accepted names
 
 // One model: lobe, channel count, shape and per-channel coefficients. psi in radians.

@@ -26,8 +26,8 @@ struct TakagiGradient {
 
 // Components of H in the facet-ellipsoid frame (u, v, w) for M = (cos psi, sin psi, 0).
 template <typename T>
-void takagi_frame_components(const Vec3<T>& h, const T& cos_psi, const T& sin_psi, T* hu,
-                             T* hv, T* hw) {
+void takagi_frame_components(const Vec3<T>& h, const T& cos_psi, const T& sin_psi, T* hu, T* hv,
+                             T* hw) {
   *hu = h.x() * cos_psi + h.y() * sin_psi;
   *hv = -h.x() * sin_psi + h.y() * cos_psi;
   *hw = h.z();

@@ -8,9 +8,7 @@
 
 namespace anisofit {
 
-inline double intensity_from_brdf(double brdf, double cos_theta_i) {
-  return brdf * cos_theta_i;
-}
+inline double intensity_from_brdf(double brdf, double cos_theta_i) { return brdf * cos_theta_i; }
 
 inline double brdf_from_intensity(double intensity, double cos_theta_i) {
   return intensity / cos_theta_i;

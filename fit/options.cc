@@ -3,8 +3,8 @@
 #include <charconv>
 #include <cmath>
 
-#include "brdf/error.h"
 #include "brdf/params.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {
@@ -57,9 +57,14 @@ LossSpec parse_loss(const std::string& text) {
 std::string loss_name(const LossSpec& loss) {
   char buf[64];
   switch (loss.kind) {
-    case LossSpec::Kind::kNone: return "none";
-    case LossSpec::Kind::kHuber: std::snprintf(buf, sizeof buf, "huber:%g", loss.scale); return buf;
-    case LossSpec::Kind::kCauchy: std::snprintf(buf, sizeof buf, "cauchy:%g", loss.scale); return buf;
+    case LossSpec::Kind::kNone:
+      return "none";
+    case LossSpec::Kind::kHuber:
+      std::snprintf(buf, sizeof buf, "huber:%g", loss.scale);
+      return buf;
+    case LossSpec::Kind::kCauchy:
+      std::snprintf(buf, sizeof buf, "cauchy:%g", loss.scale);
+      return buf;
   }
   return "none";
 }
@@ -70,7 +75,8 @@ Gauge parse_gauge(const std::string& text, FamilyMember model) {
       "the lobe is homogeneous of degree 1 in its semi-axes, so scaling (" +
       std::string(model == FamilyMember::kOhira ? "p, q, r" : "a, b, c") +
       ") by s and ks by 1/s gives identical intensities: the data cannot determine both " + scale +
-      " and ks, and exactly one of them must be held (e.g. --gauge " + scale + "=1 or --gauge ks=1)";
+      " and ks, and exactly one of them must be held (e.g. --gauge " + scale +
+      "=1 or --gauge ks=1)";
   if (text == "none" || text == "all" || text == "free") {
     throw Error("--gauge " + text + " refused: " + why);
   }
@@ -86,8 +92,8 @@ Gauge parse_gauge(const std::string& text, FamilyMember model) {
   } else if (name == "ks") {
     g.kind = Gauge::Kind::kSpecular;
   } else {
-    throw Error("--gauge: can hold " + scale + " or ks for model " + std::string(member_name(model)) +
-                ", not '" + name + "'");
+    throw Error("--gauge: can hold " + scale + " or ks for model " +
+                std::string(member_name(model)) + ", not '" + name + "'");
   }
   if (model == FamilyMember::kLambert && g.kind == Gauge::Kind::kSpecular) {
     throw Error("--gauge ks=... makes no sense for lambert, which has no specular term");
@@ -118,9 +124,11 @@ void apply_free(const std::string& name, FamilyMember model, FitOptions* options
                 "The lobe is homogeneous of degree 1 in its semi-axes, so scaling the semi-axes "
                 "by s and ks by 1/s leaves every intensity unchanged; the Jacobian has the null "
                 "vector (semi-axes, -ks) and the parameters would wander. Hold one with "
-                "--gauge " + scale + "=V or --gauge ks=V.");
+                "--gauge " +
+                scale + "=V or --gauge ks=V.");
   } else {
-    throw Error("--free: '" + name + "' cannot be freed (expected psi or ka; the other "
+    throw Error("--free: '" + name +
+                "' cannot be freed (expected psi or ka; the other "
                 "parameters of the model are always free)");
   }
 }
@@ -142,7 +150,8 @@ void apply_init(const std::string& assignment, FamilyMember model, FitOptions* o
     const std::string item = rest.substr(0, comma);
     double v = 0.0;
     auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
-    if (ec != std::errc() || ptr != item.data() + item.size() || item.empty() || !std::isfinite(v)) {
+    if (ec != std::errc() || ptr != item.data() + item.size() || item.empty() ||
+        !std::isfinite(v)) {
       throw Error("--init " + name + ": '" + item + "' is not a finite number");
     }
     values.push_back(v);

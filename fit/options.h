@@ -36,8 +36,8 @@ struct FitOptions {
   Gauge gauge;
   ResidualSpace residual = ResidualSpace::kLinear;
   LossSpec loss;
-  int starts = 4;          // grid starts polished by Ceres
-  int threads = 0;         // 0: all hardware threads
+  int starts = 4;            // grid starts polished by Ceres
+  int threads = 0;           // 0: all hardware threads
   bool paper_domain = true;  // 0 < a <= b <= c; p, q <= r
   int max_iterations = 200;
   // User initial values, by docs/models.md name (psi in degrees); per-channel ones 1 or 3 values.

@@ -7,8 +7,8 @@
 #include <limits>
 #include <thread>
 
-#include "brdf/error.h"
 #include "brdf/params.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {
@@ -68,27 +68,37 @@ Parametrization::Parametrization(FamilyMember m, int ch, const FitOptions& optio
     if (c == 0 && gauge.kind == Gauge::Kind::kSpecular) continue;
     i_ks[c] = add("ks" + (channels > 1 ? suffix[c] : ""), 0.0, kInf);
   }
-  for (int c = 0; c < channels; ++c) i_kd[c] = add("kd" + (channels > 1 ? suffix[c] : ""), 0.0, kInf);
+  for (int c = 0; c < channels; ++c)
+    i_kd[c] = add("kd" + (channels > 1 ? suffix[c] : ""), 0.0, kInf);
   if (options.free_ka) {
-    for (int c = 0; c < channels; ++c) i_ka[c] = add("ka" + (channels > 1 ? suffix[c] : ""), -kInf, kInf);
+    for (int c = 0; c < channels; ++c)
+      i_ka[c] = add("ka" + (channels > 1 ? suffix[c] : ""), -kInf, kInf);
   }
 }
 
 void Parametrization::to_full(const double* y, double* x) const {
   const double scale = i_scale >= 0 ? y[i_scale] : gauge.value;
   switch (mode) {
-    case ShapeMode::kNone: x[0] = x[1] = x[2] = 1.0; break;
-    case ShapeMode::kIso: x[0] = x[1] = scale * y[i_r1], x[2] = scale; break;
+    case ShapeMode::kNone:
+      x[0] = x[1] = x[2] = 1.0;
+      break;
+    case ShapeMode::kIso:
+      x[0] = x[1] = scale * y[i_r1], x[2] = scale;
+      break;
     case ShapeMode::kOrdered:
       x[1] = scale * y[i_r1], x[0] = scale * y[i_r1] * y[i_r2], x[2] = scale;
       break;
-    case ShapeMode::kRatios: x[0] = scale * y[i_r1], x[1] = scale * y[i_r2], x[2] = scale; break;
+    case ShapeMode::kRatios:
+      x[0] = scale * y[i_r1], x[1] = scale * y[i_r2], x[2] = scale;
+      break;
   }
   x[kIndexPsi] = i_psi >= 0 ? y[i_psi] : fixed_psi;
   for (int c = 0; c < channels; ++c) {
     double ks = 0.0;
-    if (i_ks[c] >= 0) ks = y[i_ks[c]];
-    else if (mode != ShapeMode::kNone) ks = gauge.value;  // held by the ks gauge
+    if (i_ks[c] >= 0)
+      ks = y[i_ks[c]];
+    else if (mode != ShapeMode::kNone)
+      ks = gauge.value;  // held by the ks gauge
     x[index_ks(channels, c)] = ks;
     x[index_kd(channels, c)] = y[i_kd[c]];
     x[index_ka(channels, c)] = i_ka[c] >= 0 ? y[i_ka[c]] : 0.0;
@@ -100,7 +110,8 @@ void Parametrization::shape_jacobian(const double* y, double* g) const {
   std::fill(g, g + 4 * k, 0.0);
   const double scale = i_scale >= 0 ? y[i_scale] : gauge.value;
   switch (mode) {
-    case ShapeMode::kNone: break;
+    case ShapeMode::kNone:
+      break;
     case ShapeMode::kIso:
       g[0 * k + i_r1] = scale, g[1 * k + i_r1] = scale;
       if (i_scale >= 0) g[0 * k + i_scale] = g[1 * k + i_scale] = y[i_r1], g[2 * k + i_scale] = 1.0;
@@ -144,10 +155,17 @@ std::vector<double> Parametrization::from_full(const double* x) const {
   std::vector<double> y(n(), 0.0);
   const double scale = i_scale >= 0 ? x[2] : gauge.value;
   switch (mode) {
-    case ShapeMode::kNone: break;
-    case ShapeMode::kIso: y[i_r1] = 0.5 * (x[0] + x[1]) / scale; break;
-    case ShapeMode::kOrdered: y[i_r1] = x[1] / scale, y[i_r2] = x[0] / x[1]; break;
-    case ShapeMode::kRatios: y[i_r1] = x[0] / scale, y[i_r2] = x[1] / scale; break;
+    case ShapeMode::kNone:
+      break;
+    case ShapeMode::kIso:
+      y[i_r1] = 0.5 * (x[0] + x[1]) / scale;
+      break;
+    case ShapeMode::kOrdered:
+      y[i_r1] = x[1] / scale, y[i_r2] = x[0] / x[1];
+      break;
+    case ShapeMode::kRatios:
+      y[i_r1] = x[0] / scale, y[i_r2] = x[1] / scale;
+      break;
   }
   if (i_scale >= 0) y[i_scale] = x[2];
   if (i_psi >= 0) y[i_psi] = x[kIndexPsi];
@@ -265,8 +283,8 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
       }
       if (with_jacobian) {
         for (int j = 0; j < k; ++j) {
-          dlobe[j] = shape_grad[0] * g[j] + shape_grad[1] * g[k + j] + shape_grad[2] * g[2 * k + j] +
-                     shape_grad[3] * g[3 * k + j];
+          dlobe[j] = shape_grad[0] * g[j] + shape_grad[1] * g[k + j] +
+                     shape_grad[2] * g[2 * k + j] + shape_grad[3] * g[3 * k + j];
         }
       }
     }

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "brdf/family.h"
-#include "fit/dataset.h"
-#include "fit/options.h"
 #include "brdf/params.h"
+#include "fit/options.h"
+#include "samples/dataset.h"
 
 namespace ceres {
 class LossFunction;

@@ -8,7 +8,7 @@
 
 #include "brdf/family.h"
 #include "brdf/params.h"
-#include "fit/regions.h"
+#include "samples/regions.h"
 
 namespace anisofit {
 
@@ -26,17 +26,17 @@ struct RegionError {
 
 struct FitResult {
   FamilyMember model = FamilyMember::kTakagi;
-  std::string gauge;           // e.g. "c=1"
-  std::string residual;        // "linear" or "log"
-  std::string loss;            // "none", "huber:0.1", ...
-  ModelParams params;          // the fitted model (canonical form), psi in radians
+  std::string gauge;                   // e.g. "c=1"
+  std::string residual;                // "linear" or "log"
+  std::string loss;                    // "none", "huber:0.1", ...
+  ModelParams params;                  // the fitted model (canonical form), psi in radians
   std::vector<NamedValue> values;      // every parameter of the member (psi in degrees)
   std::vector<NamedValue> stderrs;     // free parameters only
   std::vector<NamedValue> invariants;  // a/c, b/c, ks*c (p/r, q/r, ks*r)
   std::vector<NamedValue> invariant_stderrs;
   std::vector<std::string> free_names;           // rows/columns of `correlation`
   std::vector<std::vector<double>> correlation;  // NaN where undefined
-  std::string covariance_kind;  // what the standard errors assume, in words
+  std::string covariance_kind;                   // what the standard errors assume, in words
   bool rank_deficient = false;
 
   double rmse = 0.0;  // intensity units, unweighted, whatever space was fitted
@@ -46,9 +46,9 @@ struct FitResult {
   std::size_t n_samples = 0;    // rows of the dataset
   std::size_t n_residuals = 0;  // residuals used (channels x samples with theta_i < 90)
   int n_free = 0;
-  int iterations = 0;           // Ceres iterations of the polish that won
+  int iterations = 0;  // Ceres iterations of the polish that won
   int starts_tried = 0;
-  double seconds = 0.0;         // wall time from loaded dataset to result
+  double seconds = 0.0;  // wall time from loaded dataset to result
   bool converged = false;
   std::string termination;
   std::vector<std::string> active_bounds;

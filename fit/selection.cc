@@ -8,7 +8,7 @@
 #include <numeric>
 #include <random>
 
-#include "brdf/error.h"
+#include "core/error.h"
 #include "fit/problem.h"
 #include "fit/solver.h"
 
@@ -106,8 +106,7 @@ void estimate_noise(const Dataset& data, const Predictions& pred, double* s0, do
   *s0 = std::sqrt(a), *s1 = std::sqrt(b);
 }
 
-Dataset with_estimated_sigma(const Dataset& data, const Predictions& pred, double s0,
-                             double s1) {
+Dataset with_estimated_sigma(const Dataset& data, const Predictions& pred, double s0, double s1) {
   Dataset out = data;
   out.has_sigma = true;
   for (int c = 0; c < data.channels; ++c) {
@@ -149,9 +148,9 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     weighted = with_estimated_sigma(data, pred, sel.noise_floor, sel.noise_relative);
     fitted = &weighted;
     sel.noise_model = "the file gives no sigma: estimated from the residuals of " +
-                      std::string(member_name(flexible.model)) +
-                      " (psi free) as sigma_I = sqrt(" + num(sel.noise_floor) + "^2 + (" +
-                      num(sel.noise_relative) + " I)^2), and used as weights by every model";
+                      std::string(member_name(flexible.model)) + " (psi free) as sigma_I = sqrt(" +
+                      num(sel.noise_floor) + "^2 + (" + num(sel.noise_relative) +
+                      " I)^2), and used as weights by every model";
   }
   for (FamilyMember m : members) {
     for (bool psi : {false, true}) {
@@ -180,11 +179,12 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       sel.candidates.push_back(std::move(c));
     }
   }
-  std::stable_sort(sel.candidates.begin(), sel.candidates.end(),
-                   [](const Candidate& a, const Candidate& b) { return a.fit.n_free < b.fit.n_free; });
-  const std::vector<int> fold =
-      options.folds >= 2 ? fold_of_samples(data.size(), options.folds, options.seed)
-                         : std::vector<int>();
+  std::stable_sort(
+      sel.candidates.begin(), sel.candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.fit.n_free < b.fit.n_free; });
+  const std::vector<int> fold = options.folds >= 2
+                                    ? fold_of_samples(data.size(), options.folds, options.seed)
+                                    : std::vector<int>();
   double best_bic = std::numeric_limits<double>::infinity();
   for (Candidate& c : sel.candidates) {
     if (options.folds >= 2) {
@@ -238,15 +238,21 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
   } else if (m == FamilyMember::kTakagiIso) {
     reason = "the isotropic model suffices: a lobe is supported but not its anisotropy";
   } else {
-    reason = std::string(m == FamilyMember::kTakagi ? "anisotropy supported, as microfacet "
-                                                      "ellipsoid (takagi)"
-                                                    : "anisotropy supported, as intensity "
-                                                      "ellipsoid around the mirror direction (ohira)") +
-             (s.options.free_psi ? " with the scratch angle psi free" : "");
+    reason =
+        std::string(m == FamilyMember::kTakagi ? "anisotropy supported, as microfacet "
+                                                 "ellipsoid (takagi)"
+                                               : "anisotropy supported, as intensity "
+                                                 "ellipsoid around the mirror direction (ohira)") +
+        (s.options.free_psi ? " with the scratch angle psi free" : "");
   }
   std::vector<std::string> parts;
   if (simpler) parts.push_back(versus(*simpler));
-  if (richer) parts.push_back(versus(*richer) + (richer->fit.bic - s.fit.bic <= kBicIndifference && richer->fit.bic < s.fit.bic ? " (within " + num(kBicIndifference, "%.0f") + ": not positive evidence for the extra parameters)" : ""));
+  if (richer)
+    parts.push_back(versus(*richer) +
+                    (richer->fit.bic - s.fit.bic <= kBicIndifference && richer->fit.bic < s.fit.bic
+                         ? " (within " + num(kBicIndifference, "%.0f") +
+                               ": not positive evidence for the extra parameters)"
+                         : ""));
   if (rival) parts.push_back(versus(*rival));
   if (!parts.empty()) {
     reason += " (";

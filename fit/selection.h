@@ -22,17 +22,17 @@
 #include <string>
 #include <vector>
 
-#include "fit/dataset.h"
 #include "fit/options.h"
 #include "fit/result.h"
+#include "samples/dataset.h"
 
 namespace anisofit {
 
 inline constexpr double kBicIndifference = 2.0;
 
 struct CompareOptions {
-  int folds = 5;            // 0: no held-out error
-  std::uint64_t seed = 1;   // fold assignment
+  int folds = 5;           // 0: no held-out error
+  std::uint64_t seed = 1;  // fold assignment
   ResidualSpace residual = ResidualSpace::kLinear;
   LossSpec loss;
   int threads = 0;
@@ -45,9 +45,9 @@ struct Candidate {
   std::string label;  // "takagi", "takagi (psi free)", ...
   FitOptions options;
   FitResult fit;
-  double heldout_rmse = 0.0;     // intensity units, NaN without folds
-  double heldout_stderr = 0.0;   // standard error of the mean over folds
-  double delta_bic = 0.0;        // BIC - lowest BIC
+  double heldout_rmse = 0.0;    // intensity units, NaN without folds
+  double heldout_stderr = 0.0;  // standard error of the mean over folds
+  double delta_bic = 0.0;       // BIC - lowest BIC
 };
 
 struct Selection {

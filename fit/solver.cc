@@ -11,8 +11,8 @@
 #include <sstream>
 #include <thread>
 
-#include "brdf/error.h"
 #include "brdf/params.h"
+#include "core/error.h"
 #include "fit/batch_cost.h"
 #include "fit/problem.h"
 
@@ -28,7 +28,6 @@ std::string fmt(double v, int precision = 4) {
   os << v;
   return os.str();
 }
-
 
 // A residual block whose Jacobian R satisfies R^T R = N for a given normal matrix N (the
 // residuals themselves are 0: only the Jacobian matters to ceres::Covariance).
@@ -200,7 +199,9 @@ std::vector<GridShape> grid_shapes(FamilyMember m, bool free_psi, double fixed_p
   }
   std::vector<GridShape> out;
   switch (m) {
-    case FamilyMember::kLambert: out.push_back({1, 1, 0}); break;
+    case FamilyMember::kLambert:
+      out.push_back({1, 1, 0});
+      break;
     case FamilyMember::kTakagiIso:
       for (int i = 0; i < 12; ++i) {
         const double r = 0.01 * std::pow(100.0, i / 11.0);
@@ -210,7 +211,8 @@ std::vector<GridShape> grid_shapes(FamilyMember m, bool free_psi, double fixed_p
     case FamilyMember::kTakagi:
       for (double psi : psis) {
         for (std::size_t i = 0; i < ratios.size(); ++i) {
-          for (std::size_t j = i; j < ratios.size(); ++j) out.push_back({ratios[i], ratios[j], psi});
+          for (std::size_t j = i; j < ratios.size(); ++j)
+            out.push_back({ratios[i], ratios[j], psi});
         }
       }
       break;
@@ -325,9 +327,11 @@ std::vector<double> user_start(const Dataset& data, const ResidualData& rd,
   mp.channels = data.channels;
   if (p.gauge.kind == Gauge::Kind::kShapeScale) mp.s3 = p.gauge.value;
   for (const auto& [name, values] : options.init) {
-    for (int c = 0; c < kMaxChannels; ++c) mp.set(name, c, values.size() == 1 ? values[0] : values[c]);
+    for (int c = 0; c < kMaxChannels; ++c)
+      mp.set(name, c, values.size() == 1 ? values[0] : values[c]);
   }
-  if (p.gauge.kind == Gauge::Kind::kShapeScale && options.init.count(p.lobe == Lobe::kOhira ? "r" : "c")) {
+  if (p.gauge.kind == Gauge::Kind::kShapeScale &&
+      options.init.count(p.lobe == Lobe::kOhira ? "r" : "c")) {
     throw Error("--init " + std::string(p.lobe == Lobe::kOhira ? "r" : "c") +
                 " conflicts with the gauge, which holds it at " + fmt(p.gauge.value));
   }
@@ -339,8 +343,8 @@ std::vector<double> user_start(const Dataset& data, const ResidualData& rd,
     scoring_arrays(rd, &t, &w);
     const std::vector<double> lobe = has_lobe ? lobe_at(data, p.lobe, mp.s1, mp.s2, mp.s3, mp.psi)
                                               : std::vector<double>(data.size());
-    const LinearSolution lin = solve_linear(lobe, data.lz, t, w, data.channels, has_lobe,
-                                            options.free_ka);
+    const LinearSolution lin =
+        solve_linear(lobe, data.lz, t, w, data.channels, has_lobe, options.free_ka);
     for (int c = 0; c < data.channels; ++c) {
       if (!options.init.count("ks")) mp.ks[c] = lin.ks[c];
       if (!options.init.count("kd")) mp.kd[c] = lin.kd[c];
@@ -354,9 +358,12 @@ std::vector<double> user_start(const Dataset& data, const ResidualData& rd,
 
 std::unique_ptr<ceres::LossFunction> make_loss(const LossSpec& spec) {
   switch (spec.kind) {
-    case LossSpec::Kind::kNone: return nullptr;
-    case LossSpec::Kind::kHuber: return std::make_unique<ceres::HuberLoss>(spec.scale);
-    case LossSpec::Kind::kCauchy: return std::make_unique<ceres::CauchyLoss>(spec.scale);
+    case LossSpec::Kind::kNone:
+      return nullptr;
+    case LossSpec::Kind::kHuber:
+      return std::make_unique<ceres::HuberLoss>(spec.scale);
+    case LossSpec::Kind::kCauchy:
+      return std::make_unique<ceres::CauchyLoss>(spec.scale);
   }
   return nullptr;
 }
@@ -382,7 +389,8 @@ std::vector<NamedIndex> named_indices(const Parametrization& p, const FitOptions
   };
   if (p.mode != ShapeMode::kNone) {
     out.push_back({ohira ? "p" : "a", {kIndexS1}, 1.0, true});
-    if (p.model != FamilyMember::kTakagiIso) out.push_back({ohira ? "q" : "b", {kIndexS2}, 1.0, true});
+    if (p.model != FamilyMember::kTakagiIso)
+      out.push_back({ohira ? "q" : "b", {kIndexS2}, 1.0, true});
     out.push_back({ohira ? "r" : "c", {kIndexS3}, 1.0, specular_gauge});
     out.push_back({"ks", per_channel(index_ks), 1.0, true});
   }
@@ -399,7 +407,8 @@ std::vector<NamedIndex> named_indices(const Parametrization& p, const FitOptions
 FitResult fit(const Dataset& data, const FitOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (data.empty()) throw Error("cannot fit " + data.source + ": the dataset has no samples");
-  if (data.channels != 1 && data.channels != 3) throw Error("the dataset must have 1 or 3 channels");
+  if (data.channels != 1 && data.channels != 3)
+    throw Error("the dataset must have 1 or 3 channels");
   if (options.starts < 1) throw Error("--starts must be at least 1");
   FitResult result;
   result.model = options.model;
@@ -410,15 +419,16 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
 
   const std::unique_ptr<ceres::LossFunction> loss = make_loss(options.loss);
   std::size_t excluded = 0;
-  const ResidualData rd = make_residual_data(data, options.model, options.residual, loss.get(),
-                                             &excluded);
+  const ResidualData rd =
+      make_residual_data(data, options.model, options.residual, loss.get(), &excluded);
   if (excluded > 0) {
     result.warnings.push_back(std::to_string(excluded) +
                               " samples at theta_i = 90 deg carry no intensity (I = f cos "
                               "theta_i = 0) and were left out of the fit");
   }
   double fixed_psi = 0.0;
-  if (auto it = options.init.find("psi"); it != options.init.end()) fixed_psi = it->second[0] * kDegToRad;
+  if (auto it = options.init.find("psi"); it != options.init.end())
+    fixed_psi = it->second[0] * kDegToRad;
   const Parametrization p(options.model, data.channels, options, fixed_psi);
   const int k = p.n();
   if (rd.n_used <= static_cast<std::size_t>(k)) {
@@ -440,8 +450,8 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
   std::vector<double> best_y;
   if (data.size() > 2 * kPolishSubsample) {
     const Dataset sub = data.subset(subsample_indices(data.size(), kPolishSubsample));
-    const ResidualData rd_sub = make_residual_data(sub, options.model, options.residual,
-                                                   loss.get(), nullptr);
+    const ResidualData rd_sub =
+        make_residual_data(sub, options.model, options.residual, loss.get(), nullptr);
     double best = std::numeric_limits<double>::infinity();
     for (const Start& s : starts) {
       const Polish pol = polish(rd_sub, p, s.y, options);
@@ -502,7 +512,8 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
       covariance.GetCovarianceBlock(yc.data(), yc.data(), c.data());
       cov_y = c;
     } else {
-      result.warnings.push_back("the covariance could not be computed; standard errors are unknown");
+      result.warnings.push_back(
+          "the covariance could not be computed; standard errors are unknown");
     }
   }
   // Rank: eigenvalues of J^T J in correlation scaling (unit-free).
@@ -582,7 +593,8 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
       if (std::isnan(cov_x(idx, idx))) err.values.back() = std::numeric_limits<double>::quiet_NaN();
       if (!held) {
         free_rows.push_back(idx);
-        result.free_names.push_back(ni.full.size() > 1 ? ni.name + "[" + std::to_string(c) + "]" : ni.name);
+        result.free_names.push_back(ni.full.size() > 1 ? ni.name + "[" + std::to_string(c) + "]"
+                                                       : ni.name);
       }
     }
     result.values.push_back(value);
@@ -603,9 +615,11 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
     auto invariant = [&](const std::string& name, const std::vector<Eigen::VectorXd>& grads,
                          const std::vector<double>& values) {
       NamedValue v{name, values}, e{name, {}};
-      for (const Eigen::VectorXd& g : grads) e.values.push_back(std::sqrt(std::max(g.dot(cov_x * g), 0.0)));
+      for (const Eigen::VectorXd& g : grads)
+        e.values.push_back(std::sqrt(std::max(g.dot(cov_x * g), 0.0)));
       for (std::size_t c = 0; c < grads.size(); ++c) {
-        if (std::isnan(grads[c].dot(cov_x * grads[c]))) e.values[c] = std::numeric_limits<double>::quiet_NaN();
+        if (std::isnan(grads[c].dot(cov_x * grads[c])))
+          e.values[c] = std::numeric_limits<double>::quiet_NaN();
       }
       result.invariants.push_back(v);
       result.invariant_stderrs.push_back(e);
@@ -686,15 +700,16 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
     std::string why;
     if (side == "upper" && (p.names[j] == "b/c" || p.names[j] == "a/c" || p.names[j] == "a/b" ||
                             p.names[j] == "p/r" || p.names[j] == "q/r")) {
-      why = " (the paper's domain " + std::string(p.model == FamilyMember::kOhira ? "p, q < r" : "a <= b <= c") +
+      why = " (the paper's domain " +
+            std::string(p.model == FamilyMember::kOhira ? "p, q < r" : "a <= b <= c") +
             "; the data would like to leave it)";
     } else if (side == "lower" && (p.names[j].rfind("ks", 0) == 0)) {
       why = " (no specular term: the lobe shape is then undetermined)";
     } else if (side == "lower" && (p.names[j].rfind("kd", 0) == 0)) {
       why = " (no diffuse term)";
     }
-    result.warnings.push_back("bound active at the solution: " + p.names[j] + " = " +
-                              fmt(bound) + why);
+    result.warnings.push_back("bound active at the solution: " + p.names[j] + " = " + fmt(bound) +
+                              why);
   }
   if (member_has_lobe(options.model)) {
     // The samples that carry the lobe's shape are those on its shoulder, between 20 % and

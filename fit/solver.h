@@ -16,9 +16,9 @@
 // the data.
 #pragma once
 
-#include "fit/dataset.h"
 #include "fit/options.h"
 #include "fit/result.h"
+#include "samples/dataset.h"
 
 namespace anisofit {
 

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <system_error>
 
-#include "brdf/error.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {
@@ -63,8 +63,8 @@ void ensure_directory(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
   if (ec || !std::filesystem::is_directory(path)) {
-    throw Error("cannot create directory '" + path + "': " +
-                (ec ? ec.message() : std::string("not a directory")));
+    throw Error("cannot create directory '" + path +
+                "': " + (ec ? ec.message() : std::string("not a directory")));
   }
 }
 

@@ -14,9 +14,9 @@
 #include <string_view>
 #include <system_error>
 
-#include "brdf/error.h"
 #include "brdf/frame.h"
 #include "brdf/units.h"
+#include "core/error.h"
 #include "io/atomic_file.h"
 
 namespace anisofit {
@@ -167,12 +167,12 @@ constexpr std::array<const char*, 4> kAngleNames{"theta_i", "phi_i", "theta_o", 
 constexpr std::array<const char*, 3> kChannelSuffix{"_r", "_g", "_b"};
 
 struct Layout {
-  std::vector<Role> roles;                 // per cell
-  std::vector<std::string> names;          // per cell, trimmed
-  std::array<int, kValueRoles> column{};   // cell index of each role, -1 when absent
-  int channels = 0;                        // 0 when there is no BRDF column
+  std::vector<Role> roles;                // per cell
+  std::vector<std::string> names;         // per cell, trimmed
+  std::array<int, kValueRoles> column{};  // cell index of each role, -1 when absent
+  int channels = 0;                       // 0 when there is no BRDF column
   bool has_sigma = false;
-  std::vector<std::size_t> cell_start;     // byte column (from 0) of each header cell
+  std::vector<std::size_t> cell_start;  // byte column (from 0) of each header cell
 };
 
 // What a header name means. One-channel names map onto the channel-0 role; rgb tells
@@ -211,7 +211,7 @@ Layout parse_header(std::string_view line, const std::string& path, std::size_t 
   Layout layout;
   layout.column.fill(-1);
   std::array<bool, 2> single{false, false};  // brdf, sigma given as one channel
-  std::array<int, 2> rgb_count{0, 0};         // how many of _r, _g, _b given
+  std::array<int, 2> rgb_count{0, 0};        // how many of _r, _g, _b given
   std::size_t pos = 0;
   for (int cell = 0;; ++cell) {
     const std::size_t comma = line.find(',', pos);
@@ -254,8 +254,8 @@ Layout parse_header(std::string_view line, const std::string& path, std::size_t 
         if ((m.rgb && single[family]) || (!m.rgb && rgb_count[family] > 0)) {
           fail(path, line_no, col,
                "column '" + std::string(name) + "' mixes one-channel and RGB " + base +
-                   " columns: give '" + base + "' or '" + base + "_r', '" + base + "_g', '" +
-                   base + "_b'");
+                   " columns: give '" + base + "' or '" + base + "_r', '" + base + "_g', '" + base +
+                   "_b'");
         }
         if (m.rgb) {
           ++rgb_count[family];
@@ -302,8 +302,7 @@ Layout parse_header(std::string_view line, const std::string& path, std::size_t 
            "a sigma column without brdf values");
     }
   } else if (sigma_channels > 0 && sigma_channels != layout.channels) {
-    fail(path, line_no,
-         static_cast<std::size_t>(layout.cell_start[layout.column[kSigma0]]) + 1,
+    fail(path, line_no, static_cast<std::size_t>(layout.cell_start[layout.column[kSigma0]]) + 1,
          layout.channels == 3
              ? "RGB brdf values need sigma_r, sigma_g and sigma_b, not a single sigma"
              : "one-channel brdf values need a single 'sigma' column, not sigma_r/g/b");
@@ -335,8 +334,7 @@ struct RowContext {
 
 [[noreturn]] void fail_cell(const RowContext& ctx, std::size_t col, int cell,
                             const std::string& message) {
-  fail(*ctx.path, ctx.line_no, col,
-       "column '" + ctx.layout->names[cell] + "': " + message);
+  fail(*ctx.path, ctx.line_no, col, "column '" + ctx.layout->names[cell] + "': " + message);
 }
 
 // Parses one data row: values[role] for every role present. Throws with the location.
@@ -390,8 +388,7 @@ void parse_row(std::string_view line, bool ended_by_newline, const RowContext& c
                   std::string(b, e) + " is outside [0, 90] degrees");
       }
       if (role >= kSigma0 && !(v > 0.0)) {
-        fail_cell(ctx, col, static_cast<int>(cell),
-                  "sigma must be > 0, got " + std::string(b, e));
+        fail_cell(ctx, col, static_cast<int>(cell), "sigma must be > 0, got " + std::string(b, e));
       }
       values[role] = v;
     }
@@ -495,8 +492,8 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
     for (int ch = 0; ch < layout.channels; ++ch) {
       if (values[kBrdf0 + ch] < 0.0) ++rep.negative_values;
     }
-    data.add_sample(values[kThetaI], values[kPhiI], values[kThetaO], values[kPhiO],
-                    &values[kBrdf0], layout.has_sigma ? &values[kSigma0] : nullptr);
+    data.add_sample(values[kThetaI], values[kPhiI], values[kThetaO], values[kPhiO], &values[kBrdf0],
+                    layout.has_sigma ? &values[kSigma0] : nullptr);
     if (data.size() == kRowsBeforeReserve && src.file_size() > src.bytes_consumed()) {
       // Reserve for the rest of the file from the mean row length so far, so a large
       // file does not pay for repeated growth (and its transient double memory).
@@ -505,9 +502,8 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
       const double rest = static_cast<double>(src.file_size() - src.bytes_consumed());
       const auto expected = static_cast<std::size_t>(rest / row_bytes * 1.02) + 64;
       data.reserve(data.size() + expected);
-      for (auto* v : {&data.theta_i, &data.phi_i, &data.theta_o, &data.phi_o, &data.lx,
-                      &data.ly, &data.lz, &data.vx, &data.vy, &data.vz, &data.hx, &data.hy,
-                      &data.hz}) {
+      for (auto* v : {&data.theta_i, &data.phi_i, &data.theta_o, &data.phi_o, &data.lx, &data.ly,
+                      &data.lz, &data.vx, &data.vy, &data.vz, &data.hx, &data.hy, &data.hz}) {
         advise_huge_pages(*v);
       }
       for (int ch = 0; ch < data.channels; ++ch) {
@@ -548,8 +544,8 @@ void write_samples_csv(const std::string& path, const Dataset& data,
       throw Error(where + "sample " + std::to_string(i) + " has " + what + " = " + text +
                   ", which a sample file cannot hold");
     };
-    for (auto [v, name] : {std::pair{data.theta_i[i], "theta_i"},
-                           std::pair{data.theta_o[i], "theta_o"}}) {
+    for (auto [v, name] :
+         {std::pair{data.theta_i[i], "theta_i"}, std::pair{data.theta_o[i], "theta_o"}}) {
       if (!(v >= 0.0 && v <= 90.0)) bad(name, v);
     }
     if (!std::isfinite(data.phi_i[i])) bad("phi_i", data.phi_i[i]);

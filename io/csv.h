@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "brdf/params.h"
-#include "fit/dataset.h"
+#include "samples/dataset.h"
 
 namespace anisofit {
 
@@ -54,8 +54,8 @@ void write_samples_csv(const std::string& path, const Dataset& data,
 
 struct CsvAnnotateReport {
   std::size_t data_rows = 0;
-  std::size_t negative_values = 0;       // negative measured BRDF cells, when present
-  std::size_t undefined_brdf_rows = 0;   // rows at theta_i = 90: brdf_model left empty
+  std::size_t negative_values = 0;      // negative measured BRDF cells, when present
+  std::size_t undefined_brdf_rows = 0;  // rows at theta_i = 90: brdf_model left empty
   std::vector<std::string> warnings;
 };
 

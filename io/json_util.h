@@ -6,20 +6,18 @@
 #pragma once
 
 #include <array>
+#include <nlohmann/json.hpp>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "brdf/params.h"
-#include "fit/synthetic.h"
+#include "samples/synthetic.h"
 
 namespace anisofit {
 
 using Json = nlohmann::ordered_json;
 
 // A per-channel value: a number for one channel, an array for RGB.
-inline Json channel_values_to_json(const std::array<double, kMaxChannels>& values,
-                                   int channels) {
+inline Json channel_values_to_json(const std::array<double, kMaxChannels>& values, int channels) {
   if (channels == 1) return values[0];
   Json array = Json::array();
   for (int ch = 0; ch < channels; ++ch) array.push_back(values[ch]);

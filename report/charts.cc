@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
-#include "brdf/error.h"
+#include "core/error.h"
 
 namespace anisofit::charts {
 namespace {

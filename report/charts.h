@@ -1,5 +1,5 @@
 // Charts of the comparison report, drawn with OpenCV into 8-bit BGR images (CV_8UC3) that
-// report/image_io.h write_png writes as they are.
+// render/image_io.h write_png writes as they are.
 //
 // A Plot is one panel: a frame with ticks and labelled axes (linear or log), shaded regions,
 // line and marker series, text labels in data coordinates, and a legend. A BarChart is grouped

@@ -18,18 +18,18 @@
 #include <sstream>
 #include <system_error>
 
-#include "brdf/error.h"
 #include "brdf/params.h"
 #include "brdf/units.h"
+#include "core/error.h"
 #include "fit/problem.h"
-#include "fit/regions.h"
 #include "io/atomic_file.h"
 #include "io/csv.h"
 #include "io/fit_json.h"
+#include "render/highlight.h"
+#include "render/image_io.h"
+#include "render/render.h"
 #include "report/charts.h"
-#include "report/highlight.h"
-#include "report/image_io.h"
-#include "report/render.h"
+#include "samples/regions.h"
 
 namespace anisofit {
 namespace {
@@ -976,7 +976,8 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
   // Models.
   h << "<h2 id=\"models\">The models</h2>\n";
   h << "<p>Every member of the family was fitted to the same data and weights. Standard errors: "
-    << esc(chosen.fit.covariance_kind) << ". Gauge of each fit in the parameter table "
+    << esc(chosen.fit.covariance_kind)
+    << ". Gauge of each fit in the parameter table "
        "(one of c, ks is held; the gauge-invariant quantities do not depend on it).</p>\n";
   h << "<table>\n<tr><th>model</th><th>free</th><th>RMSE</th><th>held-out RMSE</th><th>AIC</th>"
        "<th>BIC</th><th>&Delta;BIC</th><th>converged</th><th>seconds</th></tr>\n";

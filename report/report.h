@@ -35,8 +35,8 @@
 #include <string_view>
 #include <vector>
 
-#include "fit/dataset.h"
 #include "fit/selection.h"
+#include "samples/dataset.h"
 
 namespace anisofit {
 

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "brdf/error.h"
 #include "brdf/frame.h"
 #include "brdf/model.h"
 #include "brdf/params.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {

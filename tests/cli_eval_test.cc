@@ -49,9 +49,11 @@ class Cli : public ::testing::Test {
 
   // Runs the binary in dir_/work with the given arguments.
   CommandResult run(const std::vector<std::string>& args) {
-    std::string shell = "cd " + shell_quoted((dir_ / "work").string()) + " && " + shell_quoted(ANISOFIT_BINARY);
+    std::string shell =
+        "cd " + shell_quoted((dir_ / "work").string()) + " && " + shell_quoted(ANISOFIT_BINARY);
     for (const std::string& a : args) shell += " " + shell_quoted(a);
-    shell += " > " + shell_quoted((dir_ / "stdout").string()) + " 2> " + shell_quoted((dir_ / "stderr").string());
+    shell += " > " + shell_quoted((dir_ / "stdout").string()) + " 2> " +
+             shell_quoted((dir_ / "stderr").string());
     const int status = std::system(shell.c_str());
     CommandResult r;
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -87,8 +89,8 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
 
 // docs/models.md, model T, written out independently of brdf/: H = (L + V)/|L + V|,
 // (hu, hv, hw) = (H.M, H.(N x M), H.N), lobe = 2 (hw/c) / ((hu/a)^2 + (hv/b)^2 + (hw/c)^2).
-double takagi_lobe_by_hand(double ti, double pi, double to, double po, double a, double b,
-                           double c, double psi_deg) {
+double takagi_lobe_by_hand(double ti, double pi, double to, double po, double a, double b, double c,
+                           double psi_deg) {
   const double l[3] = {std::sin(ti * kDeg) * std::cos(pi * kDeg),
                        std::sin(ti * kDeg) * std::sin(pi * kDeg), std::cos(ti * kDeg)};
   const double v[3] = {std::sin(to * kDeg) * std::cos(po * kDeg),
@@ -119,10 +121,10 @@ TEST_F(Cli, EvalTakagiAtTheMirrorGeometry) {
 TEST_F(Cli, EvalTakagiOffPeakMatchesTheFormula) {
   const double lobe = takagi_lobe_by_hand(45, 0, 20, 150, 0.1, 0.3, 1.0, 30.0);
   const double expected = 0.5 * std::cos(45 * kDeg) + 2.0 * lobe;
-  const auto j = eval_json(concat({"--model", "takagi", "--param", "a=0.1", "--param", "b=0.3",
-                                   "--param", "c=1", "--param", "ks=2", "--param", "kd=0.5",
-                                   "--param", "psi=30"},
-                                  angles(45, 0, 20, 150)));
+  const auto j =
+      eval_json(concat({"--model", "takagi", "--param", "a=0.1", "--param", "b=0.3", "--param",
+                        "c=1", "--param", "ks=2", "--param", "kd=0.5", "--param", "psi=30"},
+                       angles(45, 0, 20, 150)));
   EXPECT_NEAR(j.at("lobe").get<double>(), lobe, 1e-12 * lobe);
   EXPECT_NEAR(j.at("intensity").get<double>(), expected, 1e-12 * expected);
   EXPECT_NEAR(j.at("brdf").get<double>(), expected / std::cos(45 * kDeg), 1e-12 * expected);
@@ -132,9 +134,9 @@ TEST_F(Cli, EvalTakagiOffPeakMatchesTheFormula) {
 // same-side geometry (80, 0, 80, 0) the eye is more than 90 degrees from W and the lobe is
 // exactly 0 (docs/models.md claim 2), leaving kd cos theta_i.
 TEST_F(Cli, EvalOhiraMirrorAndGrazing) {
-  const std::vector<std::string> model = {"--model", "ohira", "--param", "p=0.1", "--param",
-                                          "q=0.3", "--param", "r=1.5", "--param", "ks=0.5",
-                                          "--param", "kd=0.2"};
+  const std::vector<std::string> model = {"--model", "ohira",  "--param", "p=0.1",
+                                          "--param", "q=0.3",  "--param", "r=1.5",
+                                          "--param", "ks=0.5", "--param", "kd=0.2"};
   const auto mirror = eval_json(concat(model, angles(40, 20, 40, 200)));
   EXPECT_NEAR(mirror.at("lobe").get<double>(), 3.0, 1e-12);
   EXPECT_NEAR(mirror.at("intensity").get<double>(), 0.2 * std::cos(40 * kDeg) + 1.5, 1e-12);
@@ -166,14 +168,14 @@ TEST_F(Cli, EvalAtNinetyDegreesHasNoBrdf) {
   EXPECT_NE(j["warnings"][0].get<std::string>().find("theta_i = 90"), std::string::npos);
   const CommandResult text = run(args);
   EXPECT_EQ(text.exit_code, 0);
-  EXPECT_NE(text.out.find("brdf       undefined (theta_i = 90 deg"), std::string::npos)
-      << text.out;
+  EXPECT_NE(text.out.find("brdf       undefined (theta_i = 90 deg"), std::string::npos) << text.out;
 }
 
 // Text mode prints one readable line per quantity, and domain warnings go to stderr.
 TEST_F(Cli, EvalTextMode) {
-  const CommandResult r = run(concat({"eval", "--model", "takagi", "--param", "a=0.5", "--param", "b=0.2"},
-                           angles(30, 0, 30, 180)));
+  const CommandResult r =
+      run(concat({"eval", "--model", "takagi", "--param", "a=0.5", "--param", "b=0.2"},
+                 angles(30, 0, 30, 180)));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("intensity  "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("brdf       "), std::string::npos) << r.out;
@@ -198,8 +200,8 @@ TEST_F(Cli, EvalBadOptionsFail) {
   expect_failure(concat({"eval", "--model", "ohira", "--param", "a=1"}, point),
                  "unknown parameter 'a' for model ohira");
   expect_failure(concat({"eval", "--model", "phong"}, point), "unknown model 'phong'");
-  expect_failure({"eval", "--model", "takagi", "--theta-i", "95", "--phi-i", "0", "--theta-o",
-                  "30", "--phi-o", "0"},
+  expect_failure({"eval", "--model", "takagi", "--theta-i", "95", "--phi-i", "0", "--theta-o", "30",
+                  "--phi-o", "0"},
                  "--theta-i must be in [0, 90] degrees");
   expect_failure({"eval", "--model", "takagi", "--theta-i", "30"}, "--phi-i is required");
   expect_failure({"eval", "--model", "takagi", "--samples", "x.csv"}, "--samples needs --out");
@@ -215,8 +217,8 @@ TEST_F(Cli, EvalAnnotatesASampleFile) {
   std::ofstream(work() / "in.csv") << "theta_i,phi_i,theta_o,phi_o,brdf\n"
                                       "30,0,30,180,90\n"
                                       "45,0,20,150,-0.1\n";
-  const CommandResult r = run({"eval", "--model", "takagi", "--param", "a=1", "--param", "b=5", "--param",
-                     "c=40", "--samples", "in.csv", "--out", "out.csv"});
+  const CommandResult r = run({"eval", "--model", "takagi", "--param", "a=1", "--param", "b=5",
+                               "--param", "c=40", "--samples", "in.csv", "--out", "out.csv"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("1 negative BRDF values"), std::string::npos) << r.err;
   const std::string out = read_all(work() / "out.csv");
@@ -224,7 +226,8 @@ TEST_F(Cli, EvalAnnotatesASampleFile) {
             0u)
       << out;
   std::ofstream(work() / "bad.csv") << "theta_i,phi_i,theta_o,phi_o\n30,0,30,1x0\n";
-  const CommandResult bad = run({"eval", "--model", "takagi", "--samples", "bad.csv", "--out", "o.csv"});
+  const CommandResult bad =
+      run({"eval", "--model", "takagi", "--samples", "bad.csv", "--out", "o.csv"});
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("bad.csv:2:9: column 'phi_o': '1x0' is not a number"), std::string::npos)
       << bad.err;
@@ -234,10 +237,12 @@ TEST_F(Cli, EvalAnnotatesASampleFile) {
 // synth writes the samples and a manifest with the truth (names, gauge invariants,
 // design, noise, seed, the command as given); on an error it writes neither.
 TEST_F(Cli, SynthWritesSamplesAndManifestOrNothing) {
-  const CommandResult r = run({"synth", "--model", "takagi", "--param", "a=0.05", "--param", "b=0.25",
-                     "--param", "c=2", "--param", "ks=0.5", "--design", "random", "--count",
-                     "300", "--grazing", "20", "--noise-rel", "0.01", "--noise-floor=1e-4",
-                     "--write-sigma", "--seed", "9", "--out", "s.csv"});
+  const CommandResult r =
+      run({"synth",         "--model",  "takagi",      "--param", "a=0.05",
+           "--param",       "b=0.25",   "--param",     "c=2",     "--param",
+           "ks=0.5",        "--design", "random",      "--count", "300",
+           "--grazing",     "20",       "--noise-rel", "0.01",    "--noise-floor=1e-4",
+           "--write-sigma", "--seed",   "9",           "--out",   "s.csv"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto m = nlohmann::json::parse(read_all(work() / "s.json"));
   EXPECT_EQ(m.at("sample_count").get<int>(), 320);
@@ -266,17 +271,17 @@ TEST_F(Cli, SynthWritesSamplesAndManifestOrNothing) {
   expect_nothing_written({"synth", "--model", "takagi", "--design", "grid", "--count", "10",
                           "--seed", "1", "--out", "t.csv"},
                          "--count does not apply to --design grid");
-  expect_nothing_written({"synth", "--model", "ohira", "--design", "random", "--noise-rel",
-                          "0.01", "--write-sigma", "--seed", "1", "--out", "t.csv"},
+  expect_nothing_written({"synth", "--model", "ohira", "--design", "random", "--noise-rel", "0.01",
+                          "--write-sigma", "--seed", "1", "--out", "t.csv"},
                          "add a noise floor");
-  expect_nothing_written({"synth", "--model", "takagi", "--design", "spiral", "--seed", "1",
-                          "--out", "t.csv"},
-                         "unknown design 'spiral'");
-  expect_nothing_written({"synth", "--model", "takagi", "--design", "grid", "--theta-ceiling",
-                          "90", "--seed", "1", "--out", "t.csv"},
+  expect_nothing_written(
+      {"synth", "--model", "takagi", "--design", "spiral", "--seed", "1", "--out", "t.csv"},
+      "unknown design 'spiral'");
+  expect_nothing_written({"synth", "--model", "takagi", "--design", "grid", "--theta-ceiling", "90",
+                          "--seed", "1", "--out", "t.csv"},
                          "theta ceiling must be in (0, 90)");
-  expect_nothing_written({"synth", "--model", "takagi", "--design", "grid", "--seed", "1",
-                          "--out", "no-such-dir/t.csv"},
+  expect_nothing_written({"synth", "--model", "takagi", "--design", "grid", "--seed", "1", "--out",
+                          "no-such-dir/t.csv"},
                          "does not exist");
   // No stray temporary files either.
   int files = 0;

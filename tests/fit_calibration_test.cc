@@ -6,7 +6,7 @@
 #include <map>
 
 #include "fit/solver.h"
-#include "fit/synthetic.h"
+#include "samples/synthetic.h"
 #include "tests/fit_test_util.h"
 
 namespace anisofit {

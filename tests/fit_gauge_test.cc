@@ -2,9 +2,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "brdf/error.h"
+#include "core/error.h"
 #include "fit/solver.h"
-#include "fit/synthetic.h"
+#include "samples/synthetic.h"
 #include "tests/fit_test_util.h"
 
 namespace anisofit {

@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "fit/solver.h"
-#include "fit/synthetic.h"
+#include "samples/synthetic.h"
 #include "tests/fit_test_util.h"
 
 namespace anisofit {
@@ -49,8 +49,8 @@ void run_recovery(Lobe lobe, const Design& design, const char* label) {
       worst_case = describe(truth) + " -> " + describe(r.params);
     }
   }
-  std::printf("[%s] %d draws, %d misses; worst invariant error %.3g at %s\n", label, kDraws,
-              misses, worst, worst_case.c_str());
+  std::printf("[%s] %d draws, %d misses; worst invariant error %.3g at %s\n", label, kDraws, misses,
+              worst, worst_case.c_str());
   EXPECT_EQ(misses, 0) << label;
 }
 

@@ -5,7 +5,7 @@
 
 #include "fit/problem.h"
 #include "fit/solver.h"
-#include "fit/synthetic.h"
+#include "samples/synthetic.h"
 #include "tests/fit_test_util.h"
 
 namespace anisofit {
@@ -79,9 +79,9 @@ TEST(FitRegions, GrazingSameSideSeparatesTheModels) {
   for (std::size_t i = 0; i < data.size(); ++i) {
     if (classify_sample(data, i) != Region::kGrazingSameSide) continue;
     ++grazing;
-    EXPECT_EQ(ohira_lobe(data.light(i), data.view(i), p.s1, p.s2, p.s3, std::cos(p.psi),
-                         std::sin(p.psi)),
-              0.0);
+    EXPECT_EQ(
+        ohira_lobe(data.light(i), data.view(i), p.s1, p.s2, p.s3, std::cos(p.psi), std::sin(p.psi)),
+        0.0);
     EXPECT_GT(data.brdf[0][i], 0.0);
   }
   EXPECT_GT(grazing, 1000u);
@@ -135,8 +135,10 @@ TEST(FitRegions, ExtrapolationToGrazingFromThetaSixty) {
   const double t_err = relative_difference(probe, t_pred[0], truth_i, &g);
   const double o_err = relative_difference(probe, o_pred[0], truth_i, &g);
   const double parting = relative_difference(probe, o_pred[0], t_pred[0], &g);
-  std::printf("at unseen same-side grazing angles: takagi vs truth %.4f, ohira vs truth %.4f, "
-              "ohira vs takagi %.4f (relative)\n", t_err, o_err, parting);
+  std::printf(
+      "at unseen same-side grazing angles: takagi vs truth %.4f, ohira vs truth %.4f, "
+      "ohira vs takagi %.4f (relative)\n",
+      t_err, o_err, parting);
   EXPECT_LT(t_err, 0.05);
   EXPECT_GT(o_err, 10.0 * t_err);
   EXPECT_GT(parting, 0.5);
@@ -168,7 +170,8 @@ TEST(FitRegions, OhiraDataFittedByTakagi) {
   for (Region region : kRegions) {
     if (o.by_region[static_cast<int>(region)].count == 0) continue;
     EXPECT_LT(relative_error(o, region), 0.02) << region_name(region);
-    if (relative_error(t, region) > worst_t) worst_t = relative_error(t, region), worst_region = region;
+    if (relative_error(t, region) > worst_t)
+      worst_t = relative_error(t, region), worst_region = region;
   }
   std::printf("takagi's error on O data concentrates in %s (relative error %.3f)\n",
               std::string(region_name(worst_region)).c_str(), worst_t);

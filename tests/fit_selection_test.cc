@@ -5,7 +5,7 @@
 #include <map>
 
 #include "fit/selection.h"
-#include "fit/synthetic.h"
+#include "samples/synthetic.h"
 #include "tests/fit_test_util.h"
 
 namespace anisofit {

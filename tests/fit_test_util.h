@@ -8,7 +8,7 @@
 
 #include "brdf/params.h"
 #include "fit/result.h"
-#include "fit/synthetic.h"
+#include "samples/synthetic.h"
 
 namespace anisofit::testing {
 

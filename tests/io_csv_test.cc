@@ -1,8 +1,6 @@
 // Sample files: the CSV reader refuses every malformed input with a located message, keeps
 // and counts negative values, and reads back exactly what the writer wrote; the annotator
 // adds the model's columns without touching the rest.
-#include "io/csv.h"
-
 #include <gtest/gtest.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -17,10 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "brdf/error.h"
 #include "brdf/frame.h"
 #include "brdf/params.h"
-#include "fit/synthetic.h"
+#include "core/error.h"
+#include "io/csv.h"
+#include "samples/synthetic.h"
 
 namespace anisofit {
 namespace {
@@ -76,8 +75,10 @@ void expect_located_error(const std::string& content, int line, int column,
   TempDir dir;
   std::string path;
   const std::string message = read_error(dir, content, &path);
-  const std::string prefix = path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": ";
-  EXPECT_EQ(message.rfind(prefix, 0), 0u) << "message: " << message << "\nexpected prefix: " << prefix;
+  const std::string prefix =
+      path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": ";
+  EXPECT_EQ(message.rfind(prefix, 0), 0u)
+      << "message: " << message << "\nexpected prefix: " << prefix;
   EXPECT_NE(message.find(text), std::string::npos) << "message: " << message;
 }
 
@@ -87,15 +88,15 @@ const char* const kHeader = "theta_i,phi_i,theta_o,phi_o,brdf\n";
 // line ends and a final line without a line end are read; angles become unit vectors.
 TEST(CsvRead, ReadsColumnsInAnyOrderWithCommentsAndCrlf) {
   TempDir dir;
-  const std::string path = dir.write(
-      "ok.csv",
-      "# made by hand\r\n"
-      "\r\n"
-      "brdf, phi_o ,theta_o,phi_i,theta_i,sigma\r\n"
-      "0.5,180,30,0,30,0.01\r\n"
-      "# a comment between rows\n"
-      "  \n"
-      "+1.25e-1,90,60.5,45,10,2e-3");  // no final line end, but complete
+  const std::string path =
+      dir.write("ok.csv",
+                "# made by hand\r\n"
+                "\r\n"
+                "brdf, phi_o ,theta_o,phi_i,theta_i,sigma\r\n"
+                "0.5,180,30,0,30,0.01\r\n"
+                "# a comment between rows\n"
+                "  \n"
+                "+1.25e-1,90,60.5,45,10,2e-3");  // no final line end, but complete
   CsvReadReport report;
   const Dataset d = read_samples_csv(path, &report);
   ASSERT_EQ(d.size(), 2u);
@@ -123,10 +124,10 @@ TEST(CsvRead, ReadsColumnsInAnyOrderWithCommentsAndCrlf) {
 // RGB values and sigmas are read channel by channel.
 TEST(CsvRead, ReadsRgbValuesAndSigmas) {
   TempDir dir;
-  const std::string path = dir.write(
-      "rgb.csv",
-      "theta_i,phi_i,theta_o,phi_o,brdf_b,brdf_g,brdf_r,sigma_r,sigma_g,sigma_b\n"
-      "30,0,30,180,3,2,1,0.1,0.2,0.3\n");
+  const std::string path =
+      dir.write("rgb.csv",
+                "theta_i,phi_i,theta_o,phi_o,brdf_b,brdf_g,brdf_r,sigma_r,sigma_g,sigma_b\n"
+                "30,0,30,180,3,2,1,0.1,0.2,0.3\n");
   const Dataset d = read_samples_csv(path);
   ASSERT_EQ(d.channels, 3);
   ASSERT_TRUE(d.has_sigma);
@@ -155,10 +156,9 @@ TEST(CsvRead, KeepsAndCountsNegativeValues) {
 // Unknown columns are ignored with a located warning; their cells still count in a row.
 TEST(CsvRead, IgnoresUnknownColumnsWithAWarning) {
   TempDir dir;
-  const std::string path =
-      dir.write("extra.csv",
-                "theta_i,phi_i,temperature,theta_o,phi_o,brdf\n"
-                "30,0,not-a-number-is-fine-here,30,180,0.5\n");
+  const std::string path = dir.write("extra.csv",
+                                     "theta_i,phi_i,temperature,theta_o,phi_o,brdf\n"
+                                     "30,0,not-a-number-is-fine-here,30,180,0.5\n");
   CsvReadReport report;
   const Dataset d = read_samples_csv(path, &report);
   ASSERT_EQ(d.size(), 1u);
@@ -172,8 +172,7 @@ TEST(CsvRead, IgnoresUnknownColumnsWithAWarning) {
 
 // A missing angle or value column is refused at the header.
 TEST(CsvReadErrors, MissingColumns) {
-  expect_located_error("theta_i,phi_i,phi_o,brdf\n30,0,180,1\n", 1, 1,
-                       "missing column 'theta_o'");
+  expect_located_error("theta_i,phi_i,phi_o,brdf\n30,0,180,1\n", 1, 1, "missing column 'theta_o'");
   expect_located_error("# c\ntheta_i,phi_i,theta_o,phi_o\n30,0,30,180\n", 2, 1,
                        "missing column 'brdf'");
 }
@@ -201,13 +200,15 @@ TEST(CsvReadErrors, InconsistentChannels) {
 TEST(CsvReadErrors, BadCells) {
   expect_located_error(std::string(kHeader) + "30,0,abc,180,1\n", 2, 6,
                        "column 'theta_o': 'abc' is not a number");
-  expect_located_error(std::string(kHeader) + "30,0,30,180,1.5x\n", 2, 13, "'1.5x' is not a number");
+  expect_located_error(std::string(kHeader) + "30,0,30,180,1.5x\n", 2, 13,
+                       "'1.5x' is not a number");
   expect_located_error(std::string(kHeader) + "30,0,30,180,nan\n", 2, 13,
                        "column 'brdf': 'nan' is not a finite number");
   expect_located_error(std::string(kHeader) + "30,0,30,-inf,1\n", 2, 9,
                        "column 'phi_o': '-inf' is not a finite number");
   expect_located_error(std::string(kHeader) + "30,0,30,180,1e999\n", 2, 13, "out of the range");
-  expect_located_error(std::string(kHeader) + "30,, 30,180,1\n", 2, 4, "column 'phi_i': empty cell");
+  expect_located_error(std::string(kHeader) + "30,, 30,180,1\n", 2, 4,
+                       "column 'phi_i': empty cell");
   expect_located_error(std::string(kHeader) + "30,0,30,180,\"1\"\n", 2, 13, "is not a number");
 }
 
@@ -284,7 +285,8 @@ TEST(CsvRead, ReadsAcrossChunkBoundaries) {
   }
   const std::size_t at = text.size() - 30;
   const std::size_t line_start = text.rfind('\n', at) + 1;
-  const int bad_line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + line_start, '\n'));
+  const int bad_line =
+      1 + static_cast<int>(std::count(text.begin(), text.begin() + line_start, '\n'));
   text.replace(line_start, 2, "x,");
   const std::string bad = dir.write("bad_big.csv", text);
   try {

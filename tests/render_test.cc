@@ -1,6 +1,6 @@
 // Renders of brushed objects: frames, docs/models.md claim 1 on the rendered cylinder, EXR and PNG
 // output, and the render command's errors.
-#include "report/render.h"
+#include "render/render.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -15,10 +15,10 @@
 #include <sstream>
 #include <string>
 
-#include "brdf/error.h"
 #include "brdf/params.h"
-#include "report/highlight.h"
-#include "report/image_io.h"
+#include "core/error.h"
+#include "render/highlight.h"
+#include "render/image_io.h"
 
 namespace anisofit {
 namespace {

@@ -24,10 +24,10 @@
 #include <vector>
 
 #include "brdf/params.h"
-#include "fit/synthetic.h"
 #include "io/csv.h"
+#include "render/image_io.h"
 #include "report/charts.h"
-#include "report/image_io.h"
+#include "samples/synthetic.h"
 
 namespace anisofit {
 namespace {

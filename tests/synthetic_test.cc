@@ -2,7 +2,7 @@
 // cone, grazing samples), noise is reproducible for a seed and has the stated statistics,
 // and the committed datasets in data/synthetic are exactly what their manifests' commands
 // regenerate.
-#include "fit/synthetic.h"
+#include "samples/synthetic.h"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
@@ -20,10 +20,10 @@
 #include <string>
 #include <vector>
 
-#include "brdf/error.h"
 #include "brdf/frame.h"
 #include "brdf/params.h"
 #include "brdf/units.h"
+#include "core/error.h"
 #include "io/csv.h"
 
 namespace anisofit {
@@ -399,8 +399,10 @@ std::vector<std::string> shell_words(const std::string& line) {
   bool in_word = false, quoted = false;
   for (char c : line) {
     if (quoted) {
-      if (c == '\'') quoted = false;
-      else word += c;
+      if (c == '\'')
+        quoted = false;
+      else
+        word += c;
     } else if (c == '\'') {
       quoted = in_word = true;
     } else if (c == ' ') {
@@ -450,14 +452,15 @@ TEST(BundledDatasets, RegenerateByteIdentical) {
     fs::create_directories(run_dir);
     std::vector<std::string> words = shell_words(command);
     ASSERT_EQ(words.at(0), "anisofit");
-    std::string shell = "cd " + shell_quoted(run_dir.string()) + " && " + shell_quoted(ANISOFIT_BINARY);
+    std::string shell =
+        "cd " + shell_quoted(run_dir.string()) + " && " + shell_quoted(ANISOFIT_BINARY);
     for (std::size_t k = 1; k < words.size(); ++k) shell += " " + shell_quoted(words[k]);
     shell += " > /dev/null 2> " + shell_quoted((tmp / "stderr.txt").string());
     const int status = std::system(shell.c_str());
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
-        << shell << "\n" << read_all((tmp / "stderr.txt").string());
-    EXPECT_TRUE(read_all((run_dir / samples).string()) ==
-                read_all((data_dir / samples).string()))
+        << shell << "\n"
+        << read_all((tmp / "stderr.txt").string());
+    EXPECT_TRUE(read_all((run_dir / samples).string()) == read_all((data_dir / samples).string()))
         << samples << " differs from a fresh run of: " << command;
     EXPECT_TRUE(read_all((run_dir / entry.path().filename()).string()) ==
                 read_all(entry.path().string()))

@@ -1,4 +1,4 @@
-#include "fit/regions.h"
+#include "samples/regions.h"
 
 #include <cmath>
 
@@ -6,10 +6,14 @@ namespace anisofit {
 
 std::string_view region_name(Region r) {
   switch (r) {
-    case Region::kGrazingSameSide: return "grazing_same_side";
-    case Region::kSpecular: return "specular";
-    case Region::kRetro: return "retro";
-    case Region::kOther: return "other";
+    case Region::kGrazingSameSide:
+      return "grazing_same_side";
+    case Region::kSpecular:
+      return "specular";
+    case Region::kRetro:
+      return "retro";
+    case Region::kOther:
+      return "other";
   }
   return "?";
 }

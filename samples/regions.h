@@ -13,7 +13,7 @@
 #include <cstddef>
 #include <string_view>
 
-#include "fit/dataset.h"
+#include "samples/dataset.h"
 
 namespace anisofit {
 

@@ -1,12 +1,12 @@
-#include "report/render.h"
+#include "render/render.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "brdf/error.h"
 #include "brdf/model.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {

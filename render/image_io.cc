@@ -1,4 +1,4 @@
-#include "report/image_io.h"
+#include "render/image_io.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -14,7 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "brdf/error.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {

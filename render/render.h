@@ -41,7 +41,7 @@
 
 #include "brdf/frame.h"
 #include "brdf/params.h"
-#include "report/image_io.h"
+#include "render/image_io.h"
 
 namespace anisofit {
 

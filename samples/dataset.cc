@@ -1,12 +1,12 @@
-#include "fit/dataset.h"
+#include "samples/dataset.h"
 
 #include <cassert>
 
 namespace anisofit {
 
 void Dataset::reserve(std::size_t n) {
-  for (auto* v : {&theta_i, &phi_i, &theta_o, &phi_o, &lx, &ly, &lz, &vx, &vy, &vz, &hx, &hy,
-                  &hz}) {
+  for (auto* v :
+       {&theta_i, &phi_i, &theta_o, &phi_o, &lx, &ly, &lz, &vx, &vy, &vz, &hx, &hy, &hz}) {
     v->reserve(n);
   }
   for (int ch = 0; ch < channels; ++ch) {

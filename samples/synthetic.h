@@ -60,7 +60,7 @@
 #include <vector>
 
 #include "brdf/params.h"
-#include "fit/dataset.h"
+#include "samples/dataset.h"
 
 namespace anisofit {
 
@@ -71,7 +71,8 @@ struct SampleAngles {
 
 enum class DesignKind { kGrid, kPlanes, kUtia, kRandom, kHalfDiff };
 
-std::string_view design_kind_name(DesignKind kind);     // "grid", "planes", "utia", "random", "halfdiff"
+std::string_view design_kind_name(
+    DesignKind kind);  // "grid", "planes", "utia", "random", "halfdiff"
 DesignKind design_kind_from_name(std::string_view name);  // throws Error
 
 struct Design {
@@ -81,12 +82,12 @@ struct Design {
   double theta_max = 90.0;   // grid, planes, random: largest polar angle (deg)
   double scan_step = 5.0;    // planes: view polar step along each scan (deg)
   std::vector<double> plane_phi_i = {0.0, 45.0, 90.0};  // planes: light azimuths (deg)
-  std::size_t count = 1000;  // random: number of samples
-  std::size_t rings = 24;    // halfdiff: number of theta_h values
+  std::size_t count = 1000;                             // random: number of samples
+  std::size_t rings = 24;                               // halfdiff: number of theta_h values
   // Shared by every design (see the top of this file).
-  double retro_cone = 5.0;        // deg, in [0, 90)
-  std::size_t grazing = 0;        // extra same-side grazing samples
-  double theta_ceiling = 89.9;    // deg, in (0, 90)
+  double retro_cone = 5.0;      // deg, in [0, 90)
+  std::size_t grazing = 0;      // extra same-side grazing samples
+  double theta_ceiling = 89.9;  // deg, in (0, 90)
 };
 
 // Refuses impossible designs (non-positive steps, angles out of range, empty plane list,
@@ -103,13 +104,13 @@ std::string_view outlier_mode_name(OutlierMode mode);       // "multiply", "repl
 OutlierMode outlier_mode_from_name(std::string_view name);  // throws Error
 
 struct Noise {
-  double relative = 0.0;     // sigma = relative * |f|
-  double floor = 0.0;        // sigma = floor, 1/sr
-  double photon_gain = 0.0;  // sigma^2 = photon_gain * max(f, 0), photon_gain in 1/sr
+  double relative = 0.0;          // sigma = relative * |f|
+  double floor = 0.0;             // sigma = floor, 1/sr
+  double photon_gain = 0.0;       // sigma^2 = photon_gain * max(f, 0), photon_gain in 1/sr
   double outlier_fraction = 0.0;  // in [0, 1]
   OutlierMode outlier_mode = OutlierMode::kMultiply;
-  double outlier_factor = 10.0;   // kMultiply only, > 0
-  bool record_sigma = false;      // store the nominal sigma in the Dataset
+  double outlier_factor = 10.0;  // kMultiply only, > 0
+  bool record_sigma = false;     // store the nominal sigma in the Dataset
 };
 
 // Refuses negative or non-finite terms, a fraction outside [0, 1], factor <= 0. Throws Error.
@@ -123,9 +124,9 @@ double noise_sigma(const Noise& noise, double f);
 class RandomStream {
  public:
   explicit RandomStream(std::uint64_t seed) : engine_(seed) {}
-  double uniform();                          // [0, 1), 53 random bits
-  double uniform(double lo, double hi);      // [lo, hi)
-  double gaussian();                         // standard normal, Box-Muller
+  double uniform();                      // [0, 1), 53 random bits
+  double uniform(double lo, double hi);  // [lo, hi)
+  double gaussian();                     // standard normal, Box-Muller
  private:
   std::mt19937_64 engine_;
   bool has_spare_ = false;

@@ -1,4 +1,4 @@
-#include "fit/synthetic.h"
+#include "samples/synthetic.h"
 
 #include <algorithm>
 #include <array>
@@ -6,15 +6,15 @@
 #include <set>
 #include <sstream>
 
-#include "brdf/error.h"
 #include "brdf/frame.h"
 #include "brdf/units.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {
 
-constexpr double kGrazingLow = 70.0;           // deg, docs/models.md claim 2
-constexpr double kGrazingHigh = 89.9;          // deg
+constexpr double kGrazingLow = 70.0;            // deg, docs/models.md claim 2
+constexpr double kGrazingHigh = 89.9;           // deg
 constexpr double kGrazingAzimuthSpread = 60.0;  // deg, |phi_o - phi_i| <= this
 constexpr double kMaxSamples = 1e8;
 constexpr double kAngleSlack = 1e-9;  // tolerance when a step lands on a limit
@@ -122,13 +122,12 @@ void draw_outside_retro_cone(std::size_t count, double cone, Draw draw,
 double expected_regular_count(const Design& d) {
   switch (d.kind) {
     case DesignKind::kGrid: {
-      const double dirs =
-          1.0 + (d.theta_max / d.theta_step) * std::ceil(360.0 / d.phi_step);
+      const double dirs = 1.0 + (d.theta_max / d.theta_step) * std::ceil(360.0 / d.phi_step);
       return dirs * dirs;
     }
     case DesignKind::kPlanes:
-      return static_cast<double>(d.plane_phi_i.size()) * (d.theta_max / d.theta_step + 1.0) *
-             4.0 * (d.theta_max / d.scan_step + 1.0);
+      return static_cast<double>(d.plane_phi_i.size()) * (d.theta_max / d.theta_step + 1.0) * 4.0 *
+             (d.theta_max / d.scan_step + 1.0);
     case DesignKind::kUtia:
       return 241.0 * 241.0;
     case DesignKind::kRandom:
@@ -148,11 +147,16 @@ void require_finite(double v, const std::string& what) {
 
 std::string_view design_kind_name(DesignKind kind) {
   switch (kind) {
-    case DesignKind::kGrid: return "grid";
-    case DesignKind::kPlanes: return "planes";
-    case DesignKind::kUtia: return "utia";
-    case DesignKind::kRandom: return "random";
-    case DesignKind::kHalfDiff: return "halfdiff";
+    case DesignKind::kGrid:
+      return "grid";
+    case DesignKind::kPlanes:
+      return "planes";
+    case DesignKind::kUtia:
+      return "utia";
+    case DesignKind::kRandom:
+      return "random";
+    case DesignKind::kHalfDiff:
+      return "halfdiff";
   }
   return "grid";
 }
@@ -167,12 +171,11 @@ DesignKind design_kind_from_name(std::string_view name) {
 }
 
 void validate(const Design& d) {
-  for (auto [v, what] : {std::pair{d.theta_step, "design theta step"},
-                         std::pair{d.phi_step, "design phi step"},
-                         std::pair{d.theta_max, "design theta max"},
-                         std::pair{d.scan_step, "design scan step"},
-                         std::pair{d.retro_cone, "retro-reflection cone"},
-                         std::pair{d.theta_ceiling, "theta ceiling"}}) {
+  for (auto [v, what] :
+       {std::pair{d.theta_step, "design theta step"}, std::pair{d.phi_step, "design phi step"},
+        std::pair{d.theta_max, "design theta max"}, std::pair{d.scan_step, "design scan step"},
+        std::pair{d.retro_cone, "retro-reflection cone"},
+        std::pair{d.theta_ceiling, "theta ceiling"}}) {
     require_finite(v, what);
   }
   if (!(d.theta_step > 0.0)) throw Error("design theta step must be > 0, got " + fmt(d.theta_step));
@@ -233,8 +236,8 @@ std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed) {
       break;
     }
     case DesignKind::kUtia: {
-      const auto dirs = grid_directions(polar_values(15.0, 75.0, d.theta_ceiling),
-                                        azimuth_values(7.5));
+      const auto dirs =
+          grid_directions(polar_values(15.0, 75.0, d.theta_ceiling), azimuth_values(7.5));
       for (const auto& l : dirs) {
         for (const auto& v : dirs) regular.add(l[0], l[1], v[0], v[1]);
       }
@@ -295,8 +298,8 @@ std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed) {
           s.theta_i = rng.uniform(kGrazingLow, high);
           s.theta_o = rng.uniform(kGrazingLow, high);
           s.phi_i = rng.uniform(0.0, 360.0);
-          s.phi_o = wrap_degrees(
-              s.phi_i + rng.uniform(-kGrazingAzimuthSpread, kGrazingAzimuthSpread));
+          s.phi_o =
+              wrap_degrees(s.phi_i + rng.uniform(-kGrazingAzimuthSpread, kGrazingAzimuthSpread));
           return s;
         },
         &out);
@@ -315,11 +318,10 @@ OutlierMode outlier_mode_from_name(std::string_view name) {
 }
 
 void validate(const Noise& n) {
-  for (auto [v, what] : {std::pair{n.relative, "relative noise"},
-                         std::pair{n.floor, "noise floor"},
-                         std::pair{n.photon_gain, "photon gain"},
-                         std::pair{n.outlier_fraction, "outlier fraction"},
-                         std::pair{n.outlier_factor, "outlier factor"}}) {
+  for (auto [v, what] :
+       {std::pair{n.relative, "relative noise"}, std::pair{n.floor, "noise floor"},
+        std::pair{n.photon_gain, "photon gain"}, std::pair{n.outlier_fraction, "outlier fraction"},
+        std::pair{n.outlier_factor, "outlier factor"}}) {
     require_finite(v, what);
   }
   if (n.relative < 0.0) throw Error("relative noise must be >= 0, got " + fmt(n.relative));
@@ -338,9 +340,7 @@ double noise_sigma(const Noise& n, double f) {
   return std::sqrt(rel * rel + n.floor * n.floor + n.photon_gain * std::max(f, 0.0));
 }
 
-double RandomStream::uniform() {
-  return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
-}
+double RandomStream::uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
 
 double RandomStream::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 

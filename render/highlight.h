@@ -25,7 +25,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "report/render.h"
+#include "render/render.h"
 
 namespace anisofit {
 

@@ -1,4 +1,4 @@
-#include "report/highlight.h"
+#include "render/highlight.h"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "brdf/error.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {
