@@ -20,6 +20,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(fmt REQUIRED)
 
 # Warnings apply to the project's own targets only (dependencies come in as system headers).
 add_library(anisofit_warnings INTERFACE)
@@ -57,8 +58,9 @@ endfunction()
 
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
-# core/: the error type and small shared utilities. Standard library only.
+# core/: the error type, number formatting and parsing, angles. Standard library and {fmt}.
 anisofit_library(anisofit_core core)
+anisofit_link(anisofit_core fmt::fmt)
 
 # brdf/: frames, chord, models T and O, parameter tables. Eigen only.
 anisofit_library(anisofit_brdf brdf)

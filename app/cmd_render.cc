@@ -15,6 +15,7 @@
 #include "app/commands.h"
 #include "brdf/params.h"
 #include "core/error.h"
+#include "core/parse.h"
 #include "render/highlight.h"
 #include "render/image_io.h"
 #include "render/render.h"
@@ -55,17 +56,18 @@ std::vector<std::string> split(const std::string& text, char separator) {
   return parts;
 }
 
-bool parse_double(const std::string& text, double* value) {
-  const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, *value);
-  return !text.empty() && ec == std::errc() && ptr == end && std::isfinite(*value);
+// The whole text as a finite number (core/parse.h).
+bool parse_into(const std::string& text, double* value) {
+  const std::optional<double> v = parse_finite(text);
+  if (v) *value = *v;
+  return v.has_value();
 }
 
 // "THETA,PHI" in degrees, theta in [0, 180] measured from +y.
 Vec3<double> parse_direction(const std::string& option, const std::string& text, double* theta,
                              double* phi) {
   const std::vector<std::string> parts = split(text, ',');
-  if (parts.size() != 2 || !parse_double(parts[0], theta) || !parse_double(parts[1], phi)) {
+  if (parts.size() != 2 || !parse_into(parts[0], theta) || !parse_into(parts[1], phi)) {
     throw Error(option + ": expected THETA,PHI in degrees (two numbers, e.g. 45,30), got '" + text +
                 "'");
   }
@@ -97,7 +99,7 @@ std::array<float, 3> parse_background(const std::string& text) {
   std::array<float, 3> out{};
   double v[3] = {0.0, 0.0, 0.0};
   bool ok = parts.size() == 1 || parts.size() == 3;
-  for (size_t k = 0; ok && k < parts.size(); ++k) ok = parse_double(parts[k], &v[k]) && v[k] >= 0.0;
+  for (size_t k = 0; ok && k < parts.size(); ++k) ok = parse_into(parts[k], &v[k]) && v[k] >= 0.0;
   if (!ok) {
     throw Error("--background: expected one value or R,G,B (linear, >= 0), got '" + text + "'");
   }
@@ -187,7 +189,7 @@ std::vector<Cell> make_cells(const RenderArgs& args) {
     vary_name = args.vary.substr(0, eq);
     for (const std::string& v : split(args.vary.substr(eq + 1), ',')) {
       double value = 0.0;
-      if (!parse_double(v, &value)) throw Error("--vary: '" + v + "' is not a number");
+      if (!parse_into(v, &value)) throw Error("--vary: '" + v + "' is not a number");
       vary_values.push_back(value);
     }
   }

@@ -10,14 +10,12 @@
 #include <Eigen/Geometry>  // cross products
 #include <cmath>
 
+#include "core/angles.h"
+
 namespace anisofit {
 
 template <typename T>
 using Vec3 = Eigen::Matrix<T, 3, 1>;
-
-inline constexpr double kPi = 3.14159265358979323846;
-inline constexpr double kDegToRad = kPi / 180.0;
-inline constexpr double kRadToDeg = 180.0 / kPi;
 
 // Unit direction from polar angle theta and azimuth phi, both in degrees.
 // Exact at theta = 90 (cos(pi/2) rounds to 6e-17, which would make a grazing light "lit").

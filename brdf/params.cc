@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/format.h"
 
 namespace anisofit {
 namespace {
@@ -54,13 +55,6 @@ double parse_number(std::string_view text, std::string_view name) {
                 "' is not a number");
   }
   return value;
-}
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
 }
 
 }  // namespace
@@ -226,12 +220,12 @@ void validate(const ModelParams& params) {
       const double v = params.get(spec.name, ch);
       std::string label = "parameter '" + std::string(spec.name) + "'";
       if (spec.per_channel && params.channels > 1) label += " (channel " + std::to_string(ch) + ")";
-      if (!std::isfinite(v)) throw Error(label + " must be finite, got " + fmt(v));
+      if (!std::isfinite(v)) throw Error(label + " must be finite, got " + format_sig(v, 10));
       if (spec.domain == Domain::kPositive && !(v > 0.0)) {
-        throw Error(label + " must be > 0, got " + fmt(v));
+        throw Error(label + " must be > 0, got " + format_sig(v, 10));
       }
       if (spec.domain == Domain::kNonNegative && !(v >= 0.0)) {
-        throw Error(label + " must be >= 0, got " + fmt(v));
+        throw Error(label + " must be >= 0, got " + format_sig(v, 10));
       }
     }
   }
@@ -242,14 +236,14 @@ std::vector<std::string> domain_warnings(const ModelParams& p) {
   if (p.lobe == Lobe::kTakagi) {
     if (p.s1 > p.s2) {
       w.push_back(
-          "a > b (" + fmt(p.s1) + " > " + fmt(p.s2) +
+          "a > b (" + format_sig(p.s1, 10) + " > " + format_sig(p.s2, 10) +
           "): outside the paper's domain a <= b; the same surface is a <-> b with psi + 90");
     }
     if (p.s2 > p.s3)
-      w.push_back("b > c (" + fmt(p.s2) + " > " + fmt(p.s3) +
+      w.push_back("b > c (" + format_sig(p.s2, 10) + " > " + format_sig(p.s3, 10) +
                   "): outside the paper's domain b <= c");
     if (p.s1 > p.s3)
-      w.push_back("a > c (" + fmt(p.s1) + " > " + fmt(p.s3) +
+      w.push_back("a > c (" + format_sig(p.s1, 10) + " > " + format_sig(p.s3, 10) +
                   "): outside the paper's domain a <= c");
   } else {
     if (p.s1 == p.s2) w.push_back("p = q: the paper's domain asks p != q (the lobe is isotropic)");

@@ -13,6 +13,7 @@
 
 #include "brdf/params.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "fit/batch_cost.h"
 #include "fit/problem.h"
 
@@ -21,13 +22,6 @@ namespace {
 
 constexpr std::size_t kGridSubsample = 4096;
 constexpr std::size_t kPolishSubsample = 16384;
-
-std::string fmt(double v, int precision = 4) {
-  std::ostringstream os;
-  os.precision(precision);
-  os << v;
-  return os.str();
-}
 
 // A residual block whose Jacobian R satisfies R^T R = N for a given normal matrix N (the
 // residuals themselves are 0: only the Jacobian matters to ceres::Covariance).
@@ -270,10 +264,6 @@ std::vector<double> to_gauge(const GridShape& s, const LinearSolution& lin, int 
   return p.full_vector();
 }
 
-double wrap_psi(double psi) {  // into (-pi/2, pi/2]
-  return psi - kPi * std::ceil((psi - 0.5 * kPi) / kPi);
-}
-
 struct Start {
   double score;
   std::vector<double> y;
@@ -333,7 +323,7 @@ std::vector<double> user_start(const Dataset& data, const ResidualData& rd,
   if (p.gauge.kind == Gauge::Kind::kShapeScale &&
       options.init.count(p.lobe == Lobe::kOhira ? "r" : "c")) {
     throw Error("--init " + std::string(p.lobe == Lobe::kOhira ? "r" : "c") +
-                " conflicts with the gauge, which holds it at " + fmt(p.gauge.value));
+                " conflicts with the gauge, which holds it at " + format_sig(p.gauge.value));
   }
   const bool has_lobe = member_has_lobe(p.model);
   const bool all_linear = options.init.count("kd") && (!has_lobe || options.init.count("ks")) &&
@@ -549,8 +539,8 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
       }
       result.warnings.push_back(
           "rank deficient: the data cannot determine " + involved +
-          " separately (smallest/largest eigenvalue of the scaled normal matrix " + fmt(ratio, 3) +
-          "); their standard errors are reported as unknown");
+          " separately (smallest/largest eigenvalue of the scaled normal matrix " +
+          format_sig(ratio, 3) + "); their standard errors are reported as unknown");
       for (int j = 0; j < k; ++j) {
         if ((ratio < 1e-10 && std::fabs(v[j]) > 0.2) || unfelt[j]) {
           cov_y.row(j).setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -564,9 +554,9 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
     result.covariance_kind = "from the sigma in the file: (J^T W J)^-1, not rescaled";
     const double reduced_chi2 = 2.0 * result.cost / dof;
     if (reduced_chi2 > 2.0 || reduced_chi2 < 0.5) {
-      result.warnings.push_back("the residuals are " + fmt(std::sqrt(reduced_chi2), 3) +
+      result.warnings.push_back("the residuals are " + format_sig(std::sqrt(reduced_chi2), 3) +
                                 " times what the sigma in the file predicts (reduced chi^2 " +
-                                fmt(reduced_chi2, 3) +
+                                format_sig(reduced_chi2, 3) +
                                 "): either the model misses the data or sigma is wrong, and the "
                                 "standard errors inherit that");
     }
@@ -696,7 +686,7 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
     if (std::isfinite(p.lower[j]) && y[j] - p.lower[j] <= tol) side = "lower";
     if (side.empty()) continue;
     const double bound = side == "upper" ? p.upper[j] : p.lower[j];
-    result.active_bounds.push_back(p.names[j] + " at its " + side + " bound " + fmt(bound));
+    result.active_bounds.push_back(p.names[j] + " at its " + side + " bound " + format_sig(bound));
     std::string why;
     if (side == "upper" && (p.names[j] == "b/c" || p.names[j] == "a/c" || p.names[j] == "a/b" ||
                             p.names[j] == "p/r" || p.names[j] == "q/r")) {
@@ -708,8 +698,8 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
     } else if (side == "lower" && (p.names[j].rfind("kd", 0) == 0)) {
       why = " (no diffuse term)";
     }
-    result.warnings.push_back("bound active at the solution: " + p.names[j] + " = " + fmt(bound) +
-                              why);
+    result.warnings.push_back("bound active at the solution: " + p.names[j] + " = " +
+                              format_sig(bound) + why);
   }
   if (member_has_lobe(options.model)) {
     // The samples that carry the lobe's shape are those on its shoulder, between 20 % and
@@ -730,8 +720,8 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
       result.warnings.push_back(
           "the lobe is narrower than the sampling: only " + std::to_string(shoulder) +
           " samples lie on the fitted lobe's shoulder (20-80 % of its peak; half-widths about " +
-          fmt(std::atan(mp.s1 / mp.s3) * kRadToDeg, 3) + " and " +
-          fmt(std::atan(mp.s2 / mp.s3) * kRadToDeg, 3) + " deg " +
+          format_sig(std::atan(mp.s1 / mp.s3) * kRadToDeg, 3) + " and " +
+          format_sig(std::atan(mp.s2 / mp.s3) * kRadToDeg, 3) + " deg " +
           (ohira ? "around the mirror direction" : "in the half vector") +
           "), so the lobe's width is not reliably determined; sample more finely near the "
           "specular peak");

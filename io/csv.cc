@@ -17,6 +17,7 @@
 #include "brdf/frame.h"
 #include "brdf/units.h"
 #include "core/error.h"
+#include "core/parse.h"
 #include "io/atomic_file.h"
 
 namespace anisofit {
@@ -313,18 +314,6 @@ Layout parse_header(std::string_view line, const std::string& path, std::size_t 
 
 // ---------------------------------------------------------------------------------------
 // Cells.
-
-// std::from_chars plus an optional leading '+'. Returns the errc of the conversion, or
-// invalid_argument when the cell is not entirely a number.
-std::errc parse_double(const char* begin, const char* end, double* out) {
-  if (begin != end && *begin == '+') {
-    ++begin;
-    if (begin == end || *begin == '-' || *begin == '+') return std::errc::invalid_argument;
-  }
-  const auto [ptr, ec] = std::from_chars(begin, end, *out);
-  if (ec != std::errc()) return ec;
-  return ptr == end ? std::errc() : std::errc::invalid_argument;
-}
 
 struct RowContext {
   const std::string* path;

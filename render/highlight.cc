@@ -18,22 +18,6 @@ constexpr double kTopMinRadius = 0.5;  // top-face pixels nearer the axis are no
 constexpr double kWindowPixels = 2.0;  // refinement window, in pixel angles
 constexpr double kSeparatePeak = 100.0 * kDegToRad;
 
-double wrap_pi(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a <= -kPi ? a + 2.0 * kPi : a;
-}
-
-double degrees_360(double radians) {
-  double d = std::fmod(radians * kRadToDeg, 360.0);
-  if (d < 0.0) d += 360.0;
-  return d >= 360.0 ? 0.0 : d;
-}
-
-double wrap_180(double degrees) {
-  double d = std::remainder(degrees, 360.0);
-  return d <= -180.0 ? d + 360.0 : d;
-}
-
 using PixelFilter = std::function<bool(int x, int y)>;
 
 // Largest |change of theta| from pixel (x, y) to a 4-neighbour on the same face.
@@ -46,7 +30,7 @@ double pixel_angle(const Render& r, int x, int y) {
     if (nx < 0 || ny < 0 || nx >= r.width() || ny >= r.height()) continue;
     const size_t j = r.index(nx, ny);
     if (r.face[j] != r.face[i]) continue;
-    best = std::max(best, std::abs(wrap_pi(r.theta[j] - r.theta[i])));
+    best = std::max(best, std::abs(wrap_radians_pi(r.theta[j] - r.theta[i])));
   }
   return best;
 }
@@ -71,7 +55,7 @@ FaceHighlight measure_face(const Render& r, Face face, const PixelFilter& filter
   const double peak_theta = r.theta[r.index(h.x, h.y)];
   const double pixel = pixel_angle(r, h.x, h.y);
   h.pixel_angle_deg = pixel * kRadToDeg;
-  h.peak_pixel_theta_deg = degrees_360(peak_theta);
+  h.peak_pixel_theta_deg = wrap_degrees_360((peak_theta)*kRadToDeg);
   h.method = "brightest pixel";
   *theta_rad = peak_theta;
 
@@ -88,7 +72,7 @@ FaceHighlight measure_face(const Render& r, Face face, const PixelFilter& filter
     for (int x = 0; x < r.width(); ++x) {
       const size_t i = r.index(x, y);
       if (r.face[i] != face || !(r.lobe[i] > 0.0)) continue;
-      const double s = wrap_pi(r.theta[i] - peak_theta) / window;
+      const double s = wrap_radians_pi(r.theta[i] - peak_theta) / window;
       if (std::abs(s) > 1.0 || !filter(x, y)) continue;
       const Eigen::Vector3d row(1.0, s, s * s);
       normal += row * row.transpose();
@@ -109,7 +93,7 @@ FaceHighlight measure_face(const Render& r, Face face, const PixelFilter& filter
       }
     }
   }
-  h.theta_deg = degrees_360(*theta_rad);
+  h.theta_deg = wrap_degrees_360((*theta_rad) * kRadToDeg);
   return h;
 }
 
@@ -120,7 +104,7 @@ void set_expected(FaceHighlight* h, bool alpha_defined, double expected_deg) {
     return;
   }
   h->expected_deg = expected_deg;
-  h->error_deg = wrap_180(h->theta_deg - expected_deg);
+  h->error_deg = wrap_degrees_180(h->theta_deg - expected_deg);
 }
 
 std::string number(double v, int decimals = 2, int width = 0) {
@@ -171,7 +155,7 @@ CylinderHighlights measure_cylinder_highlights(const Render& r) {
   out.half_vector = half_vector(r.light, r.view);
   const double hx = out.half_vector.x(), hz = out.half_vector.z();
   out.alpha_defined = std::hypot(hx, hz) > 1e-9;
-  out.alpha_deg = out.alpha_defined ? degrees_360(std::atan2(hz, hx)) : kNaN;
+  out.alpha_deg = out.alpha_defined ? wrap_degrees_360((std::atan2(hz, hx)) * kRadToDeg) : kNaN;
 
   // Top face: the outer half in radius (distance from the axis of the ray's hit point).
   std::vector<char> outer(r.face.size(), 0);
@@ -194,18 +178,18 @@ CylinderHighlights measure_cylinder_highlights(const Render& r) {
     const double peak = r.theta[r.index(first.x, first.y)];
     const PixelFilter far_half = [&](int x, int y) {
       const size_t i = r.index(x, y);
-      return outer[i] != 0 && std::abs(wrap_pi(r.theta[i] - peak)) > 0.5 * kPi;
+      return outer[i] != 0 && std::abs(wrap_radians_pi(r.theta[i] - peak)) > 0.5 * kPi;
     };
     double second_theta = 0.0;
     second = measure_face(r, Face::kTop, far_half, &second_theta);
-    if (second.found && std::abs(wrap_pi(second_theta - first_theta)) <= kSeparatePeak) {
+    if (second.found && std::abs(wrap_radians_pi(second_theta - first_theta)) <= kSeparatePeak) {
       second = FaceHighlight();  // the tail of the first peak, not a peak of its own
     }
   }
   // The one nearer alpha is `top`.
   bool first_is_top = true;
   if (out.alpha_defined && first.found &&
-      std::abs(wrap_180(first.theta_deg - out.alpha_deg)) > 90.0) {
+      std::abs(wrap_degrees_180(first.theta_deg - out.alpha_deg)) > 90.0) {
     first_is_top = false;
   }
   out.top = first_is_top ? first : second;
@@ -226,13 +210,14 @@ CylinderHighlights measure_cylinder_highlights(const Render& r) {
     const FaceHighlight* nearest = nullptr;
     for (const FaceHighlight* t : {&out.top, &out.top_opposite}) {
       if (!t->found) continue;
-      if (nearest == nullptr || std::abs(wrap_180(out.side.theta_deg - t->theta_deg)) <
-                                    std::abs(wrap_180(out.side.theta_deg - nearest->theta_deg))) {
+      if (nearest == nullptr ||
+          std::abs(wrap_degrees_180(out.side.theta_deg - t->theta_deg)) <
+              std::abs(wrap_degrees_180(out.side.theta_deg - nearest->theta_deg))) {
         nearest = t;
       }
     }
     out.comparable = true;
-    out.side_minus_top_deg = wrap_180(out.side.theta_deg - nearest->theta_deg);
+    out.side_minus_top_deg = wrap_degrees_180(out.side.theta_deg - nearest->theta_deg);
     out.aligned =
         std::abs(out.side_minus_top_deg) <= out.side.pixel_angle_deg + nearest->pixel_angle_deg;
   }

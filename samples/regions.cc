@@ -18,11 +18,6 @@ std::string_view region_name(Region r) {
   return "?";
 }
 
-double azimuth_difference_deg(double phi_i_deg, double phi_o_deg) {
-  double d = std::fmod(std::fabs(phi_o_deg - phi_i_deg), 360.0);
-  return d > 180.0 ? 360.0 - d : d;
-}
-
 bool is_grazing_same_side(double theta_i_deg, double phi_i_deg, double theta_o_deg,
                           double phi_o_deg) {
   return theta_i_deg >= kGrazingThetaDeg && theta_o_deg >= kGrazingThetaDeg &&

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <string_view>
 
+#include "core/angles.h"
 #include "samples/dataset.h"
 
 namespace anisofit {
@@ -28,9 +29,6 @@ inline constexpr double kSpecularConeDeg = 10.0;
 inline constexpr double kRetroConeDeg = 10.0;
 
 std::string_view region_name(Region r);
-
-// |phi_o - phi_i| folded into [0, 180] degrees.
-double azimuth_difference_deg(double phi_i_deg, double phi_o_deg);
 
 bool is_grazing_same_side(double theta_i_deg, double phi_i_deg, double theta_o_deg,
                           double phi_o_deg);

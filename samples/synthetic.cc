@@ -9,6 +9,7 @@
 #include "brdf/frame.h"
 #include "brdf/units.h"
 #include "core/error.h"
+#include "core/format.h"
 
 namespace anisofit {
 namespace {
@@ -18,20 +19,6 @@ constexpr double kGrazingHigh = 89.9;           // deg
 constexpr double kGrazingAzimuthSpread = 60.0;  // deg, |phi_o - phi_i| <= this
 constexpr double kMaxSamples = 1e8;
 constexpr double kAngleSlack = 1e-9;  // tolerance when a step lands on a limit
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-double wrap_degrees(double phi) {
-  double r = std::fmod(phi, 360.0);
-  if (r < 0.0) r += 360.0;
-  if (r >= 360.0) r -= 360.0;
-  return r + 0.0;  // no negative zero
-}
 
 // 0, step, 2 step, ... <= max, each clamped to the ceiling, without repeats.
 std::vector<double> polar_values(double step, double max, double ceiling) {
@@ -80,7 +67,7 @@ class RegularCollector {
   RegularCollector(double retro_cone, std::vector<SampleAngles>* out)
       : retro_cone_(retro_cone), out_(out) {}
   void add(double ti, double pi, double to, double po) {
-    SampleAngles s{ti, wrap_degrees(pi), to, wrap_degrees(po)};
+    SampleAngles s{ti, wrap_degrees_360(pi), to, wrap_degrees_360(po)};
     const std::array<double, 4> key{s.theta_i, s.theta_i == 0.0 ? 0.0 : s.phi_i, s.theta_o,
                                     s.theta_o == 0.0 ? 0.0 : s.phi_o};
     if (!seen_.insert(key).second) return;
@@ -110,7 +97,7 @@ void draw_outside_retro_cone(std::size_t count, double cone, Draw draw,
   for (std::size_t attempt = 0; accepted < count; ++attempt) {
     if (attempt >= max_attempts) {
       throw Error("cannot draw " + std::to_string(count) +
-                  " samples outside the retro-reflection cone of " + fmt(cone) + " deg");
+                  " samples outside the retro-reflection cone of " + format_sig(cone, 10) + " deg");
     }
     const SampleAngles s = draw();
     if (in_retro_cone(s, cone)) continue;
@@ -140,7 +127,7 @@ double expected_regular_count(const Design& d) {
 }
 
 void require_finite(double v, const std::string& what) {
-  if (!std::isfinite(v)) throw Error(what + " must be finite, got " + fmt(v));
+  if (!std::isfinite(v)) throw Error(what + " must be finite, got " + format_sig(v, 10));
 }
 
 }  // namespace
@@ -178,18 +165,22 @@ void validate(const Design& d) {
         std::pair{d.theta_ceiling, "theta ceiling"}}) {
     require_finite(v, what);
   }
-  if (!(d.theta_step > 0.0)) throw Error("design theta step must be > 0, got " + fmt(d.theta_step));
-  if (!(d.phi_step > 0.0)) throw Error("design phi step must be > 0, got " + fmt(d.phi_step));
-  if (!(d.scan_step > 0.0)) throw Error("design scan step must be > 0, got " + fmt(d.scan_step));
+  if (!(d.theta_step > 0.0))
+    throw Error("design theta step must be > 0, got " + format_sig(d.theta_step, 10));
+  if (!(d.phi_step > 0.0))
+    throw Error("design phi step must be > 0, got " + format_sig(d.phi_step, 10));
+  if (!(d.scan_step > 0.0))
+    throw Error("design scan step must be > 0, got " + format_sig(d.scan_step, 10));
   if (!(d.theta_max > 0.0 && d.theta_max <= 90.0)) {
-    throw Error("design theta max must be in (0, 90] deg, got " + fmt(d.theta_max));
+    throw Error("design theta max must be in (0, 90] deg, got " + format_sig(d.theta_max, 10));
   }
   if (!(d.theta_ceiling > 0.0 && d.theta_ceiling < 90.0)) {
     throw Error("theta ceiling must be in (0, 90) deg (at 90 the model BRDF is undefined), got " +
-                fmt(d.theta_ceiling));
+                format_sig(d.theta_ceiling, 10));
   }
   if (!(d.retro_cone >= 0.0 && d.retro_cone < 90.0)) {
-    throw Error("retro-reflection cone must be in [0, 90) deg, got " + fmt(d.retro_cone));
+    throw Error("retro-reflection cone must be in [0, 90) deg, got " +
+                format_sig(d.retro_cone, 10));
   }
   if (d.kind == DesignKind::kPlanes) {
     if (d.plane_phi_i.empty()) throw Error("planes design needs at least one light azimuth");
@@ -202,8 +193,8 @@ void validate(const Design& d) {
     throw Error("random design needs a sample count > 0");
   }
   if (d.grazing > 0 && d.theta_ceiling <= kGrazingLow) {
-    throw Error("grazing samples need theta ceiling above " + fmt(kGrazingLow) + " deg, got " +
-                fmt(d.theta_ceiling));
+    throw Error("grazing samples need theta ceiling above " + format_sig(kGrazingLow, 10) +
+                " deg, got " + format_sig(d.theta_ceiling, 10));
   }
   if (expected_regular_count(d) + static_cast<double>(d.grazing) > kMaxSamples) {
     throw Error("design would have more than 1e8 samples; use coarser steps");
@@ -298,8 +289,8 @@ std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed) {
           s.theta_i = rng.uniform(kGrazingLow, high);
           s.theta_o = rng.uniform(kGrazingLow, high);
           s.phi_i = rng.uniform(0.0, 360.0);
-          s.phi_o =
-              wrap_degrees(s.phi_i + rng.uniform(-kGrazingAzimuthSpread, kGrazingAzimuthSpread));
+          s.phi_o = wrap_degrees_360(s.phi_i +
+                                     rng.uniform(-kGrazingAzimuthSpread, kGrazingAzimuthSpread));
           return s;
         },
         &out);
@@ -324,14 +315,16 @@ void validate(const Noise& n) {
         std::pair{n.outlier_factor, "outlier factor"}}) {
     require_finite(v, what);
   }
-  if (n.relative < 0.0) throw Error("relative noise must be >= 0, got " + fmt(n.relative));
-  if (n.floor < 0.0) throw Error("noise floor must be >= 0, got " + fmt(n.floor));
-  if (n.photon_gain < 0.0) throw Error("photon gain must be >= 0, got " + fmt(n.photon_gain));
+  if (n.relative < 0.0)
+    throw Error("relative noise must be >= 0, got " + format_sig(n.relative, 10));
+  if (n.floor < 0.0) throw Error("noise floor must be >= 0, got " + format_sig(n.floor, 10));
+  if (n.photon_gain < 0.0)
+    throw Error("photon gain must be >= 0, got " + format_sig(n.photon_gain, 10));
   if (!(n.outlier_fraction >= 0.0 && n.outlier_fraction <= 1.0)) {
-    throw Error("outlier fraction must be in [0, 1], got " + fmt(n.outlier_fraction));
+    throw Error("outlier fraction must be in [0, 1], got " + format_sig(n.outlier_fraction, 10));
   }
   if (!(n.outlier_factor > 0.0)) {
-    throw Error("outlier factor must be > 0, got " + fmt(n.outlier_factor));
+    throw Error("outlier factor must be > 0, got " + format_sig(n.outlier_factor, 10));
   }
 }
 
@@ -405,9 +398,10 @@ Dataset synthesize(const ModelParams& params, const Design& design, const Noise&
       sigmas[ch] = noise_sigma(noise, f);
       values[ch] = f + sigmas[ch] * rng.gaussian();
       if (noise.record_sigma && !(sigmas[ch] > 0.0)) {
-        throw Error("sample " + std::to_string(i) + " (theta_i " + fmt(s.theta_i) + ", phi_i " +
-                    fmt(s.phi_i) + ", theta_o " + fmt(s.theta_o) + ", phi_o " + fmt(s.phi_o) +
-                    ") has true BRDF " + fmt(f) +
+        throw Error("sample " + std::to_string(i) + " (theta_i " + format_sig(s.theta_i, 10) +
+                    ", phi_i " + format_sig(s.phi_i, 10) + ", theta_o " +
+                    format_sig(s.theta_o, 10) + ", phi_o " + format_sig(s.phi_o, 10) +
+                    ") has true BRDF " + format_sig(f, 10) +
                     " and noise sigma 0, which a sample file cannot record; add a noise floor");
       }
     }

@@ -7,7 +7,7 @@ PACKAGES=(
   libceres-dev libeigen3-dev
   libopenexr-dev libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev
+  libcli11-dev nlohmann-json3-dev libfmt-dev
   clang-format
 )
 SUDO=""

@@ -1,0 +1,35 @@
+#include "core/format.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace anisofit {
+
+namespace {
+std::string spell_non_finite(double v, std::string_view word) {
+  return word.empty() ? fmt::format("{}", v) : std::string(word);
+}
+}  // namespace
+
+std::string format_exact(double v) { return fmt::format("{}", v); }
+
+std::string format_sig(double v, int digits, std::string_view non_finite) {
+  if (!std::isfinite(v)) return spell_non_finite(v, non_finite);
+  return fmt::format("{:.{}g}", v, digits < 1 ? 1 : digits);
+}
+
+std::string format_fixed(double v, int decimals, std::string_view non_finite) {
+  if (!std::isfinite(v)) return spell_non_finite(v, non_finite);
+  return fmt::format("{:.{}f}", v, decimals < 0 ? 0 : decimals);
+}
+
+std::string format_percent(double fraction, std::string_view non_finite) {
+  if (!std::isfinite(fraction)) return spell_non_finite(fraction, non_finite);
+  const double v = 100.0 * fraction;
+  if (std::abs(v) >= 9.95) return fmt::format("{:.0f}%", v);
+  if (std::abs(v) >= 0.995) return fmt::format("{:.1f}%", v);
+  return fmt::format("{:.2g}%", v);
+}
+
+}  // namespace anisofit

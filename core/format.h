@@ -1,0 +1,24 @@
+// Numbers as text, one way everywhere: the shortest text that reads back to the same double
+// ("round trip"), a given number of significant digits, or a percentage. Built on {fmt}.
+// Non-finite values are spelled "inf", "-inf" and "nan" unless the caller gives another word
+// (`non_finite`, e.g. "n/a" in a report table).
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace anisofit {
+
+// The shortest decimal text that parses back to exactly `v` (e.g. 0.1 -> "0.1").
+std::string format_exact(double v);
+
+// `v` with at most `digits` significant digits, %g style ("0.05004", "1.2e+07").
+std::string format_sig(double v, int digits = 4, std::string_view non_finite = {});
+
+// `v` with exactly `decimals` digits after the point ("12.50").
+std::string format_fixed(double v, int decimals, std::string_view non_finite = {});
+
+// A fraction as a percentage with two significant digits, at least the units ("3.4%", "12%").
+std::string format_percent(double fraction, std::string_view non_finite = {});
+
+}  // namespace anisofit

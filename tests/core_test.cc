@@ -1,0 +1,88 @@
+// core/: number formatting, parsing and angle wrapping, the one home of each convention.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/angles.h"
+#include "core/format.h"
+#include "core/parse.h"
+
+namespace anisofit {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// format_exact is the shortest text that reads back to the same double.
+TEST(CoreFormat, ExactRoundTrips) {
+  for (double v : {0.1, 1.0 / 3.0, 5e-324, 1.7976931348623157e308, -2.5, 0.0, 123456789.125}) {
+    const std::string text = format_exact(v);
+    const std::optional<double> back = parse_finite(text);
+    ASSERT_TRUE(back.has_value()) << text;
+    EXPECT_EQ(*back, v) << text;
+  }
+  EXPECT_EQ(format_exact(0.1), "0.1");
+}
+
+TEST(CoreFormat, SignificantDigitsFixedAndPercent) {
+  EXPECT_EQ(format_sig(0.0500412, 4), "0.05004");
+  EXPECT_EQ(format_sig(12345678.0, 3), "1.23e+07");
+  EXPECT_EQ(format_fixed(12.5, 2), "12.50");
+  EXPECT_EQ(format_percent(0.034), "3.4%");
+  EXPECT_EQ(format_percent(0.1234), "12%");
+  EXPECT_EQ(format_percent(0.00123), "0.12%");
+}
+
+// Non-finite values are spelled, or replaced by the word the caller asks for.
+TEST(CoreFormat, NonFiniteIsSpelledOrReplaced) {
+  EXPECT_EQ(format_sig(kInf), "inf");
+  EXPECT_EQ(format_sig(-kInf), "-inf");
+  EXPECT_EQ(format_sig(kNaN), "nan");
+  EXPECT_EQ(format_sig(kNaN, 4, "n/a"), "n/a");
+  EXPECT_EQ(format_percent(kInf, "n/a"), "n/a");
+}
+
+TEST(CoreParse, WholeTextFiniteNumbersOnly) {
+  EXPECT_EQ(parse_finite("2.5").value(), 2.5);
+  EXPECT_EQ(parse_finite("+1e3").value(), 1000.0);
+  EXPECT_FALSE(parse_finite(""));
+  EXPECT_FALSE(parse_finite("1.5x"));
+  EXPECT_FALSE(parse_finite(" 1"));
+  EXPECT_FALSE(parse_finite("+-1"));
+  EXPECT_FALSE(parse_finite("inf"));
+  EXPECT_FALSE(parse_finite("nan"));
+  EXPECT_FALSE(parse_finite("1e400"));  // beyond a double
+  double v = 0.0;
+  const char* big = "1e400";
+  EXPECT_EQ(parse_double(big, big + 5, &v), std::errc::result_out_of_range);
+}
+
+TEST(CoreParse, CountsAreNonNegativeIntegers) {
+  EXPECT_EQ(parse_count("42").value(), 42u);
+  EXPECT_EQ(parse_count("18446744073709551615").value(), 18446744073709551615ull);
+  EXPECT_FALSE(parse_count("18446744073709551616"));
+  EXPECT_FALSE(parse_count("-1"));
+  EXPECT_FALSE(parse_count("1.5"));
+  EXPECT_FALSE(parse_count("1e3"));
+  EXPECT_FALSE(parse_count(""));
+}
+
+TEST(CoreAngles, WrappingConventions) {
+  EXPECT_EQ(wrap_degrees_360(-90.0), 270.0);
+  EXPECT_EQ(wrap_degrees_360(720.0), 0.0);
+  EXPECT_FALSE(std::signbit(wrap_degrees_360(-0.0)));
+  EXPECT_EQ(wrap_degrees_180(180.0), 180.0);
+  EXPECT_EQ(wrap_degrees_180(-180.0), 180.0);
+  EXPECT_EQ(wrap_degrees_180(270.0), -90.0);
+  EXPECT_NEAR(wrap_radians_pi(3.0 * kPi), kPi, 1e-12);
+  // psi and psi + 180 deg are one scratch line: (-90, 90].
+  EXPECT_NEAR(wrap_psi(0.5 * kPi), 0.5 * kPi, 1e-15);
+  EXPECT_NEAR(wrap_psi(-0.5 * kPi), 0.5 * kPi, 1e-15);
+  EXPECT_NEAR(wrap_psi(kPi + 0.1), 0.1, 1e-12);
+  EXPECT_EQ(azimuth_difference_deg(350.0, 10.0), 20.0);
+  EXPECT_EQ(azimuth_difference_deg(0.0, 180.0), 180.0);
+}
+
+}  // namespace
+}  // namespace anisofit
