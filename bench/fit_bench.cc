@@ -64,6 +64,7 @@
 #include "brdf/params.h"
 #include "brdf/takagi.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "fit/batch_cost.h"
 #include "fit/options.h"
 #include "fit/problem.h"
@@ -178,12 +179,7 @@ std::string ms(double seconds) {
 template <typename F>
 void parallel_ranges(std::size_t n, int threads, F&& f) {
   const int t = std::max(1, threads);
-  std::vector<std::thread> pool;
-  for (int s = 1; s < t; ++s) {
-    pool.emplace_back([&, s] { f(s * n / t, (s + 1) * n / t, s); });
-  }
-  f(0, n / t, 0);
-  for (std::thread& th : pool) th.join();
+  parallel_for(t, t, [&](int s) { f(s * n / t, (s + 1) * n / t, s); });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1364,7 +1360,7 @@ int run(int argc, char** argv) {
   std::vector<std::size_t> sizes = {10000, 100000, 1000000};
   int repeats = 3;
   std::uint64_t seed = 1;
-  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int threads = hardware_threads();
   std::string chart;
   bool chart_cpu = true;
   bool with_profile = false, production_only = false;

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <thread>
 
 #include "brdf/params.h"
 #include "core/error.h"
+#include "core/parallel.h"
 
 namespace anisofit {
 namespace {
@@ -346,14 +346,9 @@ void accumulate_all(const ResidualData& rd, const Parametrization& p, const doub
     return;
   }
   std::vector<Accumulation> partial(parts);
-  std::vector<std::thread> workers;
-  for (int t = 0; t < parts; ++t) {
-    workers.emplace_back([&, t] {
-      accumulate(rd, p, y, n * t / parts, n * (t + 1) / parts, with_jacobian, with_meat,
-                 &partial[t]);
-    });
-  }
-  for (std::thread& w : workers) w.join();
+  parallel_for(parts, parts, [&](int t) {
+    accumulate(rd, p, y, n * t / parts, n * (t + 1) / parts, with_jacobian, with_meat, &partial[t]);
+  });
   *acc = std::move(partial[0]);
   for (int t = 1; t < parts; ++t) {
     acc->rtr += partial[t].rtr;

@@ -1,0 +1,24 @@
+// One small parallel-for for the whole project: the fitter's passes over the samples, the
+// renderer's rows and the benchmarks all use it, so that threads are made once per process
+// (a persistent pool) instead of at every pass.
+//
+//   parallel_for(parts, threads, [&](int part) { ... });
+//
+// runs fn(0) ... fn(parts - 1), each exactly once, on at most `threads` threads (the caller's
+// thread is one of them; threads <= 0 means the hardware's count), and returns when all have
+// finished. Parts are handed out in order to whichever thread is free. An exception thrown by a
+// part is rethrown in the caller after every started part has finished (the first one thrown;
+// parts not yet started are skipped). Calls from inside a part run serially in that thread, so
+// nesting cannot deadlock.
+#pragma once
+
+#include <functional>
+
+namespace anisofit {
+
+// The number of hardware threads, at least 1.
+int hardware_threads();
+
+void parallel_for(int parts, int threads, const std::function<void(int part)>& fn);
+
+}  // namespace anisofit
