@@ -58,9 +58,10 @@ endfunction()
 
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
-# core/: the error type, number formatting and parsing, angles. Standard library and {fmt}.
+# core/: the error type, number formatting and parsing, angles, the parallel-for. Standard
+# library and {fmt}.
 anisofit_library(anisofit_core core)
-anisofit_link(anisofit_core fmt::fmt)
+anisofit_link(anisofit_core fmt::fmt Threads::Threads)
 
 # brdf/: frames, chord, models T and O, parameter tables. Eigen only.
 anisofit_library(anisofit_brdf brdf)
@@ -87,10 +88,13 @@ target_include_directories(anisofit_render SYSTEM INTERFACE ${OpenCV_INCLUDE_DIR
 anisofit_library(anisofit_report report)
 anisofit_link(anisofit_report anisofit_fit anisofit_render)
 
+# Everything below the command line, for the binaries that use it all.
+set(ANISOFIT_ALL_LIBRARIES anisofit_report)
+
 # app/: the command line.
 file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)
 add_executable(anisofit ${ANISOFIT_APP_SOURCES})
-target_link_libraries(anisofit PRIVATE anisofit_report CLI11::CLI11 anisofit_warnings)
+target_link_libraries(anisofit PRIVATE ${ANISOFIT_ALL_LIBRARIES} CLI11::CLI11 anisofit_warnings)
 target_compile_definitions(anisofit PRIVATE
   ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   ANISOFIT_VERSION="${PROJECT_VERSION}")
@@ -100,15 +104,37 @@ if(ANISOFIT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB ANISOFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
+  # Each test binary links the layer it tests (by the prefix of its name) and nothing above
+  # it, so a change in report/ does not rebuild the model tests. A test that runs the command
+  # line (it names ANISOFIT_BINARY) also waits for the binary to be built.
+  set(ANISOFIT_TEST_LAYERS core brdf paper samples synthetic fit io render report)
+  set(ANISOFIT_TEST_LIB_core anisofit_core)
+  set(ANISOFIT_TEST_LIB_brdf anisofit_brdf Ceres::ceres)  # ceres::Jet as the gradient oracle
+  set(ANISOFIT_TEST_LIB_paper anisofit_brdf)
+  set(ANISOFIT_TEST_LIB_samples anisofit_samples)
+  set(ANISOFIT_TEST_LIB_synthetic anisofit_io)
+  set(ANISOFIT_TEST_LIB_fit anisofit_fit)
+  set(ANISOFIT_TEST_LIB_io anisofit_io)
+  set(ANISOFIT_TEST_LIB_render anisofit_render)
+  set(ANISOFIT_TEST_LIB_report anisofit_report)
   foreach(test_source ${ANISOFIT_TEST_SOURCES})
     get_filename_component(test_name ${test_source} NAME_WE)
+    string(REGEX REPLACE "_.*" "" test_layer ${test_name})
+    if(test_layer IN_LIST ANISOFIT_TEST_LAYERS)
+      set(test_libs ${ANISOFIT_TEST_LIB_${test_layer}})
+    else()
+      set(test_libs ${ANISOFIT_ALL_LIBRARIES})  # command-line and cross-layer tests
+    endif()
     add_executable(${test_name} ${test_source})
-    target_link_libraries(${test_name} PRIVATE anisofit_report GTest::gtest_main GTest::gmock
+    target_link_libraries(${test_name} PRIVATE ${test_libs} GTest::gtest_main GTest::gmock
                           anisofit_warnings)
     target_compile_definitions(${test_name} PRIVATE
       ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
       ANISOFIT_BINARY="$<TARGET_FILE:anisofit>")
-    add_dependencies(${test_name} anisofit)
+    file(READ ${test_source} test_text)
+    if(test_text MATCHES "ANISOFIT_BINARY")
+      add_dependencies(${test_name} anisofit)
+    endif()
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   endforeach()
 endif()
@@ -119,7 +145,7 @@ if(ANISOFIT_BUILD_BENCH)
   foreach(bench_source ${ANISOFIT_BENCH_SOURCES})
     get_filename_component(bench_name ${bench_source} NAME_WE)
     add_executable(${bench_name} ${bench_source})
-    target_link_libraries(${bench_name} PRIVATE anisofit_report benchmark::benchmark
+    target_link_libraries(${bench_name} PRIVATE ${ANISOFIT_ALL_LIBRARIES} benchmark::benchmark
                           anisofit_warnings)
     target_compile_definitions(${bench_name} PRIVATE
       ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
