@@ -22,6 +22,34 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(fmt REQUIRED)
 
+# The Python module (python/): AUTO builds it when pybind11, the Python headers and numpy are
+# found. Never under sanitizers: an instrumented extension cannot load into a plain python3.
+# The interpreter is Debian's (/usr/bin/python3, where scripts/install-deps.sh puts numpy and
+# pytest) unless -DPython3_EXECUTABLE=... names another.
+set(ANISOFIT_PYTHON AUTO CACHE STRING "Build the Python module: ON, OFF or AUTO (when found)")
+set(ANISOFIT_PYTHON_ENABLED OFF)
+if(ANISOFIT_SANITIZE AND ANISOFIT_PYTHON)
+  message(STATUS "anisofit: no Python module under sanitizers (python3 cannot load it)")
+elseif(ANISOFIT_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  if(ANISOFIT_PYTHON STREQUAL "AUTO")
+    find_package(Python3 COMPONENTS Interpreter Development.Module NumPy)
+    find_package(pybind11 2.10 CONFIG QUIET)
+  else()
+    find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
+    find_package(pybind11 2.10 CONFIG REQUIRED)
+  endif()
+  if(Python3_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND)
+    set(ANISOFIT_PYTHON_ENABLED ON)
+    # The module is a shared object linking the folders' static libraries.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  else()
+    message(STATUS "anisofit: no Python module (needs pybind11-dev, python3-dev, python3-numpy)")
+  endif()
+endif()
+
 # Warnings apply to the project's own targets only (dependencies come in as system headers).
 add_library(anisofit_warnings INTERFACE)
 target_compile_options(anisofit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -99,6 +127,32 @@ target_compile_definitions(anisofit PRIVATE
   ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   ANISOFIT_VERSION="${PROJECT_VERSION}")
 
+# python/: the pybind11 module anisofit._anisofit and the package around it, laid out as
+# build/python/anisofit/ (PYTHONPATH=build/python imports it) and installed beside the
+# interpreter's other packages (ANISOFIT_PYTHON_INSTALL_DIR, relative to the install prefix).
+if(ANISOFIT_PYTHON_ENABLED)
+  file(GLOB ANISOFIT_PYTHON_SOURCES CONFIGURE_DEPENDS python/*.cc)
+  pybind11_add_module(anisofit_python MODULE ${ANISOFIT_PYTHON_SOURCES})
+  target_link_libraries(anisofit_python PRIVATE anisofit_report anisofit_warnings)
+  target_compile_definitions(anisofit_python PRIVATE ANISOFIT_VERSION="${PROJECT_VERSION}")
+  set_target_properties(anisofit_python PROPERTIES OUTPUT_NAME _anisofit
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/anisofit)
+  file(GLOB ANISOFIT_PYTHON_FILES CONFIGURE_DEPENDS python/anisofit/*)
+  foreach(file ${ANISOFIT_PYTHON_FILES})
+    get_filename_component(name ${file} NAME)
+    configure_file(${file} ${CMAKE_BINARY_DIR}/python/anisofit/${name} COPYONLY)
+  endforeach()
+  # Debian's python3 reads PREFIX/lib/python3.X/dist-packages, others site-packages.
+  execute_process(
+    COMMAND ${Python3_EXECUTABLE} -c
+            "import sys; v = 'python%d.%d' % sys.version_info[:2]; d = 'dist' if any(p.endswith('/lib/' + v + '/dist-packages') for p in sys.path) else 'site'; print('lib/' + v + '/' + d + '-packages')"
+    OUTPUT_VARIABLE ANISOFIT_PYTHON_PLATLIB OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(ANISOFIT_PYTHON_INSTALL_DIR "${ANISOFIT_PYTHON_PLATLIB}" CACHE PATH
+      "Where cmake --install puts the anisofit package, relative to the prefix")
+  install(TARGETS anisofit_python LIBRARY DESTINATION ${ANISOFIT_PYTHON_INSTALL_DIR}/anisofit)
+  install(FILES ${ANISOFIT_PYTHON_FILES} DESTINATION ${ANISOFIT_PYTHON_INSTALL_DIR}/anisofit)
+endif()
+
 if(ANISOFIT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -137,6 +191,18 @@ if(ANISOFIT_BUILD_TESTS)
     endif()
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   endforeach()
+  # tests/python/: one CTest test per pytest file, run against the module in the build tree.
+  if(ANISOFIT_PYTHON_ENABLED)
+    file(GLOB ANISOFIT_PYTHON_TESTS CONFIGURE_DEPENDS tests/python/test_*.py)
+    foreach(test_file ${ANISOFIT_PYTHON_TESTS})
+      get_filename_component(test_name ${test_file} NAME_WE)
+      add_test(NAME python_${test_name}
+               COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
+               WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+      set_tests_properties(python_${test_name} PROPERTIES TIMEOUT 300 ENVIRONMENT
+        "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+    endforeach()
+  endif()
 endif()
 
 if(ANISOFIT_BUILD_BENCH)

@@ -57,9 +57,7 @@ void register_fit(CLI::App& root) {
     for (const std::string& w : report.warnings) std::cerr << "warning: " << w << "\n";
 
     const FitResult result = fit(data, options);
-    nlohmann::json j = fit_result_json(result);
-    j["data"] = args->data;
-    j["load_seconds"] = load_seconds;
+    const nlohmann::json j = fit_file_json(result, args->data, load_seconds);
     if (args->json == "-") {
       std::cout << j.dump(2) << "\n";
       return;

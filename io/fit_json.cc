@@ -83,6 +83,14 @@ nlohmann::json fit_result_json(const FitResult& r) {
   return j;
 }
 
+nlohmann::json fit_file_json(const FitResult& result, const std::string& data,
+                             double load_seconds) {
+  nlohmann::json j = fit_result_json(result);
+  j["data"] = data;
+  j["load_seconds"] = load_seconds;
+  return j;
+}
+
 std::string fit_result_summary(const FitResult& r) {
   std::ostringstream os;
   os << "model " << member_name(r.model) << " (gauge " << r.gauge << ", residual " << r.residual

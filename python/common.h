@@ -1,0 +1,85 @@
+// What the parts of the Python module share: the dataset handle, parameters from a Python
+// mapping, read-only views of C++ arrays, and the errors that become OSError.
+//
+// The module holds no maths of its own: every function calls the C++ layers (brdf/, samples/,
+// fit/, io/, render/, report/) as the command line does, and converts arguments and results.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "brdf/params.h"
+#include "fit/result.h"
+#include "core/error.h"
+#include "samples/dataset.h"
+
+namespace anisofit::python {
+
+namespace py = pybind11;
+
+// A Dataset as Python holds it: the samples and what reading them said.
+struct DatasetHandle {
+  Dataset data;
+  std::vector<std::string> read_warnings;  // e.g. ignored columns of a sample file
+  double load_seconds = 0.0;               // time taken to read or build it
+};
+using DatasetPtr = std::shared_ptr<DatasetHandle>;
+
+// A fit as Python holds it: the result and the dataset's description, so that to_json() is
+// the file `anisofit fit --json` writes (io/fit_json.h fit_file_json).
+struct FitHandle {
+  FitResult result;
+  std::string data;  // Dataset.source
+  double load_seconds = 0.0;
+};
+
+// An error about a file or directory, raised as OSError (FileNotFoundError, NotADirectoryError,
+// ... when errno_value says so) with the same message the command line prints.
+struct FileError {
+  std::string message;
+  int errno_value = 0;  // 0: a plain OSError
+  std::string filename;
+};
+
+// Model parameters from a mapping name -> number or three numbers (RGB), applied to the table
+// defaults exactly as the command line's --param name=value (params_from_assignments).
+ModelParams params_from_mapping(Lobe lobe, const py::handle& params);
+
+// "name=v" or "name=v1,v2,v3" with the shortest text that reads back to the same doubles.
+std::string assignment_text(const std::string& name, const py::handle& value);
+
+// A read-only numpy view of `values` (shape `shape`, C order) that keeps `owner` alive.
+py::array read_only_view(const double* values, std::vector<py::ssize_t> shape,
+                         const py::handle& owner);
+
+// A numpy array that owns `values` (moved in).
+template <typename T>
+py::array_t<T> owning_array(std::vector<T>&& values, std::vector<py::ssize_t> shape) {
+  auto* heap = new std::vector<T>(std::move(values));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, heap->data(), owner);
+}
+
+// Runs `work` without the GIL, so that other Python threads run meanwhile.
+template <typename F>
+auto without_gil(F&& work) {
+  py::gil_scoped_release release;
+  return work();
+}
+
+// eval() for a model already made (anisofit.eval and FitResult.eval).
+py::tuple eval_model(const ModelParams& params, const py::object& theta_i, const py::object& phi_i,
+                     const py::object& theta_o, const py::object& phi_o, bool degrees,
+                     bool jacobian);
+
+void bind_eval(py::module_& m);
+void bind_dataset(py::module_& m);
+void bind_fit(py::module_& m);
+void bind_compare(py::module_& m);
+void bind_render(py::module_& m);
+
+}  // namespace anisofit::python

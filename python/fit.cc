@@ -1,0 +1,291 @@
+// anisofit.fit and anisofit.FitResult: fit/solver.h's fit() with the command line's option
+// parsers (fit/options.h), and the result as Python values.
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <limits>
+
+#include "fit/options.h"
+#include "fit/solver.h"
+#include "io/fit_json.h"
+#include "python/common.h"
+
+namespace anisofit::python {
+namespace {
+
+using namespace pybind11::literals;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// One value or an RGB tuple, as the JSON (one number, or [r, g, b]).
+py::object values_object(const std::vector<double>& values) {
+  if (values.size() == 1) return py::float_(values[0]);
+  return py::tuple(py::cast(values));
+}
+
+py::dict named_dict(const std::vector<NamedValue>& list) {
+  py::dict out;
+  for (const NamedValue& nv : list) out[py::str(nv.name)] = values_object(nv.values);
+  return out;
+}
+
+// The standard error of a free parameter named as in FitResult::free_names ("ks[1]" for the
+// green ks of an RGB fit).
+double stderr_of(const FitResult& r, const std::string& free_name) {
+  std::string name = free_name;
+  std::size_t channel = 0;
+  if (const auto bracket = free_name.find('['); bracket != std::string::npos) {
+    name = free_name.substr(0, bracket);
+    channel = std::stoul(free_name.substr(bracket + 1));
+  }
+  for (const NamedValue& nv : r.stderrs) {
+    if (nv.name == name && channel < nv.values.size()) return nv.values[channel];
+  }
+  return kNaN;
+}
+
+py::array_t<double> matrix(const std::vector<std::vector<double>>& rows) {
+  const py::ssize_t k = static_cast<py::ssize_t>(rows.size());
+  std::vector<double> flat;
+  flat.reserve(k * k);
+  for (const auto& row : rows) flat.insert(flat.end(), row.begin(), row.end());
+  return owning_array(std::move(flat), {k, k});
+}
+
+// Covariance of the free parameters (FitResult.free order, psi in degrees): the correlation
+// scaled by the standard errors, cov_ij = rho_ij se_i se_j. NaN where either is unknown.
+py::array_t<double> covariance(const FitResult& r) {
+  std::vector<std::vector<double>> cov = r.correlation;
+  for (std::size_t i = 0; i < cov.size(); ++i) {
+    for (std::size_t j = 0; j < cov.size(); ++j) {
+      cov[i][j] *= stderr_of(r, r.free_names[i]) * stderr_of(r, r.free_names[j]);
+    }
+  }
+  return matrix(cov);
+}
+
+py::dict by_region(const FitResult& r, double RegionError::*member) {
+  py::dict out;
+  for (Region region : kRegions) {
+    const RegionError& e = r.by_region[static_cast<int>(region)];
+    out[py::str(std::string(region_name(region)))] =
+        e.count ? py::object(py::float_(e.*member)) : py::object(py::none());
+  }
+  return out;
+}
+
+// A warning as data: its code, its sentence and the values the sentence is made from.
+struct FitWarning {
+  std::string code;
+  std::string message;
+  py::dict values;
+};
+
+std::vector<FitWarning> warnings_list(const FitResult& r) {
+  std::vector<FitWarning> out;
+  for (const std::string& w : r.warnings) out.push_back({"", w, py::dict()});
+  return out;
+}
+
+FitOptions fit_options(const std::string& model, const py::object& free, const py::object& gauge,
+                       const std::string& residual, const py::object& loss,
+                       const py::object& init, int threads, int starts,
+                       bool outside_paper_domain) {
+  FitOptions options;
+  options.model = member_from_name(model);
+  std::vector<std::string> free_names;
+  if (free.is_none()) {
+    // psi free wherever the model has a scratch direction.
+    if (options.model == FamilyMember::kTakagi || options.model == FamilyMember::kOhira) {
+      free_names.push_back("psi");
+    }
+  } else if (py::isinstance<py::str>(free)) {
+    free_names.push_back(py::cast<std::string>(free));
+  } else {
+    free_names = py::cast<std::vector<std::string>>(free);
+  }
+  for (const std::string& f : free_names) apply_free(f, options.model, &options);
+  if (!gauge.is_none()) options.gauge = parse_gauge(py::cast<std::string>(gauge), options.model);
+  options.residual = parse_residual_space(residual);
+  options.loss = parse_loss(loss.is_none() ? "none" : py::cast<std::string>(loss));
+  if (!init.is_none()) {
+    if (!py::isinstance<py::dict>(init)) {
+      throw Error("init: expected a dict of name -> value (e.g. {'a': 0.1, 'psi': 30})");
+    }
+    for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(init)) {
+      apply_init(assignment_text(py::cast<std::string>(key), value), options.model, &options);
+    }
+  }
+  if (threads < 0) throw Error("threads must be >= 0 (0: all), got " + std::to_string(threads));
+  if (starts < 1) throw Error("starts must be >= 1, got " + std::to_string(starts));
+  options.threads = threads;
+  options.starts = starts;
+  options.paper_domain = !outside_paper_domain;
+  return options;
+}
+
+FitHandle run_fit(const DatasetHandle& dataset, const std::string& model, const py::object& free,
+                  const py::object& gauge, const std::string& residual, const py::object& loss,
+                  const py::object& init, int threads, int starts, bool outside_paper_domain) {
+  const FitOptions options = fit_options(model, free, gauge, residual, loss, init, threads,
+                                         starts, outside_paper_domain);
+  FitHandle out;
+  out.data = dataset.data.source;
+  out.load_seconds = dataset.load_seconds;
+  out.result = without_gil([&] { return fit(dataset.data, options); });
+  return out;
+}
+
+}  // namespace
+
+void bind_fit(py::module_& m) {
+  py::class_<FitWarning>(m, "FitWarning", R"(A warning of a fit: what the data do not support.
+
+code      a stable snake_case name to act on in a script
+message   the sentence the command line prints
+values    the numbers and names the sentence is made from (dict))")
+      .def_readonly("code", &FitWarning::code)
+      .def_readonly("message", &FitWarning::message)
+      .def_readonly("values", &FitWarning::values)
+      .def("__str__", [](const FitWarning& w) { return w.message; })
+      .def("__repr__", [](const FitWarning& w) {
+        return "<anisofit.FitWarning " + w.code + ": " + w.message + ">";
+      });
+  py::class_<FitHandle> cls(m, "FitResult", R"(The outcome of fit(): parameters, their standard
+errors and covariance, gauge-invariant quantities, errors by angular region, AIC and BIC, and
+warnings. to_json() is the file `anisofit fit --json` writes for the same samples.)");
+  const auto r = [](const FitHandle& h) -> const FitResult& { return h.result; };
+  cls.def_property_readonly(
+         "model", [r](const FitHandle& h) { return std::string(member_name(r(h).model)); },
+         "the family member fitted: lambert, takagi-iso, takagi or ohira")
+      .def_property_readonly(
+          "lobe", [r](const FitHandle& h) { return std::string(lobe_name(r(h).params.lobe)); },
+          "the model eval() takes for this fit: takagi or ohira")
+      .def_property_readonly(
+          "params", [r](const FitHandle& h) { return named_dict(r(h).values); },
+          "every parameter: name -> value (psi in degrees), a tuple (r, g, b) for per-channel "
+          "ones of an RGB fit; NaN where not identifiable. Usable as eval()'s params.")
+      .def_property_readonly(
+          "stderr", [r](const FitHandle& h) { return named_dict(r(h).stderrs); },
+          "standard errors of the free parameters, same form (0 for a held channel, NaN when "
+          "unknown)")
+      .def_property_readonly(
+          "free", [r](const FitHandle& h) { return r(h).free_names; },
+          "the free parameters, rows and columns of covariance and correlation")
+      .def_property_readonly(
+          "covariance", [r](const FitHandle& h) { return covariance(r(h)); },
+          "covariance of the free parameters (order of .free, psi in degrees)")
+      .def_property_readonly(
+          "correlation", [r](const FitHandle& h) { return matrix(r(h).correlation); },
+          "correlation of the free parameters (order of .free)")
+      .def_property_readonly(
+          "covariance_kind", [r](const FitHandle& h) { return r(h).covariance_kind; },
+          "what the standard errors assume, in words")
+      .def_property_readonly(
+          "invariants", [r](const FitHandle& h) { return named_dict(r(h).invariants); },
+          "the quantities the data determine whatever the gauge: a/c, b/c, ks*c (p/r, q/r, ks*r)")
+      .def_property_readonly(
+          "invariants_stderr",
+          [r](const FitHandle& h) { return named_dict(r(h).invariant_stderrs); },
+          "their standard errors")
+      .def_property_readonly(
+          "rmse", [r](const FitHandle& h) { return r(h).rmse; },
+          "root mean square intensity error, unweighted")
+      .def_property_readonly(
+          "rmse_by_region",
+          [r](const FitHandle& h) { return by_region(r(h), &RegionError::rmse); },
+          "region -> rmse (None for a region without samples): grazing_same_side, specular, "
+          "retro, other")
+      .def_property_readonly(
+          "relative_error_by_region",
+          [r](const FitHandle& h) { return by_region(r(h), &RegionError::relative_error); },
+          "region -> |I_model - I_data| / |I_data| (None without samples)")
+      .def_property_readonly(
+          "n_by_region",
+          [r](const FitHandle& h) {
+            py::dict out;
+            for (Region region : kRegions) {
+              out[py::str(std::string(region_name(region)))] =
+                  r(h).by_region[static_cast<int>(region)].count;
+            }
+            return out;
+          },
+          "region -> number of samples")
+      .def_property_readonly(
+          "aic", [r](const FitHandle& h) { return r(h).aic; }, "Akaike information criterion")
+      .def_property_readonly(
+          "bic", [r](const FitHandle& h) { return r(h).bic; }, "Bayesian information criterion")
+      .def_property_readonly(
+          "cost", [r](const FitHandle& h) { return r(h).cost; },
+          "1/2 sum of squared (weighted, robustified) residuals")
+      .def_property_readonly(
+          "n_samples", [r](const FitHandle& h) { return r(h).n_samples; }, "rows of the dataset")
+      .def_property_readonly(
+          "n_free", [r](const FitHandle& h) { return r(h).n_free; }, "free parameters")
+      .def_property_readonly(
+          "converged", [r](const FitHandle& h) { return r(h).converged; }, "Ceres converged")
+      .def_property_readonly(
+          "termination", [r](const FitHandle& h) { return r(h).termination; },
+          "why Ceres stopped")
+      .def_property_readonly(
+          "iterations", [r](const FitHandle& h) { return r(h).iterations; },
+          "Ceres iterations of the polish that won")
+      .def_property_readonly(
+          "seconds", [r](const FitHandle& h) { return r(h).seconds; }, "wall time of the fit")
+      .def_property_readonly(
+          "gauge", [r](const FitHandle& h) { return r(h).gauge; }, "the parameter held, e.g. c=1")
+      .def_property_readonly(
+          "rank_deficient", [r](const FitHandle& h) { return r(h).rank_deficient; },
+          "the data cannot determine some parameters separately (see warnings)")
+      .def_property_readonly(
+          "active_bounds", [r](const FitHandle& h) { return r(h).active_bounds; },
+          "bounds the solution rests on")
+      .def_property_readonly(
+          "warnings", [r](const FitHandle& h) { return warnings_list(r(h)); },
+          "what the result does not support, as Warning objects (code, message, values)")
+      .def(
+          "to_json",
+          [r](const FitHandle& h) {
+            return fit_file_json(r(h), h.data, h.load_seconds).dump(2) + "\n";
+          },
+          "The JSON text `anisofit fit DATA --json FILE` writes (data: Dataset.source).")
+      .def(
+          "summary", [r](const FitHandle& h) { return fit_result_summary(r(h)); },
+          "The readable summary `anisofit fit` prints.")
+      .def(
+          "eval",
+          [r](const FitHandle& h, const py::object& theta_i, const py::object& phi_i,
+              const py::object& theta_o, const py::object& phi_o, bool degrees, bool jacobian) {
+            return eval_model(r(h).params, theta_i, phi_i, theta_o, phi_o, degrees, jacobian);
+          },
+          "theta_i"_a, "phi_i"_a, "theta_o"_a, "phi_o"_a, py::kw_only(), "degrees"_a = true,
+          "jacobian"_a = false, "anisofit.eval() of the fitted model: (brdf, intensity[, jacobian]).")
+      .def("__repr__", [r](const FitHandle& h) {
+        return "<anisofit.FitResult " + std::string(member_name(r(h).model)) + ", " +
+               std::to_string(r(h).n_samples) + " samples, rmse " + std::to_string(r(h).rmse) +
+               ", " + std::to_string(r(h).warnings.size()) + " warnings>";
+      });
+
+  m.def("fit", &run_fit, "dataset"_a, "model"_a = "takagi", py::kw_only(),
+        "free"_a = py::none(), "gauge"_a = py::none(), "residual"_a = "linear",
+        "loss"_a = py::none(), "init"_a = py::none(), "threads"_a = 0, "starts"_a = 4,
+        "outside_paper_domain"_a = false,
+        R"(Fits a member of the model family to a Dataset, as `anisofit fit` does (no initial guess
+needed). Returns a FitResult.
+
+model     "takagi", "ohira", "takagi-iso" or "lambert".
+free      parameters freed beyond the always-free ones: "psi" (the scratch angle) and/or "ka"
+          (ambient). None: ("psi",) for takagi and ohira, () for the isotropic members;
+          () holds psi at 0 (or at init's psi), as the command line does without --free.
+gauge     the parameter held: "c=1" (takagi; "r=1" for ohira; the default) or "ks=V".
+residual  "linear" or "log".
+loss      None, "huber:S" or "cauchy:S" (S in residual units).
+init      dict name -> value to start from instead of the grid search (psi in degrees).
+threads   0: all hardware threads.  starts: grid starts polished by Ceres.
+outside_paper_domain  drop the paper's domain bounds (a <= b <= c; p, q < r).
+
+The fit runs without the GIL (other Python threads run meanwhile). ValueError for an unknown
+model or parameter, an option that does not belong to the model, or an empty dataset.)");
+}
+
+}  // namespace anisofit::python

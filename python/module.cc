@@ -1,0 +1,87 @@
+// anisofit._anisofit: the extension module under the anisofit package (python/anisofit/).
+#include <pybind11/stl.h>
+
+#include <cerrno>
+#include <cmath>
+
+#include "core/format.h"
+#include "python/common.h"
+
+namespace anisofit::python {
+
+std::string assignment_text(const std::string& name, const py::handle& value) {
+  std::vector<double> values;
+  if (py::isinstance<py::str>(value) || py::isinstance<py::bytes>(value)) {
+    throw Error("parameter '" + name + "': expected a number or three numbers (r, g, b), got " +
+                std::string(py::str(py::repr(value))));
+  }
+  if (py::isinstance<py::sequence>(value) || py::isinstance<py::array>(value)) {
+    for (const py::handle item : value) values.push_back(py::cast<double>(item));
+  } else {
+    values.push_back(py::cast<double>(value));
+  }
+  std::string text = name + "=";
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    text += (k ? "," : "") + format_exact(values[k]);
+  }
+  return text;
+}
+
+ModelParams params_from_mapping(Lobe lobe, const py::handle& params) {
+  std::vector<std::string> assignments;
+  if (!params.is_none()) {
+    if (!py::isinstance<py::dict>(params)) {
+      throw Error("params: expected a dict of name -> value (e.g. {'a': 0.05, 'b': 0.2}), got " +
+                  std::string(py::str(py::type::of(params).attr("__name__"))));
+    }
+    for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(params)) {
+      if (!py::isinstance<py::str>(key)) {
+        throw Error("params: names must be strings, got " + std::string(py::str(py::repr(key))));
+      }
+      assignments.push_back(assignment_text(py::cast<std::string>(key), value));
+    }
+  }
+  return params_from_assignments(lobe, assignments);
+}
+
+py::array read_only_view(const double* values, std::vector<py::ssize_t> shape,
+                         const py::handle& owner) {
+  py::array view(py::dtype::of<double>(), shape, {}, values, owner);
+  py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return view;
+}
+
+}  // namespace anisofit::python
+
+PYBIND11_MODULE(_anisofit, m) {
+  namespace py = pybind11;
+  using namespace anisofit::python;
+  m.doc() =
+      "anisofit: fit anisotropic reflection models (Takagi's microfacet ellipsoid, Ohira's "
+      "intensity ellipsoid) to gonioreflectometer samples. The C++ library of the anisofit "
+      "command line, called directly: the same evaluation, fits, reports and renders.";
+  m.attr("__version__") = ANISOFIT_VERSION;
+
+  // Errors a user can cause: anisofit::Error is a bad parameter or bad data (ValueError, the
+  // message names the parameter, or the file, line and column); FileError an OSError.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const FileError& e) {
+      PyObject* args =
+          e.errno_value != 0
+              ? Py_BuildValue("(iss)", e.errno_value, e.message.c_str(), e.filename.c_str())
+              : Py_BuildValue("(s)", e.message.c_str());
+      PyErr_SetObject(PyExc_OSError, args);
+      Py_XDECREF(args);
+    } catch (const anisofit::Error& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  bind_eval(m);
+  bind_dataset(m);
+  bind_fit(m);
+  bind_compare(m);
+  bind_render(m);
+}

@@ -1,0 +1,110 @@
+# Bad input raises ValueError (parameters, data, options) or OSError (files) with the message
+# the command line prints, and never takes the interpreter down.
+import numpy as np
+import pytest
+
+import anisofit
+
+T = {"a": 0.1, "b": 0.3}
+
+
+def good_arrays(n=5):
+    return [np.full(n, 30.0), np.zeros(n), np.full(n, 40.0), np.full(n, 180.0), np.ones(n)]
+
+
+def test_dataset_refuses_wrong_shapes():
+    ti, pi, to, po, f = good_arrays()
+    with pytest.raises(ValueError, match=r"theta_o has shape \(4,\).*same length"):
+        anisofit.Dataset(ti, pi, to[:4], po, f)
+    with pytest.raises(ValueError, match=r"brdf has shape \(5, 2\)"):
+        anisofit.Dataset(ti, pi, to, po, np.ones((5, 2)))
+    with pytest.raises(ValueError, match=r"sigma has shape"):
+        anisofit.Dataset(ti, pi, to, po, f, sigma=np.ones(4))
+    with pytest.raises(ValueError, match=r"phi_i has shape \(5, 1\)"):
+        anisofit.Dataset(ti, pi[:, None], to, po, f)
+    with pytest.raises(ValueError, match="no samples"):
+        anisofit.Dataset([], [], [], [], [])
+    with pytest.raises(ValueError, match="expected an array of numbers"):
+        anisofit.Dataset(ti, pi, to, po, ["x"] * 5)
+
+
+def test_dataset_refuses_nan_and_out_of_range_values_by_index():
+    ti, pi, to, po, f = good_arrays()
+    f[3] = np.nan
+    with pytest.raises(ValueError, match=r"brdf\[3\] = nan: values must be finite"):
+        anisofit.Dataset(ti, pi, to, po, f)
+    ti2 = ti.copy()
+    ti2[1] = 95.0
+    with pytest.raises(ValueError, match=r"theta_i\[1\] = 95: polar angles must be in \[0, 90\]"):
+        anisofit.Dataset(ti2, pi, to, po, np.ones(5))
+    with pytest.raises(ValueError, match=r"sigma\[0\] = 0: sigma must be finite and > 0"):
+        anisofit.Dataset(ti, pi, to, po, np.ones(5), sigma=np.zeros(5))
+
+
+def test_unknown_model_or_parameter():
+    with pytest.raises(ValueError, match="unknown model 'phong'"):
+        anisofit.eval("phong", {}, 30, 0, 30, 180)
+    with pytest.raises(ValueError, match="unknown parameter 'x' for model takagi"):
+        anisofit.eval("takagi", {"x": 1.0}, 30, 0, 30, 180)
+    with pytest.raises(ValueError, match="a must be > 0"):
+        anisofit.eval("takagi", {"a": -1.0}, 30, 0, 30, 180)
+    with pytest.raises(ValueError, match="must be finite"):
+        anisofit.eval("takagi", {"a": float("nan")}, 30, 0, 30, 180)
+    with pytest.raises(ValueError, match="expected a dict"):
+        anisofit.eval("takagi", [0.1, 0.3], 30, 0, 30, 180)
+    data = anisofit.synth("takagi", T, "grid", theta_step=30, phi_step=90, seed=1)
+    with pytest.raises(ValueError, match="unknown model 'phong'"):
+        anisofit.fit(data, "phong")
+    with pytest.raises(ValueError, match="--free c refused"):
+        anisofit.fit(data, "takagi", free=("c",))
+    with pytest.raises(ValueError, match="isotropic"):
+        anisofit.fit(data, "takagi-iso", free=("psi",))
+    with pytest.raises(ValueError, match="loss"):
+        anisofit.fit(data, "takagi", loss="quadratic")
+    with pytest.raises(ValueError, match="count does not apply to design 'grid'"):
+        anisofit.synth("takagi", T, "grid", count=10)
+    with pytest.raises(ValueError, match="unknown option 'noise'"):
+        anisofit.synth("takagi", T, "random", noise=0.1)
+    with pytest.raises(ValueError, match="folds must be 0"):
+        anisofit.compare(data, folds=1)
+
+
+def test_bad_angles_for_eval():
+    with pytest.raises(ValueError, match=r"theta_i at flat index 1 is 95 deg"):
+        anisofit.eval("takagi", T, [30, 95], 0, 30, 180)
+    with pytest.raises(ValueError, match="phi_o at flat index 0 is nan"):
+        anisofit.eval("takagi", T, 30, 0, 30, float("nan"))
+    with pytest.raises(ValueError, match="cannot be broadcast"):
+        anisofit.eval("takagi", T, np.zeros(3), np.zeros(4), 30, 180)
+
+
+def test_files(tmp_path):
+    with pytest.raises(FileNotFoundError, match="cannot read sample file"):
+        anisofit.load(tmp_path / "missing.csv")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("theta_i,phi_i,theta_o,phi_o,brdf\n30,0,30,180,1\n30,0,95,180,1\n")
+    with pytest.raises(ValueError, match=r"bad\.csv:3:10: .*theta"):
+        anisofit.load(bad)
+    with pytest.raises(ValueError, match="format"):
+        anisofit.load(bad, format="merl-binary")
+    not_a_dir = tmp_path / "file"
+    not_a_dir.write_text("x")
+    data = anisofit.synth("takagi", T, "grid", theta_step=30, phi_step=90, seed=1)
+    with pytest.raises(NotADirectoryError, match="exists and is not a directory"):
+        anisofit.compare(data, out=not_a_dir)
+    with pytest.raises(OSError, match="cannot"):
+        data.to_csv(tmp_path / "no" / "such" / "dir.csv")
+    with pytest.raises(ValueError, match="out of range"):
+        data.subset([0, len(data)])
+
+
+def test_arrays_are_read_only_views():
+    data = anisofit.synth("takagi", T, "grid", theta_step=30, phi_step=90, seed=1)
+    theta = data.theta_i
+    with pytest.raises(ValueError, match="read-only"):
+        theta[0] = 1.0
+    # A view: the same memory every time, kept alive by the array after the dataset goes.
+    assert np.shares_memory(theta, data.theta_i)
+    first = float(theta[0])
+    del data
+    assert theta[0] == first

@@ -1,0 +1,96 @@
+# anisofit.fit: the same JSON as the command line for the same samples, recovery of known
+# parameters from synthetic data, the covariance, and the GIL released during a fit.
+import json
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import anisofit
+from conftest import run_cli
+
+TRUTH = {"a": 0.1, "b": 0.3, "c": 1.0, "ks": 0.8, "kd": 0.1, "psi": 20.0}
+
+
+@pytest.fixture(scope="module")
+def synthetic():
+    return anisofit.synth("takagi", TRUTH, "random", count=3000, grazing=100, noise_rel=0.01, seed=5)
+
+
+def without_timing(j):
+    return {k: v for k, v in j.items() if k not in ("seconds", "load_seconds")}
+
+
+def test_fit_from_numpy_arrays_writes_the_json_of_the_command_line(tmp_path, synthetic):
+    # Property: samples given as numpy arrays and fitted in Python give the JSON that
+    # `anisofit fit --json` writes for the same samples in a CSV file, every key and value
+    # except the wall times.
+    path = tmp_path / "samples.csv"
+    synthetic.to_csv(path)
+    arrays = [np.array(a) for a in (synthetic.theta_i, synthetic.phi_i, synthetic.theta_o, synthetic.phi_o)]
+    data = anisofit.Dataset(*arrays, np.array(synthetic.brdf), source=str(path))
+    result = anisofit.fit(data, "takagi", free=("psi",))
+    out = tmp_path / "fit.json"
+    run_cli("fit", path, "--model", "takagi", "--free", "psi", "--json", out)
+    cli = json.loads(out.read_text())
+    mine = json.loads(result.to_json())
+    assert without_timing(mine) == without_timing(cli)
+    assert mine.keys() == cli.keys()
+    # And a file loaded by anisofit.load gives the same result.
+    loaded = anisofit.fit(anisofit.load(path), "takagi", free="psi")
+    assert without_timing(json.loads(loaded.to_json())) == without_timing(cli)
+
+
+def test_synth_then_fit_recovers_the_true_parameters(synthetic):
+    # Property: the gauge-invariant quantities and psi of a takagi fit to 1% noise land within
+    # four standard errors of the truth, and those errors are small.
+    result = anisofit.fit(synthetic, "takagi")  # psi free by default for takagi
+    assert "psi" in result.free
+    truth = {"a/c": 0.1, "b/c": 0.3, "ks*c": 0.8}
+    for name, value in truth.items():
+        est, se = result.invariants[name], result.invariants_stderr[name]
+        assert abs(est - value) < 4 * se, name
+        assert se < 0.02 * value, name
+    assert abs(result.params["psi"] - 20.0) < 4 * result.stderr["psi"]
+    assert abs(result.params["kd"] - 0.1) < 4 * result.stderr["kd"]
+    assert result.converged
+
+
+def test_covariance_matches_the_standard_errors(synthetic):
+    # Property: the covariance's diagonal is the square of the reported standard errors, it is
+    # symmetric, and its rows follow .free.
+    result = anisofit.fit(synthetic, "takagi", free=("psi", "ka"))
+    cov = result.covariance
+    assert cov.shape == (len(result.free), len(result.free))
+    np.testing.assert_allclose(cov, cov.T, rtol=1e-12)
+    for i, name in enumerate(result.free):
+        assert cov[i, i] == pytest.approx(result.stderr[name] ** 2, rel=1e-12)
+    assert set(result.rmse_by_region) == {"grazing_same_side", "specular", "retro", "other"}
+    assert result.n_by_region["grazing_same_side"] >= 100
+
+
+def test_a_fit_releases_the_gil(synthetic):
+    # Property: while a fit runs in one thread, another Python thread keeps running. With the
+    # GIL held throughout, the ticker could not run between the fit's start and end.
+    big = anisofit.synth("takagi", TRUTH, "random", count=200000, noise_rel=0.01, seed=2)
+    ticks = []
+    done = threading.Event()
+
+    def ticker():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.002)
+
+    t = threading.Thread(target=ticker)
+    t.start()
+    time.sleep(0.05)
+    start = time.perf_counter()
+    result = anisofit.fit(big, "takagi", threads=1)
+    end = time.perf_counter()
+    done.set()
+    t.join()
+    assert end - start > 0.2, "the fit is too short to tell"
+    inside = [x for x in ticks if start + 0.1 * (end - start) < x < end - 0.1 * (end - start)]
+    assert len(inside) >= 10, (len(inside), end - start)
+    assert result.converged
