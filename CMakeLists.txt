@@ -132,7 +132,7 @@ target_compile_definitions(anisofit PRIVATE
 # interpreter's other packages (ANISOFIT_PYTHON_INSTALL_DIR, relative to the install prefix).
 if(ANISOFIT_PYTHON_ENABLED)
   file(GLOB ANISOFIT_PYTHON_SOURCES CONFIGURE_DEPENDS python/*.cc)
-  pybind11_add_module(anisofit_python MODULE ${ANISOFIT_PYTHON_SOURCES})
+  pybind11_add_module(anisofit_python MODULE NO_EXTRAS ${ANISOFIT_PYTHON_SOURCES})
   target_link_libraries(anisofit_python PRIVATE anisofit_report anisofit_warnings)
   target_compile_definitions(anisofit_python PRIVATE ANISOFIT_VERSION="${PROJECT_VERSION}")
   set_target_properties(anisofit_python PROPERTIES OUTPUT_NAME _anisofit

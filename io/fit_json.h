@@ -18,8 +18,7 @@ nlohmann::json fit_result_json(const FitResult& result);
 
 // The file `anisofit fit --json` writes: fit_result_json plus "data" (the sample file as
 // given) and "load_seconds" (the time taken to read it).
-nlohmann::json fit_file_json(const FitResult& result, const std::string& data,
-                             double load_seconds);
+nlohmann::json fit_file_json(const FitResult& result, const std::string& data, double load_seconds);
 
 // The readable summary printed by `anisofit fit`.
 std::string fit_result_summary(const FitResult& result);

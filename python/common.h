@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "brdf/params.h"
-#include "fit/result.h"
 #include "core/error.h"
+#include "fit/result.h"
 #include "samples/dataset.h"
 
 namespace anisofit::python {

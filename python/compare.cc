@@ -77,9 +77,9 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
   report_options.render_size = render_size;
   report_options.render_samples = render_samples;
   report_options.generator = std::string("anisofit ") + ANISOFIT_VERSION + " (Python)";
-  report_options.command_line = "anisofit.compare(" + dataset.data.source + ", folds=" +
-                                std::to_string(folds) + ", seed=" + std::to_string(seed) +
-                                ", residual=" + residual + ")";
+  report_options.command_line = "anisofit.compare(" + dataset.data.source +
+                                ", folds=" + std::to_string(folds) +
+                                ", seed=" + std::to_string(seed) + ", residual=" + residual + ")";
   Comparison c;
   std::optional<ReportFiles> files;
   const Selection selection = without_gil([&] {
@@ -125,9 +125,8 @@ py::list table(const Comparison& c) {
     const CandidateView& k = c.candidates[i];
     const FitResult& r = k.fit.result;
     rows.append(py::dict("label"_a = k.label, "model"_a = std::string(member_name(r.model)),
-                         "n_free"_a = r.n_free, "rmse"_a = r.rmse, "aic"_a = r.aic,
-                         "bic"_a = r.bic, "delta_bic"_a = k.delta_bic,
-                         "heldout_rmse"_a = k.heldout_rmse,
+                         "n_free"_a = r.n_free, "rmse"_a = r.rmse, "aic"_a = r.aic, "bic"_a = r.bic,
+                         "delta_bic"_a = k.delta_bic, "heldout_rmse"_a = k.heldout_rmse,
                          "heldout_stderr"_a = k.heldout_stderr,
                          "selected"_a = static_cast<int>(i) == c.selected));
   }
@@ -173,8 +172,7 @@ void bind_compare(py::module_& m) {
       });
   m.def("compare", &compare, "dataset"_a, "out"_a = py::none(), py::kw_only(), "folds"_a = 5,
         "seed"_a = 1, "residual"_a = "linear", "loss"_a = py::none(), "threads"_a = 0,
-        "psi_free"_a = true, "models"_a = py::none(), "render_size"_a = 256,
-        "render_samples"_a = 2,
+        "psi_free"_a = true, "models"_a = py::none(), "render_size"_a = 256, "render_samples"_a = 2,
         R"(Fits every member of the model family, selects the simplest one the evidence
 supports (BIC, with k-fold held-out error beside it), as `anisofit compare` does.
 

@@ -45,10 +45,9 @@ DatasetPtr dataset_from_arrays(const py::object& theta_i, const py::object& phi_
                                const py::object& brdf, const py::object& sigma,
                                const std::string& source) {
   static const std::array<const char*, 4> kNames = {"theta_i", "phi_i", "theta_o", "phi_o"};
-  const std::array<Doubles, 4> angles = {as_doubles(theta_i, kNames[0]),
-                                         as_doubles(phi_i, kNames[1]),
-                                         as_doubles(theta_o, kNames[2]),
-                                         as_doubles(phi_o, kNames[3])};
+  const std::array<Doubles, 4> angles = {
+      as_doubles(theta_i, kNames[0]), as_doubles(phi_i, kNames[1]), as_doubles(theta_o, kNames[2]),
+      as_doubles(phi_o, kNames[3])};
   const Doubles values = as_doubles(brdf, "brdf");
   const py::ssize_t n = angles[0].ndim() == 1 ? angles[0].shape(0) : -1;
   for (int k = 0; k < 4; ++k) {
@@ -184,24 +183,42 @@ DatasetPtr synth(const std::string& model, const py::object& params, const std::
       if (v < 0) throw Error(name + " must be >= 0, got " + std::to_string(v));
       return static_cast<std::size_t>(v);
     };
-    if (name == "theta_step") d.theta_step = number();
-    else if (name == "phi_step") d.phi_step = number();
-    else if (name == "theta_max") d.theta_max = number();
-    else if (name == "scan_step") d.scan_step = number();
-    else if (name == "plane_phi_i") d.plane_phi_i = py::cast<std::vector<double>>(value);
-    else if (name == "count") d.count = count();
-    else if (name == "rings") d.rings = count();
-    else if (name == "retro_cone") d.retro_cone = number();
-    else if (name == "grazing") d.grazing = count();
-    else if (name == "theta_ceiling") d.theta_ceiling = number();
-    else if (name == "noise_rel") noise.relative = number();
-    else if (name == "noise_floor") noise.floor = number();
-    else if (name == "noise_photon") noise.photon_gain = number();
-    else if (name == "outliers") noise.outlier_fraction = number();
-    else if (name == "outlier_mode") outlier_mode = py::cast<std::string>(value);
-    else if (name == "outlier_factor") noise.outlier_factor = number();
-    else if (name == "write_sigma") noise.record_sigma = py::cast<bool>(value);
-    else throw Error("synth: unknown option '" + name + "'");
+    if (name == "theta_step")
+      d.theta_step = number();
+    else if (name == "phi_step")
+      d.phi_step = number();
+    else if (name == "theta_max")
+      d.theta_max = number();
+    else if (name == "scan_step")
+      d.scan_step = number();
+    else if (name == "plane_phi_i")
+      d.plane_phi_i = py::cast<std::vector<double>>(value);
+    else if (name == "count")
+      d.count = count();
+    else if (name == "rings")
+      d.rings = count();
+    else if (name == "retro_cone")
+      d.retro_cone = number();
+    else if (name == "grazing")
+      d.grazing = count();
+    else if (name == "theta_ceiling")
+      d.theta_ceiling = number();
+    else if (name == "noise_rel")
+      noise.relative = number();
+    else if (name == "noise_floor")
+      noise.floor = number();
+    else if (name == "noise_photon")
+      noise.photon_gain = number();
+    else if (name == "outliers")
+      noise.outlier_fraction = number();
+    else if (name == "outlier_mode")
+      outlier_mode = py::cast<std::string>(value);
+    else if (name == "outlier_factor")
+      noise.outlier_factor = number();
+    else if (name == "write_sigma")
+      noise.record_sigma = py::cast<bool>(value);
+    else
+      throw Error("synth: unknown option '" + name + "'");
   }
   noise.outlier_mode = outlier_mode_from_name(outlier_mode);
   auto handle = std::make_shared<DatasetHandle>();
@@ -209,8 +226,8 @@ DatasetPtr synth(const std::string& model, const py::object& params, const std::
     handle->data = synthesize(p, d, noise, seed);
     return 0;
   });
-  handle->data.source = "synthetic " + std::string(lobe_name(lobe)) + " samples, design " +
-                        design + ", seed " + std::to_string(seed);
+  handle->data.source = "synthetic " + std::string(lobe_name(lobe)) + " samples, design " + design +
+                        ", seed " + std::to_string(seed);
   return handle;
 }
 
@@ -240,8 +257,8 @@ them: ValueError names the array and the index of the first bad value.
 load(path) and synth(...) make one from a file or a model. The arrays (theta_i, phi_i, theta_o,
 phi_o, cos_theta_i, and brdf and sigma for one channel) are read-only views of the samples,
 not copies.)");
-  cls.def(py::init(&dataset_from_arrays), "theta_i"_a, "phi_i"_a, "theta_o"_a, "phi_o"_a,
-          "brdf"_a, "sigma"_a = py::none(), py::kw_only(), "source"_a = "arrays");
+  cls.def(py::init(&dataset_from_arrays), "theta_i"_a, "phi_i"_a, "theta_o"_a, "phi_o"_a, "brdf"_a,
+          "sigma"_a = py::none(), py::kw_only(), "source"_a = "arrays");
   const auto angle = [](std::vector<double> Dataset::*member) {
     return [member](const py::object& self) {
       const Dataset& d = self.cast<DatasetHandle&>().data;
@@ -319,8 +336,8 @@ OSError if it cannot be written.)");
 format    None (from the file) or "csv".
 Raises OSError (FileNotFoundError, ...) when the file cannot be opened and ValueError,
 naming FILE:LINE:COLUMN, for content the reader refuses.)");
-  m.def("synth", &synth, "model"_a, "params"_a = py::none(), "design"_a = "random",
-        py::kw_only(), "seed"_a = 0,
+  m.def("synth", &synth, "model"_a, "params"_a = py::none(), "design"_a = "random", py::kw_only(),
+        "seed"_a = 0,
         R"(Synthetic samples of a model under a measurement design and noise, as `anisofit synth`.
 
 model, params   as eval(): "takagi" or "ohira" and a dict of parameters (psi in degrees).

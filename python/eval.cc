@@ -61,8 +61,7 @@ Geometry broadcast_geometry(const std::array<py::object, 4>& angles, bool degree
   }
   py::list broadcast;
   try {
-    broadcast =
-        np.attr("broadcast_arrays")(as_arrays[0], as_arrays[1], as_arrays[2], as_arrays[3]);
+    broadcast = np.attr("broadcast_arrays")(as_arrays[0], as_arrays[1], as_arrays[2], as_arrays[3]);
   } catch (py::error_already_set&) {
     std::string shapes;
     for (int k = 0; k < 4; ++k) {
@@ -82,10 +81,10 @@ Geometry broadcast_geometry(const std::array<py::object, 4>& angles, bool degree
       const double given = a.data()[i];
       const double v = given * scale;
       if (!std::isfinite(v) || (polar && !(v >= 0.0 && v <= 90.0))) {
-        throw Error(std::string(kNames[k]) + " at flat index " + std::to_string(i) + " is " +
-                    format_sig(given, 10) + (degrees ? " deg" : " rad") + ": " +
-                    (polar ? "polar angles must be in [0, 90] degrees"
-                           : "azimuths must be finite"));
+        throw Error(
+            std::string(kNames[k]) + " at flat index " + std::to_string(i) + " is " +
+            format_sig(given, 10) + (degrees ? " deg" : " rad") + ": " +
+            (polar ? "polar angles must be in [0, 90] degrees" : "azimuths must be finite"));
       }
       g.deg[k][i] = v;
     }
@@ -139,8 +138,8 @@ py::tuple eval_model(const ModelParams& p, const py::object& theta_i, const py::
   out[0] = owning_array(std::move(brdf), value_shape);
   out[1] = owning_array(std::move(in), value_shape);
   if (jacobian) {
-    out[2] = owning_array(std::move(jac), channels == 1 ? with_tail(g.shape, {np})
-                                                        : with_tail(g.shape, {3, np}));
+    out[2] = owning_array(std::move(jac),
+                          channels == 1 ? with_tail(g.shape, {np}) : with_tail(g.shape, {3, np}));
   }
   return out;
 }
@@ -211,7 +210,8 @@ range or NaN, or shapes that do not broadcast.)");
         }
         return out;
       },
-      "model"_a, R"(The table default of every parameter of "takagi" or "ohira" (psi in degrees).)");
+      "model"_a,
+      R"(The table default of every parameter of "takagi" or "ohira" (psi in degrees).)");
 }
 
 }  // namespace anisofit::python

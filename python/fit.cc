@@ -88,9 +88,8 @@ std::vector<FitWarning> warnings_list(const FitResult& r) {
 }
 
 FitOptions fit_options(const std::string& model, const py::object& free, const py::object& gauge,
-                       const std::string& residual, const py::object& loss,
-                       const py::object& init, int threads, int starts,
-                       bool outside_paper_domain) {
+                       const std::string& residual, const py::object& loss, const py::object& init,
+                       int threads, int starts, bool outside_paper_domain) {
   FitOptions options;
   options.model = member_from_name(model);
   std::vector<std::string> free_names;
@@ -127,8 +126,8 @@ FitOptions fit_options(const std::string& model, const py::object& free, const p
 FitHandle run_fit(const DatasetHandle& dataset, const std::string& model, const py::object& free,
                   const py::object& gauge, const std::string& residual, const py::object& loss,
                   const py::object& init, int threads, int starts, bool outside_paper_domain) {
-  const FitOptions options = fit_options(model, free, gauge, residual, loss, init, threads,
-                                         starts, outside_paper_domain);
+  const FitOptions options =
+      fit_options(model, free, gauge, residual, loss, init, threads, starts, outside_paper_domain);
   FitHandle out;
   out.data = dataset.data.source;
   out.load_seconds = dataset.load_seconds;
@@ -192,8 +191,7 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
           "rmse", [r](const FitHandle& h) { return r(h).rmse; },
           "root mean square intensity error, unweighted")
       .def_property_readonly(
-          "rmse_by_region",
-          [r](const FitHandle& h) { return by_region(r(h), &RegionError::rmse); },
+          "rmse_by_region", [r](const FitHandle& h) { return by_region(r(h), &RegionError::rmse); },
           "region -> rmse (None for a region without samples): grazing_same_side, specular, "
           "retro, other")
       .def_property_readonly(
@@ -225,8 +223,7 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
       .def_property_readonly(
           "converged", [r](const FitHandle& h) { return r(h).converged; }, "Ceres converged")
       .def_property_readonly(
-          "termination", [r](const FitHandle& h) { return r(h).termination; },
-          "why Ceres stopped")
+          "termination", [r](const FitHandle& h) { return r(h).termination; }, "why Ceres stopped")
       .def_property_readonly(
           "iterations", [r](const FitHandle& h) { return r(h).iterations; },
           "Ceres iterations of the polish that won")
@@ -259,17 +256,17 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
             return eval_model(r(h).params, theta_i, phi_i, theta_o, phi_o, degrees, jacobian);
           },
           "theta_i"_a, "phi_i"_a, "theta_o"_a, "phi_o"_a, py::kw_only(), "degrees"_a = true,
-          "jacobian"_a = false, "anisofit.eval() of the fitted model: (brdf, intensity[, jacobian]).")
+          "jacobian"_a = false,
+          "anisofit.eval() of the fitted model: (brdf, intensity[, jacobian]).")
       .def("__repr__", [r](const FitHandle& h) {
         return "<anisofit.FitResult " + std::string(member_name(r(h).model)) + ", " +
                std::to_string(r(h).n_samples) + " samples, rmse " + std::to_string(r(h).rmse) +
                ", " + std::to_string(r(h).warnings.size()) + " warnings>";
       });
 
-  m.def("fit", &run_fit, "dataset"_a, "model"_a = "takagi", py::kw_only(),
-        "free"_a = py::none(), "gauge"_a = py::none(), "residual"_a = "linear",
-        "loss"_a = py::none(), "init"_a = py::none(), "threads"_a = 0, "starts"_a = 4,
-        "outside_paper_domain"_a = false,
+  m.def("fit", &run_fit, "dataset"_a, "model"_a = "takagi", py::kw_only(), "free"_a = py::none(),
+        "gauge"_a = py::none(), "residual"_a = "linear", "loss"_a = py::none(),
+        "init"_a = py::none(), "threads"_a = 0, "starts"_a = 4, "outside_paper_domain"_a = false,
         R"(Fits a member of the model family to a Dataset, as `anisofit fit` does (no initial guess
 needed). Returns a FitResult.
 

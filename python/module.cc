@@ -68,10 +68,9 @@ PYBIND11_MODULE(_anisofit, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const FileError& e) {
-      PyObject* args =
-          e.errno_value != 0
-              ? Py_BuildValue("(iss)", e.errno_value, e.message.c_str(), e.filename.c_str())
-              : Py_BuildValue("(s)", e.message.c_str());
+      PyObject* args = e.errno_value != 0 ? Py_BuildValue("(iss)", e.errno_value, e.message.c_str(),
+                                                          e.filename.c_str())
+                                          : Py_BuildValue("(s)", e.message.c_str());
       PyErr_SetObject(PyExc_OSError, args);
       Py_XDECREF(args);
     } catch (const anisofit::Error& e) {

@@ -1,8 +1,9 @@
 // anisofit.render: render/render.h's brushed cylinder, disk or sphere as a float32 image.
+#include "render/render.h"
+
 #include <pybind11/stl.h>
 
 #include "python/common.h"
-#include "render/render.h"
 
 namespace anisofit::python {
 namespace {
@@ -57,8 +58,8 @@ py::array_t<float> render_image(const std::string& model, const py::object& para
 void bind_render(py::module_& m) {
   m.def("render", &render_image, "model"_a, "params"_a = py::none(), py::kw_only(),
         "scene"_a = "cylinder", "light"_a = py::make_tuple(60.0, 0.0),
-        "view"_a = py::make_tuple(50.0, 90.0), "size"_a = py::make_tuple(256, 256),
-        "samples"_a = 1, "height"_a = 1.0, "background"_a = 0.0,
+        "view"_a = py::make_tuple(50.0, 90.0), "size"_a = py::make_tuple(256, 256), "samples"_a = 1,
+        "height"_a = 1.0, "background"_a = 0.0,
         R"(Renders a brushed object under a model, as `anisofit render` does.
 
 model, params  as eval(): "takagi" or "ohira" and a dict of parameters.

@@ -46,7 +46,7 @@ def test_unknown_model_or_parameter():
         anisofit.eval("phong", {}, 30, 0, 30, 180)
     with pytest.raises(ValueError, match="unknown parameter 'x' for model takagi"):
         anisofit.eval("takagi", {"x": 1.0}, 30, 0, 30, 180)
-    with pytest.raises(ValueError, match="a must be > 0"):
+    with pytest.raises(ValueError, match="parameter 'a' must be > 0, got -1"):
         anisofit.eval("takagi", {"a": -1.0}, 30, 0, 30, 180)
     with pytest.raises(ValueError, match="must be finite"):
         anisofit.eval("takagi", {"a": float("nan")}, 30, 0, 30, 180)
@@ -83,7 +83,7 @@ def test_files(tmp_path):
         anisofit.load(tmp_path / "missing.csv")
     bad = tmp_path / "bad.csv"
     bad.write_text("theta_i,phi_i,theta_o,phi_o,brdf\n30,0,30,180,1\n30,0,95,180,1\n")
-    with pytest.raises(ValueError, match=r"bad\.csv:3:10: .*theta"):
+    with pytest.raises(ValueError, match=r"bad\.csv:3:6: column 'theta_o': 95 is outside"):
         anisofit.load(bad)
     with pytest.raises(ValueError, match="format"):
         anisofit.load(bad, format="merl-binary")
