@@ -362,9 +362,23 @@ std::uint64_t derived_seed(std::uint64_t seed, std::uint64_t stream) {
 Dataset synthesize(const ModelParams& params, const Design& design, const Noise& noise,
                    std::uint64_t seed, SynthesisLog* log) {
   validate(params);
+  const BrdfOfDirections brdf = [&params](const Vec3<double>& l, const Vec3<double>& v) {
+    std::array<double, kMaxChannels> f = intensity(params, l, v);
+    for (int ch = 0; ch < params.channels; ++ch) f[ch] = brdf_from_intensity(f[ch], l.z());
+    return f;
+  };
+  return synthesize(brdf, params.channels, std::string(lobe_name(params.lobe)), design, noise, seed,
+                    log);
+}
+
+Dataset synthesize(const BrdfOfDirections& brdf, int channels, const std::string& model_name,
+                   const Design& design, const Noise& noise, std::uint64_t seed,
+                   SynthesisLog* log) {
+  if (channels != 1 && channels != 3) {
+    throw Error("synthetic samples have 1 or 3 channels, not " + std::to_string(channels));
+  }
   validate(noise);
   const std::vector<SampleAngles> samples = design_samples(design, seed);
-  const int channels = params.channels;
 
   // True BRDF values first: kReplace outliers need the largest of each channel.
   std::vector<double> truth(samples.size() * channels);
@@ -373,9 +387,9 @@ Dataset synthesize(const ModelParams& params, const Design& design, const Noise&
     const SampleAngles& s = samples[i];
     const Vec3<double> l = direction_from_degrees(s.theta_i, s.phi_i);
     const Vec3<double> v = direction_from_degrees(s.theta_o, s.phi_o);
-    const std::array<double, kMaxChannels> in = intensity(params, l, v);
+    const std::array<double, kMaxChannels> f_all = brdf(l, v);
     for (int ch = 0; ch < channels; ++ch) {
-      const double f = brdf_from_intensity(in[ch], l.z());
+      const double f = f_all[ch];
       truth[i * channels + ch] = f;
       max_truth[ch] = std::max(max_truth[ch], f);
     }
@@ -384,7 +398,7 @@ Dataset synthesize(const ModelParams& params, const Design& design, const Noise&
   Dataset data;
   data.channels = channels;
   data.has_sigma = noise.record_sigma;
-  data.source = "synthetic " + std::string(lobe_name(params.lobe)) + " samples, " +
+  data.source = "synthetic " + model_name + " samples, " +
                 std::string(design_kind_name(design.kind)) + " design, seed " +
                 std::to_string(seed);
   data.reserve(samples.size());

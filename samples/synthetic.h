@@ -52,13 +52,16 @@
 // give the same bits.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "brdf/frame.h"
 #include "brdf/params.h"
 #include "samples/dataset.h"
 
@@ -148,5 +151,16 @@ struct SynthesisLog {
 // some sample would get sigma <= 0 (a true value of 0 with relative-only noise: add a floor).
 Dataset synthesize(const ModelParams& params, const Design& design, const Noise& noise,
                    std::uint64_t seed, SynthesisLog* log = nullptr);
+
+// The true BRDF (1/sr) of each channel for unit local directions l (light) and v (view).
+using BrdfOfDirections =
+    std::function<std::array<double, kMaxChannels>(const Vec3<double>& l, const Vec3<double>& v)>;
+
+// The same for any reflection model given as a function (e.g. samples/reference_models.h):
+// the design, noise, outliers, seeds and log exactly as above; model_name goes into the
+// dataset's source. Throws Error for channels other than 1 or 3, an invalid design or noise.
+Dataset synthesize(const BrdfOfDirections& brdf, int channels, const std::string& model_name,
+                   const Design& design, const Noise& noise, std::uint64_t seed,
+                   SynthesisLog* log = nullptr);
 
 }  // namespace anisofit
