@@ -189,7 +189,14 @@ if(ANISOFIT_BUILD_TESTS)
     if(test_text MATCHES "ANISOFIT_BINARY")
       add_dependencies(${test_name} anisofit)
     endif()
-    gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+    if(test_name STREQUAL "fit_stability_test")
+      # The reduced stability map runs hundreds of fits: label it, so that the sanitizer pass
+      # (scripts/test.sh --sanitize) can leave it out.
+      gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
+                           PROPERTIES TIMEOUT 900 LABELS stability)
+    else()
+      gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+    endif()
   endforeach()
   # tests/python/: one CTest test per pytest file, run against the module in the build tree.
   if(ANISOFIT_PYTHON_ENABLED)

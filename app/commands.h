@@ -13,5 +13,6 @@ void register_fit(CLI::App& root);
 void register_compare(CLI::App& root);
 void register_render(CLI::App& root);
 void register_demo(CLI::App& root);
+void register_stability(CLI::App& root);
 
 }  // namespace anisofit::app

@@ -1,0 +1,142 @@
+// The reduced stability map (docs/stability.md): a few seeds of every condition that the
+// default fit is known to handle, run through `anisofit stability` as a user runs it, and
+// the bundled datasets fitted by their true models. Properties checked:
+//   - the default fit is never wrong without a warning (no "silent" outcome) in the
+//     asserted conditions;
+//   - the clean reference condition is recovered (so that the classification itself can
+//     tell right from wrong);
+//   - the bundled datasets, fitted by the model that made them, raise no false alarm.
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "brdf/family.h"
+#include "fit/solver.h"
+#include "io/csv.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Conditions of the map in which the default fit must never be silently wrong. A condition
+// joins this list when the fitter handles it (right, or says why it may not be); it never
+// leaves it. The conditions not listed are still silent for some seeds: see the "Silent
+// failures" section of docs/stability.md.
+const std::vector<std::string> kAssertedConditions = {
+    "clean",
+    "far start",
+    "bound start",
+    "near-isotropic",
+    "a,b,c,ks free",
+    "grazing only",
+    "no peak",
+    "half hemisphere",
+    "in-plane",
+    "O singular frame",
+    "outliers 1%",
+    "outliers 10%",
+    "noise 10%",
+    "noise 30%",
+    "N = 10",
+    "N = 50",
+    "N = 200",
+    "peak 1e4 x diffuse",
+    "peak 1e-2 x diffuse",
+    "narrow a/c 0.003",
+    "broad b/c 0.95",
+    "Ward data",
+    "GGX data",
+    // not yet: "psi 5 deg held" (a misaligned scratch direction held at 0 is not tested)
+};
+
+constexpr int kSeeds = 5;
+
+std::string shell_quoted(const std::string& word) {
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+nlohmann::json run_map(const std::vector<std::string>& conditions, const std::string& method) {
+  std::string pattern = (fs::temp_directory_path() / "anisofit-stability-XXXXXX").string();
+  EXPECT_NE(mkdtemp(pattern.data()), nullptr);
+  const fs::path dir = pattern;
+  std::string names;
+  for (const std::string& c : conditions) names += (names.empty() ? "" : ";") + c;
+  const std::string cmd = shell_quoted(ANISOFIT_BINARY) + " stability --seeds " +
+                          std::to_string(kSeeds) + " --jobs 2 --methods " + shell_quoted(method) +
+                          " --conditions " + shell_quoted(names) + " --json " +
+                          shell_quoted((dir / "map.json").string()) + " 2> " +
+                          shell_quoted((dir / "stderr").string());
+  const int status = std::system(cmd.c_str());
+  std::ifstream err(dir / "stderr");
+  std::stringstream err_text;
+  err_text << err.rdbuf();
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n" << err_text.str();
+  std::ifstream in(dir / "map.json");
+  nlohmann::json out = nlohmann::json::parse(in, nullptr, false);
+  fs::remove_all(dir);
+  return out;
+}
+
+// The default fit, in every asserted condition, is right or says why it may not be; in the
+// clean reference every fit reaches the truth.
+TEST(StabilityMap, DefaultFitIsNeverSilentlyWrong) {
+  const nlohmann::json map = run_map(kAssertedConditions, "default");
+  ASSERT_TRUE(map.is_object()) << "no JSON from anisofit stability";
+  ASSERT_EQ(map["conditions"].size(), kAssertedConditions.size());
+  for (const auto& c : map["conditions"]) {
+    for (const auto& m : c["methods"]) {
+      EXPECT_EQ(m["fits"].get<int>(), kSeeds) << c["name"];
+      EXPECT_EQ(m["silent"].get<int>(), 0)
+          << c["name"] << ", " << m["method"] << ": silent seeds " << m["silent seeds"].dump();
+      if (c["name"] == "clean") {
+        EXPECT_EQ(m["right"].get<int>(), kSeeds);
+      }
+    }
+  }
+}
+
+// The bundled datasets (data/synthetic/) fitted by the model that made them, with the
+// default options, carry no warning: a warning there would be a false alarm on clean,
+// well-designed data.
+TEST(StabilityMap, BundledDatasetsRaiseNoFalseAlarm) {
+  const fs::path dir = fs::path(ANISOFIT_SOURCE_DIR) / "data" / "synthetic";
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".csv") continue;
+    fs::path manifest_path = entry.path();
+    manifest_path.replace_extension(".json");
+    std::ifstream manifest_in(manifest_path);
+    const nlohmann::json manifest = nlohmann::json::parse(manifest_in);
+    anisofit::FitOptions options;
+    options.model = anisofit::member_from_name(manifest["true_model"]["model"].get<std::string>());
+    const anisofit::Dataset data = anisofit::read_samples_csv(entry.path().string());
+    const anisofit::FitResult r = anisofit::fit(data, options);
+    // A true statement is not an alarm: brushed metal has no diffuse term, and a fit that
+    // puts kd on its bound 0 says so.
+    const auto& kd = manifest["true_model"]["params"]["kd"];
+    const bool no_diffuse =
+        kd.is_array() ? std::all_of(kd.begin(), kd.end(), [](const auto& v) { return v == 0.0; })
+                      : kd == 0.0;
+    std::string alarms;
+    for (const std::string& w : r.warnings) {
+      if (no_diffuse && w.rfind("bound active at the solution: kd", 0) == 0) continue;
+      alarms += "\n  " + w;
+    }
+    EXPECT_TRUE(alarms.empty()) << entry.path().filename() << alarms;
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
+}
+
+}  // namespace
