@@ -19,10 +19,6 @@
 #include <string>
 #include <vector>
 
-#include "brdf/family.h"
-#include "fit/solver.h"
-#include "io/csv.h"
-
 namespace {
 
 namespace fs = std::filesystem;
@@ -106,6 +102,22 @@ TEST(StabilityMap, DefaultFitIsNeverSilentlyWrong) {
   }
 }
 
+// Runs `anisofit fit FILE --model MODEL --json OUT` and returns the result's JSON.
+nlohmann::json run_fit(const fs::path& file, const std::string& model) {
+  std::string pattern = (fs::temp_directory_path() / "anisofit-stability-XXXXXX").string();
+  EXPECT_NE(mkdtemp(pattern.data()), nullptr);
+  const fs::path dir = pattern;
+  const std::string cmd = shell_quoted(ANISOFIT_BINARY) + " fit " + shell_quoted(file.string()) +
+                          " --model " + shell_quoted(model) + " --json " +
+                          shell_quoted((dir / "fit.json").string()) + " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  std::ifstream in(dir / "fit.json");
+  nlohmann::json out = nlohmann::json::parse(in, nullptr, false);
+  fs::remove_all(dir);
+  return out;
+}
+
 // The bundled datasets (data/synthetic/) fitted by the model that made them, with the
 // default options, carry no warning: a warning there would be a false alarm on clean,
 // well-designed data.
@@ -118,10 +130,9 @@ TEST(StabilityMap, BundledDatasetsRaiseNoFalseAlarm) {
     manifest_path.replace_extension(".json");
     std::ifstream manifest_in(manifest_path);
     const nlohmann::json manifest = nlohmann::json::parse(manifest_in);
-    anisofit::FitOptions options;
-    options.model = anisofit::member_from_name(manifest["true_model"]["model"].get<std::string>());
-    const anisofit::Dataset data = anisofit::read_samples_csv(entry.path().string());
-    const anisofit::FitResult r = anisofit::fit(data, options);
+    const nlohmann::json r =
+        run_fit(entry.path(), manifest["true_model"]["model"].get<std::string>());
+    ASSERT_TRUE(r.is_object() && r.contains("warnings")) << entry.path();
     // A true statement is not an alarm: brushed metal has no diffuse term, and a fit that
     // puts kd on its bound 0 says so.
     const auto& kd = manifest["true_model"]["params"]["kd"];
@@ -129,9 +140,10 @@ TEST(StabilityMap, BundledDatasetsRaiseNoFalseAlarm) {
         kd.is_array() ? std::all_of(kd.begin(), kd.end(), [](const auto& v) { return v == 0.0; })
                       : kd == 0.0;
     std::string alarms;
-    for (const std::string& w : r.warnings) {
-      if (no_diffuse && w.rfind("bound active at the solution: kd", 0) == 0) continue;
-      alarms += "\n  " + w;
+    for (const auto& w : r["warnings"]) {
+      const std::string text = w.get<std::string>();
+      if (no_diffuse && text.rfind("bound active at the solution: kd", 0) == 0) continue;
+      alarms += "\n  " + text;
     }
     EXPECT_TRUE(alarms.empty()) << entry.path().filename() << alarms;
     ++checked;

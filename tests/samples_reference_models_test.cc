@@ -1,7 +1,5 @@
 // The reference models of samples/reference_models.h: their normalisation (energy), their
 // symmetries and known values, so that data "made by another model" is made by that model.
-#include "samples/reference_models.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +7,7 @@
 
 #include "core/angles.h"
 #include "core/error.h"
+#include "samples/reference_models.h"
 
 namespace anisofit {
 namespace {
