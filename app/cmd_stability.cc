@@ -618,7 +618,7 @@ cv::Mat draw_map(const std::vector<Condition>& conds, const std::vector<Method>&
   plot.title = "Where each method fails: outcome of " + std::to_string(seeds) + " seeds per cell";
   plot.notes = {
       "green right, blue within its errors, orange wrong but warned, grey refused "
-      "with an error, red wrong and silent (count written)"};
+      "with an error, red wrong and silent (their count written in the cell)"};
   plot.grid = false;
   plot.legend = charts::LegendPlace::kNone;
   plot.x.label = "method";
@@ -652,8 +652,8 @@ cv::Mat draw_map(const std::vector<Condition>& conds, const std::vector<Method>&
       if (silent > 0) {
         charts::Label label;
         label.x = mi + 0.5, label.y = nc - ci - 0.68;
-        label.text = std::to_string(silent);
-        label.colour = charts::rgb(255, 255, 255);
+        label.text = std::to_string(silent) + " silent";
+        label.colour = charts::rgb(0, 0, 0);
         label.align = charts::Align::kCentre;
         label.scale = 0.45;
         plot.labels.push_back(label);
@@ -705,31 +705,27 @@ void write_doc(const std::string& path, const std::string& chart, const SweepArg
     if (rel.rfind("docs/", 0) == 0) rel = rel.substr(5);
     o << "![stability map](" << rel << ")\n\n";
   }
-  o << "## The map\n\nEach cell: right · within errors · warned · error · **silent**, out of "
-    << args.seeds << " fits.\n\n| condition |";
-  for (const Method& m : meths) o << " " << m.name << " |";
-  o << "\n|---|";
-  for (std::size_t i = 0; i < meths.size(); ++i) o << "---|";
-  o << "\n";
-  for (std::size_t ci = 0; ci < conds.size(); ++ci) {
-    o << "| " << conds[ci].name << " |";
-    for (std::size_t mi = 0; mi < meths.size(); ++mi) o << " " << cell_text(cells[ci][mi]) << " |";
+  // A table of conditions (rows) x methods (columns), a cell's text from `text`.
+  auto table = [&](const std::function<std::string(const Cell&)>& text) {
+    o << "| condition |";
+    for (const Method& m : meths) o << " " << m.name << " |";
+    o << "\n|---|";
+    for (std::size_t i = 0; i < meths.size(); ++i) o << "---|";
     o << "\n";
-  }
-  o << "\n## Share of fits with at least one warning, and median time per fit\n\n| condition |";
-  for (const Method& m : meths) o << " " << m.name << " |";
-  o << "\n|---|";
-  for (std::size_t i = 0; i < meths.size(); ++i) o << "---|";
-  o << "\n";
-  for (std::size_t ci = 0; ci < conds.size(); ++ci) {
-    o << "| " << conds[ci].name << " |";
-    for (std::size_t mi = 0; mi < meths.size(); ++mi) {
-      const Cell& cell = cells[ci][mi];
-      o << " " << format_percent(static_cast<double>(cell.warned) / std::max(cell.n(), 1)) << ", "
-        << format_sig(1e3 * median_of(cell.seconds), 3) << " ms |";
+    for (std::size_t ci = 0; ci < conds.size(); ++ci) {
+      o << "| " << conds[ci].name << " |";
+      for (std::size_t mi = 0; mi < meths.size(); ++mi) o << " " << text(cells[ci][mi]) << " |";
+      o << "\n";
     }
-    o << "\n";
-  }
+  };
+  o << "## The map\n\nEach cell: right · within errors · warned · error · **silent**, out of "
+    << args.seeds << " fits.\n\n";
+  table(cell_text);
+  o << "\n## Share of fits with at least one warning, and median time per fit\n\n";
+  table([](const Cell& cell) {
+    return format_percent(static_cast<double>(cell.warned) / std::max(cell.n(), 1)) + ", " +
+           format_sig(1e3 * median_of(cell.seconds), 3) + " ms";
+  });
   o << "\nTimes are wall-clock per fit on one thread (robust losses include their pilot fit), "
        "with "
     << args.jobs << " fits running at once; they vary with the machine's load.\n\n";
