@@ -36,6 +36,7 @@
 #include "core/format.h"
 #include "fit/options.h"
 #include "fit/result.h"
+#include "fit/selection.h"
 #include "fit/solver.h"
 #include "io/atomic_file.h"
 #include "io/json_util.h"
@@ -302,6 +303,7 @@ struct Method {
   LossSpec::Kind loss = LossSpec::Kind::kNone;
   bool free_psi = false;
   bool user_start = false;
+  bool compare = false;  // compare_models() instead of fit(): the selected candidate is judged
 };
 
 std::vector<Method> methods() {
@@ -314,6 +316,7 @@ std::vector<Method> methods() {
       {"psi free", ResidualSpace::kLinear, K::kNone, true, false},
       {"start", ResidualSpace::kLinear, K::kNone, false, true},
       {"log+huber+psi", ResidualSpace::kLog, K::kHuber, true, false},
+      {"compare", ResidualSpace::kLinear, K::kNone, false, false, true},
   };
 }
 
@@ -405,6 +408,25 @@ bool has_named(const std::vector<NamedValue>& list, const std::string& name) {
   return std::any_of(list.begin(), list.end(), [&](const NamedValue& v) { return v.name == name; });
 }
 
+// Whether a method applies to a condition: compare_models() has no gauge to break.
+bool applies(const Condition& c, const Method& m) { return !(m.compare && c.free_everything); }
+
+// The model compare_models() selects, judged like a fit: a selected member of another form
+// than the truth's lacks the truth's quantities and so misses it.
+FitResult selected_fit(const Dataset& data, const Method& m) {
+  CompareOptions co;
+  co.folds = 0;
+  co.threads = 1;
+  co.residual = m.residual;
+  const Selection sel = compare_models(data, co);
+  if (sel.selected < 0 || sel.selected >= static_cast<int>(sel.candidates.size())) {
+    FitResult none;  // no candidate selected: the reason says why
+    none.warnings.push_back("no model selected: " + sel.reason);
+    return none;
+  }
+  return sel.candidates[sel.selected].fit;
+}
+
 Trial run_trial(const Condition& c, const Method& m, std::uint64_t seed) {
   Trial t;
   const auto t0 = std::chrono::steady_clock::now();
@@ -422,14 +444,16 @@ Trial run_trial(const Condition& c, const Method& m, std::uint64_t seed) {
       apply_free("ks", o.model, &o);
     }
     if (m.user_start) o.init = start_values(c, o.free_psi);
-    if (m.loss != LossSpec::Kind::kNone) {
+    if (m.compare) {
+      r = selected_fit(data, m);
+    } else if (m.loss != LossSpec::Kind::kNone) {
       FitOptions pilot_options = o;
       const FitResult pilot = fit(data, pilot_options);
       const double noise = residual_noise(data, pilot, m.residual);
       o.loss.kind = m.loss;
       o.loss.scale = noise * (m.loss == LossSpec::Kind::kHuber ? kHuberFactor : kCauchyFactor);
     }
-    r = fit(data, o);
+    if (!m.compare) r = fit(data, o);
   } catch (const Error& e) {
     t.outcome = Outcome::kError;
     t.detail = std::string("error: ") + e.what();
@@ -447,7 +471,7 @@ Trial run_trial(const Condition& c, const Method& m, std::uint64_t seed) {
     const double se = value_of(r.invariant_stderrs, name);
     const bool ok = std::isfinite(got) && std::fabs(got / want - 1.0) <= truth.tolerance;
     const bool honest =
-        !truth.mismatch &&
+        !truth.mismatch && has_named(r.invariants, name) &&
         (!std::isfinite(se) || (std::isfinite(got) && std::fabs(got - want) <= kSigmaFactor * se));
     right = right && ok;
     within = within && (ok || honest);
@@ -474,6 +498,7 @@ Trial run_trial(const Condition& c, const Method& m, std::uint64_t seed) {
   } else {
     t.outcome = t.warned ? Outcome::kWarned : Outcome::kSilent;
   }
+  if (m.compare) detail << "selected " << member_name(r.model) << ", ";
   detail << "converged " << (r.converged ? "yes" : "no") << ", " << r.warnings.size()
          << " warnings";
   for (const std::string& w : r.warnings) detail << "\n      warning: " << w;
@@ -536,7 +561,7 @@ std::vector<std::vector<Cell>> sweep(const std::vector<Condition>& conds,
   std::vector<Task> tasks;
   for (int ci = 0; ci < static_cast<int>(conds.size()); ++ci)
     for (int mi = 0; mi < static_cast<int>(meths.size()); ++mi)
-      for (int s = 1; s <= args.seeds; ++s)
+      for (int s = 1; s <= args.seeds && applies(conds[ci], meths[mi]); ++s)
         tasks.push_back({ci, mi, static_cast<std::uint64_t>(s)});
   std::vector<Trial> trials(tasks.size());
   std::atomic<std::size_t> next{0};
@@ -649,10 +674,10 @@ cv::Mat draw_map(const std::vector<Condition>& conds, const std::vector<Method>&
         x += w;
       }
       const int silent = cell.counts[static_cast<int>(Outcome::kSilent)];
-      if (silent > 0) {
+      if (silent > 0 || cell.n() == 0) {
         charts::Label label;
         label.x = mi + 0.5, label.y = nc - ci - 0.68;
-        label.text = std::to_string(silent) + " silent";
+        label.text = cell.n() == 0 ? "n/a" : std::to_string(silent) + " silent";
         label.colour = charts::rgb(0, 0, 0);
         label.align = charts::Align::kCentre;
         label.scale = 0.45;
@@ -664,6 +689,7 @@ cv::Mat draw_map(const std::vector<Condition>& conds, const std::vector<Method>&
 }
 
 std::string cell_text(const Cell& cell) {
+  if (cell.n() == 0) return "n/a";
   const auto& k = cell.counts;
   std::string s = std::to_string(k[0]) + " · " + std::to_string(k[1]) + " · " +
                   std::to_string(k[2]) + " · " + std::to_string(k[3]) + " · ";
@@ -680,6 +706,11 @@ std::string method_words(const Method& m) {
   s += m.loss == LossSpec::Kind::kNone ? "" : " (scale from the residuals' MAD)";
   s += m.free_psi ? ", psi free" : ", psi held at 0";
   s += m.user_start ? ", the condition's start given with --init" : ", no start (grid search)";
+  if (m.compare) {
+    s = "compare_models() (every member of the family, psi held and free, BIC; no folds), "
+        "judged on the candidate it selects: a selected member of another form than the "
+        "truth's misses the truth's quantities";
+  }
   return s;
 }
 
@@ -722,7 +753,8 @@ void write_doc(const std::string& path, const std::string& chart, const SweepArg
     << args.seeds << " fits.\n\n";
   table(cell_text);
   o << "\n## Share of fits with at least one warning, and median time per fit\n\n";
-  table([](const Cell& cell) {
+  table([](const Cell& cell) -> std::string {
+    if (cell.n() == 0) return "n/a";
     return format_percent(static_cast<double>(cell.warned) / std::max(cell.n(), 1)) + ", " +
            format_sig(1e3 * median_of(cell.seconds), 3) + " ms";
   });
