@@ -1,8 +1,8 @@
 // The reduced stability map (docs/stability.md): a few seeds of every condition that the
 // default fit is known to handle, run through `anisofit stability` as a user runs it, and
 // the bundled datasets fitted by their true models. Properties checked:
-//   - the default fit is never wrong without a warning (no "silent" outcome) in the
-//     asserted conditions;
+//   - the default fit, and the model compare selects, are never wrong without a warning (no
+//     "silent" outcome) in the asserted conditions;
 //   - the clean reference condition is recovered (so that the classification itself can
 //     tell right from wrong);
 //   - the bundled datasets, fitted by the model that made them, raise no false alarm.
@@ -54,7 +54,8 @@ const std::vector<std::string> kAssertedConditions = {
     // "outliers 10%" (silent at seed 10 of the full map: heavy tails are not detected).
 };
 
-constexpr int kSeeds = 5;
+constexpr int kSeeds = 5;         // per cell, default fit
+constexpr int kCompareSeeds = 2;  // per cell, compare (it fits every member of the family)
 
 std::string shell_quoted(const std::string& word) {
   std::string q = "'";
@@ -62,14 +63,15 @@ std::string shell_quoted(const std::string& word) {
   return q + "'";
 }
 
-nlohmann::json run_map(const std::vector<std::string>& conditions, const std::string& method) {
+nlohmann::json run_map(const std::vector<std::string>& conditions, const std::string& method,
+                       int seeds) {
   std::string pattern = (fs::temp_directory_path() / "anisofit-stability-XXXXXX").string();
   EXPECT_NE(mkdtemp(pattern.data()), nullptr);
   const fs::path dir = pattern;
   std::string names;
   for (const std::string& c : conditions) names += (names.empty() ? "" : ";") + c;
   const std::string cmd = shell_quoted(ANISOFIT_BINARY) + " stability --seeds " +
-                          std::to_string(kSeeds) + " --jobs 2 --methods " + shell_quoted(method) +
+                          std::to_string(seeds) + " --jobs 2 --methods " + shell_quoted(method) +
                           " --conditions " + shell_quoted(names) + " --json " +
                           shell_quoted((dir / "map.json").string()) + " 2> " +
                           shell_quoted((dir / "stderr").string());
@@ -84,23 +86,31 @@ nlohmann::json run_map(const std::vector<std::string>& conditions, const std::st
   return out;
 }
 
-// The default fit, in every asserted condition, is right or says why it may not be; in the
-// clean reference every fit reaches the truth.
-TEST(StabilityMap, DefaultFitIsNeverSilentlyWrong) {
-  const nlohmann::json map = run_map(kAssertedConditions, "default");
+// Checks one method's cells: no silent fit anywhere, every seed run where the method
+// applies (compare does not apply where the gauge is broken on purpose), and in the clean
+// reference every fit reaches the truth.
+void expect_never_silent(const std::string& method, int seeds) {
+  const nlohmann::json map = run_map(kAssertedConditions, method, seeds);
   ASSERT_TRUE(map.is_object()) << "no JSON from anisofit stability";
   ASSERT_EQ(map["conditions"].size(), kAssertedConditions.size());
   for (const auto& c : map["conditions"]) {
     for (const auto& m : c["methods"]) {
-      EXPECT_EQ(m["fits"].get<int>(), kSeeds) << c["name"];
+      const bool not_applicable = method == "compare" && c["name"] == "a,b,c,ks free";
+      EXPECT_EQ(m["fits"].get<int>(), not_applicable ? 0 : seeds) << c["name"];
       EXPECT_EQ(m["silent"].get<int>(), 0)
           << c["name"] << ", " << m["method"] << ": silent seeds " << m["silent seeds"].dump();
       if (c["name"] == "clean") {
-        EXPECT_EQ(m["right"].get<int>(), kSeeds);
+        EXPECT_EQ(m["right"].get<int>(), seeds);
       }
     }
   }
 }
+
+// The default fit, in every asserted condition, is right or says why it may not be.
+TEST(StabilityMap, DefaultFitIsNeverSilentlyWrong) { expect_never_silent("default", kSeeds); }
+
+// So is the model that compare selects.
+TEST(StabilityMap, CompareIsNeverSilentlyWrong) { expect_never_silent("compare", kCompareSeeds); }
 
 // Runs `anisofit fit FILE --model MODEL --json OUT` and returns the result's JSON.
 nlohmann::json run_fit(const fs::path& file, const std::string& model) {
