@@ -8,6 +8,7 @@
 
 #include "brdf/family.h"
 #include "brdf/params.h"
+#include "core/warning.h"
 #include "samples/regions.h"
 
 namespace anisofit {
@@ -52,7 +53,7 @@ struct FitResult {
   bool converged = false;
   std::string termination;
   std::vector<std::string> active_bounds;
-  std::vector<std::string> warnings;
+  std::vector<Warning> warnings;  // in the order they arose; words only at output
 };
 
 }  // namespace anisofit

@@ -109,6 +109,7 @@ void estimate_noise(const Dataset& data, const Predictions& pred, double* s0, do
 Dataset with_estimated_sigma(const Dataset& data, const Predictions& pred, double s0, double s1) {
   Dataset out = data;
   out.has_sigma = true;
+  out.sigma_estimated = true;  // so every output says where the weights came from
   for (int c = 0; c < data.channels; ++c) {
     out.sigma[c].resize(data.size());
     for (std::size_t i = 0; i < data.size(); ++i) {
@@ -164,18 +165,6 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       c.options.loss = options.loss;
       c.options.threads = options.threads;
       c.fit = fit(*fitted, c.options);
-      if (!data.has_sigma) {
-        // The weights are the estimated noise model, not a sigma from the file: say so.
-        c.fit.covariance_kind =
-            "from the noise model estimated from the residuals (see the comparison's noise "
-            "model), not rescaled";
-        for (std::string& w : c.fit.warnings) {
-          const std::string from = "the sigma in the file";
-          for (auto pos = w.find(from); pos != std::string::npos; pos = w.find(from)) {
-            w.replace(pos, from.size(), "the estimated noise model");
-          }
-        }
-      }
       sel.candidates.push_back(std::move(c));
     }
   }

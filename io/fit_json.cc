@@ -34,6 +34,28 @@ std::string num(double v) {
 
 }  // namespace
 
+nlohmann::json warning_json(const Warning& w) {
+  nlohmann::json j = nlohmann::json::object();
+  j["code"] = std::string(warning_code_name(w.code));
+  j["message"] = warning_message(w);
+  for (const auto& [key, value] : w.values) {
+    if (const double* d = std::get_if<double>(&value)) {
+      j[key] = number(*d);
+    } else if (const std::string* t = std::get_if<std::string>(&value)) {
+      j[key] = *t;
+    } else {
+      j[key] = std::get<std::vector<std::string>>(value);
+    }
+  }
+  return j;
+}
+
+nlohmann::json warnings_json(const std::vector<Warning>& warnings) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Warning& w : warnings) a.push_back(warning_json(w));
+  return a;
+}
+
 nlohmann::json fit_result_json(const FitResult& r) {
   nlohmann::json j;
   j["model"] = std::string(member_name(r.model));
@@ -79,7 +101,7 @@ nlohmann::json fit_result_json(const FitResult& r) {
   j["covariance"] = r.covariance_kind;
   j["rank_deficient"] = r.rank_deficient;
   j["active_bounds"] = r.active_bounds;
-  j["warnings"] = r.warnings;
+  j["warnings"] = warnings_json(r.warnings);
   return j;
 }
 
@@ -135,7 +157,7 @@ std::string fit_result_summary(const FitResult& r) {
     }
   }
   os << "\ncost " << num(r.cost) << ", AIC " << num(r.aic) << ", BIC " << num(r.bic) << "\n";
-  for (const std::string& w : r.warnings) os << "warning: " << w << "\n";
+  for (const Warning& w : r.warnings) os << "warning: " << warning_message(w) << "\n";
   return os.str();
 }
 

@@ -6,6 +6,8 @@
 // residual, loss, n_residuals, n_free, starts, termination, active_bounds.
 // params/stderr map docs/models.md names (psi in degrees) to a number, or [r, g, b] for
 // per-channel parameters of an RGB fit. Unknown values (not identifiable) are null.
+// Each warning is an object {"code": "rank_deficient", "message": "...", ...its values}
+// (codes and values: core/warning.h).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -19,6 +21,10 @@ nlohmann::json fit_result_json(const FitResult& result);
 // The file `anisofit fit --json` writes: fit_result_json plus "data" (the sample file as
 // given) and "load_seconds" (the time taken to read it).
 nlohmann::json fit_file_json(const FitResult& result, const std::string& data, double load_seconds);
+
+// One warning, and a list of them, in that form.
+nlohmann::json warning_json(const Warning& warning);
+nlohmann::json warnings_json(const std::vector<Warning>& warnings);
 
 // The readable summary printed by `anisofit fit`.
 std::string fit_result_summary(const FitResult& result);

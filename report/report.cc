@@ -1051,8 +1051,8 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
   } else {
     h << "<ul>\n";
     for (const Candidate& c : sel.candidates) {
-      for (const std::string& w : c.fit.warnings) {
-        h << "<li><b>" << esc(c.label) << "</b>: " << esc(w) << "</li>\n";
+      for (const Warning& w : c.fit.warnings) {
+        h << "<li><b>" << esc(c.label) << "</b>: " << esc(warning_message(w)) << "</li>\n";
       }
     }
     h << "</ul>\n";

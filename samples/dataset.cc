@@ -36,6 +36,7 @@ Dataset Dataset::subset(const std::vector<std::size_t>& indices) const {
   Dataset out;
   out.channels = channels;
   out.has_sigma = has_sigma;
+  out.sigma_estimated = sigma_estimated;
   out.source = source;
   out.reserve(indices.size());
   auto copy = [&](const std::vector<double>& from, std::vector<double>& to) {

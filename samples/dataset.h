@@ -20,7 +20,9 @@ namespace anisofit {
 struct Dataset {
   int channels = 1;        // 1 or 3
   bool has_sigma = false;  // sigma arrays are filled (all channels) when true
-  std::string source;      // file name or description, for messages and reports
+  // sigma was estimated from residuals (a noise model), not measured: outputs say so.
+  bool sigma_estimated = false;
+  std::string source;  // file name or description, for messages and reports
 
   // Angles in degrees as given: theta in [0, 90], phi any (0 along the scratch direction).
   std::vector<double> theta_i, phi_i, theta_o, phi_o;
@@ -42,6 +44,10 @@ struct Dataset {
   Vec3<double> view(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
   Vec3<double> half(std::size_t i) const { return {hx[i], hy[i], hz[i]}; }
   double cos_theta_i(std::size_t i) const { return lz[i]; }
+  // Whether sample i carries intensity (theta_i < 90 deg): I = f cos theta_i is 0 at 90 deg
+  // whatever f, so such samples tell a fit nothing and are left out of it.
+  bool usable(std::size_t i) const { return lz[i] > kMinUsableCos; }
+  static constexpr double kMinUsableCos = 1e-12;
 
   // Measured intensity (model units) and its standard deviation.
   double intensity(std::size_t i, int ch) const { return intensity_from_brdf(brdf[ch][i], lz[i]); }

@@ -86,7 +86,7 @@ TEST(FitGauge, RankDeficiencyIsReported) {
   o.model = FamilyMember::kTakagi;
   const FitResult r = fit(data, o);
   EXPECT_TRUE(r.rank_deficient);
-  EXPECT_TRUE(testing::has_warning(r, "rank deficient")) << ::testing::PrintToString(r.warnings);
+  EXPECT_TRUE(testing::has_warning(r, "rank deficient")) << testing::warning_list(r);
   EXPECT_TRUE(testing::has_warning(r, "b/c"));
   // No sample lies on the lobe's shoulder, and the user is told so in words.
   EXPECT_TRUE(testing::has_warning(r, "narrower than the sampling"));
@@ -111,7 +111,7 @@ TEST(FitGauge, CollinearAmbientAndDiffuseAreReported) {
   o.free_ka = true;
   const FitResult r = fit(data, o);
   EXPECT_TRUE(r.rank_deficient);
-  EXPECT_TRUE(testing::has_warning(r, "kd")) << ::testing::PrintToString(r.warnings);
+  EXPECT_TRUE(testing::has_warning(r, "kd")) << testing::warning_list(r);
   EXPECT_TRUE(testing::has_warning(r, "ka"));
 }
 

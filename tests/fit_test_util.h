@@ -67,10 +67,25 @@ inline std::string describe(const ModelParams& p) {
 
 // Whether one of the result's warnings contains `text`.
 inline bool has_warning(const FitResult& r, const std::string& text) {
-  for (const std::string& w : r.warnings) {
-    if (w.find(text) != std::string::npos) return true;
+  for (const Warning& w : r.warnings) {
+    if (warning_message(w).find(text) != std::string::npos) return true;
   }
   return false;
+}
+
+// Whether the result carries a warning with this code.
+inline bool has_warning(const FitResult& r, WarningCode code) {
+  for (const Warning& w : r.warnings) {
+    if (w.code == code) return true;
+  }
+  return false;
+}
+
+// The warnings as sentences, for failure messages.
+inline std::string warning_list(const FitResult& r) {
+  std::string out;
+  for (const Warning& w : r.warnings) out += "[" + warning_message(w) + "] ";
+  return out;
 }
 
 // The value of a region's relative error in a result.

@@ -1,0 +1,127 @@
+#include "core/warning.h"
+
+#include <cmath>
+#include <limits>
+
+#include "core/format.h"
+
+namespace anisofit {
+namespace {
+
+const WarningValue* find(const Warning& w, std::string_view key) {
+  for (const auto& [k, v] : w.values) {
+    if (k == key) return &v;
+  }
+  return nullptr;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+std::string count(double v) { return format_fixed(v, 0); }
+
+}  // namespace
+
+bool Warning::has(std::string_view key) const { return find(*this, key) != nullptr; }
+
+double Warning::number(std::string_view key) const {
+  const WarningValue* v = find(*this, key);
+  if (v != nullptr && std::holds_alternative<double>(*v)) return std::get<double>(*v);
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+std::string Warning::text(std::string_view key) const {
+  const WarningValue* v = find(*this, key);
+  if (v != nullptr && std::holds_alternative<std::string>(*v)) return std::get<std::string>(*v);
+  return {};
+}
+
+std::vector<std::string> Warning::names(std::string_view key) const {
+  const WarningValue* v = find(*this, key);
+  if (v != nullptr && std::holds_alternative<std::vector<std::string>>(*v))
+    return std::get<std::vector<std::string>>(*v);
+  return {};
+}
+
+void Warning::set(const std::string& key, WarningValue value) {
+  for (auto& [k, v] : values) {
+    if (k == key) {
+      v = std::move(value);
+      return;
+    }
+  }
+  values.emplace_back(key, std::move(value));
+}
+
+std::string_view warning_code_name(WarningCode code) {
+  switch (code) {
+    case WarningCode::kSamplesExcluded:
+      return "samples_excluded";
+    case WarningCode::kNotConverged:
+      return "not_converged";
+    case WarningCode::kBoundActive:
+      return "bound_active";
+    case WarningCode::kRankDeficient:
+      return "rank_deficient";
+    case WarningCode::kCovarianceFailed:
+      return "covariance_failed";
+    case WarningCode::kSigmaInconsistent:
+      return "sigma_inconsistent";
+    case WarningCode::kLobeUnresolved:
+      return "lobe_unresolved";
+  }
+  return "unknown";
+}
+
+std::string warning_message(const Warning& w) {
+  switch (w.code) {
+    case WarningCode::kSamplesExcluded:
+      return count(w.number("count")) +
+             " samples at theta_i = 90 deg carry no intensity (I = f cos theta_i = 0) and were "
+             "left out of the fit";
+    case WarningCode::kNotConverged:
+      return "the solver stopped without converging (" + w.text("termination") +
+             "); the parameters may not be at the optimum";
+    case WarningCode::kBoundActive: {
+      const std::string meaning = w.text("meaning");
+      std::string why;
+      if (meaning == "domain") {
+        why = " (the paper's domain " + w.text("domain") + "; the data would like to leave it)";
+      } else if (meaning == "no_specular") {
+        why = " (no specular term: the lobe shape is then undetermined)";
+      } else if (meaning == "no_diffuse") {
+        why = " (no diffuse term)";
+      }
+      return "bound active at the solution: " + w.text("parameter") + " = " +
+             format_sig(w.number("bound")) + why;
+    }
+    case WarningCode::kRankDeficient:
+      return "rank deficient: the data cannot determine " + joined(w.names("parameters")) +
+             " separately (smallest/largest eigenvalue of the scaled normal matrix " +
+             format_sig(w.number("ratio"), 3) + "); their standard errors are reported as unknown";
+    case WarningCode::kCovarianceFailed:
+      return "the covariance could not be computed; standard errors are unknown";
+    case WarningCode::kSigmaInconsistent:
+      return "the residuals are " + format_sig(w.number("ratio"), 3) + " times what " +
+             (w.text("sigma_source") == "estimated" ? "the estimated noise model"
+                                                    : "the sigma in the file") +
+             " predicts (reduced chi^2 " + format_sig(w.number("reduced_chi2"), 3) +
+             "): either the model misses the data or sigma is wrong, and the standard errors "
+             "inherit that";
+    case WarningCode::kLobeUnresolved:
+      return "the lobe is narrower than the sampling: only " + count(w.number("shoulder")) +
+             " samples lie on the fitted lobe's shoulder (20-80 % of its peak; half-widths "
+             "about " +
+             format_sig(w.number("width1_deg"), 3) + " and " +
+             format_sig(w.number("width2_deg"), 3) + " deg " +
+             (w.text("around") == "mirror" ? "around the mirror direction" : "in the half vector") +
+             "), so the lobe's width is not reliably determined; sample more finely near the "
+             "specular peak";
+  }
+  return "unknown warning";
+}
+
+}  // namespace anisofit

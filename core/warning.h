@@ -1,0 +1,60 @@
+// Warnings as data: a code and named values, turned into a sentence only when printed.
+//
+// A script (or the report) acts on `code` and the values; a person reads
+// warning_message(). The code names are stable: they appear in the JSON outputs as
+// {"code": "...", "message": "...", ...values}. Every code's sentence is written once, in
+// core/warning.cc, from the values listed beside the code below.
+#pragma once
+
+#include <initializer_list>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+namespace anisofit {
+
+enum class WarningCode {
+  kSamplesExcluded,    // count: samples at theta_i = 90 deg left out of the fit
+  kNotConverged,       // termination: Ceres' termination type
+  kBoundActive,        // parameter, side ("lower"|"upper"), bound, meaning ("domain"|
+                       //   "no_specular"|"no_diffuse"|""), domain (text, for "domain")
+  kRankDeficient,      // parameters (names), ratio: smallest/largest scaled eigenvalue
+  kCovarianceFailed,   // (none)
+  kSigmaInconsistent,  // ratio, reduced_chi2, sigma_source ("file"|"estimated")
+  kLobeUnresolved,     // shoulder (count), width1_deg, width2_deg, around ("mirror"|"half")
+};
+
+inline constexpr WarningCode kWarningCodes[] = {
+    WarningCode::kSamplesExcluded, WarningCode::kNotConverged,     WarningCode::kBoundActive,
+    WarningCode::kRankDeficient,   WarningCode::kCovarianceFailed, WarningCode::kSigmaInconsistent,
+    WarningCode::kLobeUnresolved,
+};
+
+// A value: a number, a word or text, or a list of names (parameters, regions).
+using WarningValue = std::variant<double, std::string, std::vector<std::string>>;
+
+struct Warning {
+  WarningCode code = WarningCode::kNotConverged;
+  std::vector<std::pair<std::string, WarningValue>> values;
+
+  Warning() = default;
+  Warning(WarningCode c, std::initializer_list<std::pair<std::string, WarningValue>> v = {})
+      : code(c), values(v) {}
+
+  bool has(std::string_view key) const;
+  // The value under `key`; NaN, "" or {} when absent or of another kind.
+  double number(std::string_view key) const;
+  std::string text(std::string_view key) const;
+  std::vector<std::string> names(std::string_view key) const;
+  // Sets (or replaces) a value.
+  void set(const std::string& key, WarningValue value);
+};
+
+// "samples_excluded", "not_converged", ... (snake case, stable).
+std::string_view warning_code_name(WarningCode code);
+// The one sentence a person reads.
+std::string warning_message(const Warning& w);
+
+}  // namespace anisofit

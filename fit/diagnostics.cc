@@ -1,0 +1,109 @@
+#include "fit/diagnostics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "brdf/params.h"
+#include "core/angles.h"
+#include "core/format.h"
+#include "core/warning.h"
+#include "samples/regions.h"
+
+namespace anisofit {
+
+void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result) {
+  const auto model_i = predict(data, result->model, result->params);
+  std::array<double, kNumRegions> se{}, sd{};
+  double se_all = 0.0;
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (rd.weight[0][i] == 0.0) continue;
+    const int region = static_cast<int>(classify_sample(data, i));
+    for (int c = 0; c < data.channels; ++c) {
+      const double measured = data.intensity(i, c);
+      const double e = model_i[c][i] - measured;
+      se[region] += e * e, sd[region] += measured * measured, se_all += e * e;
+      ++result->by_region[region].count;
+      ++used;
+    }
+  }
+  result->rmse = std::sqrt(se_all / std::max<std::size_t>(used, 1));
+  for (int r = 0; r < kNumRegions; ++r) {
+    RegionError& re = result->by_region[r];
+    re.rmse = re.count ? std::sqrt(se[r] / re.count) : 0.0;
+    re.relative_error = sd[r] > 0.0 ? std::sqrt(se[r] / sd[r]) : (se[r] > 0.0 ? INFINITY : 0.0);
+    re.count /= data.channels;
+  }
+}
+
+void information_criteria(bool has_sigma, FitResult* result) {
+  const double n = static_cast<double>(result->n_residuals);
+  const double rss = std::max(2.0 * result->cost, 1e-300);
+  double m2loglik;
+  int kk = result->n_free;
+  if (has_sigma) {
+    m2loglik = rss;  // + sum log(2 pi sigma^2), the same for every model of this data
+  } else {
+    m2loglik = n * (std::log(2.0 * kPi * rss / n) + 1.0);
+    kk += 1;  // the noise variance
+  }
+  result->aic = m2loglik + 2.0 * kk;
+  result->bic = m2loglik + kk * std::log(n);
+}
+
+void solution_warnings(const Dataset& data, const ResidualData& rd, const Parametrization& p,
+                       const std::vector<double>& y, FitResult* result) {
+  if (!result->converged) {
+    result->warnings.push_back(
+        Warning(WarningCode::kNotConverged, {{"termination", result->termination}}));
+  }
+  for (int j = 0; j < p.n(); ++j) {
+    const double tol = 1e-7 * std::max(1.0, std::fabs(y[j]));
+    std::string side;
+    if (std::isfinite(p.upper[j]) && p.upper[j] - y[j] <= tol) side = "upper";
+    if (std::isfinite(p.lower[j]) && y[j] - p.lower[j] <= tol) side = "lower";
+    if (side.empty()) continue;
+    const double bound = side == "upper" ? p.upper[j] : p.lower[j];
+    const std::string& name = p.names[j];
+    result->active_bounds.push_back(name + " at its " + side + " bound " + format_sig(bound));
+    std::string meaning;
+    if (side == "upper" &&
+        (name == "b/c" || name == "a/c" || name == "a/b" || name == "p/r" || name == "q/r")) {
+      meaning = "domain";
+    } else if (side == "lower" && name.rfind("ks", 0) == 0) {
+      meaning = "no_specular";
+    } else if (side == "lower" && name.rfind("kd", 0) == 0) {
+      meaning = "no_diffuse";
+    }
+    Warning w(WarningCode::kBoundActive,
+              {{"parameter", name}, {"side", side}, {"bound", bound}, {"meaning", meaning}});
+    if (meaning == "domain")
+      w.set("domain", p.model == FamilyMember::kOhira ? "p, q < r" : "a <= b <= c");
+    result->warnings.push_back(std::move(w));
+  }
+  if (!member_has_lobe(p.model)) return;
+  // The samples that carry the lobe's shape are those on its shoulder, between 20 % and
+  // 80 % of its peak 2 s3: samples at the very peak only tell its height, samples far
+  // outside only its tails.
+  const ModelParams& mp = result->params;
+  const double cp = std::cos(mp.psi), sp = std::sin(mp.psi);
+  std::size_t shoulder = 0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (rd.weight[0][i] == 0.0) continue;
+    const double lobe =
+        lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1, mp.s2, mp.s3, cp, sp);
+    if (lobe >= 0.4 * mp.s3 && lobe <= 1.6 * mp.s3) ++shoulder;
+  }
+  const std::size_t needed = std::max<std::size_t>(10, 2 * p.n());
+  if (shoulder < needed) {
+    result->warnings.push_back(
+        Warning(WarningCode::kLobeUnresolved,
+                {{"shoulder", static_cast<double>(shoulder)},
+                 {"width1_deg", std::atan(mp.s1 / mp.s3) * kRadToDeg},
+                 {"width2_deg", std::atan(mp.s2 / mp.s3) * kRadToDeg},
+                 {"around", p.model == FamilyMember::kOhira ? "mirror" : "half"}}));
+  }
+}
+
+}  // namespace anisofit

@@ -1,0 +1,57 @@
+// Stage 2 of a fit: polishing starts with Ceres and putting the winner in canonical form.
+//
+// Each start is polished by Levenberg-Marquardt (DENSE_QR, box bounds of the domain, no
+// projected line search) over batched residual blocks (fit/batch_cost.h). When the data has
+// more than 2 kPolishSubsample samples, every start is polished on an evenly spaced subsample
+// of kPolishSubsample first and only the best is polished again on every sample.
+#pragma once
+
+#include <ceres/loss_function.h>
+#include <ceres/solver.h>
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fit/options.h"
+#include "fit/problem.h"
+#include "fit/starts.h"
+#include "samples/dataset.h"
+
+namespace anisofit {
+
+inline constexpr std::size_t kPolishSubsample = 16384;
+
+// The threads a fit uses: options.threads, or every hardware thread when it is 0.
+int thread_count(const FitOptions& options);
+
+// The Ceres loss of a LossSpec (null for plain least squares).
+std::unique_ptr<ceres::LossFunction> make_loss(const LossSpec& spec);
+
+// The solver options of every polish.
+ceres::Solver::Options polish_solver_options(const FitOptions& options);
+
+struct Polish {
+  std::vector<double> y;
+  double cost = 0.0;
+  int iterations = 0;  // without Ceres' iteration 0
+  bool converged = false;
+  bool failed = false;  // Ceres FAILURE: y means nothing
+  std::string termination;
+};
+
+// One polish of the problem `rd` from y.
+Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<double> y,
+              const FitOptions& options);
+
+// Every start polished (on the subsample first when the data is large); the best on all data.
+Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametrization& p,
+                     const std::vector<Start>& starts, const FitOptions& options,
+                     const ceres::LossFunction* loss);
+
+// The same surface in canonical form: psi in (-90, 90] deg and, for takagi with psi free,
+// a <= b (a swap with psi + 90 deg).
+std::vector<double> canonical_form(const Parametrization& p, const std::vector<double>& y);
+
+}  // namespace anisofit

@@ -1,0 +1,252 @@
+#include "fit/uncertainty.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "brdf/params.h"
+#include "core/angles.h"
+
+namespace anisofit {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A residual block whose Jacobian R satisfies R^T R = N for a given normal matrix N (the
+// residuals themselves are 0: only the Jacobian matters to ceres::Covariance).
+class NormalMatrixCost final : public ceres::CostFunction {
+ public:
+  explicit NormalMatrixCost(const Eigen::MatrixXd& normal) {
+    const int k = static_cast<int>(normal.rows());
+    set_num_residuals(k);
+    mutable_parameter_block_sizes()->push_back(k);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(normal);
+    root_ = es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+  }
+  bool Evaluate(double const* const* /*parameters*/, double* residuals,
+                double** jacobians) const override {
+    const int k = static_cast<int>(root_.rows());
+    std::fill(residuals, residuals + k, 0.0);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          jacobians[0], k, k) = root_;
+    }
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd root_;
+};
+
+// Named parameters of the member, with their index in the full vector and a factor for
+// display (psi in degrees).
+struct NamedIndex {
+  std::string name;
+  std::vector<int> full;  // per channel for ks/kd/ka
+  double factor = 1.0;
+  bool free = true;
+};
+
+std::vector<NamedIndex> named_indices(const Parametrization& p, const FitOptions& o) {
+  const int ch = p.channels;
+  std::vector<NamedIndex> out;
+  const bool ohira = p.model == FamilyMember::kOhira;
+  const bool specular_gauge = p.gauge.kind == Gauge::Kind::kSpecular;
+  auto per_channel = [&](int (*idx)(int, int)) {
+    std::vector<int> v;
+    for (int c = 0; c < ch; ++c) v.push_back(idx(ch, c));
+    return v;
+  };
+  if (p.mode != ShapeMode::kNone) {
+    out.push_back({ohira ? "p" : "a", {kIndexS1}, 1.0, true});
+    if (p.model != FamilyMember::kTakagiIso)
+      out.push_back({ohira ? "q" : "b", {kIndexS2}, 1.0, true});
+    out.push_back({ohira ? "r" : "c", {kIndexS3}, 1.0, specular_gauge});
+    out.push_back({"ks", per_channel(index_ks), 1.0, true});
+  }
+  out.push_back({"kd", per_channel(index_kd), 1.0, true});
+  if (o.free_ka) out.push_back({"ka", per_channel(index_ka), 1.0, true});
+  if (p.model == FamilyMember::kTakagi || p.model == FamilyMember::kOhira) {
+    out.push_back({"psi", {kIndexPsi}, kRadToDeg, o.free_psi});
+  }
+  return out;
+}
+
+}  // namespace
+
+Eigen::MatrixXd covariance_from_normal(const Eigen::MatrixXd& jtj, const std::vector<double>& y,
+                                       bool* ok) {
+  const int k = static_cast<int>(jtj.rows());
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Constant(k, k, kNaN);
+  // ceres::Covariance needs only the Jacobian, and J^T J of all samples is already at hand:
+  // a single block whose Jacobian R has R^T R = J^T J gives it the same problem without
+  // another pass over the data.
+  std::vector<double> yc = y;
+  ceres::Problem problem;
+  problem.AddResidualBlock(new NormalMatrixCost(jtj), nullptr, yc.data());
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = -1;
+  co.min_reciprocal_condition_number = 1e-14;
+  co.num_threads = 1;
+  ceres::Covariance covariance(co);
+  std::vector<std::pair<const double*, const double*>> blocks = {{yc.data(), yc.data()}};
+  *ok = covariance.Compute(blocks, &problem);
+  if (*ok) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(k, k);
+    covariance.GetCovarianceBlock(yc.data(), yc.data(), c.data());
+    cov = c;
+  }
+  return cov;
+}
+
+RankCheck check_rank(const Eigen::MatrixXd& jtj, const std::vector<double>& y) {
+  const int k = static_cast<int>(jtj.rows());
+  RankCheck rc;
+  rc.undetermined.assign(k, false);
+  // A parameter the data does not feel: the change of the residuals for a relative change
+  // of the parameter (|column| * max(|y|, 0.01)) is negligible against the largest one.
+  Eigen::VectorXd dscale(k), sensitivity(k);
+  for (int j = 0; j < k; ++j) {
+    sensitivity[j] = std::sqrt(std::max(jtj(j, j), 0.0)) * std::max(std::fabs(y[j]), 0.01);
+  }
+  std::vector<bool> unfelt(k, false);
+  bool zero_column = false;
+  for (int j = 0; j < k; ++j) {
+    unfelt[j] = !(sensitivity[j] > 1e-9 * sensitivity.maxCoeff());
+    zero_column = zero_column || unfelt[j];
+    dscale[j] = !unfelt[j] ? 1.0 / std::sqrt(jtj(j, j)) : 0.0;
+  }
+  Eigen::MatrixXd scaled = dscale.asDiagonal() * jtj * dscale.asDiagonal();
+  for (int j = 0; j < k; ++j) {
+    if (unfelt[j]) scaled(j, j) = 1.0;  // judged above; keep it out of the collinearity test
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scaled);
+  rc.ratio = es.eigenvalues()[0] / std::max(es.eigenvalues()[k - 1], 1e-300);
+  if (zero_column || rc.ratio < 1e-10) {
+    rc.deficient = true;
+    const Eigen::VectorXd v = es.eigenvectors().col(0);
+    for (int j = 0; j < k; ++j) {
+      rc.undetermined[j] = (rc.ratio < 1e-10 && std::fabs(v[j]) > 0.2) || unfelt[j];
+    }
+  }
+  return rc;
+}
+
+void estimate_uncertainty(const Dataset& data, const Parametrization& p, const FitOptions& options,
+                          const std::vector<double>& y, const Accumulation& acc,
+                          FitResult* result) {
+  const int k = p.n();
+  const double n = static_cast<double>(result->n_residuals);
+  bool ok = false;
+  Eigen::MatrixXd cov_y = covariance_from_normal(acc.jtj, y, &ok);
+  if (!ok) result->warnings.emplace_back(WarningCode::kCovarianceFailed);
+
+  const RankCheck rank = check_rank(acc.jtj, y);
+  if (rank.deficient) {
+    result->rank_deficient = true;
+    std::vector<std::string> involved;
+    for (int j = 0; j < k; ++j) {
+      if (!rank.undetermined[j]) continue;
+      involved.push_back(p.names[j]);
+      cov_y.row(j).setConstant(kNaN);
+      cov_y.col(j).setConstant(kNaN);
+    }
+    result->warnings.push_back(
+        Warning(WarningCode::kRankDeficient, {{"parameters", involved}, {"ratio", rank.ratio}}));
+  }
+
+  const double dof = std::max(n - k, 1.0);
+  const bool estimated = data.sigma_estimated;
+  if (data.has_sigma) {
+    result->covariance_kind =
+        estimated ? "from the noise model estimated from the residuals (see the comparison's "
+                    "noise model), not rescaled"
+                  : "from the sigma in the file: (J^T W J)^-1, not rescaled";
+    const double reduced_chi2 = 2.0 * result->cost / dof;
+    if (reduced_chi2 > 2.0 || reduced_chi2 < 0.5) {
+      result->warnings.push_back(Warning(WarningCode::kSigmaInconsistent,
+                                         {{"ratio", std::sqrt(reduced_chi2)},
+                                          {"reduced_chi2", reduced_chi2},
+                                          {"sigma_source", estimated ? "estimated" : "file"}}));
+    }
+  } else {
+    // Heteroscedasticity-robust (HC1 sandwich): B M B n/(n-k), B = (J^T J)^-1.
+    cov_y = cov_y * acc.meat * cov_y * (n / dof);
+    result->covariance_kind =
+        "heteroscedasticity-robust sandwich (HC1): the file gives no sigma, so the errors make "
+        "no assumption about how the noise varies between samples";
+  }
+
+  // Named parameters, standard errors, correlation, gauge-invariant quantities.
+  std::vector<double> x(num_full_params(p.channels));
+  p.to_full(y.data(), x.data());
+  const Eigen::MatrixXd dx_dy = p.full_jacobian(y.data());
+  const Eigen::MatrixXd cov_x = dx_dy * cov_y * dx_dy.transpose();
+  std::vector<int> free_rows;
+  for (const NamedIndex& ni : named_indices(p, options)) {
+    NamedValue value{ni.name, {}}, err{ni.name, {}};
+    for (std::size_t c = 0; c < ni.full.size(); ++c) {
+      const int idx = ni.full[c];
+      value.values.push_back(x[idx] * ni.factor);
+      bool held = !ni.free || (ni.name == "ks" && c == 0 && p.gauge.kind == Gauge::Kind::kSpecular);
+      err.values.push_back(held ? 0.0 : std::sqrt(std::max(cov_x(idx, idx), 0.0)) * ni.factor);
+      if (std::isnan(cov_x(idx, idx))) err.values.back() = kNaN;
+      if (!held) {
+        free_rows.push_back(idx);
+        result->free_names.push_back(ni.full.size() > 1 ? ni.name + "[" + std::to_string(c) + "]"
+                                                        : ni.name);
+      }
+    }
+    result->values.push_back(value);
+    if (ni.free) result->stderrs.push_back(err);
+  }
+  const int nf = static_cast<int>(free_rows.size());
+  result->correlation.assign(nf, std::vector<double>(nf));
+  for (int i = 0; i < nf; ++i) {
+    for (int j = 0; j < nf; ++j) {
+      const double cij = cov_x(free_rows[i], free_rows[j]);
+      result->correlation[i][j] =
+          cij / std::sqrt(cov_x(free_rows[i], free_rows[i]) * cov_x(free_rows[j], free_rows[j]));
+    }
+  }
+  if (p.mode == ShapeMode::kNone) return;
+  const bool ohira = p.model == FamilyMember::kOhira;
+  const int nx = num_full_params(p.channels);
+  auto invariant = [&](const std::string& name, const std::vector<Eigen::VectorXd>& grads,
+                       const std::vector<double>& values) {
+    NamedValue v{name, values}, e{name, {}};
+    for (const Eigen::VectorXd& g : grads) {
+      const double var = g.dot(cov_x * g);
+      e.values.push_back(std::isnan(var) ? kNaN : std::sqrt(std::max(var, 0.0)));
+    }
+    result->invariants.push_back(v);
+    result->invariant_stderrs.push_back(e);
+  };
+  const double s3 = x[kIndexS3];
+  auto ratio_grad = [&](int idx) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(nx);
+    g[idx] = 1.0 / s3;
+    g[kIndexS3] = -x[idx] / (s3 * s3);
+    return g;
+  };
+  invariant(ohira ? "p/r" : "a/c", {ratio_grad(kIndexS1)}, {x[kIndexS1] / s3});
+  if (p.model != FamilyMember::kTakagiIso) {
+    invariant(ohira ? "q/r" : "b/c", {ratio_grad(kIndexS2)}, {x[kIndexS2] / s3});
+  }
+  std::vector<Eigen::VectorXd> g;
+  std::vector<double> v;
+  for (int c = 0; c < p.channels; ++c) {
+    Eigen::VectorXd gc = Eigen::VectorXd::Zero(nx);
+    gc[index_ks(p.channels, c)] = s3;
+    gc[kIndexS3] = x[index_ks(p.channels, c)];
+    g.push_back(gc);
+    v.push_back(x[index_ks(p.channels, c)] * s3);
+  }
+  invariant(ohira ? "ks*r" : "ks*c", g, v);
+}
+
+}  // namespace anisofit
