@@ -50,4 +50,9 @@ inline Lobe member_lobe(FamilyMember m) {
 
 inline bool member_has_lobe(FamilyMember m) { return m != FamilyMember::kLambert; }
 
+// Whether the member's lobe has a scratch direction (and so a psi to hold or free).
+inline bool member_is_anisotropic(FamilyMember m) {
+  return m == FamilyMember::kTakagi || m == FamilyMember::kOhira;
+}
+
 }  // namespace anisofit

@@ -66,8 +66,10 @@ std::string_view warning_code_name(WarningCode code) {
       return "bound_active";
     case WarningCode::kRankDeficient:
       return "rank_deficient";
-    case WarningCode::kCovarianceFailed:
-      return "covariance_failed";
+    case WarningCode::kLobeNotSignificant:
+      return "lobe_not_significant";
+    case WarningCode::kPsiHeldMisfits:
+      return "psi_held_misfits";
     case WarningCode::kSigmaInconsistent:
       return "sigma_inconsistent";
     case WarningCode::kLobeUnresolved:
@@ -102,8 +104,11 @@ std::string warning_message(const Warning& w) {
       return "rank deficient: the data cannot determine " + joined(w.names("parameters")) +
              " separately (smallest/largest eigenvalue of the scaled normal matrix " +
              format_sig(w.number("ratio"), 3) + "); their standard errors are reported as unknown";
-    case WarningCode::kCovarianceFailed:
-      return "the covariance could not be computed; standard errors are unknown";
+    case WarningCode::kLobeNotSignificant:
+      return "the lobe is not significant; its shape is not determined: the lambert fit (no "
+             "lobe) of the same data is within " +
+             format_sig(w.number("delta_bic"), 3) + " of its BIC (less than " +
+             format_sig(w.number("threshold"), 3) + " is not strong evidence for a lobe)";
     case WarningCode::kSigmaInconsistent:
       return "the residuals are " + format_sig(w.number("ratio"), 3) + " times what " +
              (w.text("sigma_source") == "estimated" ? "the estimated noise model"
@@ -120,6 +125,12 @@ std::string warning_message(const Warning& w) {
              (w.text("around") == "mirror" ? "around the mirror direction" : "in the half vector") +
              "), so the lobe's width is not reliably determined; sample more finely near the "
              "specular peak";
+    case WarningCode::kPsiHeldMisfits:
+      return "the scratch direction psi is held at " + format_sig(w.number("psi_held_deg"), 3) +
+             " deg, but freeing it moves it to " + format_sig(w.number("psi_free_deg"), 3) +
+             " deg and lowers BIC by " + format_sig(w.number("delta_bic"), 3) + " (more than " +
+             format_sig(w.number("threshold"), 3) +
+             "): the held psi biases the lobe's shape; fit with --free psi";
   }
   return "unknown warning";
 }

@@ -16,20 +16,21 @@
 namespace anisofit {
 
 enum class WarningCode {
-  kSamplesExcluded,    // count: samples at theta_i = 90 deg left out of the fit
-  kNotConverged,       // termination: Ceres' termination type
-  kBoundActive,        // parameter, side ("lower"|"upper"), bound, meaning ("domain"|
-                       //   "no_specular"|"no_diffuse"|""), domain (text, for "domain")
-  kRankDeficient,      // parameters (names), ratio: smallest/largest scaled eigenvalue
-  kCovarianceFailed,   // (none)
-  kSigmaInconsistent,  // ratio, reduced_chi2, sigma_source ("file"|"estimated")
-  kLobeUnresolved,     // shoulder (count), width1_deg, width2_deg, around ("mirror"|"half")
+  kSamplesExcluded,     // count: samples at theta_i = 90 deg left out of the fit
+  kNotConverged,        // termination: Ceres' termination type
+  kBoundActive,         // parameter, side ("lower"|"upper"), bound, meaning ("domain"|
+                        //   "no_specular"|"no_diffuse"|""), domain (text, for "domain")
+  kRankDeficient,       // parameters (names), ratio: smallest/largest scaled eigenvalue
+  kSigmaInconsistent,   // ratio, reduced_chi2, sigma_source ("file"|"estimated")
+  kLobeUnresolved,      // shoulder (count), width1_deg, width2_deg, around ("mirror"|"half")
+  kLobeNotSignificant,  // delta_bic: BIC of the lambert fit minus the member's, threshold
+  kPsiHeldMisfits,      // psi_held_deg, psi_free_deg, delta_bic (held minus free), threshold
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
-    WarningCode::kSamplesExcluded, WarningCode::kNotConverged,     WarningCode::kBoundActive,
-    WarningCode::kRankDeficient,   WarningCode::kCovarianceFailed, WarningCode::kSigmaInconsistent,
-    WarningCode::kLobeUnresolved,
+    WarningCode::kSamplesExcluded,    WarningCode::kNotConverged,      WarningCode::kBoundActive,
+    WarningCode::kRankDeficient,      WarningCode::kSigmaInconsistent, WarningCode::kLobeUnresolved,
+    WarningCode::kLobeNotSignificant, WarningCode::kPsiHeldMisfits,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

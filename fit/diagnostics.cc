@@ -6,8 +6,10 @@
 
 #include "brdf/params.h"
 #include "core/angles.h"
+#include "core/error.h"
 #include "core/format.h"
 #include "core/warning.h"
+#include "fit/solver.h"
 #include "samples/regions.h"
 
 namespace anisofit {
@@ -29,10 +31,17 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
     }
   }
   result->rmse = std::sqrt(se_all / std::max<std::size_t>(used, 1));
+  double sd_all = 0.0;
+  for (double v : sd) sd_all += v;
+  const double floor_per_value = kRelativeErrorFloor * kRelativeErrorFloor * sd_all /
+                                 static_cast<double>(std::max<std::size_t>(used, 1));
   for (int r = 0; r < kNumRegions; ++r) {
     RegionError& re = result->by_region[r];
     re.rmse = re.count ? std::sqrt(se[r] / re.count) : 0.0;
-    re.relative_error = sd[r] > 0.0 ? std::sqrt(se[r] / sd[r]) : (se[r] > 0.0 ? INFINITY : 0.0);
+    const double floor = floor_per_value * static_cast<double>(re.count);
+    re.floored = re.count > 0 && !(sd[r] >= floor);
+    const double denominator = std::max(sd[r], floor);
+    re.relative_error = denominator > 0.0 ? std::sqrt(se[r] / denominator) : 0.0;
     re.count /= data.channels;
   }
 }
@@ -95,14 +104,78 @@ void solution_warnings(const Dataset& data, const ResidualData& rd, const Parame
         lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1, mp.s2, mp.s3, cp, sp);
     if (lobe >= 0.4 * mp.s3 && lobe <= 1.6 * mp.s3) ++shoulder;
   }
+  // Few samples on the shoulder matter only when the width is then poorly known: a fit
+  // whose shape ratios have standard errors within kWidthKnown of their values is resolved
+  // by the samples it has (an exact fit, or a design that brackets the peak).
+  bool width_known = true;
+  for (std::size_t q = 0; q < result->invariants.size() && q < 2; ++q) {
+    const NamedValue& v = result->invariants[q];
+    if (v.name.find('/') == std::string::npos) continue;
+    const double se = result->invariant_stderrs[q].values[0];
+    width_known = width_known && se <= kWidthKnown * std::fabs(v.values[0]);
+  }
   const std::size_t needed = std::max<std::size_t>(10, 2 * p.n());
-  if (shoulder < needed) {
+  if (shoulder < needed && !width_known) {
     result->warnings.push_back(
         Warning(WarningCode::kLobeUnresolved,
                 {{"shoulder", static_cast<double>(shoulder)},
                  {"width1_deg", std::atan(mp.s1 / mp.s3) * kRadToDeg},
                  {"width2_deg", std::atan(mp.s2 / mp.s3) * kRadToDeg},
                  {"around", p.model == FamilyMember::kOhira ? "mirror" : "half"}}));
+  }
+}
+
+}  // namespace anisofit
+
+namespace anisofit {
+
+void lobe_significance(const Dataset& data, const FitOptions& options, FitResult* result) {
+  if (!member_has_lobe(options.model) || !options.test_alternatives) return;
+  FitOptions o;
+  o.model = FamilyMember::kLambert;
+  o.residual = options.residual;
+  o.loss = options.loss;
+  o.free_ka = options.free_ka;
+  o.threads = options.threads;
+  FitResult lambert;
+  try {
+    lambert = fit(data, o);
+  } catch (const Error&) {
+    return;  // nothing to compare with
+  }
+  const double delta = lambert.bic - result->bic;
+  if (delta < kLobeEvidence) {
+    result->warnings.push_back(Warning(WarningCode::kLobeNotSignificant,
+                                       {{"delta_bic", delta}, {"threshold", kLobeEvidence}}));
+  }
+}
+
+void held_psi_test(const Dataset& data, const FitOptions& options, FitResult* result) {
+  const bool anisotropic =
+      options.model == FamilyMember::kTakagi || options.model == FamilyMember::kOhira;
+  if (!anisotropic || options.free_psi || !options.test_alternatives) return;
+  FitOptions o = options;
+  o.free_psi = true;
+  o.test_alternatives = false;
+  o.init.clear();
+  const std::string held = options.model == FamilyMember::kOhira ? "r" : "c";
+  for (const NamedValue& v : result->values) {
+    if (v.name == held && options.gauge.kind == Gauge::Kind::kShapeScale) continue;
+    o.init[v.name] = v.values;  // psi is in degrees here, as --init takes it
+  }
+  FitResult freed;
+  try {
+    freed = fit(data, o);
+  } catch (const Error&) {
+    return;
+  }
+  const double delta = result->bic - freed.bic;
+  if (delta > kLobeEvidence) {
+    result->warnings.push_back(
+        Warning(WarningCode::kPsiHeldMisfits, {{"psi_held_deg", result->params.psi * kRadToDeg},
+                                               {"psi_free_deg", freed.params.psi * kRadToDeg},
+                                               {"delta_bic", delta},
+                                               {"threshold", kLobeEvidence}}));
   }
 }
 

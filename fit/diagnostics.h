@@ -22,9 +22,24 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
 // n (log(2 pi RSS / n) + 1) and the noise variance counts as a parameter.
 void information_criteria(bool has_sigma, FitResult* result);
 
+// Relative standard error of a shape ratio within which the lobe's width counts as known.
+inline constexpr double kWidthKnown = 0.05;
+
 // Warnings of the solution y (canonical form): convergence, active bounds (also listed in
 // result->active_bounds) and the lobe's resolution by the sampling.
 void solution_warnings(const Dataset& data, const ResidualData& rd, const Parametrization& p,
                        const std::vector<double>& y, FitResult* result);
+
+// BIC difference below which a lobe is not strong evidence over the lambert fit (Kass and
+// Raftery's "strong" is 6 to 10; we ask for the upper end).
+inline constexpr double kLobeEvidence = 10.0;  // also for a held psi
+
+// Fits lambert to the same data and warns when the member's lobe does not lower BIC by
+// kLobeEvidence (likelihood with sigma, or with the estimated noise variance without).
+void lobe_significance(const Dataset& data, const FitOptions& options, FitResult* result);
+
+// For takagi and ohira with psi held: refits with psi free from the solution and warns when
+// that lowers BIC by more than kLobeEvidence (the held direction then biases the shape).
+void held_psi_test(const Dataset& data, const FitOptions& options, FitResult* result);
 
 }  // namespace anisofit

@@ -40,6 +40,10 @@ struct FitOptions {
   int threads = 0;           // 0: all hardware threads
   bool paper_domain = true;  // 0 < a <= b <= c; p, q <= r
   int max_iterations = 200;
+  // Test the result against the nearest alternatives, each one more fit of the same data:
+  // the lobe against lambert, a held psi against psi free (fit/diagnostics.h). Held-out
+  // refits, which only need the parameters, skip them.
+  bool test_alternatives = true;
   // User initial values, by docs/models.md name (psi in degrees); per-channel ones 1 or 3 values.
   // When any is given the grid search is skipped; missing shape values take the table
   // defaults and missing linear coefficients are solved for.

@@ -94,7 +94,7 @@ Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametr
   if (data.size() > 2 * kPolishSubsample) {
     const Dataset sub = data.subset(subsample_indices(data.size(), kPolishSubsample));
     const ResidualData rd_sub =
-        make_residual_data(sub, options.model, options.residual, loss, nullptr);
+        make_residual_data(sub, options.model, options.residual, loss, nullptr, rd.intensity_scale);
     std::vector<double> best_y;
     double best = std::numeric_limits<double>::infinity();
     for (const Start& s : starts) {

@@ -8,6 +8,7 @@
 
 #include "brdf/params.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/parallel.h"
 
 namespace anisofit {
@@ -178,8 +179,45 @@ std::vector<double> Parametrization::from_full(const double* x) const {
   return y;
 }
 
+namespace {
+
+std::string sample_name(const Dataset& data, std::size_t i) {
+  return data.source + ": sample " + std::to_string(i + 1);
+}
+
+}  // namespace
+
+double intensity_scale(const Dataset& data, ResidualSpace space) {
+  double largest = 0.0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (!data.usable(i)) continue;
+    for (int c = 0; c < data.channels; ++c) {
+      const double v = data.intensity(i, c);
+      if (!std::isfinite(v)) {
+        throw Error(sample_name(data, i) + " has a value that is not finite (" +
+                    format_sig(data.brdf[c][i]) + ")");
+      }
+      if (data.has_sigma && !(std::isfinite(data.sigma[c][i]) && data.sigma[c][i] > 0.0)) {
+        throw Error(sample_name(data, i) + " has a sigma that is not a finite positive number (" +
+                    format_sig(data.sigma[c][i]) + ")");
+      }
+      largest = std::max(largest, std::fabs(v));
+    }
+  }
+  if (space == ResidualSpace::kLog || !(largest > 0.0)) return 1.0;
+  // Root mean square, summed relative to the largest value so that it cannot overflow.
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (!data.usable(i)) continue;
+    for (int c = 0; c < data.channels; ++c, ++n) sum += std::pow(data.intensity(i, c) / largest, 2);
+  }
+  return largest * std::sqrt(sum / static_cast<double>(std::max<std::size_t>(n, 1)));
+}
+
 ResidualData make_residual_data(const Dataset& data, FamilyMember model, ResidualSpace space,
-                                const ceres::LossFunction* loss, std::size_t* excluded) {
+                                const ceres::LossFunction* loss, std::size_t* excluded,
+                                double scale) {
   ResidualData rd;
   rd.data = &data;
   rd.channels = data.channels;
@@ -187,14 +225,16 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
   rd.lobe = member_lobe(model);
   rd.space = space;
   rd.loss = loss;
+  rd.intensity_scale = space == ResidualSpace::kLinear ? scale : 1.0;
+  const double f = rd.intensity_scale;
   std::size_t skipped = 0;
   const std::size_t n = data.size();
+  double sum_squares = 0.0;  // of weight * (|target| + 1): the residuals' size near a start
   for (int c = 0; c < data.channels; ++c) {
     rd.target[c].resize(n);
     rd.weight[c].resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      const double cos_i = data.cos_theta_i(i);
-      if (!(cos_i > 1e-12)) {
+      if (!data.usable(i)) {
         rd.target[c][i] = 0.0, rd.weight[c][i] = 0.0;
         if (c == 0) ++skipped;
         continue;
@@ -202,16 +242,26 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
       const double intensity = data.intensity(i, c);
       const double sigma = data.has_sigma ? data.sigma_intensity(i, c) : 1.0;
       if (space == ResidualSpace::kLinear) {
-        rd.target[c][i] = intensity;
-        rd.weight[c][i] = 1.0 / sigma;
+        rd.target[c][i] = intensity / f;
+        rd.weight[c][i] = data.has_sigma ? f / sigma : 1.0;
       } else {
         if (!(intensity > -1.0)) {
-          throw Error(data.source + ": sample " + std::to_string(i + 1) +
+          throw Error(sample_name(data, i) +
                       " has intensity <= -1, where the log residual log(1 + I) is undefined; "
                       "use --residual linear");
         }
         rd.target[c][i] = std::log1p(intensity);
         rd.weight[c][i] = data.has_sigma ? (1.0 + intensity) / sigma : 1.0;
+      }
+      const double size = rd.weight[c][i] * (std::fabs(rd.target[c][i]) + 1.0);
+      sum_squares += size * size;
+      if (!std::isfinite(rd.target[c][i]) || !std::isfinite(sum_squares)) {
+        throw Error(sample_name(data, i) + " (brdf " + format_sig(data.brdf[c][i]) +
+                    (data.has_sigma ? ", sigma " + format_sig(data.sigma[c][i]) : "") +
+                    ") makes the weighted residuals overflow: " +
+                    (data.has_sigma ? "its sigma is too small for its value and the others'"
+                                    : "its value is too far from the others'") +
+                    "; check the file");
       }
       ++rd.n_used;
     }

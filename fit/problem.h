@@ -67,12 +67,23 @@ struct ResidualData {
   // Per channel, per sample. weight 0 leaves the sample out (theta_i = 90 deg).
   std::array<std::vector<double>, kMaxChannels> target, weight;
   std::size_t n_used = 0;  // residuals with weight > 0
+  // Intensities are in units of this scale: target and model are I / intensity_scale.
+  double intensity_scale = 1.0;
 };
 
-// linear: target = I_data, weight = 1/sigma_I (or 1); log: target = log(1 + I_data),
-// weight = (1 + I_data)/sigma_I (or 1). Throws Error when a log residual cannot be formed.
+// linear: target = I_data / F, weight = F/sigma_I (or 1); log: target = log(1 + I_data),
+// weight = (1 + I_data)/sigma_I (or 1), with F = intensity_scale (1 for log residuals,
+// which are not scale-free). With sigma the weighted residuals do not depend on F; without,
+// they are those of the data divided by F. Throws Error when a log residual cannot be formed,
+// and when a value, a sigma or a weighted residual would not be finite (naming the sample).
 ResidualData make_residual_data(const Dataset& data, FamilyMember model, ResidualSpace space,
-                                const ceres::LossFunction* loss, std::size_t* excluded);
+                                const ceres::LossFunction* loss, std::size_t* excluded,
+                                double intensity_scale = 1.0);
+
+// The scale that makes a fit's internal intensities of order 1: the root mean square of the
+// usable intensities (1 when they are all zero, and for log residuals). Throws Error naming
+// the first sample whose value or sigma is not finite.
+double intensity_scale(const Dataset& data, ResidualSpace space);
 
 // Sums over samples [begin, end) of the (robustified) residuals r_k and their rows j_k:
 // jtj = sum j j^T, jtr = sum j r, rtr = sum r^2, and, when asked, meat = sum r^2 j j^T.

@@ -21,9 +21,15 @@ struct NamedValue {
 
 struct RegionError {
   std::size_t count = 0;
-  double rmse = 0.0;            // sqrt(mean((I_model - I_data)^2)), intensity units
-  double relative_error = 0.0;  // |I_model - I_data| / |I_data| (2-norms over the region)
+  double rmse = 0.0;  // sqrt(mean((I_model - I_data)^2)), intensity units
+  // |I_model - I_data| / max(|I_data|, floor) (2-norms over the region). The floor is
+  // kRelativeErrorFloor of the RMS of the whole dataset per sample (sqrt(count) times it),
+  // so a region where the data are (nearly) zero gets a finite, comparable number.
+  double relative_error = 0.0;
+  bool floored = false;  // the floor was used: the region's data are below it
 };
+
+inline constexpr double kRelativeErrorFloor = 1e-3;
 
 struct FitResult {
   FamilyMember model = FamilyMember::kTakagi;

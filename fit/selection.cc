@@ -54,12 +54,20 @@ void heldout_error(const Dataset& data, const std::vector<int>& fold, int folds,
     const Dataset train_set = data.subset(train), test_set = data.subset(test);
     FitOptions o = c->options;
     o.init = init_from(c->fit, c->options);
-    const FitResult r = fit(train_set, o);
+    o.test_alternatives = false;  // only the parameters are used
+    FitResult r;
+    try {
+      r = fit(train_set, o);
+    } catch (const Error&) {
+      // A fold the candidate cannot fit leaves its held-out error unknown.
+      c->heldout_rmse = c->heldout_stderr = std::numeric_limits<double>::quiet_NaN();
+      return;
+    }
     const auto pred = predict(test_set, o.model, r.params);
     double se = 0.0;
     std::size_t n = 0;
     for (std::size_t i = 0; i < test_set.size(); ++i) {
-      if (!(test_set.cos_theta_i(i) > 1e-12)) continue;
+      if (!test_set.usable(i)) continue;
       for (int ch = 0; ch < data.channels; ++ch) {
         const double e = pred[ch][i] - test_set.intensity(i, ch);
         se += e * e;
@@ -88,7 +96,7 @@ using Predictions = std::array<std::vector<double>, kMaxChannels>;
 void estimate_noise(const Dataset& data, const Predictions& pred, double* s0, double* s1) {
   double s11 = 0, s1x = 0, sxx = 0, sy = 0, sxy = 0;
   for (std::size_t i = 0; i < data.size(); ++i) {
-    if (!(data.cos_theta_i(i) > 1e-12)) continue;
+    if (!data.usable(i)) continue;
     for (int c = 0; c < data.channels; ++c) {
       const double x = pred[c][i] * pred[c][i];
       const double e = pred[c][i] - data.intensity(i, c);
@@ -115,7 +123,7 @@ Dataset with_estimated_sigma(const Dataset& data, const Predictions& pred, doubl
     for (std::size_t i = 0; i < data.size(); ++i) {
       const double cos_i = data.cos_theta_i(i);
       const double sigma_i = std::sqrt(s0 * s0 + s1 * s1 * pred[c][i] * pred[c][i]);
-      out.sigma[c][i] = cos_i > 1e-12 ? sigma_i / cos_i : 1.0;  // unused at theta_i = 90
+      out.sigma[c][i] = data.usable(i) ? sigma_i / cos_i : 1.0;  // unused at theta_i = 90
     }
   }
   return out;
@@ -134,16 +142,28 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     sel.noise_model = "sigma from the file";
   } else {
     // The most flexible candidates (psi free) carry the fewest lack-of-fit residuals.
+    // A member that cannot be fitted is skipped here; the candidates below report it.
     FitResult flexible;
     bool have = false;
-    for (FamilyMember m : {FamilyMember::kTakagi, FamilyMember::kOhira}) {
+    std::string errors;
+    for (FamilyMember m : {FamilyMember::kTakagi, FamilyMember::kOhira, FamilyMember::kTakagiIso,
+                           FamilyMember::kLambert}) {
+      if (have && !member_is_anisotropic(m)) break;
       FitOptions o;
       o.model = m;
-      o.free_psi = true;
+      o.free_psi = member_is_anisotropic(m);
       o.threads = options.threads;
-      FitResult r = fit(data, o);
-      if (!have || r.cost < flexible.cost) flexible = std::move(r), have = true;
+      o.test_alternatives = false;  // only the residuals are used
+      try {
+        FitResult r = fit(data, o);
+        if (!have || r.cost < flexible.cost) flexible = std::move(r), have = true;
+      } catch (const Error& e) {
+        errors +=
+            std::string(errors.empty() ? "" : "; ") + std::string(member_name(m)) + ": " + e.what();
+      }
     }
+    if (!have)
+      throw Error("no model of the family could be fitted to " + data.source + ": " + errors);
     const Predictions pred = predict(data, flexible.model, flexible.params);
     estimate_noise(data, pred, &sel.noise_floor, &sel.noise_relative);
     weighted = with_estimated_sigma(data, pred, sel.noise_floor, sel.noise_relative);
@@ -155,8 +175,7 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
   }
   for (FamilyMember m : members) {
     for (bool psi : {false, true}) {
-      const bool anisotropic = m == FamilyMember::kTakagi || m == FamilyMember::kOhira;
-      if (psi && (!anisotropic || !options.with_psi_free)) continue;
+      if (psi && (!member_is_anisotropic(m) || !options.with_psi_free)) continue;
       Candidate c;
       c.label = std::string(member_name(m)) + (psi ? " (psi free)" : "");
       c.options.model = m;
@@ -164,9 +183,21 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       c.options.residual = options.residual;
       c.options.loss = options.loss;
       c.options.threads = options.threads;
-      c.fit = fit(*fitted, c.options);
+      // The comparison itself weighs the lobe against lambert and psi held against free.
+      c.options.test_alternatives = false;
+      try {
+        c.fit = fit(*fitted, c.options);
+      } catch (const Error& e) {
+        sel.failed.push_back({c.label, e.what()});
+        continue;
+      }
       sel.candidates.push_back(std::move(c));
     }
+  }
+  if (sel.candidates.empty()) {
+    std::string errors;
+    for (const FailedCandidate& f : sel.failed) errors += "; " + f.label + ": " + f.error;
+    throw Error("no candidate could be fitted to " + data.source + errors);
   }
   std::stable_sort(
       sel.candidates.begin(), sel.candidates.end(),
@@ -183,18 +214,39 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     }
     best_bic = std::min(best_bic, c.fit.bic);
   }
-  int best = 0;
+  // Only a candidate whose parameters the design identifies can be selected: a
+  // rank-deficient fit's BIC says nothing about the parameters it cannot determine.
+  int best = -1;
+  double best_identifiable = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
     Candidate& c = sel.candidates[i];
     c.delta_bic = c.fit.bic - best_bic;
-    if (c.delta_bic == 0.0) best = static_cast<int>(i);
+    if (!c.fit.rank_deficient && c.fit.bic < best_identifiable) {
+      best_identifiable = c.fit.bic;
+      best = static_cast<int>(i);
+    }
   }
-  // Prefer the simplest candidate within kBicIndifference of the best (candidates are in
-  // order of complexity, so the first one found is the simplest).
+  if (best < 0) {
+    // Nothing to select: say why, and point the index at the lowest BIC for display only.
+    std::string labels;
+    for (const Candidate& c : sel.candidates) labels += (labels.empty() ? "" : ", ") + c.label;
+    for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
+      if (sel.candidates[i].delta_bic == 0.0) sel.selected = static_cast<int>(i);
+    }
+    sel.selected_model.clear();
+    sel.reason =
+        "no model is selected: the design cannot identify the parameters of any candidate (" +
+        labels + " are all rank deficient); measure more geometries";
+    sel.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return sel;
+  }
+  // Prefer the simplest identifiable candidate within kBicIndifference of the best (candidates
+  // are in order of complexity, so the first one found is the simplest).
   int chosen = best;
   for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
-    if (sel.candidates[i].fit.n_free < sel.candidates[best].fit.n_free &&
-        sel.candidates[i].delta_bic <= kBicIndifference) {
+    const Candidate& c = sel.candidates[i];
+    if (!c.fit.rank_deficient && c.fit.n_free < sel.candidates[best].fit.n_free &&
+        c.fit.bic - best_identifiable <= kBicIndifference) {
       chosen = static_cast<int>(i);
       break;
     }
@@ -258,6 +310,14 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       break;
     }
   }
+  std::string excluded;
+  for (const Candidate& c : sel.candidates) {
+    if (c.fit.rank_deficient) excluded += (excluded.empty() ? "" : ", ") + c.label;
+  }
+  if (!excluded.empty()) {
+    reason += "; not considered, as the design cannot identify their parameters: " + excluded;
+  }
+  for (const FailedCandidate& f : sel.failed) reason += "; " + f.label + " failed: " + f.error;
   sel.reason = reason;
   sel.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sel;

@@ -11,7 +11,8 @@
 // and every candidate is then fitted with those weights, so that the comparison does not
 // assume that bright and dark samples are equally noisy. The estimate is reported.
 //
-// Rule: the candidate with the lowest BIC wins, except that a simpler candidate (fewer free
+// Rule: among the candidates whose parameters the design identifies (not rank deficient),
+// the one with the lowest BIC wins, except that a simpler candidate (fewer free
 // parameters) whose BIC is within kBicIndifference of the winner's is preferred: a BIC
 // difference that small is not positive evidence for the extra parameters. Held-out errors
 // are computed for every candidate (folds refit from the full-data solution) and reported
@@ -50,17 +51,27 @@ struct Candidate {
   double delta_bic = 0.0;       // BIC - lowest BIC
 };
 
+// A candidate whose fit ended with an Error (a failed solve, non-finite residuals): the
+// comparison goes on without it and says so.
+struct FailedCandidate {
+  std::string label;
+  std::string error;  // the fit's message
+};
+
 struct Selection {
-  std::vector<Candidate> candidates;  // in order of complexity
-  int selected = 0;                   // index into candidates
-  std::string selected_model;         // member name of the selected candidate
-  std::string reason;                 // one sentence with numbers
-  std::string noise_model;            // where the weights came from, in words
-  double noise_floor = 0.0;           // s0 (intensity units), when estimated
-  double noise_relative = 0.0;        // s1, when estimated
+  std::vector<Candidate> candidates;  // fitted ones, in order of complexity
+  std::vector<FailedCandidate> failed;
+  int selected = 0;             // index into candidates (lowest BIC when nothing is selected)
+  std::string selected_model;   // member name of the selected candidate; empty when none is
+                                // identifiable by the design (reason says so)
+  std::string reason;           // one sentence with numbers
+  std::string noise_model;      // where the weights came from, in words
+  double noise_floor = 0.0;     // s0 (intensity units), when estimated
+  double noise_relative = 0.0;  // s1, when estimated
   double seconds = 0.0;
 };
 
+// Throws Error when no candidate can be fitted at all (every message is in the error).
 Selection compare_models(const Dataset& data, const CompareOptions& options);
 
 }  // namespace anisofit

@@ -1,15 +1,18 @@
 #include "fit/solver.h"
 
 #include <chrono>
+#include <cmath>
 #include <string>
 
 #include "brdf/params.h"
 #include "core/angles.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/warning.h"
 #include "fit/diagnostics.h"
 #include "fit/polish.h"
 #include "fit/problem.h"
+#include "fit/scaling.h"
 #include "fit/starts.h"
 #include "fit/uncertainty.h"
 
@@ -21,6 +24,26 @@ void validate(const Dataset& data, const FitOptions& options) {
   if (data.channels != 1 && data.channels != 3)
     throw Error("the dataset must have 1 or 3 channels");
   if (options.starts < 1) throw Error("--starts must be at least 1");
+  const bool ohira = options.model == FamilyMember::kOhira;
+  if (options.gauge.kind == Gauge::Kind::kShapeScale && options.init.count(ohira ? "r" : "c")) {
+    throw Error("--init " + std::string(ohira ? "r" : "c") +
+                " conflicts with the gauge, which holds it at " + format_sig(options.gauge.value));
+  }
+}
+
+// A polish that failed, or a solution where the residuals, their Jacobian or the sandwich's
+// meat are not finite, ends the fit with the cause: nothing after it would mean anything.
+void require_finite(const Polish& winner, const Accumulation& acc) {
+  if (winner.failed || !std::isfinite(winner.cost)) {
+    throw Error("the fit failed: the solver reports " + winner.termination +
+                "; the values (or sigmas) in the file may span too many orders of magnitude "
+                "for a least-squares fit; check the file, or try --residual log");
+  }
+  if (!std::isfinite(acc.rtr) || !acc.jtj.allFinite() || !acc.meat.allFinite()) {
+    throw Error(
+        "the fit failed: the residuals or their Jacobian are not finite at the solution; the "
+        "values (or sigmas) in the file may span too many orders of magnitude; check the file");
+  }
 }
 
 // psi when it is held: 0 unless --init psi=... gives it.
@@ -47,22 +70,24 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
   result.loss = loss_name(options.loss);
   result.n_samples = data.size();
 
-  // The problem: residuals of the usable samples, solver variables of the member.
-  const std::unique_ptr<ceres::LossFunction> loss = make_loss(options.loss);
+  // The problem in internal units: residuals of the usable samples, solver variables.
+  const FitScaling scaling = fit_scaling(data, options);
+  const FitOptions internal = internal_options(options, scaling, data.has_sigma);
+  const std::unique_ptr<ceres::LossFunction> loss = make_loss(internal.loss);
   std::size_t excluded = 0;
-  const ResidualData rd =
-      make_residual_data(data, options.model, options.residual, loss.get(), &excluded);
+  const ResidualData rd = make_residual_data(data, options.model, options.residual, loss.get(),
+                                             &excluded, scaling.intensity);
   if (excluded > 0) {
     result.warnings.push_back(
         Warning(WarningCode::kSamplesExcluded, {{"count", static_cast<double>(excluded)}}));
   }
-  const Parametrization p(options.model, data.channels, options, held_psi(options));
+  const Parametrization p(options.model, data.channels, internal, held_psi(options));
   require_enough_residuals(rd, p);
 
   // Starts, polish, canonical form.
-  const std::vector<Start> starts = find_starts(data, rd, p, options);
+  const std::vector<Start> starts = find_starts(data, rd, p, internal);
   result.starts_tried = static_cast<int>(starts.size());
-  const Polish winner = polish_starts(data, rd, p, starts, options, loss.get());
+  const Polish winner = polish_starts(data, rd, p, starts, internal, loss.get());
   const std::vector<double> y = canonical_form(p, winner.y);
   std::vector<double> x(num_full_params(data.channels));
   p.to_full(y.data(), x.data());
@@ -75,15 +100,19 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
   // Uncertainty from J^T J (and the sandwich's meat) at the solution.
   Accumulation acc;
   accumulate_all(rd, p, y.data(), true, true, thread_count(options), &acc);
+  require_finite(winner, acc);
   result.cost = 0.5 * acc.rtr;
   result.n_residuals = rd.n_used;
   result.n_free = p.n();
-  estimate_uncertainty(data, p, options, y, acc, &result);
+  estimate_uncertainty(data, p, internal, y, acc, &result);
+  to_user_units(scaling, data.has_sigma, &result);
 
-  // Diagnostics.
+  // Diagnostics, in the user's units.
   region_errors(data, rd, &result);
   information_criteria(data.has_sigma, &result);
   solution_warnings(data, rd, p, y, &result);
+  lobe_significance(data, options, &result);
+  held_psi_test(data, options, &result);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

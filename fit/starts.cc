@@ -173,7 +173,8 @@ std::vector<std::size_t> subsample_indices(std::size_t n, std::size_t m) {
 std::vector<Start> grid_starts(const Dataset& data, const ResidualData& rd_full,
                                const Parametrization& p, const FitOptions& options) {
   const Dataset sub = data.subset(subsample_indices(data.size(), kGridSubsample));
-  const ResidualData rd = make_residual_data(sub, p.model, rd_full.space, nullptr, nullptr);
+  const ResidualData rd =
+      make_residual_data(sub, p.model, rd_full.space, nullptr, nullptr, rd_full.intensity_scale);
   std::array<std::vector<double>, kMaxChannels> t, w;
   scoring_arrays(rd, &t, &w);
   const bool has_lobe = member_has_lobe(p.model);
@@ -220,11 +221,6 @@ std::vector<double> user_start(const Dataset& data, const ResidualData& rd,
   for (const auto& [name, values] : options.init) {
     for (int c = 0; c < kMaxChannels; ++c)
       mp.set(name, c, values.size() == 1 ? values[0] : values[c]);
-  }
-  if (p.gauge.kind == Gauge::Kind::kShapeScale &&
-      options.init.count(p.lobe == Lobe::kOhira ? "r" : "c")) {
-    throw Error("--init " + std::string(p.lobe == Lobe::kOhira ? "r" : "c") +
-                " conflicts with the gauge, which holds it at " + format_sig(p.gauge.value));
   }
   const bool has_lobe = member_has_lobe(p.model);
   const bool all_linear = options.init.count("kd") && (!has_lobe || options.init.count("ks")) &&

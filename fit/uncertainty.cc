@@ -1,7 +1,5 @@
 #include "fit/uncertainty.h"
 
-#include <ceres/ceres.h>
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -9,37 +7,12 @@
 
 #include "brdf/params.h"
 #include "core/angles.h"
+#include "core/error.h"
 
 namespace anisofit {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// A residual block whose Jacobian R satisfies R^T R = N for a given normal matrix N (the
-// residuals themselves are 0: only the Jacobian matters to ceres::Covariance).
-class NormalMatrixCost final : public ceres::CostFunction {
- public:
-  explicit NormalMatrixCost(const Eigen::MatrixXd& normal) {
-    const int k = static_cast<int>(normal.rows());
-    set_num_residuals(k);
-    mutable_parameter_block_sizes()->push_back(k);
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(normal);
-    root_ = es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
-  }
-  bool Evaluate(double const* const* /*parameters*/, double* residuals,
-                double** jacobians) const override {
-    const int k = static_cast<int>(root_.rows());
-    std::fill(residuals, residuals + k, 0.0);
-    if (jacobians != nullptr && jacobians[0] != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-          jacobians[0], k, k) = root_;
-    }
-    return true;
-  }
-
- private:
-  Eigen::MatrixXd root_;
-};
 
 // Named parameters of the member, with their index in the full vector and a factor for
 // display (psi in degrees).
@@ -77,29 +50,31 @@ std::vector<NamedIndex> named_indices(const Parametrization& p, const FitOptions
 
 }  // namespace
 
-Eigen::MatrixXd covariance_from_normal(const Eigen::MatrixXd& jtj, const std::vector<double>& y,
-                                       bool* ok) {
+Eigen::MatrixXd covariance_from_normal(const Eigen::MatrixXd& jtj, bool* ok) {
   const int k = static_cast<int>(jtj.rows());
   Eigen::MatrixXd cov = Eigen::MatrixXd::Constant(k, k, kNaN);
-  // ceres::Covariance needs only the Jacobian, and J^T J of all samples is already at hand:
-  // a single block whose Jacobian R has R^T R = J^T J gives it the same problem without
-  // another pass over the data.
-  std::vector<double> yc = y;
-  ceres::Problem problem;
-  problem.AddResidualBlock(new NormalMatrixCost(jtj), nullptr, yc.data());
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.null_space_rank = -1;
-  co.min_reciprocal_condition_number = 1e-14;
-  co.num_threads = 1;
-  ceres::Covariance covariance(co);
-  std::vector<std::pair<const double*, const double*>> blocks = {{yc.data(), yc.data()}};
-  *ok = covariance.Compute(blocks, &problem);
-  if (*ok) {
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(k, k);
-    covariance.GetCovarianceBlock(yc.data(), yc.data(), c.data());
-    cov = c;
+  *ok = jtj.allFinite();
+  if (!*ok) return cov;
+  // Correlation scaling D = diag(1 / sqrt(jtj_jj)) makes the matrix unit-free, so the cutoff
+  // below judges directions by what the data determine, not by the units of the variables.
+  Eigen::VectorXd d(k);
+  for (int j = 0; j < k; ++j) d[j] = jtj(j, j) > 0.0 ? 1.0 / std::sqrt(jtj(j, j)) : 0.0;
+  const Eigen::MatrixXd scaled = d.asDiagonal() * jtj * d.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scaled);
+  if (es.info() != Eigen::Success) {
+    *ok = false;
+    return cov;
   }
+  const Eigen::VectorXd& lambda = es.eigenvalues();
+  const double cutoff = kRankRatio * std::max(lambda.maxCoeff(), 0.0);
+  Eigen::MatrixXd inverse = Eigen::MatrixXd::Zero(k, k);
+  for (int i = 0; i < k; ++i) {
+    if (!(lambda[i] > cutoff)) continue;  // judged by check_rank, reported there
+    inverse.noalias() +=
+        es.eigenvectors().col(i) * es.eigenvectors().col(i).transpose() / lambda[i];
+  }
+  cov = d.asDiagonal() * inverse * d.asDiagonal();
+  *ok = cov.allFinite();
   return cov;
 }
 
@@ -126,11 +101,11 @@ RankCheck check_rank(const Eigen::MatrixXd& jtj, const std::vector<double>& y) {
   }
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scaled);
   rc.ratio = es.eigenvalues()[0] / std::max(es.eigenvalues()[k - 1], 1e-300);
-  if (zero_column || rc.ratio < 1e-10) {
+  if (zero_column || rc.ratio < kRankRatio) {
     rc.deficient = true;
     const Eigen::VectorXd v = es.eigenvectors().col(0);
     for (int j = 0; j < k; ++j) {
-      rc.undetermined[j] = (rc.ratio < 1e-10 && std::fabs(v[j]) > 0.2) || unfelt[j];
+      rc.undetermined[j] = (rc.ratio < kRankRatio && std::fabs(v[j]) > 0.2) || unfelt[j];
     }
   }
   return rc;
@@ -142,21 +117,11 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
   const int k = p.n();
   const double n = static_cast<double>(result->n_residuals);
   bool ok = false;
-  Eigen::MatrixXd cov_y = covariance_from_normal(acc.jtj, y, &ok);
-  if (!ok) result->warnings.emplace_back(WarningCode::kCovarianceFailed);
-
-  const RankCheck rank = check_rank(acc.jtj, y);
-  if (rank.deficient) {
-    result->rank_deficient = true;
-    std::vector<std::string> involved;
-    for (int j = 0; j < k; ++j) {
-      if (!rank.undetermined[j]) continue;
-      involved.push_back(p.names[j]);
-      cov_y.row(j).setConstant(kNaN);
-      cov_y.col(j).setConstant(kNaN);
-    }
-    result->warnings.push_back(
-        Warning(WarningCode::kRankDeficient, {{"parameters", involved}, {"ratio", rank.ratio}}));
+  Eigen::MatrixXd cov_y = covariance_from_normal(acc.jtj, &ok);
+  if (!ok) {
+    throw Error(
+        "the fit failed: the covariance of the parameters is not finite at the solution; "
+        "the values (or sigmas) in the file may span too many orders of magnitude");
   }
 
   const double dof = std::max(n - k, 1.0);
@@ -176,9 +141,26 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
   } else {
     // Heteroscedasticity-robust (HC1 sandwich): B M B n/(n-k), B = (J^T J)^-1.
     cov_y = cov_y * acc.meat * cov_y * (n / dof);
+    if (!cov_y.allFinite()) {
+      throw Error("the fit failed: the sandwich covariance of the parameters is not finite");
+    }
     result->covariance_kind =
         "heteroscedasticity-robust sandwich (HC1): the file gives no sigma, so the errors make "
         "no assumption about how the noise varies between samples";
+  }
+
+  const RankCheck rank = check_rank(acc.jtj, y);
+  if (rank.deficient) {
+    result->rank_deficient = true;
+    std::vector<std::string> involved;
+    for (int j = 0; j < k; ++j) {
+      if (!rank.undetermined[j]) continue;
+      involved.push_back(p.names[j]);
+      cov_y.row(j).setConstant(kNaN);
+      cov_y.col(j).setConstant(kNaN);
+    }
+    result->warnings.push_back(
+        Warning(WarningCode::kRankDeficient, {{"parameters", involved}, {"ratio", rank.ratio}}));
   }
 
   // Named parameters, standard errors, correlation, gauge-invariant quantities.

@@ -1,7 +1,7 @@
 // Stage 3 of a fit: how sure it is.
 //
 // From J^T J (and, without sigma, the sandwich's meat sum r^2 j j^T) accumulated at the
-// solution: the covariance of the solver variables (ceres::Covariance, dense SVD), the rank
+// solution: the covariance of the solver variables (in correlation-scaled coordinates), the rank
 // check (parameters the data does not feel, near-null directions of the correlation-scaled
 // normal matrix), the heteroscedasticity-robust HC1 sandwich when the file gives no sigma,
 // and the mapping to named parameters and gauge invariants.
@@ -19,10 +19,16 @@
 
 namespace anisofit {
 
-// The pseudo-inverse of the normal matrix by ceres::Covariance (dense SVD). All NaN and
-// *ok = false when Ceres cannot compute it.
-Eigen::MatrixXd covariance_from_normal(const Eigen::MatrixXd& jtj, const std::vector<double>& y,
-                                       bool* ok);
+// Directions of the correlation-scaled normal matrix whose eigenvalue is below kRankRatio of
+// the largest are not determined by the data.
+inline constexpr double kRankRatio = 1e-10;
+
+// (J^T J)^-1 computed in correlation-scaled coordinates: D (D J^T J D)^+ D with
+// D = diag(1/sqrt(jtj_jj)), the pseudo-inverse dropping only the directions below kRankRatio
+// (which check_rank reports). Directions the data determine poorly keep their large
+// variance: the cutoff is unit-free, so it never drops a direction only because its
+// variables have large or small units. All NaN and *ok = false when jtj is not finite.
+Eigen::MatrixXd covariance_from_normal(const Eigen::MatrixXd& jtj, bool* ok);
 
 // Rank of J^T J in correlation scaling: which solver variables the data cannot determine.
 struct RankCheck {

@@ -76,6 +76,12 @@ nlohmann::json fit_result_json(const FitResult& r) {
   }
   j["rmse_by_region"] = by;
   j["relative_error_by_region"] = rel;
+  nlohmann::json floored = nlohmann::json::array();
+  for (Region region : kRegions) {
+    if (r.by_region[static_cast<int>(region)].floored)
+      floored.push_back(std::string(region_name(region)));
+  }
+  j["relative_error_floored"] = floored;
   j["n_by_region"] = counts;
   j["cost"] = number(r.cost);
   j["aic"] = number(r.aic);
@@ -153,7 +159,8 @@ std::string fit_result_summary(const FitResult& r) {
     if (e.count == 0) {
       os << "(none)";
     } else {
-      os << num(e.rmse) << " [rel " << num(e.relative_error) << ", n " << e.count << "]";
+      os << num(e.rmse) << " [rel " << num(e.relative_error)
+         << (e.floored ? " (data below floor)" : "") << ", n " << e.count << "]";
     }
   }
   os << "\ncost " << num(r.cost) << ", AIC " << num(r.aic) << ", BIC " << num(r.bic) << "\n";

@@ -1485,7 +1485,8 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   j["format"] = "anisofit comparison report 1";
   j["generator"] = options.generator;
   j["command_line"] = options.command_line;
-  j["selected_model"] = sel.selected_model;
+  j["selected_model"] =
+      sel.selected_model.empty() ? nlohmann::json(nullptr) : nlohmann::json(sel.selected_model);
   j["selected_label"] = sel.candidates[sel.selected].label;
   j["selected_index"] = sel.selected;
   j["main_rival_label"] =
