@@ -419,9 +419,10 @@ FitResult selected_fit(const Dataset& data, const Method& m) {
   co.threads = 1;
   co.residual = m.residual;
   const Selection sel = compare_models(data, co);
-  if (sel.selected < 0 || sel.selected >= static_cast<int>(sel.candidates.size())) {
+  if (sel.selected_model.empty() || sel.selected < 0 ||
+      sel.selected >= static_cast<int>(sel.candidates.size())) {
     FitResult none;  // no candidate selected: the reason says why
-    none.warnings.push_back("no model selected: " + sel.reason);
+    none.warnings.push_back(Warning(WarningCode::kNothingSelected, {{"reason", sel.reason}}));
     return none;
   }
   return sel.candidates[sel.selected].fit;
@@ -501,7 +502,7 @@ Trial run_trial(const Condition& c, const Method& m, std::uint64_t seed) {
   if (m.compare) detail << "selected " << member_name(r.model) << ", ";
   detail << "converged " << (r.converged ? "yes" : "no") << ", " << r.warnings.size()
          << " warnings";
-  for (const std::string& w : r.warnings) detail << "\n      warning: " << w;
+  for (const Warning& w : r.warnings) detail << "\n      warning: " << warning_message(w);
   t.detail = detail.str();
   return t;
 }

@@ -70,6 +70,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "lobe_not_significant";
     case WarningCode::kPsiHeldMisfits:
       return "psi_held_misfits";
+    case WarningCode::kNothingSelected:
+      return "nothing_selected";
     case WarningCode::kSigmaInconsistent:
       return "sigma_inconsistent";
     case WarningCode::kLobeUnresolved:
@@ -131,6 +133,8 @@ std::string warning_message(const Warning& w) {
              " deg and lowers BIC by " + format_sig(w.number("delta_bic"), 3) + " (more than " +
              format_sig(w.number("threshold"), 3) +
              "): the held psi biases the lobe's shape; fit with --free psi";
+    case WarningCode::kNothingSelected:
+      return "no model selected: " + w.text("reason");
   }
   return "unknown warning";
 }

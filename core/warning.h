@@ -25,12 +25,15 @@ enum class WarningCode {
   kLobeUnresolved,      // shoulder (count), width1_deg, width2_deg, around ("mirror"|"half")
   kLobeNotSignificant,  // delta_bic: BIC of the lambert fit minus the member's, threshold
   kPsiHeldMisfits,      // psi_held_deg, psi_free_deg, delta_bic (held minus free), threshold
+  kNothingSelected,     // reason: a model comparison that selects no candidate, and why
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
-    WarningCode::kSamplesExcluded,    WarningCode::kNotConverged,      WarningCode::kBoundActive,
-    WarningCode::kRankDeficient,      WarningCode::kSigmaInconsistent, WarningCode::kLobeUnresolved,
+    WarningCode::kSamplesExcluded,    WarningCode::kNotConverged,
+    WarningCode::kBoundActive,        WarningCode::kRankDeficient,
+    WarningCode::kSigmaInconsistent,  WarningCode::kLobeUnresolved,
     WarningCode::kLobeNotSignificant, WarningCode::kPsiHeldMisfits,
+    WarningCode::kNothingSelected,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

@@ -169,8 +169,18 @@ void held_psi_test(const Dataset& data, const FitOptions& options, FitResult* re
   } catch (const Error&) {
     return;
   }
+  // An improvement at the level of rounding (noise-free data, where both fits are exact)
+  // is no evidence, however large its ratio: ask the rmse to drop by more than 1e-9 of the
+  // data's RMS intensity.
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (!data.usable(i)) continue;
+    for (int c = 0; c < data.channels; ++c, ++n) sum += std::pow(data.intensity(i, c), 2);
+  }
+  const double rms = std::sqrt(sum / static_cast<double>(std::max<std::size_t>(n, 1)));
   const double delta = result->bic - freed.bic;
-  if (delta > kLobeEvidence) {
+  if (delta > kLobeEvidence && result->rmse - freed.rmse > 1e-9 * rms) {
     result->warnings.push_back(
         Warning(WarningCode::kPsiHeldMisfits, {{"psi_held_deg", result->params.psi * kRadToDeg},
                                                {"psi_free_deg", freed.params.psi * kRadToDeg},

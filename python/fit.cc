@@ -83,7 +83,21 @@ struct FitWarning {
 
 std::vector<FitWarning> warnings_list(const FitResult& r) {
   std::vector<FitWarning> out;
-  for (const std::string& w : r.warnings) out.push_back({"", w, py::dict()});
+  for (const Warning& w : r.warnings) {
+    py::dict values;
+    for (const auto& [key, value] : w.values) {
+      if (const double* d = std::get_if<double>(&value)) {
+        values[py::str(key)] = py::float_(*d);
+      } else if (const std::string* t = std::get_if<std::string>(&value)) {
+        values[py::str(key)] = py::str(*t);
+      } else {
+        py::list names;
+        for (const std::string& n : std::get<std::vector<std::string>>(value)) names.append(n);
+        values[py::str(key)] = names;
+      }
+    }
+    out.push_back({std::string(warning_code_name(w.code)), warning_message(w), values});
+  }
   return out;
 }
 

@@ -151,8 +151,10 @@ TEST(StabilityMap, BundledDatasetsRaiseNoFalseAlarm) {
                       : kd == 0.0;
     std::string alarms;
     for (const auto& w : r["warnings"]) {
-      const std::string text = w.get<std::string>();
-      if (no_diffuse && text.rfind("bound active at the solution: kd", 0) == 0) continue;
+      const std::string text = w.at("message").get<std::string>();
+      if (no_diffuse && w.at("code") == "bound_active" &&
+          w.at("parameter").get<std::string>().rfind("kd", 0) == 0)
+        continue;
       alarms += "\n  " + text;
     }
     EXPECT_TRUE(alarms.empty()) << entry.path().filename() << alarms;
