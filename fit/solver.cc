@@ -1,5 +1,6 @@
 #include "fit/solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -58,6 +59,20 @@ void require_enough_residuals(const ResidualData& rd, const Parametrization& p) 
               " usable residuals for " + std::to_string(p.n()) + " free parameters");
 }
 
+// The cost and errors in the file's units overflow when its values are near the largest
+// double (their squares are not finite): say so rather than return them.
+void require_finite_in_user_units(const Dataset& data, const FitResult& r) {
+  if (std::isfinite(r.cost) && std::isfinite(r.rmse) && std::isfinite(r.bic)) return;
+  double largest = 0.0;
+  for (int c = 0; c < data.channels; ++c) {
+    for (double v : data.brdf[c]) largest = std::max(largest, std::fabs(v));
+  }
+  throw Error(
+      "the fit failed: its cost and errors in the file's units are not finite, as a "
+      "sample value (the largest is " +
+      format_sig(largest) + ") is too large to square; rescale the file");
+}
+
 }  // namespace
 
 FitResult fit(const Dataset& data, const FitOptions& options) {
@@ -113,6 +128,7 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
   solution_warnings(data, rd, p, y, &result);
   lobe_significance(data, options, &result);
   held_psi_test(data, options, &result);
+  require_finite_in_user_units(data, result);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
