@@ -34,6 +34,28 @@ std::string num(double v) {
 
 }  // namespace
 
+nlohmann::json warning_json(const Warning& w) {
+  nlohmann::json j = nlohmann::json::object();
+  j["code"] = std::string(warning_code_name(w.code));
+  j["message"] = warning_message(w);
+  for (const auto& [key, value] : w.values) {
+    if (const double* d = std::get_if<double>(&value)) {
+      j[key] = number(*d);
+    } else if (const std::string* t = std::get_if<std::string>(&value)) {
+      j[key] = *t;
+    } else {
+      j[key] = std::get<std::vector<std::string>>(value);
+    }
+  }
+  return j;
+}
+
+nlohmann::json warnings_json(const std::vector<Warning>& warnings) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Warning& w : warnings) a.push_back(warning_json(w));
+  return a;
+}
+
 nlohmann::json fit_result_json(const FitResult& r) {
   nlohmann::json j;
   j["model"] = std::string(member_name(r.model));
@@ -54,6 +76,12 @@ nlohmann::json fit_result_json(const FitResult& r) {
   }
   j["rmse_by_region"] = by;
   j["relative_error_by_region"] = rel;
+  nlohmann::json floored = nlohmann::json::array();
+  for (Region region : kRegions) {
+    if (r.by_region[static_cast<int>(region)].floored)
+      floored.push_back(std::string(region_name(region)));
+  }
+  j["relative_error_floored"] = floored;
   j["n_by_region"] = counts;
   j["cost"] = number(r.cost);
   j["aic"] = number(r.aic);
@@ -79,7 +107,7 @@ nlohmann::json fit_result_json(const FitResult& r) {
   j["covariance"] = r.covariance_kind;
   j["rank_deficient"] = r.rank_deficient;
   j["active_bounds"] = r.active_bounds;
-  j["warnings"] = r.warnings;
+  j["warnings"] = warnings_json(r.warnings);
   return j;
 }
 
@@ -131,11 +159,12 @@ std::string fit_result_summary(const FitResult& r) {
     if (e.count == 0) {
       os << "(none)";
     } else {
-      os << num(e.rmse) << " [rel " << num(e.relative_error) << ", n " << e.count << "]";
+      os << num(e.rmse) << " [rel " << num(e.relative_error)
+         << (e.floored ? " (data below floor)" : "") << ", n " << e.count << "]";
     }
   }
   os << "\ncost " << num(r.cost) << ", AIC " << num(r.aic) << ", BIC " << num(r.bic) << "\n";
-  for (const std::string& w : r.warnings) os << "warning: " << w << "\n";
+  for (const Warning& w : r.warnings) os << "warning: " << warning_message(w) << "\n";
   return os.str();
 }
 

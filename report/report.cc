@@ -1051,8 +1051,8 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
   } else {
     h << "<ul>\n";
     for (const Candidate& c : sel.candidates) {
-      for (const std::string& w : c.fit.warnings) {
-        h << "<li><b>" << esc(c.label) << "</b>: " << esc(w) << "</li>\n";
+      for (const Warning& w : c.fit.warnings) {
+        h << "<li><b>" << esc(c.label) << "</b>: " << esc(warning_message(w)) << "</li>\n";
       }
     }
     h << "</ul>\n";
@@ -1485,7 +1485,8 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   j["format"] = "anisofit comparison report 1";
   j["generator"] = options.generator;
   j["command_line"] = options.command_line;
-  j["selected_model"] = sel.selected_model;
+  j["selected_model"] =
+      sel.selected_model.empty() ? nlohmann::json(nullptr) : nlohmann::json(sel.selected_model);
   j["selected_label"] = sel.candidates[sel.selected].label;
   j["selected_index"] = sel.selected;
   j["main_rival_label"] =

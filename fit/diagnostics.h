@@ -1,0 +1,45 @@
+// Stage 4 of a fit: what the solution says about the data and about itself.
+//
+// Errors in intensity units overall and by angular region, information criteria from the
+// Gaussian likelihood, and the warnings of the solution: no convergence, active bounds and
+// what they mean, a lobe narrower than the sampling.
+#pragma once
+
+#include <vector>
+
+#include "fit/options.h"
+#include "fit/problem.h"
+#include "fit/result.h"
+#include "samples/dataset.h"
+
+namespace anisofit {
+
+// rmse and by_region of *result from its params (unweighted I_model - I_data over the
+// samples the fit used).
+void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result);
+
+// aic and bic of *result from its cost: with sigma, -2 log L = chi^2; without,
+// n (log(2 pi RSS / n) + 1) and the noise variance counts as a parameter.
+void information_criteria(bool has_sigma, FitResult* result);
+
+// Relative standard error of a shape ratio within which the lobe's width counts as known.
+inline constexpr double kWidthKnown = 0.05;
+
+// Warnings of the solution y (canonical form): convergence, active bounds (also listed in
+// result->active_bounds) and the lobe's resolution by the sampling.
+void solution_warnings(const Dataset& data, const ResidualData& rd, const Parametrization& p,
+                       const std::vector<double>& y, FitResult* result);
+
+// BIC difference below which a lobe is not strong evidence over the lambert fit (Kass and
+// Raftery's "strong" is 6 to 10; we ask for the upper end).
+inline constexpr double kLobeEvidence = 10.0;  // also for a held psi
+
+// Fits lambert to the same data and warns when the member's lobe does not lower BIC by
+// kLobeEvidence (likelihood with sigma, or with the estimated noise variance without).
+void lobe_significance(const Dataset& data, const FitOptions& options, FitResult* result);
+
+// For takagi and ohira with psi held: refits with psi free from the solution and warns when
+// that lowers BIC by more than kLobeEvidence (the held direction then biases the shape).
+void held_psi_test(const Dataset& data, const FitOptions& options, FitResult* result);
+
+}  // namespace anisofit
