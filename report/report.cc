@@ -25,6 +25,7 @@
 #include "io/atomic_file.h"
 #include "io/csv.h"
 #include "io/fit_json.h"
+#include "io/staged_dir.h"
 #include "render/highlight.h"
 #include "render/image_io.h"
 #include "render/render.h"
@@ -1168,90 +1169,12 @@ std::string make_html(const Context& ctx, const std::string& stage, const Report
 }
 
 // ---------------------------------------------------------------------------------------
-// Staging: the report is written into a fresh directory, then moved into place.
+// The report is written into a staging folder, then swapped into place (io/staged_dir.h).
 
 std::string strip_trailing_separators(std::string s) {
   while (s.size() > 1 && s.back() == '/') s.pop_back();
   return s;
 }
-
-class Staging {
- public:
-  explicit Staging(const std::string& dir) : target_(strip_trailing_separators(dir)) {
-    std::error_code ec;
-    const fs::file_status st = fs::status(target_, ec);
-    existed_ = fs::exists(st);
-    if (existed_ && !fs::is_directory(st)) {
-      throw Error("cannot write the report into '" + dir + "': it exists and is not a directory");
-    }
-    fs::path parent;
-    std::string base;
-    if (existed_) {
-      parent = target_;
-      base = ".report";
-    } else {
-      parent = target_.parent_path();
-      if (parent.empty()) parent = ".";
-      ensure_directory(parent.string());
-      base = "." + target_.filename().string();
-    }
-    // A fresh name (created with the usual permissions, unlike mkdtemp's 0700, since a new
-    // DIR is this very directory renamed).
-    std::random_device random;
-    for (int attempt = 0; attempt < 100 && path_.empty(); ++attempt) {
-      char suffix[32];
-      std::snprintf(suffix, sizeof suffix, ".tmp-%d-%08x", static_cast<int>(::getpid()),
-                    static_cast<unsigned>(random()));
-      const fs::path candidate = parent / (base + suffix);
-      std::error_code made;
-      if (fs::create_directory(candidate, made)) path_ = candidate;
-      if (made) break;
-    }
-    if (path_.empty()) {
-      throw Error("cannot write the report into '" + dir + "': cannot create a directory in '" +
-                  parent.string() + "'");
-    }
-  }
-  ~Staging() {
-    std::error_code ec;
-    if (!path_.empty()) fs::remove_all(path_, ec);
-  }
-  Staging(const Staging&) = delete;
-  Staging& operator=(const Staging&) = delete;
-
-  std::string path() const { return path_.string(); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
-  // Moves the report into place. `files` in order; the last ones are moved last.
-  void commit(const std::vector<std::string>& files, const std::vector<std::string>& stale) {
-    std::error_code ec;
-    if (!existed_) {
-      fs::rename(path_, target_, ec);
-      if (!ec) {
-        path_.clear();
-        return;
-      }
-      // Someone made the directory meanwhile: fall back to moving files one by one.
-      if (!fs::is_directory(target_)) {
-        throw Error("cannot move the report into '" + target_.string() + "': " + ec.message());
-      }
-    }
-    for (const std::string& f : files) {
-      fs::rename(path_ / f, target_ / f, ec);
-      if (ec)
-        throw Error("cannot move '" + f + "' into '" + target_.string() + "': " + ec.message());
-    }
-    for (const std::string& f : stale) {
-      if (std::find(files.begin(), files.end(), f) != files.end()) continue;
-      fs::remove(target_ / f, ec);
-    }
-  }
-
- private:
-  fs::path target_;
-  fs::path path_;
-  bool existed_ = false;
-};
 
 // Image files an existing report.json in `dir` lists (plain names only), to remove those the
 // new report does not make.
@@ -1438,7 +1361,7 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   ctx.residual_floor = std::max(sel.noise_floor, 1e-4 * max_mean);
   if (!(ctx.residual_floor > 0.0)) ctx.residual_floor = 1e-12;
 
-  Staging staging(dir);
+  StagedDir staging(dir);
   std::vector<ImageFile> images;
   std::vector<std::string> files;
   auto png = [&](const std::string& name, const std::string& what, const cv::Mat& m) {
@@ -1556,6 +1479,11 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
   CsvReadReport csv;
   const Dataset data = read_samples_csv(request.data_path, &csv);
   outcome.load_seconds = seconds_since(t0);
+  if (request.compare.folds > 0 && static_cast<std::size_t>(request.compare.folds) > data.size()) {
+    throw Error("--folds " + std::to_string(request.compare.folds) + " is more than the " +
+                std::to_string(data.size()) + " samples of '" + request.data_path +
+                "': each fold needs at least one sample");
+  }
   if (progress) {
     progress("loaded " + std::to_string(data.size()) + " samples, " +
              std::to_string(data.channels) + (data.channels == 1 ? " channel" : " channels") +

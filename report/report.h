@@ -21,12 +21,10 @@
 //   sphere.exr/.png       a sphere with straight brushing under the same models.
 // docs/report.md says how to read each of them.
 //
-// Output is all or nothing: files are written into a staging directory (inside DIR's parent,
-// or inside DIR when it exists) and only moved into place once every one is complete. A new
-// DIR appears by one rename. An existing DIR keeps files that are not part of a report; its
-// report files are replaced one by one (each rename atomic; images first, report.json, then
-// report.html last), and images that the previous report.json listed but the new report does
-// not make are removed.
+// Output is all or nothing (io/staged_dir.h): files are written into a staging folder beside
+// DIR and put in place as a whole once every one is complete, so a reader sees the old report
+// or the new one, never a mix. An existing DIR keeps files that are not part of a report;
+// images that the previous report.json listed but the new report does not make are removed.
 #pragma once
 
 #include <functional>
