@@ -32,4 +32,23 @@ std::string format_percent(double fraction, std::string_view non_finite) {
   return fmt::format("{:.2g}%", v);
 }
 
+std::string quoted_excerpt(std::string_view text, std::size_t max_chars) {
+  std::string out = "'";
+  std::size_t shown = 0, i = 0;
+  for (; i < text.size() && shown < max_chars; ++i, ++shown) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\\' || c == '\'') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      out += fmt::format("\\x{:02x}", c);
+    }
+  }
+  out += '\'';
+  if (i < text.size()) out += fmt::format("... ({} bytes)", text.size());
+  return out;
+}
+
 }  // namespace anisofit

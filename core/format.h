@@ -21,4 +21,9 @@ std::string format_fixed(double v, int decimals, std::string_view non_finite = {
 // A fraction as a percentage with two significant digits, at least the units ("3.4%", "12%").
 std::string format_percent(double fraction, std::string_view non_finite = {});
 
+// Text from a file or the command line as it may appear in a message: in single quotes, bytes
+// outside printable ASCII as \xNN, quotes and backslashes escaped, at most `max_chars`
+// characters of the text, then "..." and the full length in bytes ("'abc...' (1048576 bytes)").
+std::string quoted_excerpt(std::string_view text, std::size_t max_chars = 60);
+
 }  // namespace anisofit

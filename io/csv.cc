@@ -17,6 +17,7 @@
 #include "brdf/frame.h"
 #include "brdf/units.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/parse.h"
 #include "io/atomic_file.h"
 
@@ -34,18 +35,27 @@ constexpr std::size_t kFlushBytes = std::size_t{1} << 20;     // writer buffer
 // the next call.
 class LineSource {
  public:
+  // "-" reads standard input.
   explicit LineSource(const std::string& path) : path_(path) {
-    file_ = std::fopen(path.c_str(), "rb");
+    std::error_code ec;
+    if (path != "-" && std::filesystem::is_directory(path, ec)) {
+      throw Error("cannot read '" + path + "': is a directory, not a sample file");
+    }
+    file_ = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
     if (file_ == nullptr) {
       throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
     }
     std::setvbuf(file_, nullptr, _IONBF, 0);  // we buffer ourselves
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(path, ec);
+    const auto size = path == "-" ? 0 : std::filesystem::file_size(path, ec);
     file_size_ = ec ? 0 : static_cast<std::uint64_t>(size);
-    buffer_.resize(kChunkBytes);
+    // A small file gets a small buffer (fill() grows it for a longer line).
+    buffer_.resize(file_size_ > 0 && file_size_ < kChunkBytes
+                       ? std::max<std::size_t>(4096, static_cast<std::size_t>(file_size_) + 1)
+                       : kChunkBytes);
   }
-  ~LineSource() { std::fclose(file_); }
+  ~LineSource() {
+    if (file_ != stdin) std::fclose(file_);
+  }
   LineSource(const LineSource&) = delete;
   LineSource& operator=(const LineSource&) = delete;
 
@@ -100,7 +110,9 @@ class LineSource {
     }
     const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
     if (got == 0) {
-      if (std::ferror(file_)) throw Error("cannot read '" + path_ + "': read error");
+      if (std::ferror(file_)) {
+        throw Error("cannot read '" + path_ + "': " + std::generic_category().message(errno));
+      }
       eof_ = true;
     }
     end_ += got;
@@ -213,6 +225,7 @@ Layout parse_header(std::string_view line, const std::string& path, std::size_t 
   layout.column.fill(-1);
   std::array<bool, 2> single{false, false};  // brdf, sigma given as one channel
   std::array<int, 2> rgb_count{0, 0};        // how many of _r, _g, _b given
+  std::vector<std::size_t> ignored_at;       // column of each ignored name
   std::size_t pos = 0;
   for (int cell = 0;; ++cell) {
     const std::size_t comma = line.find(',', pos);
@@ -227,24 +240,21 @@ Layout parse_header(std::string_view line, const std::string& path, std::size_t 
     const std::size_t col = start + 1;
     if (annotating && is_annotation_name(name)) {
       fail(path, line_no, col,
-           "the input already has a column '" + std::string(name) +
-               "' (is it an annotated file?); remove it first");
+           "the input already has a column " + quoted_excerpt(name) +
+               " (is it an annotated file?); remove it first");
     }
     const NameMeaning m = meaning_of(name);
     if (m.role != kIgnored && layout.column[m.role] != -1 &&
         layout.names[layout.column[m.role]] == name) {
-      fail(path, line_no, col, "duplicate column '" + std::string(name) + "'");
+      fail(path, line_no, col, "duplicate column " + quoted_excerpt(name));
     }
     layout.names.emplace_back(name);
     layout.cell_start.push_back(start);
     if (m.role == kIgnored) {
       layout.roles.push_back(kIgnored);
       if (report != nullptr) {
-        const std::string shown = name.empty() ? "(unnamed)" : "'" + std::string(name) + "'";
         report->ignored_columns.emplace_back(name);
-        report->warnings.push_back(path + ":" + std::to_string(line_no) + ":" +
-                                   std::to_string(col) + ": column " + shown +
-                                   " is not a sample column and is ignored");
+        ignored_at.push_back(col);
       }
     } else {
       const bool is_sigma = m.role >= kSigma0;
@@ -254,7 +264,7 @@ Layout parse_header(std::string_view line, const std::string& path, std::size_t 
         // brdf and brdf_r (or sigma and sigma_r) cannot both be given.
         if ((m.rgb && single[family]) || (!m.rgb && rgb_count[family] > 0)) {
           fail(path, line_no, col,
-               "column '" + std::string(name) + "' mixes one-channel and RGB " + base +
+               "column " + quoted_excerpt(name) + " mixes one-channel and RGB " + base +
                    " columns: give '" + base + "' or '" + base + "_r', '" + base + "_g', '" + base +
                    "_b'");
         }
@@ -270,8 +280,32 @@ Layout parse_header(std::string_view line, const std::string& path, std::size_t 
     if (comma == std::string_view::npos) break;
     pos = comma + 1;
   }
+  if (report != nullptr && !ignored_at.empty()) {
+    // One warning per ignored column for a few, one line with the count for many.
+    constexpr std::size_t kListed = 3;
+    const std::vector<std::string>& names = report->ignored_columns;
+    const std::size_t first = names.size() - ignored_at.size();
+    auto shown = [](const std::string& n) {
+      return n.empty() ? std::string("(unnamed)") : quoted_excerpt(n);
+    };
+    if (ignored_at.size() <= kListed) {
+      for (std::size_t k = 0; k < ignored_at.size(); ++k) {
+        report->warnings.push_back(
+            path + ":" + std::to_string(line_no) + ":" + std::to_string(ignored_at[k]) +
+            ": column " + shown(names[first + k]) + " is not a sample column and is ignored");
+      }
+    } else {
+      std::string list;
+      for (std::size_t k = 0; k < kListed; ++k) list += shown(names[first + k]) + ", ";
+      report->warnings.push_back(
+          path + ":" + std::to_string(line_no) + ":" + std::to_string(ignored_at[0]) + ": " +
+          std::to_string(ignored_at.size()) +
+          " columns are not sample columns and are ignored: " + list + "...");
+    }
+  }
   std::string header_names;
   for (const std::string& n : layout.names) header_names += (header_names.empty() ? "" : ",") + n;
+  header_names = quoted_excerpt(header_names);
   for (int k = 0; k < 4; ++k) {
     if (layout.column[k] == -1) {
       fail(path, line_no, 1,
@@ -323,7 +357,8 @@ struct RowContext {
 
 [[noreturn]] void fail_cell(const RowContext& ctx, std::size_t col, int cell,
                             const std::string& message) {
-  fail(*ctx.path, ctx.line_no, col, "column '" + ctx.layout->names[cell] + "': " + message);
+  fail(*ctx.path, ctx.line_no, col,
+       "column " + quoted_excerpt(ctx.layout->names[cell]) + ": " + message);
 }
 
 // Parses one data row: values[role] for every role present. Throws with the location.
@@ -365,19 +400,20 @@ void parse_row(std::string_view line, bool ended_by_newline, const RowContext& c
         const std::string text(b, e);
         fail_cell(ctx, col, static_cast<int>(cell),
                   ec == std::errc::result_out_of_range
-                      ? "'" + text + "' is out of the range of a double"
-                      : "'" + text + "' is not a number");
+                      ? quoted_excerpt(text) + " is out of the range of a double"
+                      : quoted_excerpt(text) + " is not a number");
       }
       if (!std::isfinite(v)) {
         fail_cell(ctx, col, static_cast<int>(cell),
-                  "'" + std::string(b, e) + "' is not a finite number");
+                  quoted_excerpt(std::string_view(b, e - b)) + " is not a finite number");
       }
       if ((role == kThetaI || role == kThetaO) && !(v >= 0.0 && v <= 90.0)) {
         fail_cell(ctx, col, static_cast<int>(cell),
-                  std::string(b, e) + " is outside [0, 90] degrees");
+                  quoted_excerpt(std::string_view(b, e - b)) + " is outside [0, 90] degrees");
       }
       if (role >= kSigma0 && !(v > 0.0)) {
-        fail_cell(ctx, col, static_cast<int>(cell), "sigma must be > 0, got " + std::string(b, e));
+        fail_cell(ctx, col, static_cast<int>(cell),
+                  "sigma must be > 0, got " + quoted_excerpt(std::string_view(b, e - b)));
       }
       values[role] = v;
     }
@@ -503,6 +539,23 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
   }
   if (data.empty()) fail(path, header_line, 1, "no data rows after the header");
   rep.data_rows = data.size();
+  if (rep.negative_values > 0) {
+    rep.warnings.push_back(path + ": " + std::to_string(rep.negative_values) +
+                           " negative BRDF values, kept as measured (noise around zero); the "
+                           "fit uses them as they are");
+  }
+  {
+    // Degrees are wanted; angles that all fit below pi/2 look like radians.
+    double largest = 0.0;
+    for (const double t : data.theta_i) largest = std::max(largest, t);
+    for (const double t : data.theta_o) largest = std::max(largest, t);
+    if (data.size() >= 3 && largest > 0.0 && largest <= 1.5707963267948966) {
+      rep.warnings.push_back(path + ": every theta_i and theta_o is at most " +
+                             format_sig(largest, 4) +
+                             ", below pi/2: were the angles written in radians? The format "
+                             "wants degrees (docs/sample-format.md)");
+    }
+  }
   for (auto* v : {&data.theta_i, &data.phi_i, &data.theta_o, &data.phi_o, &data.lx, &data.ly,
                   &data.lz, &data.vx, &data.vy, &data.vz, &data.hx, &data.hy, &data.hz}) {
     shrink_if_loose(*v);

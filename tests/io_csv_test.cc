@@ -215,9 +215,9 @@ TEST(CsvReadErrors, BadCells) {
 // Polar angles must lie in [0, 90] degrees.
 TEST(CsvReadErrors, ThetaOutOfRange) {
   expect_located_error(std::string(kHeader) + "90.5,0,30,180,1\n", 2, 1,
-                       "column 'theta_i': 90.5 is outside [0, 90] degrees");
+                       "column 'theta_i': '90.5' is outside [0, 90] degrees");
   expect_located_error(std::string(kHeader) + "30,0,30,180,1\n30,0,-1,180,1\n", 3, 6,
-                       "column 'theta_o': -1 is outside [0, 90]");
+                       "column 'theta_o': '-1' is outside [0, 90]");
 }
 
 // A row with too few or too many cells is refused (too few: at the end of the line; too
@@ -232,7 +232,7 @@ TEST(CsvReadErrors, WrongCellCount) {
 // sigma must be a positive finite number.
 TEST(CsvReadErrors, BadSigma) {
   const std::string header = "theta_i,phi_i,theta_o,phi_o,brdf,sigma\n";
-  expect_located_error(header + "30,0,30,180,1,0\n", 2, 15, "sigma must be > 0, got 0");
+  expect_located_error(header + "30,0,30,180,1,0\n", 2, 15, "sigma must be > 0, got '0'");
   expect_located_error(header + "30,0,30,180,1,-0.1\n", 2, 15, "sigma must be > 0");
   expect_located_error(header + "30,0,30,180,1,inf\n", 2, 15, "not a finite number");
 }
