@@ -5,8 +5,11 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/options.h"
 #include "core/error.h"
 #include "fit/options.h"
+#include "io/manifest.h"
+#include "io/staged_dir.h"
 #include "report/report.h"
 
 namespace anisofit::app {
@@ -28,19 +31,16 @@ void register_compare(CLI::App& root) {
   cmd->add_option("--out", args->out,
                   "report directory (created if missing; an existing one keeps its other files)")
       ->required();
-  cmd->add_option("--folds", args->folds, "folds of the held-out error (0: none)")
-      ->capture_default_str();
-  cmd->add_option("--seed", args->seed, "seed of the fold assignment")->capture_default_str();
+  add_folds_option(cmd, &args->folds);
+  add_seed_option(cmd, &args->seed, "seed of the fold assignment");
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
-  cmd->add_option("--threads", args->threads, "threads (0: all)")->capture_default_str();
+  add_threads_option(cmd, &args->threads);
   cmd->add_flag("--json", args->json,
                 "print report.json on stdout instead of the summary (paths go to stderr)");
   cmd->callback([args] {
-    if (args->folds == 1 || args->folds < 0) {
-      throw Error("--folds must be 0 (no held-out error) or at least 2, got " +
-                  std::to_string(args->folds));
-    }
-    if (args->threads < 0) throw Error("--threads must be >= 0");
+    check_output_folder(args->out, "--out");
+    const std::string mismatch = manifest_mismatch(args->data);
+    if (!mismatch.empty()) std::cerr << "warning: " << mismatch << "\n";
     ComparisonRequest request;
     request.data_path = args->data;
     request.out_dir = args->out;

@@ -6,13 +6,30 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/options.h"
 #include "core/error.h"
+#include "io/staged_dir.h"
 #include "report/report.h"
 
 namespace anisofit::app {
 namespace {
 
-constexpr const char* kDemoData = ANISOFIT_SOURCE_DIR "/data/synthetic/brushed_aluminium.csv";
+constexpr const char* kDemoFile = "brushed_aluminium.csv";
+
+// The bundled dataset, found from the running binary: PREFIX/bin/anisofit reads
+// PREFIX/share/anisofit/ (cmake --install), build/anisofit reads build/share/anisofit/.
+// Empty if neither exists.
+std::string bundled_data() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return "";
+  for (const std::filesystem::path& dir :
+       {exe.parent_path() / ANISOFIT_DATA_FROM_BIN, exe.parent_path() / "share" / "anisofit"}) {
+    const std::filesystem::path file = (dir / kDemoFile).lexically_normal();
+    if (std::filesystem::is_regular_file(file, ec)) return file.string();
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -22,35 +39,34 @@ void register_demo(CLI::App& root) {
       "Compare the models on the bundled brushed-aluminium samples (made by model T, with 150 "
       "same-side grazing samples) and write the report into ./anisofit-demo/");
   struct Args {
-    std::string data = kDemoData, out = "anisofit-demo";
+    std::string data, out = "anisofit-demo";
     int folds = 5, threads = 0;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("--data", args->data, "sample file to use instead of the bundled one")
-      ->capture_default_str();
+  cmd->add_option("--data", args->data,
+                  "sample file to use instead of the bundled one (share/anisofit/" +
+                      std::string(kDemoFile) + " beside the binary's folder)");
   cmd->add_option("--out", args->out, "report directory")->capture_default_str();
-  cmd->add_option("--folds", args->folds, "folds of the held-out error (0: none)")
-      ->capture_default_str();
-  cmd->add_option("--threads", args->threads, "threads (0: all)")->capture_default_str();
+  add_folds_option(cmd, &args->folds);
+  add_threads_option(cmd, &args->threads);
   cmd->callback([args] {
-    if (args->folds == 1 || args->folds < 0) {
-      throw Error("--folds must be 0 (no held-out error) or at least 2, got " +
-                  std::to_string(args->folds));
-    }
-    if (args->threads < 0) throw Error("--threads must be >= 0");
-    if (args->data == kDemoData && !std::filesystem::exists(args->data)) {
-      throw Error("the bundled dataset '" + args->data +
-                  "' is missing (the source tree moved?); give one with --data FILE");
+    check_output_folder(args->out, "--out");
+    const bool bundled = args->data.empty();
+    const std::string data = bundled ? bundled_data() : args->data;
+    if (data.empty()) {
+      throw Error(std::string("the bundled dataset ") + kDemoFile +
+                  " is not installed beside this binary (expected in ../share/anisofit/ or "
+                  "share/anisofit/ next to it; run cmake --install); give one with --data FILE");
     }
     ComparisonRequest request;
-    request.data_path = args->data;
+    request.data_path = data;
     request.out_dir = args->out;
     request.compare.folds = args->folds;
     request.compare.threads = args->threads;
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
-    request.report.command_line =
-        "anisofit demo" + (args->data == kDemoData ? std::string() : " --data " + args->data) +
-        " --out " + args->out + " --folds " + std::to_string(args->folds);
+    request.report.command_line = "anisofit demo" +
+                                  (bundled ? std::string() : " --data " + args->data) + " --out " +
+                                  args->out + " --folds " + std::to_string(args->folds);
     const ComparisonOutcome outcome =
         run_comparison(request, [](const std::string& line) { std::cerr << line << "\n"; });
     std::cout << outcome.report.html << "\n";

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/options.h"
 #include "brdf/frame.h"
 #include "brdf/model.h"
 #include "brdf/params.h"
@@ -90,6 +91,14 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
   const std::string undefined_why =
       "brdf is undefined at theta_i = 90 deg: brdf = intensity / cos theta_i and cos theta_i = 0";
   if (!brdf_defined) warnings.push_back(undefined_why);
+  for (int ch = 0; ch < params.channels; ++ch) {
+    if (!std::isfinite(in[ch]) || !std::isfinite(lobe) ||
+        (brdf_defined && !std::isfinite(brdf[ch]))) {
+      throw Error("the model's value is not a finite number at these parameters (" +
+                  params_text(params) +
+                  "): they are beyond the range a double can evaluate; scale them down");
+    }
+  }
 
   if (o.json) {
     Json out = Json::object();
@@ -116,6 +125,7 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
 void eval_samples(const EvalOptions& o, const ModelParams& params,
                   const std::vector<std::string>& warnings) {
   if (o.out.empty()) throw Error("--samples needs --out FILE for the annotated samples");
+  check_outputs({{"--out", o.out}}, {o.samples});
   const CsvAnnotateReport rep = annotate_samples_csv(o.samples, o.out, params);
   for (const std::string& w : rep.warnings) warn(w);
   if (rep.negative_values > 0) {

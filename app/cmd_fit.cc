@@ -3,11 +3,13 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "app/options.h"
 #include "core/error.h"
 #include "fit/solver.h"
 #include "io/atomic_file.h"
 #include "io/csv.h"
 #include "io/fit_json.h"
+#include "io/manifest.h"
 
 namespace anisofit::app {
 
@@ -31,13 +33,17 @@ void register_fit(CLI::App& root) {
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
   cmd->add_option("--loss", args->loss, "none | huber:S | cauchy:S (S in residual units)")
       ->capture_default_str();
-  cmd->add_option("--starts", args->starts, "grid starts polished by Ceres")->capture_default_str();
+  cmd->add_option("--starts", args->starts, "grid starts polished by Ceres")
+      ->check(kWholeNumber)
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   cmd->add_option("--init", args->init, "start from name=value instead of the grid (psi in deg)");
-  cmd->add_option("--threads", args->threads, "threads (0: all)")->capture_default_str();
+  add_threads_option(cmd, &args->threads);
   cmd->add_flag("--outside-paper-domain", args->outside_domain,
                 "drop the paper's domain bounds (a <= b <= c; p, q < r), keep positivity");
   cmd->add_option("--json", args->json, "write the result as JSON to this file ('-': stdout)");
   cmd->callback([args] {
+    check_outputs({{"--json", args->json}}, {args->data});
     FitOptions options;
     options.model = member_from_name(args->model);
     for (const std::string& f : args->free) apply_free(f, options.model, &options);
@@ -55,6 +61,8 @@ void register_fit(CLI::App& root) {
     const double load_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const std::string& w : report.warnings) std::cerr << "warning: " << w << "\n";
+    const std::string mismatch = manifest_mismatch(args->data);
+    if (!mismatch.empty()) std::cerr << "warning: " << mismatch << "\n";
 
     const FitResult result = fit(data, options);
     const nlohmann::json j = fit_file_json(result, args->data, load_seconds);

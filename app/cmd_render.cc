@@ -13,8 +13,10 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/options.h"
 #include "brdf/params.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/parse.h"
 #include "render/highlight.h"
 #include "render/image_io.h"
@@ -42,7 +44,15 @@ struct RenderArgs {
   bool captions = false;
   bool mark_alpha = false;
   bool json = false;
+  bool force = false;
 };
+
+// The largest job render takes without --force: ray samples (pixels x samples^2 x images)
+// and bytes of image memory (docs: README "Bounded work").
+constexpr double kMaxRaySamples = 2e9;
+constexpr double kMaxImageBytes = 4.0 * 1024 * 1024 * 1024;
+// Linear background values beyond this would not survive as 32-bit floats in the EXR.
+constexpr double kMaxBackground = 1e30;
 
 std::vector<std::string> split(const std::string& text, char separator) {
   std::vector<std::string> parts;
@@ -99,9 +109,12 @@ std::array<float, 3> parse_background(const std::string& text) {
   std::array<float, 3> out{};
   double v[3] = {0.0, 0.0, 0.0};
   bool ok = parts.size() == 1 || parts.size() == 3;
-  for (size_t k = 0; ok && k < parts.size(); ++k) ok = parse_into(parts[k], &v[k]) && v[k] >= 0.0;
+  for (size_t k = 0; ok && k < parts.size(); ++k) {
+    ok = parse_into(parts[k], &v[k]) && v[k] >= 0.0 && v[k] <= kMaxBackground;
+  }
   if (!ok) {
-    throw Error("--background: expected one value or R,G,B (linear, >= 0), got '" + text + "'");
+    throw Error("--background: expected one value or R,G,B (linear, in [0, 1e30]), got '" + text +
+                "'");
   }
   for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<float>(parts.size() == 1 ? v[0] : v[ch]);
   return out;
@@ -269,11 +282,22 @@ void run_render(const RenderArgs& args) {
   if (!args.png.empty() && !has_extension(args.png, ".png")) {
     throw Error("--png must name a .png file, got '" + args.png + "'");
   }
-  if (args.png == args.out) throw Error("--out and --png name the same file");
+  check_outputs({{"--out", args.out}, {"--png", args.png}}, {});
   const std::vector<Cell> cells = make_cells(args);
   if (cells.size() > 64 || cells.size() * static_cast<size_t>(options.width) > 65536) {
     throw Error("too many images side by side (" + std::to_string(cells.size()) + " of width " +
                 std::to_string(options.width) + "): at most 64 and 65536 pixels in all");
+  }
+  const double pixels = static_cast<double>(cells.size()) * options.width * options.height;
+  const double ray_samples = pixels * options.samples * options.samples;
+  // The linear image, its tone-mapped copy and the per-cell renders.
+  const double image_bytes = pixels * (3 * sizeof(float) * 2 + 3);
+  if (!args.force && (ray_samples > kMaxRaySamples || image_bytes > kMaxImageBytes)) {
+    throw Error("this render asks for " + format_sig(ray_samples, 3) + " ray samples and " +
+                format_sig(image_bytes / (1024.0 * 1024 * 1024), 3) +
+                " GiB of images (limits without --force: " + format_sig(kMaxRaySamples, 3) +
+                " samples, " + format_sig(kMaxImageBytes / (1024.0 * 1024 * 1024), 3) +
+                " GiB); use a smaller --size or --samples, or --force");
   }
   for (const Cell& cell : cells) {
     for (const std::string& w : domain_warnings(cell.params)) {
@@ -307,6 +331,13 @@ void run_render(const RenderArgs& args) {
     images.push_back(r.image);
   }
   const RgbImage image = hstack(images, options.background[0]);
+  const std::size_t non_finite = static_cast<std::size_t>(std::count_if(
+      image.pixels.begin(), image.pixels.end(), [](float v) { return !std::isfinite(v); }));
+  if (non_finite > 0) {
+    throw Error(std::to_string(non_finite) +
+                " pixel values are not finite numbers (the model overflows a 32-bit float at "
+                "these parameters); nothing was written: scale ks, kd or the lobe down");
+  }
   write_exr_uncommitted(exr_out, image);
   if (png_out) {
     cv::Mat png = tone_map(image, tone);
@@ -388,6 +419,8 @@ void register_render(CLI::App& root) {
   cmd->add_flag("--mark-alpha", args->mark_alpha,
                 "PNG: mark the rim points at theta = alpha and alpha + 180 (claim 1)");
   cmd->add_flag("--json", args->json, "print the result as JSON on stdout");
+  cmd->add_flag("--force", args->force,
+                "render even past the work limits (2e9 ray samples, 4 GiB of images)");
   cmd->callback([args] { run_render(*args); });
 }
 

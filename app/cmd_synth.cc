@@ -17,11 +17,13 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/options.h"
 #include "brdf/params.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/csv.h"
 #include "io/json_util.h"
+#include "io/sha256.h"
 #include "samples/synthetic.h"
 
 namespace anisofit::app {
@@ -32,7 +34,6 @@ struct SynthOptions {
   std::vector<std::string> params;
   std::string design = "grid";
   Design d;
-  std::string plane_phi_i;  // comma-separated list
   Noise noise;
   std::string outlier_mode = "multiply";
   std::uint64_t seed = 0;
@@ -69,39 +70,6 @@ std::string command_line(const CLI::App& cmd) {
   return line;
 }
 
-std::vector<double> parse_angle_list(const std::string& text, const char* flag) {
-  std::vector<double> out;
-  std::size_t pos = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', pos);
-    const std::string item = text.substr(pos, comma - pos);
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (item.empty() || used != item.size()) {
-      throw Error(std::string(flag) + ": '" + item + "' is not a number (expected e.g. 0,45,90)");
-    }
-    out.push_back(v);
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
-  return out;
-}
-
-// Counts and seeds: plain non-negative integers (CLI11 would wrap "-5" into a huge unsigned).
-const CLI::Validator kWholeNumber(
-    [](std::string& text) -> std::string {
-      if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
-        return "expected a non-negative whole number, got '" + text + "'";
-      }
-      return "";
-    },
-    "", "whole number");
-
 // FILE.csv -> FILE.json; FILE -> FILE.json.
 std::string manifest_path(const std::string& out) {
   std::filesystem::path p(out);
@@ -113,6 +81,13 @@ std::string manifest_path(const std::string& out) {
 }
 
 void run(const CLI::App& cmd, SynthOptions& o) {
+  // Samples to standard output, a device or a FIFO come without a manifest file.
+  const bool stream = is_stream_output(o.out);
+  if (stream && o.json && o.out == "-") {
+    throw Error("--json prints a summary on standard output, where --out - writes the samples");
+  }
+  const std::string manifest_file = stream ? std::string() : manifest_path(o.out);
+  check_outputs({{"--out", o.out}, {"the manifest", manifest_file}}, {});
   const Lobe lobe = lobe_from_name(o.model);
   const ModelParams params = params_from_assignments(lobe, o.params);
   for (const std::string& w : domain_warnings(params)) warn(w);
@@ -135,7 +110,6 @@ void run(const CLI::App& cmd, SynthOptions& o) {
       throw Error(flag + " does not apply to --design " + o.design);
     }
   }
-  if (!o.plane_phi_i.empty()) o.d.plane_phi_i = parse_angle_list(o.plane_phi_i, "--phi-i");
   o.noise.outlier_mode = outlier_mode_from_name(o.outlier_mode);
   if (cmd.count("--outlier-mode") + cmd.count("--outlier-factor") > 0 &&
       o.noise.outlier_fraction == 0.0) {
@@ -145,34 +119,35 @@ void run(const CLI::App& cmd, SynthOptions& o) {
   SynthesisLog log;
   const Dataset data = synthesize(params, o.d, o.noise, o.seed, &log);
 
-  const std::string manifest_file = manifest_path(o.out);
   const std::string command = command_line(cmd);
-  Json manifest = Json::object();
-  manifest["format"] = "anisofit synthetic dataset 1";
-  manifest["samples_file"] = std::filesystem::path(o.out).filename().string();
-  manifest["sample_count"] = data.size();
-  manifest["channels"] = data.channels;
-  manifest["true_model"] = model_to_json(params);
-  manifest["design"] = design_to_json(o.d);
-  manifest["noise"] = noise_to_json(o.noise);
-  manifest["seed"] = o.seed;
-  manifest["outlier_rows"] = log.outlier_rows;
-  manifest["negative_values"] = log.negative_values;
-  manifest["command"] = command;
-
-  // Both files are complete before either is renamed into place.
-  AtomicPath manifest_out(manifest_file);
-  {
-    std::ofstream os(manifest_out.temp_path(), std::ios::binary | std::ios::trunc);
-    os << manifest.dump(2) << "\n";
-    os.flush();
-    if (!os) throw Error("cannot write '" + manifest_file + "'");
+  const std::vector<std::string> comments = {
+      stream ? std::string("anisofit synthetic samples")
+             : "anisofit synthetic samples; true parameters, design and noise in " +
+                   std::filesystem::path(manifest_file).filename().string(),
+      command};
+  if (stream) {
+    write_samples_csv(o.out, data, comments);
+  } else {
+    Json manifest = Json::object();
+    manifest["format"] = "anisofit synthetic dataset 1";
+    manifest["samples_file"] = std::filesystem::path(o.out).filename().string();
+    manifest["sample_count"] = data.size();
+    manifest["channels"] = data.channels;
+    manifest["true_model"] = model_to_json(params);
+    manifest["design"] = design_to_json(o.d);
+    manifest["noise"] = noise_to_json(o.noise);
+    manifest["seed"] = o.seed;
+    manifest["outlier_rows"] = log.outlier_rows;
+    manifest["negative_values"] = log.negative_values;
+    manifest["command"] = command;
+    // The pair is committed under a lock on the folder (concurrent runs writing the same
+    // names commit one pair after the other), and the manifest records the SHA-256 of the
+    // samples it describes, so a reader can tell a mismatched pair (io/manifest.h).
+    const FolderLock lock(o.out);
+    write_samples_csv(o.out, data, comments);
+    manifest["samples_sha256"] = sha256_file_hex(o.out);
+    write_file_atomically(manifest_file, [&](std::ostream& os) { os << manifest.dump(2) << "\n"; });
   }
-  write_samples_csv(o.out, data,
-                    {"anisofit synthetic samples; true parameters, design and noise in " +
-                         std::filesystem::path(manifest_file).filename().string(),
-                     command});
-  manifest_out.commit();
 
   if (log.negative_values > 0) {
     warn(std::to_string(log.negative_values) +
@@ -181,12 +156,15 @@ void run(const CLI::App& cmd, SynthOptions& o) {
   if (o.json) {
     Json out = Json::object();
     out["samples"] = o.out;
-    out["manifest"] = manifest_file;
+    out["manifest"] = stream ? Json(nullptr) : Json(manifest_file);
     out["sample_count"] = data.size();
     std::cout << out.dump() << "\n";
   } else {
-    std::cout << "wrote " << data.size() << " samples to " << o.out << " and the manifest to "
-              << manifest_file << "\n";
+    std::ostream& log_out = o.out == "-" ? std::cerr : std::cout;
+    log_out << "wrote " << data.size() << " samples to " << o.out
+            << (stream ? std::string(" (no manifest for a stream)")
+                       : " and the manifest to " + manifest_file)
+            << "\n";
   }
 }
 
@@ -220,8 +198,10 @@ void register_synth(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--scan-step", o->d.scan_step, "planes: view polar step along each scan (deg)")
       ->capture_default_str();
-  cmd->add_option("--phi-i", o->plane_phi_i,
-                  "planes: light azimuths, comma-separated (deg; default 0,45,90)");
+  cmd->add_option("--phi-i", o->d.plane_phi_i,
+                  "planes: light azimuths, comma-separated (deg; default 0,45,90)")
+      ->delimiter(',')
+      ->check(kFiniteNumber);
   cmd->add_option("--count", o->d.count, "random: number of samples")
       ->check(kWholeNumber)
       ->capture_default_str();
@@ -248,9 +228,7 @@ void register_synth(CLI::App& root) {
       ->capture_default_str();
   cmd->add_flag("--write-sigma", o->noise.record_sigma,
                 "record each sample's noise standard deviation (sigma columns)");
-  cmd->add_option("--seed", o->seed, "seed of the random streams (design and noise)")
-      ->check(kWholeNumber)
-      ->required();
+  add_seed_option(cmd, &o->seed, "seed of the random streams (design and noise)")->required();
   cmd->add_option("--out", o->out, "samples file to write (the manifest goes beside it, .json)")
       ->required();
   cmd->add_flag("--json", o->json, "print a JSON summary on stdout");

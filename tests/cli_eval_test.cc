@@ -14,68 +14,15 @@
 #include <string>
 #include <vector>
 
+#include "tests/cli_test_util.h"
+
 namespace {
 
+using anisofit::testing::Cli;
+using anisofit::testing::CommandResult;
+using anisofit::testing::read_all;
 namespace fs = std::filesystem;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-std::string read_all(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string shell_quoted(const std::string& word) {
-  std::string q = "'";
-  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct CommandResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "anisofit-cli-XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-    fs::create_directories(dir_ / "work");
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs the binary in dir_/work with the given arguments.
-  CommandResult run(const std::vector<std::string>& args) {
-    std::string shell =
-        "cd " + shell_quoted((dir_ / "work").string()) + " && " + shell_quoted(ANISOFIT_BINARY);
-    for (const std::string& a : args) shell += " " + shell_quoted(a);
-    shell += " > " + shell_quoted((dir_ / "stdout").string()) + " 2> " +
-             shell_quoted((dir_ / "stderr").string());
-    const int status = std::system(shell.c_str());
-    CommandResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_all(dir_ / "stdout");
-    r.err = read_all(dir_ / "stderr");
-    return r;
-  }
-
-  nlohmann::json eval_json(const std::vector<std::string>& args) {
-    std::vector<std::string> all = {"eval"};
-    all.insert(all.end(), args.begin(), args.end());
-    all.push_back("--json");
-    const CommandResult r = run(all);
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    return nlohmann::json::parse(r.out);
-  }
-
-  fs::path work() const { return dir_ / "work"; }
-
- private:
-  fs::path dir_;
-};
 
 std::vector<std::string> angles(double ti, double pi, double to, double po) {
   return {"--theta-i", std::to_string(ti), "--phi-i", std::to_string(pi),

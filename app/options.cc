@@ -1,0 +1,68 @@
+#include "app/options.h"
+
+#include "core/error.h"
+#include "core/parse.h"
+#include "io/atomic_file.h"
+
+namespace anisofit::app {
+
+const CLI::Validator kWholeNumber(
+    [](std::string& text) -> std::string {
+      if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
+        return "expected a non-negative whole number, got '" + text + "'";
+      }
+      return "";
+    },
+    "", "whole number");
+
+const CLI::Validator kFiniteNumber(
+    [](std::string& text) -> std::string {
+      return parse_finite(text) ? "" : "expected a finite number, got '" + text + "'";
+    },
+    "", "number");
+
+CLI::Option* add_threads_option(CLI::App* cmd, int* threads) {
+  return cmd->add_option("--threads", *threads, "threads (0: all)")
+      ->check(kWholeNumber)
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+}
+
+CLI::Option* add_folds_option(CLI::App* cmd, int* folds) {
+  const CLI::Validator zero_or_two(
+      [](std::string& text) -> std::string {
+        return text == "1" ? "1 fold holds nothing out: give 0 (no held-out error) or at least 2"
+                           : "";
+      },
+      "", "0 or >= 2");
+  return cmd->add_option("--folds", *folds, "folds of the held-out error (0: none, else >= 2)")
+      ->check(kWholeNumber)
+      ->check(CLI::Range(0, 1000000))
+      ->check(zero_or_two)
+      ->capture_default_str();
+}
+
+CLI::Option* add_seed_option(CLI::App* cmd, std::uint64_t* seed, const std::string& what) {
+  return cmd->add_option("--seed", *seed, what)->check(kWholeNumber)->capture_default_str();
+}
+
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs) {
+  for (const auto& [option, path] : outputs) {
+    if (path.empty()) continue;
+    check_output_path(path, option);
+    for (const std::string& input : inputs) refuse_output_over_input(path, input, option);
+  }
+  for (std::size_t a = 0; a < outputs.size(); ++a) {
+    for (std::size_t b = a + 1; b < outputs.size(); ++b) {
+      if (outputs[a].second.empty() || outputs[b].second.empty()) continue;
+      if ((outputs[a].second == "-" && outputs[b].second == "-") ||
+          same_file(outputs[a].second, outputs[b].second)) {
+        throw Error(outputs[a].first + " and " + outputs[b].first + " name the same file '" +
+                    outputs[b].second + "'");
+      }
+    }
+  }
+}
+
+}  // namespace anisofit::app

@@ -1,0 +1,31 @@
+// Options several commands share, defined once: the same name, help, checks and default
+// wherever they appear. Each returns the CLI11 option so a command can add to it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace anisofit::app {
+
+// A plain non-negative whole number (CLI11 alone would wrap "-1" into 2^64 - 1).
+extern const CLI::Validator kWholeNumber;
+
+// A finite decimal number (no "nan", "inf" or trailing text).
+extern const CLI::Validator kFiniteNumber;
+
+// --threads N: 0 uses every hardware thread.
+CLI::Option* add_threads_option(CLI::App* cmd, int* threads);
+// --folds K: folds of the held-out error; 0 (none) or at least 2. (At most the number of
+// usable samples: checked once the data are loaded.)
+CLI::Option* add_folds_option(CLI::App* cmd, int* folds);
+// --seed N: a non-negative whole number below 2^64.
+CLI::Option* add_seed_option(CLI::App* cmd, std::uint64_t* seed, const std::string& what);
+
+// Checks before any work that every output can be written (io/atomic_file.h rules) and that
+// none of them is one of the inputs. outputs: (option, path) pairs; empty paths are skipped.
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs);
+
+}  // namespace anisofit::app

@@ -1,0 +1,281 @@
+// The command line on hostile input, run as a user runs it (the built binary): outputs never
+// replace what is not a regular file nor an input, are checked before any work, and come in
+// matching pairs; usage errors exit 2 with a one-line message and a suggestion; values the
+// program cannot honour are refused; messages stay short. Every special file is made inside
+// the test's own temporary folder (mknod, mkfifo, symlink): no real system file is touched.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/cli_test_util.h"
+
+namespace {
+
+using anisofit::testing::Cli;
+using anisofit::testing::CommandResult;
+using anisofit::testing::read_all;
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kSynthSmall = {
+    "synth",   "--model", "takagi",   "--param", "a=0.05",  "--param", "b=0.2",  "--param", "c=1",
+    "--param", "ks=0.5",  "--design", "random",  "--count", "50",      "--seed", "3"};
+
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+std::size_t count_lines(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1))
+    ++n;
+  return n;
+}
+
+// A character device (a copy of the null device's numbers, made in our folder) stays a
+// device: the samples are written into it, and no manifest is made beside it.
+TEST_F(Cli, DeviceOutputIsWrittenInPlace) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mknod needs root";
+  const fs::path dev = work() / "nulldev";
+  ASSERT_EQ(::mknod(dev.c_str(), S_IFCHR | 0666, makedev(1, 3)), 0);
+  const CommandResult r = run(with(kSynthSmall, {"--out", "nulldev"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  struct stat st {};
+  ASSERT_EQ(::lstat(dev.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode)) << "the device node was replaced";
+  EXPECT_FALSE(fs::exists(work() / "nulldev.json"));
+}
+
+// A FIFO stays a FIFO and its reader receives the whole file.
+TEST_F(Cli, FifoOutputIsWrittenInPlace) {
+  const fs::path fifo = work() / "pipe.csv";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  auto reader = std::async(std::launch::async, [&] { return read_all(fifo); });
+  const CommandResult r = run(with(kSynthSmall, {"--out", "pipe.csv"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string got = reader.get();
+  EXPECT_NE(got.find("theta_i,phi_i,theta_o,phi_o,brdf\n"), std::string::npos) << got;
+  EXPECT_EQ(count_lines(got, "\n"), 50u + 3u);  // two comment lines, the header, 50 rows
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  EXPECT_FALSE(fs::exists(work() / "pipe.json"));
+}
+
+// "-" is standard output for a written path and standard input for a read one.
+TEST_F(Cli, DashIsStandardOutputAndInput) {
+  const CommandResult r = run(with(kSynthSmall, {"--out", "-"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("theta_i,phi_i,theta_o,phi_o,brdf\n"), std::string::npos);
+  EXPECT_FALSE(fs::exists(work() / "-"));
+  EXPECT_FALSE(fs::exists(work() / "-.json"));
+  std::ofstream(work() / "piped.csv") << r.out;
+  const CommandResult fit =
+      run({"fit", "-", "--model", "lambert", "--json", "-"}, (work() / "piped.csv").string());
+  ASSERT_EQ(fit.exit_code, 0) << fit.err;
+  EXPECT_TRUE(nlohmann::json::accept(fit.out)) << fit.out;
+  EXPECT_NE(fit.out.find("\"data\": \"-\""), std::string::npos) << fit.out;
+}
+
+// A symlink is followed: its target is replaced, the link stays a link.
+TEST_F(Cli, SymlinkOutputReplacesItsTarget) {
+  make_samples("s.csv");
+  fs::create_directories(work() / "real");
+  std::ofstream(work() / "real" / "fit.json") << "old\n";
+  fs::create_symlink("real/fit.json", work() / "link.json");
+  const CommandResult r = run({"fit", "s.csv", "--model", "lambert", "--json", "link.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(work() / "link.json"));
+  const std::string target = read_all(work() / "real" / "fit.json");
+  EXPECT_TRUE(nlohmann::json::accept(target)) << target;
+  // No temporary left in either folder.
+  for (const fs::path& d : {work(), work() / "real"}) {
+    for (const auto& e : fs::directory_iterator(d)) {
+      EXPECT_EQ(e.path().filename().string().find("anisofit-partial"), std::string::npos)
+          << e.path();
+    }
+  }
+}
+
+// An output that is one of the inputs (same path, a hard link, a symlink) is refused before
+// any work, and the input is unchanged.
+TEST_F(Cli, OutputOverInputIsRefused) {
+  make_samples("in.csv");
+  const std::string before = read_all(work() / "in.csv");
+  fs::create_hard_link(work() / "in.csv", work() / "hard.csv");
+  fs::create_symlink("in.csv", work() / "soft.csv");
+  for (const std::string out : {"in.csv", "./in.csv", "hard.csv", "soft.csv"}) {
+    const CommandResult r = run({"fit", "in.csv", "--model", "lambert", "--json", out});
+    EXPECT_EQ(r.exit_code, 1) << out;
+    EXPECT_NE(r.err.find("is the input file"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  const CommandResult e =
+      run({"eval", "--model", "takagi", "--samples", "in.csv", "--out", "in.csv"});
+  EXPECT_EQ(e.exit_code, 1);
+  EXPECT_NE(e.err.find("is the input file"), std::string::npos) << e.err;
+  EXPECT_EQ(read_all(work() / "in.csv"), before);
+  EXPECT_TRUE(fs::is_symlink(work() / "soft.csv"));
+}
+
+// Outputs are checked before the work: a missing folder fails at once, without the fit
+// being printed first.
+TEST_F(Cli, UnwritableOutputFailsBeforeTheWork) {
+  make_samples("s.csv");
+  const CommandResult r = run({"fit", "s.csv", "--model", "takagi", "--json", "nodir/x.json"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  const CommandResult c = run({"compare", "s.csv", "--out", "s.csv"});
+  EXPECT_EQ(c.exit_code, 1);
+  EXPECT_NE(c.err.find("not a directory"), std::string::npos) << c.err;
+  EXPECT_EQ(c.err.find("fitting"), std::string::npos) << c.err;
+  const CommandResult d = run({"fit", "s.csv", "--model", "lambert", "--json", "."});
+  EXPECT_EQ(d.exit_code, 1);
+  EXPECT_NE(d.err.find("is a directory"), std::string::npos) << d.err;
+}
+
+// Two runs writing the same pair at once leave a manifest that describes the samples beside
+// it: its SHA-256 and its seed match the CSV (the pair is committed under a folder lock).
+TEST_F(Cli, ConcurrentSynthLeavesAMatchingPair) {
+  for (int round = 0; round < 4; ++round) {
+    auto a = std::async(std::launch::async, [&] {
+      return run(with(kSynthSmall, {"--out", "same.csv"}));
+    });
+    std::vector<std::string> other = kSynthSmall;
+    other[other.size() - 1] = "4";  // the other seed
+    auto b = std::async(std::launch::async, [&] {
+      // A second fixture run would share stdout files: use the shell directly.
+      const std::string cmd = "cd '" + work().string() + "' && '" + ANISOFIT_BINARY + "'";
+      std::string line = cmd;
+      for (const std::string& w : with(other, {"--out", "same.csv"})) line += " '" + w + "'";
+      return std::system((line + " > /dev/null 2>&1").c_str());
+    });
+    ASSERT_EQ(a.get().exit_code, 0);
+    ASSERT_EQ(b.get(), 0);
+    const auto m = nlohmann::json::parse(read_all(work() / "same.json"));
+    const std::string csv = read_all(work() / "same.csv");
+    const std::string seed = std::to_string(m.at("seed").get<int>());
+    EXPECT_NE(csv.find("--seed " + seed + " "), std::string::npos) << round;
+    ASSERT_TRUE(m.contains("samples_sha256"));
+    const CommandResult check = run({"fit", "same.csv", "--model", "lambert"});
+    EXPECT_EQ(check.err.find("manifest"), std::string::npos) << check.err;
+  }
+}
+
+// A manifest whose samples were replaced is reported by fit.
+TEST_F(Cli, MismatchedManifestIsReported) {
+  make_samples("s.csv", 1);
+  const std::string manifest = read_all(work() / "s.json");
+  make_samples("s.csv", 2);
+  std::ofstream(work() / "s.json") << manifest;
+  const CommandResult r = run({"fit", "s.csv", "--model", "lambert"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("does not describe this file"), std::string::npos) << r.err;
+}
+
+// CLI11's own error codes never come back: every usage error exits 2 with one
+// "anisofit CMD: error:" line, and a typo gets the nearest command or option.
+TEST_F(Cli, UsageErrorsExitTwoWithASuggestion) {
+  const auto usage = [&](const std::vector<std::string>& args, const std::string& text) {
+    const CommandResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << args.back() << ": " << r.err;
+    EXPECT_NE(r.err.find(text), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  };
+  usage({"fit", "x.csv", "--starts", "abc"}, "anisofit fit: error:");
+  usage({"synth", "--design", "grid", "--seed", "1", "--out", "t.csv"}, "--model is required");
+  usage({"fit", "x.csv", "--modle", "takagi"}, "did you mean '--model'?");
+  usage({"fitt", "x.csv"}, "did you mean 'fit'?");
+  usage({"compare", "x.csv", "--out", "d", "--thread", "2"}, "did you mean '--threads'?");
+  usage({"fit", "x.csv", "--threads", "-1"}, "non-negative whole number");
+  usage({"compare", "x.csv", "--out", "d", "--seed", "-1"}, "non-negative whole number");
+  usage({"compare", "x.csv", "--out", "d", "--folds", "1"}, "at least 2");
+  usage({"help", "fitt"}, "did you mean 'fit'?");
+  const CommandResult help = run({"help", "fit"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--gauge"), std::string::npos) << help.out;
+  EXPECT_EQ(help.out.find("--design"), std::string::npos) << help.out;
+  EXPECT_EQ(run({"fit", "--help"}).exit_code, 0);
+}
+
+// More folds than samples is refused before any fit.
+TEST_F(Cli, FoldsBeyondTheSamplesAreRefused) {
+  make_samples("s.csv");
+  const CommandResult r = run({"compare", "s.csv", "--out", "rep", "--folds", "100000"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("more than the 200 samples"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(work() / "rep"));
+}
+
+// Values that would make non-finite output are refused with a sentence.
+TEST_F(Cli, NonFiniteOutputIsRefused) {
+  const CommandResult bg = run({"render", "--model", "takagi", "--param", "a=0.5", "--param", "b=5",
+                                "--param", "c=40", "--light", "60,0", "--view", "50,90", "--size",
+                                "8x8", "--background", "1e300", "--out", "c.exr"});
+  EXPECT_EQ(bg.exit_code, 1);
+  EXPECT_NE(bg.err.find("--background"), std::string::npos) << bg.err;
+  EXPECT_FALSE(fs::exists(work() / "c.exr"));
+  const CommandResult ev = run({"eval", "--model", "takagi", "--param", "a=1e300", "--param",
+                                "b=1e300", "--param", "c=1e300", "--theta-i", "30", "--phi-i", "0",
+                                "--theta-o", "30", "--phi-o", "180", "--json"});
+  EXPECT_EQ(ev.exit_code, 1) << ev.out;
+  EXPECT_NE(ev.err.find("not a finite number"), std::string::npos) << ev.err;
+  EXPECT_TRUE(ev.out.empty()) << ev.out;
+  const CommandResult big = run({"render", "--model", "takagi", "--param", "a=0.5", "--param",
+                                 "b=5", "--param", "c=40", "--light", "60,0", "--view", "50,90",
+                                 "--size", "16384x16384", "--samples", "8", "--out", "c.exr"});
+  EXPECT_EQ(big.exit_code, 1);
+  EXPECT_NE(big.err.find("--force"), std::string::npos) << big.err;
+}
+
+// Hostile file contents make short messages: binary bytes are escaped, a 1 MB cell is cut,
+// 150,000 unknown columns make one warning line, a folder says it is one.
+TEST_F(Cli, MessagesStayShort) {
+  std::string big(1 << 20, 'x');
+  std::ofstream(work() / "cell.csv")
+      << "theta_i,phi_i,theta_o,phi_o,brdf\n30,0,30,0," << big << "\n";
+  const CommandResult cell = run({"fit", "cell.csv", "--model", "lambert"});
+  EXPECT_EQ(cell.exit_code, 1);
+  EXPECT_LT(cell.err.size(), 400u) << cell.err.substr(0, 400);
+  EXPECT_NE(cell.err.find("(1048576 bytes)"), std::string::npos) << cell.err;
+  std::ofstream(work() / "bin.csv")
+      << "theta_i,phi_i,theta_o,phi_o,brdf\n30,0,30,0,\x01\xff\x1b[2J\n";
+  const CommandResult bin = run({"fit", "bin.csv", "--model", "lambert"});
+  EXPECT_EQ(bin.exit_code, 1);
+  EXPECT_NE(bin.err.find("\\x01\\xff\\x1b[2J"), std::string::npos) << bin.err;
+  EXPECT_EQ(bin.err.find('\x1b'), std::string::npos);
+  {
+    std::ofstream wide(work() / "wide.csv");
+    wide << "theta_i,phi_i,theta_o,phi_o,brdf";
+    for (int k = 0; k < 150000; ++k) wide << ",x" << k;
+    wide << "\n";
+    for (int row = 0; row < 3; ++row) {
+      wide << "30,0," << 20 + row << ",180,0.5";
+      for (int k = 0; k < 150000; ++k) wide << ",1";
+      wide << "\n";
+    }
+  }
+  const CommandResult w = run({"fit", "wide.csv", "--model", "lambert"});
+  EXPECT_EQ(count_lines(w.err, "columns are not sample columns"), 1u) << w.err.substr(0, 2000);
+  EXPECT_LT(count_lines(w.err, "\n"), 5u) << w.err.substr(0, 2000);
+  EXPECT_NE(w.err.find("150000 columns are not sample columns"), std::string::npos) << w.err;
+  fs::create_directories(work() / "folder.csv");
+  const CommandResult dir = run({"fit", "folder.csv", "--model", "lambert"});
+  EXPECT_EQ(dir.exit_code, 1);
+  EXPECT_NE(dir.err.find("is a directory"), std::string::npos) << dir.err;
+}
+
+}  // namespace

@@ -1,0 +1,90 @@
+// Running the built anisofit binary as a user runs it, in a fresh temporary folder, and
+// reading back its exit status, standard output and standard error.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace anisofit::testing {
+
+namespace fs = std::filesystem;
+
+inline std::string read_all(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline std::string shell_quoted(const std::string& word) {
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "anisofit-cli-XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+    fs::create_directories(dir_ / "work");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs the binary in dir_/work with the given arguments (and `stdin_file` as its input).
+  CommandResult run(const std::vector<std::string>& args, const std::string& stdin_file = "") {
+    std::string shell =
+        "cd " + shell_quoted((dir_ / "work").string()) + " && " + shell_quoted(ANISOFIT_BINARY);
+    for (const std::string& a : args) shell += " " + shell_quoted(a);
+    if (!stdin_file.empty()) shell += " < " + shell_quoted(stdin_file);
+    shell += " > " + shell_quoted((dir_ / "stdout").string()) + " 2> " +
+             shell_quoted((dir_ / "stderr").string());
+    const int status = std::system(shell.c_str());
+    CommandResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_all(dir_ / "stdout");
+    r.err = read_all(dir_ / "stderr");
+    return r;
+  }
+
+  nlohmann::json eval_json(const std::vector<std::string>& args) {
+    std::vector<std::string> all = {"eval"};
+    all.insert(all.end(), args.begin(), args.end());
+    all.push_back("--json");
+    const CommandResult r = run(all);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  }
+
+  fs::path work() const { return dir_ / "work"; }
+  fs::path root() const { return dir_; }
+
+  // A small sample file made by synth (model T, 200 random samples, 1% noise), in work().
+  void make_samples(const std::string& name, int seed = 1) {
+    const CommandResult r = run(
+        {"synth",   "--model", "takagi",  "--param",     "a=0.05",  "--param", "b=0.2",
+         "--param", "c=1",     "--param", "ks=0.5",      "--param", "kd=0.1",  "--design",
+         "random",  "--count", "200",     "--noise-rel", "0.01",    "--seed",  std::to_string(seed),
+         "--out",   name});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+
+ private:
+  fs::path dir_;
+};
+
+}  // namespace anisofit::testing
