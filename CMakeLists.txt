@@ -12,6 +12,7 @@ option(ANISOFIT_WERROR "Treat compiler warnings as errors" OFF)
 option(ANISOFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ANISOFIT_BUILD_TESTS "Build the test suite" ON)
 option(ANISOFIT_BUILD_BENCH "Build the benchmarks" ON)
+option(ANISOFIT_FUZZ "Build the libFuzzer targets of fuzz/ (clang; ASan + UBSan)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
@@ -62,6 +63,13 @@ if(ANISOFIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined
                       $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(ANISOFIT_FUZZ)
+  # Coverage for libFuzzer in every library; the fuzzer's main is linked into fuzz/ targets.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -123,9 +131,22 @@ set(ANISOFIT_ALL_LIBRARIES anisofit_report)
 file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)
 add_executable(anisofit ${ANISOFIT_APP_SOURCES})
 target_link_libraries(anisofit PRIVATE ${ANISOFIT_ALL_LIBRARIES} CLI11::CLI11 anisofit_warnings)
-target_compile_definitions(anisofit PRIVATE
-  ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-  ANISOFIT_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(anisofit PRIVATE ANISOFIT_VERSION="${PROJECT_VERSION}")
+
+# The bundled data `anisofit demo` uses, found relative to the binary: installed under
+# PREFIX/share/anisofit beside PREFIX/bin, and copied to build/share/anisofit for the binary
+# of the build tree (app/cmd_demo.cc).
+set(ANISOFIT_BUNDLED_DATA data/synthetic/brushed_aluminium.csv
+    data/synthetic/brushed_aluminium.json)
+foreach(f ${ANISOFIT_BUNDLED_DATA})
+  configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/share/anisofit/ COPYONLY)
+endforeach()
+include(GNUInstallDirs)
+file(RELATIVE_PATH ANISOFIT_DATA_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/anisofit)
+target_compile_definitions(anisofit PRIVATE ANISOFIT_DATA_FROM_BIN="${ANISOFIT_DATA_FROM_BIN}")
+install(TARGETS anisofit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${ANISOFIT_BUNDLED_DATA} DESTINATION ${CMAKE_INSTALL_DATADIR}/anisofit)
 
 # python/: the pybind11 module anisofit._anisofit and the package around it, laid out as
 # build/python/anisofit/ (PYTHONPATH=build/python imports it) and installed beside the
@@ -222,5 +243,16 @@ if(ANISOFIT_BUILD_BENCH)
                           anisofit_warnings)
     target_compile_definitions(${bench_name} PRIVATE
       ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endforeach()
+endif()
+
+if(ANISOFIT_FUZZ)
+  # fuzz/NAME_fuzz.cc: one libFuzzer target NAME_fuzz per reader (docs/fuzzing.md).
+  file(GLOB ANISOFIT_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz/*_fuzz.cc)
+  foreach(fuzz_source ${ANISOFIT_FUZZ_SOURCES})
+    get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
+    add_executable(${fuzz_name} ${fuzz_source})
+    target_link_libraries(${fuzz_name} PRIVATE anisofit_io)
+    target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
