@@ -139,7 +139,8 @@ target_compile_definitions(anisofit PRIVATE ANISOFIT_VERSION="${PROJECT_VERSION}
 set(ANISOFIT_BUNDLED_DATA data/synthetic/brushed_aluminium.csv
     data/synthetic/brushed_aluminium.json)
 foreach(f ${ANISOFIT_BUNDLED_DATA})
-  configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/share/anisofit/ COPYONLY)
+  get_filename_component(f_name ${f} NAME)
+  configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/share/anisofit/${f_name} COPYONLY)
 endforeach()
 include(GNUInstallDirs)
 file(RELATIVE_PATH ANISOFIT_DATA_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}

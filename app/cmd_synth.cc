@@ -61,11 +61,19 @@ std::string command_line(const CLI::App& cmd) {
   std::map<const CLI::Option*, std::size_t> used;
   for (const CLI::Option* opt : cmd.parse_order()) {
     const std::size_t k = used[opt]++;
+    const char delimiter = opt->get_delimiter();
+    if (delimiter != '\0' && k > 0) continue;  // its values were all given at the first
     line += " " + opt->get_name();
     if (opt->get_expected_min() == 0) {  // a flag
       continue;
     }
-    if (k < opt->results().size()) line += " " + shell_quote(opt->results()[k]);
+    if (delimiter != '\0') {  // a list ("--phi-i 0,90"), split by CLI11: joined back
+      std::string values;
+      for (const std::string& v : opt->results()) values += (values.empty() ? "" : ",") + v;
+      line += " " + shell_quote(values);
+    } else if (k < opt->results().size()) {
+      line += " " + shell_quote(opt->results()[k]);
+    }
   }
   return line;
 }
