@@ -30,15 +30,15 @@ struct RenderArgs {
   std::vector<std::string> params;
   std::string scene = "cylinder";
   double height = 1.0;
-  std::string light;
-  std::string view;
-  std::string size = "256x256";
+  std::vector<double> light;  // THETA, PHI
+  std::vector<double> view;
+  std::vector<int> size = {256, 256};
   int samples = 1;
   std::string out;
   std::string png;
   double exposure = 1.0;
   std::string tone = "clamp";
-  std::string background = "0";
+  std::vector<double> background = {0.0};
   std::string vary;
   std::optional<double> specular_peak;
   bool captions = false;
@@ -73,51 +73,13 @@ bool parse_into(const std::string& text, double* value) {
   return v.has_value();
 }
 
-// "THETA,PHI" in degrees, theta in [0, 180] measured from +y.
-Vec3<double> parse_direction(const std::string& option, const std::string& text, double* theta,
-                             double* phi) {
-  const std::vector<std::string> parts = split(text, ',');
-  if (parts.size() != 2 || !parse_into(parts[0], theta) || !parse_into(parts[1], phi)) {
-    throw Error(option + ": expected THETA,PHI in degrees (two numbers, e.g. 45,30), got '" + text +
-                "'");
-  }
-  if (*theta < 0.0 || *theta > 180.0) {
+// THETA, PHI in degrees (CLI11 has split and checked the numbers), theta in [0, 180] from +y.
+Vec3<double> direction(const std::string& option, const std::vector<double>& theta_phi) {
+  if (theta_phi[0] < 0.0 || theta_phi[0] > 180.0) {
     throw Error(option + ": THETA is measured from the +y axis and must be in [0, 180], got " +
-                parts[0]);
+                format_exact(theta_phi[0]));
   }
-  return world_direction(*theta, *phi);
-}
-
-void parse_size(const std::string& text, int* width, int* height) {
-  const auto x = text.find_first_of("xX");
-  auto parse_int = [](const std::string& s, int* v) {
-    const char* end = s.data() + s.size();
-    auto [ptr, ec] = std::from_chars(s.data(), end, *v);
-    return !s.empty() && ec == std::errc() && ptr == end;
-  };
-  if (x == std::string::npos || !parse_int(text.substr(0, x), width) ||
-      !parse_int(text.substr(x + 1), height)) {
-    throw Error("--size: expected WIDTHxHEIGHT in pixels (e.g. 256x256), got '" + text + "'");
-  }
-  if (*width < 1 || *height < 1 || *width > 16384 || *height > 16384) {
-    throw Error("--size: width and height must be between 1 and 16384, got '" + text + "'");
-  }
-}
-
-std::array<float, 3> parse_background(const std::string& text) {
-  const std::vector<std::string> parts = split(text, ',');
-  std::array<float, 3> out{};
-  double v[3] = {0.0, 0.0, 0.0};
-  bool ok = parts.size() == 1 || parts.size() == 3;
-  for (size_t k = 0; ok && k < parts.size(); ++k) {
-    ok = parse_into(parts[k], &v[k]) && v[k] >= 0.0 && v[k] <= kMaxBackground;
-  }
-  if (!ok) {
-    throw Error("--background: expected one value or R,G,B (linear, in [0, 1e30]), got '" + text +
-                "'");
-  }
-  for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<float>(parts.size() == 1 ? v[0] : v[ch]);
-  return out;
+  return world_direction(theta_phi[0], theta_phi[1]);
 }
 
 bool has_extension(const std::string& path, const std::string& ext) {
@@ -258,25 +220,25 @@ nlohmann::json params_json(const ModelParams& p) {
 }
 
 void run_render(const RenderArgs& args) {
-  double light_theta = 0, light_phi = 0, view_theta = 0, view_phi = 0;
-  const Vec3<double> light = parse_direction("--light", args.light, &light_theta, &light_phi);
-  const Vec3<double> view = parse_direction("--view", args.view, &view_theta, &view_phi);
+  const double light_theta = args.light[0], light_phi = args.light[1];
+  const double view_theta = args.view[0], view_phi = args.view[1];
+  const Vec3<double> light = direction("--light", args.light);
+  const Vec3<double> view = direction("--view", args.view);
   RenderOptions options;
-  parse_size(args.size, &options.width, &options.height);
-  if (args.samples < 1 || args.samples > 64) {
-    throw Error("--samples: expected 1 to 64 samples per pixel axis, got " +
-                std::to_string(args.samples));
-  }
+  options.width = args.size[0];
+  options.height = args.size[1];
   options.samples = args.samples;
-  options.background = parse_background(args.background);
-  if (!(args.exposure > 0.0) || !std::isfinite(args.exposure)) {
-    throw Error("--exposure must be > 0");
+  if (args.background.size() == 2) {
+    throw Error("--background: expected one value or R,G,B, got two values");
+  }
+  for (int ch = 0; ch < 3; ++ch) {
+    options.background[ch] =
+        static_cast<float>(args.background[args.background.size() == 1 ? 0 : ch]);
   }
   const ToneMap tone{args.exposure, tone_curve_from_name(args.tone)};
   Scene scene;
   scene.kind = scene_from_name(args.scene);
   scene.height = args.height;
-  if (!(scene.height > 0.0) || !std::isfinite(scene.height)) throw Error("--height must be > 0");
   if (!has_extension(args.out, ".exr"))
     throw Error("--out must name an .exr file, got '" + args.out + "'");
   if (!args.png.empty() && !has_extension(args.png, ".png")) {
@@ -395,22 +357,44 @@ void register_render(CLI::App& root) {
                   "NAME=VALUE (repeatable); ks, kd, ka take 1 or 3 (r,g,b) values; a name "
                   "applies to every selected model that has it, MODEL:NAME=VALUE to one model");
   cmd->add_option("--scene", args->scene, "cylinder, sphere or disk")->capture_default_str();
-  cmd->add_option("--height", args->height, "cylinder height (radius 1)")->capture_default_str();
-  cmd->add_option("--light", args->light, "direction towards the light, THETA,PHI (deg)")
-      ->required();
-  cmd->add_option("--view", args->view, "direction towards the eye, THETA,PHI (deg)")->required();
-  cmd->add_option("--size", args->size, "WIDTHxHEIGHT of each image, pixels")
+  cmd->add_option("--height", args->height, "cylinder height (radius 1)")
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--light", args->light, "direction towards the light, THETA,PHI (deg)")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(kFiniteNumber)
+      ->required();
+  cmd->add_option("--view", args->view, "direction towards the eye, THETA,PHI (deg)")
+      ->delimiter(',')
+      ->expected(2)
+      ->check(kFiniteNumber)
+      ->required();
+  cmd->add_option("--size", args->size, "WIDTHxHEIGHT of each image, pixels (1 to 16384 each)")
+      ->delimiter('x')
+      ->expected(2)
+      ->check(kWholeNumber)
+      ->check(CLI::Range(1, 16384))
+      ->default_str("256x256");
   cmd->add_option("--samples", args->samples, "samples per pixel along each axis (N x N)")
+      ->check(kWholeNumber)
+      ->check(CLI::Range(1, 64))
       ->capture_default_str();
   cmd->add_option("--out", args->out, "output .exr (linear RGB, 32-bit float)")->required();
   cmd->add_option("--png", args->png, "also write a tone-mapped sRGB .png");
   cmd->add_option("--exposure", args->exposure, "PNG: linear multiplier before clamping to [0,1]")
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--tone", args->tone, "PNG tone curve after exposure: clamp or reinhard")
       ->capture_default_str();
-  cmd->add_option("--background", args->background, "linear background, V or R,G,B")
-      ->capture_default_str();
+  cmd->add_option("--background", args->background, "linear background, V or R,G,B (0 to 1e30)")
+      ->delimiter(',')
+      ->expected(1, 3)
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, kMaxBackground))
+      ->default_str("0");
   cmd->add_option("--vary", args->vary,
                   "NAME=V1,V2,...: one image per value, side by side (psi in degrees)");
   cmd->add_option("--specular-peak", args->specular_peak,

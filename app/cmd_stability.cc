@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/options.h"
 #include "brdf/frame.h"
 #include "brdf/params.h"
 #include "core/angles.h"
@@ -834,7 +835,10 @@ void register_stability(CLI::App& root) {
   cmd->add_option("--chart", args->chart, "write the map's chart (PNG) to this file");
   cmd->add_option("--json", args->json, "write the counts as JSON to this file ('-': stdout)");
   cmd->add_flag("--verbose", args->verbose, "describe every fit on stderr");
-  cmd->callback([args] { run(*args); });
+  cmd->callback([args] {
+    check_outputs({{"--doc", args->doc}, {"--chart", args->chart}, {"--json", args->json}}, {});
+    run(*args);
+  });
 }
 
 }  // namespace anisofit::app

@@ -225,7 +225,7 @@ TEST_F(Cli, NonFiniteOutputIsRefused) {
   const CommandResult bg = run({"render", "--model", "takagi", "--param", "a=0.5", "--param", "b=5",
                                 "--param", "c=40", "--light", "60,0", "--view", "50,90", "--size",
                                 "8x8", "--background", "1e300", "--out", "c.exr"});
-  EXPECT_EQ(bg.exit_code, 1);
+  EXPECT_EQ(bg.exit_code, 2);  // outside the option's range: a usage error
   EXPECT_NE(bg.err.find("--background"), std::string::npos) << bg.err;
   EXPECT_FALSE(fs::exists(work() / "c.exr"));
   const CommandResult ev = run({"eval", "--model", "takagi", "--param", "a=1e300", "--param",
@@ -239,6 +239,25 @@ TEST_F(Cli, NonFiniteOutputIsRefused) {
                                  "--size", "16384x16384", "--samples", "8", "--out", "c.exr"});
   EXPECT_EQ(big.exit_code, 1);
   EXPECT_NE(big.err.find("--force"), std::string::npos) << big.err;
+}
+
+// render's lists and ranges are checked by the parser: a malformed or out-of-range value is
+// a usage error (exit 2) naming the option, before any work.
+TEST_F(Cli, RenderValuesAreCheckedByTheParser) {
+  const std::vector<std::string> base = {"render", "--model", "takagi", "--param",
+                                         "a=0.5",  "--out",   "c.exr"};
+  const auto usage = [&](const std::vector<std::string>& extra, const std::string& option) {
+    const CommandResult r = run(with(base, extra));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(option), std::string::npos) << r.err;
+  };
+  usage({"--light", "60", "--view", "50,90"}, "--light");
+  usage({"--light", "60,abc", "--view", "50,90"}, "--light");
+  usage({"--light", "60,0", "--view", "50,90", "--size", "0x10"}, "--size");
+  usage({"--light", "60,0", "--view", "50,90", "--size", "10"}, "--size");
+  usage({"--light", "60,0", "--view", "50,90", "--samples", "65"}, "--samples");
+  usage({"--light", "60,0", "--view", "50,90", "--exposure", "-1"}, "--exposure");
+  EXPECT_FALSE(fs::exists(work() / "c.exr"));
 }
 
 // Hostile file contents make short messages: binary bytes are escaped, a 1 MB cell is cut,
