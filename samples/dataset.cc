@@ -37,6 +37,7 @@ Dataset Dataset::subset(const std::vector<std::size_t>& indices) const {
   out.channels = channels;
   out.has_sigma = has_sigma;
   out.source = source;
+  out.isotropic = isotropic;
   out.reserve(indices.size());
   auto copy = [&](const std::vector<double>& from, std::vector<double>& to) {
     for (std::size_t i : indices) to.push_back(from[i]);

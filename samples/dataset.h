@@ -21,6 +21,10 @@ struct Dataset {
   int channels = 1;        // 1 or 3
   bool has_sigma = false;  // sigma arrays are filled (all channels) when true
   std::string source;      // file name or description, for messages and reports
+  // The file's parametrisation has no azimuth of its own (MERL, isotropic ALTA): phi_i is a
+  // convention (0) and only phi_o - phi_i was measured, so the scratch direction and the
+  // anisotropic models cannot be identified from these samples.
+  bool isotropic = false;
 
   // Angles in degrees as given: theta in [0, 90], phi any (0 along the scratch direction).
   std::vector<double> theta_i, phi_i, theta_o, phi_o;
