@@ -1,0 +1,196 @@
+#include "io/alta.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+
+#include "core/error.h"
+#include "core/parse.h"
+
+namespace anisofit {
+
+namespace {
+
+enum class AltaInput { kSpherical, kIsoProjected, kRusin3, kRusin4 };
+
+struct InputSpec {
+  std::string_view name;
+  AltaInput input;
+  int dim;
+  bool isotropic;
+};
+
+constexpr std::array<InputSpec, 4> kInputs = {{
+    {"SPHERICAL_TL_PL_TV_PV", AltaInput::kSpherical, 4, false},
+    {"ISOTROPIC_TL_TV_PROJ_DPHI", AltaInput::kIsoProjected, 3, true},
+    {"RUSIN_TH_TD_PD", AltaInput::kRusin3, 3, true},
+    {"RUSIN_TH_PH_TD_PD", AltaInput::kRusin4, 4, false},
+}};
+
+Vec3<double> spherical(double theta, double phi) {
+  return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+}
+
+}  // namespace
+
+Dataset read_alta(const std::string& path, const DomainOptions& domain, ReadReport* report) {
+  const std::string text = read_text_file(path);
+  auto fail = [&](std::size_t line, const std::string& msg) -> Error {
+    return Error(path + ":" + std::to_string(line) + ": " + msg);
+  };
+  int dim_in = -1, dim_out = -1, vs = 0;
+  std::size_t dim_line = 0;
+  const InputSpec* input = nullptr;
+  std::optional<bool> cosine_factor;
+  Dataset data;
+  data.source = path;
+  std::optional<SampleSink> sink;
+  std::size_t line_no = 0, pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    const std::vector<std::string_view> f = split_fields(line, " \t");
+    if (f.empty()) continue;
+    if (f[0].front() == '#') {
+      if (sink) continue;  // comments between rows
+      const std::string_view key = f[0];
+      if (key == "#DIM") {
+        if (f.size() != 3) throw fail(line_no, "#DIM needs two numbers: inputs and outputs");
+        const auto a = parse_count(f[1]), b = parse_count(f[2]);
+        if (!a || !b || *a == 0 || *a > 16 || *b == 0 || *b > 16) {
+          throw fail(line_no, "#DIM needs two positive counts, got '" + std::string(f[1]) + " " +
+                                  std::string(f[2]) + "'");
+        }
+        dim_in = static_cast<int>(*a), dim_out = static_cast<int>(*b), dim_line = line_no;
+      } else if (key == "#PARAM_IN") {
+        if (f.size() != 2) throw fail(line_no, "#PARAM_IN needs one name");
+        for (const InputSpec& s : kInputs) {
+          if (s.name == f[1]) input = &s;
+        }
+        if (!input) {
+          std::string known;
+          for (const InputSpec& s : kInputs)
+            known += (known.empty() ? "" : ", ") + std::string(s.name);
+          throw fail(line_no, "unknown input parametrisation '" + std::string(f[1]) +
+                                  "' (anisofit reads " + known + ")");
+        }
+      } else if (key == "#PARAM_OUT") {
+        if (f.size() != 2) throw fail(line_no, "#PARAM_OUT needs one name");
+        if (f[1] == "INV_STERADIAN") {
+          cosine_factor = false;
+        } else if (f[1] == "INV_STERADIAN_COSINE_FACTOR") {
+          cosine_factor = true;
+        } else {
+          throw fail(line_no, "unknown output parametrisation '" + std::string(f[1]) +
+                                  "' (anisofit reads INV_STERADIAN, INV_STERADIAN_COSINE_FACTOR)");
+        }
+      } else if (key == "#VS") {
+        const auto k = f.size() == 2 ? parse_count(f[1]) : std::nullopt;
+        if (!k || *k > 2) throw fail(line_no, "#VS needs 0, 1 or 2");
+        vs = static_cast<int>(*k);
+      } else if (key == "#ALTA" && f.size() >= 3 && f[1] == "FORMAT" && f[2] != "TEXT") {
+        throw fail(line_no, "binary ALTA data is not read; convert it to text with ALTA");
+      } else {
+        std::string c(line.substr(1));
+        while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
+        report->comments.push_back(c);
+      }
+      continue;
+    }
+    if (!sink) {  // first data row: the header is complete
+      if (dim_in < 0) throw fail(line_no, "data before #DIM (the header must give #DIM n m)");
+      if (!input) throw fail(line_no, "data before #PARAM_IN (the header must name it)");
+      if (input->dim != dim_in) {
+        throw fail(dim_line, "#DIM gives " + std::to_string(dim_in) + " inputs but " +
+                                 std::string(input->name) + " has " + std::to_string(input->dim));
+      }
+      if (dim_out != 1 && dim_out != 3) {
+        throw fail(dim_line, "#DIM gives " + std::to_string(dim_out) +
+                                 " outputs; anisofit reads 1 or 3 (RGB)");
+      }
+      if (!cosine_factor) {
+        cosine_factor = false;
+        report->warnings.push_back(path + ": no #PARAM_OUT; values read as INV_STERADIAN (BRDF)");
+      }
+      data.channels = dim_out;
+      data.has_sigma = vs > 0;
+      data.isotropic = input->isotropic;
+      sink.emplace(&data, domain, report);
+    }
+    const std::size_t want = dim_in + dim_out + static_cast<std::size_t>(vs) * dim_out;
+    if (f.size() != want) {
+      throw fail(line_no,
+                 std::to_string(f.size()) + " fields, " + std::to_string(want) + " expected (" +
+                     std::to_string(dim_in) + " inputs, " + std::to_string(dim_out) + " outputs" +
+                     (vs ? ", " + std::to_string(vs * dim_out) + " interval columns" : "") + ")");
+    }
+    double x[16 + 3 + 6];
+    for (std::size_t k = 0; k < want; ++k) {
+      const auto v = parse_finite(f[k]);
+      if (!v) {
+        throw fail(line_no, "field " + std::to_string(k + 1) + " '" + std::string(f[k]) +
+                                "' is not a finite number");
+      }
+      x[k] = *v;
+    }
+    ++report->records;
+    Vec3<double> l = Vec3<double>::UnitZ(), v = Vec3<double>::UnitZ();
+    auto polar = [&](int k) {
+      if (x[k] < 0.0) {
+        throw fail(line_no, "field " + std::to_string(k + 1) + ": polar angle " +
+                                std::string(f[k]) + " is negative");
+      }
+      return x[k];
+    };
+    switch (input->input) {
+      case AltaInput::kSpherical:
+        l = spherical(polar(0), x[1]);
+        v = spherical(polar(2), x[3]);
+        break;
+      case AltaInput::kIsoProjected:
+        l = spherical(polar(0), 0.0);
+        v = spherical(std::hypot(x[1], x[2]), std::atan2(x[2], x[1]));
+        break;
+      case AltaInput::kRusin3:
+        directions_from_half_diff(polar(0), 0.0, polar(1), x[2], &l, &v);
+        break;
+      case AltaInput::kRusin4:
+        directions_from_half_diff(polar(0), x[1], polar(2), x[3], &l, &v);
+        break;
+    }
+    if (l.z() <= 1e-12 || v.z() <= 1e-12) {
+      ++report->below_horizon;
+      continue;
+    }
+    double values[3], sigmas[3];
+    const double* out = x + dim_in;
+    for (int c = 0; c < dim_out; ++c) {
+      values[c] = out[c];
+      if (vs == 2) {
+        const double lo = out[dim_out + 2 * c], hi = out[dim_out + 2 * c + 1];
+        sigmas[c] = 0.5 * (hi - lo);
+      } else if (vs == 1) {
+        sigmas[c] = out[dim_out + c];
+      }
+      if (vs > 0 && !(sigmas[c] > 0.0)) {
+        throw fail(line_no, "the interval of output " + std::to_string(c + 1) +
+                                " is empty or reversed (sigma " + std::to_string(sigmas[c]) +
+                                " <= 0)");
+      }
+      if (*cosine_factor) {
+        values[c] /= l.z();
+        if (vs > 0) sigmas[c] /= l.z();
+      }
+    }
+    sink->add_directions(l, v, values, vs > 0 ? sigmas : nullptr);
+  }
+  if (!sink) throw fail(line_no, "no data rows");
+  sink->finish(path);
+  return data;
+}
+
+}  // namespace anisofit

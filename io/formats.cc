@@ -1,0 +1,401 @@
+#include "io/formats.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "brdf/units.h"
+#include "core/error.h"
+#include "core/format.h"
+#include "io/alta.h"
+#include "io/astm.h"
+#include "io/atomic_file.h"
+#include "io/csv.h"
+#include "io/merl.h"
+#include "io/mit.h"
+#include "io/utia.h"
+
+namespace anisofit {
+
+namespace {
+
+struct FormatEntry {
+  SampleFormat format;
+  std::string_view name;
+  std::array<std::string_view, 3> extensions;  // lower case, with the dot; empty unused
+};
+
+constexpr std::array<FormatEntry, 6> kFormats = {{
+    {SampleFormat::kCsv, "csv", {".csv", "", ""}},
+    {SampleFormat::kUtia, "utia", {".bin", "", ""}},
+    {SampleFormat::kAlta, "alta", {".alta", ".data", ".txt"}},
+    {SampleFormat::kAstm, "astm", {".astm", "", ""}},
+    {SampleFormat::kMerl, "merl", {".binary", ".merl", ""}},
+    {SampleFormat::kMit, "mit", {".dat", "", ""}},
+}};
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::string count_text(std::size_t n) { return std::to_string(n); }
+
+}  // namespace
+
+std::string_view format_name(SampleFormat f) {
+  for (const FormatEntry& e : kFormats) {
+    if (e.format == f) return e.name;
+  }
+  return "?";
+}
+
+std::string format_names() {
+  std::string out;
+  for (const FormatEntry& e : kFormats) out += (out.empty() ? "" : ", ") + std::string(e.name);
+  return out;
+}
+
+SampleFormat format_from_name(std::string_view name) {
+  for (const FormatEntry& e : kFormats) {
+    if (e.name == name) return e.format;
+  }
+  throw Error("unknown --format '" + std::string(name) + "' (known: " + format_names() + ")");
+}
+
+SampleFormat format_from_path(const std::string& path) {
+  const std::string ext = lower(std::filesystem::path(path).extension().string());
+  std::string known;
+  for (const FormatEntry& e : kFormats) {
+    for (std::string_view x : e.extensions) {
+      if (x.empty()) continue;
+      if (x == ext) return e.format;
+      known += (known.empty() ? "" : " ") + std::string(x);
+    }
+  }
+  throw Error("'" + path + "': cannot tell the format from the extension '" + ext +
+              "' (known: " + known + "); give --format " + format_names());
+}
+
+ValueEncoding encoding_from_name(std::string_view name) {
+  if (name == "linear") return ValueEncoding::kLinear;
+  if (name == "srgb") return ValueEncoding::kSrgb;
+  throw Error("unknown --encoding '" + std::string(name) + "' (known: linear, srgb)");
+}
+
+Region region_from_name(std::string_view name) {
+  std::string known;
+  for (Region r : kRegions) {
+    if (region_name(r) == name) return r;
+    known += (known.empty() ? "" : ", ") + std::string(region_name(r));
+  }
+  throw Error("unknown region '" + std::string(name) + "' for --exclude (known: " + known + ")");
+}
+
+bool keeps_everything(const DomainOptions& d) {
+  return d.subsample == 1 && d.max_theta_deg >= 90.0 && d.exclude.empty();
+}
+
+void validate(const DomainOptions& domain) {
+  if (domain.subsample < 1) throw Error("--subsample must be at least 1");
+  if (!(domain.max_theta_deg > 0.0 && domain.max_theta_deg <= 90.0)) {
+    throw Error("--max-theta must be in (0, 90] degrees, got " +
+                format_exact(domain.max_theta_deg));
+  }
+}
+
+std::vector<std::string> ReadReport::notes() const {
+  std::vector<std::string> out;
+  if (!domain.empty()) out.push_back(domain);
+  out.insert(out.end(), warnings.begin(), warnings.end());
+  return out;
+}
+
+std::uint64_t file_size(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw Error("cannot read '" + path + "': not a regular file or missing");
+  }
+  const std::uintmax_t n = std::filesystem::file_size(path, ec);
+  if (ec) throw Error("cannot read '" + path + "': " + ec.message());
+  return n;
+}
+
+void read_bytes(const std::string& path, std::uint64_t offset, void* dst, std::size_t count) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("cannot read '" + path + "'");
+  in.seekg(static_cast<std::streamoff>(offset));
+  in.read(static_cast<char*>(dst), static_cast<std::streamsize>(count));
+  if (!in || static_cast<std::size_t>(in.gcount()) != count) {
+    throw Error("'" + path + "': truncated: " + std::to_string(count) + " bytes expected at byte " +
+                std::to_string(offset));
+  }
+}
+
+std::string read_text_file(const std::string& path) {
+  const std::uint64_t n = file_size(path);
+  std::string text(static_cast<std::size_t>(n), '\0');
+  if (n > 0) read_bytes(path, 0, text.data(), text.size());
+  return text;
+}
+
+std::vector<std::string_view> split_fields(std::string_view line, std::string_view separators) {
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && separators.find(line[i]) != std::string_view::npos) ++i;
+    std::size_t j = i;
+    while (j < line.size() && separators.find(line[j]) == std::string_view::npos) ++j;
+    if (j > i) out.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+void directions_from_half_diff(double th, double ph, double td, double pd, Vec3<double>* light,
+                               Vec3<double>* view) {
+  const double dx = std::sin(td) * std::cos(pd), dy = std::sin(td) * std::sin(pd);
+  const double dz = std::cos(td);
+  // Turn the difference vector by theta_h about y, then by phi_h about the normal.
+  const double x = dx * std::cos(th) + dz * std::sin(th),
+               z = -dx * std::sin(th) + dz * std::cos(th);
+  const Vec3<double> l(x * std::cos(ph) - dy * std::sin(ph), x * std::sin(ph) + dy * std::cos(ph),
+                       z);
+  const Vec3<double> h(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+  *light = l;
+  *view = 2.0 * h.dot(l) * h - l;
+}
+
+bool theta_degrees_from_radians(double theta_rad, double* theta_deg) {
+  double d = theta_rad * kRadToDeg;
+  if (std::fabs(d - 90.0) <= 1e-9) d = 90.0;
+  *theta_deg = d;
+  return d <= 90.0;
+}
+
+void degrees_from_direction(const Vec3<double>& d, double* theta_deg, double* phi_deg) {
+  const double rho = std::hypot(d.x(), d.y());
+  *theta_deg = d.z() <= 0.0 ? 90.0 : std::atan2(rho, d.z()) * kRadToDeg;
+  *phi_deg = rho == 0.0 ? 0.0 : std::atan2(d.y(), d.x()) * kRadToDeg;
+  if (*theta_deg > 90.0) *theta_deg = 90.0;
+}
+
+SampleSink::SampleSink(Dataset* data, const DomainOptions& domain, ReadReport* report)
+    : data_(data), domain_(domain), report_(report) {
+  validate(domain_);
+}
+
+void SampleSink::drop_last() {
+  Dataset& d = *data_;
+  for (auto* v : {&d.theta_i, &d.phi_i, &d.theta_o, &d.phi_o, &d.lx, &d.ly, &d.lz, &d.vx, &d.vy,
+                  &d.vz, &d.hx, &d.hy, &d.hz}) {
+    v->pop_back();
+  }
+  for (int ch = 0; ch < d.channels; ++ch) {
+    d.brdf[ch].pop_back();
+    if (d.has_sigma) d.sigma[ch].pop_back();
+  }
+}
+
+bool SampleSink::add(double ti, double pi, double to, double po, const double* values,
+                     const double* sigmas) {
+  ++report_->offered;
+  if (ti > domain_.max_theta_deg || to > domain_.max_theta_deg) {
+    ++report_->beyond_max_theta;
+    return false;
+  }
+  data_->add_sample(ti, pi, to, po, values, sigmas);
+  if (!domain_.exclude.empty()) {
+    const Region r = classify_sample(*data_, data_->size() - 1);
+    if (std::find(domain_.exclude.begin(), domain_.exclude.end(), r) != domain_.exclude.end()) {
+      drop_last();
+      ++report_->excluded_by_region;
+      return false;
+    }
+  }
+  if (in_domain_++ % domain_.subsample != 0) {
+    drop_last();
+    ++report_->skipped_by_subsample;
+    return false;
+  }
+  for (int ch = 0; ch < data_->channels; ++ch) {
+    if (values[ch] < 0.0) ++report_->negative_values;
+  }
+  return true;
+}
+
+bool SampleSink::add_directions(const Vec3<double>& l, const Vec3<double>& v, const double* values,
+                                const double* sigmas) {
+  if (l.z() <= 0.0 || v.z() <= 0.0) {
+    ++report_->below_horizon;
+    return false;
+  }
+  double ti, pi, to, po;
+  degrees_from_direction(l, &ti, &pi);
+  degrees_from_direction(v, &to, &po);
+  return add(ti, pi, to, po, values, sigmas);
+}
+
+void SampleSink::finish(const std::string& path) {
+  ReadReport& r = *report_;
+  r.kept = data_->size();
+  std::string rules;
+  auto rule = [&](const std::string& text) { rules += (rules.empty() ? "" : "; ") + text; };
+  if (domain_.max_theta_deg < 90.0) {
+    rule("theta_i, theta_o <= " + format_sig(domain_.max_theta_deg) + " deg (" +
+         count_text(r.beyond_max_theta) + " beyond)");
+  }
+  if (!domain_.exclude.empty()) {
+    std::string names;
+    for (Region g : domain_.exclude)
+      names += (names.empty() ? "" : ", ") + std::string(region_name(g));
+    rule(names + " excluded (" + count_text(r.excluded_by_region) + ")");
+  }
+  if (domain_.subsample > 1) {
+    rule("one sample in " + count_text(domain_.subsample) + " of the rest (" +
+         count_text(r.skipped_by_subsample) + " skipped)");
+  }
+  std::string skipped;
+  if (r.unmeasured > 0) skipped += count_text(r.unmeasured) + " not measured";
+  if (r.below_horizon > 0) {
+    skipped += (skipped.empty() ? "" : ", ") + count_text(r.below_horizon) + " below the horizon";
+  }
+  r.domain = "fit domain: " + count_text(r.kept) + " of " + count_text(r.records) + " " +
+             (r.format == "csv" || r.format == "alta" || r.format == "astm" ? "rows" : "cells") +
+             " of " + path + " (" + r.format + ")" +
+             (skipped.empty() ? "" : ", not kept: " + skipped) +
+             (rules.empty() ? "" : "; " + rules);
+  if (r.kept == 0)
+    throw Error("'" + path + "': no sample left in the fit domain (" + r.domain + ")");
+}
+
+CsvAnnotateReport write_annotated_dataset_csv(const std::string& out_path, const Dataset& data,
+                                              const ModelParams& model,
+                                              const std::vector<std::string>& comment_lines) {
+  CsvAnnotateReport rep;
+  const bool rgb = data.channels == 3, model_rgb = model.channels == 3;
+  static const char* kSuffix[3] = {"_r", "_g", "_b"};
+  std::string header = "theta_i,phi_i,theta_o,phi_o";
+  for (int c = 0; c < data.channels; ++c) header += std::string(",brdf") + (rgb ? kSuffix[c] : "");
+  if (data.has_sigma) {
+    for (int c = 0; c < data.channels; ++c)
+      header += std::string(",sigma") + (rgb ? kSuffix[c] : "");
+  }
+  for (const char* col : {"intensity", "brdf_model"}) {
+    for (int c = 0; c < model.channels; ++c)
+      header += "," + std::string(col) + (model_rgb ? kSuffix[c] : "");
+  }
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    for (int c = 0; c < data.channels; ++c) {
+      if (!std::isfinite(data.brdf[c][i])) {
+        throw Error("'" + out_path + "': sample " + std::to_string(i) +
+                    " is not finite; nothing written");
+      }
+      rep.negative_values += data.brdf[c][i] < 0.0;
+    }
+  }
+  write_file_atomically(out_path, [&](std::ostream& os) {
+    for (const std::string& c : comment_lines) os << "# " << c << "\n";
+    os << header << "\n";
+    std::string row;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      row = format_exact(data.theta_i[i]) + "," + format_exact(data.phi_i[i]) + "," +
+            format_exact(data.theta_o[i]) + "," + format_exact(data.phi_o[i]);
+      for (int c = 0; c < data.channels; ++c) row += "," + format_exact(data.brdf[c][i]);
+      if (data.has_sigma) {
+        for (int c = 0; c < data.channels; ++c) row += "," + format_exact(data.sigma[c][i]);
+      }
+      const auto in = intensity(model, data.light(i), data.view(i));
+      for (int c = 0; c < model.channels; ++c) row += "," + format_exact(in[c]);
+      const bool defined = data.lz[i] > 0.0;
+      rep.undefined_brdf_rows += !defined;
+      for (int c = 0; c < model.channels; ++c) {
+        row += ",";
+        if (defined) row += format_exact(brdf_from_intensity(in[c], data.lz[i]));
+      }
+      os << row << "\n";
+    }
+  });
+  rep.data_rows = data.size();
+  return rep;
+}
+
+Dataset read_dataset(const std::string& path, const ReadOptions& options, ReadReport* report) {
+  ReadReport local;
+  ReadReport& rep = report ? *report : local;
+  rep = ReadReport{};
+  validate(options.domain);
+  const SampleFormat format =
+      options.format.empty() ? format_from_path(path) : format_from_name(options.format);
+  rep.format = std::string(format_name(format));
+  if (format != SampleFormat::kUtia && options.encoding != ValueEncoding::kLinear) {
+    throw Error("--encoding srgb applies to UTIA tables only, not to " + rep.format + " files");
+  }
+  Dataset data;
+  switch (format) {
+    case SampleFormat::kCsv: {
+      CsvReadReport csv;
+      Dataset all = read_samples_csv(path, &csv);
+      rep.records = all.size();
+      rep.warnings = csv.warnings;
+      rep.comments = csv.comments;
+      data.channels = all.channels;
+      data.has_sigma = all.has_sigma;
+      data.source = all.source;
+      data.isotropic = all.isotropic;
+      if (keeps_everything(options.domain)) {
+        rep.offered = all.size();
+        for (int ch = 0; ch < all.channels; ++ch) {
+          for (double v : all.brdf[ch]) rep.negative_values += v < 0.0;
+        }
+        data = std::move(all);
+        SampleSink sink(&data, options.domain, &rep);
+        sink.finish(path);
+        break;
+      }
+      data.reserve(all.size());
+      SampleSink sink(&data, options.domain, &rep);
+      std::array<double, kMaxChannels> v{}, s{};
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        for (int ch = 0; ch < all.channels; ++ch) {
+          v[ch] = all.brdf[ch][i];
+          if (all.has_sigma) s[ch] = all.sigma[ch][i];
+        }
+        sink.add(all.theta_i[i], all.phi_i[i], all.theta_o[i], all.phi_o[i], v.data(),
+                 all.has_sigma ? s.data() : nullptr);
+      }
+      sink.finish(path);
+      break;
+    }
+    case SampleFormat::kUtia:
+      data = read_utia_bin(path, options.encoding, options.domain, &rep);
+      break;
+    case SampleFormat::kAlta:
+      data = read_alta(path, options.domain, &rep);
+      break;
+    case SampleFormat::kAstm:
+      data = read_astm(path, options.domain, &rep);
+      break;
+    case SampleFormat::kMerl:
+      data = read_merl(path, options.domain, &rep);
+      break;
+    case SampleFormat::kMit:
+      data = read_mit(path, options.domain, &rep);
+      break;
+  }
+  if (data.source.empty()) data.source = path;
+  if (data.isotropic) {
+    rep.warnings.push_back(
+        "'" + path + "' is isotropic (" + rep.format +
+        "): only the azimuth difference was measured, so the scratch direction and the "
+        "anisotropic models (takagi, ohira) cannot be identified from it");
+  }
+  return data;
+}
+
+}  // namespace anisofit

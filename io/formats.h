@@ -1,0 +1,147 @@
+// Every sample file format anisofit reads, behind one function: read_dataset().
+//
+// Formats (docs/formats.md describes each layout, its units and its errors):
+//   csv    anisofit's own samples (io/csv.h)                          *.csv
+//   utia   UTIA anisotropic BRDF database table, float64 (io/utia.h)  *.bin
+//   alta   ALTA text data, #DIM/#PARAM_IN/#PARAM_OUT (io/alta.h)      *.alta *.data *.txt
+//   astm   ASTM E1392 (Cornell style) text (io/astm.h)                *.astm
+//   merl   MERL isotropic binary, 90 x 90 x 180 float64 (io/merl.h)   *.binary *.merl
+//   mit    MIT anisotropic .dat, Ngan et al. 2005 (io/mit.h)          *.dat
+// The format comes from ReadOptions::format when given, else from the file's extension.
+//
+// The fit domain is chosen while reading, for every format, so that a large table is never
+// held twice: a sample whose theta_i or theta_o exceeds max_theta_deg, or whose angular region
+// (samples/regions.h) is excluded, is not kept; of the samples left, every subsample-th is
+// kept (the first, the (N+1)-th, ...). ReadReport says what was used and what it left.
+//
+// Errors a file can hold are thrown as anisofit::Error naming the file and, for text formats,
+// the line ("FILE:LINE: message"); for binary formats the byte offset or the cell. Nothing is
+// returned then.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "brdf/params.h"
+#include "io/csv.h"
+#include "samples/dataset.h"
+#include "samples/regions.h"
+
+namespace anisofit {
+
+enum class SampleFormat { kCsv, kUtia, kAlta, kAstm, kMerl, kMit };
+
+std::string_view format_name(SampleFormat f);
+// "csv", "utia", "alta", "astm", "merl", "mit"; throws Error listing them otherwise.
+SampleFormat format_from_name(std::string_view name);
+// By the extension of `path` (case-insensitive); throws Error naming the extensions known.
+SampleFormat format_from_path(const std::string& path);
+// The names accepted by --format, comma-separated, for help texts.
+std::string format_names();
+
+// How the values of a UTIA table are encoded (docs/formats.md says why linear is the default).
+enum class ValueEncoding { kLinear, kSrgb };
+ValueEncoding encoding_from_name(std::string_view name);  // "linear" | "srgb"; throws Error
+
+struct DomainOptions {
+  std::size_t subsample = 1;    // keep every N-th sample of those in the domain (N >= 1)
+  double max_theta_deg = 90.0;  // keep samples with theta_i and theta_o <= this
+  std::vector<Region> exclude;  // regions not kept
+};
+// "retro", "specular", "grazing_same_side", "other" (comma-separated lists accepted by the
+// command line are split by the caller); throws Error naming the regions.
+Region region_from_name(std::string_view name);
+// True when the domain keeps every sample (the defaults).
+bool keeps_everything(const DomainOptions& domain);
+// Refuses subsample = 0 and max_theta_deg outside (0, 90]. Throws Error naming the option.
+void validate(const DomainOptions& domain);
+
+struct ReadOptions {
+  std::string format;  // empty: by extension
+  ValueEncoding encoding = ValueEncoding::kLinear;
+  DomainOptions domain;
+};
+
+struct ReadReport {
+  std::string format;               // format_name of what was read
+  std::size_t records = 0;          // cells or rows in the file
+  std::size_t unmeasured = 0;       // cells the file marks as not measured (not kept)
+  std::size_t below_horizon = 0;    // cells with a direction at or below the surface (not kept)
+  std::size_t negative_values = 0;  // negative values kept as they are (noise around zero)
+  std::size_t offered = 0;          // samples in the file with both directions above the surface
+  std::size_t beyond_max_theta = 0, excluded_by_region = 0, skipped_by_subsample = 0;
+  std::size_t kept = 0;                    // samples in the Dataset
+  std::string domain;                      // the fit domain and what it left, in words
+  std::vector<std::string> warnings;       // worth showing the user
+  std::vector<std::string> comments;       // header text of the file (csv comments, astm keys)
+  std::vector<std::string> notes() const;  // domain, then warnings, for reports
+};
+
+// Reads `path` in the chosen format into a Dataset, keeping the samples of the domain.
+// report may be null. Throws Error (file, line or cell) and returns nothing on any error,
+// including a domain that leaves no sample.
+Dataset read_dataset(const std::string& path, const ReadOptions& options,
+                     ReadReport* report = nullptr);
+
+// Writes the samples of `data` (any format) as a CSV sample file, atomically: the columns of
+// write_samples_csv (io/csv.h), then the model's columns of annotate_samples_csv: intensity
+// and brdf_model (one-channel model) or their _r, _g, _b forms, in model units and 1/sr; at
+// theta_i = 90 the model BRDF cell is empty. comment_lines open the file as "# " lines.
+// Returns the counts annotate_samples_csv reports. Throws Error (nothing written) if a value
+// cannot be written.
+CsvAnnotateReport write_annotated_dataset_csv(const std::string& out_path, const Dataset& data,
+                                              const ModelParams& model,
+                                              const std::vector<std::string>& comment_lines = {});
+
+// Where a reader puts its samples: applies the domain, counts, and builds the Dataset.
+class SampleSink {
+ public:
+  SampleSink(Dataset* data, const DomainOptions& domain, ReadReport* report);
+  // Offers one sample (angles in degrees, theta in [0, 90]; values and sigmas hold
+  // data->channels numbers; sigmas null unless data->has_sigma). Returns true if kept.
+  bool add(double theta_i, double phi_i, double theta_o, double phi_o, const double* values,
+           const double* sigmas = nullptr);
+  // Offers a sample given by local unit directions (light l, view v). Directions at or below
+  // the surface are counted in ReadReport::below_horizon and not kept.
+  bool add_directions(const Vec3<double>& l, const Vec3<double>& v, const double* values,
+                      const double* sigmas = nullptr);
+  // Fills ReadReport::domain and kept; throws Error naming `path` if nothing was kept.
+  void finish(const std::string& path);
+
+ private:
+  void drop_last();
+  Dataset* data_;
+  DomainOptions domain_;
+  ReadReport* report_;
+  std::size_t in_domain_ = 0;
+};
+
+// Binary files: the size of `path` in bytes, and `count` bytes of it from `offset` into
+// `dst`. Both throw Error naming the file when it cannot be read or is shorter.
+std::uint64_t file_size(const std::string& path);
+void read_bytes(const std::string& path, std::uint64_t offset, void* dst, std::size_t count);
+
+// Text files: the whole file (throws Error naming it when it cannot be read), and the
+// fields of one line separated by any of `separators` (empty fields between two separators
+// are dropped, so runs of spaces or tabs count as one). A trailing '\r' is not part of a field.
+std::string read_text_file(const std::string& path);
+std::vector<std::string_view> split_fields(std::string_view line, std::string_view separators);
+
+// Light and view from Rusinkiewicz's half/difference angles (radians): the half vector at
+// (theta_h, phi_h), the light at (theta_d, phi_d) in the half vector's frame, the view its
+// mirror about the half vector.
+void directions_from_half_diff(double theta_h, double phi_h, double theta_d, double phi_d,
+                               Vec3<double>* light, Vec3<double>* view);
+
+// A polar angle in radians as degrees for the Dataset: values within 1e-9 deg of 90 become
+// exactly 90. Returns false for angles beyond 90 deg (below the surface).
+bool theta_degrees_from_radians(double theta_rad, double* theta_deg);
+
+// Polar angle and azimuth (degrees) of a unit direction; theta in [0, 90] for z >= 0,
+// phi in (-180, 180]. Exact for the axis directions.
+void degrees_from_direction(const Vec3<double>& d, double* theta_deg, double* phi_deg);
+
+}  // namespace anisofit
