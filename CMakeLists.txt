@@ -116,8 +116,12 @@ target_include_directories(anisofit_render SYSTEM INTERFACE ${OpenCV_INCLUDE_DIR
 anisofit_library(anisofit_report report)
 anisofit_link(anisofit_report anisofit_fit anisofit_render)
 
+# export/: tabulation, BRDF Explorer shaders, renderer materials fitted to a model.
+anisofit_library(anisofit_export export)
+anisofit_link(anisofit_export anisofit_fit anisofit_io)
+
 # Everything below the command line, for the binaries that use it all.
-set(ANISOFIT_ALL_LIBRARIES anisofit_report)
+set(ANISOFIT_ALL_LIBRARIES anisofit_report anisofit_export)
 
 # app/: the command line.
 file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)
@@ -161,7 +165,7 @@ if(ANISOFIT_BUILD_TESTS)
   # Each test binary links the layer it tests (by the prefix of its name) and nothing above
   # it, so a change in report/ does not rebuild the model tests. A test that runs the command
   # line (it names ANISOFIT_BINARY) also waits for the binary to be built.
-  set(ANISOFIT_TEST_LAYERS core brdf paper samples synthetic fit io render report)
+  set(ANISOFIT_TEST_LAYERS core brdf paper samples synthetic fit io render report export)
   set(ANISOFIT_TEST_LIB_core anisofit_core)
   set(ANISOFIT_TEST_LIB_brdf anisofit_brdf Ceres::ceres)  # ceres::Jet as the gradient oracle
   set(ANISOFIT_TEST_LIB_paper anisofit_brdf)
@@ -171,6 +175,7 @@ if(ANISOFIT_BUILD_TESTS)
   set(ANISOFIT_TEST_LIB_io anisofit_io)
   set(ANISOFIT_TEST_LIB_render anisofit_render)
   set(ANISOFIT_TEST_LIB_report anisofit_report)
+  set(ANISOFIT_TEST_LIB_export anisofit_export)
   foreach(test_source ${ANISOFIT_TEST_SOURCES})
     get_filename_component(test_name ${test_source} NAME_WE)
     string(REGEX REPLACE "_.*" "" test_layer ${test_name})

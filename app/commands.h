@@ -14,5 +14,6 @@ void register_compare(CLI::App& root);
 void register_render(CLI::App& root);
 void register_demo(CLI::App& root);
 void register_stability(CLI::App& root);
+void register_tabulate(CLI::App& root);
 
 }  // namespace anisofit::app

@@ -1,0 +1,88 @@
+// Tabulation (export/tabulate.h) read back by the readers and fitted: the model is recovered.
+#include <gtest/gtest.h>
+
+#include "export/fitted_model.h"
+#include "export/tabulate.h"
+#include "fit/solver.h"
+#include "io/formats.h"
+#include "tests/fit_test_util.h"
+#include "tests/io_format_test_util.h"
+
+namespace anisofit {
+namespace {
+
+using testing::error_of;
+using testing::fresh_dir;
+using testing::invariant_errors;
+
+ModelParams brushed_truth(double b) {
+  ModelParams t = ModelParams::defaults(Lobe::kTakagi);
+  t.channels = 3;
+  t.s1 = 0.12, t.s2 = b, t.s3 = 1.0;
+  t.psi = 20 * kDegToRad;
+  t.ks = {0.9, 0.7, 0.5};
+  t.kd = {0.05, 0.1, 0.2};
+  return t;
+}
+
+// Property: a model T tabulated on the UTIA grid, read back and fitted with psi free, gives
+// back its gauge-invariant quantities and psi (the grid holds the table exactly, in float64).
+TEST(Tabulate, UtiaGridRecoversTheModel) {
+  const auto dir = fresh_dir("tab");
+  const ModelParams truth = brushed_truth(0.45);
+  tabulate_utia((dir / "t.bin").string(), truth);
+  const Dataset d = read_dataset((dir / "t.bin").string(), {});
+  ASSERT_EQ(d.size(), 288u * 288u);
+  FitOptions o;
+  o.model = FamilyMember::kTakagi;
+  o.free_psi = true;
+  const FitResult r = fit(d, o);
+  const auto e = invariant_errors(r.params, truth);
+  EXPECT_LT(e.max_shape(), 1e-6) << r.termination;
+  EXPECT_LT(e.psi_deg, 1e-4);
+}
+
+// Property: the isotropic limit (a = b) tabulated on the MERL grid (90 x 90 x 180, every 7th
+// cell read) is recovered by takagi-iso; the file is read as isotropic.
+TEST(Tabulate, MerlGridRecoversTheIsotropicLimit) {
+  const auto dir = fresh_dir("tab");
+  ModelParams truth = brushed_truth(0.12);
+  truth.psi = 0;
+  tabulate_merl((dir / "t.binary").string(), truth);
+  EXPECT_EQ(std::filesystem::file_size(dir / "t.binary"), 12u + 3u * 90 * 90 * 180 * 8);
+  ReadOptions ro;
+  ro.domain.subsample = 7;
+  ro.domain.max_theta_deg = 85;
+  ReadReport rep;
+  const Dataset d = read_dataset((dir / "t.binary").string(), ro, &rep);
+  EXPECT_TRUE(d.isotropic);
+  EXPECT_GT(d.size(), 50000u);
+  FitOptions o;
+  o.model = FamilyMember::kTakagiIso;
+  const FitResult r = fit(d, o);
+  const auto e = invariant_errors(r.params, truth);
+  EXPECT_LT(e.max_shape(), 1e-6) << r.termination << " " << rep.domain;
+}
+
+// A fit file's model is what tabulate uses: params by name, psi in degrees, RGB arrays.
+TEST(Tabulate, ReadsTheModelOfAFitFile) {
+  const auto dir = fresh_dir("tab");
+  testing::write_text(dir / "f.json",
+                      R"({"model": "takagi", "params": {"a": 0.1, "b": 0.3, "c": 1, "psi": 30,
+                          "ks": [0.9, 0.8, 0.7], "kd": 0.05, "ka": 0}})");
+  const FittedModel m = read_fitted_model((dir / "f.json").string());
+  EXPECT_EQ(m.member, FamilyMember::kTakagi);
+  EXPECT_EQ(m.params.channels, 3);
+  EXPECT_DOUBLE_EQ(m.params.psi, 30 * kDegToRad);
+  EXPECT_EQ(m.params.ks[2], 0.7);
+  EXPECT_EQ(m.params.kd[1], 0.05);
+  testing::write_text(dir / "n.json", R"({"model": "takagi", "params": {"a": null}})");
+  EXPECT_NE(error_of([&] { read_fitted_model((dir / "n.json").string()); }).find("params.a"),
+            std::string::npos);
+  testing::write_text(dir / "x.json", R"({"params": {}})");
+  EXPECT_NE(error_of([&] { read_fitted_model((dir / "x.json").string()); }).find("no \"model\""),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace anisofit
