@@ -5,6 +5,7 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/sample_options.h"
 #include "core/error.h"
 #include "fit/options.h"
 #include "report/report.h"
@@ -22,9 +23,13 @@ void register_compare(CLI::App& root) {
     int folds = 5, threads = 0;
     std::uint64_t seed = 1;
     bool json = false;
+    SampleOptionArgs read;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("data", args->data, "sample file (CSV, see docs/sample-format.md)")->required();
+  cmd->add_option("data", args->data,
+                  "sample file (CSV, UTIA, ALTA, ASTM, MERL, MIT; docs/formats.md)")
+      ->required();
+  add_sample_options(cmd, &args->read);
   cmd->add_option("--out", args->out,
                   "report directory (created if missing; an existing one keeps its other files)")
       ->required();
@@ -43,6 +48,7 @@ void register_compare(CLI::App& root) {
     if (args->threads < 0) throw Error("--threads must be >= 0");
     ComparisonRequest request;
     request.data_path = args->data;
+    request.read = to_read_options(args->read);
     request.out_dir = args->out;
     request.compare.folds = args->folds;
     request.compare.seed = args->seed;
@@ -51,7 +57,8 @@ void register_compare(CLI::App& root) {
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
     request.report.command_line = "anisofit compare " + args->data + " --out " + args->out +
                                   " --folds " + std::to_string(args->folds) + " --seed " +
-                                  std::to_string(args->seed) + " --residual " + args->residual;
+                                  std::to_string(args->seed) + " --residual " + args->residual +
+                                  sample_options_text(args->read);
     const ComparisonOutcome outcome =
         run_comparison(request, [](const std::string& line) { std::cerr << line << "\n"; });
     if (args->json) {

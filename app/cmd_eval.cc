@@ -15,12 +15,14 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/sample_options.h"
 #include "brdf/frame.h"
 #include "brdf/model.h"
 #include "brdf/params.h"
 #include "brdf/units.h"
 #include "core/error.h"
 #include "io/csv.h"
+#include "io/formats.h"
 #include "io/json_util.h"
 
 namespace anisofit::app {
@@ -33,6 +35,7 @@ struct EvalOptions {
   bool json = false;
   std::string samples;
   std::string out;
+  SampleOptionArgs read;
 };
 
 std::string number(double v) {
@@ -116,7 +119,22 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
 void eval_samples(const EvalOptions& o, const ModelParams& params,
                   const std::vector<std::string>& warnings) {
   if (o.out.empty()) throw Error("--samples needs --out FILE for the annotated samples");
-  const CsvAnnotateReport rep = annotate_samples_csv(o.samples, o.out, params);
+  // A CSV file read whole is annotated in place (its text, comments and other columns kept);
+  // any other format, or a chosen fit domain, is read into samples and written as CSV.
+  const ReadOptions read = to_read_options(o.read);
+  const bool whole_csv =
+      (read.format.empty() ? format_from_path(o.samples) : format_from_name(read.format)) ==
+          SampleFormat::kCsv &&
+      keeps_everything(read.domain);
+  CsvAnnotateReport rep;
+  if (whole_csv) {
+    rep = annotate_samples_csv(o.samples, o.out, params);
+  } else {
+    ReadReport read_report;
+    const Dataset data = read_dataset(o.samples, read, &read_report);
+    for (const std::string& w : read_report.warnings) warn(w);
+    rep = write_annotated_dataset_csv(o.out, data, params, {read_report.domain});
+  }
   for (const std::string& w : rep.warnings) warn(w);
   if (rep.negative_values > 0) {
     warn(o.samples + ": " + std::to_string(rep.negative_values) +
@@ -159,7 +177,9 @@ void register_eval(CLI::App& root) {
   cmd->add_option("--theta-o", o->theta_o, "view polar angle, degrees [0, 90]");
   cmd->add_option("--phi-o", o->phi_o, "view azimuth, degrees");
   cmd->add_flag("--json", o->json, "print JSON on stdout");
-  cmd->add_option("--samples", o->samples, "sample file (CSV) to evaluate at every row");
+  cmd->add_option("--samples", o->samples,
+                  "sample file to evaluate at every sample (CSV, UTIA, ALTA, ASTM, MERL, MIT)");
+  add_sample_options(cmd, &o->read);
   cmd->add_option("--out", o->out, "with --samples: where to write the annotated samples");
   cmd->callback([o] {
     const Lobe lobe = lobe_from_name(o->model);

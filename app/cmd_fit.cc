@@ -3,11 +3,12 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "app/sample_options.h"
 #include "core/error.h"
 #include "fit/solver.h"
 #include "io/atomic_file.h"
-#include "io/csv.h"
 #include "io/fit_json.h"
+#include "io/formats.h"
 
 namespace anisofit::app {
 
@@ -21,9 +22,13 @@ void register_fit(CLI::App& root) {
     std::vector<std::string> free, init;
     int starts = 4, threads = 0;
     bool outside_domain = false;
+    SampleOptionArgs read;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("data", args->data, "sample file (CSV, see docs/sample-format.md)")->required();
+  cmd->add_option("data", args->data,
+                  "sample file (CSV, UTIA, ALTA, ASTM, MERL, MIT; docs/formats.md)")
+      ->required();
+  add_sample_options(cmd, &args->read);
   cmd->add_option("--model", args->model, "takagi | ohira | takagi-iso | lambert")
       ->capture_default_str();
   cmd->add_option("--free", args->free, "also fit psi (scratch angle) or ka (ambient)");
@@ -49,12 +54,16 @@ void register_fit(CLI::App& root) {
     options.threads = args->threads;
     options.paper_domain = !args->outside_domain;
 
+    const ReadOptions read = to_read_options(args->read);
     const auto t0 = std::chrono::steady_clock::now();
-    CsvReadReport report;
-    const Dataset data = read_samples_csv(args->data, &report);
+    ReadReport report;
+    const Dataset data = read_dataset(args->data, read, &report);
     const double load_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const std::string& w : report.warnings) std::cerr << "warning: " << w << "\n";
+    if (report.format != "csv" || report.kept != report.records) {
+      std::cerr << report.domain << "\n";
+    }
 
     const FitResult result = fit(data, options);
     const nlohmann::json j = fit_file_json(result, args->data, load_seconds);

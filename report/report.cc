@@ -1553,8 +1553,8 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
   }
   auto t0 = Clock::now();
   if (progress) progress("loading " + request.data_path + "...");
-  CsvReadReport csv;
-  const Dataset data = read_samples_csv(request.data_path, &csv);
+  ReadReport csv;
+  const Dataset data = read_dataset(request.data_path, request.read, &csv);
   outcome.load_seconds = seconds_since(t0);
   if (progress) {
     progress("loaded " + std::to_string(data.size()) + " samples, " +
@@ -1562,16 +1562,27 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
              (data.has_sigma ? ", with sigma" : ", no sigma") + " (" +
              fmt(outcome.load_seconds, "%.2f") + " s)");
     for (const std::string& w : csv.warnings) progress("warning: " + w);
+    if (csv.format != "csv" || csv.kept != csv.records) progress(csv.domain);
   }
 
+  CompareOptions compare = request.compare;
+  std::vector<std::string> notes = csv.warnings;
+  if (csv.format != "csv" || csv.kept != csv.records) notes.insert(notes.begin(), csv.domain);
+  if (data.isotropic && compare.members.empty()) {
+    compare.members = {FamilyMember::kLambert, FamilyMember::kTakagiIso};
+    notes.push_back(
+        "anisotropic candidates (takagi, ohira) not offered: the file's parametrisation is "
+        "isotropic, so only lambert and takagi-iso are compared");
+    if (progress) progress("warning: " + notes.back());
+  }
   std::vector<std::string> labels;
   const std::vector<FamilyMember> members =
-      request.compare.members.empty() ? std::vector<FamilyMember>(kFamily.begin(), kFamily.end())
-                                      : request.compare.members;
+      compare.members.empty() ? std::vector<FamilyMember>(kFamily.begin(), kFamily.end())
+                              : compare.members;
   for (FamilyMember m : members) {
     labels.push_back(std::string(member_name(m)));
     const bool anisotropic = m == FamilyMember::kTakagi || m == FamilyMember::kOhira;
-    if (anisotropic && request.compare.with_psi_free)
+    if (anisotropic && compare.with_psi_free)
       labels.push_back(std::string(member_name(m)) + " (psi free)");
   }
   if (progress) {
@@ -1580,14 +1591,13 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
     std::string list;
     for (std::size_t i = 0; i < labels.size(); ++i) list += (i ? ", " : "") + labels[i];
     progress("fitting " + std::to_string(labels.size()) + " candidates (" + list + ")" +
-             (request.compare.folds >= 2
-                  ? ", each refitted on " + std::to_string(request.compare.folds) +
-                        " folds for its held-out error"
-                  : std::string()) +
+             (compare.folds >= 2 ? ", each refitted on " + std::to_string(compare.folds) +
+                                       " folds for its held-out error"
+                                 : std::string()) +
              "...");
   }
   t0 = Clock::now();
-  const Selection sel = compare_models(data, request.compare);
+  const Selection sel = compare_models(data, compare);
   outcome.compare_seconds = seconds_since(t0);
   if (progress) {
     for (const Candidate& c : sel.candidates) {
@@ -1605,8 +1615,8 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
   input.data = &data;
   input.selection = &sel;
   input.data_path = request.data_path;
-  input.compare = request.compare;
-  input.csv_warnings = csv.warnings;
+  input.compare = compare;
+  input.csv_warnings = notes;
   t0 = Clock::now();
   outcome.report = write_report(input, request.out_dir, request.report, progress);
   outcome.report_seconds = seconds_since(t0);

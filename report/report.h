@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "fit/selection.h"
+#include "io/formats.h"
 #include "samples/dataset.h"
 
 namespace anisofit {
@@ -87,6 +88,7 @@ int main_rival(const Selection& selection);
 
 struct ComparisonRequest {
   std::string data_path;
+  ReadOptions read;  // format and fit domain (io/formats.h)
   std::string out_dir;
   CompareOptions compare;
   ReportOptions report;
@@ -98,7 +100,9 @@ struct ComparisonOutcome {
   double load_seconds = 0.0, compare_seconds = 0.0, report_seconds = 0.0;
 };
 
-// Loads the sample file, runs compare_models and writes the report, calling `progress` at
+// Loads the sample file (read_dataset; its fit domain and warnings go into the report), runs
+// compare_models (for isotropic data without an explicit member list, only lambert and
+// takagi-iso, and the report says why) and writes the report, calling `progress` at
 // each stage. Refuses an out_dir that exists and is not a directory before any fitting.
 // Throws Error for a missing or malformed file (nothing is created then).
 ComparisonOutcome run_comparison(const ComparisonRequest& request, const ProgressFn& progress);
