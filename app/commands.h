@@ -15,5 +15,6 @@ void register_render(CLI::App& root);
 void register_demo(CLI::App& root);
 void register_stability(CLI::App& root);
 void register_tabulate(CLI::App& root);
+void register_export(CLI::App& root);
 
 }  // namespace anisofit::app

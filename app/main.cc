@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   anisofit::app::register_demo(root);
   anisofit::app::register_stability(root);
   anisofit::app::register_tabulate(root);
+  anisofit::app::register_export(root);
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
