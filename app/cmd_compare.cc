@@ -1,10 +1,12 @@
 // anisofit compare DATA.csv --out DIR: fit every member of the model family, say which one the
 // data supports and why, and write the comparison report (report/report.h) into DIR.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "app/commands.h"
+#include "app/compare_batch.h"
 #include "app/sample_options.h"
 #include "core/error.h"
 #include "fit/options.h"
@@ -19,7 +21,10 @@ void register_compare(CLI::App& root) {
       "select one by BIC with held-out error beside it, and write a report (HTML, JSON, charts, "
       "renders) into a directory");
   struct Args {
-    std::string data, out, residual = "linear";
+    std::vector<std::string> data;
+    std::string out, residual = "linear";
+    int jobs = 1, task_index = 0, task_count = 1;
+    bool merge = false;
     int folds = 5, threads = 0;
     std::uint64_t seed = 1;
     bool json = false;
@@ -27,7 +32,8 @@ void register_compare(CLI::App& root) {
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("data", args->data,
-                  "sample file (CSV, UTIA, ALTA, ASTM, MERL, MIT; docs/formats.md)")
+                  "sample file (CSV, UTIA, ALTA, ASTM, MERL, MIT; docs/formats.md); several "
+                  "files, a folder or a .list file make a batch (docs/batch.md)")
       ->required();
   add_sample_options(cmd, &args->read);
   cmd->add_option("--out", args->out,
@@ -38,6 +44,13 @@ void register_compare(CLI::App& root) {
   cmd->add_option("--seed", args->seed, "seed of the fold assignment")->capture_default_str();
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
   cmd->add_option("--threads", args->threads, "threads (0: all)")->capture_default_str();
+  cmd->add_option("--jobs", args->jobs, "batch: materials compared at once")->capture_default_str();
+  cmd->add_option("--task-index", args->task_index,
+                  "batch: this task's index (a scheduler's array index, from 0)");
+  cmd->add_option("--task-count", args->task_count,
+                  "batch: the number of tasks; task i compares materials i, i + n, ...");
+  cmd->add_flag("--merge", args->merge,
+                "batch: compare nothing, write DIR/index.html and summary.csv from the reports");
   cmd->add_flag("--json", args->json,
                 "print report.json on stdout instead of the summary (paths go to stderr)");
   cmd->callback([args] {
@@ -47,7 +60,8 @@ void register_compare(CLI::App& root) {
     }
     if (args->threads < 0) throw Error("--threads must be >= 0");
     ComparisonRequest request;
-    request.data_path = args->data;
+    const std::string data = args->data.front();
+    request.data_path = data;
     request.read = to_read_options(args->read);
     request.out_dir = args->out;
     request.compare.folds = args->folds;
@@ -55,10 +69,33 @@ void register_compare(CLI::App& root) {
     request.compare.residual = parse_residual_space(args->residual);
     request.compare.threads = args->threads;
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
-    request.report.command_line = "anisofit compare " + args->data + " --out " + args->out +
-                                  " --folds " + std::to_string(args->folds) + " --seed " +
-                                  std::to_string(args->seed) + " --residual " + args->residual +
-                                  sample_options_text(args->read);
+    const std::string options_text = " --folds " + std::to_string(args->folds) + " --seed " +
+                                     std::to_string(args->seed) + " --residual " + args->residual +
+                                     sample_options_text(args->read);
+    request.report.command_line = "anisofit compare " + data + " --out " + args->out + options_text;
+    std::error_code ec;
+    const bool batch = args->data.size() > 1 || std::filesystem::is_directory(data, ec) ||
+                       std::filesystem::path(data).extension() == ".list" || args->merge ||
+                       args->task_count > 1 || args->jobs > 1;
+    if (batch) {
+      if (args->json) throw Error("--json prints one report; a batch writes DIR/summary.csv");
+      BatchRequest b;
+      b.inputs = args->data;
+      b.out_dir = args->out;
+      b.base = request;
+      b.options_text = options_text;
+      b.jobs = args->jobs;
+      b.task_index = args->task_index;
+      b.task_count = args->task_count;
+      b.merge_only = args->merge;
+      const int failed = run_batch(b, [](const std::string& line) { std::cerr << line << "\n"; });
+      if (failed > 0) {
+        throw Error(std::to_string(failed) + " material(s) failed; their errors are in " +
+                    args->out + "/index.html");
+      }
+      if (args->task_count == 1 || args->merge) std::cout << args->out << "/index.html\n";
+      return;
+    }
     const ComparisonOutcome outcome =
         run_comparison(request, [](const std::string& line) { std::cerr << line << "\n"; });
     if (args->json) {

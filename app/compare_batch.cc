@@ -1,0 +1,234 @@
+#include "app/compare_batch.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "core/error.h"
+#include "core/parallel.h"
+#include "io/atomic_file.h"
+#include "io/formats.h"
+
+namespace anisofit::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool has_sample_extension(const fs::path& p) {
+  try {
+    format_from_path(p.string());
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+void add_list(const fs::path& list, std::vector<fs::path>* out) {
+  std::ifstream in(list);
+  if (!in) throw Error("cannot read the list '" + list.string() + "'");
+  std::string line;
+  while (std::getline(in, line)) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    fs::path p(line);
+    out->push_back(p.is_absolute() ? p : list.parent_path() / p);
+  }
+}
+
+// The report of a material is current when its report.json is newer than the sample file
+// and records the same command line.
+bool report_current(const fs::path& dir, const Material& m, const std::string& command_line) {
+  std::error_code ec;
+  const fs::path json = dir / "report.json";
+  if (!fs::exists(dir / "report.html", ec) || !fs::exists(json, ec)) return false;
+  if (fs::last_write_time(json, ec) < fs::last_write_time(m.path, ec) || ec) return false;
+  std::ifstream in(json);
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    return j.value("command_line", "") == command_line;
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+}
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+struct Row {
+  Material material;
+  std::string selected, reason, params, parting, error;
+  std::size_t samples = 0;
+  bool thumbnail = false;
+};
+
+Row read_row(const fs::path& out_dir, const Material& m, const std::string& error) {
+  Row r;
+  r.material = m;
+  r.error = error;
+  const fs::path dir = out_dir / m.name;
+  std::ifstream in(dir / "report.json");
+  if (!in) {
+    if (r.error.empty()) r.error = "no report (not compared yet?)";
+    return r;
+  }
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    r.selected = j.value("selected_label", "");
+    r.reason = j.value("reason", "");
+    const auto summary = j.value("summary", std::vector<std::string>{});
+    if (summary.size() > 1) r.params = summary[1];
+    if (summary.size() > 2) r.parting = summary[2];
+    if (j.contains("dataset")) r.samples = j["dataset"].value("n_samples", std::size_t{0});
+  } catch (const nlohmann::json::exception& e) {
+    r.error = std::string("unreadable report.json: ") + e.what();
+  }
+  std::error_code ec;
+  r.thumbnail = fs::exists(dir / "cylinder.png", ec);
+  return r;
+}
+
+void write_index(const fs::path& out_dir, const std::vector<Row>& rows) {
+  write_file_atomically((out_dir / "summary.csv").string(), [&](std::ostream& os) {
+    os << "name,file,selected,samples,key_parameters,where_models_part,error\n";
+    for (const Row& r : rows) {
+      os << csv_cell(r.material.name) << "," << csv_cell(r.material.path) << ","
+         << csv_cell(r.selected) << "," << r.samples << "," << csv_cell(r.params) << ","
+         << csv_cell(r.parting) << "," << csv_cell(r.error) << "\n";
+    }
+  });
+  write_file_atomically((out_dir / "index.html").string(), [&](std::ostream& h) {
+    h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>anisofit: " << rows.size()
+      << " materials</title>\n<style>body{font-family:sans-serif}"
+      << "td,th{border-bottom:1px solid #ccc;padding:4px 8px;vertical-align:top;text-align:left}"
+      << ".err{color:#a00}</style></head><body>\n<h1>Model comparison of " << rows.size()
+      << " materials</h1>\n<table>\n<tr><th>material</th><th>render</th><th>selected model</th>"
+      << "<th>key parameters</th><th>where the models part</th></tr>\n";
+    for (const Row& r : rows) {
+      const std::string name = html_escape(r.material.name);
+      h << "<tr><td><a href=\"" << name << "/report.html\">" << name << "</a><br><small>"
+        << html_escape(r.material.path) << "<br>" << r.samples << " samples</small></td><td>";
+      if (r.thumbnail) h << "<img src=\"" << name << "/cylinder.png\" width=\"160\" alt=\"\">";
+      h << "</td>";
+      if (!r.error.empty()) {
+        h << "<td colspan=\"3\" class=\"err\">" << html_escape(r.error) << "</td></tr>\n";
+        continue;
+      }
+      h << "<td><b>" << html_escape(r.selected) << "</b><br><small>" << html_escape(r.reason)
+        << "</small></td><td>" << html_escape(r.params) << "</td><td>" << html_escape(r.parting)
+        << "</td></tr>\n";
+    }
+    h << "</table>\n</body></html>\n";
+  });
+}
+
+}  // namespace
+
+std::vector<Material> batch_materials(const std::vector<std::string>& inputs) {
+  std::vector<fs::path> files;
+  for (const std::string& in : inputs) {
+    std::error_code ec;
+    const fs::path p(in);
+    if (fs::is_directory(p, ec)) {
+      std::vector<fs::path> found;
+      for (const auto& e : fs::directory_iterator(p)) {
+        if (e.is_regular_file() && has_sample_extension(e.path())) found.push_back(e.path());
+      }
+      std::sort(found.begin(), found.end());
+      files.insert(files.end(), found.begin(), found.end());
+    } else if (p.extension() == ".list") {
+      add_list(p, &files);
+    } else {
+      files.push_back(p);
+    }
+  }
+  if (files.empty()) throw Error("no sample files in " + inputs.front());
+  std::vector<Material> out;
+  std::map<std::string, std::string> seen;
+  for (const fs::path& f : files) {
+    std::error_code ec;
+    if (!fs::is_regular_file(f, ec)) throw Error("cannot read '" + f.string() + "'");
+    const std::string name = f.stem().string();
+    const auto [it, fresh] = seen.emplace(name, f.string());
+    if (!fresh) {
+      throw Error("two materials named '" + name + "' (" + it->second + " and " + f.string() +
+                  "): their reports would share DIR/" + name);
+    }
+    out.push_back({name, f.string()});
+  }
+  return out;
+}
+
+int run_batch(const BatchRequest& request, const ProgressFn& progress) {
+  if (request.task_count < 1 || request.task_index < 0 ||
+      request.task_index >= request.task_count) {
+    throw Error("--task-index must be in [0, --task-count), got " +
+                std::to_string(request.task_index) + " of " + std::to_string(request.task_count));
+  }
+  if (request.jobs < 1) throw Error("--jobs must be at least 1");
+  const std::vector<Material> materials = batch_materials(request.inputs);
+  const fs::path out_dir(request.out_dir);
+  ensure_directory(out_dir.string());
+  std::vector<std::string> errors(materials.size());
+  std::mutex print;
+  auto say = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(print);
+    if (progress) progress(line);
+  };
+  if (!request.merge_only) {
+    std::vector<std::size_t> mine;
+    for (std::size_t i = 0; i < materials.size(); ++i) {
+      if (static_cast<int>(i % request.task_count) == request.task_index) mine.push_back(i);
+    }
+    auto one = [&](int k) {
+      const Material& m = materials[mine[k]];
+      ComparisonRequest r = request.base;
+      r.data_path = m.path;
+      r.out_dir = (out_dir / m.name).string();
+      r.report.command_line =
+          "anisofit compare " + m.path + " --out " + r.out_dir + request.options_text;
+      if (report_current(r.out_dir, m, r.report.command_line)) {
+        say(m.name + ": skipped, its report is complete and current");
+        return;
+      }
+      say(m.name + ": comparing " + m.path + "...");
+      try {
+        const ComparisonOutcome o =
+            run_comparison(r, [&](const std::string& line) { say(m.name + ": " + line); });
+        say(m.name + ": " + (o.summary.empty() ? std::string() : o.summary[0]));
+      } catch (const Error& e) {
+        errors[mine[k]] = e.what();
+        say(m.name + ": error: " + e.what());
+      }
+    };
+    // One material at a time keeps the fitter's own threads; several at once run each
+    // material's fits on one thread (parallel_for runs nested calls serially).
+    if (request.jobs == 1) {
+      for (std::size_t k = 0; k < mine.size(); ++k) one(static_cast<int>(k));
+    } else {
+      parallel_for(static_cast<int>(mine.size()), request.jobs, one);
+    }
+  }
+  int failed = 0;
+  for (const std::string& e : errors) failed += !e.empty();
+  if (request.task_count > 1 && !request.merge_only) return failed;  // the merge writes the index
+  std::vector<Row> rows;
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    rows.push_back(read_row(out_dir, materials[i], errors[i]));
+    if (request.merge_only && !rows.back().error.empty()) ++failed;
+  }
+  write_index(out_dir, rows);
+  say("wrote " + (out_dir / "index.html").string() + " and summary.csv (" +
+      std::to_string(materials.size()) + " materials, " + std::to_string(failed) + " failed)");
+  return failed;
+}
+
+}  // namespace anisofit::app

@@ -1,0 +1,44 @@
+// Batches of materials for `anisofit compare A B C ... --out DIR` (docs/batch.md):
+// each material is compared into DIR/<name>/ (report/report.h), and DIR/index.html (one row a
+// material: selected model, key parameters, where the models part, a thumbnail render) and
+// DIR/summary.csv are made from the materials' report.json files.
+//
+// A material whose report is complete and current (DIR/<name>/report.json exists, is newer
+// than the sample file, and was made by the same command line) is skipped. Materials can be
+// split between tasks of a scheduler: with task_count > 1 a task compares only the materials
+// whose index i (in the sorted list) has i % task_count == task_index and writes no index;
+// a final run with merge_only writes the index from the reports the tasks left.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "report/report.h"
+
+namespace anisofit::app {
+
+struct BatchRequest {
+  std::vector<std::string> inputs;  // files, directories (their sample files), or list files
+  std::string out_dir;
+  ComparisonRequest base;    // data_path, out_dir and the command line set per material
+  std::string options_text;  // the options after DATA --out DIR, for command lines
+  int jobs = 1;              // materials compared at once
+  int task_index = 0, task_count = 1;
+  bool merge_only = false;
+};
+
+struct Material {
+  std::string name;  // file stem, the folder under out_dir
+  std::string path;
+};
+
+// The materials of the inputs: a directory contributes its files whose extension names a
+// format (io/formats.h), sorted; a file ending in .list holds one path a line ('#' comments,
+// relative paths from the list's folder). Throws Error for a missing input, an empty result,
+// or two materials with the same name.
+std::vector<Material> batch_materials(const std::vector<std::string>& inputs);
+
+// Runs the batch; returns the number of materials that failed (their error is in the index).
+int run_batch(const BatchRequest& request, const ProgressFn& progress);
+
+}  // namespace anisofit::app
