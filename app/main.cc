@@ -145,6 +145,8 @@ int main(int argc, char** argv) {
   anisofit::app::register_render(root);
   anisofit::app::register_demo(root);
   anisofit::app::register_stability(root);
+  anisofit::app::register_tabulate(root);
+  anisofit::app::register_export(root);
   register_help(root);
   try {
     root.parse(argc, argv);

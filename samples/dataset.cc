@@ -38,6 +38,7 @@ Dataset Dataset::subset(const std::vector<std::size_t>& indices) const {
   out.has_sigma = has_sigma;
   out.sigma_estimated = sigma_estimated;
   out.source = source;
+  out.isotropic = isotropic;
   out.reserve(indices.size());
   auto copy = [&](const std::vector<double>& from, std::vector<double>& to) {
     for (std::size_t i : indices) to.push_back(from[i]);

@@ -11,6 +11,7 @@ PACKAGES=(
   clang-format
   pybind11-dev python3-dev python3-numpy python3-pytest
   clang libfuzzer-14-dev
+  glslang-tools
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
