@@ -6,14 +6,16 @@
 #include <string>
 
 #include "app/commands.h"
-#include "app/options.h"
 #include "app/compare_batch.h"
+#include "app/comparison.h"
+#include "app/directions.h"
+#include "app/options.h"
 #include "app/sample_options.h"
 #include "core/error.h"
 #include "fit/options.h"
 #include "io/manifest.h"
 #include "io/staged_dir.h"
-#include "report/report.h"
+#include "render/render.h"
 
 namespace anisofit::app {
 
@@ -28,6 +30,7 @@ void register_compare(CLI::App& root) {
     std::string out, residual = "linear";
     int jobs = 1, task_index = 0, task_count = 1;
     bool merge = false;
+    std::string scene = "cylinder", light = "60,0", view = "50,90";
     int folds = 5, threads = 0;
     std::uint64_t seed = 1;
     bool json = false;
@@ -53,6 +56,15 @@ void register_compare(CLI::App& root) {
                   "batch: the number of tasks; task i compares materials i, i + n, ...");
   cmd->add_flag("--merge", args->merge,
                 "batch: compare nothing, write DIR/index.html and summary.csv from the reports");
+  cmd->add_option("--scene", args->scene,
+                  "scene whose renders say which model it needs: cylinder (the paper's figure "
+                  "10), disk or sphere")
+      ->capture_default_str();
+  cmd->add_option("--light", args->light,
+                  "light direction THETA,PHI (deg, world frame, theta from +y)")
+      ->capture_default_str();
+  cmd->add_option("--view", args->view, "eye direction THETA,PHI (deg, world frame)")
+      ->capture_default_str();
   cmd->add_flag("--json", args->json,
                 "print report.json on stdout instead of the summary (paths go to stderr)");
   cmd->callback([args] {
@@ -65,6 +77,10 @@ void register_compare(CLI::App& root) {
     const std::string data = args->data.front();
     request.data_path = data;
     request.read = to_read_options(args->read);
+    SceneSpec& scene = request.report.scene;
+    scene.kind = scene_from_name(args->scene);
+    parse_direction("--light", args->light, &scene.light_theta, &scene.light_phi);
+    parse_direction("--view", args->view, &scene.view_theta, &scene.view_phi);
     request.out_dir = args->out;
     request.compare.folds = args->folds;
     request.compare.seed = args->seed;
@@ -73,7 +89,8 @@ void register_compare(CLI::App& root) {
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
     const std::string options_text = " --folds " + std::to_string(args->folds) + " --seed " +
                                      std::to_string(args->seed) + " --residual " + args->residual +
-                                     sample_options_text(args->read);
+                                     sample_options_text(args->read) + " --scene " + args->scene +
+                                     " --light " + args->light + " --view " + args->view;
     request.report.command_line = "anisofit compare " + data + " --out " + args->out + options_text;
     std::error_code ec;
     const bool batch = args->data.size() > 1 || std::filesystem::is_directory(data, ec) ||

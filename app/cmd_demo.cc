@@ -6,10 +6,10 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/comparison.h"
 #include "app/options.h"
 #include "core/error.h"
 #include "io/staged_dir.h"
-#include "report/report.h"
 
 namespace anisofit::app {
 namespace {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "report/report.h"
+#include "app/comparison.h"
 
 namespace anisofit::app {
 
