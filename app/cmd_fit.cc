@@ -9,8 +9,8 @@
 #include "fit/solver.h"
 #include "io/atomic_file.h"
 #include "io/fit_json.h"
-#include "io/manifest.h"
 #include "io/formats.h"
+#include "io/manifest.h"
 
 namespace anisofit::app {
 

@@ -11,13 +11,13 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/staged_dir.h"
 #include "render/image_io.h"
 #include "report/context.h"
 #include "report/figures.h"
 #include "report/page.h"
 #include "report/renders.h"
 #include "report/report_json.h"
-#include "io/staged_dir.h"
 #include "report/verdict.h"
 
 namespace anisofit {
