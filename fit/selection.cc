@@ -140,6 +140,7 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       o.model = m;
       o.free_psi = true;
       o.threads = options.threads;
+      o.interrupted = options.interrupted;
       FitResult r = fit(data, o);
       if (!have || r.cost < flexible.cost) flexible = std::move(r), have = true;
     }
@@ -163,6 +164,7 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       c.options.residual = options.residual;
       c.options.loss = options.loss;
       c.options.threads = options.threads;
+      c.options.interrupted = options.interrupted;
       c.fit = fit(*fitted, c.options);
       if (!data.has_sigma) {
         // The weights are the estimated noise model, not a sigma from the file: say so.

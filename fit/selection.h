@@ -39,6 +39,8 @@ struct CompareOptions {
   bool with_psi_free = true;  // also try psi free for the anisotropic members
   // Members to try; empty means the whole family.
   std::vector<FamilyMember> members;
+  // Given to every fit (FitOptions::interrupted).
+  std::function<bool()> interrupted;
 };
 
 struct Candidate {

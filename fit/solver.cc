@@ -76,6 +76,18 @@ struct Polish {
   std::string termination;
 };
 
+// Ends a solve when the caller asks (FitOptions::interrupted).
+class StopWhenAsked final : public ceres::IterationCallback {
+ public:
+  explicit StopWhenAsked(const std::function<bool()>& asked) : asked_(asked) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return asked_() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::function<bool()>& asked_;
+};
+
 Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<double> y,
               const FitOptions& options) {
   const int threads = thread_count(options);
@@ -99,8 +111,11 @@ Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<doub
   // With bounds, Ceres 2.1 follows each trust-region step by a projected line search that
   // costs a Jacobian pass; the trust region alone already controls the step.
   so.max_num_line_search_step_size_iterations = 0;
+  StopWhenAsked stop(options.interrupted);
+  if (options.interrupted) so.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  if (summary.termination_type == ceres::USER_FAILURE) throw Interrupted();
   Polish out;
   out.y = y;
   out.cost = summary.final_cost;
@@ -435,6 +450,7 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
     starts = grid_starts(data, rd, p, options);
   }
   result.starts_tried = static_cast<int>(starts.size());
+  stop_if_asked(options.interrupted);
 
   // Polish every start (on a subsample first when the data is large), keep the best.
   std::vector<double> best_y;

@@ -8,6 +8,7 @@
 #include "fit/options.h"
 #include "fit/selection.h"
 #include "python/common.h"
+#include "python/interrupt.h"
 #include "report/report.h"
 
 namespace anisofit::python {
@@ -66,8 +67,9 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
                    std::uint64_t seed, const std::string& residual, const py::object& loss,
                    int threads, bool psi_free, const py::object& models, int render_size,
                    int render_samples) {
-  const CompareOptions options =
-      compare_options(folds, seed, residual, loss, threads, psi_free, models);
+  CompareOptions options = compare_options(folds, seed, residual, loss, threads, psi_free, models);
+  InterruptWatch watch;
+  options.interrupted = watch.hook();
   std::optional<std::string> dir;
   if (!out.is_none()) {
     dir = py::cast<std::string>(py::module_::import("os").attr("fspath")(out));
@@ -82,23 +84,28 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
                                 ", seed=" + std::to_string(seed) + ", residual=" + residual + ")";
   Comparison c;
   std::optional<ReportFiles> files;
-  const Selection selection = without_gil([&] {
-    Selection s = compare_models(dataset.data, options);
-    if (dir) {
-      ReportInput input;
-      input.data = &dataset.data;
-      input.selection = &s;
-      input.data_path = dataset.data.source;
-      input.compare = options;
-      input.csv_warnings = dataset.read_warnings;
-      try {
-        files = write_report(input, *dir, report_options);
-      } catch (const Error& e) {
-        throw FileError{e.what(), 0, *dir};
+  Selection selection;
+  try {
+    selection = without_gil([&] {
+      Selection s = compare_models(dataset.data, options);
+      if (dir) {
+        ReportInput input;
+        input.data = &dataset.data;
+        input.selection = &s;
+        input.data_path = dataset.data.source;
+        input.compare = options;
+        input.csv_warnings = dataset.read_warnings;
+        try {
+          files = write_report(input, *dir, report_options);
+        } catch (const Error& e) {
+          throw FileError{e.what(), 0, *dir};
+        }
       }
-    }
-    return s;
-  });
+      return s;
+    });
+  } catch (const Interrupted&) {
+    watch.raise_kept();
+  }
   for (const Candidate& k : selection.candidates) {
     c.candidates.push_back({k.label, FitHandle{k.fit, dataset.data.source, dataset.load_seconds},
                             k.heldout_rmse, k.heldout_stderr, k.delta_bic});
@@ -183,7 +190,7 @@ residual  "linear" or "log"; loss None, "huber:S" or "cauchy:S".
 psi_free  also try psi free for takagi and ohira.  models: members to try (default all).
 render_size, render_samples: pixels and samples per pixel of the report's renders.
 
-Returns a Comparison. Runs without the GIL. OSError when `out` exists and is not a directory
+Returns a Comparison. Runs without the GIL; Ctrl-C stops it and raises KeyboardInterrupt. OSError when `out` exists and is not a directory
 or cannot be written; ValueError for bad options.)");
 }
 

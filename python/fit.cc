@@ -9,6 +9,7 @@
 #include "fit/solver.h"
 #include "io/fit_json.h"
 #include "python/common.h"
+#include "python/interrupt.h"
 
 namespace anisofit::python {
 namespace {
@@ -128,10 +129,17 @@ FitHandle run_fit(const DatasetHandle& dataset, const std::string& model, const 
                   const py::object& init, int threads, int starts, bool outside_paper_domain) {
   const FitOptions options =
       fit_options(model, free, gauge, residual, loss, init, threads, starts, outside_paper_domain);
+  FitOptions watched = options;
+  InterruptWatch watch;
+  watched.interrupted = watch.hook();
   FitHandle out;
   out.data = dataset.data.source;
   out.load_seconds = dataset.load_seconds;
-  out.result = without_gil([&] { return fit(dataset.data, options); });
+  try {
+    out.result = without_gil([&] { return fit(dataset.data, watched); });
+  } catch (const Interrupted&) {
+    watch.raise_kept();
+  }
   return out;
 }
 
@@ -281,7 +289,8 @@ init      dict name -> value to start from instead of the grid search (psi in de
 threads   0: all hardware threads.  starts: grid starts polished by Ceres.
 outside_paper_domain  drop the paper's domain bounds (a <= b <= c; p, q < r).
 
-The fit runs without the GIL (other Python threads run meanwhile). ValueError for an unknown
+The fit runs without the GIL (other Python threads run meanwhile); Ctrl-C stops it within
+a solver iteration and raises KeyboardInterrupt. ValueError for an unknown
 model or parameter, an option that does not belong to the model, or an empty dataset.)");
 }
 

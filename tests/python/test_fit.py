@@ -1,5 +1,6 @@
 # anisofit.fit: the same JSON as the command line for the same samples, recovery of known
 # parameters from synthetic data, the covariance, and the GIL released during a fit.
+import _thread
 import json
 import threading
 import time
@@ -70,10 +71,12 @@ def test_covariance_matches_the_standard_errors(synthetic):
     assert result.n_by_region["grazing_same_side"] >= 100
 
 
-def test_a_fit_releases_the_gil(synthetic):
-    # Property: while a fit runs in one thread, another Python thread keeps running. With the
-    # GIL held throughout, the ticker could not run between the fit's start and end.
-    big = anisofit.synth("takagi", TRUTH, "random", count=200000, noise_rel=0.01, seed=2)
+def test_a_fit_releases_the_gil_and_ctrl_c_stops_it(synthetic):
+    # Properties: (1) while a fit runs in one thread, another Python thread keeps running
+    # (with the GIL held throughout, the ticker could not run between the fit's start and
+    # end); (2) Ctrl-C (SIGINT, as interrupt_main simulates it) during the same fit raises
+    # KeyboardInterrupt well before the fit would have ended.
+    big = anisofit.synth("takagi", TRUTH, "random", count=600000, noise_rel=0.01, seed=2)
     ticks = []
     done = threading.Event()
 
@@ -90,7 +93,17 @@ def test_a_fit_releases_the_gil(synthetic):
     end = time.perf_counter()
     done.set()
     t.join()
-    assert end - start > 0.2, "the fit is too short to tell"
-    inside = [x for x in ticks if start + 0.1 * (end - start) < x < end - 0.1 * (end - start)]
-    assert len(inside) >= 10, (len(inside), end - start)
+    full = end - start
+    assert full > 0.5, "the fit is too short to tell"
+    inside = [x for x in ticks if start + 0.1 * full < x < end - 0.1 * full]
+    assert len(inside) >= 10, (len(inside), full)
     assert result.converged
+
+    timer = threading.Timer(0.25 * full, _thread.interrupt_main)
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        anisofit.fit(big, "takagi", threads=1)
+    stopped = time.perf_counter() - start
+    timer.join()
+    assert stopped < 0.7 * full, (stopped, full)
