@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <thread>
 #include <utility>
@@ -63,6 +64,18 @@ ceres::Solver::Options polish_solver_options(const FitOptions& options) {
   return so;
 }
 
+// Ends a solve when the caller asks (FitOptions::interrupted).
+class StopWhenAsked final : public ceres::IterationCallback {
+ public:
+  explicit StopWhenAsked(const std::function<bool()>& asked) : asked_(asked) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return asked_() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::function<bool()>& asked_;
+};
+
 Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<double> y,
               const FitOptions& options) {
   ceres::Problem::Options po;
@@ -73,9 +86,12 @@ Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<doub
     if (std::isfinite(p.lower[j])) problem.SetParameterLowerBound(y.data(), j, p.lower[j]);
     if (std::isfinite(p.upper[j])) problem.SetParameterUpperBound(y.data(), j, p.upper[j]);
   }
-  const ceres::Solver::Options so = polish_solver_options(options);
+  ceres::Solver::Options so = polish_solver_options(options);
+  StopWhenAsked stop(options.interrupted);
+  if (options.interrupted) so.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  if (summary.termination_type == ceres::USER_FAILURE) throw Interrupted();
   Polish out;
   out.y = y;
   out.cost = summary.final_cost;

@@ -154,9 +154,12 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       o.free_psi = member_is_anisotropic(m);
       o.threads = options.threads;
       o.test_alternatives = false;  // only the residuals are used
+      o.interrupted = options.interrupted;
       try {
         FitResult r = fit(data, o);
         if (!have || r.cost < flexible.cost) flexible = std::move(r), have = true;
+      } catch (const Interrupted&) {
+        throw;
       } catch (const Error& e) {
         errors +=
             std::string(errors.empty() ? "" : "; ") + std::string(member_name(m)) + ": " + e.what();
@@ -185,8 +188,11 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       c.options.threads = options.threads;
       // The comparison itself weighs the lobe against lambert and psi held against free.
       c.options.test_alternatives = false;
+      c.options.interrupted = options.interrupted;
       try {
         c.fit = fit(*fitted, c.options);
+      } catch (const Interrupted&) {
+        throw;
       } catch (const Error& e) {
         sel.failed.push_back({c.label, e.what()});
         continue;

@@ -102,6 +102,7 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
   // Starts, polish, canonical form.
   const std::vector<Start> starts = find_starts(data, rd, p, internal);
   result.starts_tried = static_cast<int>(starts.size());
+  stop_if_asked(options.interrupted);
   const Polish winner = polish_starts(data, rd, p, starts, internal, loss.get());
   const std::vector<double> y = canonical_form(p, winner.y);
   std::vector<double> x(num_full_params(data.channels));
