@@ -23,12 +23,12 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-struct Run {
+struct CommandRun {
   int code = -1;
   std::string out, err;
 };
 
-Run run(const std::vector<std::string>& args, const fs::path& dir) {
+CommandRun run(const std::vector<std::string>& args, const fs::path& dir) {
   std::string cmd = std::string("'") + ANISOFIT_BINARY + "'";
   for (const std::string& a : args) cmd += " '" + a + "'";
   cmd += " > '" + (dir / "stdout").string() + "' 2> '" + (dir / "stderr").string() + "'";
@@ -71,7 +71,7 @@ TEST_F(Batch, SplitByTaskIndexThenMerge) {
     a.insert(a.end(), common.begin(), common.end());
     return a;
   };
-  Run r =
+  CommandRun r =
       run(args({"compare", list, "--out", out, "--task-index", "0", "--task-count", "2"}), dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "out" / "m0" / "report.html"));
@@ -107,7 +107,7 @@ TEST_F(Batch, SplitByTaskIndexThenMerge) {
 TEST_F(Batch, FolderWithJobsAndDuplicateNames) {
   fs::remove(dir_ / "in" / "m2.csv");
   const std::string out = (dir_ / "out").string();
-  Run r =
+  CommandRun r =
       run({"compare", (dir_ / "in").string(), "--out", out, "--jobs", "2", "--folds", "0"}, dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, out + "/index.html\n");

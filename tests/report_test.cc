@@ -565,9 +565,15 @@ TEST(ReportText, DeltaBicParameterCellsAndMergedWarnings) {
   for (const char* label : {"takagi", "ohira"}) {
     Candidate c;
     c.label = label;
-    c.fit.warnings = {"bound active at the solution: kd[0] = 0 (no diffuse term)",
-                      "bound active at the solution: kd[1] = 0 (no diffuse term)",
-                      "the solver stopped without converging (NO_CONVERGENCE)"};
+    auto kd_bound = [](const char* name) {
+      return Warning(WarningCode::kBoundActive, {{"parameter", std::string(name)},
+                                                 {"side", std::string("lower")},
+                                                 {"bound", 0.0},
+                                                 {"meaning", std::string("no_diffuse")}});
+    };
+    c.fit.warnings = {
+        kd_bound("kd[0]"), kd_bound("kd[1]"),
+        Warning(WarningCode::kNotConverged, {{"termination", std::string("NO_CONVERGENCE")}})};
     sel.candidates.push_back(c);
   }
   sel.candidates[1].fit.warnings.pop_back();
@@ -576,7 +582,8 @@ TEST(ReportText, DeltaBicParameterCellsAndMergedWarnings) {
   EXPECT_EQ(report::merged_warning_text(merged[0]),
             "kd at its bound 0 (no diffuse term) in channels R, G of takagi, ohira");
   EXPECT_EQ(report::merged_warning_text(merged[1]),
-            "the solver stopped without converging (NO_CONVERGENCE) in takagi");
+            "the solver stopped without converging (NO_CONVERGENCE); the parameters may not be "
+            "at the optimum in takagi");
 }
 
 }  // namespace
