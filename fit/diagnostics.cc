@@ -180,7 +180,11 @@ void held_psi_test(const Dataset& data, const FitOptions& options, FitResult* re
   }
   const double rms = std::sqrt(sum / static_cast<double>(std::max<std::size_t>(n, 1)));
   const double delta = result->bic - freed.bic;
-  if (delta > kLobeEvidence && result->rmse - freed.rmse > 1e-9 * rms) {
+  // A turn too small to matter (a narrow lobe can make 0.02 deg significant) is not a
+  // misalignment worth a warning.
+  const double turn_deg = std::fabs(wrap_psi(freed.params.psi - result->params.psi)) * kRadToDeg;
+  if (delta > kLobeEvidence && turn_deg >= kPsiMaterialDeg &&
+      result->rmse - freed.rmse > 1e-9 * rms) {
     result->warnings.push_back(
         Warning(WarningCode::kPsiHeldMisfits, {{"psi_held_deg", result->params.psi * kRadToDeg},
                                                {"psi_free_deg", freed.params.psi * kRadToDeg},

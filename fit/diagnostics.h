@@ -39,7 +39,10 @@ inline constexpr double kLobeEvidence = 10.0;  // also for a held psi
 void lobe_significance(const Dataset& data, const FitOptions& options, FitResult* result);
 
 // For takagi and ohira with psi held: refits with psi free from the solution and warns when
-// that lowers BIC by more than kLobeEvidence (the held direction then biases the shape).
+// that lowers BIC by more than kLobeEvidence and turns psi by kPsiMaterialDeg or more (the
+// held direction then biases the shape).
+// A held psi is reported only when the free fit turns it by at least this much.
+inline constexpr double kPsiMaterialDeg = 0.5;
 void held_psi_test(const Dataset& data, const FitOptions& options, FitResult* result);
 
 }  // namespace anisofit
