@@ -13,9 +13,21 @@
 #include "samples/regions.h"
 
 namespace anisofit {
+namespace {
+
+// The same intensities in the gauge s3 = 1, where every lobe value is of order 1: a gauge far
+// from 1 (c = 1e100, ks = 1e300) would overflow the lobe's terms.
+ModelParams in_unit_gauge(ModelParams p) {
+  if (!(p.s3 > 0.0) || p.s3 == 1.0) return p;
+  for (int c = 0; c < kMaxChannels; ++c) p.ks[c] *= p.s3;
+  p.s1 /= p.s3, p.s2 /= p.s3, p.s3 = 1.0;
+  return p;
+}
+
+}  // namespace
 
 void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result) {
-  const auto model_i = predict(data, result->model, result->params);
+  const auto model_i = predict(data, result->model, in_unit_gauge(result->params));
   std::array<double, kNumRegions> se{}, sd{};
   double se_all = 0.0;
   std::size_t used = 0;
@@ -95,7 +107,7 @@ void solution_warnings(const Dataset& data, const ResidualData& rd, const Parame
   // The samples that carry the lobe's shape are those on its shoulder, between 20 % and
   // 80 % of its peak 2 s3: samples at the very peak only tell its height, samples far
   // outside only its tails.
-  const ModelParams& mp = result->params;
+  const ModelParams mp = in_unit_gauge(result->params);
   const double cp = std::cos(mp.psi), sp = std::sin(mp.psi);
   std::size_t shoulder = 0;
   for (std::size_t i = 0; i < data.size(); ++i) {
