@@ -83,7 +83,7 @@ def test_files(tmp_path):
         anisofit.load(tmp_path / "missing.csv")
     bad = tmp_path / "bad.csv"
     bad.write_text("theta_i,phi_i,theta_o,phi_o,brdf\n30,0,30,180,1\n30,0,95,180,1\n")
-    with pytest.raises(ValueError, match=r"bad\.csv:3:6: column 'theta_o': 95 is outside"):
+    with pytest.raises(ValueError, match=r"bad\.csv:3:6: column 'theta_o': '95' is outside"):
         anisofit.load(bad)
     with pytest.raises(ValueError, match="format"):
         anisofit.load(bad, format="merl-binary")
