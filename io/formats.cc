@@ -68,6 +68,7 @@ SampleFormat format_from_name(std::string_view name) {
 }
 
 SampleFormat format_from_path(const std::string& path) {
+  if (path == "-") return SampleFormat::kCsv;  // standard input carries the CSV format
   const std::string ext = lower(std::filesystem::path(path).extension().string());
   std::string known;
   for (const FormatEntry& e : kFormats) {

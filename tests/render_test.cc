@@ -332,21 +332,24 @@ TEST_F(RenderFiles, CommandValidatesAndLeavesNoPartialOutput) {
       << err;
   fs::remove(path("a.exr")), fs::remove(path("a.png")), fs::remove(path("below.exr"));
 
+  // A malformed option value is a usage error (exit 2, CLI11 checks the syntax); a well-formed
+  // value outside the documented range is a user error (exit 1). Both name the option.
   const struct {
     std::string args, message;
+    int code;
   } bad[] = {
-      {"--light 50,20 --view 60,90 --size 0x10", "--size"},
-      {"--light 50,20 --view 60,90 --size abc", "--size"},
-      {"--light 50 --view 60,90", "--light"},
-      {"--light 50,20 --view 60,abc", "--view"},
-      {"--light 50,20,3 --view 60,90", "--light"},
-      {"--light 200,20 --view 60,90", "--light"},
+      {"--light 50,20 --view 60,90 --size 0x10", "--size", 2},
+      {"--light 50,20 --view 60,90 --size abc", "--size", 2},
+      {"--light 50 --view 60,90", "--light", 2},
+      {"--light 50,20 --view 60,abc", "--view", 2},
+      {"--light 50,20,3 --view 60,90", "--light", 2},
+      {"--light 200,20 --view 60,90", "--light", 1},
   };
   for (const auto& b : bad) {
     EXPECT_EQ(run_cli("render --model takagi " + b.args + " --out " + path("b.exr") + " --png " +
                           path("b.png"),
                       dir_.string(), &err),
-              1)
+              b.code)
         << b.args;
     EXPECT_NE(err.find(b.message), std::string::npos) << err;
   }
