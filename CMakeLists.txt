@@ -112,9 +112,22 @@ anisofit_library(anisofit_render render)
 anisofit_link(anisofit_render anisofit_io ${OpenCV_LIBS} OpenEXR::OpenEXR)
 target_include_directories(anisofit_render SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
 
-# report/: charts and the comparison report.
+# report/: SVG charts, the figures, renders and JSON of a comparison, the HTML page (its
+# template report/page.html embedded at build time).
 anisofit_library(anisofit_report report)
 anisofit_link(anisofit_report anisofit_fit anisofit_render)
+set(ANISOFIT_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${ANISOFIT_GENERATED}/report/page_template.h
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ANISOFIT_GENERATED}/report
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/report/page.html
+          -DOUT=${ANISOFIT_GENERATED}/report/page_template.h -DNAME=kPageTemplate
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/page.html
+          ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding report/page.html")
+target_sources(anisofit_report PRIVATE ${ANISOFIT_GENERATED}/report/page_template.h)
+target_include_directories(anisofit_report PRIVATE ${ANISOFIT_GENERATED})
 
 # Everything below the command line, for the binaries that use it all.
 set(ANISOFIT_ALL_LIBRARIES anisofit_report)

@@ -5,9 +5,11 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/comparison.h"
+#include "app/directions.h"
 #include "core/error.h"
 #include "fit/options.h"
-#include "report/report.h"
+#include "render/render.h"
 
 namespace anisofit::app {
 
@@ -19,6 +21,7 @@ void register_compare(CLI::App& root) {
       "renders) into a directory");
   struct Args {
     std::string data, out, residual = "linear";
+    std::string scene = "cylinder", light = "60,0", view = "50,90";
     int folds = 5, threads = 0;
     std::uint64_t seed = 1;
     bool json = false;
@@ -33,6 +36,15 @@ void register_compare(CLI::App& root) {
   cmd->add_option("--seed", args->seed, "seed of the fold assignment")->capture_default_str();
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
   cmd->add_option("--threads", args->threads, "threads (0: all)")->capture_default_str();
+  cmd->add_option("--scene", args->scene,
+                  "scene whose renders say which model it needs: cylinder (the paper's figure "
+                  "10), disk or sphere")
+      ->capture_default_str();
+  cmd->add_option("--light", args->light,
+                  "light direction THETA,PHI (deg, world frame, theta from +y)")
+      ->capture_default_str();
+  cmd->add_option("--view", args->view, "eye direction THETA,PHI (deg, world frame)")
+      ->capture_default_str();
   cmd->add_flag("--json", args->json,
                 "print report.json on stdout instead of the summary (paths go to stderr)");
   cmd->callback([args] {
@@ -42,6 +54,10 @@ void register_compare(CLI::App& root) {
     }
     if (args->threads < 0) throw Error("--threads must be >= 0");
     ComparisonRequest request;
+    SceneSpec& scene = request.report.scene;
+    scene.kind = scene_from_name(args->scene);
+    parse_direction("--light", args->light, &scene.light_theta, &scene.light_phi);
+    parse_direction("--view", args->view, &scene.view_theta, &scene.view_phi);
     request.data_path = args->data;
     request.out_dir = args->out;
     request.compare.folds = args->folds;
@@ -51,7 +67,9 @@ void register_compare(CLI::App& root) {
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
     request.report.command_line = "anisofit compare " + args->data + " --out " + args->out +
                                   " --folds " + std::to_string(args->folds) + " --seed " +
-                                  std::to_string(args->seed) + " --residual " + args->residual;
+                                  std::to_string(args->seed) + " --residual " + args->residual +
+                                  " --scene " + args->scene + " --light " + args->light +
+                                  " --view " + args->view;
     const ComparisonOutcome outcome =
         run_comparison(request, [](const std::string& line) { std::cerr << line << "\n"; });
     if (args->json) {

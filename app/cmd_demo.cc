@@ -6,8 +6,8 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/comparison.h"
 #include "core/error.h"
-#include "report/report.h"
 
 namespace anisofit::app {
 namespace {

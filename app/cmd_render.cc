@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/directions.h"
 #include "brdf/params.h"
 #include "core/error.h"
 #include "core/parse.h"
@@ -64,20 +65,6 @@ bool parse_into(const std::string& text, double* value) {
 }
 
 // "THETA,PHI" in degrees, theta in [0, 180] measured from +y.
-Vec3<double> parse_direction(const std::string& option, const std::string& text, double* theta,
-                             double* phi) {
-  const std::vector<std::string> parts = split(text, ',');
-  if (parts.size() != 2 || !parse_into(parts[0], theta) || !parse_into(parts[1], phi)) {
-    throw Error(option + ": expected THETA,PHI in degrees (two numbers, e.g. 45,30), got '" + text +
-                "'");
-  }
-  if (*theta < 0.0 || *theta > 180.0) {
-    throw Error(option + ": THETA is measured from the +y axis and must be in [0, 180], got " +
-                parts[0]);
-  }
-  return world_direction(*theta, *phi);
-}
-
 void parse_size(const std::string& text, int* width, int* height) {
   const auto x = text.find_first_of("xX");
   auto parse_int = [](const std::string& s, int* v) {

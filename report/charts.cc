@@ -2,166 +2,89 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/format.h"
 
 namespace anisofit::charts {
 namespace {
 
-constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
-constexpr int kShift = 3;  // sub-pixel bits of cv::line and cv::circle coordinates
-constexpr double kSub = 1 << kShift;
-const cv::Scalar kWhite(255, 255, 255);
-const cv::Scalar kBlack(0, 0, 0);
-const cv::Scalar kGrid(232, 232, 232);
-const cv::Scalar kText(30, 30, 30);
-const cv::Scalar kNote(90, 90, 90);
+using svg::Anchor;
+using svg::Canvas;
+using svg::Point;
+using svg::TextStyle;
 
-constexpr double kTickScale = 0.42;
-constexpr double kLabelScale = 0.48;
-constexpr double kTitleScale = 0.52;
-constexpr double kNoteScale = 0.40;
-constexpr double kLegendScale = 0.42;
+const Colour kBlack = rgb(0, 0, 0);
+const Colour kGrid = rgb(232, 232, 232);
+const Colour kText = rgb(30, 30, 30);
+const Colour kNote = rgb(90, 90, 90);
 
-bool is_colour(const cv::Scalar& c) { return c[0] >= 0.0; }
+constexpr double kTickSize = 11.0;
+constexpr double kLabelSize = 12.5;
+constexpr double kTitleSize = 14.0;
+constexpr double kNoteSize = 11.0;
+constexpr double kLegendSize = 12.0;
 
-cv::Size text_size(const std::string& text, double scale, int* baseline = nullptr) {
-  int b = 0;
-  const cv::Size s = cv::getTextSize(text, kFont, scale, 1, &b);
-  if (baseline) *baseline = b;
-  return s;
+Anchor anchor_of(Align a) {
+  return a == Align::kCentre ? Anchor::kMiddle
+                             : (a == Align::kRight ? Anchor::kEnd : Anchor::kStart);
 }
 
-// Text whose baseline starts (kLeft), is centred (kCentre) or ends (kRight) at `at`.
-void put_text(cv::Mat& img, const std::string& text, cv::Point at, double scale,
-              const cv::Scalar& colour, Align align = Align::kLeft, int thickness = 1) {
-  const cv::Size s = text_size(text, scale);
-  if (align == Align::kCentre) at.x -= s.width / 2;
-  if (align == Align::kRight) at.x -= s.width;
-  cv::putText(img, text, at, kFont, scale, colour, thickness, cv::LINE_AA);
+std::string dash_of(Stroke stroke, double thickness) {
+  if (stroke == Stroke::kDashed) return "9 5";
+  if (stroke == Stroke::kDotted) return "2 " + format_sig(3.0 + thickness, 3);
+  return {};
 }
 
-// Text rotated a quarter turn counter-clockwise, its centre at `centre`.
-void put_vertical_text(cv::Mat& img, const std::string& text, cv::Point centre, double scale,
-                       const cv::Scalar& colour) {
-  int baseline = 0;
-  const cv::Size s = text_size(text, scale, &baseline);
-  cv::Mat strip(s.height + baseline + 4, s.width + 4, CV_8UC3, kWhite);
-  cv::putText(strip, text, cv::Point(2, s.height + 2), kFont, scale, colour, 1, cv::LINE_AA);
-  cv::Mat turned;
-  cv::rotate(strip, turned, cv::ROTATE_90_COUNTERCLOCKWISE);
-  cv::Rect r(centre.x - turned.cols / 2, centre.y - turned.rows / 2, turned.cols, turned.rows);
-  r &= cv::Rect(0, 0, img.cols, img.rows);
-  if (r.area() == 0) return;
-  cv::Mat dst = img(r);
-  cv::Mat src = turned(cv::Rect(r.x - (centre.x - turned.cols / 2),
-                                r.y - (centre.y - turned.rows / 2), r.width, r.height));
-  cv::min(dst, src, dst);  // dark text over whatever is there
-}
-
-cv::Point sub_point(double x, double y) {
-  return cv::Point(static_cast<int>(std::lround(x * kSub)),
-                   static_cast<int>(std::lround(y * kSub)));
-}
-
-void line_segment(cv::Mat& img, cv::Point2d a, cv::Point2d b, const cv::Scalar& c, int thickness) {
-  cv::line(img, sub_point(a.x, a.y), sub_point(b.x, b.y), c, thickness, cv::LINE_AA, kShift);
-}
-
-// A polyline in pixel coordinates with a dash pattern carried across its vertices.
-void polyline(cv::Mat& img, const std::vector<cv::Point2d>& pts, const cv::Scalar& colour,
-              int thickness, Stroke stroke) {
-  if (pts.size() < 2) return;
-  if (stroke == Stroke::kSolid) {
-    for (std::size_t i = 1; i < pts.size(); ++i)
-      line_segment(img, pts[i - 1], pts[i], colour, thickness);
-    return;
-  }
-  const double on = stroke == Stroke::kDashed ? 9.0 : 2.0;
-  const double off = stroke == Stroke::kDashed ? 5.0 : 4.0 + thickness;
-  bool drawing = true;
-  double left = on;
-  for (std::size_t i = 1; i < pts.size(); ++i) {
-    cv::Point2d a = pts[i - 1];
-    const cv::Point2d b = pts[i];
-    double length = std::hypot(b.x - a.x, b.y - a.y);
-    while (length > 0.0) {
-      const double step = std::min(left, length);
-      const cv::Point2d e = a + (b - a) * (step / length);
-      if (drawing) line_segment(img, a, e, colour, thickness);
-      a = e;
-      length -= step;
-      left -= step;
-      if (left <= 1e-9) {
-        drawing = !drawing;
-        left = drawing ? on : off;
-      }
-    }
-  }
-}
-
-void draw_marker(cv::Mat& img, cv::Point2d p, Marker marker, int radius, bool filled,
-                 const cv::Scalar& fill, const cv::Scalar& outline, int outline_thickness) {
-  const double r = radius;
-  std::vector<cv::Point> poly;
-  switch (marker) {
+void marker(Canvas& c, Point p, Marker m, double r, bool filled, Colour fill, Colour outline,
+            double outline_width, const std::string& title) {
+  const Colour f = filled ? fill : svg::kNone;
+  const Colour o = !outline.none ? outline : (filled ? svg::kNone : fill);
+  switch (m) {
     case Marker::kNone:
       return;
     case Marker::kCircle:
-      if (filled)
-        cv::circle(img, sub_point(p.x, p.y), static_cast<int>(r * kSub), fill, cv::FILLED,
-                   cv::LINE_AA, kShift);
-      if (is_colour(outline) || !filled) {
-        cv::circle(img, sub_point(p.x, p.y), static_cast<int>(r * kSub),
-                   is_colour(outline) ? outline : fill, std::max(1, outline_thickness), cv::LINE_AA,
-                   kShift);
-      }
+      c.circle(p, r, f, o, outline_width, title);
       return;
     case Marker::kSquare:
-      poly = {sub_point(p.x - r, p.y - r), sub_point(p.x + r, p.y - r), sub_point(p.x + r, p.y + r),
-              sub_point(p.x - r, p.y + r)};
-      break;
+      c.polygon({{p.x - r, p.y - r}, {p.x + r, p.y - r}, {p.x + r, p.y + r}, {p.x - r, p.y + r}}, f,
+                o, outline_width, title);
+      return;
     case Marker::kTriangle:
-      poly = {sub_point(p.x, p.y - 1.2 * r), sub_point(p.x + 1.1 * r, p.y + 0.8 * r),
-              sub_point(p.x - 1.1 * r, p.y + 0.8 * r)};
-      break;
+      c.polygon(
+          {{p.x, p.y - 1.2 * r}, {p.x + 1.1 * r, p.y + 0.8 * r}, {p.x - 1.1 * r, p.y + 0.8 * r}}, f,
+          o, outline_width, title);
+      return;
     case Marker::kDiamond:
-      poly = {sub_point(p.x, p.y - 1.3 * r), sub_point(p.x + 1.3 * r, p.y),
-              sub_point(p.x, p.y + 1.3 * r), sub_point(p.x - 1.3 * r, p.y)};
-      break;
-  }
-  const cv::Point* pp = poly.data();
-  const int n = static_cast<int>(poly.size());
-  if (filled) cv::fillPoly(img, &pp, &n, 1, fill, cv::LINE_AA, kShift);
-  if (is_colour(outline) || !filled) {
-    cv::polylines(img, &pp, &n, 1, true, is_colour(outline) ? outline : fill,
-                  std::max(1, outline_thickness), cv::LINE_AA, kShift);
+      c.polygon(
+          {{p.x, p.y - 1.3 * r}, {p.x + 1.3 * r, p.y}, {p.x, p.y + 1.3 * r}, {p.x - 1.3 * r, p.y}},
+          f, o, outline_width, title);
+      return;
   }
 }
 
-// Maps data coordinates to pixels of the whole panel.
+struct Area {
+  double x = 0, y = 0, w = 0, h = 0;
+};
+
+// Data to drawing coordinates inside the plot area.
 struct Transform {
-  cv::Rect area;
+  Area area;
   Axis x, y;
-  double fx(double v) const { return x.scale == Scale::kLog ? std::log10(v) : v; }
-  double fy(double v) const { return y.scale == Scale::kLog ? std::log10(v) : v; }
-  double px(double v) const {
-    return area.x + (fx(v) - fx(x.min)) / (fx(x.max) - fx(x.min)) * area.width;
+  static double u(const Axis& a, double v) {
+    if (a.scale == Scale::kLog)
+      return (std::log10(v) - std::log10(a.min)) / (std::log10(a.max) - std::log10(a.min));
+    return (v - a.min) / (a.max - a.min);
   }
-  double py(double v) const {
-    return area.y + area.height - (fy(v) - fy(y.min)) / (fy(y.max) - fy(y.min)) * area.height;
-  }
-  // y clamped into the axis (a log axis sends values <= 0 to its floor).
+  double px(double v) const { return area.x + u(x, v) * area.w; }
+  double py(double v) const { return area.y + area.h - u(y, v) * area.h; }
   double py_clamped(double v) const {
-    if (y.scale == Scale::kLog && !(v > 0.0)) return area.y + area.height;
-    return std::clamp(py(v), static_cast<double>(area.y),
-                      static_cast<double>(area.y + area.height));
+    if (y.scale == Scale::kLog && !(v > 0.0)) return area.y + area.h;
+    return std::clamp(py(v), area.y, area.y + area.h);
   }
   double px_clamped(double v) const {
     if (x.scale == Scale::kLog && !(v > 0.0)) return area.x;
-    return std::clamp(px(v), static_cast<double>(area.x), static_cast<double>(area.x + area.width));
+    return std::clamp(px(v), area.x, area.x + area.w);
   }
   bool x_inside(double v) const {
     const double lo = std::min(x.min, x.max), hi = std::max(x.min, x.max);
@@ -192,138 +115,101 @@ std::vector<std::string> axis_tick_labels(const Axis& a, const std::vector<doubl
   return labels;
 }
 
-// Legend box (entries stacked) drawn inside `area` at a corner.
-void draw_legend_box(cv::Mat& img, const std::vector<LegendEntry>& entries, const cv::Rect& area,
-                     LegendPlace place);
-
-int legend_row_height() { return text_size("Ag", kLegendScale).height + 9; }
-
-void draw_legend_symbol(cv::Mat& img, const LegendEntry& e, cv::Point2d left_mid, double length) {
+void draw_symbol(Canvas& c, const LegendEntry& e, Point left_mid, double length) {
   if (e.shade) {
-    cv::rectangle(img,
-                  cv::Rect(static_cast<int>(left_mid.x), static_cast<int>(left_mid.y - 6),
-                           static_cast<int>(length), 12),
-                  e.colour, cv::FILLED);
-    cv::rectangle(img,
-                  cv::Rect(static_cast<int>(left_mid.x), static_cast<int>(left_mid.y - 6),
-                           static_cast<int>(length), 12),
-                  cv::Scalar(170, 170, 170), 1);
+    c.rect(left_mid.x, left_mid.y - 6, length, 12, e.colour, rgb(170, 170, 170), 1);
     return;
   }
   if (e.line) {
-    polyline(img, {left_mid, left_mid + cv::Point2d(length, 0)}, e.colour, e.thickness, e.stroke);
+    c.polyline({left_mid, {left_mid.x + length, left_mid.y}}, e.colour, e.thickness,
+               dash_of(e.stroke, e.thickness));
   }
   if (e.marker != Marker::kNone) {
-    draw_marker(img, left_mid + cv::Point2d(length / 2, 0), e.marker, 4, e.marker_filled, e.colour,
-                e.outline, e.outline.val[0] >= 0 ? 2 : 1);
+    marker(c, {left_mid.x + length / 2, left_mid.y}, e.marker, 4, e.marker_filled, e.colour,
+           e.outline, e.outline.none ? 1 : 1.5, {});
   }
 }
 
-void draw_legend_box(cv::Mat& img, const std::vector<LegendEntry>& entries, const cv::Rect& area,
-                     LegendPlace place) {
+constexpr double kSymbol = 28.0;
+constexpr double kLegendRow = 19.0;
+
+void legend_box(Canvas& c, const std::vector<LegendEntry>& entries, const Area& area,
+                LegendPlace place) {
   if (entries.empty() || place == LegendPlace::kNone) return;
-  const double symbol = 28.0;
-  int text_w = 0;
+  double text_w = 0;
   for (const LegendEntry& e : entries)
-    text_w = std::max(text_w, text_size(e.name, kLegendScale).width);
-  const int row = legend_row_height();
-  const int w = static_cast<int>(symbol) + 18 + text_w;
-  const int h = row * static_cast<int>(entries.size()) + 6;
+    text_w = std::max(text_w, svg::text_width(e.name, kLegendSize));
+  const double w = kSymbol + 18 + text_w;
+  const double h = kLegendRow * entries.size() + 6;
   const bool right = place == LegendPlace::kTopRight || place == LegendPlace::kBottomRight;
   const bool top = place == LegendPlace::kTopRight || place == LegendPlace::kTopLeft;
-  const int x0 = right ? area.x + area.width - w - 6 : area.x + 6;
-  const int y0 = top ? area.y + 6 : area.y + area.height - h - 6;
-  cv::Rect box(x0, y0, w, h);
-  box &= cv::Rect(0, 0, img.cols, img.rows);
-  cv::Mat roi = img(box);
-  cv::Mat white(roi.size(), roi.type(), kWhite);
-  cv::addWeighted(roi, 0.15, white, 0.85, 0.0, roi);
-  cv::rectangle(img, box, cv::Scalar(180, 180, 180), 1);
+  const double x0 = right ? area.x + area.w - w - 6 : area.x + 6;
+  const double y0 = top ? area.y + 6 : area.y + area.h - h - 6;
+  c.rect(x0, y0, w, h, rgb(255, 255, 255), rgb(180, 180, 180), 1, {}, 0.85);
   for (std::size_t i = 0; i < entries.size(); ++i) {
-    const double yc = y0 + 3 + row * (i + 0.5);
-    draw_legend_symbol(img, entries[i], cv::Point2d(x0 + 6, yc), symbol);
-    put_text(img, entries[i].name,
-             cv::Point(x0 + 12 + static_cast<int>(symbol),
-                       static_cast<int>(yc + text_size("A", kLegendScale).height / 2)),
-             kLegendScale, kText);
+    const double yc = y0 + 3 + kLegendRow * (i + 0.5);
+    draw_symbol(c, entries[i], {x0 + 6, yc}, kSymbol);
+    c.text({x0 + 12 + kSymbol, yc + 4}, entries[i].name, {kLegendSize, kText});
   }
 }
 
-// Title and note lines; returns the height they take.
-int draw_heading(cv::Mat& img, const std::string& title, const std::vector<std::string>& notes,
-                 int x_centre) {
-  int y = 6;
+// Title and note lines centred at x_centre; returns the height they take.
+double heading(Canvas* c, const std::string& title, const std::vector<std::string>& notes,
+               double x_centre) {
+  double y = 4;
   if (!title.empty()) {
-    const int h = text_size(title, kTitleScale).height;
-    y += h + 4;
-    put_text(img, title, cv::Point(x_centre, y), kTitleScale, kText, Align::kCentre);
+    y += kTitleSize + 2;
+    if (c) c->text({x_centre, y}, title, {kTitleSize, kText, Anchor::kMiddle, true});
     y += 4;
   }
   for (const std::string& n : notes) {
-    const int h = text_size(n, kNoteScale).height;
-    y += h + 5;
-    put_text(img, n, cv::Point(x_centre, y), kNoteScale, kNote, Align::kCentre);
+    y += kNoteSize + 3;
+    if (c) c->text({x_centre, y}, n, {kNoteSize, kNote, Anchor::kMiddle});
   }
-  return y + 6;
+  return y + 8;
 }
 
-int heading_height(const std::string& title, const std::vector<std::string>& notes) {
-  int y = 6;
-  if (!title.empty()) y += text_size(title, kTitleScale).height + 8;
-  for (const std::string& n : notes) y += text_size(n, kNoteScale).height + 5;
-  return y + 6;
-}
-
-void draw_frame_and_ticks(cv::Mat& img, const Transform& t, bool grid, bool x_ticks = true) {
-  const cv::Rect& a = t.area;
+void frame_and_ticks(Canvas& c, const Transform& t, bool grid, bool x_ticks = true) {
+  const Area& a = t.area;
   const std::vector<double> xt = axis_ticks(t.x), yt = axis_ticks(t.y);
   const std::vector<std::string> xl = axis_tick_labels(t.x, xt), yl = axis_tick_labels(t.y, yt);
-  const int tick_h = text_size("0", kTickScale).height;
   if (x_ticks) {
     for (std::size_t i = 0; i < xt.size(); ++i) {
       if (!t.x_inside(xt[i])) continue;
       const double x = t.px(xt[i]);
-      if (grid) line_segment(img, {x, double(a.y)}, {x, double(a.y + a.height)}, kGrid, 1);
-      line_segment(img, {x, double(a.y + a.height)}, {x, double(a.y + a.height + 5)}, kBlack, 1);
-      if (i < xl.size()) {
-        put_text(img, xl[i], cv::Point(static_cast<int>(x), a.y + a.height + 9 + tick_h),
-                 kTickScale, kText, Align::kCentre);
-      }
+      if (grid) c.line({x, a.y}, {x, a.y + a.h}, kGrid, 1);
+      c.line({x, a.y + a.h}, {x, a.y + a.h + 5}, kBlack, 1);
+      if (i < xl.size())
+        c.text({x, a.y + a.h + 8 + kTickSize}, xl[i], {kTickSize, kText, Anchor::kMiddle});
     }
   }
+  const double lo = std::min(t.y.min, t.y.max), hi = std::max(t.y.min, t.y.max);
   for (std::size_t i = 0; i < yt.size(); ++i) {
-    const double lo = std::min(t.y.min, t.y.max), hi = std::max(t.y.min, t.y.max);
     if (yt[i] < lo - 1e-9 * (hi - lo) || yt[i] > hi + 1e-9 * (hi - lo)) continue;
     const double y = t.py(yt[i]);
-    if (grid) line_segment(img, {double(a.x), y}, {double(a.x + a.width), y}, kGrid, 1);
-    line_segment(img, {double(a.x - 5), y}, {double(a.x), y}, kBlack, 1);
-    if (i < yl.size()) {
-      put_text(img, yl[i], cv::Point(a.x - 8, static_cast<int>(y + tick_h / 2)), kTickScale, kText,
-               Align::kRight);
-    }
+    if (grid) c.line({a.x, y}, {a.x + a.w, y}, kGrid, 1);
+    c.line({a.x - 5, y}, {a.x, y}, kBlack, 1);
+    if (i < yl.size()) c.text({a.x - 8, y + 4}, yl[i], {kTickSize, kText, Anchor::kEnd});
   }
 }
 
-void draw_axis_labels(cv::Mat& img, const Transform& t, int panel_height) {
-  const cv::Rect& a = t.area;
-  const int label_h = text_size("Ag", kLabelScale).height;
-  put_text(img, t.x.label, cv::Point(a.x + a.width / 2, panel_height - 8), kLabelScale, kText,
-           Align::kCentre);
-  put_vertical_text(img, t.y.label, cv::Point(4 + label_h / 2 + 2, a.y + a.height / 2), kLabelScale,
-                    kText);
-}
-
-int y_tick_label_width(const Axis& y) {
+double y_tick_label_width(const Axis& y) {
   const std::vector<double> ticks = axis_ticks(y);
   const std::vector<std::string> labels = axis_tick_labels(y, ticks);
-  int w = 0;
-  for (const std::string& l : labels) w = std::max(w, text_size(l, kTickScale).width);
+  double w = 0;
+  for (const std::string& l : labels) w = std::max(w, svg::text_width(l, kTickSize));
   return w;
 }
 
-}  // namespace
+std::string superscript(int e) {
+  static const char* kDigits[] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
+  std::string s = e < 0 ? "⁻" : "";
+  const std::string digits = std::to_string(std::abs(e));
+  for (char d : digits) s += kDigits[d - '0'];
+  return s;
+}
 
-cv::Scalar rgb(int r, int g, int b) { return cv::Scalar(b, g, r); }
+}  // namespace
 
 std::vector<double> linear_ticks(double min, double max, int target) {
   std::vector<double> ticks;
@@ -373,21 +259,16 @@ std::vector<double> log_ticks(double min, double max) {
 }
 
 std::string tick_label(double value, Scale scale, double step) {
-  char buf[64];
   if (scale == Scale::kLog) {
     const double k = std::log10(value);
     if (k < -2.5 || k > 3.5) {
       const int e = static_cast<int>(std::floor(k + 1e-9));
       const double m = value / std::pow(10.0, e);
-      if (std::abs(m - 1.0) < 1e-6) {
-        std::snprintf(buf, sizeof buf, "1e%d", e);
-      } else {
-        std::snprintf(buf, sizeof buf, "%.0fe%d", m, e);
-      }
-    } else {
-      std::snprintf(buf, sizeof buf, "%g", value);
+      const std::string power = "10" + superscript(e);
+      if (std::abs(m - 1.0) < 1e-6) return power;
+      return format_fixed(m, 0) + "×" + power;
     }
-    return buf;
+    return format_sig(value, 6);
   }
   int decimals = 0;
   if (step > 0.0 && step < 1.0) decimals = static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
@@ -395,9 +276,10 @@ std::string tick_label(double value, Scale scale, double step) {
                              std::round(step * std::pow(10.0, decimals))) > 1e-6) {
     ++decimals;  // steps of 2.5 units of the last place
   }
-  std::snprintf(buf, sizeof buf, "%.*f", std::min(decimals, 8), value);
-  if (std::string(buf) == "-0") return "0";
-  return buf;
+  std::string s = format_fixed(value, std::min(decimals, 8));
+  if (s.starts_with('-') && std::stod(s) == 0.0) s.erase(0, 1);
+  if (s.starts_with('-')) s.replace(0, 1, "−");
+  return s;
 }
 
 std::vector<LegendEntry> legend_entries(const Plot& plot) {
@@ -426,63 +308,52 @@ std::vector<LegendEntry> legend_entries(const Plot& plot) {
   return entries;
 }
 
-cv::Mat draw(const Plot& plot) {
+Canvas draw(const Plot& plot) {
   check_axis(plot.x, "x");
   check_axis(plot.y, "y");
-  cv::Mat img(plot.height, plot.width, CV_8UC3, kWhite);
-  const int top = heading_height(plot.title, plot.notes);
-  const int label_h = text_size("Ag", kLabelScale).height;
-  const int left = plot.frame ? 4 + label_h + 10 + y_tick_label_width(plot.y) + 10 : 10;
-  const int bottom = plot.frame ? 8 + label_h + 10 + text_size("0", kTickScale).height + 12 : 10;
-  const int right = 14;
-  cv::Rect area(left, top, plot.width - left - right, plot.height - top - bottom);
-  if (area.width < 20 || area.height < 20) throw Error("chart: panel too small for its labels");
+  Canvas c(plot.width, plot.height);
+  const double top = heading(nullptr, plot.title, plot.notes, 0);
+  const double left = plot.frame ? 4 + kLabelSize + 10 + y_tick_label_width(plot.y) + 10 : 10;
+  const double bottom = plot.frame ? 8 + kLabelSize + 10 + kTickSize + 12 : 10;
+  const double right = 14;
+  Area area{left, top, plot.width - left - right, plot.height - top - bottom};
+  if (area.w < 20 || area.h < 20) throw Error("chart: panel too small for its labels");
   if (plot.equal_aspect) {
     const double sx = (plot.x.max - plot.x.min), sy = (plot.y.max - plot.y.min);
-    const double unit = std::min(area.width / sx, area.height / sy);
-    const int w = static_cast<int>(unit * sx), h = static_cast<int>(unit * sy);
-    area = cv::Rect(area.x + (area.width - w) / 2, area.y + (area.height - h) / 2, w, h);
+    const double unit = std::min(area.w / sx, area.h / sy);
+    const double w = unit * sx, h = unit * sy;
+    area = Area{area.x + (area.w - w) / 2, area.y + (area.h - h) / 2, w, h};
   }
   const Transform t{area, plot.x, plot.y};
-  draw_heading(img, plot.title, plot.notes, plot.width / 2);
+  heading(&c, plot.title, plot.notes, plot.width / 2);
 
-  // Shades, clipped to the plot area.
-  cv::Mat inner = img(area);
   for (const Shade& s : plot.shades) {
     if (!s.polygon.empty()) {
-      std::vector<cv::Point> poly;
-      for (const cv::Point2d& p : s.polygon) {
-        poly.push_back(sub_point(t.px(p.x) - area.x, t.py(p.y) - area.y));
-      }
-      const cv::Point* pp = poly.data();
-      const int n = static_cast<int>(poly.size());
-      cv::fillPoly(inner, &pp, &n, 1, s.colour, cv::LINE_AA, kShift);
+      std::vector<Point> poly;
+      for (const Point& p : s.polygon) poly.push_back({t.px(p.x), t.py(p.y)});
+      c.polygon(poly, s.colour, svg::kNone, 1, s.name);
       continue;
     }
     const double x0 = std::isfinite(s.x0) ? t.px_clamped(s.x0) : area.x;
-    const double x1 = std::isfinite(s.x1) ? t.px_clamped(s.x1) : area.x + area.width;
-    const double y0 = std::isfinite(s.y0) ? t.py_clamped(s.y0) : area.y + area.height;
+    const double x1 = std::isfinite(s.x1) ? t.px_clamped(s.x1) : area.x + area.w;
+    const double y0 = std::isfinite(s.y0) ? t.py_clamped(s.y0) : area.y + area.h;
     const double y1 = std::isfinite(s.y1) ? t.py_clamped(s.y1) : area.y;
-    cv::Rect r(cv::Point(static_cast<int>(std::lround(std::min(x0, x1))),
-                         static_cast<int>(std::lround(std::min(y0, y1)))),
-               cv::Point(static_cast<int>(std::lround(std::max(x0, x1))),
-                         static_cast<int>(std::lround(std::max(y0, y1)))));
-    r &= area;
-    if (r.area() > 0) cv::rectangle(img, r, s.colour, cv::FILLED);
+    if (std::abs(x1 - x0) > 0 && std::abs(y1 - y0) > 0)
+      c.rect(std::min(x0, x1), std::min(y0, y1), std::abs(x1 - x0), std::abs(y1 - y0), s.colour,
+             svg::kNone, 1, s.name);
   }
-  if (plot.frame) draw_frame_and_ticks(img, t, plot.grid);
+  if (plot.frame) frame_and_ticks(c, t, plot.grid);
 
-  // Series, clipped to the plot area (a margin of a few pixels lets markers on the edge show).
-  const int pad = 6;
-  cv::Rect clip(area.x - pad, area.y - pad, area.width + 2 * pad, area.height + 2 * pad);
-  clip &= cv::Rect(0, 0, img.cols, img.rows);
-  cv::Mat canvas = img(clip);
   for (const Series& s : plot.series) {
     const std::size_t n = std::min(s.x.size(), s.y.size());
+    auto title_of = [&](std::size_t i) -> std::string {
+      return i < s.point_titles.size() ? s.point_titles[i] : std::string();
+    };
     if (s.line) {
-      std::vector<cv::Point2d> run;
+      std::vector<Point> run;
+      const std::string dash = dash_of(s.stroke, s.thickness);
       auto flush = [&] {
-        polyline(canvas, run, s.colour, s.thickness, s.stroke);
+        c.polyline(run, s.colour, s.thickness, dash, s.name);
         run.clear();
       };
       for (std::size_t i = 0; i < n; ++i) {
@@ -492,97 +363,106 @@ cv::Mat draw(const Plot& plot) {
           flush();
           continue;
         }
-        run.emplace_back(t.px(s.x[i]) - clip.x, t.py_clamped(s.y[i]) - clip.y);
+        run.push_back({t.px(s.x[i]), t.py_clamped(s.y[i])});
       }
       flush();
+      if (s.marker == Marker::kNone) {
+        for (std::size_t i = 0; i < n; ++i) {
+          const std::string title = title_of(i);
+          if (title.empty() || !std::isfinite(s.x[i]) || !t.x_inside(s.x[i])) continue;
+          c.hover_spot({t.px(s.x[i]), t.py_clamped(s.y[i])}, std::max(4.0, s.thickness + 2), title);
+        }
+      }
     }
     if (s.marker != Marker::kNone) {
+      // Plain filled circles without hover text: one path per colour (dense scatter).
+      std::vector<std::pair<Colour, std::vector<Point>>> plain;
+      const bool batch = s.marker == Marker::kCircle && s.marker_filled && s.outline.none;
       for (std::size_t i = 0; i < n; ++i) {
+        if (!batch || !title_of(i).empty()) continue;
         if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !t.x_inside(s.x[i])) continue;
-        const cv::Scalar fill = i < s.point_colours.size() ? s.point_colours[i] : s.colour;
-        draw_marker(canvas, {t.px(s.x[i]) - clip.x, t.py_clamped(s.y[i]) - clip.y}, s.marker,
-                    s.marker_radius, s.marker_filled, fill, s.outline, s.outline_thickness);
+        const Colour fill = i < s.point_colours.size() ? s.point_colours[i] : s.colour;
+        auto it = std::find_if(plain.begin(), plain.end(),
+                               [&](const auto& g) { return g.first == fill; });
+        if (it == plain.end()) it = plain.insert(plain.end(), {fill, {}});
+        it->second.push_back({t.px(s.x[i]), t.py_clamped(s.y[i])});
+      }
+      for (const auto& [fill, points] : plain) c.circles(points, s.marker_radius, fill);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (batch && title_of(i).empty()) continue;
+        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || !t.x_inside(s.x[i])) continue;
+        const Colour fill = i < s.point_colours.size() ? s.point_colours[i] : s.colour;
+        marker(c, {t.px(s.x[i]), t.py_clamped(s.y[i])}, s.marker, s.marker_radius, s.marker_filled,
+               fill, s.outline, s.outline_thickness, title_of(i));
       }
     }
   }
   for (const Label& l : plot.labels) {
-    put_text(img, l.text, cv::Point(static_cast<int>(t.px(l.x)), static_cast<int>(t.py(l.y))),
-             l.scale, l.colour, l.align);
+    c.text({t.px(l.x), t.py(l.y)}, l.text, {l.size, l.colour, anchor_of(l.align)});
   }
   if (plot.frame) {
-    cv::rectangle(img, area, kBlack, 1);
-    draw_axis_labels(img, t, plot.height);
+    c.rect(area.x, area.y, area.w, area.h, svg::kNone, kBlack, 1);
+    c.text({area.x + area.w / 2, plot.height - 8}, plot.x.label,
+           {kLabelSize, kText, Anchor::kMiddle});
+    const Point at{4 + kLabelSize, area.y + area.h / 2};
+    c.text(at, plot.y.label, {kLabelSize, kText, Anchor::kMiddle, false, -90});
   }
-  draw_legend_box(img, legend_entries(plot), area, plot.legend);
-  return img;
+  legend_box(c, legend_entries(plot), area, plot.legend);
+  return c;
 }
 
-cv::Mat draw(const BarChart& chart) {
+Canvas draw(const BarChart& chart) {
   check_axis(chart.y, "y");
-  cv::Mat img(chart.height, chart.width, CV_8UC3, kWhite);
-  const int top = heading_height(chart.title, chart.notes);
-  const int label_h = text_size("Ag", kLabelScale).height;
-  const int tick_h = text_size("0", kTickScale).height;
+  Canvas c(chart.width, chart.height);
+  const double top = heading(nullptr, chart.title, chart.notes, 0);
   const bool notes = std::any_of(chart.category_notes.begin(), chart.category_notes.end(),
                                  [](const std::string& s) { return !s.empty(); });
-  const int left = 4 + label_h + 10 + y_tick_label_width(chart.y) + 10;
-  const int bottom = 10 + 2 * (tick_h + 8) + (notes ? tick_h + 8 : 0);
-  cv::Rect area(left, top, chart.width - left - 14, chart.height - top - bottom);
-  if (area.width < 40 || area.height < 40) throw Error("chart: bar chart too small");
+  const double left = 4 + kLabelSize + 10 + y_tick_label_width(chart.y) + 10;
+  const double bottom = 10 + 2 * (kTickSize + 8) + (notes ? kTickSize + 8 : 0);
+  const Area area{left, top, chart.width - left - 14, chart.height - top - bottom};
+  if (area.w < 40 || area.h < 40) throw Error("chart: bar chart too small");
   Axis x;
   x.min = 0.0;
   x.max = std::max<double>(1.0, static_cast<double>(chart.categories.size()));
   const Transform t{area, x, chart.y};
-  draw_heading(img, chart.title, chart.notes, chart.width / 2);
-  draw_frame_and_ticks(img, t, true, /*x_ticks=*/false);
+  heading(&c, chart.title, chart.notes, chart.width / 2);
+  frame_and_ticks(c, t, true, /*x_ticks=*/false);
 
   const int n_groups = std::max<int>(1, static_cast<int>(chart.groups.size()));
-  const double slot =
-      static_cast<double>(area.width) / std::max<std::size_t>(chart.categories.size(), 1);
+  const double slot = area.w / std::max<std::size_t>(chart.categories.size(), 1);
   const double bar_w = slot * 0.8 / n_groups;
-  const double floor_y = area.y + area.height;
-  for (std::size_t c = 0; c < chart.categories.size(); ++c) {
-    const double x0 = area.x + slot * c + slot * 0.1;
+  const double floor_y = area.y + area.h;
+  for (std::size_t k = 0; k < chart.categories.size(); ++k) {
+    const double x0 = area.x + slot * k + slot * 0.1;
     for (int g = 0; g < static_cast<int>(chart.groups.size()); ++g) {
       const BarGroup& group = chart.groups[g];
-      if (c >= group.values.size() || !std::isfinite(group.values[c])) continue;
-      const double v = group.values[c];
+      if (k >= group.values.size() || !std::isfinite(group.values[k])) continue;
+      const double v = group.values[k];
       const double y = t.py_clamped(v);
-      const cv::Rect bar(cv::Point(static_cast<int>(std::lround(x0 + g * bar_w + 1)),
-                                   static_cast<int>(std::lround(y))),
-                         cv::Point(static_cast<int>(std::lround(x0 + (g + 1) * bar_w - 1)),
-                                   static_cast<int>(floor_y)));
-      cv::rectangle(img, bar, group.colour, cv::FILLED);
-      cv::rectangle(img, bar, cv::Scalar(80, 80, 80), 1);
-      if (chart.value_label) {
-        const std::string text = chart.value_label(v);
-        const double scale = 0.34;
-        if (text_size(text, scale).width <= bar_w + 6) {
-          put_text(img, text,
-                   cv::Point(static_cast<int>(x0 + (g + 0.5) * bar_w), static_cast<int>(y) - 4),
-                   scale, kText, Align::kCentre);
-        } else {
-          // Too narrow for the text: write it upwards beside the top of the bar.
-          const cv::Size s = text_size(text, scale);
-          put_vertical_text(img, text,
-                            cv::Point(static_cast<int>(x0 + (g + 0.5) * bar_w),
-                                      static_cast<int>(std::max<double>(y - s.width / 2.0 - 4,
-                                                                        area.y + s.width / 2.0))),
-                            scale, kText);
-        }
+      const std::string text = chart.value_label ? chart.value_label(v) : std::string();
+      c.rect(x0 + g * bar_w + 1, y, bar_w - 2, floor_y - y, group.colour, rgb(80, 80, 80), 1,
+             group.name + ", " + chart.categories[k] + (text.empty() ? "" : ": " + text));
+      if (text.empty()) continue;
+      const double size = 10.0;
+      if (svg::text_width(text, size) <= bar_w + 6) {
+        c.text({x0 + (g + 0.5) * bar_w, y - 4}, text, {size, kText, Anchor::kMiddle});
+      } else {
+        // Too narrow for the text: write it upwards from the top of the bar.
+        c.text({x0 + (g + 0.5) * bar_w + 3.5, y - 4}, text,
+               {size, kText, Anchor::kStart, false, -90});
       }
     }
-    const int xc = static_cast<int>(area.x + slot * (c + 0.5));
-    put_text(img, chart.categories[c], cv::Point(xc, area.y + area.height + 8 + tick_h),
-             kTickScale + 0.04, kText, Align::kCentre);
-    if (c < chart.category_notes.size() && !chart.category_notes[c].empty()) {
-      put_text(img, chart.category_notes[c], cv::Point(xc, area.y + area.height + 16 + 2 * tick_h),
-               kNoteScale, kNote, Align::kCentre);
+    const double xc = area.x + slot * (k + 0.5);
+    c.text({xc, area.y + area.h + 8 + kTickSize}, chart.categories[k],
+           {kTickSize + 1, kText, Anchor::kMiddle});
+    if (k < chart.category_notes.size() && !chart.category_notes[k].empty()) {
+      c.text({xc, area.y + area.h + 16 + 2 * kTickSize}, chart.category_notes[k],
+             {kNoteSize, kNote, Anchor::kMiddle});
     }
   }
-  cv::rectangle(img, area, kBlack, 1);
-  put_vertical_text(img, chart.y.label, cv::Point(4 + label_h / 2 + 2, area.y + area.height / 2),
-                    kLabelScale, kText);
+  c.rect(area.x, area.y, area.w, area.h, svg::kNone, kBlack, 1);
+  c.text({4 + kLabelSize, area.y + area.h / 2}, chart.y.label,
+         {kLabelSize, kText, Anchor::kMiddle, false, -90});
   std::vector<LegendEntry> entries;
   for (const BarGroup& g : chart.groups) {
     LegendEntry e;
@@ -591,11 +471,11 @@ cv::Mat draw(const BarChart& chart) {
     e.shade = true;
     entries.push_back(e);
   }
-  draw_legend_box(img, entries, area, chart.legend);
-  return img;
+  legend_box(c, entries, area, chart.legend);
+  return c;
 }
 
-cv::Scalar diverging_colour(double t) {
+Colour diverging_colour(double t) {
   // Control points (R, G, B) at t = -1, -0.5, 0, 0.5, 1: a cool-to-warm map whose two
   // halves fall equally in lightness from white.
   static const double kStops[5][3] = {
@@ -604,10 +484,10 @@ cv::Scalar diverging_colour(double t) {
   const double u = (std::clamp(t, -1.0, 1.0) + 1.0) * 2.0;  // [0, 4]
   const int i = std::min(3, static_cast<int>(std::floor(u)));
   const double f = u - i;
-  double c[3];
-  for (int k = 0; k < 3; ++k) c[k] = kStops[i][k] + f * (kStops[i + 1][k] - kStops[i][k]);
-  return rgb(static_cast<int>(std::lround(c[0])), static_cast<int>(std::lround(c[1])),
-             static_cast<int>(std::lround(c[2])));
+  double v[3];
+  for (int k = 0; k < 3; ++k) v[k] = kStops[i][k] + f * (kStops[i + 1][k] - kStops[i][k]);
+  return rgb(static_cast<int>(std::lround(v[0])), static_cast<int>(std::lround(v[1])),
+             static_cast<int>(std::lround(v[2])));
 }
 
 double symlog_position(double value, double linear_width, double limit) {
@@ -617,101 +497,111 @@ double symlog_position(double value, double linear_width, double limit) {
   return std::copysign(std::min(p, 1.0), value);
 }
 
-cv::Mat draw_colour_bar(const ColourBar& bar) {
-  cv::Mat img(bar.height, bar.width, CV_8UC3, kWhite);
-  const int y0 = 20, y1 = bar.height - 20;
-  const int x0 = 12, x1 = 32;
-  for (int y = y0; y <= y1; ++y) {
-    const double t = 1.0 - 2.0 * (y - y0) / std::max(1, y1 - y0);
-    cv::line(img, cv::Point(x0, y), cv::Point(x1, y), bar.map(t), 1);
+Canvas draw_colour_bar(const ColourBar& bar) {
+  Canvas c(bar.width, bar.height);
+  const double y0 = 20, y1 = bar.height - 20;
+  const double x0 = 12, x1 = 32;
+  constexpr int kSteps = 96;
+  for (int i = 0; i < kSteps; ++i) {
+    const double t = 1.0 - 2.0 * (i + 0.5) / kSteps;
+    const double ya = y0 + (y1 - y0) * i / kSteps;
+    c.rect(x0, ya, x1 - x0, (y1 - y0) / kSteps + 0.6, bar.map(t));
   }
-  cv::rectangle(img, cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1), kBlack, 1);
-  const int tick_h = text_size("0", kTickScale).height;
-  int label_w = 0;
+  c.rect(x0, y0, x1 - x0, y1 - y0, svg::kNone, kBlack, 1);
+  double label_w = 0;
   for (std::size_t i = 0; i < bar.positions.size(); ++i) {
-    const int y = static_cast<int>(std::lround(y0 + (1.0 - bar.positions[i]) / 2.0 * (y1 - y0)));
-    cv::line(img, cv::Point(x1, y), cv::Point(x1 + 4, y), kBlack, 1);
+    const double y = y0 + (1.0 - bar.positions[i]) / 2.0 * (y1 - y0);
+    c.line({x1, y}, {x1 + 4, y}, kBlack, 1);
     if (i < bar.tick_labels.size()) {
-      put_text(img, bar.tick_labels[i], cv::Point(x1 + 7, y + tick_h / 2), kTickScale, kText);
-      label_w = std::max(label_w, text_size(bar.tick_labels[i], kTickScale).width);
+      c.text({x1 + 7, y + 4}, bar.tick_labels[i], {kTickSize, kText});
+      label_w = std::max(label_w, svg::text_width(bar.tick_labels[i], kTickSize));
     }
   }
-  const int label_x = std::min(bar.width - 10, x1 + 7 + label_w + 14);
-  put_vertical_text(img, bar.label, cv::Point(label_x, (y0 + y1) / 2), kLabelScale, kText);
-  return img;
+  const double label_x = std::min(bar.width - 6, x1 + 7 + label_w + 14);
+  c.text({label_x, (y0 + y1) / 2}, bar.label, {kLabelSize, kText, Anchor::kMiddle, false, -90});
+  return c;
 }
 
-cv::Mat legend_strip(const std::vector<LegendEntry>& entries, int width) {
-  const double symbol = 30.0;
-  const int row = legend_row_height() + 4;
-  // Lay entries out left to right, wrapping.
-  std::vector<std::pair<cv::Point, const LegendEntry*>> placed;
-  int x = 12, y = 8, rows = 1;
+Canvas legend_symbol(const LegendEntry& entry) {
+  Canvas c(kSymbol + 4, 14);
+  draw_symbol(c, entry, {2, 7}, kSymbol);
+  return c;
+}
+
+Canvas legend_strip(const std::vector<LegendEntry>& entries, double width) {
+  const double row = kLegendRow + 4;
+  std::vector<std::pair<Point, const LegendEntry*>> placed;
+  double x = 12, y = 8;
+  int rows = 1;
   for (const LegendEntry& e : entries) {
-    const int w = static_cast<int>(symbol) + 10 + text_size(e.name, kLegendScale).width + 22;
+    const double w = kSymbol + 10 + svg::text_width(e.name, kLegendSize) + 22;
     if (x + w > width - 8 && x > 12) {
       x = 12;
       y += row;
       ++rows;
     }
-    placed.emplace_back(cv::Point(x, y), &e);
+    placed.push_back({{x, y}, &e});
     x += w;
   }
-  cv::Mat img(rows * row + 16, width, CV_8UC3, kWhite);
-  const int h = text_size("A", kLegendScale).height;
+  Canvas c(width, rows * row + 16);
   for (const auto& [at, e] : placed) {
     const double yc = at.y + row / 2.0;
-    draw_legend_symbol(img, *e, cv::Point2d(at.x, yc), symbol);
-    put_text(img, e->name,
-             cv::Point(at.x + static_cast<int>(symbol) + 8, static_cast<int>(yc + h / 2)),
-             kLegendScale, kText);
+    draw_symbol(c, *e, {at.x, yc}, kSymbol);
+    c.text({at.x + kSymbol + 8, yc + 4}, e->name, {kLegendSize, kText});
   }
-  return img;
+  return c;
 }
 
-cv::Mat title_strip(const std::string& text, int width, double scale) {
-  int baseline = 0;
-  const cv::Size s = text_size(text, scale, &baseline);
-  cv::Mat img(s.height + baseline + 18, width, CV_8UC3, kWhite);
-  put_text(img, text, cv::Point(width / 2, 10 + s.height), scale, kText, Align::kCentre, 1);
-  return img;
+Canvas title_strip(const std::string& text, double width, double size) {
+  Canvas c(width, size + 16);
+  c.text({width / 2, 8 + size}, text, {size, kText, Anchor::kMiddle, true});
+  return c;
 }
 
-cv::Mat stack_vertical(const std::vector<cv::Mat>& images) {
-  int w = 0, h = 0;
-  for (const cv::Mat& m : images) w = std::max(w, m.cols), h += m.rows;
-  cv::Mat out(std::max(h, 1), std::max(w, 1), CV_8UC3, kWhite);
-  int y = 0;
-  for (const cv::Mat& m : images) {
-    if (m.empty()) continue;
-    m.copyTo(out(cv::Rect(0, y, m.cols, m.rows)));
-    y += m.rows;
+Canvas stack_vertical(const std::vector<Canvas>& parts) {
+  double w = 0, h = 0;
+  for (const Canvas& p : parts) w = std::max(w, p.width()), h += p.height();
+  Canvas out(std::max(w, 1.0), std::max(h, 1.0));
+  double y = 0;
+  for (const Canvas& p : parts) {
+    out.place(p, 0, y);
+    y += p.height();
   }
   return out;
 }
 
-cv::Mat stack_horizontal(const std::vector<cv::Mat>& images) {
-  int w = 0, h = 0;
-  for (const cv::Mat& m : images) w += m.cols, h = std::max(h, m.rows);
-  cv::Mat out(std::max(h, 1), std::max(w, 1), CV_8UC3, kWhite);
-  int x = 0;
-  for (const cv::Mat& m : images) {
-    if (m.empty()) continue;
-    m.copyTo(out(cv::Rect(x, 0, m.cols, m.rows)));
-    x += m.cols;
+Canvas stack_horizontal(const std::vector<Canvas>& parts) {
+  double w = 0, h = 0;
+  for (const Canvas& p : parts) w += p.width(), h = std::max(h, p.height());
+  Canvas out(std::max(w, 1.0), std::max(h, 1.0));
+  double x = 0;
+  for (const Canvas& p : parts) {
+    out.place(p, x, 0);
+    x += p.width();
   }
   return out;
 }
 
-cv::Mat tile(const std::vector<cv::Mat>& panels, int columns) {
+Canvas tile(const std::vector<Canvas>& panels, int columns) {
   columns = std::max(columns, 1);
-  std::vector<cv::Mat> rows;
+  std::vector<Canvas> rows;
   for (std::size_t i = 0; i < panels.size(); i += columns) {
-    std::vector<cv::Mat> row(panels.begin() + i,
-                             panels.begin() + std::min(panels.size(), i + columns));
+    std::vector<Canvas> row(panels.begin() + i,
+                            panels.begin() + std::min(panels.size(), i + columns));
     rows.push_back(stack_horizontal(row));
   }
   return stack_vertical(rows);
+}
+
+Canvas compose(const Figure& f) {
+  Canvas grid = tile(f.panels, f.columns);
+  if (f.colour_bar.width() > 0) grid = stack_horizontal({grid, f.colour_bar});
+  std::vector<Canvas> parts;
+  if (!f.title.empty()) parts.push_back(title_strip(f.title, grid.width(), 16));
+  if (!f.subtitle.empty()) parts.push_back(title_strip(f.subtitle, grid.width(), 12));
+  parts.push_back(grid);
+  if (!f.legend.empty()) parts.push_back(legend_strip(f.legend, grid.width()));
+  return stack_vertical(parts);
 }
 
 }  // namespace anisofit::charts

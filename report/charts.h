@@ -1,32 +1,33 @@
-// Charts of the comparison report, drawn with OpenCV into 8-bit BGR images (CV_8UC3) that
-// render/image_io.h write_png writes as they are.
+// Charts of the comparison report and of the benchmarks, drawn as SVG (report/svg.h).
 //
 // A Plot is one panel: a frame with ticks and labelled axes (linear or log), shaded regions,
 // line and marker series, text labels in data coordinates, and a legend. A BarChart is grouped
 // bars over named categories. The residual maps colour each sample by a diverging colour map
 // (blue below zero, white at zero, red above) whose colour bar draw_colour_bar makes.
 //
-// Text is OpenCV's Hershey simplex font, which has only ASCII glyphs: labels spell angles as
-// "theta_o (deg)" and units in brackets. Colours are cv::Scalar in OpenCV's B, G, R order
-// (rgb() builds one from R, G, B). Nothing here knows of models or data: report.cc turns
-// fits and samples into series.
+// Text is real text: labels say "θo (°)", "‖model − data‖", log ticks "10⁻³". Every series
+// shows its name on hover, every marker and every hover point its title (SVG <title>, no
+// script). A Figure is several panels sharing a title and a legend: the HTML page lays its
+// panels out to fit the screen, compose() tiles them into one drawing for the .svg file.
+// Nothing here knows of models or data: report/figures.cc turns fits and samples into series.
 #pragma once
 
 #include <functional>
 #include <limits>
-#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "report/svg.h"
+
 namespace anisofit::charts {
 
-// OpenCV colour (B, G, R) from red, green, blue in [0, 255].
-cv::Scalar rgb(int r, int g, int b);
+using svg::Colour;
+using svg::rgb;
 
 enum class Scale { kLinear, kLog };
 
 struct Axis {
-  std::string label;            // quantity and unit, e.g. "theta_o (deg)", "BRDF (1/sr)"
+  std::string label;            // quantity and unit, e.g. "θo (°)", "BRDF (1/sr)"
   double min = 0.0, max = 1.0;  // log axes need 0 < min < max
   Scale scale = Scale::kLinear;
   std::vector<double> ticks;             // empty: linear_ticks or log_ticks of the range
@@ -39,42 +40,43 @@ std::vector<double> linear_ticks(double min, double max, int target = 6);
 // also 2x and 5x multiples, so that every log axis shows at least two labelled ticks.
 std::vector<double> log_ticks(double min, double max);
 // Text of a tick: as many decimals as the step needs (linear); 0.01 ... 1000 written out,
-// smaller and larger powers as 1e-5 (log).
+// smaller and larger powers as 10⁻⁵, 2×10⁻⁵ (log).
 std::string tick_label(double value, Scale scale, double step);
 
 enum class Stroke { kSolid, kDashed, kDotted };
 enum class Marker { kNone, kCircle, kSquare, kTriangle, kDiamond };
 
-inline const cv::Scalar kNoColour(-1, -1, -1);
-
 // A polyline and/or markers. Non-finite points break the line and draw no marker. Points
 // outside the y range of a plot are drawn on its edge (a curve of zeros on a log axis runs
 // along the floor); points outside the x range are left out.
 struct Series {
-  std::string name;  // legend entry; empty: not in the legend
+  std::string name;  // legend entry and hover text of the line; empty: not in the legend
   std::vector<double> x, y;
-  cv::Scalar colour = cv::Scalar(0, 0, 0);
+  Colour colour = rgb(0, 0, 0);
   bool line = true;
   Stroke stroke = Stroke::kSolid;
-  int thickness = 2;
+  double thickness = 2.0;
   Marker marker = Marker::kNone;
-  int marker_radius = 3;
+  double marker_radius = 3.0;
   bool marker_filled = true;
-  std::vector<cv::Scalar> point_colours;  // per-point marker fill; overrides colour
-  cv::Scalar outline = kNoColour;         // marker outline (kNoColour: none)
-  int outline_thickness = 1;
+  std::vector<Colour> point_colours;  // per-point marker fill; overrides colour
+  Colour outline = svg::kNone;        // marker outline (kNone: none)
+  double outline_thickness = 1.0;
+  // Hover text per point ("" for none): the marker's title, or for a line without markers
+  // an invisible spot at the point that shows it.
+  std::vector<std::string> point_titles;
 };
 
 // A shaded area: the rectangle [x0, x1] x [y0, y1] in data coordinates (infinite bounds reach
-// the frame), or the polygon given by `polygon` (x, y pairs) when that is not empty.
+// the frame), or the polygon given by `polygon` (data coordinates) when that is not empty.
 struct Shade {
   double x0 = -std::numeric_limits<double>::infinity();
   double x1 = std::numeric_limits<double>::infinity();
   double y0 = -std::numeric_limits<double>::infinity();
   double y1 = std::numeric_limits<double>::infinity();
-  std::vector<cv::Point2d> polygon;
-  cv::Scalar colour = cv::Scalar(220, 220, 255);
-  std::string name;  // legend entry (a filled square); empty: none
+  std::vector<svg::Point> polygon;
+  Colour colour = rgb(255, 220, 220);
+  std::string name;  // legend entry (a filled square) and hover text; empty: none
 };
 
 enum class Align { kLeft, kCentre, kRight };
@@ -83,15 +85,15 @@ enum class Align { kLeft, kCentre, kRight };
 struct Label {
   double x = 0.0, y = 0.0;
   std::string text;
-  cv::Scalar colour = cv::Scalar(60, 60, 60);
-  double scale = 0.4;
+  Colour colour = rgb(60, 60, 60);
+  double size = 12.0;
   Align align = Align::kLeft;
 };
 
 enum class LegendPlace { kNone, kTopRight, kTopLeft, kBottomRight, kBottomLeft };
 
 struct Plot {
-  int width = 480, height = 360;  // the whole panel, margins included, pixels
+  double width = 480, height = 360;  // the whole panel, margins included
   std::string title;
   std::vector<std::string> notes;  // smaller lines under the title
   Axis x, y;
@@ -105,32 +107,32 @@ struct Plot {
 };
 
 // Draws the panel. Throws Error for an empty or inverted range, or a log axis with min <= 0.
-cv::Mat draw(const Plot& plot);
+svg::Canvas draw(const Plot& plot);
 
 // Grouped bars: for each category (along x) one bar per group, side by side.
 struct BarGroup {
   std::string name;  // legend entry
-  cv::Scalar colour;
+  Colour colour;
   std::vector<double> values;  // one per category; NaN: no bar (e.g. no samples there)
 };
 
 struct BarChart {
-  int width = 900, height = 380;
+  double width = 900, height = 380;
   std::string title;
   std::vector<std::string> notes;
   std::vector<std::string> categories;
   std::vector<std::string> category_notes;  // a second line under each category, may be empty
   std::vector<BarGroup> groups;
   Axis y;  // label, range and scale of the values; bars rise from y.min
-  std::function<std::string(double)> value_label;  // text above each bar; empty: none
+  std::function<std::string(double)> value_label;  // text above each bar and on hover
   LegendPlace legend = LegendPlace::kTopLeft;
 };
 
-cv::Mat draw(const BarChart& chart);
+svg::Canvas draw(const BarChart& chart);
 
 // Diverging colour map: t in [-1, 1] (clamped) from dark blue (-1) through white (0) to dark
 // red (+1), perceptually ordered on each side, symmetric in lightness.
-cv::Scalar diverging_colour(double t);
+Colour diverging_colour(double t);
 
 // Position in [-1, 1] of a signed value on a symmetric-log scale: linear within
 // +-linear_width, logarithmic beyond, +-1 at +-limit (clamped). Lets one colour scale show
@@ -140,38 +142,55 @@ double symlog_position(double value, double linear_width, double limit);
 // A vertical colour bar for a map t -> colour over t in [-1, 1] (top = +1): ticks at
 // positions (in [-1, 1]) with their labels, and a rotated label on the right.
 struct ColourBar {
-  int width = 110, height = 360;
+  double width = 110, height = 360;
   std::string label;
   std::vector<double> positions;
   std::vector<std::string> tick_labels;
-  std::function<cv::Scalar(double)> map = diverging_colour;
+  std::function<Colour(double)> map = diverging_colour;
 };
 
-cv::Mat draw_colour_bar(const ColourBar& bar);
+svg::Canvas draw_colour_bar(const ColourBar& bar);
 
-// Legend entries drawn as a strip under a figure of several panels that share one legend.
+// Legend entries of a figure whose panels share one legend.
 struct LegendEntry {
   std::string name;
-  cv::Scalar colour;
+  Colour colour;
   bool line = true;
   Stroke stroke = Stroke::kSolid;
-  int thickness = 2;
+  double thickness = 2.0;
   Marker marker = Marker::kNone;
   bool marker_filled = true;
-  cv::Scalar outline = kNoColour;
+  Colour outline = svg::kNone;
   bool shade = false;  // a filled square (a Shade)
 };
 
 std::vector<LegendEntry> legend_entries(const Plot& plot);
-cv::Mat legend_strip(const std::vector<LegendEntry>& entries, int width);
+// The entries laid out left to right in rows `width` wide.
+svg::Canvas legend_strip(const std::vector<LegendEntry>& entries, double width);
+// The symbol of one entry alone (for a legend written as HTML text beside it).
+svg::Canvas legend_symbol(const LegendEntry& entry);
 
-// A strip of `width` pixels holding a line of text (a figure's title), centred.
-cv::Mat title_strip(const std::string& text, int width, double scale = 0.6);
+// A strip `width` wide holding a line of text (a figure's title), centred.
+svg::Canvas title_strip(const std::string& text, double width, double size = 16.0);
 
-// Panels laid out in rows of `columns`, each row as high as its tallest panel, on white.
-cv::Mat tile(const std::vector<cv::Mat>& panels, int columns);
-// Images stacked top to bottom (left-aligned) or side by side (top-aligned), on white.
-cv::Mat stack_vertical(const std::vector<cv::Mat>& images);
-cv::Mat stack_horizontal(const std::vector<cv::Mat>& images);
+// Panels laid out in rows of `columns`, each row as high as its tallest panel.
+svg::Canvas tile(const std::vector<svg::Canvas>& panels, int columns);
+// Drawings stacked top to bottom (left-aligned) or side by side (top-aligned).
+svg::Canvas stack_vertical(const std::vector<svg::Canvas>& parts);
+svg::Canvas stack_horizontal(const std::vector<svg::Canvas>& parts);
+
+// Several panels with one title, one legend and an optional colour bar.
+struct Figure {
+  std::string title;
+  std::string subtitle;
+  std::vector<svg::Canvas> panels;
+  int columns = 3;  // of the composed drawing
+  std::vector<LegendEntry> legend;
+  svg::Canvas colour_bar;  // width 0: none
+};
+
+// The whole figure as one drawing (the .svg file): title, panels tiled, colour bar on the
+// right, legend below.
+svg::Canvas compose(const Figure& figure);
 
 }  // namespace anisofit::charts

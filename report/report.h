@@ -1,24 +1,18 @@
 // The model-comparison report: what `anisofit compare` and `anisofit demo` write.
 //
 // From a Dataset and the Selection of fit/selection.h, a report directory DIR receives
-//   report.html           self-contained page (inline CSS, images as base64 data URIs, no
-//                         external resource), every string from data or file names escaped;
-//   report.json           selected_model, reason, models (each exactly fit_result_json of the
-//                         candidate's fit plus label, heldout_rmse, heldout_stderr, delta_bic),
-//                         noise_model, dataset, highlights, images, summary, options;
-//   coverage.png          the measurement design: (theta_i, theta_o) and a polar plot of the
-//                         view directions about the light's azimuth, regions coloured,
-//                         grazing_same_side shaded;
-//   slices_phi0.png,      BRDF of every candidate along in-plane and cross-plane slices at
-//   slices_phi90.png      theta_i near 30, 60 and 80 deg, light along (phi_i = 0) or across
-//                         (phi_i = 90) the scratches, measured samples near each slice as dots;
-//   residuals.png         signed relative residual of each candidate over the half vector's
-//                         (h_x, h_y), grazing_same_side samples outlined, with a colour bar;
-//   region_errors.png     relative error by angular region for each candidate (log scale);
-//   cylinder.exr/.png     the brushed cylinder (docs/models.md claim 1) under every candidate
-//                         with a lobe, side by side (linear EXR, tone-mapped PNG with the
-//                         rim marks of claim 1), the selected model first;
-//   sphere.exr/.png       a sphere with straight brushing under the same models.
+//   report.html           the page (report/page.h): the verdict in words first, then the
+//                         evidence; self-contained (inline CSS and SVG charts, renders as
+//                         data: URIs, no script, no external resource), every string from
+//                         data or file names escaped;
+//   report.json           every number of the page (report/report_json.h; docs/report.md);
+//   coverage.svg, slices_phi0.svg, slices_phi90.svg, residuals.svg, region_errors.svg
+//                         the charts (report/figures.h) at full size;
+//   SCENE.exr/.png        the scene (ReportOptions::scene, the brushed cylinder of figure 10
+//                         by default) under every candidate, linear and tone mapped;
+//   scene_difference.png  the CIEDE2000 of each render against the selected model's;
+//   sphere.exr/.png       a sphere with straight brushing under the same models (unless the
+//                         scene is the sphere).
 // docs/report.md says how to read each of them.
 //
 // Output is all or nothing: files are written into a staging directory (inside DIR's parent,
@@ -36,6 +30,8 @@
 #include <vector>
 
 #include "fit/selection.h"
+#include "render/render.h"
+#include "report/svg.h"
 #include "samples/dataset.h"
 
 namespace anisofit {
@@ -43,9 +39,19 @@ namespace anisofit {
 // Receives one line of progress (no line end) at the start of each stage.
 using ProgressFn = std::function<void(const std::string&)>;
 
+// The scene whose renders say which model it needs (report/renders.h): by default the
+// brushed cylinder of the paper's figure 10, light at theta = 60, phi = 0 and eye at
+// theta = 50, phi = 90 (world frame of render/render.h, degrees).
+struct SceneSpec {
+  SceneKind kind = SceneKind::kCylinder;
+  double light_theta = 60.0, light_phi = 0.0;
+  double view_theta = 50.0, view_phi = 90.0;
+};
+
 struct ReportOptions {
-  int render_size = 256;     // pixels of each render cell (square)
-  int render_samples = 2;    // samples per pixel along each axis
+  int render_size = 256;   // pixels of each render cell (square)
+  int render_samples = 2;  // samples per pixel along each axis
+  SceneSpec scene;
   std::string command_line;  // how the report was made, shown in it (may be empty)
   std::string generator;     // e.g. "anisofit 0.1.0"
 };
@@ -84,28 +90,5 @@ std::vector<std::string> summary_lines(const Selection& selection);
 // lobe type (ohira for the takagi family and back; the best lobe candidate for lambert).
 // -1 if there is none.
 int main_rival(const Selection& selection);
-
-struct ComparisonRequest {
-  std::string data_path;
-  std::string out_dir;
-  CompareOptions compare;
-  ReportOptions report;
-};
-
-struct ComparisonOutcome {
-  ReportFiles report;
-  std::vector<std::string> summary;  // summary_lines
-  double load_seconds = 0.0, compare_seconds = 0.0, report_seconds = 0.0;
-};
-
-// Loads the sample file, runs compare_models and writes the report, calling `progress` at
-// each stage. Refuses an out_dir that exists and is not a directory before any fitting.
-// Throws Error for a missing or malformed file (nothing is created then).
-ComparisonOutcome run_comparison(const ComparisonRequest& request, const ProgressFn& progress);
-
-// &, <, >, " and ' as character references.
-std::string html_escape(std::string_view text);
-// RFC 4648 base64 with padding.
-std::string base64_encode(const std::vector<unsigned char>& bytes);
 
 }  // namespace anisofit

@@ -1,9 +1,11 @@
 // The comparison report, through the built binary as a user runs it: `compare` on a small
-// synthetic model-T dataset writes report.json (the fit --json keys for every candidate),
-// a self-contained report.html that escapes the file name and embeds every image, PNGs that
-// decode and are not blank, EXRs that read back; it refuses a missing or malformed file and
-// leaves no directory behind; rerunning into an existing directory keeps foreign files;
-// `demo` runs and prints the report's path. Also the chart helpers the report is drawn with.
+// synthetic model-T dataset writes report.json (the fit --json keys for every candidate, the
+// verdict, the scene and the model it needs), a self-contained report.html (verdict first,
+// charts inline as SVG with hover text, renders embedded, every file linked, the file name
+// escaped), SVG charts with real text, PNGs that decode and are not blank, EXRs that read
+// back; it refuses a missing or malformed file and leaves no directory behind; rerunning
+// into an existing directory keeps foreign files; `demo` runs and prints the report's path.
+// Also the chart helpers the report is drawn with.
 #include "report/report.h"
 
 #include <gtest/gtest.h>
@@ -178,7 +180,7 @@ TEST_F(CompareReport, PrintsThePathAndAThreeLineSummary) {
   EXPECT_NE(out[3].find(" vs ohira"), std::string::npos) << out[3];
   // Progress went to stderr, as lines.
   EXPECT_NE(result_->err.find("fitting 6 candidates"), std::string::npos) << result_->err;
-  EXPECT_NE(result_->err.find("rendering the brushed cylinder"), std::string::npos);
+  EXPECT_NE(result_->err.find("rendering the cylinder under takagi"), std::string::npos);
   EXPECT_EQ(result_->err.find('\r'), std::string::npos);
 }
 
@@ -233,9 +235,9 @@ TEST_F(CompareReport, JsonHasTheSelectionAndEveryFitWithTheFitJsonKeys) {
   EXPECT_GE(d["counts_by_region"]["grazing_same_side"].get<int>(), 150);
   EXPECT_EQ(d["theta_i_deg"].size(), 2u);
 
-  // One cylinder measurement per model with a lobe; T's highlights line up (claim 1).
+  // One cylinder measurement per candidate; T's highlights line up (claim 1).
   ASSERT_TRUE(j["highlights"].is_array());
-  EXPECT_EQ(j["highlights"].size(), 5u);
+  EXPECT_EQ(j["highlights"].size(), 6u);
   for (const nlohmann::json& h : j["highlights"]) {
     ASSERT_TRUE(h.contains("measurement"));
     if (h["label"] == "takagi") {
@@ -245,6 +247,24 @@ TEST_F(CompareReport, JsonHasTheSelectionAndEveryFitWithTheFitJsonKeys) {
   ASSERT_TRUE(j["images"].is_array());
   for (const nlohmann::json& f : j["images"]) {
     EXPECT_TRUE(fs::exists(*report_dir_ / f.get<std::string>())) << f;
+  }
+  // The verdict in words, and the scene with the model it needs: strongly anisotropic data
+  // at the figure-10 geometry need model T, every simpler candidate differs visibly.
+  ASSERT_TRUE(j["verdict"].is_array());
+  ASSERT_FALSE(j["verdict"].empty());
+  EXPECT_NE(j["verdict"][0].get<std::string>().find("takagi"), std::string::npos);
+  ASSERT_TRUE(j["scene"].is_object());
+  EXPECT_EQ(j["scene"]["kind"], "cylinder");
+  EXPECT_EQ(j["scene_selected_model"], "takagi");
+  ASSERT_EQ(j["scene"]["candidates"].size(), 6u);
+  for (const nlohmann::json& c : j["scene"]["candidates"]) {
+    for (const char* k : {"luminance_error_mean", "luminance_error_p99", "ciede2000_mean",
+                          "ciede2000_p99", "indistinguishable", "compared"}) {
+      EXPECT_TRUE(c.contains(k)) << k;
+    }
+    if (c["compared"] == true) {
+      EXPECT_EQ(c["indistinguishable"], false) << c["label"];
+    }
   }
 }
 
@@ -261,10 +281,9 @@ TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
   EXPECT_EQ(html.find("brushed <b>"), std::string::npos);
   EXPECT_NE(html.find("brushed &lt;b&gt;&amp;&#39;x&#39;.csv"), std::string::npos);
 
-  // Every PNG is embedded, and the embedded bytes decode to the image on disk.
+  // Every embedded render decodes: the scene, its difference image and the sphere, one
+  // cell per candidate.
   const nlohmann::json j = report_json();
-  std::size_t pngs = 0;
-  for (const nlohmann::json& f : j["images"]) pngs += f.get<std::string>().ends_with(".png");
   const std::string marker = "src=\"data:image/png;base64,";
   std::size_t embedded = 0;
   for (std::size_t at = html.find(marker); at != std::string::npos;
@@ -276,14 +295,32 @@ TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
     const cv::Mat img = cv::imdecode(bytes, cv::IMREAD_COLOR);
     EXPECT_FALSE(img.empty()) << "embedded image " << embedded << " does not decode";
   }
-  EXPECT_EQ(embedded, pngs);
-  EXPECT_GE(pngs, 7u);
-  // The sections the reader looks for.
-  for (const char* s : {"id=\"selected\"", "id=\"data\"", "id=\"models\"", "id=\"part\"",
-                        "id=\"slices\"", "id=\"renders\"", "id=\"noise\""}) {
+  EXPECT_EQ(embedded, 3 * j["models"].size());
+  // Charts inline as SVG with hover text and real text, no PNG chart.
+  std::size_t svgs = 0;
+  for (std::size_t at = html.find("<svg"); at != std::string::npos; at = html.find("<svg", at + 1))
+    ++svgs;
+  EXPECT_GE(svgs, 5u + 6u + 6u + 2u);  // coverage (2), slices (12), residuals (6), bars (1)
+  EXPECT_NE(html.find("<title>takagi: θo = "), std::string::npos) << "hover values on curves";
+  EXPECT_EQ(html.find("theta_o"), std::string::npos);
+  // Every file of the report is linked from the page.
+  for (const nlohmann::json& f : j["images"]) {
+    EXPECT_NE(html.find("href=\"" + f.get<std::string>() + "\""), std::string::npos) << f;
+  }
+  EXPECT_NE(html.find("href=\"report.json\""), std::string::npos);
+  // The verdict comes before the evidence, and the sections the reader looks for are there.
+  const std::size_t verdict = html.find("id=\"verdict\""), evidence = html.find("id=\"evidence\"");
+  ASSERT_NE(verdict, std::string::npos);
+  ASSERT_NE(evidence, std::string::npos);
+  EXPECT_LT(verdict, evidence);
+  for (const char* s : {"id=\"data\"", "id=\"models\"", "id=\"part\"", "id=\"slices\"",
+                        "id=\"scene\"", "id=\"noise\"", "id=\"files\""}) {
     EXPECT_NE(html.find(s), std::string::npos) << s;
   }
+  for (const nlohmann::json& v : j["verdict"])
+    EXPECT_NE(html.find(html_escape(v.get<std::string>())), std::string::npos) << v;
   EXPECT_NE(html.find(html_escape(j["reason"].get<std::string>())), std::string::npos);
+  EXPECT_NE(html.find("Content-Security-Policy"), std::string::npos);
 }
 
 TEST_F(CompareReport, PngsDecodeAndAreNotBlankExrsReadBack) {
@@ -291,7 +328,15 @@ TEST_F(CompareReport, PngsDecodeAndAreNotBlankExrsReadBack) {
   int exrs = 0;
   for (const nlohmann::json& f : j["images"]) {
     const fs::path path = *report_dir_ / f.get<std::string>();
-    if (path.extension() == ".png") {
+    if (path.extension() == ".svg") {
+      // A standalone SVG with real text (no ASCII spellings of the angles) and hover text.
+      const std::string svg = read_all(path);
+      EXPECT_EQ(svg.rfind("<?xml", 0), 0u) << path;
+      EXPECT_NE(svg.find("<svg xmlns=\"http://www.w3.org/2000/svg\""), std::string::npos) << path;
+      EXPECT_NE(svg.find("</svg>"), std::string::npos) << path;
+      EXPECT_NE(svg.find("<title>"), std::string::npos) << path;
+      EXPECT_EQ(svg.find("theta_"), std::string::npos) << path;
+    } else if (path.extension() == ".png") {
       const cv::Mat img = cv::imread(path.string(), cv::IMREAD_COLOR);
       ASSERT_FALSE(img.empty()) << path;
       EXPECT_GT(img.cols, 200) << path;
@@ -423,7 +468,9 @@ TEST(Charts, LinearTicksAreRoundAndInsideTheRange) {
   }
   EXPECT_EQ(charts::tick_label(0.5, charts::Scale::kLinear, 0.5), "0.5");
   EXPECT_EQ(charts::tick_label(40, charts::Scale::kLinear, 20), "40");
-  EXPECT_EQ(charts::tick_label(1e-5, charts::Scale::kLog, 10), "1e-5");
+  EXPECT_EQ(charts::tick_label(1e-5, charts::Scale::kLog, 10), "10⁻⁵");
+  EXPECT_EQ(charts::tick_label(2e4, charts::Scale::kLog, 10), "2×10⁴");
+  EXPECT_EQ(charts::tick_label(-0.5, charts::Scale::kLinear, 0.5), "−0.5");
   EXPECT_EQ(charts::tick_label(0.01, charts::Scale::kLog, 10), "0.01");
 }
 
@@ -438,13 +485,13 @@ TEST(Charts, LogTicksAreDecadesOrFinerWhenFew) {
 }
 
 TEST(Charts, DivergingMapIsWhiteAtZeroAndSymmetricInLightness) {
-  const cv::Scalar zero = charts::diverging_colour(0.0);
-  for (int c = 0; c < 3; ++c) EXPECT_GT(zero[c], 240);
+  const charts::Colour zero = charts::diverging_colour(0.0);
+  for (int c : {zero.r, zero.g, zero.b}) EXPECT_GT(c, 240);
   for (double t : {0.25, 0.5, 0.75, 1.0}) {
-    const cv::Scalar neg = charts::diverging_colour(-t), pos = charts::diverging_colour(t);
-    EXPECT_GT(neg[0], neg[2]) << "negative is blue";
-    EXPECT_GT(pos[2], pos[0]) << "positive is red";
-    const double ln = neg[0] + neg[1] + neg[2], lp = pos[0] + pos[1] + pos[2];
+    const charts::Colour neg = charts::diverging_colour(-t), pos = charts::diverging_colour(t);
+    EXPECT_GT(neg.b, neg.r) << "negative is blue";
+    EXPECT_GT(pos.r, pos.b) << "positive is red";
+    const double ln = neg.r + neg.g + neg.b, lp = pos.r + pos.g + pos.b;
     EXPECT_NEAR(ln, lp, 0.25 * std::max(ln, lp)) << t;
   }
   EXPECT_DOUBLE_EQ(charts::symlog_position(1.0, 0.01, 1.0), 1.0);
@@ -461,20 +508,21 @@ TEST(Charts, PlotDrawsCurvesAndRefusesBadRanges) {
   s.name = "curve";
   for (int k = -90; k <= 90; ++k) s.x.push_back(k), s.y.push_back(std::exp(-k * k / 400.0));
   s.colour = charts::rgb(200, 0, 0);
+  s.point_titles.assign(s.x.size(), "");
+  s.point_titles[90] = "curve: x = 0, y = 1";
   plot.series.push_back(s);
-  const cv::Mat img = charts::draw(plot);
-  ASSERT_EQ(img.type(), CV_8UC3);
-  EXPECT_EQ(img.cols, plot.width);
-  EXPECT_EQ(img.rows, plot.height);
-  // Red pixels of the curve are there.
-  int red = 0;
-  for (int y = 0; y < img.rows; ++y) {
-    for (int x = 0; x < img.cols; ++x) {
-      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
-      red += p[2] > 150 && p[1] < 80 && p[0] < 80;
-    }
-  }
-  EXPECT_GT(red, 100);
+  const svg::Canvas c = charts::draw(plot);
+  EXPECT_EQ(c.width(), plot.width);
+  EXPECT_EQ(c.height(), plot.height);
+  const std::string doc = c.document();
+  // The curve in its colour with its name on hover, the hover value at its point, the axis
+  // label as text, log ticks as powers of ten.
+  EXPECT_NE(doc.find("<polyline"), std::string::npos);
+  EXPECT_NE(doc.find("stroke=\"#c80000\""), std::string::npos);
+  EXPECT_NE(doc.find("<title>curve</title>"), std::string::npos);
+  EXPECT_NE(doc.find("<title>curve: x = 0, y = 1</title>"), std::string::npos);
+  EXPECT_NE(doc.find(">BRDF (1/sr)</text>"), std::string::npos);
+  EXPECT_NE(doc.find(">10⁻³</text>"), std::string::npos);
   plot.y.min = 0.0;
   EXPECT_THROW(charts::draw(plot), Error);
   plot.y = {"y", 1, 1, charts::Scale::kLinear, {}, {}};

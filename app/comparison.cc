@@ -1,0 +1,100 @@
+#include "app/comparison.h"
+
+#include <chrono>
+#include <filesystem>
+#include <system_error>
+
+#include "core/error.h"
+#include "core/format.h"
+#include "io/csv.h"
+
+namespace anisofit::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string strip_trailing_separators(std::string s) {
+  while (s.size() > 1 && s.back() == '/') s.pop_back();
+  return s;
+}
+
+}  // namespace
+
+ComparisonOutcome run_comparison(const ComparisonRequest& request, const ProgressFn& progress) {
+  ComparisonOutcome outcome;
+  {
+    std::error_code ec;
+    const fs::file_status st = fs::status(strip_trailing_separators(request.out_dir), ec);
+    if (fs::exists(st) && !fs::is_directory(st)) {
+      throw Error("--out '" + request.out_dir + "' exists and is not a directory");
+    }
+  }
+  auto t0 = Clock::now();
+  if (progress) progress("loading " + request.data_path + "...");
+  CsvReadReport csv;
+  const Dataset data = read_samples_csv(request.data_path, &csv);
+  outcome.load_seconds = seconds_since(t0);
+  if (progress) {
+    progress("loaded " + std::to_string(data.size()) + " samples, " +
+             std::to_string(data.channels) + (data.channels == 1 ? " channel" : " channels") +
+             (data.has_sigma ? ", with sigma" : ", no sigma") + " (" +
+             format_fixed(outcome.load_seconds, 2) + " s)");
+    for (const std::string& w : csv.warnings) progress("warning: " + w);
+  }
+
+  std::vector<std::string> labels;
+  const std::vector<FamilyMember> members =
+      request.compare.members.empty() ? std::vector<FamilyMember>(kFamily.begin(), kFamily.end())
+                                      : request.compare.members;
+  for (FamilyMember m : members) {
+    labels.push_back(std::string(member_name(m)));
+    const bool anisotropic = m == FamilyMember::kTakagi || m == FamilyMember::kOhira;
+    if (anisotropic && request.compare.with_psi_free)
+      labels.push_back(std::string(member_name(m)) + " (psi free)");
+  }
+  if (progress) {
+    if (!data.has_sigma)
+      progress("estimating the noise model from takagi and ohira with psi free...");
+    std::string list;
+    for (std::size_t i = 0; i < labels.size(); ++i) list += (i ? ", " : "") + labels[i];
+    progress("fitting " + std::to_string(labels.size()) + " candidates (" + list + ")" +
+             (request.compare.folds >= 2
+                  ? ", each refitted on " + std::to_string(request.compare.folds) +
+                        " folds for its held-out error"
+                  : std::string()) +
+             "...");
+  }
+  t0 = Clock::now();
+  const Selection sel = compare_models(data, request.compare);
+  outcome.compare_seconds = seconds_since(t0);
+  if (progress) {
+    for (const Candidate& c : sel.candidates) {
+      progress("  " + c.label + ": RMSE " + format_sig(c.fit.rmse, 4) + ", BIC " +
+               format_fixed(c.fit.bic, 1) + " (delta " + format_fixed(c.delta_bic, 1) + ")" +
+               (std::isfinite(c.heldout_rmse) ? ", held-out RMSE " + format_sig(c.heldout_rmse, 4)
+                                              : std::string()) +
+               ", " + format_fixed(c.fit.seconds, 2) + " s" +
+               (c.fit.converged ? "" : ", NOT converged"));
+    }
+    progress("compared in " + format_fixed(outcome.compare_seconds, 1) + " s");
+  }
+
+  ReportInput input;
+  input.data = &data;
+  input.selection = &sel;
+  input.data_path = request.data_path;
+  input.compare = request.compare;
+  input.csv_warnings = csv.warnings;
+  t0 = Clock::now();
+  outcome.report = write_report(input, request.out_dir, request.report, progress);
+  outcome.report_seconds = seconds_since(t0);
+  outcome.summary = summary_lines(sel);
+  return outcome;
+}
+
+}  // namespace anisofit::app

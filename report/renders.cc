@@ -1,0 +1,216 @@
+#include "report/renders.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/format.h"
+
+namespace anisofit::report {
+namespace {
+
+// The luminance shown as white: the 99.8th percentile of the lit pixels of every cell.
+double white_point_of(std::vector<float>* lit) {
+  if (lit->empty()) return 1.0;
+  const std::size_t at = std::min(lit->size() - 1, static_cast<std::size_t>(0.998 * lit->size()));
+  std::nth_element(lit->begin(), lit->begin() + at, lit->end());
+  return (*lit)[at] > 0.0f ? (*lit)[at] : 1.0;
+}
+
+void collect_lit(const Render& r, std::vector<float>* lit) {
+  for (int y = 0; y < r.height(); ++y) {
+    for (int x = 0; x < r.width(); ++x) {
+      if (r.face[r.index(x, y)] == Face::kBackground) continue;
+      const float* p = r.image.at(x, y);
+      lit->push_back((p[0] + p[1] + p[2]) / 3.0f);
+    }
+  }
+}
+
+const cv::Scalar kBackgroundGrey(48, 48, 48);
+
+// Tone mapped with the shared exposure; the background one fixed dark grey whatever the
+// exposure (so that unlit faces, black, stand out from it).
+cv::Mat display(const Render& r, double white_point) {
+  cv::Mat png = tone_map(r.image, ToneMap{1.0 / white_point, ToneCurve::kClamp});
+  for (int y = 0; y < r.height(); ++y) {
+    for (int x = 0; x < r.width(); ++x) {
+      if (r.face[r.index(x, y)] == Face::kBackground)
+        png.at<cv::Vec3b>(y, x) = cv::Vec3b(48, 48, 48);
+    }
+  }
+  return png;
+}
+
+cv::Mat difference_image(const Render& reference, const ImageDifference& d) {
+  cv::Mat m(reference.height(), reference.width(), CV_8UC3, kBackgroundGrey);
+  for (int y = 0; y < reference.height(); ++y) {
+    for (int x = 0; x < reference.width(); ++x) {
+      const std::size_t i = reference.index(x, y);
+      if (reference.face[i] == Face::kBackground) continue;
+      m.at<cv::Vec3b>(y, x) = delta_e_colour(d.delta_e[i]);
+    }
+  }
+  return m;
+}
+
+cv::Mat side_by_side(const std::vector<cv::Mat>& cells) {
+  cv::Mat out;
+  cv::hconcat(cells, out);
+  return out;
+}
+
+std::string pct(double v) { return format_percent(v, "n/a"); }
+
+SceneChoice choose(const Context& ctx, const std::vector<int>& cells,
+                   const std::vector<Render>& renders, double white_point) {
+  SceneChoice choice;
+  const Selection& sel = ctx.sel;
+  choice.reference = sel.selected;
+  const auto ref_at = std::find(cells.begin(), cells.end(), sel.selected) - cells.begin();
+  const Render& ref = renders[ref_at];
+  const int ref_free = sel.candidates[sel.selected].fit.n_free;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    SceneRow row;
+    row.candidate = cells[i];
+    const Candidate& c = sel.candidates[cells[i]];
+    row.compared = c.fit.n_free < ref_free;
+    row.difference = compare_renders(ref, renders[i], white_point);
+    row.indistinguishable = (row.compared || cells[i] == sel.selected) &&
+                            row.difference.delta_e_p99 <= kSceneDeltaE &&
+                            row.difference.luminance_error_mean <= kSceneLuminance;
+    choice.rows.push_back(std::move(row));
+  }
+  // The simplest indistinguishable candidate: fewest free parameters, then the report order.
+  for (const SceneRow& row : choice.rows) {
+    if (!row.indistinguishable) continue;
+    if (choice.chosen < 0 ||
+        sel.candidates[row.candidate].fit.n_free < sel.candidates[choice.chosen].fit.n_free)
+      choice.chosen = row.candidate;
+  }
+  if (choice.chosen < 0) choice.chosen = sel.selected;
+
+  const Candidate& s = sel.candidates[sel.selected];
+  if (choice.chosen == sel.selected) {
+    // The nearest simpler candidate, to say how far it is.
+    const SceneRow* nearest = nullptr;
+    for (const SceneRow& row : choice.rows) {
+      if (!row.compared || row.candidate == sel.selected) continue;
+      if (nearest == nullptr || row.difference.delta_e_p99 < nearest->difference.delta_e_p99)
+        nearest = &row;
+    }
+    choice.sentence = "This scene needs " + s.label + ", the model the samples support";
+    if (nearest != nullptr) {
+      choice.sentence +=
+          ": the closest simpler candidate, " + sel.candidates[nearest->candidate].label +
+          ", differs visibly (CIEDE2000 " + format_sig(nearest->difference.delta_e_p99, 2) +
+          " at the 99th percentile of the lit pixels, mean luminance error " +
+          pct(nearest->difference.luminance_error_mean) + ")";
+    } else {
+      choice.sentence += "; no simpler candidate was fitted";
+    }
+    choice.sentence += ".";
+  } else {
+    const SceneRow& row =
+        *std::find_if(choice.rows.begin(), choice.rows.end(),
+                      [&](const SceneRow& r) { return r.candidate == choice.chosen; });
+    choice.sentence = "This scene needs no more than " + sel.candidates[choice.chosen].label +
+                      ": under this light and view its render cannot be told from " + s.label +
+                      "'s (CIEDE2000 " + format_sig(row.difference.delta_e_p99, 2) +
+                      " at the 99th percentile of the lit pixels, mean luminance error " +
+                      pct(row.difference.luminance_error_mean) +
+                      "), although the samples support " + s.label + ".";
+  }
+  return choice;
+}
+
+}  // namespace
+
+cv::Vec3b delta_e_colour(double delta_e) {
+  const double t = std::clamp(delta_e / kSceneDeltaE, 0.0, 2.0);
+  // (R, G, B) stops at t = 0, 1, 2.
+  static const double kStops[3][3] = {{20, 20, 24}, {240, 200, 40}, {220, 30, 30}};
+  const int i = std::min(1, static_cast<int>(t));
+  const double f = t - i;
+  double c[3];
+  for (int k = 0; k < 3; ++k) c[k] = kStops[i][k] + f * (kStops[i + 1][k] - kStops[i][k]);
+  return cv::Vec3b(static_cast<unsigned char>(std::lround(c[2])),
+                   static_cast<unsigned char>(std::lround(c[1])),
+                   static_cast<unsigned char>(std::lround(c[0])));
+}
+
+RenderSet make_renders(const Context& ctx, const ReportOptions& options,
+                       const ProgressFn& progress) {
+  RenderSet set;
+  set.spec = options.scene;
+  set.cells = ctx.order;
+  set.light = world_direction(set.spec.light_theta, set.spec.light_phi);
+  set.view = world_direction(set.spec.view_theta, set.spec.view_phi);
+  RenderOptions ro;
+  ro.width = ro.height = options.render_size;
+  ro.samples = options.render_samples;
+  ro.background = {0.03f, 0.03f, 0.03f};
+  Scene scene;
+  scene.kind = set.spec.kind;
+  Scene sphere;
+  sphere.kind = SceneKind::kSphere;
+  set.has_sphere = scene.kind != SceneKind::kSphere;
+  const bool cylinder_like = scene.kind != SceneKind::kSphere;
+
+  std::vector<Render> renders, spheres;
+  std::vector<float> lit, lit_sphere;
+  std::vector<std::string> captions;
+  for (int k : set.cells) {
+    const Candidate& c = ctx.sel.candidates[k];
+    if (progress)
+      progress("rendering the " + std::string(scene_name(scene.kind)) + " under " + c.label +
+               "...");
+    renders.push_back(render(evaluable(c), scene, set.light, set.view, ro));
+    collect_lit(renders.back(), &lit);
+    if (set.has_sphere) {
+      spheres.push_back(render(evaluable(c), sphere, set.light, set.view, ro));
+      collect_lit(spheres.back(), &lit_sphere);
+    }
+    captions.push_back(ctx.display(k));
+  }
+  set.white_point = white_point_of(&lit);
+  std::vector<RgbImage> linear;
+  for (std::size_t i = 0; i < renders.size(); ++i) {
+    const Render& r = renders[i];
+    linear.push_back(r.image);
+    cv::Mat cell = display(r, set.white_point);
+    if (cylinder_like) {
+      const CylinderHighlights h = measure_cylinder_highlights(r);
+      draw_marks(cell, 0, alpha_marks(r, h));
+      set.highlights.push_back(h);
+      double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+      for (std::size_t p = 0; p < r.lobe.size(); ++p) {
+        if (r.face[p] != Face::kTop || !(r.lobe[p] > 0.0)) continue;
+        lo = std::min(lo, r.lobe[p]), hi = std::max(hi, r.lobe[p]);
+      }
+      set.top_uniform.push_back(hi > 0.0 && hi - lo <= 1e-9 * hi);
+    }
+    set.scene_cells.push_back(cell);
+  }
+  set.scene = hstack(linear);
+  set.scene_png = add_captions(side_by_side(set.scene_cells), ro.width, captions);
+
+  set.choice = choose(ctx, set.cells, renders, set.white_point);
+  for (std::size_t i = 0; i < renders.size(); ++i)
+    set.difference_cells.push_back(difference_image(renders[i], set.choice.rows[i].difference));
+  set.difference_png = add_captions(side_by_side(set.difference_cells), ro.width, captions);
+  for (SceneRow& row : set.choice.rows) row.difference.delta_e.clear();
+
+  if (set.has_sphere) {
+    set.sphere_white_point = white_point_of(&lit_sphere);
+    std::vector<RgbImage> sl;
+    for (const Render& r : spheres) {
+      sl.push_back(r.image);
+      set.sphere_cells.push_back(display(r, set.sphere_white_point));
+    }
+    set.sphere = hstack(sl);
+    set.sphere_png = add_captions(side_by_side(set.sphere_cells), ro.width, captions);
+  }
+  return set;
+}
+
+}  // namespace anisofit::report

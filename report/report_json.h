@@ -1,0 +1,24 @@
+// report.json: every number of the comparison report (docs/report.md lists the keys).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "report/context.h"
+#include "report/renders.h"
+
+namespace anisofit::report {
+
+// A file of the report and what it holds, for "images", "figures" and the page's list.
+struct ReportFile {
+  std::string file;
+  std::string what;
+};
+
+nlohmann::json report_json(const Context& ctx, const ReportOptions& options,
+                           const std::vector<std::string>& summary,
+                           const std::vector<std::string>& verdict, const RenderSet& renders,
+                           const std::vector<ReportFile>& images);
+
+}  // namespace anisofit::report
