@@ -53,9 +53,6 @@
 #include <limits>
 #include <map>
 #include <numeric>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -64,12 +61,14 @@
 #include "brdf/params.h"
 #include "brdf/takagi.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/parallel.h"
 #include "fit/batch_cost.h"
 #include "fit/options.h"
 #include "fit/problem.h"
 #include "fit/solver.h"
 #include "io/atomic_file.h"
+#include "report/charts.h"
 #include "samples/dataset.h"
 #include "samples/regions.h"
 #include "samples/synthetic.h"
@@ -1161,39 +1160,29 @@ void print_table(const std::vector<SizeResult>& results, bool production_only) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The chart: fit time (log x) against parameter error (log y).
+// The chart: fit time (log x) against parameter error (log y), drawn with the report's chart
+// module (report/charts.h) as an SVG file; each marker says its size, time and error on hover.
 
 struct Series {
   std::string name;
-  cv::Scalar colour;
-  bool square;   // marker: square or circle
-  int label_dy;  // vertical offset of the size labels from the markers (px; < 0: above)
-  bool dashed;   // dashed line: a prototype, not what the library does today
+  charts::Colour colour;
+  bool square;      // marker: square or circle
+  double label_dy;  // vertical offset of the size labels from the markers (< 0: above)
+  bool dashed;      // dashed line: a prototype, not what the library does today
   std::vector<std::pair<double, double>> points;  // (ms, error)
   std::vector<std::size_t> sizes;
 };
-
-std::string decade_label(int e) {
-  if (e >= 0 && e <= 4) {
-    std::string s = "1";
-    for (int i = 0; i < e; ++i) s += "0";
-    return s;
-  }
-  return "1e" + std::to_string(e);
-}
 
 std::string size_label(std::size_t n) {
   int e = 0;
   std::size_t m = n;
   while (m >= 10 && m % 10 == 0) m /= 10, ++e;
-  if (m == 1) return "10^" + std::to_string(e);
+  if (m == 1) return charts::tick_label(std::pow(10.0, e), charts::Scale::kLog, 10.0);
   return std::to_string(n);
 }
 
 void write_chart(const std::string& path, const std::vector<Series>& series, int threads,
                  const std::string& x_label) {
-  const int width = 1000, height = 680, left = 120, right = 40, top = 70, bottom = 90;
-  cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   double xmin = 1e300, xmax = 0, ymin = 1e300, ymax = 0;
   for (const Series& s : series) {
     for (auto [x, y] : s.points) {
@@ -1202,135 +1191,46 @@ void write_chart(const std::string& path, const std::vector<Series>& series, int
       ymin = std::min(ymin, yy), ymax = std::max(ymax, yy);
     }
   }
-  const int ex0 = static_cast<int>(std::floor(std::log10(xmin))),
-            ex1 = static_cast<int>(std::ceil(std::log10(xmax)));
-  const int ey0 = static_cast<int>(std::floor(std::log10(ymin))),
-            ey1 = static_cast<int>(std::ceil(std::log10(ymax)));
-  const int ex1b = std::max(ex1, ex0 + 1), ey1b = std::max(ey1, ey0 + 1);
-  auto px = [&](double x) {
-    return left + (std::log10(x) - ex0) / (ex1b - ex0) * (width - left - right);
-  };
-  auto py = [&](double y) {
-    return height - bottom -
-           (std::log10(std::max(y, 1e-12)) - ey0) / (ey1b - ey0) * (height - top - bottom);
-  };
-  auto pt = [&](double x, double y) { return cv::Point(cvRound(px(x)), cvRound(py(y))); };
-  const cv::Scalar grid(225, 225, 225), minor(242, 242, 242), ink(40, 40, 40);
-  const int font = cv::FONT_HERSHEY_SIMPLEX;
-  // Grid lines at decades (and minor lines at 2..9).
-  for (int e = ex0; e <= ex1b; ++e) {
-    for (int m = 2; m <= 9 && e < ex1b; ++m) {
-      const int x = cvRound(px(m * std::pow(10.0, e)));
-      cv::line(img, {x, top}, {x, height - bottom}, minor, 1);
-    }
-    const int x = cvRound(px(std::pow(10.0, e)));
-    cv::line(img, {x, top}, {x, height - bottom}, grid, 1);
-    const std::string label = decade_label(e);
-    const cv::Size sz = cv::getTextSize(label, font, 0.5, 1, nullptr);
-    cv::putText(img, label, {x - sz.width / 2, height - bottom + 22}, font, 0.5, ink, 1,
-                cv::LINE_AA);
-  }
-  for (int e = ey0; e <= ey1b; ++e) {
-    for (int m = 2; m <= 9 && e < ey1b; ++m) {
-      const int y = cvRound(py(m * std::pow(10.0, e)));
-      cv::line(img, {left, y}, {width - right, y}, minor, 1);
-    }
-    const int y = cvRound(py(std::pow(10.0, e)));
-    cv::line(img, {left, y}, {width - right, y}, grid, 1);
-    const std::string label = "1e" + std::to_string(e);
-    const cv::Size sz = cv::getTextSize(label, font, 0.5, 1, nullptr);
-    cv::putText(img, label, {left - 10 - sz.width, y + 5}, font, 0.5, ink, 1, cv::LINE_AA);
-  }
-  cv::rectangle(img, {left, top}, {width - right, height - bottom}, ink, 1);
-  // Titles.
-  cv::putText(img,
-              "Model T fit: time against parameter error (" + std::to_string(threads) +
-                  " threads, 1% noise)",
-              {left, 40}, font, 0.7, ink, 1, cv::LINE_AA);
-  const std::string& xl = x_label;
-  const cv::Size xs = cv::getTextSize(xl, font, 0.6, 1, nullptr);
-  cv::putText(img, xl, {left + (width - left - right - xs.width) / 2, height - 35}, font, 0.6, ink,
-              1, cv::LINE_AA);
-  {
-    const std::string yl = "max relative error of a/c, b/c, ks*c (log scale)";
-    const cv::Size ys = cv::getTextSize(yl, font, 0.6, 1, nullptr);
-    cv::Mat text(ys.height + 12, ys.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
-    cv::putText(text, yl, {2, ys.height + 4}, font, 0.6, ink, 1, cv::LINE_AA);
-    cv::Mat rotated;
-    cv::rotate(text, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
-    const int y0 = top + (height - top - bottom - rotated.rows) / 2;
-    if (y0 >= 0 && y0 + rotated.rows <= height)
-      rotated.copyTo(img(cv::Rect(14, y0, rotated.cols, rotated.rows)));
-  }
-  // Series: lines through the sizes, markers, size labels.
+  const double ex0 = std::floor(std::log10(xmin)),
+               ex1 = std::max(ex0 + 1, std::ceil(std::log10(xmax)));
+  const double ey0 = std::floor(std::log10(ymin)),
+               ey1 = std::max(ey0 + 1, std::ceil(std::log10(ymax)));
+  charts::Plot plot;
+  plot.width = 1000, plot.height = 680;
+  plot.title = "Model T fit: time against parameter error (" + std::to_string(threads) +
+               " threads, 1% noise)";
+  plot.notes = {"labels: number of samples"};
+  plot.x = {x_label, std::pow(10.0, ex0), std::pow(10.0, ex1), charts::Scale::kLog, {}, {}};
+  plot.y = {"max relative error of a/c, b/c, ks·c (log scale)",
+            std::pow(10.0, ey0),
+            std::pow(10.0, ey1),
+            charts::Scale::kLog,
+            {},
+            {}};
+  plot.legend = charts::LegendPlace::kTopRight;
   for (const Series& s : series) {
-    for (std::size_t i = 1; i < s.points.size(); ++i) {
-      const cv::Point a = pt(s.points[i - 1].first, s.points[i - 1].second);
-      const cv::Point b = pt(s.points[i].first, s.points[i].second);
-      if (!s.dashed) {
-        cv::line(img, a, b, s.colour, 2, cv::LINE_AA);
-        continue;
-      }
-      const cv::Point2d pa(a), pb(b);
-      const double length = cv::norm(pb - pa);
-      for (double d = 0.0; d < length; d += 14.0) {
-        const double e = std::min(d + 8.0, length);
-        const cv::Point2d from = pa + (pb - pa) * (d / length), to = pa + (pb - pa) * (e / length);
-        cv::line(img, cv::Point(cvRound(from.x), cvRound(from.y)),
-                 cv::Point(cvRound(to.x), cvRound(to.y)), s.colour, 2, cv::LINE_AA);
-      }
-    }
+    charts::Series line;
+    line.name = s.name;
+    line.colour = s.colour;
+    line.stroke = s.dashed ? charts::Stroke::kDashed : charts::Stroke::kSolid;
+    line.thickness = 2;
+    line.marker = s.square ? charts::Marker::kSquare : charts::Marker::kCircle;
+    line.marker_radius = 6;
     for (std::size_t i = 0; i < s.points.size(); ++i) {
-      const cv::Point c = pt(s.points[i].first, s.points[i].second);
-      if (s.square) {
-        cv::rectangle(img, {c.x - 6, c.y - 6}, {c.x + 6, c.y + 6}, s.colour, cv::FILLED,
-                      cv::LINE_AA);
-      } else {
-        cv::circle(img, c, 7, s.colour, cv::FILLED, cv::LINE_AA);
-      }
-      const std::string label = size_label(s.sizes[i]);
-      const cv::Size sz = cv::getTextSize(label, font, 0.45, 1, nullptr);
-      const cv::Point at(c.x - sz.width / 2,
-                         s.label_dy < 0 ? c.y + s.label_dy : c.y + s.label_dy + sz.height);
-      cv::putText(img, label, at, font, 0.45, s.colour, 1, cv::LINE_AA);
+      line.x.push_back(s.points[i].first);
+      line.y.push_back(std::max(s.points[i].second, 1e-12));
+      line.point_titles.push_back(s.name + ": " + std::to_string(s.sizes[i]) + " samples, " +
+                                  format_sig(s.points[i].first, 3) + " ms, error " +
+                                  format_sig(s.points[i].second, 2));
+      // The size label beside the marker, `label_dy` drawing units above or below it.
+      const double factor = std::pow(10.0, -s.label_dy / (plot.height - 150) * (ey1 - ey0));
+      plot.labels.push_back({s.points[i].first, std::max(s.points[i].second, 1e-12) * factor,
+                             size_label(s.sizes[i]), s.colour, 11.5, charts::Align::kCentre});
     }
+    plot.series.push_back(std::move(line));
   }
-  // Legend.
-  int legend_text = 0;
-  for (const Series& s : series) {
-    legend_text = std::max(legend_text, cv::getTextSize(s.name, font, 0.5, 1, nullptr).width);
-  }
-  const int lx = width - right - legend_text - 50, ly = top + 16;
-  cv::rectangle(img, {lx - 10, ly - 14},
-                {width - right - 10, ly + 22 * static_cast<int>(series.size()) + 16},
-                cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::rectangle(img, {lx - 10, ly - 14},
-                {width - right - 10, ly + 22 * static_cast<int>(series.size()) + 16}, grid, 1);
-  for (std::size_t i = 0; i < series.size(); ++i) {
-    const Series& s = series[i];
-    const cv::Point c(lx + 8, ly + 22 * static_cast<int>(i) + 4);
-    if (s.square) {
-      cv::rectangle(img, {c.x - 6, c.y - 6}, {c.x + 6, c.y + 6}, s.colour, cv::FILLED, cv::LINE_AA);
-    } else {
-      cv::circle(img, c, 7, s.colour, cv::FILLED, cv::LINE_AA);
-    }
-    cv::putText(img, s.name, {c.x + 18, c.y + 5}, font, 0.5, ink, 1, cv::LINE_AA);
-  }
-  cv::putText(img, "labels: number of samples", {lx, ly + 22 * static_cast<int>(series.size()) + 8},
-              font, 0.45, cv::Scalar(110, 110, 110), 1, cv::LINE_AA);
-
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", img, bytes))
-    throw Error("cannot write '" + path + "': PNG encoding failed");
-  AtomicPath out(path);
-  {
-    std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(bytes.data()),
-            static_cast<std::streamsize>(bytes.size()));
-    f.flush();
-    if (!f) throw Error("cannot write '" + path + "': write failed");
-  }
-  out.commit();
+  const std::string svg = charts::draw(plot).document();
+  write_file_atomically(path, [&](std::ostream& out) { out << svg; });
   std::fprintf(stderr, "wrote %s\n", path.c_str());
 }
 
@@ -1417,15 +1317,15 @@ int run(int argc, char** argv) {
   if (!chart.empty() && !production_only) {
     // Label offsets differ per series so that labels of nearby points stack instead of overlap.
     Series prod{
-        "anisofit::fit, default options", cv::Scalar(180, 90, 20), false, -28, false, {}, {}};
+        "anisofit::fit, default options", charts::rgb(20, 90, 180), false, -16, false, {}, {}};
     Series polish{
-        "batched polish alone, shared start", cv::Scalar(60, 160, 60), false, 12, false, {}, {}};
+        "batched polish alone, shared start", charts::rgb(60, 160, 60), false, 20, false, {}, {}};
     Series text{
-        "textbook: autodiff block per sample", cv::Scalar(40, 40, 200), true, -12, false, {}, {}};
+        "textbook: autodiff block per sample", charts::rgb(200, 40, 40), true, -12, false, {}, {}};
     Series proto{"prototype: fit() with measured speedups",
-                 cv::Scalar(150, 60, 150),
+                 charts::rgb(150, 60, 150),
                  true,
-                 28,
+                 24,
                  true,
                  {},
                  {}};

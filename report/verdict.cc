@@ -300,7 +300,7 @@ std::string parametrisation_note(const Selection& sel, int k) {
                           std::max({std::abs(c.fit.cost), std::abs(h.fit.cost), 1e-300});
   const std::string first = c.fit.invariants[0].name, second = c.fit.invariants[1].name;
   if (same && std::abs(psi_deg) <= 2.0) {
-    return "the same surface as " + h.label + " (ψ = " + format_sig(psi_deg, 2) + "°)";
+    return "the same surface as " + h.label + " (ψ = " + format_fixed(psi_deg, 1) + "°)";
   }
   if (!swapped || turned > 5.0) return {};
   if (c.options.model != FamilyMember::kOhira) {
@@ -309,11 +309,11 @@ std::string parametrisation_note(const Selection& sel, int k) {
            "the gauge); shown here in canonical form, a ≤ b";
   }
   std::string note = first + " and " + second + " exchanged against " + h.label +
-                     ", ψ = " + format_sig(psi_deg, 2) +
+                     ", ψ = " + format_fixed(psi_deg, 1) +
                      "°: for model O not the same surface in general (docs/models.md)";
   if (cost_gap <= 0.01) {
     note += ", but this design cannot tell the two apart (costs within " +
-            format_percent(cost_gap) + ")";
+            (cost_gap < 1e-4 ? std::string("0.01%") : format_percent(cost_gap)) + ")";
   }
   return note;
 }

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include "brdf/params.h"
 #include "core/error.h"
 #include "render/highlight.h"
+#include "render/image_compare.h"
 #include "render/image_io.h"
 
 namespace anisofit {
@@ -358,6 +360,56 @@ TEST_F(RenderFiles, CommandValidatesAndLeavesNoPartialOutput) {
                     dir_.string(), &err),
             1);
   EXPECT_TRUE(listing().empty());
+}
+
+// CIEDE2000 against the published test pairs of Sharma, Wu and Dalal (2005), table 1 (pairs
+// 1, 2, 3, 7 and 17), to the four decimals given there; it is symmetric and 0 for one colour.
+TEST(ImageCompare, Ciede2000MatchesSharmasTestPairs) {
+  struct Pair {
+    std::array<double, 3> a, b;
+    double expected;
+  };
+  const Pair pairs[] = {
+      {{50.0, 2.6772, -79.7751}, {50.0, 0.0, -82.7485}, 2.0425},
+      {{50.0, 3.1571, -77.2803}, {50.0, 0.0, -82.7485}, 2.8615},
+      {{50.0, 2.8361, -74.0200}, {50.0, 0.0, -82.7485}, 3.4412},
+      {{50.0, 0.0, 0.0}, {50.0, -1.0, 2.0}, 2.3669},
+      {{50.0, 2.5, 0.0}, {73.0, 25.0, -18.0}, 27.1492},
+  };
+  for (const Pair& p : pairs) {
+    EXPECT_NEAR(ciede2000(p.a, p.b), p.expected, 5e-5);
+    EXPECT_NEAR(ciede2000(p.b, p.a), p.expected, 5e-5);
+  }
+  EXPECT_EQ(ciede2000({40.0, 10.0, -5.0}, {40.0, 10.0, -5.0}), 0.0);
+  // White and black of sRGB.
+  const std::array<double, 3> white = linear_srgb_to_lab(1.0, 1.0, 1.0);
+  EXPECT_NEAR(white[0], 100.0, 1e-3);
+  EXPECT_NEAR(white[1], 0.0, 1e-3);
+  EXPECT_NEAR(white[2], 0.0, 1e-3);
+  EXPECT_NEAR(linear_srgb_to_lab(0.0, 0.0, 0.0)[0], 0.0, 1e-9);
+}
+
+// A render compared with itself differs nowhere; a render twice as bright differs by 100 %
+// in luminance at every lit pixel and visibly in colour.
+TEST(ImageCompare, RendersDifferByWhatChanged) {
+  const ModelParams p =
+      params_from_assignments(Lobe::kTakagi, {"a=0.2", "b=0.5", "c=1", "ks=0.5", "kd=0.2"});
+  RenderOptions o;
+  o.width = o.height = 48;
+  const Vec3<double> light = world_direction(60, 0), view = world_direction(50, 90);
+  const Render a = render(p, Scene{}, light, view, o);
+  const ImageDifference same = compare_renders(a, a, 1.0);
+  EXPECT_GT(same.lit_pixels, 100u);
+  EXPECT_EQ(same.luminance_error_p99, 0.0);
+  EXPECT_EQ(same.delta_e_p99, 0.0);
+  Render b = a;
+  for (float& v : b.image.pixels) v *= 2.0f;
+  const ImageDifference twice = compare_renders(a, b, 4.0);
+  EXPECT_NEAR(twice.luminance_error_mean, 1.0, 1e-5);
+  EXPECT_GT(twice.delta_e_mean, 5.0);
+  RenderOptions small = o;
+  small.width = 24;
+  EXPECT_THROW(compare_renders(a, render(p, Scene{}, light, view, small), 1.0), Error);
 }
 
 }  // namespace

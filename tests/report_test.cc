@@ -29,6 +29,7 @@
 #include "io/csv.h"
 #include "render/image_io.h"
 #include "report/charts.h"
+#include "report/verdict.h"
 #include "samples/synthetic.h"
 
 namespace anisofit {
@@ -542,6 +543,40 @@ TEST(ReportText, HtmlEscapeAndBase64) {
   EXPECT_EQ(b64("foob"), "Zm9vYg==");
   EXPECT_EQ(b64("fooba"), "Zm9vYmE=");
   EXPECT_EQ(b64("foobar"), "Zm9vYmFy");
+}
+
+// Numbers rounded to what they mean, channels labelled, "at bound" instead of a standard
+// error that means nothing there, and one warning sentence for the same fact in several
+// channels and models.
+TEST(ReportText, DeltaBicParameterCellsAndMergedWarnings) {
+  EXPECT_EQ(report::format_delta_bic(10976440.8), "1.1×10⁷");
+  EXPECT_EQ(report::format_delta_bic(8.2), "8.2");
+  EXPECT_EQ(report::format_delta_bic(0.0), "0");
+
+  FitResult fit;
+  fit.active_bounds = {"kd[0] at its lower bound 0"};
+  const NamedValue kd{"kd", {0.0, 0.1, 0.2}};
+  const NamedValue kd_err{"kd", {7.5e-6, 0.01, 0.02}};
+  EXPECT_EQ(report::parameter_text(fit, kd, &kd_err),
+            "R: 0 (at bound 0), G: 0.1 ± 0.01, B: 0.2 ± 0.02");
+  EXPECT_EQ(report::parameter_text(fit, NamedValue{"c", {1.0}}, nullptr), "1 (held)");
+
+  Selection sel;
+  for (const char* label : {"takagi", "ohira"}) {
+    Candidate c;
+    c.label = label;
+    c.fit.warnings = {"bound active at the solution: kd[0] = 0 (no diffuse term)",
+                      "bound active at the solution: kd[1] = 0 (no diffuse term)",
+                      "the solver stopped without converging (NO_CONVERGENCE)"};
+    sel.candidates.push_back(c);
+  }
+  sel.candidates[1].fit.warnings.pop_back();
+  const std::vector<report::MergedWarning> merged = report::merged_warnings(sel);
+  ASSERT_EQ(merged.size(), 2u);
+  EXPECT_EQ(report::merged_warning_text(merged[0]),
+            "kd at its bound 0 (no diffuse term) in channels R, G of takagi, ohira");
+  EXPECT_EQ(report::merged_warning_text(merged[1]),
+            "the solver stopped without converging (NO_CONVERGENCE) in takagi");
 }
 
 }  // namespace
