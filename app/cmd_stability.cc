@@ -12,7 +12,7 @@
 //   silent          wrong beyond its errors and no warning at all: never acceptable.
 //
 //   anisofit stability --seeds 10 --jobs 2 --doc docs/stability.md
-//       --chart docs/figures/stability.png --json stability.json
+//       --chart docs/figures/stability.svg --json stability.json
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -624,7 +624,7 @@ Json to_json(const std::vector<Condition>& conds, const std::vector<Method>& met
   return out;
 }
 
-const std::array<cv::Scalar, kNumOutcomes> kOutcomeColours = {
+const std::array<charts::Colour, kNumOutcomes> kOutcomeColours = {
     charts::rgb(46, 139, 87),    // right: green
     charts::rgb(140, 200, 235),  // within errors: light blue
     charts::rgb(240, 170, 60),   // warned: orange
@@ -634,8 +634,8 @@ const std::array<cv::Scalar, kNumOutcomes> kOutcomeColours = {
 
 // Conditions (rows) x methods (columns); each cell split left to right into the shares of
 // the outcomes, coloured by outcome, with the number of silent fits written in it.
-cv::Mat draw_map(const std::vector<Condition>& conds, const std::vector<Method>& meths,
-                 const std::vector<std::vector<Cell>>& cells, int seeds) {
+svg::Canvas draw_map(const std::vector<Condition>& conds, const std::vector<Method>& meths,
+                     const std::vector<std::vector<Cell>>& cells, int seeds) {
   charts::Plot plot;
   const int nc = static_cast<int>(conds.size()), nm = static_cast<int>(meths.size());
   plot.width = 220 + 105 * nm;
@@ -680,7 +680,7 @@ cv::Mat draw_map(const std::vector<Condition>& conds, const std::vector<Method>&
         label.text = cell.n() == 0 ? "n/a" : std::to_string(silent) + " silent";
         label.colour = charts::rgb(0, 0, 0);
         label.align = charts::Align::kCentre;
-        label.scale = 0.45;
+        label.size = 12;
         plot.labels.push_back(label);
       }
     }
@@ -726,7 +726,7 @@ void write_doc(const std::string& path, const std::string& chart, const SweepArg
     << "Regenerate this page and its chart with `bash scripts/stability.sh` (it runs "
        "`anisofit stability --seeds "
     << args.seeds
-    << " --doc docs/stability.md --chart docs/figures/stability.png`). A "
+    << " --doc docs/stability.md --chart docs/figures/stability.svg`). A "
        "single cell with every fit described: `anisofit stability --conditions 'NAME' "
        "--methods 'METHOD' --seeds N --verbose`.\n\n"
     << "## Outcomes\n\n"
@@ -798,7 +798,10 @@ void run(const SweepArgs& args) {
   const auto conds = select(conditions(), args.only_conditions, "condition");
   const auto meths = select(methods(), args.only_methods, "method");
   const auto cells = sweep(conds, meths, args);
-  if (!args.chart.empty()) write_png(args.chart, draw_map(conds, meths, cells, args.seeds));
+  if (!args.chart.empty()) {
+    const std::string svg = draw_map(conds, meths, cells, args.seeds).document();
+    write_file_atomically(args.chart, [&](std::ostream& out) { out << svg; });
+  }
   if (!args.doc.empty()) write_doc(args.doc, args.chart, args, conds, meths, cells);
   const Json json = to_json(conds, meths, cells, args.seeds);
   if (args.json == "-") {
@@ -831,7 +834,7 @@ void register_stability(CLI::App& root) {
       ->delimiter(';');
   cmd->add_option("--methods", args->only_methods, "only these methods (by name)")->delimiter(';');
   cmd->add_option("--doc", args->doc, "write the map as Markdown to this file");
-  cmd->add_option("--chart", args->chart, "write the map's chart (PNG) to this file");
+  cmd->add_option("--chart", args->chart, "write the map's chart (SVG) to this file");
   cmd->add_option("--json", args->json, "write the counts as JSON to this file ('-': stdout)");
   cmd->add_flag("--verbose", args->verbose, "describe every fit on stderr");
   cmd->callback([args] { run(*args); });

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the stability map: docs/stability.md (the tables) and
-# docs/figures/stability.png (the chart), both from one run of `anisofit stability`.
+# docs/figures/stability.svg (the chart), both from one run of `anisofit stability`.
 # Usage: bash scripts/stability.sh [SEEDS [JOBS]]   (defaults: 10 seeds, 2 fits at once)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,4 +12,4 @@ fi
 cmake --build build -j"$jobs" --target anisofit
 mkdir -p docs/figures
 ./build/anisofit stability --seeds "$seeds" --jobs "$jobs" \
-  --doc docs/stability.md --chart docs/figures/stability.png
+  --doc docs/stability.md --chart docs/figures/stability.svg
