@@ -12,6 +12,7 @@
 
 #include "core/format.h"
 #include "io/csv.h"
+#include "io/formats.h"
 #include "python/common.h"
 #include "samples/synthetic.h"
 
@@ -127,18 +128,33 @@ DatasetPtr load(const py::object& path_object, const py::object& format,
                 const py::kwargs& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string path = fspath(path_object);
-  const std::string fmt = format.is_none() ? "csv" : py::cast<std::string>(format);
-  if (fmt != "csv") {
-    throw Error("format '" + fmt + "': this build reads sample files in CSV (format='csv')");
-  }
+  // The options of the command line's readers (io/formats.h), by their Python names.
+  ReadOptions read;
+  if (!format.is_none())
+    read.format = std::string(format_name(format_from_name(py::cast<std::string>(format))));
   for (const auto& item : options) {
-    throw Error("load: format csv takes no option '" + py::cast<std::string>(item.first) + "'");
+    const std::string key = py::cast<std::string>(item.first);
+    if (key == "encoding") {
+      read.encoding = encoding_from_name(py::cast<std::string>(item.second));
+    } else if (key == "subsample") {
+      read.domain.subsample = py::cast<std::size_t>(item.second);
+    } else if (key == "max_theta") {
+      read.domain.max_theta_deg = py::cast<double>(item.second);
+    } else if (key == "exclude") {
+      for (const std::string& r : py::cast<std::vector<std::string>>(item.second)) {
+        read.domain.exclude.push_back(region_from_name(r));
+      }
+    } else {
+      throw Error("load: unknown option '" + key +
+                  "' (known: encoding, subsample, max_theta, exclude)");
+    }
   }
+  validate(read.domain);
   require_readable(path);
   auto handle = std::make_shared<DatasetHandle>();
   without_gil([&] {
-    CsvReadReport report;
-    handle->data = read_samples_csv(path, &report);
+    ReadReport report;
+    handle->data = read_dataset(path, read, &report);
     handle->read_warnings = report.warnings;
     return 0;
   });
@@ -333,7 +349,10 @@ OSError if it cannot be written.)");
   m.def("load", &load, "path"_a, "format"_a = py::none(),
         R"(Reads a sample file as the command line does (fit, compare).
 
-format    None (from the file) or "csv".
+format    None (from the file's extension) or "csv", "utia", "alta", "astm", "merl", "mit".
+options   encoding="linear"|"srgb" (UTIA), subsample=N, max_theta=DEG,
+          exclude=["retro", ...]: the fit domain, as the command line's options
+          (docs/formats.md).
 Raises OSError (FileNotFoundError, ...) when the file cannot be opened and ValueError,
 naming FILE:LINE:COLUMN, for content the reader refuses.)");
   m.def("synth", &synth, "model"_a, "params"_a = py::none(), "design"_a = "random", py::kw_only(),

@@ -107,3 +107,25 @@ def test_a_fit_releases_the_gil_and_ctrl_c_stops_it(synthetic):
     stopped = time.perf_counter() - start
     timer.join()
     assert stopped < 0.7 * full, (stopped, full)
+
+
+def test_load_reads_the_measurement_formats_of_the_command_line(tmp_path):
+    # Property: anisofit.load goes through the command line's reader dispatch: a UTIA table
+    # written by `anisofit tabulate` loads by its extension with the same samples and the same
+    # fit domain options (max_theta, subsample) as `anisofit fit` would use, and fits back to
+    # the model it was made from.
+    table = tmp_path / "t.bin"
+    run_cli("tabulate", "--model", "takagi", "--param", "a=0.2", "--param", "b=0.5",
+            "--param", "c=1", "--param", "ks=0.3", "--param", "kd=0.1", "--utia", table)
+    everything = anisofit.load(table)
+    assert everything.channels == 3
+    low = anisofit.load(table, max_theta=45)
+    assert 0 < len(low) < len(everything)
+    assert max(low.theta_i) <= 45 and max(low.theta_o) <= 45
+    every_third = anisofit.load(table, format="utia", subsample=3)
+    assert len(every_third) == (len(everything) + 2) // 3
+    result = anisofit.fit(everything, "takagi", free=())
+    a_over_c, b_over_c = result.invariants["a/c"], result.invariants["b/c"]
+    assert abs(a_over_c - 0.2) < 1e-6 and abs(b_over_c - 0.5) < 1e-6
+    with pytest.raises(ValueError, match="unknown option"):
+        anisofit.load(table, colour="red")
