@@ -76,7 +76,6 @@ def test_a_fit_releases_the_gil_and_ctrl_c_stops_it(synthetic):
     # (with the GIL held throughout, the ticker could not run between the fit's start and
     # end); (2) Ctrl-C (SIGINT, as interrupt_main simulates it) during the same fit raises
     # KeyboardInterrupt well before the fit would have ended.
-    big = anisofit.synth("takagi", TRUTH, "random", count=600000, noise_rel=0.01, seed=2)
     ticks = []
     done = threading.Event()
 
@@ -88,12 +87,20 @@ def test_a_fit_releases_the_gil_and_ctrl_c_stops_it(synthetic):
     t = threading.Thread(target=ticker)
     t.start()
     time.sleep(0.05)
-    start = time.perf_counter()
-    result = anisofit.fit(big, "takagi", threads=1)
-    end = time.perf_counter()
+    # The fit must last long enough to tell (at least 0.5 s): the samples are doubled until it
+    # does, so the test holds on a fast idle machine as on a loaded one.
+    count = 600000
+    while True:
+        big = anisofit.synth("takagi", TRUTH, "random", count=count, noise_rel=0.01, seed=2)
+        start = time.perf_counter()
+        result = anisofit.fit(big, "takagi", threads=1)
+        end = time.perf_counter()
+        full = end - start
+        if full > 0.5 or count >= 8 * 600000:
+            break
+        count *= 2
     done.set()
     t.join()
-    full = end - start
     assert full > 0.5, "the fit is too short to tell"
     inside = [x for x in ticks if start + 0.1 * full < x < end - 0.1 * full]
     assert len(inside) >= 10, (len(inside), full)
