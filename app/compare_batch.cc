@@ -6,12 +6,15 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 #include "core/error.h"
 #include "core/parallel.h"
 #include "io/atomic_file.h"
 #include "io/formats.h"
+#include "render/image_io.h"
+#include "report/svg.h"
 
 namespace anisofit::app {
 
@@ -67,8 +70,40 @@ struct Row {
   Material material;
   std::string selected, reason, params, parting, error;
   std::size_t samples = 0;
-  bool thumbnail = false;
+  std::string thumbnail;  // a data: URI, or empty
 };
+
+// The scene's render under the model the scene needs, cut from the report's linear EXR (its
+// cells are square, side by side in the order of report.json's scene candidates) and tone
+// mapped with the report's white point. Empty when the report has no such render.
+std::string thumbnail_uri(const fs::path& dir, const nlohmann::json& j) {
+  if (!j.contains("scene") || !j["scene"].is_object()) return "";
+  const nlohmann::json& s = j["scene"];
+  const std::string kind = s.value("kind", ""), chosen = s.value("selected_label", "");
+  const double white = s.value("white_point", 0.0);
+  if (kind.empty() || !(white > 0.0) || !s.contains("candidates")) return "";
+  int cell = -1, i = 0;
+  for (const nlohmann::json& c : s["candidates"]) {
+    if (c.value("label", "") == chosen) cell = i;
+    ++i;
+  }
+  std::error_code ec;
+  const fs::path exr = dir / (kind + ".exr");
+  if (cell < 0 || !fs::is_regular_file(exr, ec)) return "";
+  try {
+    const RgbImage all = read_exr(exr.string());
+    const int side = all.height;
+    if (side <= 0 || (cell + 1) * side > all.width) return "";
+    RgbImage one(side, side);
+    for (int y = 0; y < side; ++y) std::copy_n(all.at(cell * side, y), 3 * side, one.at(0, y));
+    std::vector<unsigned char> png;
+    if (!cv::imencode(".png", tone_map(one, ToneMap{1.0 / white, ToneCurve::kClamp}), png))
+      return "";
+    return "data:image/png;base64," + base64_encode(png);
+  } catch (const Error&) {
+    return "";  // a damaged render costs the thumbnail, not the index
+  }
+}
 
 Row read_row(const fs::path& out_dir, const Material& m, const std::string& error) {
   Row r;
@@ -88,11 +123,10 @@ Row read_row(const fs::path& out_dir, const Material& m, const std::string& erro
     if (summary.size() > 1) r.params = summary[1];
     if (summary.size() > 2) r.parting = summary[2];
     if (j.contains("dataset")) r.samples = j["dataset"].value("n_samples", std::size_t{0});
+    r.thumbnail = thumbnail_uri(dir, j);
   } catch (const nlohmann::json::exception& e) {
     r.error = std::string("unreadable report.json: ") + e.what();
   }
-  std::error_code ec;
-  r.thumbnail = fs::exists(dir / "cylinder.png", ec);
   return r;
 }
 
@@ -116,7 +150,9 @@ void write_index(const fs::path& out_dir, const std::vector<Row>& rows) {
       const std::string name = html_escape(r.material.name);
       h << "<tr><td><a href=\"" << name << "/report.html\">" << name << "</a><br><small>"
         << html_escape(r.material.path) << "<br>" << r.samples << " samples</small></td><td>";
-      if (r.thumbnail) h << "<img src=\"" << name << "/cylinder.png\" width=\"160\" alt=\"\">";
+      if (!r.thumbnail.empty())
+        h << "<img src=\"" << r.thumbnail << "\" width=\"160\" alt=\"the scene under "
+          << html_escape(r.selected) << "\">";
       h << "</td>";
       if (!r.error.empty()) {
         h << "<td colspan=\"3\" class=\"err\">" << html_escape(r.error) << "</td></tr>\n";

@@ -90,7 +90,7 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
   if (progress) {
     for (const Candidate& c : sel.candidates) {
       progress("  " + c.label + ": RMSE " + format_sig(c.fit.rmse, 4) + ", BIC " +
-               format_fixed(c.fit.bic, 1) + " (delta " + format_fixed(c.delta_bic, 1) + ")" +
+               format_rounded(c.fit.bic) + " (delta " + format_rounded(c.delta_bic, true) + ")" +
                (std::isfinite(c.heldout_rmse) ? ", held-out RMSE " + format_sig(c.heldout_rmse, 4)
                                               : std::string()) +
                ", " + format_fixed(c.fit.seconds, 2) + " s" +

@@ -24,6 +24,20 @@ std::string format_fixed(double v, int decimals, std::string_view non_finite) {
   return fmt::format("{:.{}f}", v, decimals < 0 ? 0 : decimals);
 }
 
+std::string format_rounded(double v, bool sign, std::string_view non_finite) {
+  if (!std::isfinite(v)) return spell_non_finite(v, non_finite);
+  const std::string plus = sign && v > 0.0 ? "+" : "";
+  if (std::abs(v) < 100.0) return plus + format_sig(v, 2);
+  if (std::abs(v) < 1000.0) return plus + format_fixed(v, 0);
+  int e = static_cast<int>(std::floor(std::log10(std::abs(v))));
+  double m = std::round(v / std::pow(10.0, e) * 10.0) / 10.0;
+  if (std::abs(m) >= 10.0) m /= 10.0, ++e;  // 9.96e6 reads 1.0×10⁷, not 10.0×10⁶
+  static const char* kDigits[] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
+  std::string power;
+  for (char d : std::to_string(e)) power += kDigits[d - '0'];
+  return plus + format_fixed(m, 1) + "×10" + power;
+}
+
 std::string format_percent(double fraction, std::string_view non_finite) {
   if (!std::isfinite(fraction)) return spell_non_finite(fraction, non_finite);
   const double v = 100.0 * fraction;

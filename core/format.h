@@ -18,6 +18,11 @@ std::string format_sig(double v, int digits = 4, std::string_view non_finite = {
 // `v` with exactly `decimals` digits after the point ("12.50").
 std::string format_fixed(double v, int decimals, std::string_view non_finite = {});
 
+// A number as a reader needs it, two significant digits, large ones as a power of ten:
+// "0.8", "12", "150", "4.6×10³", "-1.1×10⁷" (UTF-8 superscripts). With `sign`, a positive
+// value gets a "+".
+std::string format_rounded(double v, bool sign = false, std::string_view non_finite = {});
+
 // A fraction as a percentage with two significant digits, at least the units ("3.4%", "12%").
 std::string format_percent(double fraction, std::string_view non_finite = {});
 

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "fit/problem.h"
 #include "fit/solver.h"
 
@@ -272,7 +273,8 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     if (c.fit.n_free == s.fit.n_free && (!rival || c.fit.bic < rival->fit.bic)) rival = &c;
   }
   auto versus = [&](const Candidate& other) {
-    std::string t = "BIC " + num(other.fit.bic - s.fit.bic, "%+.1f") + " for " + other.label;
+    std::string t =
+        "BIC " + format_rounded(other.fit.bic - s.fit.bic, true) + " for " + other.label;
     if (!std::isnan(s.heldout_rmse)) {
       t += ", held-out RMSE " + heldout_text(s) + " vs " + heldout_text(other);
     }

@@ -1,5 +1,6 @@
 #include "report/page.h"
 
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -51,17 +52,22 @@ std::string figure_html(const PageFigure& f, const std::string& caption_html) {
   return h;
 }
 
+// One cell per candidate, each image inline (its only copy: no PNG is written beside the
+// page). A click on a cell enlarges it over the page (CSS :target, no script); a click
+// anywhere on the enlarged view closes it.
 std::string cells_html(const Context& ctx, const std::vector<int>& cells,
-                       const std::vector<cv::Mat>& images, const std::string& file,
+                       const std::vector<cv::Mat>& images, const std::string& id,
                        const std::string& what, int highlight) {
   std::string h = "<div class=\"cells\">";
   for (std::size_t i = 0; i < cells.size() && i < images.size(); ++i) {
     const std::string label = ctx.display(cells[i]);
+    const std::string cell_id = id + "-" + std::to_string(i + 1);
     h += std::string("<figure class=\"cell") + (cells[i] == highlight ? " chosen" : "") +
-         "\"><a href=\"" + esc(file) + "\"><img alt=\"" + esc(what + ": " + label) + "\" src=\"" +
+         "\" id=\"" + esc(cell_id) + "\"><a href=\"#" + esc(cell_id) +
+         "\" title=\"enlarge\"><img alt=\"" + esc(what + ": " + label) + "\" src=\"" +
          png_uri(images[i]) + "\" width=\"" + std::to_string(images[i].cols) + "\" height=\"" +
-         std::to_string(images[i].rows) + "\"></a><figcaption>" + esc(label) +
-         "</figcaption></figure>";
+         std::to_string(images[i].rows) + "\"></a><a class=\"close\" href=\"#" + esc(id) +
+         "\" title=\"close\">&times;</a><figcaption>" + esc(label) + "</figcaption></figure>";
   }
   return h + "</div>\n";
 }
@@ -130,8 +136,8 @@ void evidence_section(std::ostringstream& h, const PageInput& in) {
       << (std::isfinite(c.heldout_rmse)
               ? sig(c.heldout_rmse) + " &plusmn; " + sig(c.heldout_stderr, 1)
               : std::string("n/a"))
-      << "</td><td class=\"num\">" << format_delta_bic(c.fit.aic) << "</td><td class=\"num\">"
-      << format_delta_bic(c.fit.bic) << "</td><td class=\"num\">" << format_delta_bic(c.delta_bic)
+      << "</td><td class=\"num\">" << format_rounded(c.fit.aic) << "</td><td class=\"num\">"
+      << format_rounded(c.fit.bic) << "</td><td class=\"num\">" << format_rounded(c.delta_bic)
       << "</td><td>" << (c.fit.converged ? "yes" : "<span class=\"warn\">no</span>")
       << "</td><td class=\"num\">" << format_fixed(c.fit.seconds, 2) << "</td></tr>\n";
   }
@@ -308,7 +314,7 @@ void scene_section(std::ostringstream& h, const PageInput& in) {
     << ", world frame, &theta; from +y) and one exposure (the 99.8th percentile of the lit "
        "pixels is white, clamped; the EXR holds the linear values).</p>\n";
   h << "<p><b>" << esc(r.choice.sentence) << "</b></p>\n";
-  h << cells_html(ctx, r.cells, r.scene_cells, kind + ".png", "render", r.choice.chosen);
+  h << cells_html(ctx, r.cells, r.scene_cells, "render", "render", r.choice.chosen);
   if (r.spec.kind != SceneKind::kSphere) {
     h << "<p class=\"meta\">Orange triangles mark the rim points at &theta; = &alpha; and "
          "&alpha; + 180&deg;, where docs/models.md claim 1 puts model T&rsquo;s highlights.</p>\n";
@@ -316,8 +322,7 @@ void scene_section(std::ostringstream& h, const PageInput& in) {
   h << "<p>Difference from " << esc(sel.candidates[r.choice.reference].label)
     << " (CIEDE2000 per pixel: black 0, yellow " << format_sig(kSceneDeltaE, 2)
     << ", red twice that or more):</p>\n";
-  h << cells_html(ctx, r.cells, r.difference_cells, "scene_difference.png", "difference",
-                  r.choice.chosen);
+  h << cells_html(ctx, r.cells, r.difference_cells, "difference", "difference", r.choice.chosen);
   h << table_open(
       "<th>model</th><th>free</th><th>luminance error, mean</th><th>luminance error, 99th "
       "pct.</th><th>CIEDE2000, mean</th><th>CIEDE2000, 99th pct.</th><th>indistinguishable</th>");
@@ -384,7 +389,7 @@ void scene_section(std::ostringstream& h, const PageInput& in) {
   if (r.has_sphere) {
     h << "<h3>A sphere brushed straight</h3>\n<p>Brushed along the world x axis, same models, "
          "light and eye; one exposure for all cells.</p>\n";
-    h << cells_html(ctx, r.cells, r.sphere_cells, "sphere.png", "sphere", r.choice.chosen);
+    h << cells_html(ctx, r.cells, r.sphere_cells, "sphere", "sphere", r.choice.chosen);
   }
 }
 
@@ -423,10 +428,13 @@ std::string make_page(const PageInput& in) {
   const Selection& sel = ctx.sel;
   const ReportOptions& options = *in.options;
   std::ostringstream h;
-  h << "<h1>Model comparison: <code>" << esc(ctx.in.data_path) << "</code></h1>\n";
+  // The heading names the file; the line under the verdict gives its path as it was given.
+  const std::string file_name = std::filesystem::path(ctx.in.data_path).filename().string();
+  h << "<h1>Model comparison: <code>" << esc(file_name.empty() ? ctx.in.data_path : file_name)
+    << "</code></h1>\n";
   verdict_box(h, in);
-  h << "<p class=\"meta\">" << d.size() << " samples, " << d.channels
-    << (d.channels == 1 ? " channel" : " channels (R, G, B)") << ", "
+  h << "<p class=\"meta\"><code>" << esc(ctx.in.data_path) << "</code>: " << d.size()
+    << " samples, " << d.channels << (d.channels == 1 ? " channel" : " channels (R, G, B)") << ", "
     << (d.has_sigma ? "with sigma" : "without sigma") << "; " << sel.candidates.size()
     << " candidate models, "
     << (ctx.in.compare.folds >= 2 ? std::to_string(ctx.in.compare.folds) + "-fold held-out error"
@@ -460,7 +468,8 @@ std::string make_page(const PageInput& in) {
   // The body first: it follows the title in the template, so text inserted there cannot be
   // mistaken for the title's placeholder.
   fill("{{body}}", h.str());
-  fill("{{title}}", "anisofit model comparison: " + esc(ctx.in.data_path));
+  fill("{{title}}", "anisofit model comparison: " +
+                        esc(std::filesystem::path(ctx.in.data_path).filename().string()));
   return page;
 }
 

@@ -53,12 +53,6 @@ cv::Mat difference_image(const Render& reference, const ImageDifference& d) {
   return m;
 }
 
-cv::Mat side_by_side(const std::vector<cv::Mat>& cells) {
-  cv::Mat out;
-  cv::hconcat(cells, out);
-  return out;
-}
-
 std::string pct(double v) { return format_percent(v, "n/a"); }
 
 SceneChoice choose(const Context& ctx, const std::vector<int>& cells,
@@ -158,7 +152,6 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
 
   std::vector<Render> renders, spheres;
   std::vector<float> lit, lit_sphere;
-  std::vector<std::string> captions;
   for (int k : set.cells) {
     const Candidate& c = ctx.sel.candidates[k];
     if (progress)
@@ -170,7 +163,6 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
       spheres.push_back(render(evaluable(c), sphere, set.light, set.view, ro));
       collect_lit(spheres.back(), &lit_sphere);
     }
-    captions.push_back(ctx.display(k));
   }
   set.white_point = white_point_of(&lit);
   std::vector<RgbImage> linear;
@@ -192,12 +184,10 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
     set.scene_cells.push_back(cell);
   }
   set.scene = hstack(linear);
-  set.scene_png = add_captions(side_by_side(set.scene_cells), ro.width, captions);
 
   set.choice = choose(ctx, set.cells, renders, set.white_point);
   for (std::size_t i = 0; i < renders.size(); ++i)
     set.difference_cells.push_back(difference_image(renders[i], set.choice.rows[i].difference));
-  set.difference_png = add_captions(side_by_side(set.difference_cells), ro.width, captions);
   for (SceneRow& row : set.choice.rows) row.difference.delta_e.clear();
 
   if (set.has_sphere) {
@@ -208,7 +198,6 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
       set.sphere_cells.push_back(display(r, set.sphere_white_point));
     }
     set.sphere = hstack(sl);
-    set.sphere_png = add_captions(side_by_side(set.sphere_cells), ro.width, captions);
   }
   return set;
 }

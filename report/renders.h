@@ -50,13 +50,10 @@ struct RenderSet {
   Vec3<double> light, view;
   double white_point = 1.0;               // scene luminance shown as white
   RgbImage scene;                         // every cell side by side (linear)
-  cv::Mat scene_png;                      // tone mapped, with captions
-  std::vector<cv::Mat> scene_cells;       // tone mapped, one per cell, no caption
-  cv::Mat difference_png;                 // CIEDE2000 against the reference, with captions
+  std::vector<cv::Mat> scene_cells;       // tone mapped, one per cell (the page's only copy)
   std::vector<cv::Mat> difference_cells;  // one per cell
   bool has_sphere = false;
   RgbImage sphere;
-  cv::Mat sphere_png;
   std::vector<cv::Mat> sphere_cells;
   double sphere_white_point = 1.0;
   // Cylinder and disk scenes: the highlights of each cell (docs/models.md claim 1).

@@ -96,15 +96,9 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   const std::string kind(scene_name(renders.spec.kind));
   write_exr(staging.file(kind + ".exr"), renders.scene);
   add(kind + ".exr", "the " + kind + " under every candidate, linear (OpenEXR, float RGB)");
-  write_png(staging.file(kind + ".png"), renders.scene_png);
-  add(kind + ".png", "the " + kind + " under every candidate, tone mapped");
-  write_png(staging.file("scene_difference.png"), renders.difference_png);
-  add("scene_difference.png", "CIEDE2000 of each render against the selected model's");
   if (renders.has_sphere) {
     write_exr(staging.file("sphere.exr"), renders.sphere);
     add("sphere.exr", "a sphere brushed straight under every candidate, linear (OpenEXR)");
-    write_png(staging.file("sphere.png"), renders.sphere_png);
-    add("sphere.png", "a sphere brushed straight under every candidate, tone mapped");
   }
 
   if (progress) progress("writing report.json and report.html...");

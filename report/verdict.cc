@@ -188,17 +188,6 @@ std::vector<std::string> summary_lines(const Selection& sel) {
 
 namespace report {
 
-std::string format_delta_bic(double v) {
-  if (!std::isfinite(v)) return "n/a";
-  if (std::abs(v) < 1000.0) return format_sig(v, 2);
-  const int e = static_cast<int>(std::floor(std::log10(std::abs(v))));
-  const double m = v / std::pow(10.0, e);
-  static const char* kDigits[] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
-  std::string power;
-  for (char d : std::to_string(e)) power += kDigits[d - '0'];
-  return format_fixed(m, 1) + "×10" + power;
-}
-
 std::vector<std::string> verdict_sentences(const Selection& sel) {
   std::vector<std::string> out;
   if (sel.candidates.empty()) return out;
@@ -225,10 +214,10 @@ std::vector<std::string> verdict_sentences(const Selection& sel) {
     const std::string what = folds ? "on held-out samples" : "in RMSE on the samples";
     if (ratio >= 1.1) {
       parts.push_back(describe(c, true) + " is " + times(ratio) + " worse " + what + " (ΔBIC " +
-                      format_delta_bic(c.delta_bic) + ")");
+                      format_rounded(c.delta_bic) + ")");
     } else {
       parts.push_back(describe(c, true) + " is about as good " + what + " (" + times(ratio) +
-                      "), yet BIC prefers " + s.label + " by " + format_delta_bic(c.delta_bic));
+                      "), yet BIC prefers " + s.label + " by " + format_rounded(c.delta_bic));
     }
   }
   const int rival = main_rival(sel);

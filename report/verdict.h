@@ -16,9 +16,6 @@ namespace anisofit::report {
 // folds), and where the main rival misses, each number rounded to what it means.
 std::vector<std::string> verdict_sentences(const Selection& sel);
 
-// ΔBIC as a reader needs it: "0.8", "12", "4.6×10³", "1.1×10⁷".
-std::string format_delta_bic(double v);
-
 // A parameter's value(s) ± standard error as text: one value per channel labelled "R: ",
 // "G: ", "B: " for three channels; "at bound 0" instead of ± for a parameter at an active
 // bound; "held" for a parameter the fit held. `pm` joins value and error.

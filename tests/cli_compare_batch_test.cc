@@ -1,27 +1,23 @@
 // Batches of materials through the binary (app/compare_batch.h): split between tasks by
 // index, the index page merged after, reruns skipping current reports.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "io/csv.h"
 #include "samples/synthetic.h"
+#include "tests/cli_test_util.h"
 
 namespace anisofit {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string slurp(const fs::path& p) { return testing::read_all(p); }
 
 struct CommandRun {
   int code = -1;
@@ -29,12 +25,8 @@ struct CommandRun {
 };
 
 CommandRun run(const std::vector<std::string>& args, const fs::path& dir) {
-  std::string cmd = std::string("'") + ANISOFIT_BINARY + "'";
-  for (const std::string& a : args) cmd += " '" + a + "'";
-  cmd += " > '" + (dir / "stdout").string() + "' 2> '" + (dir / "stderr").string() + "'";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "stdout"),
-          slurp(dir / "stderr")};
+  const testing::CommandResult r = testing::run_cli(args, dir, dir);
+  return {r.exit_code, r.out, r.err};
 }
 
 class Batch : public ::testing::Test {
@@ -90,9 +82,24 @@ TEST_F(Batch, SplitByTaskIndexThenMerge) {
   const std::string csv = slurp(dir_ / "out" / "summary.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4) << csv;
   const std::string html = slurp(dir_ / "out" / "index.html");
-  for (const char* m : {"m0/report.html", "m1/report.html", "m2/report.html", "m0/cylinder.png"}) {
+  for (const char* m : {"m0/report.html", "m1/report.html", "m2/report.html"}) {
     EXPECT_NE(html.find(m), std::string::npos) << m;
   }
+  // Each row shows its scene's render, embedded (the reports keep their renders only inline
+  // and as EXR, so the thumbnail is cut from the EXR): three rows, three decodable images.
+  std::size_t thumbs = 0;
+  const std::string marker = "<img src=\"data:image/png;base64,";
+  for (std::size_t at = html.find(marker); at != std::string::npos;
+       at = html.find(marker, at + 1)) {
+    const std::size_t begin = at + marker.size();
+    const cv::Mat img =
+        cv::imdecode(testing::base64_decode(html.substr(begin, html.find('"', begin) - begin)),
+                     cv::IMREAD_COLOR);
+    EXPECT_FALSE(img.empty());
+    EXPECT_EQ(img.cols, img.rows) << "one square cell";
+    ++thumbs;
+  }
+  EXPECT_EQ(thumbs, 3u);
   EXPECT_EQ(html.find("no report"), std::string::npos);
 
   r = run(args({"compare", list, "--out", out, "--task-index", "0", "--task-count", "2"}), dir_);

@@ -35,6 +35,50 @@ struct CommandResult {
   std::string out, err;
 };
 
+// Runs the binary with `args` in `cwd` (with `stdin_file` as its input, if given); stdout and
+// stderr are captured in files of `scratch`.
+inline CommandResult run_cli(const std::vector<std::string>& args, const fs::path& cwd,
+                             const fs::path& scratch, const std::string& stdin_file = "") {
+  std::string shell = "cd " + shell_quoted(cwd.string()) + " && " + shell_quoted(ANISOFIT_BINARY);
+  for (const std::string& a : args) shell += " " + shell_quoted(a);
+  if (!stdin_file.empty()) shell += " < " + shell_quoted(stdin_file);
+  shell += " > " + shell_quoted((scratch / "stdout").string()) + " 2> " +
+           shell_quoted((scratch / "stderr").string());
+  const int status = std::system(shell.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_all(scratch / "stdout");
+  r.err = read_all(scratch / "stderr");
+  return r;
+}
+
+// Decodes RFC 4648 base64 up to the first character outside the alphabet ('=' padding, or
+// the quote that ends a data: URI).
+inline std::vector<unsigned char> base64_decode(const std::string& text) {
+  auto value = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  std::vector<unsigned char> out;
+  unsigned buffer = 0;
+  int bits = 0;
+  for (char c : text) {
+    const int v = value(c);
+    if (v < 0) break;
+    buffer = (buffer << 6) | static_cast<unsigned>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<unsigned char>((buffer >> bits) & 0xff));
+    }
+  }
+  return out;
+}
+
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -47,18 +91,7 @@ class Cli : public ::testing::Test {
 
   // Runs the binary in dir_/work with the given arguments (and `stdin_file` as its input).
   CommandResult run(const std::vector<std::string>& args, const std::string& stdin_file = "") {
-    std::string shell =
-        "cd " + shell_quoted((dir_ / "work").string()) + " && " + shell_quoted(ANISOFIT_BINARY);
-    for (const std::string& a : args) shell += " " + shell_quoted(a);
-    if (!stdin_file.empty()) shell += " < " + shell_quoted(stdin_file);
-    shell += " > " + shell_quoted((dir_ / "stdout").string()) + " 2> " +
-             shell_quoted((dir_ / "stderr").string());
-    const int status = std::system(shell.c_str());
-    CommandResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_all(dir_ / "stdout");
-    r.err = read_all(dir_ / "stderr");
-    return r;
+    return run_cli(args, dir_ / "work", dir_, stdin_file);
   }
 
   nlohmann::json eval_json(const std::vector<std::string>& args) {

@@ -35,6 +35,21 @@ TEST(CoreFormat, SignificantDigitsFixedAndPercent) {
 }
 
 // Non-finite values are spelled, or replaced by the word the caller asks for.
+// Rounded to what a reader needs: two significant digits, powers of ten spelled with
+// superscripts, the rounding carried into the exponent, an optional sign.
+TEST(CoreFormat, RoundedForReaders) {
+  EXPECT_EQ(format_rounded(10976440.8), "1.1×10⁷");
+  EXPECT_EQ(format_rounded(10976440.8, true), "+1.1×10⁷");
+  EXPECT_EQ(format_rounded(-4630.0), "-4.6×10³");
+  EXPECT_EQ(format_rounded(9.96e6), "1.0×10⁷");
+  EXPECT_EQ(format_rounded(8.2, true), "+8.2");
+  EXPECT_EQ(format_rounded(0.8), "0.8");
+  EXPECT_EQ(format_rounded(150.4), "150");
+  EXPECT_EQ(format_rounded(0.0, true), "0");
+  EXPECT_EQ(format_rounded(1e12), "1.0×10¹²");
+  EXPECT_EQ(format_rounded(std::nan(""), false, "n/a"), "n/a");
+}
+
 TEST(CoreFormat, NonFiniteIsSpelledOrReplaced) {
   EXPECT_EQ(format_sig(kInf), "inf");
   EXPECT_EQ(format_sig(-kInf), "-inf");

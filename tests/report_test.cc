@@ -2,7 +2,7 @@
 // synthetic model-T dataset writes report.json (the fit --json keys for every candidate, the
 // verdict, the scene and the model it needs), a self-contained report.html (verdict first,
 // charts inline as SVG with hover text, renders embedded, every file linked, the file name
-// escaped), SVG charts with real text, PNGs that decode and are not blank, EXRs that read
+// escaped; each render stored once, inline), SVG charts with real text, EXRs that read
 // back; it refuses a missing or malformed file and leaves no directory behind; rerunning
 // into an existing directory keeps foreign files; `demo` runs and prints the report's path.
 // Also the chart helpers the report is drawn with.
@@ -31,75 +31,23 @@
 #include "report/charts.h"
 #include "report/verdict.h"
 #include "samples/synthetic.h"
+#include "tests/cli_test_util.h"
 
 namespace anisofit {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_all(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string shell_quoted(const std::string& word) {
-  std::string q = "'";
-  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct CommandResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// Runs the binary with `args` in `cwd`; stdout and stderr are captured in files of `scratch`.
-CommandResult run_cli(const std::vector<std::string>& args, const fs::path& cwd,
-                      const fs::path& scratch) {
-  std::string shell = "cd " + shell_quoted(cwd.string()) + " && " + shell_quoted(ANISOFIT_BINARY);
-  for (const std::string& a : args) shell += " " + shell_quoted(a);
-  shell += " > " + shell_quoted((scratch / "stdout").string()) + " 2> " +
-           shell_quoted((scratch / "stderr").string());
-  const int status = std::system(shell.c_str());
-  CommandResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_all(scratch / "stdout");
-  r.err = read_all(scratch / "stderr");
-  return r;
-}
+using testing::base64_decode;
+using testing::CommandResult;
+using testing::read_all;
+using testing::run_cli;
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) lines.push_back(line);
   return lines;
-}
-
-std::vector<unsigned char> base64_decode(const std::string& text) {
-  auto value = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
-  std::vector<unsigned char> out;
-  unsigned buffer = 0;
-  int bits = 0;
-  for (char c : text) {
-    const int v = value(c);
-    if (v < 0) break;  // '=' padding or the end of the URI
-    buffer = (buffer << 6) | static_cast<unsigned>(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out.push_back(static_cast<unsigned char>((buffer >> bits) & 0xff));
-    }
-  }
-  return out;
 }
 
 // The first src=, href= or url( whose target is on another host (http:, https: or //), or "".
@@ -297,6 +245,11 @@ TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
     EXPECT_FALSE(img.empty()) << "embedded image " << embedded << " does not decode";
   }
   EXPECT_EQ(embedded, 3 * j["models"].size());
+  // Each render is stored once, in the page; beside it only the linear EXRs.
+  for (const nlohmann::json& f : j["images"])
+    EXPECT_FALSE(f.get<std::string>().ends_with(".png")) << f << " duplicates an inline render";
+  // Every render cell enlarges on a click (CSS :target) and closes again.
+  EXPECT_NE(html.find("id=\"render-1\"><a href=\"#render-1\""), std::string::npos);
   // Charts inline as SVG with hover text and real text, no PNG chart.
   std::size_t svgs = 0;
   for (std::size_t at = html.find("<svg"); at != std::string::npos; at = html.find("<svg", at + 1))
@@ -324,7 +277,7 @@ TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
   EXPECT_NE(html.find("Content-Security-Policy"), std::string::npos);
 }
 
-TEST_F(CompareReport, PngsDecodeAndAreNotBlankExrsReadBack) {
+TEST_F(CompareReport, SvgsStandAloneExrsReadBack) {
   const nlohmann::json j = report_json();
   int exrs = 0;
   for (const nlohmann::json& f : j["images"]) {
@@ -337,13 +290,6 @@ TEST_F(CompareReport, PngsDecodeAndAreNotBlankExrsReadBack) {
       EXPECT_NE(svg.find("</svg>"), std::string::npos) << path;
       EXPECT_NE(svg.find("<title>"), std::string::npos) << path;
       EXPECT_EQ(svg.find("theta_"), std::string::npos) << path;
-    } else if (path.extension() == ".png") {
-      const cv::Mat img = cv::imread(path.string(), cv::IMREAD_COLOR);
-      ASSERT_FALSE(img.empty()) << path;
-      EXPECT_GT(img.cols, 200) << path;
-      cv::Scalar mean, stddev;
-      cv::meanStdDev(img, mean, stddev);
-      EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 5.0) << path << " looks blank";
     } else {
       ASSERT_EQ(path.extension(), ".exr");
       ++exrs;
@@ -549,10 +495,6 @@ TEST(ReportText, HtmlEscapeAndBase64) {
 // error that means nothing there, and one warning sentence for the same fact in several
 // channels and models.
 TEST(ReportText, DeltaBicParameterCellsAndMergedWarnings) {
-  EXPECT_EQ(report::format_delta_bic(10976440.8), "1.1×10⁷");
-  EXPECT_EQ(report::format_delta_bic(8.2), "8.2");
-  EXPECT_EQ(report::format_delta_bic(0.0), "0");
-
   FitResult fit;
   fit.active_bounds = {"kd[0] at its lower bound 0"};
   const NamedValue kd{"kd", {0.0, 0.1, 0.2}};
