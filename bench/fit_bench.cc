@@ -53,6 +53,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <span>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -191,7 +192,7 @@ struct LinearFit {
 
 // min |ks lobe + kd cos_i - target|^2 over ks, kd >= 0, by the four active sets.
 LinearFit linear_ks_kd(const std::vector<double>& lobe, const std::vector<double>& cos_i,
-                       const std::vector<double>& target, const std::vector<double>& weight) {
+                       std::span<const double> target, std::span<const double> weight) {
   double ll = 0, lc = 0, cc = 0, lt = 0, ct = 0, tt = 0;
   for (std::size_t i = 0; i < lobe.size(); ++i) {
     const double w2 = weight[i] * weight[i];

@@ -8,6 +8,7 @@
 #include "core/angles.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/parallel.h"
 #include "core/warning.h"
 #include "fit/solver.h"
 #include "samples/regions.h"
@@ -26,21 +27,65 @@ ModelParams in_unit_gauge(ModelParams p) {
 
 }  // namespace
 
-void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result) {
-  const auto model_i = predict(data, result->model, in_unit_gauge(result->params));
+namespace {
+
+// Sums over a part of the samples, added in part order: the same whatever the threads.
+struct RegionSums {
+  std::array<double, kNumRegions> se{}, sd{};
+  std::array<std::size_t, kNumRegions> count{};
+  double se_all = 0.0;
+  std::size_t used = 0;
+};
+
+constexpr std::size_t kDiagnosticsPart = 32768;
+
+int parts_of(std::size_t n) {
+  return static_cast<int>(std::max<std::size_t>((n + kDiagnosticsPart - 1) / kDiagnosticsPart, 1));
+}
+
+}  // namespace
+
+void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result, int threads) {
+  // The model's intensities as predict() gives them, computed where they are used.
+  ModelParams mp = in_unit_gauge(result->params);
+  mp.channels = data.channels;
+  const bool has_lobe = member_has_lobe(result->model);
+  if (!has_lobe) mp.ks = {0.0, 0.0, 0.0};
+  const std::vector<double> x = mp.full_vector();
+  const double cp = std::cos(mp.psi), sp = std::sin(mp.psi);
+  const int channels = data.channels;
+  const std::size_t n = data.size();
+  std::vector<RegionSums> parts(parts_of(n));
+  parallel_for(static_cast<int>(parts.size()), threads, [&](int part) {
+    RegionSums& sums = parts[part];
+    const std::size_t begin = part * kDiagnosticsPart, end = std::min(n, begin + kDiagnosticsPart);
+    for (std::size_t i = begin; i < end; ++i) {
+      if (rd.weight[0][i] == 0.0) continue;
+      const int region = static_cast<int>(classify_sample(data, i));
+      const double lobe = has_lobe ? lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i),
+                                                mp.s1, mp.s2, mp.s3, cp, sp)
+                                   : 0.0;
+      const double cos_i = data.lz[i] > 0.0 ? data.lz[i] : 0.0;
+      for (int c = 0; c < channels; ++c) {
+        const double model = x[index_ka(channels, c)] + x[index_kd(channels, c)] * cos_i +
+                             x[index_ks(channels, c)] * lobe;
+        const double measured = data.intensity(i, c);
+        const double e = model - measured;
+        sums.se[region] += e * e, sums.sd[region] += measured * measured, sums.se_all += e * e;
+        ++sums.count[region];
+        ++sums.used;
+      }
+    }
+  });
   std::array<double, kNumRegions> se{}, sd{};
   double se_all = 0.0;
   std::size_t used = 0;
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    if (rd.weight[0][i] == 0.0) continue;
-    const int region = static_cast<int>(classify_sample(data, i));
-    for (int c = 0; c < data.channels; ++c) {
-      const double measured = data.intensity(i, c);
-      const double e = model_i[c][i] - measured;
-      se[region] += e * e, sd[region] += measured * measured, se_all += e * e;
-      ++result->by_region[region].count;
-      ++used;
+  for (const RegionSums& part : parts) {
+    for (int r = 0; r < kNumRegions; ++r) {
+      se[r] += part.se[r], sd[r] += part.sd[r];
+      result->by_region[r].count += part.count[r];
     }
+    se_all += part.se_all, used += part.used;
   }
   result->rmse = std::sqrt(se_all / std::max<std::size_t>(used, 1));
   double sd_all = 0.0;
@@ -56,6 +101,16 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
     re.relative_error = denominator > 0.0 ? std::sqrt(se[r] / denominator) : 0.0;
     re.count /= data.channels;
   }
+}
+
+void essential_rmse(const Dataset& data, const ResidualData& rd, FitResult* result, int threads) {
+  if (!data.has_sigma && rd.space == ResidualSpace::kLinear && rd.loss == nullptr) {
+    // Unit weights: the cost (in the file's units) is half the squared intensity errors.
+    result->rmse = std::sqrt(2.0 * result->cost /
+                             static_cast<double>(std::max<std::size_t>(result->n_residuals, 1)));
+    return;
+  }
+  region_errors(data, rd, result, threads);
 }
 
 void information_criteria(bool has_sigma, FitResult* result) {
@@ -74,7 +129,7 @@ void information_criteria(bool has_sigma, FitResult* result) {
 }
 
 void solution_warnings(const Dataset& data, const ResidualData& rd, const Parametrization& p,
-                       const std::vector<double>& y, FitResult* result) {
+                       const std::vector<double>& y, FitResult* result, int threads) {
   if (!result->converged) {
     result->warnings.push_back(
         Warning(WarningCode::kNotConverged, {{"termination", result->termination}}));
@@ -109,13 +164,19 @@ void solution_warnings(const Dataset& data, const ResidualData& rd, const Parame
   // outside only its tails.
   const ModelParams mp = in_unit_gauge(result->params);
   const double cp = std::cos(mp.psi), sp = std::sin(mp.psi);
+  const std::size_t n = data.size();
+  std::vector<std::size_t> on_shoulder(parts_of(n), 0);
+  parallel_for(static_cast<int>(on_shoulder.size()), threads, [&](int part) {
+    const std::size_t begin = part * kDiagnosticsPart, end = std::min(n, begin + kDiagnosticsPart);
+    for (std::size_t i = begin; i < end; ++i) {
+      if (rd.weight[0][i] == 0.0) continue;
+      const double lobe = lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1,
+                                     mp.s2, mp.s3, cp, sp);
+      if (lobe >= 0.4 * mp.s3 && lobe <= 1.6 * mp.s3) ++on_shoulder[part];
+    }
+  });
   std::size_t shoulder = 0;
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    if (rd.weight[0][i] == 0.0) continue;
-    const double lobe =
-        lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1, mp.s2, mp.s3, cp, sp);
-    if (lobe >= 0.4 * mp.s3 && lobe <= 1.6 * mp.s3) ++shoulder;
-  }
+  for (std::size_t count : on_shoulder) shoulder += count;
   // Few samples on the shoulder matter only when the width is then poorly known: a fit
   // whose shape ratios have standard errors within kWidthKnown of their values is resolved
   // by the samples it has (an exact fit, or a design that brackets the peak).
@@ -141,7 +202,7 @@ void solution_warnings(const Dataset& data, const ResidualData& rd, const Parame
 
 namespace anisofit {
 
-void lobe_significance(const Dataset& data, const FitOptions& options, FitResult* result) {
+void lobe_significance(const FitOptions& options, const RefitFn& refit, FitResult* result) {
   if (!member_has_lobe(options.model) || !options.test_alternatives) return;
   FitOptions o;
   o.model = FamilyMember::kLambert;
@@ -149,9 +210,11 @@ void lobe_significance(const Dataset& data, const FitOptions& options, FitResult
   o.loss = options.loss;
   o.free_ka = options.free_ka;
   o.threads = options.threads;
+  o.essentials_only = true;  // only its BIC is read
+  o.interrupted = options.interrupted;
   FitResult lambert;
   try {
-    lambert = fit(data, o);
+    lambert = refit(o);
   } catch (const Error&) {
     return;  // nothing to compare with
   }
@@ -162,13 +225,15 @@ void lobe_significance(const Dataset& data, const FitOptions& options, FitResult
   }
 }
 
-void held_psi_test(const Dataset& data, const FitOptions& options, FitResult* result) {
+void held_psi_test(const Dataset& data, const FitOptions& options, const RefitFn& refit,
+                   FitResult* result) {
   const bool anisotropic =
       options.model == FamilyMember::kTakagi || options.model == FamilyMember::kOhira;
   if (!anisotropic || options.free_psi || !options.test_alternatives) return;
   FitOptions o = options;
   o.free_psi = true;
   o.test_alternatives = false;
+  o.essentials_only = true;  // only its psi, rmse and BIC are read
   o.init.clear();
   const std::string held = options.model == FamilyMember::kOhira ? "r" : "c";
   for (const NamedValue& v : result->values) {
@@ -177,7 +242,7 @@ void held_psi_test(const Dataset& data, const FitOptions& options, FitResult* re
   }
   FitResult freed;
   try {
-    freed = fit(data, o);
+    freed = refit(o);
   } catch (const Error&) {
     return;
   }

@@ -5,6 +5,7 @@
 // what they mean, a lobe narrower than the sampling.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "fit/options.h"
@@ -15,8 +16,12 @@
 namespace anisofit {
 
 // rmse and by_region of *result from its params (unweighted I_model - I_data over the
-// samples the fit used).
-void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result);
+// samples the fit used), over `threads` threads (the same sums whatever their number).
+void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result, int threads);
+
+// rmse alone: from the cost where the residuals are the unweighted intensity errors (no
+// sigma, linear, no loss), else as region_errors computes it.
+void essential_rmse(const Dataset& data, const ResidualData& rd, FitResult* result, int threads);
 
 // aic and bic of *result from its cost: with sigma, -2 log L = chi^2; without,
 // n (log(2 pi RSS / n) + 1) and the noise variance counts as a parameter.
@@ -28,7 +33,7 @@ inline constexpr double kWidthKnown = 0.05;
 // Warnings of the solution y (canonical form): convergence, active bounds (also listed in
 // result->active_bounds) and the lobe's resolution by the sampling.
 void solution_warnings(const Dataset& data, const ResidualData& rd, const Parametrization& p,
-                       const std::vector<double>& y, FitResult* result);
+                       const std::vector<double>& y, FitResult* result, int threads);
 
 // BIC difference below which a lobe is not strong evidence over the lambert fit (Kass and
 // Raftery's "strong" is 6 to 10; we ask for the upper end).
@@ -36,13 +41,16 @@ inline constexpr double kLobeEvidence = 10.0;  // also for a held psi
 
 // Fits lambert to the same data and warns when the member's lobe does not lower BIC by
 // kLobeEvidence (likelihood with sigma, or with the estimated noise variance without).
-void lobe_significance(const Dataset& data, const FitOptions& options, FitResult* result);
+// A refit of the same data with other options (fit() on the same dataset, reusing its arrays).
+using RefitFn = std::function<FitResult(const FitOptions&)>;
+void lobe_significance(const FitOptions& options, const RefitFn& refit, FitResult* result);
 
 // For takagi and ohira with psi held: refits with psi free from the solution and warns when
 // that lowers BIC by more than kLobeEvidence and turns psi by kPsiMaterialDeg or more (the
 // held direction then biases the shape).
 // A held psi is reported only when the free fit turns it by at least this much.
 inline constexpr double kPsiMaterialDeg = 0.5;
-void held_psi_test(const Dataset& data, const FitOptions& options, FitResult* result);
+void held_psi_test(const Dataset& data, const FitOptions& options, const RefitFn& refit,
+                   FitResult* result);
 
 }  // namespace anisofit

@@ -46,6 +46,10 @@ struct FitOptions {
   // the lobe against lambert, a held psi against psi free (fit/diagnostics.h). Held-out
   // refits, which only need the parameters, skip them.
   bool test_alternatives = true;
+  // Compute only what a refit's caller reads: the parameters, the cost, rmse, AIC and BIC.
+  // No sandwich covariance, regions or solution warnings (held-out refits and the
+  // alternatives' refits, which read nothing else).
+  bool essentials_only = false;
   // User initial values, by docs/models.md name (psi in degrees); per-channel ones 1 or 3 values.
   // When any is given the grid search is skipped; missing shape values take the table
   // defaults and missing linear coefficients are solved for.

@@ -2,7 +2,9 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Cholesky>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -15,16 +17,18 @@
 namespace anisofit {
 namespace {
 
-std::vector<std::pair<std::size_t, std::size_t>> batches(std::size_t n, int threads) {
-  const std::size_t target = std::clamp<std::size_t>(n / (4 * threads) + 1, 2048, 32768);
+// Blocks of about an eighth of the samples (2048 to 32768 each): enough for the threads to
+// share, and the same whatever the thread count, so that the result does not depend on it.
+std::vector<std::pair<std::size_t, std::size_t>> batches(std::size_t n) {
+  const std::size_t target = std::clamp<std::size_t>(n / 8 + 1, 2048, 32768);
   std::vector<std::pair<std::size_t, std::size_t>> out;
   for (std::size_t b = 0; b < n; b += target) out.emplace_back(b, std::min(n, b + target));
   return out;
 }
 
 void add_blocks(ceres::Problem* problem, const ResidualData& rd, const Parametrization& p,
-                double* y, int threads) {
-  for (auto [b, e] : batches(rd.data->size(), threads)) {
+                double* y) {
+  for (auto [b, e] : batches(rd.data->size())) {
     problem->AddResidualBlock(new BatchCost(&rd, &p, b, e), nullptr, y);
   }
 }
@@ -81,7 +85,7 @@ Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<doub
   ceres::Problem::Options po;
   po.enable_fast_removal = false;
   ceres::Problem problem(po);
-  add_blocks(&problem, rd, p, y.data(), thread_count(options));
+  add_blocks(&problem, rd, p, y.data());
   for (int j = 0; j < p.n(); ++j) {
     if (std::isfinite(p.lower[j])) problem.SetParameterLowerBound(y.data(), j, p.lower[j]);
     if (std::isfinite(p.upper[j])) problem.SetParameterUpperBound(y.data(), j, p.upper[j]);
@@ -103,10 +107,115 @@ Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<doub
   return out;
 }
 
+namespace {
+
+bool at_lower(const Parametrization& p, const std::vector<double>& y, int j) {
+  return std::isfinite(p.lower[j]) && y[j] - p.lower[j] <= 1e-12 * std::max(1.0, std::fabs(y[j]));
+}
+bool at_upper(const Parametrization& p, const std::vector<double>& y, int j) {
+  return std::isfinite(p.upper[j]) && p.upper[j] - y[j] <= 1e-12 * std::max(1.0, std::fabs(y[j]));
+}
+bool finite(const Accumulation& acc) {
+  return std::isfinite(acc.rtr) && acc.jtj.allFinite() && acc.jtr.allFinite();
+}
+
+}  // namespace
+
+bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
+                         const std::vector<double>& y0, const FitOptions& options, bool with_meat,
+                         Polish* out) {
+  const int k = p.n();
+  const int threads = thread_count(options);
+  const double dof = std::max(static_cast<double>(rd.n_used) - k, 1.0);
+  std::vector<double> y = y0;
+  Accumulation acc;
+  accumulate_all(rd, p, y.data(), true, false, threads, &acc);
+  if (!finite(acc)) return false;
+  bool converged = false;
+  int steps = 0;
+  for (; steps <= kNewtonSteps && !converged; ++steps) {
+    stop_if_asked(options.interrupted);
+    // A variable at a bound that the gradient pushes outwards stays there (its step is 0).
+    std::vector<int> moving;
+    for (int j = 0; j < k; ++j) {
+      if (at_lower(p, y, j) && acc.jtr[j] > 0.0) continue;
+      if (at_upper(p, y, j) && acc.jtr[j] < 0.0) continue;
+      moving.push_back(j);
+    }
+    const int m = static_cast<int>(moving.size());
+    if (m == 0) {
+      converged = true;
+      break;
+    }
+    Eigen::MatrixXd h(m, m);
+    Eigen::VectorXd g(m);
+    for (int a = 0; a < m; ++a) {
+      g[a] = acc.jtr[moving[a]];
+      for (int b = 0; b < m; ++b) h(a, b) = acc.jtj(moving[a], moving[b]);
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+    const Eigen::VectorXd d = ldlt.solve(-g);
+    const Eigen::VectorXd h_inv = ldlt.solve(Eigen::MatrixXd::Identity(m, m)).diagonal();
+    if (!d.allFinite() || !h_inv.allFinite() || (h_inv.array() <= 0.0).any()) return false;
+    // Converged when each step is below kNewtonTolerance of its standard error (the noise
+    // scale from the residuals), or within rounding of the variable (exact data).
+    bool small = true, negligible = true;
+    for (int a = 0; a < m; ++a) {
+      const double yj = y[moving[a]];
+      const double se = std::sqrt(h_inv[a] * acc.rtr / dof);
+      small = small && (std::fabs(d[a]) <= kNewtonTolerance * se ||
+                        std::fabs(d[a]) <= 1e-14 * std::max(std::fabs(yj), 1e-3));
+      negligible = negligible && std::fabs(d[a]) <= 1e-8 * std::max(std::fabs(yj), 1e-3);
+    }
+    if (small) {
+      converged = true;
+      break;
+    }
+    // The step, halved until the cost does not rise, clamped into the box.
+    std::vector<double> trial(y);
+    Accumulation next;
+    bool lowered = false;
+    double t = 1.0;
+    for (int halving = 0; halving < 30 && !lowered; ++halving, t *= 0.5) {
+      trial = y;
+      for (int a = 0; a < m; ++a) {
+        const int j = moving[a];
+        trial[j] = std::clamp(y[j] + t * d[a], p.lower[j], p.upper[j]);
+      }
+      accumulate_all(rd, p, trial.data(), true, false, threads, &next);
+      lowered = finite(next) && next.rtr <= acc.rtr;
+    }
+    if (!lowered) {
+      if (!negligible) return false;
+      converged = true;  // at the minimum to rounding: no step lowers the cost
+      break;
+    }
+    y = std::move(trial);
+    acc = std::move(next);
+  }
+  if (!converged) return false;
+  stop_if_asked(options.interrupted);
+  if (with_meat) {
+    accumulate_all(rd, p, y.data(), true, true, threads, &acc);
+    if (!finite(acc) || !acc.meat.allFinite()) return false;
+  }
+  out->y = std::move(y);
+  out->cost = 0.5 * acc.rtr;
+  out->iterations = steps;
+  out->converged = true;
+  out->failed = false;
+  out->termination = "CONVERGENCE";
+  out->has_accumulation = true;
+  out->accumulation = std::move(acc);
+  return true;
+}
+
 Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametrization& p,
                      const std::vector<Start>& starts_in, const FitOptions& options,
                      const ceres::LossFunction* loss) {
   std::vector<Start> starts = starts_in;
+  const auto t0 = std::chrono::steady_clock::now();
   if (data.size() > 2 * kPolishSubsample) {
     const Dataset sub = data.subset(subsample_indices(data.size(), kPolishSubsample));
     const ResidualData rd_sub =
@@ -117,7 +226,17 @@ Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametr
       const Polish pol = polish(rd_sub, p, s.y, options);
       if (pol.cost < best) best = pol.cost, best_y = pol.y;
     }
-    if (!best_y.empty()) starts = {{0.0, best_y}};
+    if (!best_y.empty()) {
+      const double subsample_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      Polish finished;
+      const bool meat = !data.has_sigma && !options.essentials_only;
+      if (gauss_newton_finish(rd, p, best_y, options, meat, &finished)) {
+        finished.subsample_seconds = subsample_seconds;
+        return finished;
+      }
+      starts = {{0.0, best_y}};
+    }
   }
   Polish winner;
   winner.cost = std::numeric_limits<double>::infinity();

@@ -3,7 +3,12 @@
 // Each start is polished by Levenberg-Marquardt (DENSE_QR, box bounds of the domain, no
 // projected line search) over batched residual blocks (fit/batch_cost.h). When the data has
 // more than 2 kPolishSubsample samples, every start is polished on an evenly spaced subsample
-// of kPolishSubsample first and only the best is polished again on every sample.
+// of kPolishSubsample first and only the best is finished on every sample: by Gauss-Newton
+// steps, one pass over the samples each (the subsample's solution is close, so a full Newton
+// step is almost always taken), until every step is below kNewtonTolerance of its standard
+// error; where Gauss-Newton stalls (a singular normal matrix, a step that does not lower the
+// cost when halved, kNewtonSteps steps without converging), by Levenberg-Marquardt as on the
+// subsample.
 #pragma once
 
 #include <ceres/loss_function.h>
@@ -22,6 +27,8 @@
 namespace anisofit {
 
 inline constexpr std::size_t kPolishSubsample = 16384;
+inline constexpr double kNewtonTolerance = 1e-3;  // of a step's standard error
+inline constexpr int kNewtonSteps = 12;
 
 // The threads a fit uses: options.threads, or every hardware thread when it is 0.
 int thread_count(const FitOptions& options);
@@ -39,11 +46,22 @@ struct Polish {
   bool converged = false;
   bool failed = false;  // Ceres FAILURE: y means nothing
   std::string termination;
+  // Set by the Gauss-Newton finish: J^T J, J^T r, r^T r (and the sandwich's meat when asked)
+  // at y, from its last pass over every sample.
+  bool has_accumulation = false;
+  Accumulation accumulation;
+  double subsample_seconds = 0.0;  // of the starts' polish on the subsample, when there was one
 };
 
 // One polish of the problem `rd` from y.
 Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<double> y,
               const FitOptions& options);
+
+// The Gauss-Newton finish from y on every sample of `rd` (see above); the meat is accumulated
+// at the solution when `with_meat`. Returns false (and leaves *out alone) where it stalls.
+bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
+                         const std::vector<double>& y, const FitOptions& options, bool with_meat,
+                         Polish* out);
 
 // Every start polished (on the subsample first when the data is large); the best on all data.
 Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametrization& p,

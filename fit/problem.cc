@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "brdf/params.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/memory.h"
 #include "core/parallel.h"
 
 namespace anisofit {
@@ -16,6 +18,7 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kRowsPerBlock = 256;
+constexpr std::size_t kAccumulatePart = 32768;
 
 }  // namespace
 
@@ -187,13 +190,30 @@ std::string sample_name(const Dataset& data, std::size_t i) {
 
 }  // namespace
 
-double intensity_scale(const Dataset& data, ResidualSpace space) {
-  double largest = 0.0;
-  for (std::size_t i = 0; i < data.size(); ++i) {
+namespace {
+
+// The samples in parts of kSamplePart, each part's sums added in part order: the same numbers
+// whatever the thread count.
+constexpr std::size_t kSamplePart = 32768;
+
+int sample_parts(std::size_t n) {
+  return static_cast<int>(std::max<std::size_t>((n + kSamplePart - 1) / kSamplePart, 1));
+}
+
+void for_each_part(std::size_t n, int threads,
+                   const std::function<void(int part, std::size_t begin, std::size_t end)>& fn) {
+  parallel_for(sample_parts(n), threads, [&](int part) {
+    const std::size_t begin = part * kSamplePart;
+    fn(part, begin, std::min(n, begin + kSamplePart));
+  });
+}
+
+// The first sample whose value or sigma is not finite (or not positive): throws naming it.
+void require_finite_samples(const Dataset& data, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
     if (!data.usable(i)) continue;
     for (int c = 0; c < data.channels; ++c) {
-      const double v = data.intensity(i, c);
-      if (!std::isfinite(v)) {
+      if (!std::isfinite(data.intensity(i, c))) {
         throw Error(sample_name(data, i) + " has a value that is not finite (" +
                     format_sig(data.brdf[c][i]) + ")");
       }
@@ -201,23 +221,64 @@ double intensity_scale(const Dataset& data, ResidualSpace space) {
         throw Error(sample_name(data, i) + " has a sigma that is not a finite positive number (" +
                     format_sig(data.sigma[c][i]) + ")");
       }
-      largest = std::max(largest, std::fabs(v));
     }
   }
+}
+
+}  // namespace
+
+double intensity_scale(const Dataset& data, ResidualSpace space, int threads) {
+  const std::size_t n_samples = data.size();
+  const int parts = sample_parts(n_samples);
+  std::vector<double> largest_of(parts, 0.0);
+  std::vector<char> bad(parts, 0);
+  for_each_part(n_samples, threads, [&](int part, std::size_t begin, std::size_t end) {
+    double largest = 0.0;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!data.usable(i)) continue;
+      for (int c = 0; c < data.channels; ++c) {
+        const double v = data.intensity(i, c);
+        const bool sigma_ok =
+            !data.has_sigma || (std::isfinite(data.sigma[c][i]) && data.sigma[c][i] > 0.0);
+        if (!std::isfinite(v) || !sigma_ok) bad[part] = 1;
+        largest = std::max(largest, std::fabs(v));
+      }
+    }
+    largest_of[part] = largest;
+  });
+  for (int part = 0; part < parts; ++part) {
+    if (bad[part]) {
+      require_finite_samples(data, part * kSamplePart,
+                             std::min(n_samples, (part + 1) * kSamplePart));
+    }
+  }
+  double largest = 0.0;
+  for (double v : largest_of) largest = std::max(largest, v);
   if (space == ResidualSpace::kLog || !(largest > 0.0)) return 1.0;
   // Root mean square, summed relative to the largest value so that it cannot overflow.
+  std::vector<double> sum_of(parts, 0.0);
+  std::vector<std::size_t> count_of(parts, 0);
+  for_each_part(n_samples, threads, [&](int part, std::size_t begin, std::size_t end) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!data.usable(i)) continue;
+      for (int c = 0; c < data.channels; ++c, ++n) {
+        const double r = data.intensity(i, c) / largest;
+        sum += r * r;
+      }
+    }
+    sum_of[part] = sum, count_of[part] = n;
+  });
   double sum = 0.0;
   std::size_t n = 0;
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    if (!data.usable(i)) continue;
-    for (int c = 0; c < data.channels; ++c, ++n) sum += std::pow(data.intensity(i, c) / largest, 2);
-  }
+  for (int part = 0; part < parts; ++part) sum += sum_of[part], n += count_of[part];
   return largest * std::sqrt(sum / static_cast<double>(std::max<std::size_t>(n, 1)));
 }
 
 ResidualData make_residual_data(const Dataset& data, FamilyMember model, ResidualSpace space,
                                 const ceres::LossFunction* loss, std::size_t* excluded,
-                                double scale) {
+                                double scale, int threads) {
   ResidualData rd;
   rd.data = &data;
   rd.channels = data.channels;
@@ -227,46 +288,88 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
   rd.loss = loss;
   rd.intensity_scale = space == ResidualSpace::kLinear ? scale : 1.0;
   const double f = rd.intensity_scale;
-  std::size_t skipped = 0;
   const std::size_t n = data.size();
-  double sum_squares = 0.0;  // of weight * (|target| + 1): the residuals' size near a start
+  auto storage = std::make_shared<std::array<std::vector<double>, 2 * kMaxChannels>>();
   for (int c = 0; c < data.channels; ++c) {
-    rd.target[c].resize(n);
-    rd.weight[c].resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!data.usable(i)) {
-        rd.target[c][i] = 0.0, rd.weight[c][i] = 0.0;
-        if (c == 0) ++skipped;
-        continue;
+    resize_huge((*storage)[c], n);
+    resize_huge((*storage)[kMaxChannels + c], n);
+    rd.target[c] = (*storage)[c];
+    rd.weight[c] = (*storage)[kMaxChannels + c];
+  }
+  const int parts = sample_parts(n);
+  // Per part: the samples left out, the residuals used, the sum of squares that guards
+  // against overflow, and whether a sample failed (found again in order, below).
+  std::vector<std::size_t> skipped_of(parts, 0), used_of(parts, 0);
+  std::vector<double> squares_of(parts, 0.0);
+  std::vector<char> bad(parts, 0);
+  for_each_part(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+    double sum_squares = 0.0;  // of weight * (|target| + 1): the residuals' size near a start
+    for (int c = 0; c < data.channels; ++c) {
+      double* target = (*storage)[c].data();
+      double* weight = (*storage)[kMaxChannels + c].data();
+      for (std::size_t i = begin; i < end; ++i) {
+        if (!data.usable(i)) {
+          target[i] = 0.0, weight[i] = 0.0;
+          if (c == 0) ++skipped_of[part];
+          continue;
+        }
+        const double intensity = data.intensity(i, c);
+        const double sigma = data.has_sigma ? data.sigma_intensity(i, c) : 1.0;
+        if (space == ResidualSpace::kLinear) {
+          target[i] = intensity / f;
+          weight[i] = data.has_sigma ? f / sigma : 1.0;
+        } else {
+          if (!(intensity > -1.0)) bad[part] = 1;
+          target[i] = std::log1p(intensity);
+          weight[i] = data.has_sigma ? (1.0 + intensity) / sigma : 1.0;
+        }
+        const double size = weight[i] * (std::fabs(target[i]) + 1.0);
+        sum_squares += size * size;
+        if (!std::isfinite(target[i])) bad[part] = 1;
+        ++used_of[part];
       }
-      const double intensity = data.intensity(i, c);
-      const double sigma = data.has_sigma ? data.sigma_intensity(i, c) : 1.0;
-      if (space == ResidualSpace::kLinear) {
-        rd.target[c][i] = intensity / f;
-        rd.weight[c][i] = data.has_sigma ? f / sigma : 1.0;
-      } else {
-        if (!(intensity > -1.0)) {
+    }
+    if (!std::isfinite(sum_squares)) bad[part] = 1;
+    squares_of[part] = sum_squares;
+  });
+  double sum_squares = 0.0;
+  bool failed = false;
+  for (int part = 0; part < parts; ++part) {
+    sum_squares += squares_of[part];
+    failed = failed || bad[part] || !std::isfinite(sum_squares);
+    rd.n_used += used_of[part];
+  }
+  if (failed) {
+    // Find the sample that fails first, in file order, and say why.
+    double running = 0.0;
+    for (int c = 0; c < data.channels; ++c) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!data.usable(i)) continue;
+        const double intensity = data.intensity(i, c);
+        if (space == ResidualSpace::kLog && !(intensity > -1.0)) {
           throw Error(sample_name(data, i) +
                       " has intensity <= -1, where the log residual log(1 + I) is undefined; "
                       "use --residual linear");
         }
-        rd.target[c][i] = std::log1p(intensity);
-        rd.weight[c][i] = data.has_sigma ? (1.0 + intensity) / sigma : 1.0;
+        const double size = rd.weight[c][i] * (std::fabs(rd.target[c][i]) + 1.0);
+        running += size * size;
+        if (!std::isfinite(rd.target[c][i]) || !std::isfinite(running)) {
+          throw Error(sample_name(data, i) + " (brdf " + format_sig(data.brdf[c][i]) +
+                      (data.has_sigma ? ", sigma " + format_sig(data.sigma[c][i]) : "") +
+                      ") makes the weighted residuals overflow: " +
+                      (data.has_sigma ? "its sigma is too small for its value and the others'"
+                                      : "its value is too far from the others'") +
+                      "; check the file");
+        }
       }
-      const double size = rd.weight[c][i] * (std::fabs(rd.target[c][i]) + 1.0);
-      sum_squares += size * size;
-      if (!std::isfinite(rd.target[c][i]) || !std::isfinite(sum_squares)) {
-        throw Error(sample_name(data, i) + " (brdf " + format_sig(data.brdf[c][i]) +
-                    (data.has_sigma ? ", sigma " + format_sig(data.sigma[c][i]) : "") +
-                    ") makes the weighted residuals overflow: " +
-                    (data.has_sigma ? "its sigma is too small for its value and the others'"
-                                    : "its value is too far from the others'") +
-                    "; check the file");
-      }
-      ++rd.n_used;
     }
   }
-  if (excluded != nullptr) *excluded = skipped;
+  rd.storage = std::move(storage);
+  if (excluded != nullptr) {
+    std::size_t skipped = 0;
+    for (std::size_t v : skipped_of) skipped += v;
+    *excluded = skipped;
+  }
   return rd;
 }
 
@@ -279,6 +382,7 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
   double x[num_full_params(kMaxChannels)];
   p.to_full(y, x);
   const double cos_psi = std::cos(x[kIndexPsi]), sin_psi = std::sin(x[kIndexPsi]);
+  const TakagiAxes<double> axes(x[0], x[1], x[2]);
   double g[4 * 16];
   if (with_jacobian) p.shape_jacobian(y, g);
   const bool ordered_shape = p.mode != ShapeMode::kNone;
@@ -289,7 +393,8 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
     acc->jtr.setZero(k);
     if (with_meat) acc->meat.setZero(k, k);
   }
-  Eigen::MatrixXd rows(k, kRowsPerBlock);
+  Eigen::MatrixXd rows(k, kRowsPerBlock), scaled;
+  if (with_meat) scaled.resize(k, kRowsPerBlock);
   Eigen::VectorXd res(kRowsPerBlock);
   int filled = 0;
   auto flush = [&]() {
@@ -299,8 +404,8 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
     acc->jtj.selfadjointView<Eigen::Lower>().rankUpdate(jb);
     acc->jtr.noalias() += jb * rb;
     if (with_meat) {
-      const Eigen::MatrixXd scaled = jb * rb.asDiagonal();
-      acc->meat.selfadjointView<Eigen::Lower>().rankUpdate(scaled);
+      scaled.leftCols(filled).noalias() = jb * rb.asDiagonal();
+      acc->meat.selfadjointView<Eigen::Lower>().rankUpdate(scaled.leftCols(filled));
     }
     filled = 0;
   };
@@ -314,11 +419,11 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
         const Vec3<double> h(d.hx[i], d.hy[i], d.hz[i]);
         if (with_jacobian) {
           TakagiGradient<double> tg;
-          lobe = takagi_lobe(h, x[0], x[1], x[2], cos_psi, sin_psi, &tg);
+          lobe = takagi_lobe(h, axes, cos_psi, sin_psi, &tg);
           shape_grad[0] = tg.d_a, shape_grad[1] = tg.d_b, shape_grad[2] = tg.d_c;
           shape_grad[3] = tg.d_psi;
         } else {
-          lobe = takagi_lobe(h, x[0], x[1], x[2], cos_psi, sin_psi);
+          lobe = takagi_lobe(h, axes, cos_psi, sin_psi);
         }
       } else {
         const Vec3<double> l(d.lx[i], d.ly[i], d.lz[i]), v(d.vx[i], d.vy[i], d.vz[i]);
@@ -389,15 +494,19 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
 
 void accumulate_all(const ResidualData& rd, const Parametrization& p, const double* y,
                     bool with_jacobian, bool with_meat, int threads, Accumulation* acc) {
+  // Parts of kAccumulatePart samples, summed in order: the same sums whatever the threads.
   const std::size_t n = rd.data->size();
-  const int parts = static_cast<int>(std::clamp<std::size_t>(n / 16384, 1, std::max(threads, 1)));
+  const int parts =
+      static_cast<int>(std::max<std::size_t>((n + kAccumulatePart - 1) / kAccumulatePart, 1));
   if (parts == 1) {
     accumulate(rd, p, y, 0, n, with_jacobian, with_meat, acc);
     return;
   }
   std::vector<Accumulation> partial(parts);
-  parallel_for(parts, parts, [&](int t) {
-    accumulate(rd, p, y, n * t / parts, n * (t + 1) / parts, with_jacobian, with_meat, &partial[t]);
+  parallel_for(parts, threads, [&](int t) {
+    const std::size_t b = static_cast<std::size_t>(t) * kAccumulatePart;
+    accumulate(rd, p, y, b, std::min(n, b + kAccumulatePart), with_jacobian, with_meat,
+               &partial[t]);
   });
   *acc = std::move(partial[0]);
   for (int t = 1; t < parts; ++t) {

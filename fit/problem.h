@@ -13,6 +13,8 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstddef>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -64,8 +66,11 @@ struct ResidualData {
   Lobe lobe = Lobe::kTakagi;
   ResidualSpace space = ResidualSpace::kLinear;
   const ceres::LossFunction* loss = nullptr;  // not owned; null for plain least squares
-  // Per channel, per sample. weight 0 leaves the sample out (theta_i = 90 deg).
-  std::array<std::vector<double>, kMaxChannels> target, weight;
+  // Per channel, per sample. weight 0 leaves the sample out (theta_i = 90 deg). The arrays
+  // live in `storage`, shared by copies of this struct (a refit of the same data reads them
+  // without making them again).
+  std::array<std::span<const double>, kMaxChannels> target, weight;
+  std::shared_ptr<const std::array<std::vector<double>, 2 * kMaxChannels>> storage;
   std::size_t n_used = 0;  // residuals with weight > 0
   // Intensities are in units of this scale: target and model are I / intensity_scale.
   double intensity_scale = 1.0;
@@ -76,14 +81,15 @@ struct ResidualData {
 // which are not scale-free). With sigma the weighted residuals do not depend on F; without,
 // they are those of the data divided by F. Throws Error when a log residual cannot be formed,
 // and when a value, a sigma or a weighted residual would not be finite (naming the sample).
+// The work is split over `threads` threads (the same result whatever their number).
 ResidualData make_residual_data(const Dataset& data, FamilyMember model, ResidualSpace space,
                                 const ceres::LossFunction* loss, std::size_t* excluded,
-                                double intensity_scale = 1.0);
+                                double intensity_scale = 1.0, int threads = 1);
 
 // The scale that makes a fit's internal intensities of order 1: the root mean square of the
 // usable intensities (1 when they are all zero, and for log residuals). Throws Error naming
 // the first sample whose value or sigma is not finite.
-double intensity_scale(const Dataset& data, ResidualSpace space);
+double intensity_scale(const Dataset& data, ResidualSpace space, int threads = 1);
 
 // Sums over samples [begin, end) of the (robustified) residuals r_k and their rows j_k:
 // jtj = sum j j^T, jtr = sum j r, rtr = sum r^2, and, when asked, meat = sum r^2 j j^T.

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "brdf/family.h"
@@ -53,9 +54,12 @@ struct FitResult {
   std::size_t n_samples = 0;    // rows of the dataset
   std::size_t n_residuals = 0;  // residuals used (channels x samples with theta_i < 90)
   int n_free = 0;
-  int iterations = 0;  // Ceres iterations of the polish that won
+  int iterations = 0;  // iterations (Ceres, or Gauss-Newton steps) of the polish that won
   int starts_tried = 0;
   double seconds = 0.0;  // wall time from loaded dataset to result
+  // Wall time of each stage of the fit, in order (fit/solver.cc names them), summing to
+  // about `seconds`; the alternatives' refits are one stage each.
+  std::vector<std::pair<std::string, double>> stage_seconds;
   bool converged = false;
   std::string termination;
   std::vector<std::string> active_bounds;

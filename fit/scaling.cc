@@ -27,7 +27,7 @@ void scale_values(std::vector<NamedValue>* list, const FitScaling& s) {
 
 FitScaling fit_scaling(const Dataset& data, const FitOptions& options) {
   FitScaling s;
-  s.intensity = intensity_scale(data, options.residual);
+  s.intensity = intensity_scale(data, options.residual, options.threads);
   if (options.gauge.kind == Gauge::Kind::kShapeScale) {
     s.shape = options.gauge.value;
     s.specular = s.intensity / s.shape;

@@ -73,12 +73,26 @@ void require_finite_in_user_units(const Dataset& data, const FitResult& r) {
       format_sig(largest) + ") is too large to square; rescale the file");
 }
 
-}  // namespace
+// What a refit of the same data (the alternatives' tests) takes from the fit it tests: the
+// scaling and the residual arrays, which depend only on the data, the residual space and
+// the loss, all three the same.
+struct Shared {
+  FitScaling scaling;
+  const ResidualData* rd = nullptr;
+};
 
-FitResult fit(const Dataset& data, const FitOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  validate(data, options);
+FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared* shared) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto stage_start = t0;
   FitResult result;
+  auto stage = [&](const char* name) {
+    const auto now = Clock::now();
+    result.stage_seconds.emplace_back(name,
+                                      std::chrono::duration<double>(now - stage_start).count());
+    stage_start = now;
+  };
+  validate(data, options);
   result.model = options.model;
   result.gauge = gauge_name(options.gauge, options.model);
   result.residual = residual_space_name(options.residual);
@@ -86,24 +100,40 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
   result.n_samples = data.size();
 
   // The problem in internal units: residuals of the usable samples, solver variables.
-  const FitScaling scaling = fit_scaling(data, options);
+  const FitScaling scaling = shared ? shared->scaling : fit_scaling(data, options);
+  stage("scaling");
   const FitOptions internal = internal_options(options, scaling, data.has_sigma);
-  const std::unique_ptr<ceres::LossFunction> loss = make_loss(internal.loss);
+  const std::unique_ptr<ceres::LossFunction> loss = shared ? nullptr : make_loss(internal.loss);
   std::size_t excluded = 0;
-  const ResidualData rd = make_residual_data(data, options.model, options.residual, loss.get(),
-                                             &excluded, scaling.intensity);
+  ResidualData rd;
+  if (shared) {
+    rd = *shared->rd;  // the arrays are shared, not copied
+    rd.has_lobe = member_has_lobe(options.model);
+    rd.lobe = member_lobe(options.model);
+  } else {
+    rd = make_residual_data(data, options.model, options.residual, loss.get(), &excluded,
+                            scaling.intensity, options.threads);
+  }
   if (excluded > 0) {
     result.warnings.push_back(
         Warning(WarningCode::kSamplesExcluded, {{"count", static_cast<double>(excluded)}}));
   }
   const Parametrization p(options.model, data.channels, internal, held_psi(options));
   require_enough_residuals(rd, p);
+  stage("residuals");
 
   // Starts, polish, canonical form.
   const std::vector<Start> starts = find_starts(data, rd, p, internal);
   result.starts_tried = static_cast<int>(starts.size());
+  stage("starts");
   stop_if_asked(options.interrupted);
-  const Polish winner = polish_starts(data, rd, p, starts, internal, loss.get());
+  const Polish winner = polish_starts(data, rd, p, starts, internal, rd.loss);
+  if (winner.subsample_seconds > 0.0) {
+    stage_start += std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(winner.subsample_seconds));
+    result.stage_seconds.emplace_back("polish on the subsample", winner.subsample_seconds);
+  }
+  stage("polish");
   const std::vector<double> y = canonical_form(p, winner.y);
   std::vector<double> x(num_full_params(data.channels));
   p.to_full(y.data(), x.data());
@@ -115,23 +145,47 @@ FitResult fit(const Dataset& data, const FitOptions& options) {
 
   // Uncertainty from J^T J (and the sandwich's meat) at the solution.
   Accumulation acc;
-  accumulate_all(rd, p, y.data(), true, true, thread_count(options), &acc);
+  const bool need_meat = !data.has_sigma && !options.essentials_only;
+  if (winner.has_accumulation && y == winner.y &&
+      (!need_meat || winner.accumulation.meat.size() > 0)) {
+    acc = winner.accumulation;  // the finish's last pass was at y
+  } else {
+    accumulate_all(rd, p, y.data(), true, need_meat, thread_count(options), &acc);
+  }
   require_finite(winner, acc);
   result.cost = 0.5 * acc.rtr;
   result.n_residuals = rd.n_used;
   result.n_free = p.n();
   estimate_uncertainty(data, p, internal, y, acc, &result);
   to_user_units(scaling, data.has_sigma, &result);
+  stage("uncertainty");
 
   // Diagnostics, in the user's units.
-  region_errors(data, rd, &result);
   information_criteria(data.has_sigma, &result);
-  solution_warnings(data, rd, p, y, &result);
-  lobe_significance(data, options, &result);
-  held_psi_test(data, options, &result);
+  if (options.essentials_only) {
+    essential_rmse(data, rd, &result, thread_count(options));
+    require_finite_in_user_units(data, result);
+    result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return result;
+  }
+  region_errors(data, rd, &result, thread_count(options));
+  solution_warnings(data, rd, p, y, &result, thread_count(options));
+  stage("diagnostics");
+  const Shared mine{scaling, &rd};
+  const RefitFn refit = [&](const FitOptions& o) { return fit_with(data, o, &mine); };
+  lobe_significance(options, refit, &result);
+  stage("lambert refit");
+  held_psi_test(data, options, refit, &result);
+  stage("psi-free refit");
   require_finite_in_user_units(data, result);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+}  // namespace
+
+FitResult fit(const Dataset& data, const FitOptions& options) {
+  return fit_with(data, options, nullptr);
 }
 
 }  // namespace anisofit

@@ -6,14 +6,12 @@
 //     shape is scored at its best linear coefficients (variable projection).
 //  2. The best `starts` shapes are polished by Ceres (Levenberg-Marquardt with the box
 //     bounds of the paper's domain), first on the subsample when the data is large, and the
-//     winner once more on every sample.
+//     winner is finished on every sample by Gauss-Newton steps (fit/polish.h).
 //  3. The result is put in canonical form (psi in (-90, 90], a <= b for takagi) and the
-//     covariance is computed with ceres::Covariance (dense SVD, which copes with
-//     near-singular problems).
+//     covariance is formed from J^T J at the solution (fit/uncertainty.h).
 // Residuals are evaluated in batches of samples: each Ceres residual block covers a few
 // thousand samples and hands Ceres an exact square-root form of its Gauss-Newton model
-// (see BatchCost in solver.cc), so cost and per-iteration work are those of one pass over
-// the data.
+// (fit/batch_cost.h), so cost and per-iteration work are those of one pass over the data.
 #pragma once
 
 #include "fit/options.h"

@@ -118,8 +118,8 @@ std::vector<GridShape> grid_shapes(FamilyMember m, bool free_psi, double fixed_p
 void scoring_arrays(const ResidualData& rd, std::array<std::vector<double>, kMaxChannels>* t,
                     std::array<std::vector<double>, kMaxChannels>* w) {
   for (int c = 0; c < rd.channels; ++c) {
-    (*t)[c] = rd.target[c];
-    (*w)[c] = rd.weight[c];
+    (*t)[c].assign(rd.target[c].begin(), rd.target[c].end());
+    (*w)[c].assign(rd.weight[c].begin(), rd.weight[c].end());
     if (rd.space == ResidualSpace::kLog) {
       for (std::size_t i = 0; i < (*t)[c].size(); ++i) {
         const double intensity = std::expm1(rd.target[c][i]);

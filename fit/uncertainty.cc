@@ -138,6 +138,8 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
                                           {"reduced_chi2", reduced_chi2},
                                           {"sigma_source", estimated ? "estimated" : "file"}}));
     }
+  } else if (options.essentials_only) {
+    result->covariance_kind = "not computed: the caller reads only the parameters and criteria";
   } else {
     // Heteroscedasticity-robust (HC1 sandwich): B M B n/(n-k), B = (J^T J)^-1.
     cov_y = cov_y * acc.meat * cov_y * (n / dof);

@@ -92,6 +92,10 @@ nlohmann::json fit_result_json(const FitResult& r) {
   j["iterations"] = r.iterations;
   j["starts"] = r.starts_tried;
   j["seconds"] = r.seconds;
+  nlohmann::json stages = nlohmann::json::array();
+  for (const auto& [name, seconds] : r.stage_seconds)
+    stages.push_back({{"stage", name}, {"seconds", seconds}});
+  j["stage_seconds"] = stages;
   j["converged"] = r.converged;
   j["termination"] = r.termination;
   j["residual"] = r.residual;

@@ -2,16 +2,18 @@
 
 #include <cassert>
 
+#include "core/memory.h"
+
 namespace anisofit {
 
 void Dataset::reserve(std::size_t n) {
   for (auto* v :
        {&theta_i, &phi_i, &theta_o, &phi_o, &lx, &ly, &lz, &vx, &vy, &vz, &hx, &hy, &hz}) {
-    v->reserve(n);
+    reserve_huge(*v, n);
   }
   for (int ch = 0; ch < channels; ++ch) {
-    brdf[ch].reserve(n);
-    if (has_sigma) sigma[ch].reserve(n);
+    reserve_huge(brdf[ch], n);
+    if (has_sigma) reserve_huge(sigma[ch], n);
   }
 }
 

@@ -669,5 +669,41 @@ TEST(OhiraSingularFrame, FallbackIsTheLimitInThePlaneOfScratchesAndNormal) {
   EXPECT_GT(swapped_detected, kDrawsHere * 9 / 10);
 }
 
+// The fitter's form of lobe_T (reciprocal semi-axes formed once) gives the value and every
+// derivative of the reference form to rounding, over random half vectors (both hemispheres)
+// and semi-axes spanning three decades; exactly 0 below the surface.
+TEST(TakagiAxes, ReciprocalFormMatchesTheReference) {
+  Rng rng(20261215);
+  double worst = 0.0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3<double> h = test::random_unit(rng);
+    const double c = std::exp(rng.uniform(-3.0, 3.0));
+    const double a = c * std::exp(rng.uniform(-7.0, 0.5)), b = c * std::exp(rng.uniform(-7.0, 0.5));
+    const double psi = rng.uniform(-3.2, 3.2), cp = std::cos(psi), sp = std::sin(psi);
+    TakagiGradient<double> ref, fast;
+    const double v_ref = takagi_lobe(h, a, b, c, cp, sp, &ref);
+    const double v_fast = takagi_lobe(h, TakagiAxes<double>(a, b, c), cp, sp, &fast);
+    const double v_plain = takagi_lobe(h, TakagiAxes<double>(a, b, c), cp, sp);
+    if (!(h.z() > 0.0)) {
+      EXPECT_EQ(v_fast, 0.0);
+      EXPECT_EQ(v_plain, 0.0);
+      EXPECT_EQ(fast.d_a, 0.0);
+      EXPECT_EQ(fast.d_psi, 0.0);
+      continue;
+    }
+    // Each term against the gradient's scale (the largest dimensionless term), as above.
+    const double scale = std::max({std::abs(v_ref), std::abs(ref.d_a * a), std::abs(ref.d_b * b),
+                                   std::abs(ref.d_c * c), std::abs(ref.d_psi)});
+    const double e =
+        std::max({std::abs(v_fast - v_ref), std::abs(v_plain - v_ref),
+                  std::abs(fast.d_a - ref.d_a) * a, std::abs(fast.d_b - ref.d_b) * b,
+                  std::abs(fast.d_c - ref.d_c) * c, std::abs(fast.d_psi - ref.d_psi)}) /
+        scale;
+    worst = std::max(worst, e);
+    ASSERT_LE(e, 64 * kEps) << "draw " << i << ": a " << a << " b " << b << " c " << c;
+  }
+  std::printf("[ summary  ] reciprocal-axes lobe_T: worst relative difference %.2e\n", worst);
+}
+
 }  // namespace
 }  // namespace anisofit

@@ -12,7 +12,7 @@ TRUTH = {"a": 0.1, "b": 0.3, "ks": 0.8, "kd": 0.1, "psi": 15.0}
 
 
 def without_timing(model_json):
-    return {k: v for k, v in model_json.items() if k not in ("seconds", "load_seconds")}
+    return {k: v for k, v in model_json.items() if k not in ("seconds", "load_seconds", "stage_seconds")}
 
 
 def test_compare_selects_and_reports_as_the_command_line(tmp_path):

@@ -20,7 +20,7 @@ def synthetic():
 
 
 def without_timing(j):
-    return {k: v for k, v in j.items() if k not in ("seconds", "load_seconds")}
+    return {k: v for k, v in j.items() if k not in ("seconds", "load_seconds", "stage_seconds")}
 
 
 def test_fit_from_numpy_arrays_writes_the_json_of_the_command_line(tmp_path, synthetic):
