@@ -373,9 +373,98 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
   return rd;
 }
 
-void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
-                std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
-                Accumulation* acc) {
+namespace {
+
+// Where accumulate() puts each row j and residual r: J^T J (lower triangle), J^T r and the
+// meat sum r^2 j j^T.
+//   FixedSums<K, kMeat>: K known at compile time (every member up to 10 free parameters):
+//     plain sums the compiler unrolls.
+//   DynamicSums: any K, rows buffered and added as a block (rank-k updates).
+template <int K, bool kMeat>
+struct FixedSums {
+  static constexpr int kTriangle = K * (K + 1) / 2;
+  double buffer[K];
+  double jtj[kTriangle] = {}, jtr[K] = {}, meat[kMeat ? kTriangle : 1] = {};
+
+  FixedSums(int, bool) {}
+  double* row() { return buffer; }
+  void commit(double r) {
+    const double r2 = r * r;
+    int t = 0;
+    for (int a = 0; a < K; ++a) {
+      const double ra = buffer[a];
+      jtr[a] += ra * r;
+      for (int b = 0; b <= a; ++b, ++t) {
+        const double product = ra * buffer[b];
+        jtj[t] += product;
+        if constexpr (kMeat) meat[t] += r2 * product;
+      }
+    }
+  }
+  void finish(Accumulation* acc) const {
+    acc->jtj.resize(K, K);
+    acc->jtr.resize(K);
+    if (kMeat) acc->meat.resize(K, K);
+    int t = 0;
+    for (int a = 0; a < K; ++a) {
+      acc->jtr[a] = jtr[a];
+      for (int b = 0; b <= a; ++b, ++t) {
+        acc->jtj(a, b) = acc->jtj(b, a) = jtj[t];
+        if (kMeat) acc->meat(a, b) = acc->meat(b, a) = meat[t];
+      }
+    }
+  }
+};
+
+struct DynamicSums {
+  int k;
+  bool with_meat;
+  Eigen::MatrixXd rows, scaled, jtj, meat;
+  Eigen::VectorXd res, jtr;
+  int filled = 0;
+
+  DynamicSums(int k_in, bool meat_in)
+      : k(k_in),
+        with_meat(meat_in),
+        rows(k_in, kRowsPerBlock),
+        jtj(Eigen::MatrixXd::Zero(k_in, k_in)),
+        res(kRowsPerBlock),
+        jtr(Eigen::VectorXd::Zero(k_in)) {
+    if (with_meat) scaled.resize(k, kRowsPerBlock), meat = Eigen::MatrixXd::Zero(k, k);
+  }
+  double* row() { return rows.col(filled).data(); }
+  void commit(double r) {
+    res[filled] = r;
+    if (++filled == kRowsPerBlock) flush();
+  }
+  void flush() {
+    if (filled == 0) return;
+    const auto jb = rows.leftCols(filled);
+    const auto rb = res.head(filled);
+    jtj.selfadjointView<Eigen::Lower>().rankUpdate(jb);
+    jtr.noalias() += jb * rb;
+    if (with_meat) {
+      scaled.leftCols(filled).noalias() = jb * rb.asDiagonal();
+      meat.selfadjointView<Eigen::Lower>().rankUpdate(scaled.leftCols(filled));
+    }
+    filled = 0;
+  }
+  void finish(Accumulation* acc) {
+    flush();
+    jtj.triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
+    acc->jtj = jtj;
+    acc->jtr = jtr;
+    if (with_meat) {
+      meat.triangularView<Eigen::StrictlyUpper>() = meat.transpose();
+      acc->meat = meat;
+    }
+  }
+};
+
+// The residuals of samples [begin, end) and, with `sums`, their rows.
+template <class Sums, bool kJacobian>
+double residual_pass(const ResidualData& rd, const Parametrization& p, const double* y,
+                     std::size_t begin, std::size_t end, Sums* sums) {
   const Dataset& d = *rd.data;
   const int k = p.n();
   const int channels = rd.channels;
@@ -384,32 +473,9 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
   const double cos_psi = std::cos(x[kIndexPsi]), sin_psi = std::sin(x[kIndexPsi]);
   const TakagiAxes<double> axes(x[0], x[1], x[2]);
   double g[4 * 16];
-  if (with_jacobian) p.shape_jacobian(y, g);
+  if (kJacobian) p.shape_jacobian(y, g);
   const bool ordered_shape = p.mode != ShapeMode::kNone;
-
-  acc->rtr = 0.0;
-  if (with_jacobian) {
-    acc->jtj.setZero(k, k);
-    acc->jtr.setZero(k);
-    if (with_meat) acc->meat.setZero(k, k);
-  }
-  Eigen::MatrixXd rows(k, kRowsPerBlock), scaled;
-  if (with_meat) scaled.resize(k, kRowsPerBlock);
-  Eigen::VectorXd res(kRowsPerBlock);
-  int filled = 0;
-  auto flush = [&]() {
-    if (filled == 0) return;
-    const auto jb = rows.leftCols(filled);
-    const auto rb = res.head(filled);
-    acc->jtj.selfadjointView<Eigen::Lower>().rankUpdate(jb);
-    acc->jtr.noalias() += jb * rb;
-    if (with_meat) {
-      scaled.leftCols(filled).noalias() = jb * rb.asDiagonal();
-      acc->meat.selfadjointView<Eigen::Lower>().rankUpdate(scaled.leftCols(filled));
-    }
-    filled = 0;
-  };
-
+  double rtr = 0.0;
   double shape_grad[4] = {0, 0, 0, 0};
   double dlobe[16];
   for (std::size_t i = begin; i < end; ++i) {
@@ -417,7 +483,7 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
     if (ordered_shape) {
       if (rd.lobe == Lobe::kTakagi) {
         const Vec3<double> h(d.hx[i], d.hy[i], d.hz[i]);
-        if (with_jacobian) {
+        if constexpr (kJacobian) {
           TakagiGradient<double> tg;
           lobe = takagi_lobe(h, axes, cos_psi, sin_psi, &tg);
           shape_grad[0] = tg.d_a, shape_grad[1] = tg.d_b, shape_grad[2] = tg.d_c;
@@ -427,7 +493,7 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
         }
       } else {
         const Vec3<double> l(d.lx[i], d.ly[i], d.lz[i]), v(d.vx[i], d.vy[i], d.vz[i]);
-        if (with_jacobian) {
+        if constexpr (kJacobian) {
           OhiraGradient<double> og;
           lobe = ohira_lobe(l, v, x[0], x[1], x[2], cos_psi, sin_psi, &og);
           shape_grad[0] = og.d_p, shape_grad[1] = og.d_q, shape_grad[2] = og.d_r;
@@ -436,7 +502,7 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
           lobe = ohira_lobe(l, v, x[0], x[1], x[2], cos_psi, sin_psi);
         }
       }
-      if (with_jacobian) {
+      if constexpr (kJacobian) {
         for (int j = 0; j < k; ++j) {
           dlobe[j] = shape_grad[0] * g[j] + shape_grad[1] * g[k + j] +
                      shape_grad[2] * g[2 * k + j] + shape_grad[3] * g[3 * k + j];
@@ -469,26 +535,75 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
         scale = root > 1e-300 ? rho[1] * std::fabs(r) / root : 1.0;
         r = std::copysign(root, r);
       }
-      acc->rtr += r * r;
-      if (!with_jacobian) continue;
-      const double f = dr_dmodel * scale;
-      double* row = rows.col(filled).data();
-      if (ordered_shape) {
-        for (int j = 0; j < k; ++j) row[j] = f * ks * dlobe[j];
-      } else {
-        for (int j = 0; j < k; ++j) row[j] = 0.0;
+      rtr += r * r;
+      if constexpr (kJacobian) {
+        const double f = dr_dmodel * scale;
+        double* row = sums->row();
+        if (ordered_shape) {
+          for (int j = 0; j < k; ++j) row[j] = f * ks * dlobe[j];
+        } else {
+          for (int j = 0; j < k; ++j) row[j] = 0.0;
+        }
+        if (p.i_ks[c] >= 0) row[p.i_ks[c]] = f * lobe;
+        row[p.i_kd[c]] = f * cos_i;
+        if (p.i_ka[c] >= 0) row[p.i_ka[c]] = f;
+        sums->commit(r);
       }
-      if (p.i_ks[c] >= 0) row[p.i_ks[c]] = f * lobe;
-      row[p.i_kd[c]] = f * cos_i;
-      if (p.i_ka[c] >= 0) row[p.i_ka[c]] = f;
-      res[filled] = r;
-      if (++filled == kRowsPerBlock) flush();
     }
   }
-  if (with_jacobian) {
-    flush();
-    acc->jtj.triangularView<Eigen::StrictlyUpper>() = acc->jtj.transpose();
-    if (with_meat) acc->meat.triangularView<Eigen::StrictlyUpper>() = acc->meat.transpose();
+  return rtr;
+}
+
+template <class Sums>
+void accumulate_into(const ResidualData& rd, const Parametrization& p, const double* y,
+                     std::size_t begin, std::size_t end, bool with_meat, Accumulation* acc) {
+  Sums sums(p.n(), with_meat);
+  acc->rtr = residual_pass<Sums, true>(rd, p, y, begin, end, &sums);
+  sums.finish(acc);
+}
+
+template <int K>
+void accumulate_fixed(const ResidualData& rd, const Parametrization& p, const double* y,
+                      std::size_t begin, std::size_t end, bool with_meat, Accumulation* acc) {
+  if (with_meat) {
+    accumulate_into<FixedSums<K, true>>(rd, p, y, begin, end, true, acc);
+  } else {
+    accumulate_into<FixedSums<K, false>>(rd, p, y, begin, end, false, acc);
+  }
+}
+
+}  // namespace
+
+void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
+                std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
+                Accumulation* acc) {
+  if (!with_jacobian) {
+    acc->rtr = residual_pass<DynamicSums, false>(rd, p, y, begin, end, nullptr);
+    return;
+  }
+  switch (p.n()) {
+    case 1:
+      return accumulate_fixed<1>(rd, p, y, begin, end, with_meat, acc);
+    case 2:
+      return accumulate_fixed<2>(rd, p, y, begin, end, with_meat, acc);
+    case 3:
+      return accumulate_fixed<3>(rd, p, y, begin, end, with_meat, acc);
+    case 4:
+      return accumulate_fixed<4>(rd, p, y, begin, end, with_meat, acc);
+    case 5:
+      return accumulate_fixed<5>(rd, p, y, begin, end, with_meat, acc);
+    case 6:
+      return accumulate_fixed<6>(rd, p, y, begin, end, with_meat, acc);
+    case 7:
+      return accumulate_fixed<7>(rd, p, y, begin, end, with_meat, acc);
+    case 8:
+      return accumulate_fixed<8>(rd, p, y, begin, end, with_meat, acc);
+    case 9:
+      return accumulate_fixed<9>(rd, p, y, begin, end, with_meat, acc);
+    case 10:
+      return accumulate_fixed<10>(rd, p, y, begin, end, with_meat, acc);
+    default:
+      return accumulate_into<DynamicSums>(rd, p, y, begin, end, with_meat, acc);
   }
 }
 

@@ -1,0 +1,170 @@
+// The residual passes every polish and the covariance rest on (fit/problem.h): for each kind
+// of problem (models T and O, one and three channels, psi and ka free, log residuals, a robust
+// loss; 4 to 12 solver variables, so both the fixed-size and the general sums), J^T r is half
+// the gradient of r^T r (central differences), and on exact data at the truth, where every
+// residual is 0, J^T J is half its Hessian. The variables' mapping (Parametrization) is
+// checked the same way: d x / d y against central differences of to_full().
+#include <ceres/loss_function.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "fit/options.h"
+#include "fit/problem.h"
+#include "samples/synthetic.h"
+
+namespace anisofit {
+namespace {
+
+struct Case {
+  std::string name;
+  FamilyMember model;
+  int channels;
+  bool free_psi, free_ka;
+  ResidualSpace space;
+  bool huber;
+  Gauge::Kind gauge = Gauge::Kind::kShapeScale;
+};
+
+const Case kCases[] = {
+    {"takagi, 1 channel", FamilyMember::kTakagi, 1, false, false, ResidualSpace::kLinear, false},
+    {"takagi-iso, rgb", FamilyMember::kTakagiIso, 3, false, false, ResidualSpace::kLinear, false},
+    {"takagi, rgb, psi and ka free", FamilyMember::kTakagi, 3, true, true, ResidualSpace::kLinear,
+     false},
+    {"ohira, rgb, psi free", FamilyMember::kOhira, 3, true, false, ResidualSpace::kLinear, false},
+    {"takagi, log residual, psi free", FamilyMember::kTakagi, 1, true, false, ResidualSpace::kLog,
+     false},
+    {"takagi, huber loss, ks gauge", FamilyMember::kTakagi, 1, true, false, ResidualSpace::kLinear,
+     true, Gauge::Kind::kSpecular},
+    {"lambert, rgb, ka free", FamilyMember::kLambert, 3, false, true, ResidualSpace::kLinear,
+     false},
+};
+
+ModelParams truth_for(const Case& c) {
+  ModelParams t =
+      ModelParams::defaults(c.model == FamilyMember::kOhira ? Lobe::kOhira : Lobe::kTakagi);
+  t.channels = c.channels;
+  t.s1 = c.model == FamilyMember::kTakagiIso ? 0.2 : 0.12;
+  t.s2 = 0.2, t.s3 = 1.0, t.psi = c.free_psi ? 0.3 : 0.0;
+  t.ks = {1.0, 0.8, 0.6}, t.kd = {0.2, 0.3, 0.25};
+  t.ka = c.free_ka ? std::array<double, 3>{0.01, 0.02, 0.03} : std::array<double, 3>{0, 0, 0};
+  if (c.model == FamilyMember::kLambert) t.ks = {0.0, 0.0, 0.0};
+  return t;
+}
+
+struct Setup {
+  Dataset data;
+  FitOptions options;
+  std::unique_ptr<ceres::LossFunction> loss;
+  ResidualData rd;
+  Parametrization p;
+  std::vector<double> y_truth;
+};
+
+std::unique_ptr<Setup> setup(const Case& c, double noise) {
+  Design design;
+  design.kind = DesignKind::kRandom;
+  design.count = 3000;
+  design.grazing = 100;
+  Noise n;
+  n.relative = noise;
+  FitOptions o;
+  o.model = c.model, o.free_psi = c.free_psi, o.free_ka = c.free_ka, o.residual = c.space;
+  o.gauge.kind = c.gauge;
+  const ModelParams truth = truth_for(c);
+  Dataset data = synthesize(truth, design, n, 11);
+  auto loss = c.huber ? std::make_unique<ceres::HuberLoss>(0.05) : nullptr;
+  auto s = std::unique_ptr<Setup>(new Setup{
+      std::move(data), o, std::move(loss), {}, Parametrization(c.model, c.channels, o, 0.0), {}});
+  s->rd = make_residual_data(s->data, c.model, c.space, s->loss.get(), nullptr, 1.0, 2);
+  ModelParams in_gauge = truth;
+  if (c.gauge == Gauge::Kind::kSpecular) {  // ks[0] = 1 held: scale the shape instead
+    for (int ch = 0; ch < 3; ++ch) in_gauge.ks[ch] /= truth.ks[0];
+    in_gauge.s1 *= truth.ks[0], in_gauge.s2 *= truth.ks[0], in_gauge.s3 *= truth.ks[0];
+  }
+  const std::vector<double> x = in_gauge.full_vector();
+  s->y_truth = s->p.from_full(x.data());
+  return s;
+}
+
+double half_rtr(const Setup& s, const std::vector<double>& y) {
+  Accumulation acc;
+  accumulate_all(s.rd, s.p, y.data(), false, false, 2, &acc);
+  return 0.5 * acc.rtr;
+}
+
+TEST(ResidualPass, JtrIsHalfTheGradientOfTheSquaredResiduals) {
+  for (const Case& c : kCases) {
+    const auto s = setup(c, 0.02);
+    std::vector<double> y = s->y_truth;
+    for (double& v : y) v *= 1.03;  // off the minimum, where J^T r is not 0
+    Accumulation acc;
+    accumulate_all(s->rd, s->p, y.data(), true, true, 2, &acc);
+    for (int j = 0; j < s->p.n(); ++j) {
+      const double h = 1e-6 * std::max(std::fabs(y[j]), 1e-2);
+      std::vector<double> up = y, down = y;
+      up[j] += h, down[j] -= h;
+      const double numeric = (half_rtr(*s, up) - half_rtr(*s, down)) / (2 * h);
+      const double scale = std::sqrt(acc.jtj(j, j) * 2 * half_rtr(*s, y)) + 1e-300;
+      EXPECT_NEAR(acc.jtr[j], numeric, 1e-6 * scale) << c.name << ", " << s->p.names[j];
+    }
+    // The meat is a sum of r^2 j j^T: positive semi-definite, symmetric.
+    EXPECT_LE((acc.meat - acc.meat.transpose()).norm(), 1e-14 * acc.meat.norm()) << c.name;
+  }
+}
+
+TEST(ResidualPass, JtjIsHalfTheHessianOnExactDataAtTheTruth) {
+  for (const Case& c : kCases) {
+    if (c.huber) continue;  // the robust loss bends the residuals near 0: not a plain sum
+    const auto s = setup(c, 0.0);
+    const std::vector<double>& y = s->y_truth;
+    Accumulation acc;
+    accumulate_all(s->rd, s->p, y.data(), true, false, 2, &acc);
+    EXPECT_LE(acc.rtr, 1e-20 * (1 + acc.jtj.trace())) << c.name << ": not at the minimum";
+    const int k = s->p.n();
+    for (int a = 0; a < k; ++a) {
+      for (int b = 0; b <= a; ++b) {
+        const double ha = 1e-4 * std::max(std::fabs(y[a]), 1e-2);
+        const double hb = 1e-4 * std::max(std::fabs(y[b]), 1e-2);
+        auto at = [&](double da, double db) {
+          std::vector<double> z = y;
+          z[a] += da, z[b] += db;
+          return half_rtr(*s, z);
+        };
+        const double hessian =
+            (at(ha, hb) - at(ha, -hb) - at(-ha, hb) + at(-ha, -hb)) / (4 * ha * hb);
+        const double scale = std::sqrt(acc.jtj(a, a) * acc.jtj(b, b));
+        EXPECT_NEAR(acc.jtj(a, b), hessian, 1e-5 * scale)
+            << c.name << ", " << s->p.names[a] << " x " << s->p.names[b];
+      }
+    }
+  }
+}
+
+TEST(Parametrization, FullJacobianMatchesCentralDifferences) {
+  for (const Case& c : kCases) {
+    const auto s = setup(c, 0.0);
+    const Parametrization& p = s->p;
+    std::vector<double> y = s->y_truth;
+    for (double& v : y) v = v * 0.9 + 0.01;
+    const Eigen::MatrixXd d = p.full_jacobian(y.data());
+    const int nx = num_full_params(c.channels);
+    for (int j = 0; j < p.n(); ++j) {
+      const double h = 1e-6 * std::max(std::fabs(y[j]), 1e-2);
+      std::vector<double> up = y, down = y;
+      up[j] += h, down[j] -= h;
+      std::vector<double> xu(nx), xd(nx);
+      p.to_full(up.data(), xu.data());
+      p.to_full(down.data(), xd.data());
+      for (int r = 0; r < nx; ++r) {
+        EXPECT_NEAR(d(r, j), (xu[r] - xd[r]) / (2 * h), 1e-7 * (1 + std::fabs(d(r, j))))
+            << c.name << ": d x[" << r << "] / d " << p.names[j];
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace anisofit
