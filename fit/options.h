@@ -3,6 +3,7 @@
 // below (each throws Error with a message naming the bad value).
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <map>
 #include <string>
@@ -38,7 +39,10 @@ struct FitOptions {
   Gauge gauge;
   ResidualSpace residual = ResidualSpace::kLinear;
   LossSpec loss;
-  int starts = 4;            // grid starts polished by Ceres
+  int starts = 4;  // grid starts polished by Ceres
+  // The starts are polished on an evenly spaced subsample of this many samples when the data
+  // has more than twice as many (fit/polish.h); the benchmark varies it.
+  std::size_t polish_subsample = 16384;
   int threads = 0;           // 0: all hardware threads
   bool paper_domain = true;  // 0 < a <= b <= c; p, q <= r
   int max_iterations = 200;

@@ -216,8 +216,9 @@ Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametr
                      const ceres::LossFunction* loss) {
   std::vector<Start> starts = starts_in;
   const auto t0 = std::chrono::steady_clock::now();
-  if (data.size() > 2 * kPolishSubsample) {
-    const Dataset sub = data.subset(subsample_indices(data.size(), kPolishSubsample));
+  const std::size_t m = std::max<std::size_t>(options.polish_subsample, 64);
+  if (data.size() > 2 * m) {
+    const Dataset sub = data.subset(subsample_indices(data.size(), m));
     const ResidualData rd_sub =
         make_residual_data(sub, options.model, options.residual, loss, nullptr, rd.intensity_scale);
     std::vector<double> best_y;

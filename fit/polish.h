@@ -2,8 +2,9 @@
 //
 // Each start is polished by Levenberg-Marquardt (DENSE_QR, box bounds of the domain, no
 // projected line search) over batched residual blocks (fit/batch_cost.h). When the data has
-// more than 2 kPolishSubsample samples, every start is polished on an evenly spaced subsample
-// of kPolishSubsample first and only the best is finished on every sample: by Gauss-Newton
+// more than twice FitOptions::polish_subsample samples (16384 by default), every start is
+// polished on an evenly spaced subsample of that many first and only the best is finished on
+// every sample: by Gauss-Newton
 // steps, one pass over the samples each (the subsample's solution is close, so a full Newton
 // step is almost always taken), until every step is below kNewtonTolerance of its standard
 // error; where Gauss-Newton stalls (a singular normal matrix, a step that does not lower the
@@ -26,7 +27,6 @@
 
 namespace anisofit {
 
-inline constexpr std::size_t kPolishSubsample = 16384;
 inline constexpr double kNewtonTolerance = 1e-3;  // of a step's standard error
 inline constexpr int kNewtonSteps = 12;
 
