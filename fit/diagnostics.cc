@@ -5,6 +5,7 @@
 #include <string>
 
 #include "brdf/params.h"
+#include "brdf/takagi.h"
 #include "core/angles.h"
 #include "core/error.h"
 #include "core/format.h"
@@ -34,7 +35,7 @@ struct RegionSums {
   std::array<double, kNumRegions> se{}, sd{};
   std::array<std::size_t, kNumRegions> count{};
   double se_all = 0.0;
-  std::size_t used = 0;
+  std::size_t used = 0, shoulder = 0;
 };
 
 constexpr std::size_t kDiagnosticsPart = 32768;
@@ -45,7 +46,8 @@ int parts_of(std::size_t n) {
 
 }  // namespace
 
-void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result, int threads) {
+void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result, int threads,
+                   std::size_t* shoulder) {
   // The model's intensities as predict() gives them, computed where they are used.
   ModelParams mp = in_unit_gauge(result->params);
   mp.channels = data.channels;
@@ -53,6 +55,8 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
   if (!has_lobe) mp.ks = {0.0, 0.0, 0.0};
   const std::vector<double> x = mp.full_vector();
   const double cp = std::cos(mp.psi), sp = std::sin(mp.psi);
+  const TakagiAxes<double> axes(mp.s1, mp.s2, mp.s3);
+  const bool takagi = mp.lobe == Lobe::kTakagi;
   const int channels = data.channels;
   const std::size_t n = data.size();
   std::vector<RegionSums> parts(parts_of(n));
@@ -62,9 +66,13 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
     for (std::size_t i = begin; i < end; ++i) {
       if (rd.weight[0][i] == 0.0) continue;
       const int region = static_cast<int>(classify_sample(data, i));
-      const double lobe = has_lobe ? lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i),
-                                                mp.s1, mp.s2, mp.s3, cp, sp)
-                                   : 0.0;
+      double lobe = 0.0;
+      if (has_lobe) {
+        lobe = takagi ? takagi_lobe(data.half(i), axes, cp, sp)
+                      : lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1, mp.s2,
+                                   mp.s3, cp, sp);
+        sums.shoulder += lobe >= kShoulderLow * mp.s3 && lobe <= kShoulderHigh * mp.s3;
+      }
       const double cos_i = data.lz[i] > 0.0 ? data.lz[i] : 0.0;
       for (int c = 0; c < channels; ++c) {
         const double model = x[index_ka(channels, c)] + x[index_kd(channels, c)] * cos_i +
@@ -80,7 +88,9 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
   std::array<double, kNumRegions> se{}, sd{};
   double se_all = 0.0;
   std::size_t used = 0;
+  if (shoulder != nullptr) *shoulder = 0;
   for (const RegionSums& part : parts) {
+    if (shoulder != nullptr) *shoulder += part.shoulder;
     for (int r = 0; r < kNumRegions; ++r) {
       se[r] += part.se[r], sd[r] += part.sd[r];
       result->by_region[r].count += part.count[r];
@@ -128,8 +138,8 @@ void information_criteria(bool has_sigma, FitResult* result) {
   result->bic = m2loglik + kk * std::log(n);
 }
 
-void solution_warnings(const Dataset& data, const ResidualData& rd, const Parametrization& p,
-                       const std::vector<double>& y, FitResult* result, int threads) {
+void solution_warnings(const Parametrization& p, const std::vector<double>& y, std::size_t shoulder,
+                       FitResult* result) {
   if (!result->converged) {
     result->warnings.push_back(
         Warning(WarningCode::kNotConverged, {{"termination", result->termination}}));
@@ -159,24 +169,8 @@ void solution_warnings(const Dataset& data, const ResidualData& rd, const Parame
     result->warnings.push_back(std::move(w));
   }
   if (!member_has_lobe(p.model)) return;
-  // The samples that carry the lobe's shape are those on its shoulder, between 20 % and
-  // 80 % of its peak 2 s3: samples at the very peak only tell its height, samples far
-  // outside only its tails.
+  // The samples on the lobe's shoulder (counted by region_errors) carry its shape.
   const ModelParams mp = in_unit_gauge(result->params);
-  const double cp = std::cos(mp.psi), sp = std::sin(mp.psi);
-  const std::size_t n = data.size();
-  std::vector<std::size_t> on_shoulder(parts_of(n), 0);
-  parallel_for(static_cast<int>(on_shoulder.size()), threads, [&](int part) {
-    const std::size_t begin = part * kDiagnosticsPart, end = std::min(n, begin + kDiagnosticsPart);
-    for (std::size_t i = begin; i < end; ++i) {
-      if (rd.weight[0][i] == 0.0) continue;
-      const double lobe = lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1,
-                                     mp.s2, mp.s3, cp, sp);
-      if (lobe >= 0.4 * mp.s3 && lobe <= 1.6 * mp.s3) ++on_shoulder[part];
-    }
-  });
-  std::size_t shoulder = 0;
-  for (std::size_t count : on_shoulder) shoulder += count;
   // Few samples on the shoulder matter only when the width is then poorly known: a fit
   // whose shape ratios have standard errors within kWidthKnown of their values is resolved
   // by the samples it has (an exact fit, or a design that brackets the peak).

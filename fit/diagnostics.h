@@ -15,9 +15,15 @@
 
 namespace anisofit {
 
+// The lobe's shoulder, where the samples that carry its shape lie: 20 % to 80 % of its peak
+// 2 s3 (samples at the very peak tell its height, samples far outside only its tails).
+inline constexpr double kShoulderLow = 0.4, kShoulderHigh = 1.6;  // times s3
+
 // rmse and by_region of *result from its params (unweighted I_model - I_data over the
-// samples the fit used), over `threads` threads (the same sums whatever their number).
-void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result, int threads);
+// samples the fit used), over `threads` threads (the same sums whatever their number); with
+// `shoulder`, also the number of samples on the lobe's shoulder.
+void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result, int threads,
+                   std::size_t* shoulder = nullptr);
 
 // rmse alone: from the cost where the residuals are the unweighted intensity errors (no
 // sigma, linear, no loss), else as region_errors computes it.
@@ -31,9 +37,10 @@ void information_criteria(bool has_sigma, FitResult* result);
 inline constexpr double kWidthKnown = 0.05;
 
 // Warnings of the solution y (canonical form): convergence, active bounds (also listed in
-// result->active_bounds) and the lobe's resolution by the sampling.
-void solution_warnings(const Dataset& data, const ResidualData& rd, const Parametrization& p,
-                       const std::vector<double>& y, FitResult* result, int threads);
+// result->active_bounds) and the lobe's resolution by the sampling (`shoulder` samples on
+// its shoulder, from region_errors).
+void solution_warnings(const Parametrization& p, const std::vector<double>& y, std::size_t shoulder,
+                       FitResult* result);
 
 // BIC difference below which a lobe is not strong evidence over the lambert fit (Kass and
 // Raftery's "strong" is 6 to 10; we ask for the upper end).

@@ -168,8 +168,9 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
     result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return result;
   }
-  region_errors(data, rd, &result, thread_count(options));
-  solution_warnings(data, rd, p, y, &result, thread_count(options));
+  std::size_t shoulder = 0;
+  region_errors(data, rd, &result, thread_count(options), &shoulder);
+  solution_warnings(p, y, shoulder, &result);
   stage("diagnostics");
   const Shared mine{scaling, &rd};
   const RefitFn refit = [&](const FitOptions& o) { return fit_with(data, o, &mine); };
