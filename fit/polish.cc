@@ -128,8 +128,10 @@ bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
   const int threads = thread_count(options);
   const double dof = std::max(static_cast<double>(rd.n_used) - k, 1.0);
   std::vector<double> y = y0;
+  // Every pass accumulates the meat when it is asked for, so that the pass at the solution
+  // (the last accepted step: a converged step is not taken) needs no repeat.
   Accumulation acc;
-  accumulate_all(rd, p, y.data(), true, false, threads, &acc);
+  accumulate_all(rd, p, y.data(), true, with_meat, threads, &acc);
   if (!finite(acc)) return false;
   bool converged = false;
   int steps = 0;
@@ -183,7 +185,7 @@ bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
         const int j = moving[a];
         trial[j] = std::clamp(y[j] + t * d[a], p.lower[j], p.upper[j]);
       }
-      accumulate_all(rd, p, trial.data(), true, false, threads, &next);
+      accumulate_all(rd, p, trial.data(), true, with_meat, threads, &next);
       lowered = finite(next) && next.rtr <= acc.rtr;
     }
     if (!lowered) {
@@ -195,11 +197,7 @@ bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
     acc = std::move(next);
   }
   if (!converged) return false;
-  stop_if_asked(options.interrupted);
-  if (with_meat) {
-    accumulate_all(rd, p, y.data(), true, true, threads, &acc);
-    if (!finite(acc) || !acc.meat.allFinite()) return false;
-  }
+  if (with_meat && !acc.meat.allFinite()) return false;
   out->y = std::move(y);
   out->cost = 0.5 * acc.rtr;
   out->iterations = steps;
