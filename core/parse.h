@@ -11,7 +11,8 @@ namespace anisofit {
 
 // std::from_chars for a double over [begin, end) plus an optional leading '+'. Returns
 // std::errc() on success, result_out_of_range for a value beyond a double, and
-// invalid_argument when the text is not entirely a number. Used by the CSV reader's hot loop.
+// invalid_argument when the text is not entirely a number. Used by the CSV reader's hot loop,
+// so plain decimals ("45.25") are read by a shortcut that gives the same double.
 std::errc parse_double(const char* begin, const char* end, double* out);
 
 // The whole of `text` as a finite double, or nothing.

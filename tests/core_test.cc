@@ -1,8 +1,14 @@
 // core/: number formatting, parsing and angle wrapping, the one home of each convention.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
+#include <random>
+#include <string>
 
 #include "core/angles.h"
 #include "core/format.h"
@@ -71,6 +77,58 @@ TEST(CoreParse, WholeTextFiniteNumbersOnly) {
   double v = 0.0;
   const char* big = "1e400";
   EXPECT_EQ(parse_double(big, big + 5, &v), std::errc::result_out_of_range);
+}
+
+// The plain decimals parse_double reads without std::from_chars ("45.25", "-0.0026") give the
+// same double, bit for bit, and everything else (exponents, 17 digits, "1.", ".5", signs)
+// the same result and error as std::from_chars behind an optional '+'.
+TEST(CoreParse, SameDoublesAsFromChars) {
+  const auto reference = [](const std::string& s, double* v) {
+    const char* b = s.data();
+    const char* e = b + s.size();
+    if (b != e && *b == '+') {
+      ++b;
+      if (b == e || *b == '-' || *b == '+') return std::errc::invalid_argument;
+    }
+    const auto [ptr, ec] = std::from_chars(b, e, *v);
+    if (ec != std::errc()) return ec;
+    return ptr == e ? std::errc() : std::errc::invalid_argument;
+  };
+  const auto expect_same = [&](const std::string& s) {
+    double want = 0.0, got = 0.0;
+    const std::errc want_ec = reference(s, &want);
+    const std::errc got_ec = parse_double(s.data(), s.data() + s.size(), &got);
+    ASSERT_EQ(got_ec, want_ec) << "'" << s << "'";
+    if (want_ec == std::errc()) {
+      EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0) << "'" << s << "'";
+    }
+  };
+  // Texts separated by '|', the empty text included (the final one).
+  const std::string texts =
+      "0|-0|+0|-0.0|180|45.25|+1|-1|+-1|-+1|--1|1.|.5|-.5|+.5|00.5|0.1|"
+      "0.30000000000000004|9007199254740992|9007199254740993|4503599627370497.5|"
+      "1234567890123456789|12345678901234567890|0.000000000000000000001|"
+      "0.0000000000000000000001|1.0000000000000000000001|0.002605444217303537|"
+      "1.0252975946044656|1e-400|2e-324|3e-324|1e999|1e5|1E5|nan|-inf|infinity|0x10|"
+      "1_0|1.5x|+|-|.|1..2| 1|1 |";
+  for (std::size_t from = 0; from <= texts.size();) {
+    const std::size_t bar = std::min(texts.find('|', from), texts.size());
+    expect_same(texts.substr(from, bar - from));
+    from = bar + 1;
+  }
+  std::mt19937_64 random(7);
+  for (int k = 0; k < 20000; ++k) {
+    std::string s = random() % 3 == 0 ? "-" : "";
+    const int int_digits = static_cast<int>(random() % 12);
+    const int frac_digits = static_cast<int>(random() % 24);
+    for (int d = 0; d < int_digits; ++d) s += static_cast<char>('0' + random() % 10);
+    if (frac_digits > 0) s += '.';
+    for (int d = 0; d < frac_digits; ++d) s += static_cast<char>('0' + random() % 10);
+    expect_same(s);
+    char buf[32];
+    const double angle = static_cast<double>(random() % 36001) / 100.0;
+    expect_same(std::string(buf, std::to_chars(buf, buf + sizeof buf, angle).ptr));
+  }
 }
 
 TEST(CoreParse, CountsAreNonNegativeIntegers) {
