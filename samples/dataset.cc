@@ -19,18 +19,32 @@ void Dataset::reserve(std::size_t n) {
 
 void Dataset::add_sample(double ti, double pi, double to, double po, const double* values,
                          const double* sigmas) {
+  for (auto* v :
+       {&theta_i, &phi_i, &theta_o, &phi_o, &lx, &ly, &lz, &vx, &vy, &vz, &hx, &hy, &hz}) {
+    v->emplace_back();
+  }
+  for (int ch = 0; ch < channels; ++ch) {
+    brdf[ch].emplace_back();
+    if (has_sigma) sigma[ch].emplace_back();
+  }
+  set_sample(size() - 1, ti, pi, to, po, values, sigmas);
+}
+
+void Dataset::set_sample(std::size_t i, double ti, double pi, double to, double po,
+                         const double* values, const double* sigmas) {
+  assert(i < size());
   assert(values != nullptr);
   assert(!has_sigma || sigmas != nullptr);
   const Vec3<double> l = direction_from_degrees(ti, pi);
   const Vec3<double> v = direction_from_degrees(to, po);
   const Vec3<double> h = half_vector(l, v);
-  theta_i.push_back(ti), phi_i.push_back(pi), theta_o.push_back(to), phi_o.push_back(po);
-  lx.push_back(l.x()), ly.push_back(l.y()), lz.push_back(l.z());
-  vx.push_back(v.x()), vy.push_back(v.y()), vz.push_back(v.z());
-  hx.push_back(h.x()), hy.push_back(h.y()), hz.push_back(h.z());
+  theta_i[i] = ti, phi_i[i] = pi, theta_o[i] = to, phi_o[i] = po;
+  lx[i] = l.x(), ly[i] = l.y(), lz[i] = l.z();
+  vx[i] = v.x(), vy[i] = v.y(), vz[i] = v.z();
+  hx[i] = h.x(), hy[i] = h.y(), hz[i] = h.z();
   for (int ch = 0; ch < channels; ++ch) {
-    brdf[ch].push_back(values[ch]);
-    if (has_sigma) sigma[ch].push_back(sigmas[ch]);
+    brdf[ch][i] = values[ch];
+    if (has_sigma) sigma[ch][i] = sigmas[ch];
   }
 }
 

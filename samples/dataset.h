@@ -43,6 +43,11 @@ struct Dataset {
   // when has_sigma is false.
   void add_sample(double theta_i_deg, double phi_i_deg, double theta_o_deg, double phi_o_deg,
                   const double* values, const double* sigmas = nullptr);
+  // Writes sample i < size() in place, exactly as add_sample would have appended it (for a
+  // reader that sizes the arrays first and fills disjoint ranges of them from several
+  // threads).
+  void set_sample(std::size_t i, double theta_i_deg, double phi_i_deg, double theta_o_deg,
+                  double phi_o_deg, const double* values, const double* sigmas = nullptr);
 
   Vec3<double> light(std::size_t i) const { return {lx[i], ly[i], lz[i]}; }
   Vec3<double> view(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
