@@ -1,6 +1,7 @@
 #include "io/csv.h"
 
 #include <sys/mman.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <array>
@@ -9,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <ostream>
 #include <string_view>
@@ -18,6 +20,7 @@
 #include "brdf/units.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/parallel.h"
 #include "core/parse.h"
 #include "io/atomic_file.h"
 
@@ -46,6 +49,8 @@ class LineSource {
       throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
     }
     std::setvbuf(file_, nullptr, _IONBF, 0);  // we buffer ourselves
+    struct stat st {};
+    regular_ = ::fstat(fileno(file_), &st) == 0 && S_ISREG(st.st_mode);
     const auto size = path == "-" ? 0 : std::filesystem::file_size(path, ec);
     file_size_ = ec ? 0 : static_cast<std::uint64_t>(size);
     // A small file gets a small buffer (fill() grows it for a longer line).
@@ -77,9 +82,38 @@ class LineSource {
     }
   }
 
+  // All the complete lines now buffered, reading more when there is none, with their line
+  // ends; at the end of the file, the last line even without its line end. Lines are not
+  // counted, trimmed of "\r" nor of a byte order mark: the caller does that and reports the
+  // count with add_lines() before the next call (for the line of a "line too long" error).
+  // The view is valid until the next call.
+  bool next_block(std::string_view* block) {
+    while (true) {
+      const char* start = buffer_.data() + begin_;
+      const void* last_nl = memrchr(start, '\n', end_ - begin_);
+      std::size_t len = 0;
+      if (last_nl != nullptr) {
+        len = static_cast<const char*>(last_nl) - start + 1;
+      } else if (eof_) {
+        if (begin_ == end_) return false;
+        len = end_ - begin_;
+      } else {
+        fill();
+        continue;
+      }
+      *block = std::string_view(start, len);
+      begin_ += len;
+      consumed_ += len;
+      return true;
+    }
+  }
+  void add_lines(std::size_t n) { line_number_ += n; }
+
   std::size_t line_number() const { return line_number_; }
   std::uint64_t bytes_consumed() const { return consumed_; }
   std::uint64_t file_size() const { return file_size_; }  // 0 when unknown
+  // A regular file (not a pipe, terminal or device), standard input included.
+  bool is_regular_file() const { return regular_; }
 
  private:
   void emit(const char* start, std::size_t len, std::size_t advance, bool newline,
@@ -126,6 +160,7 @@ class LineSource {
   std::size_t line_number_ = 0;
   std::uint64_t consumed_ = 0;
   std::uint64_t file_size_ = 0;
+  bool regular_ = false;
 };
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
@@ -469,6 +504,95 @@ void shrink_if_loose(std::vector<double>& v) {
   if (v.capacity() > v.size() + v.size() / 4 + 1024) v.shrink_to_fit();
 }
 
+// Every array of a Dataset that holds one number per sample, in a fixed order.
+std::vector<std::vector<double>*> sample_arrays(Dataset& d) {
+  std::vector<std::vector<double>*> out = {&d.theta_i, &d.phi_i, &d.theta_o, &d.phi_o, &d.lx,
+                                           &d.ly,      &d.lz,    &d.vx,      &d.vy,    &d.vz,
+                                           &d.hx,      &d.hy,    &d.hz};
+  for (int ch = 0; ch < d.channels; ++ch) {
+    out.push_back(&d.brdf[ch]);
+    if (d.has_sigma) out.push_back(&d.sigma[ch]);
+  }
+  return out;
+}
+
+// Calls f(line, ended_by_newline) for each physical line of `text` (whole lines; the last
+// may lack its line end only at the end of the file), without its "\n" or "\r\n".
+template <typename F>
+void for_each_line(std::string_view text, F f) {
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  while (p < end) {
+    const char* nl = static_cast<const char*>(std::memchr(p, '\n', end - p));
+    std::string_view line(p, (nl == nullptr ? end : nl) - p);
+    p = nl == nullptr ? end : nl + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    f(line, nl != nullptr);
+  }
+}
+
+// One run of whole lines of the file, parsed on its own so that runs can be parsed at the
+// same time, each into its own range of the Dataset's rows.
+struct Run {
+  std::string_view text;
+  std::size_t first_line = 0;         // file line number of its first line
+  std::size_t first_row = 0;          // index of its first data row in the Dataset
+  std::size_t lines = 0;              // physical lines
+  std::size_t rows = 0;               // data rows
+  std::vector<std::string> comments;  // the text of its comment lines, in order
+  std::size_t negative_values = 0;
+  std::exception_ptr error;  // what parsing it threw
+};
+
+void count_rows(Run* run) {
+  run->lines = 0;
+  run->rows = 0;
+  for_each_line(run->text, [&](std::string_view line, bool) {
+    ++run->lines;
+    if (classify(line) == LineKind::kContent) ++run->rows;
+  });
+}
+
+// Parses the run's rows into data rows first_row ... first_row + rows - 1 (already there).
+// Throws Error at the first bad row.
+void parse_run(const std::string& path, const Layout& layout, Run* run, Dataset* data) {
+  run->comments.clear();
+  run->negative_values = 0;
+  RowContext ctx{&path, &layout, run->first_line};
+  std::size_t row = run->first_row;
+  std::array<double, kValueRoles> values{};
+  for_each_line(run->text, [&](std::string_view line, bool ended_by_newline) {
+    const LineKind kind = classify(line);
+    if (kind == LineKind::kContent) {
+      parse_row(line, ended_by_newline, ctx, values.data());
+      for (int ch = 0; ch < layout.channels; ++ch) {
+        if (values[kBrdf0 + ch] < 0.0) ++run->negative_values;
+      }
+      data->set_sample(row++, values[kThetaI], values[kPhiI], values[kThetaO], values[kPhiO],
+                       &values[kBrdf0], layout.has_sigma ? &values[kSigma0] : nullptr);
+    } else if (kind == LineKind::kComment) {
+      run->comments.push_back(comment_text(line));
+    }
+    ++ctx.line_no;
+  });
+}
+
+// Splits `block` (whole lines) into at most `count` runs of about equal size at line ends.
+void split_at_lines(std::string_view block, int count, std::vector<Run>* runs) {
+  runs->clear();
+  std::size_t from = 0;
+  for (int k = 1; k <= count && from < block.size(); ++k) {
+    std::size_t to = block.size();
+    if (k < count) {
+      const std::size_t nl = block.find('\n', std::max(from, block.size() / count * k));
+      if (nl != std::string_view::npos) to = nl + 1;
+    }
+    runs->emplace_back();
+    runs->back().text = block.substr(from, to - from);
+    from = to;
+  }
+}
+
 }  // namespace
 
 // -----------------------------------------------------------------------------------------
@@ -499,42 +623,60 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
   data.channels = layout.channels;
   data.has_sigma = layout.has_sigma;
   data.source = path;
-  const std::uint64_t data_start = src.bytes_consumed();
-  constexpr std::size_t kRowsBeforeReserve = 1024;
+  const std::vector<std::vector<double>*> arrays = sample_arrays(data);
 
-  RowContext ctx{&path, &layout, 0};
-  std::array<double, kValueRoles> values{};
-  std::string_view line;
-  bool newline = false;
-  while (src.next(&line, &newline)) {
-    const LineKind kind = classify(line);
-    if (kind != LineKind::kContent) {
-      on_other(kind, line);
-      continue;
+  // The rows come in blocks of whole lines (a read chunk, 8 MiB). A block of a regular file
+  // is split into runs; their rows are counted, the Dataset grown by that many, and the runs
+  // parsed at the same time, each into its own rows. A pipe or a device is read the same
+  // way as one run per block, in this thread.
+  const int threads = src.is_regular_file() ? hardware_threads() : 1;
+  const int max_runs = threads == 1 ? 1 : 2 * threads;
+  constexpr std::size_t kMinRunBytes = std::size_t{64} << 10;
+  std::vector<Run> runs;
+  bool reserved = false;
+  std::string_view block;
+  while (src.next_block(&block)) {
+    const std::size_t wanted = std::max<std::size_t>(1, block.size() / kMinRunBytes);
+    split_at_lines(block, static_cast<int>(std::min<std::size_t>(max_runs, wanted)), &runs);
+    const int n_runs = static_cast<int>(runs.size());
+    const int run_threads = n_runs == 1 ? 1 : threads;
+    parallel_for(n_runs, run_threads, [&](int k) { count_rows(&runs[k]); });
+    std::size_t rows = 0;
+    for (Run& run : runs) {
+      run.first_line = src.line_number() + 1;
+      run.first_row = data.size() + rows;
+      src.add_lines(run.lines);
+      rows += run.rows;
     }
-    ctx.line_no = src.line_number();
-    parse_row(line, newline, ctx, values.data());
-    for (int ch = 0; ch < layout.channels; ++ch) {
-      if (values[kBrdf0 + ch] < 0.0) ++rep.negative_values;
-    }
-    data.add_sample(values[kThetaI], values[kPhiI], values[kThetaO], values[kPhiO], &values[kBrdf0],
-                    layout.has_sigma ? &values[kSigma0] : nullptr);
-    if (data.size() == kRowsBeforeReserve && src.file_size() > src.bytes_consumed()) {
-      // Reserve for the rest of the file from the mean row length so far, so a large
+    if (!reserved && rows > 0) {
+      // Reserve for the whole file from the mean row length of the first block, so a large
       // file does not pay for repeated growth (and its transient double memory).
-      const double row_bytes =
-          static_cast<double>(src.bytes_consumed() - data_start) / kRowsBeforeReserve;
-      const double rest = static_cast<double>(src.file_size() - src.bytes_consumed());
-      const auto expected = static_cast<std::size_t>(rest / row_bytes * 1.02) + 64;
-      data.reserve(data.size() + expected);
-      for (auto* v : {&data.theta_i, &data.phi_i, &data.theta_o, &data.phi_o, &data.lx, &data.ly,
-                      &data.lz, &data.vx, &data.vy, &data.vz, &data.hx, &data.hy, &data.hz}) {
-        advise_huge_pages(*v);
+      reserved = true;
+      std::size_t expected = data.size() + rows;
+      if (src.file_size() > src.bytes_consumed()) {
+        const double row_bytes = static_cast<double>(block.size()) / static_cast<double>(rows);
+        const double rest = static_cast<double>(src.file_size() - src.bytes_consumed());
+        expected += static_cast<std::size_t>(rest / row_bytes * 1.02) + 64;
       }
-      for (int ch = 0; ch < data.channels; ++ch) {
-        advise_huge_pages(data.brdf[ch]);
-        if (data.has_sigma) advise_huge_pages(data.sigma[ch]);
+      data.reserve(expected);
+      for (auto* v : arrays) advise_huge_pages(*v);
+    }
+    // Growing touches the Dataset's new memory for the first time: one array per part.
+    const std::size_t new_size = data.size() + rows;
+    parallel_for(static_cast<int>(arrays.size()), run_threads,
+                 [&](int a) { arrays[a]->resize(new_size); });
+    parallel_for(n_runs, run_threads, [&](int k) {
+      try {
+        parse_run(path, layout, &runs[k], &data);
+      } catch (...) {
+        runs[k].error = std::current_exception();
       }
+    });
+    for (Run& run : runs) {
+      if (run.error) std::rethrow_exception(run.error);  // the first in file order
+      rep.negative_values += run.negative_values;
+      rep.comment_lines += run.comments.size();
+      for (std::string& c : run.comments) rep.comments.push_back(std::move(c));
     }
   }
   if (data.empty()) fail(path, header_line, 1, "no data rows after the header");
@@ -556,14 +698,7 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
                              "wants degrees (docs/sample-format.md)");
     }
   }
-  for (auto* v : {&data.theta_i, &data.phi_i, &data.theta_o, &data.phi_o, &data.lx, &data.ly,
-                  &data.lz, &data.vx, &data.vy, &data.vz, &data.hx, &data.hy, &data.hz}) {
-    shrink_if_loose(*v);
-  }
-  for (int ch = 0; ch < data.channels; ++ch) {
-    shrink_if_loose(data.brdf[ch]);
-    if (data.has_sigma) shrink_if_loose(data.sigma[ch]);
-  }
+  for (auto* v : arrays) shrink_if_loose(*v);
   return data;
 }
 

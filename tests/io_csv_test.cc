@@ -3,9 +3,11 @@
 // adds the model's columns without touching the rest.
 #include <gtest/gtest.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +15,8 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <tuple>
 #include <vector>
 
 #include "brdf/frame.h"
@@ -254,6 +258,44 @@ TEST(CsvReadErrors, TruncatedLastLine) {
                        "truncated last line");
 }
 
+// Numbers are decimal with an optional sign, point and exponent, read to the nearest double;
+// what is refused is named as before. Pins the forms between the obvious ones.
+TEST(CsvRead, NumberForms) {
+  TempDir dir;
+  const std::string path = dir.write("forms.csv", std::string(kHeader) +
+                                                      "+1, 2.5 ,1.,.5,3e-324\n"
+                                                      "00.5,-.5,-0,+.25,1e-3\n"
+                                                      "90,-1234.5678901234567,0,1e2,-0.0\n");
+  const Dataset d = read_samples_csv(path);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_EQ(d.theta_i[0], 1.0);
+  EXPECT_EQ(d.phi_i[0], 2.5);
+  EXPECT_EQ(d.theta_o[0], 1.0);
+  EXPECT_EQ(d.phi_o[0], 0.5);
+  EXPECT_EQ(d.brdf[0][0], 4.9406564584124654e-324);  // the smallest subnormal
+  EXPECT_EQ(d.theta_i[1], 0.5);
+  EXPECT_EQ(d.phi_i[1], -0.5);
+  EXPECT_EQ(d.theta_o[1], 0.0);  // "-0" is within [0, 90]
+  EXPECT_TRUE(std::signbit(d.theta_o[1]));
+  EXPECT_EQ(d.phi_o[1], 0.25);
+  EXPECT_EQ(d.brdf[0][1], 1e-3);
+  EXPECT_EQ(d.phi_i[2], -1234.5678901234567);
+  EXPECT_EQ(d.phi_o[2], 100.0);
+  EXPECT_TRUE(std::signbit(d.brdf[0][2]));
+  const std::string row = "30,0,30,180,";
+  expect_located_error(kHeader + row + "1e-400\n", 2, 13,
+                       "'1e-400' is out of the range of a double");
+  expect_located_error(kHeader + row + "2e-324\n", 2, 13, "out of the range of a double");
+  expect_located_error(kHeader + row + "nan(1)\n", 2, 13, "'nan(1)' is not a finite number");
+  expect_located_error(kHeader + row + "infinity\n", 2, 13, "is not a finite number");
+  expect_located_error(kHeader + row + "0x10\n", 2, 13, "'0x10' is not a number");
+  expect_located_error(kHeader + row + "1e\n", 2, 13, "'1e' is not a number");
+  expect_located_error(kHeader + row + "++1\n", 2, 13, "'++1' is not a number");
+  expect_located_error(kHeader + row + "+-1\n", 2, 13, "'+-1' is not a number");
+  expect_located_error(kHeader + row + "1 000\n", 2, 13, "'1 000' is not a number");
+  expect_located_error(kHeader + row + "1,5\n", 2, 15, "more cells than the header's 5");
+}
+
 // A file that cannot be opened is an Error naming it.
 TEST(CsvReadErrors, MissingFile) {
   try {
@@ -325,6 +367,124 @@ void expect_bits_equal(const std::vector<double>& a, const std::vector<double>& 
                        const char* what) {
   ASSERT_EQ(a.size(), b.size()) << what;
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << what;
+}
+
+constexpr int kMixedRows = 200000;
+
+// A file of about 20 MB (three read chunks, each parsed in several runs at once) with
+// comments, blank lines, CRLF line ends, negative values and sigmas scattered through it.
+std::string mixed_file(int rows) {
+  std::string text = "# mixed\ntheta_i,phi_i,theta_o,phi_o,brdf,sigma\n";
+  text.reserve(static_cast<std::size_t>(rows) * 50);
+  RandomStream random(5);
+  for (int i = 0; i < rows; ++i) {
+    if (i % 9973 == 0) text += "# comment before row " + std::to_string(i) + "\n";
+    if (i % 7919 == 0) text += " \t\n";
+    char buf[32];
+    for (double v : {random.uniform(0.0, 90.0), random.uniform(-360.0, 360.0),
+                     std::round(random.uniform(0.0, 90.0) * 100) / 100, random.uniform(0.0, 1.0),
+                     random.uniform(-0.01, 2.0), random.uniform(0.001, 0.1)}) {
+      text.append(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+      text += ',';
+    }
+    text.back() = '\n';
+    if (i % 5 == 0) text.insert(text.size() - 1, "\r");
+  }
+  return text;
+}
+
+// A regular file, read in runs at the same time, gives what a FIFO, read as one stream in
+// one thread, gives: the same doubles, comments and counts.
+TEST(CsvRead, ParallelReadIsTheStreamRead) {
+  TempDir dir;
+  const std::string text = mixed_file(kMixedRows);
+  const std::string path = dir.write("mixed.csv", text);
+  CsvReadReport file_report;
+  const Dataset from_file = read_samples_csv(path, &file_report);
+
+  const std::string fifo = dir.file("mixed.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << text; });
+  CsvReadReport fifo_report;
+  const Dataset from_fifo = read_samples_csv(fifo, &fifo_report);
+  writer.join();
+
+  ASSERT_EQ(from_file.size(), static_cast<std::size_t>(kMixedRows));
+  ASSERT_EQ(from_fifo.size(), from_file.size());
+  for (auto [a, b, name] : {std::tuple{&from_file.theta_i, &from_fifo.theta_i, "theta_i"},
+                            std::tuple{&from_file.phi_i, &from_fifo.phi_i, "phi_i"},
+                            std::tuple{&from_file.theta_o, &from_fifo.theta_o, "theta_o"},
+                            std::tuple{&from_file.phi_o, &from_fifo.phi_o, "phi_o"},
+                            std::tuple{&from_file.lx, &from_fifo.lx, "lx"},
+                            std::tuple{&from_file.ly, &from_fifo.ly, "ly"},
+                            std::tuple{&from_file.lz, &from_fifo.lz, "lz"},
+                            std::tuple{&from_file.vx, &from_fifo.vx, "vx"},
+                            std::tuple{&from_file.vy, &from_fifo.vy, "vy"},
+                            std::tuple{&from_file.vz, &from_fifo.vz, "vz"},
+                            std::tuple{&from_file.hx, &from_fifo.hx, "hx"},
+                            std::tuple{&from_file.hy, &from_fifo.hy, "hy"},
+                            std::tuple{&from_file.hz, &from_fifo.hz, "hz"},
+                            std::tuple{&from_file.brdf[0], &from_fifo.brdf[0], "brdf"},
+                            std::tuple{&from_file.sigma[0], &from_fifo.sigma[0], "sigma"}}) {
+    expect_bits_equal(*a, *b, name);
+  }
+  // Spot checks against add_sample on the values as written.
+  for (std::size_t i : {std::size_t{0}, std::size_t{123457}, std::size_t{kMixedRows - 1}}) {
+    const Vec3<double> l = direction_from_degrees(from_file.theta_i[i], from_file.phi_i[i]);
+    EXPECT_EQ(from_file.lx[i], l.x());
+    EXPECT_EQ(from_file.lz[i], l.z());
+  }
+  EXPECT_EQ(file_report.comments, fifo_report.comments);
+  EXPECT_EQ(file_report.comment_lines, 1u + (kMixedRows - 1) / 9973 + 1);
+  EXPECT_EQ(file_report.comments.back(),
+            "comment before row " + std::to_string((kMixedRows - 1) / 9973 * 9973));
+  EXPECT_EQ(file_report.negative_values, fifo_report.negative_values);
+  EXPECT_GT(file_report.negative_values, 0u);
+  EXPECT_EQ(file_report.data_rows, fifo_report.data_rows);
+  EXPECT_EQ(file_report.warnings.size(), fifo_report.warnings.size());
+}
+
+// Parsed in runs at the same time, a file with several bad rows reports the first in file
+// order, at its line, whichever run finds its error first.
+TEST(CsvReadErrors, FirstErrorInFileOrder) {
+  TempDir dir;
+  std::string text = mixed_file(kMixedRows);
+  const auto line_of = [&](std::size_t at) {
+    return 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+  };
+  const auto break_line_at = [&](std::size_t at) {
+    const std::size_t start = text.rfind('\n', at) + 1;
+    text.replace(start, 1, "x");
+    return line_of(start);
+  };
+  // A late error found at once (near the start of the second run of the first chunk, 2 MiB
+  // in), an early one found late (near the end of the first run).
+  const int late = break_line_at((std::size_t{2} << 20) + 200);
+  const int early = break_line_at((std::size_t{2} << 20) - 200);
+  ASSERT_LT(early, late);
+  const std::string path = dir.write("two.csv", text);
+  try {
+    read_samples_csv(path);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ":" + std::to_string(early) + ":1: ", 0), 0u)
+        << e.what();
+  }
+  // One in a later run of the first chunk, one in the second chunk: each at its line.
+  for (const std::size_t at : {std::size_t{5} << 20, std::size_t{12} << 20}) {
+    std::string one = mixed_file(kMixedRows);
+    const std::size_t start = one.rfind('\n', at) + 1;
+    one.replace(start, 1, "x");
+    const int line = 1 + static_cast<int>(std::count(one.begin(), one.begin() + start, '\n'));
+    const std::string p = dir.write("one.csv", one);
+    try {
+      read_samples_csv(p);
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(p + ":" + std::to_string(line) + ":1: ", 0), 0u)
+          << e.what();
+    }
+  }
 }
 
 // write -> read returns bit-identical angles, values and sigmas (shortest round-trip
