@@ -2,6 +2,7 @@
 // characters, no spaces), a leading '+' is accepted, and the result is finite.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -11,9 +12,49 @@ namespace anisofit {
 
 // std::from_chars for a double over [begin, end) plus an optional leading '+'. Returns
 // std::errc() on success, result_out_of_range for a value beyond a double, and
-// invalid_argument when the text is not entirely a number. Used by the CSV reader's hot loop,
-// so plain decimals ("45.25") are read by a shortcut that gives the same double.
+// invalid_argument when the text is not entirely a number. Plain decimals are read by
+// parse_plain_decimal, which gives the same double.
 std::errc parse_double(const char* begin, const char* end, double* out);
+
+// The common plain decimal at the start of [begin, end) ("45.25", "-0.0026054442173035",
+// "180"): an optional sign, digits, and optionally '.' and more digits, at most 19 digits in
+// all. When the digits as an integer w fit a double exactly (w <= 2^53) and at most 22 follow
+// the point, w / 10^k is one correctly rounded IEEE division of two exact doubles (Clinger's
+// fast path): the correctly rounded value of the text, which is what std::from_chars gives.
+// Returns the end of the number, having set *out, or nullptr for anything else (more
+// digits, an exponent, "1.", ".5", "inf", no number at all): parse_double decides those.
+// Inline for the CSV reader's hot loop, which then needs no separate search for the comma.
+inline const char* parse_plain_decimal(const char* begin, const char* end, double* out) {
+  constexpr double kExactPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                    1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                    1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* p = begin;
+  const bool negative = p != end && *p == '-';
+  if (p != end && (*p == '-' || *p == '+')) ++p;
+  const char* const digits = p;
+  std::uint64_t w = 0;
+  while (p != end && static_cast<unsigned char>(*p - '0') < 10) {
+    w = w * 10 + static_cast<unsigned char>(*p - '0');
+    ++p;
+  }
+  const auto int_digits = p - digits;
+  if (int_digits == 0) return nullptr;
+  std::ptrdiff_t fraction = 0;
+  if (p != end && *p == '.') {
+    const char* const point = ++p;
+    while (p != end && static_cast<unsigned char>(*p - '0') < 10) {
+      w = w * 10 + static_cast<unsigned char>(*p - '0');
+      ++p;
+    }
+    fraction = p - point;
+    if (fraction == 0) return nullptr;
+  }
+  // More than 19 digits may have overflowed w.
+  if (int_digits + fraction > 19 || w > (std::uint64_t{1} << 53) || fraction > 22) return nullptr;
+  const double v = static_cast<double>(w) / kExactPow10[fraction];
+  *out = negative ? -v : v;
+  return p;
+}
 
 // The whole of `text` as a finite double, or nothing.
 std::optional<double> parse_finite(std::string_view text);

@@ -396,6 +396,25 @@ struct RowContext {
        "column " + quoted_excerpt(ctx.layout->names[cell]) + ": " + message);
 }
 
+// The finite number that the trimmed cell [b, e) at column col holds, or the error.
+double read_number(const RowContext& ctx, std::size_t col, int cell, const char* b, const char* e) {
+  if (b == e) fail_cell(ctx, col, cell, "empty cell");
+  double v = 0.0;
+  const std::errc ec = parse_double(b, e, &v);
+  if (ec != std::errc()) {
+    const std::string text(b, e);
+    fail_cell(ctx, col, cell,
+              ec == std::errc::result_out_of_range
+                  ? quoted_excerpt(text) + " is out of the range of a double"
+                  : quoted_excerpt(text) + " is not a number");
+  }
+  if (!std::isfinite(v)) {
+    fail_cell(ctx, col, cell,
+              quoted_excerpt(std::string_view(b, e - b)) + " is not a finite number");
+  }
+  return v;
+}
+
 // Parses one data row: values[role] for every role present. Throws with the location.
 void parse_row(std::string_view line, bool ended_by_newline, const RowContext& ctx,
                double* values) {
@@ -415,33 +434,32 @@ void parse_row(std::string_view line, bool ended_by_newline, const RowContext& c
   const char* p = base;
   std::size_t cell = 0;
   while (true) {
-    const char* comma = static_cast<const char*>(std::memchr(p, ',', line_end - p));
-    const char* cell_end = comma == nullptr ? line_end : comma;
     if (cell >= n) {
       fail(*ctx.path, ctx.line_no, (p - base) + 1,
            "row has more cells than the header's " + std::to_string(n));
     }
     const Role role = layout.roles[cell];
-    if (role != kIgnored) {
-      const char* b = p;
-      const char* e = cell_end;
-      while (b < e && is_blank(*b)) ++b;
-      while (e > b && is_blank(e[-1])) --e;
-      const std::size_t col = (b - base) + 1;
-      if (b == e) fail_cell(ctx, col, static_cast<int>(cell), "empty cell");
+    const char* cell_end = nullptr;
+    if (role == kIgnored) {
+      const char* comma = static_cast<const char*>(std::memchr(p, ',', line_end - p));
+      cell_end = comma == nullptr ? line_end : comma;
+    } else {
+      // The common cell, a plain decimal up to the comma or the line end, is read in one
+      // pass; anything else (blanks, an exponent, many digits, an error) as a trimmed cell.
       double v = 0.0;
-      const std::errc ec = parse_double(b, e, &v);
-      if (ec != std::errc()) {
-        const std::string text(b, e);
-        fail_cell(ctx, col, static_cast<int>(cell),
-                  ec == std::errc::result_out_of_range
-                      ? quoted_excerpt(text) + " is out of the range of a double"
-                      : quoted_excerpt(text) + " is not a number");
+      const char* b = p;
+      const char* e = parse_plain_decimal(p, line_end, &v);
+      if (e != nullptr && (e == line_end || *e == ',')) {
+        cell_end = e;
+      } else {
+        const char* comma = static_cast<const char*>(std::memchr(p, ',', line_end - p));
+        cell_end = comma == nullptr ? line_end : comma;
+        e = cell_end;
+        while (b < e && is_blank(*b)) ++b;
+        while (e > b && is_blank(e[-1])) --e;
+        v = read_number(ctx, (b - base) + 1, static_cast<int>(cell), b, e);
       }
-      if (!std::isfinite(v)) {
-        fail_cell(ctx, col, static_cast<int>(cell),
-                  quoted_excerpt(std::string_view(b, e - b)) + " is not a finite number");
-      }
+      const std::size_t col = (b - base) + 1;
       if ((role == kThetaI || role == kThetaO) && !(v >= 0.0 && v <= 90.0)) {
         fail_cell(ctx, col, static_cast<int>(cell),
                   quoted_excerpt(std::string_view(b, e - b)) + " is outside [0, 90] degrees");
@@ -453,8 +471,8 @@ void parse_row(std::string_view line, bool ended_by_newline, const RowContext& c
       values[role] = v;
     }
     ++cell;
-    if (comma == nullptr) break;
-    p = comma + 1;
+    if (cell_end == line_end) break;
+    p = cell_end + 1;
   }
   if (cell < n) {
     fail(*ctx.path, ctx.line_no, line.size() + 1,
