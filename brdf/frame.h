@@ -19,10 +19,11 @@ using Vec3 = Eigen::Matrix<T, 3, 1>;
 
 // Unit direction from polar angle theta and azimuth phi, both in degrees.
 // Exact at theta = 90 (cos(pi/2) rounds to 6e-17, which would make a grazing light "lit").
+// (cos t is computed either way, so that the compiler makes one sincos call of each angle.)
 inline Vec3<double> direction_from_degrees(double theta_deg, double phi_deg) {
   const double t = theta_deg * kDegToRad, p = phi_deg * kDegToRad;
-  const double cos_t = theta_deg == 90.0 ? 0.0 : std::cos(t);
-  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), cos_t};
+  const double sin_t = std::sin(t), cos_t = std::cos(t);
+  return {sin_t * std::cos(p), sin_t * std::sin(p), theta_deg == 90.0 ? 0.0 : cos_t};
 }
 
 // H = (L + V) / |L + V|. L and V unit vectors, not exactly opposite (|L + V| > 0);
