@@ -16,6 +16,13 @@ namespace anisofit {
 // parse_plain_decimal, which gives the same double.
 std::errc parse_double(const char* begin, const char* end, double* out);
 
+namespace parse_detail {
+// Powers of ten that are doubles without rounding (all up to 1e22).
+inline constexpr double kExactPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                         1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                         1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+}  // namespace parse_detail
+
 // The common plain decimal at the start of [begin, end) ("45.25", "-0.0026054442173035",
 // "180"): an optional sign, digits, and optionally '.' and more digits, at most 19 digits in
 // all. When the digits as an integer w fit a double exactly (w <= 2^53) and at most 22 follow
@@ -25,9 +32,6 @@ std::errc parse_double(const char* begin, const char* end, double* out);
 // digits, an exponent, "1.", ".5", "inf", no number at all): parse_double decides those.
 // Inline for the CSV reader's hot loop, which then needs no separate search for the comma.
 inline const char* parse_plain_decimal(const char* begin, const char* end, double* out) {
-  constexpr double kExactPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                    1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                    1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
   const char* p = begin;
   const bool negative = p != end && *p == '-';
   if (p != end && (*p == '-' || *p == '+')) ++p;
@@ -51,7 +55,7 @@ inline const char* parse_plain_decimal(const char* begin, const char* end, doubl
   }
   // More than 19 digits may have overflowed w.
   if (int_digits + fraction > 19 || w > (std::uint64_t{1} << 53) || fraction > 22) return nullptr;
-  const double v = static_cast<double>(w) / kExactPow10[fraction];
+  const double v = static_cast<double>(w) / parse_detail::kExactPow10[fraction];
   *out = negative ? -v : v;
   return p;
 }
