@@ -518,6 +518,24 @@ void advise_huge_pages(std::vector<double>& v) {
 #endif
 }
 
+// Asks the kernel to provide now the pages of elements [from, to) of v's reserved capacity
+// (beyond its size), so that growing v later writes to memory that is already there. Only
+// advice, and only whole pages; nothing changes if it is refused.
+void populate_ahead(std::vector<double>& v, std::size_t from, std::size_t to) {
+#ifdef MADV_POPULATE_WRITE
+  constexpr std::uintptr_t kPage = 4096;
+  to = std::min(to, v.capacity());
+  if (from >= to) return;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data() + from);
+  const auto end = reinterpret_cast<std::uintptr_t>(v.data() + to);
+  const std::uintptr_t first = (begin + kPage - 1) & ~(kPage - 1);
+  const std::uintptr_t last = end & ~(kPage - 1);
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE);
+#else
+  (void)v, (void)from, (void)to;
+#endif
+}
+
 void shrink_if_loose(std::vector<double>& v) {
   if (v.capacity() > v.size() + v.size() / 4 + 1024) v.shrink_to_fit();
 }
@@ -648,14 +666,15 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
   // parsed at the same time, each into its own rows. A pipe or a device is read the same
   // way as one run per block, in this thread.
   const int threads = src.is_regular_file() ? hardware_threads() : 1;
-  const int max_runs = threads == 1 ? 1 : 2 * threads;
-  constexpr std::size_t kMinRunBytes = std::size_t{64} << 10;
+  // Runs of about 512 KiB: enough of them that the threads finish a block together.
+  constexpr std::size_t kRunBytes = std::size_t{512} << 10;
   std::vector<Run> runs;
   bool reserved = false;
   std::string_view block;
   while (src.next_block(&block)) {
-    const std::size_t wanted = std::max<std::size_t>(1, block.size() / kMinRunBytes);
-    split_at_lines(block, static_cast<int>(std::min<std::size_t>(max_runs, wanted)), &runs);
+    const std::size_t wanted =
+        threads == 1 ? 1 : std::max<std::size_t>(1, block.size() / kRunBytes);
+    split_at_lines(block, static_cast<int>(wanted), &runs);
     const int n_runs = static_cast<int>(runs.size());
     const int run_threads = n_runs == 1 ? 1 : threads;
     parallel_for(n_runs, run_threads, [&](int k) { count_rows(&runs[k]); });
@@ -679,11 +698,25 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
       data.reserve(expected);
       for (auto* v : arrays) advise_huge_pages(*v);
     }
-    // Growing touches the Dataset's new memory for the first time: one array per part.
+    // Growing the arrays touches their new memory, one array per part; the pages were
+    // mostly provided while the previous block was parsed.
     const std::size_t new_size = data.size() + rows;
-    parallel_for(static_cast<int>(arrays.size()), run_threads,
-                 [&](int a) { arrays[a]->resize(new_size); });
-    parallel_for(n_runs, run_threads, [&](int k) {
+    const int n_arrays = static_cast<int>(arrays.size());
+    parallel_for(n_arrays, run_threads, [&](int a) { arrays[a]->resize(new_size); });
+    // Parse the runs, then have the kernel provide the pages for the next block's rows
+    // (as many as this block's, or fewer at the end of the file), so that its page faults
+    // share the threads with the parsing.
+    std::size_t ahead = 0;
+    if (n_runs > 1 && src.file_size() > src.bytes_consumed()) {
+      const double rest_rows = static_cast<double>(src.file_size() - src.bytes_consumed()) *
+                               static_cast<double>(rows) / static_cast<double>(block.size());
+      ahead = std::min(rows, static_cast<std::size_t>(rest_rows) + 1);
+    }
+    parallel_for(n_runs + (ahead > 0 ? n_arrays : 0), run_threads, [&](int k) {
+      if (k >= n_runs) {
+        populate_ahead(*arrays[k - n_runs], new_size, new_size + ahead);
+        return;
+      }
       try {
         parse_run(path, layout, &runs[k], &data);
       } catch (...) {
