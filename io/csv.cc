@@ -83,10 +83,11 @@ class LineSource {
   }
 
   // All the complete lines now buffered, reading more when there is none, with their line
-  // ends; at the end of the file, the last line even without its line end. Lines are not
-  // counted, trimmed of "\r" nor of a byte order mark: the caller does that and reports the
-  // count with add_lines() before the next call (for the line of a "line too long" error).
-  // The view is valid until the next call.
+  // ends; at the end of the file, the last line even without its line end. The caller
+  // splits the lines and strips their "\r" itself (a byte order mark is only looked for by
+  // next(), on the first line), and reports how many there were with add_lines() before
+  // the next call, so that a "line too long" error names the right line. The view is valid
+  // until the next call.
   bool next_block(std::string_view* block) {
     while (true) {
       const char* start = buffer_.data() + begin_;

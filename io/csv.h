@@ -38,9 +38,11 @@ struct CsvReadReport {
   std::vector<std::string> warnings;
 };
 
-// Reads a sample file into a Dataset (directions converted once, Dataset::add_sample).
-// Reads in large chunks and parses in place; memory is that of the Dataset. report may be
-// null. Throws Error as described above, or when the file cannot be read.
+// Reads a sample file into a Dataset (directions converted once, as Dataset::add_sample
+// does). Reads in large chunks and parses in place, the chunks of a regular file on every
+// core (parallel_for), of a pipe or device in the calling thread; the result and the error
+// (the first in the file) are the same either way; memory is that of the Dataset. report
+// may be null. Throws Error as described above, or when the file cannot be read.
 Dataset read_samples_csv(const std::string& path, CsvReadReport* report = nullptr);
 
 // Writes a Dataset as a sample file, atomically (io/atomic_file.h): comment lines first (each
