@@ -503,22 +503,6 @@ void append_number(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
-// Asks the kernel to back a large reserved array with huge pages (Linux, when transparent
-// huge pages are in "madvise" mode): first touches of a multi-gigabyte Dataset then fault
-// 512 times less often. Only advice; nothing changes if it is refused.
-void advise_huge_pages(std::vector<double>& v) {
-#ifdef MADV_HUGEPAGE
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  const auto begin = reinterpret_cast<std::uintptr_t>(v.data() + v.size());
-  const auto end = reinterpret_cast<std::uintptr_t>(v.data() + v.capacity());
-  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t last = end & ~(kHuge - 1);
-  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-#else
-  (void)v;
-#endif
-}
-
 // Asks the kernel to provide now the pages of elements [from, to) of v's reserved capacity
 // (beyond its size), so that growing v later writes to memory that is already there. Only
 // advice, and only whole pages; nothing changes if it is refused.
@@ -696,8 +680,7 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
         const double rest = static_cast<double>(src.file_size() - src.bytes_consumed());
         expected += static_cast<std::size_t>(rest / row_bytes * 1.02) + 64;
       }
-      data.reserve(expected);
-      for (auto* v : arrays) advise_huge_pages(*v);
+      data.reserve(expected);  // advised for huge pages (core/memory.h)
     }
     // Growing the arrays touches their new memory, one array per part; the pages were
     // mostly provided while the previous block was parsed.
