@@ -6,6 +6,12 @@
 namespace anisofit {
 
 std::errc parse_double(const char* begin, const char* end, double* out) {
+  double plain = 0.0;
+  const char* const plain_end = parse_plain_decimal(begin, end, &plain);
+  if (plain_end != nullptr && plain_end == end) {
+    *out = plain;
+    return std::errc();
+  }
   if (begin != end && *begin == '+') {
     ++begin;
     if (begin == end || *begin == '-' || *begin == '+') return std::errc::invalid_argument;
