@@ -1,15 +1,22 @@
 #include "fit/selection.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <exception>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <numeric>
+#include <optional>
 #include <random>
 
 #include "core/error.h"
 #include "core/format.h"
+#include "core/parallel.h"
 #include "fit/problem.h"
 #include "fit/solver.h"
 
@@ -45,45 +52,184 @@ std::map<std::string, std::vector<double>> init_from(const FitResult& r, const F
   return init;
 }
 
-void heldout_error(const Dataset& data, const std::vector<int>& fold, int folds, Candidate* c) {
+// A fold's share of the held-out error: the squared errors of its samples under the refit
+// without them, and their count. !ok when the refit failed.
+struct FoldError {
+  double se = 0.0;
+  std::size_t n = 0;
+  bool ok = false;
+};
+
+FoldError fold_error(const Dataset& data, const std::vector<int>& fold, int f, const Candidate& c,
+                     bool warm) {
+  std::vector<std::size_t> train, test;
+  for (std::size_t i = 0; i < data.size(); ++i) (fold[i] == f ? test : train).push_back(i);
+  const Dataset train_set = data.subset(train), test_set = data.subset(test);
+  FitOptions o = c.options;
+  if (warm) o.init = init_from(c.fit, c.options);
+  o.test_alternatives = false;  // only the parameters are used
+  FitResult r;
+  try {
+    r = fit(train_set, o);
+  } catch (const Interrupted&) {
+    throw;
+  } catch (const Error&) {
+    return {};  // a fold the candidate cannot fit leaves its held-out error unknown
+  }
+  const auto pred = predict(test_set, o.model, r.params);
+  FoldError e;
+  for (std::size_t i = 0; i < test_set.size(); ++i) {
+    if (!test_set.usable(i)) continue;
+    for (int ch = 0; ch < data.channels; ++ch) {
+      const double d = pred[ch][i] - test_set.intensity(i, ch);
+      e.se += d * d;
+      ++e.n;
+    }
+  }
+  e.ok = true;
+  return e;
+}
+
+// The held-out RMSE over every fold's samples and the standard error of the mean of the
+// folds' RMSEs; NaN when a fold could not be refitted. Summed in fold order, so the numbers
+// do not depend on the order the folds ran in.
+void set_heldout(const std::vector<FoldError>& folds, Candidate* c) {
+  const int k = static_cast<int>(folds.size());
   std::vector<double> fold_rmse;
   double se_total = 0.0;
   std::size_t n_total = 0;
-  for (int f = 0; f < folds; ++f) {
-    std::vector<std::size_t> train, test;
-    for (std::size_t i = 0; i < data.size(); ++i) (fold[i] == f ? test : train).push_back(i);
-    const Dataset train_set = data.subset(train), test_set = data.subset(test);
-    FitOptions o = c->options;
-    o.init = init_from(c->fit, c->options);
-    o.test_alternatives = false;  // only the parameters are used
-    FitResult r;
-    try {
-      r = fit(train_set, o);
-    } catch (const Error&) {
-      // A fold the candidate cannot fit leaves its held-out error unknown.
+  for (const FoldError& e : folds) {
+    if (!e.ok) {
       c->heldout_rmse = c->heldout_stderr = std::numeric_limits<double>::quiet_NaN();
       return;
     }
-    const auto pred = predict(test_set, o.model, r.params);
-    double se = 0.0;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < test_set.size(); ++i) {
-      if (!test_set.usable(i)) continue;
-      for (int ch = 0; ch < data.channels; ++ch) {
-        const double e = pred[ch][i] - test_set.intensity(i, ch);
-        se += e * e;
-        ++n;
-      }
-    }
-    fold_rmse.push_back(std::sqrt(se / std::max<std::size_t>(n, 1)));
-    se_total += se, n_total += n;
+    fold_rmse.push_back(std::sqrt(e.se / std::max<std::size_t>(e.n, 1)));
+    se_total += e.se, n_total += e.n;
   }
   c->heldout_rmse = std::sqrt(se_total / std::max<std::size_t>(n_total, 1));
   double mean = 0.0, var = 0.0;
-  for (double v : fold_rmse) mean += v / folds;
-  for (double v : fold_rmse) var += (v - mean) * (v - mean) / std::max(folds - 1, 1);
-  c->heldout_stderr = std::sqrt(var / folds);
+  for (double v : fold_rmse) mean += v / k;
+  for (double v : fold_rmse) var += (v - mean) * (v - mean) / std::max(k - 1, 1);
+  c->heldout_stderr = std::sqrt(var / k);
 }
+
+// Tasks and the threads that run them. A task is ready once every task it waits for has
+// ended; a free thread takes the ready task of lowest rank. The threads are parts of one
+// parallel_for, so a call from inside another parallel_for runs every task on the calling
+// thread. The first exception a task (or the progress callback) throws stops the handing out
+// of tasks and is rethrown by run() once the running ones have ended.
+class TaskRunner {
+ public:
+  struct Task {
+    CompareTask what;
+    int rank = 0;
+    std::function<void()> body;
+    // Called under the runner's lock once the body has returned, before any task waiting for
+    // this one can start; may report events through emit().
+    std::function<void()> ended;
+    std::vector<int> dependents;
+    int waiting = 0;
+    bool started = false;
+  };
+
+  explicit TaskRunner(const std::function<void(const CompareEvent&)>& progress)
+      : progress_(progress) {}
+
+  // `after`: tasks this one waits for (already added).
+  int add(Task task, const std::vector<int>& after = {}) {
+    const int id = static_cast<int>(tasks_.size());
+    task.waiting = static_cast<int>(after.size());
+    for (int a : after) tasks_[a].dependents.push_back(id);
+    tasks_.push_back(std::move(task));
+    return id;
+  }
+
+  // Reports an event with the current running tasks and counts (under the lock).
+  void emit(CompareEvent e) {
+    if (!progress_) return;
+    e.running.clear();
+    for (int id : running_) e.running.push_back(tasks_[id].what);
+    e.candidates = candidates;
+    e.candidates_done = candidates_done;
+    e.folds = folds;
+    try {
+      progress_(e);
+    } catch (...) {
+      fail(std::current_exception());
+    }
+  }
+
+  void run(int threads) {
+    if (threads <= 0) threads = hardware_threads();
+    threads = std::max(1, std::min<int>(threads, static_cast<int>(tasks_.size())));
+    parallel_for(threads, threads, [&](int) { work(); });
+    if (error_) std::rethrow_exception(error_);
+  }
+
+  int candidates = 0, candidates_done = 0, folds = 0;  // for the events
+
+ private:
+  void fail(std::exception_ptr e) {
+    if (!error_) error_ = e;
+  }
+
+  static CompareEvent task_event(CompareEvent::Kind kind, const CompareTask& task) {
+    CompareEvent e;
+    e.kind = kind;
+    e.task = task;
+    return e;
+  }
+
+  int next_ready() const {
+    int best = -1;
+    for (std::size_t i = 0; i < tasks_.size(); ++i) {
+      const Task& t = tasks_[i];
+      if (t.started || t.waiting > 0) continue;
+      if (best < 0 || t.rank < tasks_[best].rank) best = static_cast<int>(i);
+    }
+    return best;
+  }
+
+  void work() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      const int id = error_ ? -1 : next_ready();
+      if (id < 0) {
+        if (running_.empty()) return;  // every task has ended, or none more will start
+        wake_.wait(lock);
+        continue;
+      }
+      Task& t = tasks_[id];
+      t.started = true;
+      running_.push_back(id);
+      emit(task_event(CompareEvent::Kind::kStarted, t.what));
+      lock.unlock();
+      std::exception_ptr error;
+      try {
+        t.body();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      running_.erase(std::find(running_.begin(), running_.end(), id));
+      emit(task_event(CompareEvent::Kind::kFinished, t.what));
+      if (error) {
+        fail(error);
+      } else {
+        if (t.ended) t.ended();
+        for (int d : t.dependents) --tasks_[d].waiting;
+      }
+      wake_.notify_all();
+    }
+  }
+
+  const std::function<void(const CompareEvent&)>& progress_;
+  std::vector<Task> tasks_;
+  std::vector<int> running_;  // oldest first
+  std::exception_ptr error_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+};
 
 std::string heldout_text(const Candidate& c) {
   if (std::isnan(c.heldout_rmse)) return "";
@@ -137,68 +283,195 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
   std::vector<FamilyMember> members = options.members;
   if (members.empty()) members.assign(kFamily.begin(), kFamily.end());
   Selection sel;
-  const Dataset* fitted = &data;
-  Dataset weighted;
-  if (data.has_sigma) {
-    sel.noise_model = "sigma from the file";
-  } else {
-    // The most flexible candidates (psi free) carry the fewest lack-of-fit residuals.
-    // A member that cannot be fitted is skipped here; the candidates below report it.
-    FitResult flexible;
-    bool have = false;
-    std::string errors;
-    for (FamilyMember m : {FamilyMember::kTakagi, FamilyMember::kOhira, FamilyMember::kTakagiIso,
-                           FamilyMember::kLambert}) {
-      if (have && !member_is_anisotropic(m)) break;
-      FitOptions o;
-      o.model = m;
-      o.free_psi = member_is_anisotropic(m);
-      o.threads = options.threads;
-      o.test_alternatives = false;  // only the residuals are used
-      o.interrupted = options.interrupted;
-      try {
-        FitResult r = fit(data, o);
-        if (!have || r.cost < flexible.cost) flexible = std::move(r), have = true;
-      } catch (const Interrupted&) {
-        throw;
-      } catch (const Error& e) {
-        errors +=
-            std::string(errors.empty() ? "" : "; ") + std::string(member_name(m)) + ": " + e.what();
-      }
-    }
-    if (!have)
-      throw Error("no model of the family could be fitted to " + data.source + ": " + errors);
-    const Predictions pred = predict(data, flexible.model, flexible.params);
-    estimate_noise(data, pred, &sel.noise_floor, &sel.noise_relative);
-    weighted = with_estimated_sigma(data, pred, sel.noise_floor, sel.noise_relative);
-    fitted = &weighted;
-    sel.noise_model = "the file gives no sigma: estimated from the residuals of " +
-                      std::string(member_name(flexible.model)) + " (psi free) as sigma_I = sqrt(" +
-                      num(sel.noise_floor) + "^2 + (" + num(sel.noise_relative) +
-                      " I)^2), and used as weights by every model";
-  }
+  const bool with_folds = options.folds >= 2;
+  const std::vector<int> fold =
+      with_folds ? fold_of_samples(data.size(), options.folds, options.seed) : std::vector<int>();
+
+  // The candidates, in the order of the family; slots filled by the tasks.
+  struct Slot {
+    Candidate c;
+    bool failed = false;
+    std::string error;
+    std::vector<FoldError> folds;
+    std::atomic<bool> fold_failed{false};
+    int remaining = 0;  // its tasks not yet ended
+  };
+  std::vector<std::unique_ptr<Slot>> slots;
   for (FamilyMember m : members) {
     for (bool psi : {false, true}) {
       if (psi && (!member_is_anisotropic(m) || !options.with_psi_free)) continue;
-      Candidate c;
+      auto slot = std::make_unique<Slot>();
+      Candidate& c = slot->c;
       c.label = std::string(member_name(m)) + (psi ? " (psi free)" : "");
       c.options.model = m;
       c.options.free_psi = psi;
       c.options.residual = options.residual;
       c.options.loss = options.loss;
-      c.options.threads = options.threads;
+      c.options.threads = 1;  // tasks run side by side instead
       // The comparison itself weighs the lobe against lambert and psi held against free.
       c.options.test_alternatives = false;
       c.options.interrupted = options.interrupted;
+      slot->folds.resize(with_folds ? options.folds : 0);
+      slot->remaining = 1 + (with_folds ? options.folds : 0);
+      slots.push_back(std::move(slot));
+    }
+  }
+
+  TaskRunner runner(options.progress);
+  runner.candidates = static_cast<int>(slots.size());
+  runner.folds = with_folds ? options.folds : 0;
+
+  // The noise model, when the file gives no sigma: the most flexible candidates (psi free)
+  // carry the fewest lack-of-fit residuals. A member that cannot be fitted is skipped here;
+  // the candidates below report it.
+  const Dataset* fitted = &data;
+  Dataset weighted;
+  std::vector<int> noise_tasks;
+  std::vector<std::optional<FitResult>> noise_fits;
+  std::vector<std::string> noise_errors;
+  auto noise_options = [&](FamilyMember m) {
+    FitOptions o;
+    o.model = m;
+    o.free_psi = member_is_anisotropic(m);
+    o.threads = 1;
+    o.test_alternatives = false;  // only the residuals are used
+    o.interrupted = options.interrupted;
+    return o;
+  };
+  auto noise_fit = [&](FamilyMember m, std::size_t k) {
+    try {
+      noise_fits[k] = fit(data, noise_options(m));
+    } catch (const Interrupted&) {
+      throw;
+    } catch (const Error& e) {
+      noise_errors[k] = std::string(member_name(m)) + ": " + e.what();
+    }
+  };
+  if (data.has_sigma) {
+    sel.noise_model = "sigma from the file";
+  } else {
+    // Ohira first: it takes longest.
+    const std::vector<FamilyMember> flexible = {FamilyMember::kTakagi, FamilyMember::kOhira};
+    noise_fits.resize(flexible.size() + 2);
+    noise_errors.resize(flexible.size() + 2);
+    for (std::size_t k = 0; k < flexible.size(); ++k) {
+      const FamilyMember m = flexible[k];
+      TaskRunner::Task t;
+      t.what = {CompareTask::Kind::kNoise, std::string(member_name(m)) + " (psi free)"};
+      t.rank = m == FamilyMember::kOhira ? -3 : -2;
+      t.body = [&, m, k] { noise_fit(m, k); };
+      noise_tasks.push_back(runner.add(std::move(t)));
+    }
+    TaskRunner::Task weights;
+    weights.what = {CompareTask::Kind::kNoise, ""};  // the weights from the fits above
+    weights.rank = -1;
+    weights.body = [&] {
+      // Without an anisotropic fit, the isotropic members in turn, as the simplest
+      // fallbacks.
+      const std::size_t n = flexible.size();
+      if (!noise_fits[0] && !noise_fits[1]) noise_fit(FamilyMember::kTakagiIso, n);
+      if (!noise_fits[0] && !noise_fits[1] && !noise_fits[n])
+        noise_fit(FamilyMember::kLambert, n + 1);
+      const FitResult* best = nullptr;
+      std::string errors;
+      for (std::size_t k = 0; k < noise_fits.size(); ++k) {
+        if (noise_fits[k] && (!best || noise_fits[k]->cost < best->cost)) best = &*noise_fits[k];
+        if (!noise_errors[k].empty())
+          errors += std::string(errors.empty() ? "" : "; ") + noise_errors[k];
+      }
+      if (!best)
+        throw Error("no model of the family could be fitted to " + data.source + ": " + errors);
+      const Predictions pred = predict(data, best->model, best->params);
+      estimate_noise(data, pred, &sel.noise_floor, &sel.noise_relative);
+      weighted = with_estimated_sigma(data, pred, sel.noise_floor, sel.noise_relative);
+      fitted = &weighted;
+      sel.noise_model = "the file gives no sigma: estimated from the residuals of " +
+                        std::string(member_name(best->model)) + " (psi free) as sigma_I = sqrt(" +
+                        num(sel.noise_floor) + "^2 + (" + num(sel.noise_relative) +
+                        " I)^2), and used as weights by every model";
+    };
+    noise_tasks = {runner.add(std::move(weights), noise_tasks)};
+  }
+
+  // Each candidate, and each of its folds once it is fitted. The longest work goes first
+  // (ohira's fits take the most iterations, lambert's the fewest), so that the last tasks to
+  // run are short ones.
+  auto cost_rank = [](const Candidate& c) {
+    switch (c.options.model) {
+      case FamilyMember::kOhira:
+        return c.options.free_psi ? 0 : 1;
+      case FamilyMember::kTakagiIso:
+        return 2;
+      case FamilyMember::kTakagi:
+        return c.options.free_psi ? 3 : 4;
+      case FamilyMember::kLambert:
+        return 5;
+    }
+    return 5;
+  };
+  for (auto& owned : slots) {
+    Slot* slot = owned.get();
+    auto done = [&runner, slot] {
+      if (--slot->remaining > 0 || slot->failed) return;
+      if (!slot->folds.empty()) {
+        set_heldout(slot->folds, &slot->c);
+      } else {
+        slot->c.heldout_rmse = slot->c.heldout_stderr = std::numeric_limits<double>::quiet_NaN();
+      }
+      ++runner.candidates_done;
+      CompareEvent e;
+      e.kind = CompareEvent::Kind::kCandidateDone;
+      e.candidate = &slot->c;
+      runner.emit(e);
+    };
+    const int rank = cost_rank(slot->c) * (1 + runner.folds);
+    TaskRunner::Task t;
+    t.what = {CompareTask::Kind::kFit, slot->c.label};
+    t.rank = rank;
+    t.body = [&, slot] {
       try {
-        c.fit = fit(*fitted, c.options);
+        slot->c.fit = fit(*fitted, slot->c.options);
       } catch (const Interrupted&) {
         throw;
       } catch (const Error& e) {
-        sel.failed.push_back({c.label, e.what()});
-        continue;
+        slot->failed = true;
+        slot->error = e.what();
       }
-      sel.candidates.push_back(std::move(c));
+    };
+    t.ended = [&runner, slot, done] {
+      if (slot->failed) {
+        ++runner.candidates_done;
+        const FailedCandidate f{slot->c.label, slot->error};
+        CompareEvent e;
+        e.kind = CompareEvent::Kind::kCandidateFailed;
+        e.failed = &f;
+        runner.emit(e);
+        return;
+      }
+      done();
+    };
+    const int full = runner.add(std::move(t), noise_tasks);
+    for (int f = 0; f < runner.folds; ++f) {
+      TaskRunner::Task ft;
+      ft.what = {CompareTask::Kind::kFold, slot->c.label, f};
+      ft.rank = rank + 1 + f;
+      ft.body = [&, slot, f] {
+        // A failed candidate has no folds; after one failed fold the others change nothing.
+        if (slot->failed || slot->fold_failed) return;
+        slot->folds[f] = fold_error(*fitted, fold, f, slot->c, options.warm_folds);
+        if (!slot->folds[f].ok) slot->fold_failed = true;
+      };
+      ft.ended = done;
+      runner.add(std::move(ft), {full});
+    }
+  }
+  runner.run(options.threads);
+
+  for (auto& slot : slots) {
+    if (slot->failed) {
+      sel.failed.push_back({slot->c.label, slot->error});
+    } else {
+      sel.candidates.push_back(std::move(slot->c));
     }
   }
   if (sel.candidates.empty()) {
@@ -209,18 +482,8 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
   std::stable_sort(
       sel.candidates.begin(), sel.candidates.end(),
       [](const Candidate& a, const Candidate& b) { return a.fit.n_free < b.fit.n_free; });
-  const std::vector<int> fold = options.folds >= 2
-                                    ? fold_of_samples(data.size(), options.folds, options.seed)
-                                    : std::vector<int>();
   double best_bic = std::numeric_limits<double>::infinity();
-  for (Candidate& c : sel.candidates) {
-    if (options.folds >= 2) {
-      heldout_error(*fitted, fold, options.folds, &c);
-    } else {
-      c.heldout_rmse = c.heldout_stderr = std::numeric_limits<double>::quiet_NaN();
-    }
-    best_bic = std::min(best_bic, c.fit.bic);
-  }
+  for (const Candidate& c : sel.candidates) best_bic = std::min(best_bic, c.fit.bic);
   // Only a candidate whose parameters the design identifies can be selected: a
   // rank-deficient fit's BIC says nothing about the parameters it cannot determine.
   int best = -1;

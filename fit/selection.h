@@ -17,9 +17,16 @@
 // difference that small is not positive evidence for the extra parameters. Held-out errors
 // are computed for every candidate (folds refit from the full-data solution) and reported
 // beside BIC; when they disagree with the choice, the reason says so.
+//
+// Work: the noise model's fits, every candidate's fit and every fold's refit are tasks run
+// side by side on CompareOptions::threads threads of the pool (core/parallel.h), each fit on
+// one thread. A fold's refit starts from its candidate's solution on every sample and waits
+// for it; everything else waits for the noise model. The numbers do not depend on the thread
+// count or on the order the tasks ran in.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,17 +38,61 @@ namespace anisofit {
 
 inline constexpr double kBicIndifference = 2.0;
 
+struct Candidate;
+struct FailedCandidate;
+
+// One task of a comparison, for a progress display.
+struct CompareTask {
+  enum class Kind {
+    kNoise,  // a psi-free member fitted without weights, or the weights made from the best
+    kFit,    // a candidate fitted to every sample
+    kFold,   // a candidate refitted without one fold, for its held-out error
+  };
+  Kind kind = Kind::kFit;
+  std::string label;  // the candidate's label; kNoise: the member fitted, "" for the weights
+  int fold = -1;      // kFold: 0 .. folds - 1
+};
+
+// What compare_models reports while it works (CompareOptions::progress).
+struct CompareEvent {
+  enum class Kind {
+    kStarted,          // `task` started
+    kFinished,         // `task` ended (done, failed or interrupted)
+    kCandidateDone,    // `candidate` is fitted and its held-out error known (its delta_bic
+                       // is not: it is 0 until every candidate is done)
+    kCandidateFailed,  // `failed` could not be fitted
+  };
+  Kind kind = Kind::kStarted;
+  CompareTask task;
+  const Candidate* candidate = nullptr;     // valid during the call only
+  const FailedCandidate* failed = nullptr;  // valid during the call only
+  std::vector<CompareTask> running;         // the tasks running after this event, oldest first
+  int candidates = 0;                       // candidates to fit
+  int candidates_done = 0;                  // fitted or failed so far, this one included
+  int folds = 0;                            // folds of the held-out error (0: none)
+};
+
 struct CompareOptions {
   int folds = 5;           // 0: no held-out error
   std::uint64_t seed = 1;  // fold assignment
   ResidualSpace residual = ResidualSpace::kLinear;
   LossSpec loss;
+  // Threads of the whole comparison (0: every hardware thread). Tasks run side by side, each
+  // fit on one thread, so the numbers are the same whatever the count.
   int threads = 0;
   bool with_psi_free = true;  // also try psi free for the anisotropic members
   // Members to try; empty means the whole family.
   std::vector<FamilyMember> members;
+  // A fold's refit starts from its candidate's solution on every sample (FitOptions::init);
+  // false gives each fold its own grid search, as a fit without an initial guess does
+  // (slower; for checking that the start does not change the held-out errors).
+  bool warm_folds = true;
   // Given to every fit (FitOptions::interrupted).
   std::function<bool()> interrupted;
+  // Called when a task starts or ends and when a candidate is complete, one call at a time,
+  // from whichever thread did the work, never after compare_models returns. Empty: nothing is
+  // reported. An exception it throws ends the comparison: compare_models rethrows it.
+  std::function<void(const CompareEvent&)> progress;
 };
 
 struct Candidate {

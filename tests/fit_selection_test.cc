@@ -1,8 +1,14 @@
 // Model selection picks the simplest model the evidence supports.
+#include <dirent.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
+#include <vector>
 
 #include "fit/selection.h"
 #include "samples/synthetic.h"
@@ -93,6 +99,228 @@ TEST(FitSelection, HeldOutErrorsAndReason) {
   EXPECT_NE(sel.reason.find("BIC"), std::string::npos);
   EXPECT_NE(sel.reason.find("held-out RMSE"), std::string::npos);
   EXPECT_NE(sel.reason.find("anisotropy supported"), std::string::npos);
+}
+
+// The anisotropic T data of the held-out test above (2000 samples unless told, 5 % of them
+// same-side grazing, 2 % noise, no sigma).
+Dataset takagi_data(std::uint64_t seed, std::size_t count = 2000) {
+  ModelParams t = ModelParams::defaults(Lobe::kTakagi);
+  t.s1 = 0.08, t.s2 = 0.3, t.s3 = 1.0, t.ks[0] = 1.0, t.kd[0] = 0.1;
+  Noise noise;
+  noise.relative = 0.02;
+  Design d = selection_design();
+  d.count = count, d.grazing = count / 20;
+  return synthesize(t, d, noise, seed);
+}
+
+// The events of one comparison, as the progress callback saw them.
+struct Recorded {
+  std::vector<CompareEvent> events;     // candidate and failed cleared: valid only in the call
+  std::vector<std::string> done;        // label of each kCandidateDone, in order
+  std::vector<double> heldout_at_done;  // its heldout_rmse
+  std::size_t most_running = 0;
+};
+
+Selection compare_recording(const Dataset& data, int threads, Recorded* rec) {
+  CompareOptions o;
+  o.folds = 5;
+  o.threads = threads;
+  o.progress = [rec](const CompareEvent& e) {
+    rec->most_running = std::max(rec->most_running, e.running.size());
+    if (e.kind == CompareEvent::Kind::kCandidateDone) {
+      rec->done.push_back(e.candidate->label);
+      rec->heldout_at_done.push_back(e.candidate->heldout_rmse);
+    }
+    if (e.kind == CompareEvent::Kind::kCandidateFailed) rec->done.push_back(e.failed->error);
+    rec->events.push_back(e);
+    rec->events.back().candidate = nullptr;
+    rec->events.back().failed = nullptr;
+  };
+  return compare_models(data, o);
+}
+
+std::string task_name(const CompareTask& t) {
+  return t.label + (t.kind == CompareTask::Kind::kFold    ? " fold " + std::to_string(t.fold)
+                    : t.kind == CompareTask::Kind::kNoise ? " (noise)"
+                                                          : "");
+}
+
+// Property: the progress events describe the work as it happens. Every task that starts
+// ends; no candidate is fitted before the noise model's fits have ended, and no fold starts
+// before its candidate's fit on every sample has ended (it starts from that solution); each
+// candidate is reported done exactly once, after all six of its tasks, with the held-out
+// error it ends up with; and never more tasks run at once than there are threads.
+TEST(FitSelection, ProgressEventsFollowTheWork) {
+  const Dataset data = takagi_data(7);
+  Recorded rec;
+  const Selection sel = compare_recording(data, 2, &rec);
+  std::set<std::string> started, ended, noise_ended, done;
+  std::size_t noise_tasks = 0, done_events = 0;
+  for (const CompareEvent& e : rec.events) {
+    const std::string name = task_name(e.task);
+    switch (e.kind) {
+      case CompareEvent::Kind::kStarted:
+        EXPECT_TRUE(started.insert(name).second) << name << " started twice";
+        if (e.task.kind == CompareTask::Kind::kNoise) {
+          ++noise_tasks;
+        } else {
+          EXPECT_EQ(noise_ended.size(), 3u) << name << " started before the noise model";
+        }
+        if (e.task.kind == CompareTask::Kind::kFold) {
+          EXPECT_TRUE(ended.count(e.task.label)) << name << " started before its candidate's fit";
+        }
+        break;
+      case CompareEvent::Kind::kFinished:
+        EXPECT_TRUE(started.count(name)) << name << " ended without starting";
+        ended.insert(name);
+        if (e.task.kind == CompareTask::Kind::kNoise) noise_ended.insert(name);
+        break;
+      case CompareEvent::Kind::kCandidateDone: {
+        ASSERT_LT(done_events, rec.done.size());
+        const std::string& label = rec.done[done_events++];
+        EXPECT_TRUE(done.insert(label).second) << label << " reported twice";
+        EXPECT_TRUE(ended.count(label)) << label;
+        for (int f = 0; f < 5; ++f) {
+          EXPECT_TRUE(ended.count(label + " fold " + std::to_string(f))) << label << " fold " << f;
+        }
+        EXPECT_EQ(e.candidates, 6);
+        EXPECT_EQ(e.candidates_done, static_cast<int>(done.size()));
+        break;
+      }
+      case CompareEvent::Kind::kCandidateFailed:
+        ADD_FAILURE() << "a candidate failed: " << rec.done[done_events++];
+        break;
+    }
+  }
+  EXPECT_EQ(noise_tasks, 3u);  // takagi and ohira with psi free, then the weights
+  EXPECT_EQ(started, ended);
+  EXPECT_EQ(started.size(), 3u + 6u * 6u);
+  EXPECT_EQ(done.size(), sel.candidates.size());
+  EXPECT_LE(rec.most_running, 2u);
+  EXPECT_EQ(rec.most_running, 2u);  // the two threads were used
+  // The held-out error said at kCandidateDone is the one the selection keeps.
+  std::multiset<double> kept, said(rec.heldout_at_done.begin(), rec.heldout_at_done.end());
+  for (const Candidate& c : sel.candidates) kept.insert(c.heldout_rmse);
+  EXPECT_EQ(kept, said);
+}
+
+// Property: a candidate is reported as soon as it is done, not when the comparison ends: on
+// one thread the first candidate is done before the tasks of the last ones have started.
+TEST(FitSelection, CandidatesAreReportedAsTheyFinish) {
+  Recorded rec;
+  compare_recording(takagi_data(7), 1, &rec);
+  std::size_t first_done = 0, last_start = 0;
+  for (std::size_t i = 0; i < rec.events.size(); ++i) {
+    if (rec.events[i].kind == CompareEvent::Kind::kCandidateDone && first_done == 0) first_done = i;
+    if (rec.events[i].kind == CompareEvent::Kind::kStarted) last_start = i;
+  }
+  ASSERT_GT(first_done, 0u);
+  EXPECT_LT(first_done, last_start);
+  EXPECT_EQ(rec.most_running, 1u);
+}
+
+// Threads of this process now (Linux).
+std::size_t process_threads() {
+  std::size_t n = 0;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (const dirent* e = readdir(d)) n += e->d_name[0] != '.';
+    closedir(d);
+  }
+  return n;
+}
+
+// Property: a comparison on N threads uses N threads in all: the fits run side by side, each
+// on one thread, and start no threads of their own (Ceres's included). Counted at every
+// event, while the other thread is in the middle of a fit.
+TEST(FitSelection, UsesNoMoreThreadsThanAskedFor) {
+  const Dataset data = takagi_data(9);
+  const std::size_t before = process_threads();  // this one and the pool's idle workers
+  std::size_t most = 0;
+  CompareOptions o;
+  o.folds = 5;
+  o.threads = 2;
+  o.progress = [&](const CompareEvent&) { most = std::max(most, process_threads()); };
+  compare_models(data, o);
+  EXPECT_LE(most, std::max<std::size_t>(before, 2));
+}
+
+// Property: the numbers do not depend on the thread count: candidates and folds fitted on one
+// thread or side by side on two give the same parameters, costs, BICs and held-out errors, bit
+// for bit. (20000 samples: enough that a fit's own thread count would change how it splits
+// the samples into blocks, and so its rounding.)
+TEST(FitSelection, SameNumbersOnOneAndTwoThreads) {
+  const Dataset data = takagi_data(11, 20000);
+  CompareOptions o;
+  o.folds = 5;
+  o.threads = 1;
+  const Selection one = compare_models(data, o);
+  o.threads = 2;
+  const Selection two = compare_models(data, o);
+  ASSERT_EQ(one.candidates.size(), two.candidates.size());
+  EXPECT_EQ(one.selected, two.selected);
+  EXPECT_EQ(one.reason, two.reason);
+  EXPECT_EQ(one.noise_floor, two.noise_floor);
+  EXPECT_EQ(one.noise_relative, two.noise_relative);
+  for (std::size_t i = 0; i < one.candidates.size(); ++i) {
+    const Candidate &a = one.candidates[i], &b = two.candidates[i];
+    EXPECT_EQ(a.label, b.label);
+    EXPECT_EQ(a.fit.cost, b.fit.cost) << a.label;
+    EXPECT_EQ(a.fit.bic, b.fit.bic) << a.label;
+    EXPECT_EQ(a.fit.params.full_vector(), b.fit.params.full_vector()) << a.label;
+    EXPECT_EQ(a.heldout_rmse, b.heldout_rmse) << a.label;
+    EXPECT_EQ(a.heldout_stderr, b.heldout_stderr) << a.label;
+  }
+}
+
+// Property: starting each fold's refit from the candidate's solution on every sample instead
+// of its own grid search does not change the held-out errors where the fold's minimum is
+// unique: lambert (linear) and the takagi family on T data, whose two starts reach the same
+// minimum to the solver's tolerances (relative cost change 1e-15, step 1e-13), so that the
+// held-out RMSEs agree to 1e-8 of their value. Model O is left out: on T data it has two
+// mirror minima (psi near +13 and -16 degrees here), and a grid search on a fold may pick the
+// other one than the full fit did, while the warm start keeps the fold in the full fit's.
+TEST(FitSelection, WarmFoldsGiveTheHeldOutErrorsOfColdOnes) {
+  const Dataset data = takagi_data(7);
+  CompareOptions o;
+  o.folds = 5;
+  const Selection warm = compare_models(data, o);
+  o.warm_folds = false;
+  const Selection cold = compare_models(data, o);
+  ASSERT_EQ(warm.candidates.size(), cold.candidates.size());
+  int compared = 0;
+  for (std::size_t i = 0; i < warm.candidates.size(); ++i) {
+    const Candidate &w = warm.candidates[i], &c = cold.candidates[i];
+    ASSERT_EQ(w.label, c.label);
+    std::printf("%-18s held-out RMSE warm %.12g cold %.12g (stderr %.3g)\n", w.label.c_str(),
+                w.heldout_rmse, c.heldout_rmse, c.heldout_stderr);
+    ASSERT_TRUE(std::isfinite(w.heldout_rmse) && std::isfinite(c.heldout_rmse)) << w.label;
+    if (w.options.model == FamilyMember::kOhira) continue;
+    EXPECT_NEAR(w.heldout_rmse, c.heldout_rmse, 1e-8 * c.heldout_rmse) << w.label;
+    EXPECT_NEAR(w.heldout_stderr, c.heldout_stderr, 1e-6 * c.heldout_stderr) << w.label;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 4);
+}
+
+// Property: an interruption while the folds are refitted ends the comparison with
+// Interrupted; it is not taken for a fold that failed (which would leave the held-out error
+// unknown and go on). Asked once every candidate is fitted, so that only folds can see it.
+TEST(FitSelection, InterruptionDuringTheFoldsEndsTheComparison) {
+  const Dataset data = takagi_data(7);
+  std::atomic<bool> stop{false};
+  int fitted = 0;
+  CompareOptions o;
+  o.folds = 5;
+  o.threads = 2;
+  o.interrupted = [&] { return stop.load(); };
+  o.progress = [&](const CompareEvent& e) {
+    if (e.kind == CompareEvent::Kind::kFinished && e.task.kind == CompareTask::Kind::kFit) ++fitted;
+    if (e.kind == CompareEvent::Kind::kStarted && e.task.kind == CompareTask::Kind::kFold &&
+        fitted == 6)
+      stop = true;
+  };
+  EXPECT_THROW(compare_models(data, o), Interrupted);
+  EXPECT_TRUE(stop);
 }
 
 }  // namespace
