@@ -10,6 +10,7 @@
 #include "app/comparison.h"
 #include "app/directions.h"
 #include "app/options.h"
+#include "app/progress.h"
 #include "app/sample_options.h"
 #include "core/error.h"
 #include "fit/options.h"
@@ -33,7 +34,7 @@ void register_compare(CLI::App& root) {
     std::string scene = "cylinder", light = "60,0", view = "50,90";
     int folds = 5, threads = 0;
     std::uint64_t seed = 1;
-    bool json = false;
+    bool json = false, quiet = false;
     SampleOptionArgs read;
   };
   auto args = std::make_shared<Args>();
@@ -67,11 +68,13 @@ void register_compare(CLI::App& root) {
       ->capture_default_str();
   cmd->add_flag("--json", args->json,
                 "print report.json on stdout instead of the summary (paths go to stderr)");
+  add_quiet_flag(cmd, &args->quiet);
   cmd->callback([args] {
     check_output_folder(args->out, "--out");
+    StderrProgress say(args->quiet);
     for (const std::string& input : args->data) {
       const std::string mismatch = manifest_mismatch(input);
-      if (!mismatch.empty()) std::cerr << "warning: " << mismatch << "\n";
+      if (!mismatch.empty()) say.notice("warning: " + mismatch);
     }
     ComparisonRequest request;
     const std::string data = args->data.front();
@@ -107,7 +110,7 @@ void register_compare(CLI::App& root) {
       b.task_index = args->task_index;
       b.task_count = args->task_count;
       b.merge_only = args->merge;
-      const int failed = run_batch(b, [](const std::string& line) { std::cerr << line << "\n"; });
+      const int failed = run_batch(b, say.sink());
       if (failed > 0) {
         throw Error(std::to_string(failed) + " material(s) failed; their errors are in " +
                     args->out + "/index.html");
@@ -115,10 +118,9 @@ void register_compare(CLI::App& root) {
       if (args->task_count == 1 || args->merge) std::cout << args->out << "/index.html\n";
       return;
     }
-    const ComparisonOutcome outcome =
-        run_comparison(request, [](const std::string& line) { std::cerr << line << "\n"; });
+    const ComparisonOutcome outcome = run_comparison(request, say.sink());
     if (args->json) {
-      std::cerr << "wrote " << outcome.report.html << "\n";
+      say.notice("wrote " + outcome.report.html);
       std::cout << outcome.report.json.dump(2) << "\n";
       return;
     }

@@ -8,6 +8,7 @@
 #include "app/commands.h"
 #include "app/comparison.h"
 #include "app/options.h"
+#include "app/progress.h"
 #include "core/error.h"
 #include "io/staged_dir.h"
 
@@ -41,6 +42,7 @@ void register_demo(CLI::App& root) {
   struct Args {
     std::string data, out = "anisofit-demo";
     int folds = 5, threads = 0;
+    bool quiet = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--data", args->data,
@@ -49,6 +51,7 @@ void register_demo(CLI::App& root) {
   cmd->add_option("--out", args->out, "report directory")->capture_default_str();
   add_folds_option(cmd, &args->folds);
   add_threads_option(cmd, &args->threads);
+  add_quiet_flag(cmd, &args->quiet);
   cmd->callback([args] {
     check_output_folder(args->out, "--out");
     const bool bundled = args->data.empty();
@@ -67,8 +70,8 @@ void register_demo(CLI::App& root) {
     request.report.command_line = "anisofit demo" +
                                   (bundled ? std::string() : " --data " + args->data) + " --out " +
                                   args->out + " --folds " + std::to_string(args->folds);
-    const ComparisonOutcome outcome =
-        run_comparison(request, [](const std::string& line) { std::cerr << line << "\n"; });
+    StderrProgress say(args->quiet);
+    const ComparisonOutcome outcome = run_comparison(request, say.sink());
     std::cout << outcome.report.html << "\n";
     for (const std::string& line : outcome.summary) std::cout << line << "\n";
   });

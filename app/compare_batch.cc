@@ -203,7 +203,7 @@ std::vector<Material> batch_materials(const std::vector<std::string>& inputs) {
   return out;
 }
 
-int run_batch(const BatchRequest& request, const ProgressFn& progress) {
+int run_batch(const BatchRequest& request, const ComparisonProgress& progress) {
   if (request.task_count < 1 || request.task_index < 0 ||
       request.task_index >= request.task_count) {
     throw Error("--task-index must be in [0, --task-count), got " +
@@ -217,7 +217,11 @@ int run_batch(const BatchRequest& request, const ProgressFn& progress) {
   std::mutex print;
   auto say = [&](const std::string& line) {
     std::lock_guard<std::mutex> lock(print);
-    if (progress) progress(line);
+    if (progress.line) progress.line(line);
+  };
+  auto tell = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(print);
+    if (progress.notice) progress.notice(line);
   };
   if (!request.merge_only) {
     std::vector<std::size_t> mine;
@@ -237,12 +241,15 @@ int run_batch(const BatchRequest& request, const ProgressFn& progress) {
       }
       say(m.name + ": comparing " + m.path + "...");
       try {
-        const ComparisonOutcome o =
-            run_comparison(r, [&](const std::string& line) { say(m.name + ": " + line); });
+        // Several materials at once share standard error: lines only, each with its name.
+        ComparisonProgress p;
+        if (progress.line) p.line = [&](const std::string& line) { say(m.name + ": " + line); };
+        p.notice = [&](const std::string& line) { tell(m.name + ": " + line); };
+        const ComparisonOutcome o = run_comparison(r, p);
         say(m.name + ": " + (o.summary.empty() ? std::string() : o.summary[0]));
       } catch (const Error& e) {
         errors[mine[k]] = e.what();
-        say(m.name + ": error: " + e.what());
+        tell(m.name + ": error: " + e.what());
       }
     };
     // One material at a time keeps the fitter's own threads; several at once run each

@@ -39,6 +39,8 @@ struct Material {
 std::vector<Material> batch_materials(const std::vector<std::string>& inputs);
 
 // Runs the batch; returns the number of materials that failed (their error is in the index).
-int run_batch(const BatchRequest& request, const ProgressFn& progress);
+// Progress lines and notices name their material; a material's error is a notice. No status
+// line: several materials may be compared at once.
+int run_batch(const BatchRequest& request, const ComparisonProgress& progress);
 
 }  // namespace anisofit::app

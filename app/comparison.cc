@@ -1,6 +1,7 @@
 #include "app/comparison.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <system_error>
 
@@ -25,7 +26,38 @@ std::string strip_trailing_separators(std::string s) {
 
 }  // namespace
 
-ComparisonOutcome run_comparison(const ComparisonRequest& request, const ProgressFn& progress) {
+std::string candidate_line(const Candidate& c) {
+  return "  " + c.label + ": RMSE " + format_sig(c.fit.rmse, 4) + ", BIC " +
+         format_rounded(c.fit.bic) +
+         (std::isfinite(c.heldout_rmse) ? ", held-out RMSE " + format_sig(c.heldout_rmse, 4)
+                                        : std::string()) +
+         ", " + format_fixed(c.fit.seconds, 2) + " s" + (c.fit.converged ? "" : ", NOT converged");
+}
+
+std::string status_line(const CompareEvent& e) {
+  std::string s = "candidates " + std::to_string(e.candidates_done) + "/" +
+                  std::to_string(e.candidates) + " done";
+  std::string noise;
+  for (const CompareTask& t : e.running) {
+    switch (t.kind) {
+      case CompareTask::Kind::kNoise:
+        if (!t.label.empty()) noise += (noise.empty() ? "" : ", ") + t.label;
+        break;
+      case CompareTask::Kind::kFit:
+        s += " | " + t.label + " on every sample";
+        break;
+      case CompareTask::Kind::kFold:
+        s +=
+            " | " + t.label + " fold " + std::to_string(t.fold + 1) + "/" + std::to_string(e.folds);
+        break;
+    }
+  }
+  if (!noise.empty()) s += " | noise model from " + noise + ", unweighted";
+  return s;
+}
+
+ComparisonOutcome run_comparison(const ComparisonRequest& request, const ComparisonProgress& sink) {
+  const ProgressFn& progress = sink.line;
   ComparisonOutcome outcome;
   {
     std::error_code ec;
@@ -49,9 +81,11 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
              std::to_string(data.channels) + (data.channels == 1 ? " channel" : " channels") +
              (data.has_sigma ? ", with sigma" : ", no sigma") + " (" +
              format_fixed(outcome.load_seconds, 2) + " s)");
-    for (const std::string& w : csv.warnings) progress("warning: " + w);
-    if (csv.format != "csv" || csv.kept != csv.records) progress(csv.domain);
   }
+  if (sink.notice) {
+    for (const std::string& w : csv.warnings) sink.notice("warning: " + w);
+  }
+  if (progress && (csv.format != "csv" || csv.kept != csv.records)) progress(csv.domain);
 
   CompareOptions compare = request.compare;
   std::vector<std::string> notes = csv.warnings;
@@ -61,7 +95,7 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
     notes.push_back(
         "anisotropic candidates (takagi, ohira) not offered: the file's parametrisation is "
         "isotropic, so only lambert and takagi-iso are compared");
-    if (progress) progress("warning: " + notes.back());
+    if (sink.notice) sink.notice("warning: " + notes.back());
   }
   std::vector<std::string> labels;
   const std::vector<FamilyMember> members =
@@ -84,20 +118,27 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Progres
                                  : std::string()) +
              "...");
   }
-  t0 = Clock::now();
-  const Selection sel = compare_models(data, compare);
-  outcome.compare_seconds = seconds_since(t0);
-  if (progress) {
-    for (const Candidate& c : sel.candidates) {
-      progress("  " + c.label + ": RMSE " + format_sig(c.fit.rmse, 4) + ", BIC " +
-               format_rounded(c.fit.bic) + " (delta " + format_rounded(c.delta_bic, true) + ")" +
-               (std::isfinite(c.heldout_rmse) ? ", held-out RMSE " + format_sig(c.heldout_rmse, 4)
-                                              : std::string()) +
-               ", " + format_fixed(c.fit.seconds, 2) + " s" +
-               (c.fit.converged ? "" : ", NOT converged"));
-    }
-    progress("compared in " + format_fixed(outcome.compare_seconds, 1) + " s");
+  if (progress || sink.status) {
+    compare.progress = [&](const CompareEvent& e) {
+      if (progress && e.kind == CompareEvent::Kind::kCandidateDone)
+        progress(candidate_line(*e.candidate));
+      if (progress && e.kind == CompareEvent::Kind::kCandidateFailed)
+        progress("  " + e.failed->label + ": failed: " + e.failed->error);
+      if (sink.status) sink.status(status_line(e));
+    };
   }
+  t0 = Clock::now();
+  Selection sel;
+  try {
+    sel = compare_models(data, compare);
+  } catch (...) {
+    if (sink.status) sink.status("");
+    throw;
+  }
+  if (sink.status) sink.status("");
+  compare.progress = nullptr;  // the report keeps the options, not the display
+  outcome.compare_seconds = seconds_since(t0);
+  if (progress) progress("compared in " + format_fixed(outcome.compare_seconds, 1) + " s");
 
   ReportInput input;
   input.data = &data;

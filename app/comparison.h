@@ -20,6 +20,19 @@ struct ComparisonRequest {
   ReportOptions report;
 };
 
+// Where run_comparison says what it is doing. Each may be empty (nothing is said); each may be
+// called from any thread, one call at a time.
+struct ComparisonProgress {
+  // A stage starting ("loading ...", "rendering ..."), a candidate done (its RMSE, BIC and
+  // held-out RMSE, as soon as its fit and its folds are done), the comparison's time.
+  ProgressFn line;
+  // "warning: ..." lines (the reader's, the isotropic data's): said even when `line` is not.
+  ProgressFn notice;
+  // While the candidates are fitted: which ones, and which of their folds, are being fitted
+  // now, as one line meant to replace the previous one; "" when the fitting is over.
+  ProgressFn status;
+};
+
 struct ComparisonOutcome {
   ReportFiles report;
   std::vector<std::string> summary;  // summary_lines
@@ -28,9 +41,18 @@ struct ComparisonOutcome {
 
 // Loads the sample file (read_dataset; its fit domain and warnings go into the report), runs
 // compare_models (for isotropic data without an explicit member list, only lambert and
-// takagi-iso, and the report says why) and writes the report, calling `progress` at each
-// stage. Refuses an out_dir that exists and is not a directory before any fitting.
+// takagi-iso, and the report says why) and writes the report, saying what it does through
+// `progress`. Refuses an out_dir that exists and is not a directory before any fitting.
 // Throws Error for a missing or malformed file (nothing is created then).
-ComparisonOutcome run_comparison(const ComparisonRequest& request, const ProgressFn& progress);
+ComparisonOutcome run_comparison(const ComparisonRequest& request,
+                                 const ComparisonProgress& progress);
+
+// The line said when a candidate is done: "  takagi: RMSE 0.003531, BIC 9.4×10⁴, held-out
+// RMSE 0.003532, 0.07 s" (its delta BIC is not known until every candidate is done).
+std::string candidate_line(const Candidate& c);
+
+// The status line of a comparison's event: "candidates 2/6 done | ohira (psi free) fold 3/5 |
+// takagi-iso on every sample".
+std::string status_line(const CompareEvent& e);
 
 }  // namespace anisofit::app

@@ -42,6 +42,12 @@ CLI::Option* add_folds_option(CLI::App* cmd, int* folds) {
       ->capture_default_str();
 }
 
+CLI::Option* add_quiet_flag(CLI::App* cmd, bool* quiet) {
+  return cmd->add_flag("--quiet,-q", *quiet,
+                       "no progress on stderr (no stage or candidate lines, no status line); "
+                       "warnings, errors and the summary on stdout stay");
+}
+
 CLI::Option* add_seed_option(CLI::App* cmd, std::uint64_t* seed, const std::string& what) {
   return cmd->add_option("--seed", *seed, what)->check(kWholeNumber)->capture_default_str();
 }

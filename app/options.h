@@ -20,6 +20,8 @@ CLI::Option* add_threads_option(CLI::App* cmd, int* threads);
 // --folds K: folds of the held-out error; 0 (none) or at least 2. (At most the number of
 // usable samples: checked once the data are loaded.)
 CLI::Option* add_folds_option(CLI::App* cmd, int* folds);
+// --quiet: no progress on standard error (warnings and errors are still said).
+CLI::Option* add_quiet_flag(CLI::App* cmd, bool* quiet);
 // --seed N: a non-negative whole number below 2^64.
 CLI::Option* add_seed_option(CLI::App* cmd, std::uint64_t* seed, const std::string& what);
 
