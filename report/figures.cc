@@ -299,10 +299,10 @@ ch::Figure coverage_figure(const Context& ctx) {
       const double dphi = wrap_degrees_180(d.phi_o[i] - d.phi_i[i]);
       const svg::Point p = polar(d.theta_o[i], dphi);
       sb.x.push_back(p.x), sb.y.push_back(p.y);
-      const std::string title = std::string(region_name(r)) + ": θi = " + deg(d.theta_i[i]) +
-                                ", θo = " + deg(d.theta_o[i]) + ", φo − φi = " + deg(dphi);
       // Hover text on the rare grazing samples only: thousands of titles weigh on the page.
       if (r == Region::kGrazingSameSide) {
+        const std::string title = std::string(region_name(r)) + ": θi = " + deg(d.theta_i[i]) +
+                                  ", θo = " + deg(d.theta_o[i]) + ", φo − φi = " + deg(dphi);
         sa.point_titles.push_back(title);
         sb.point_titles.push_back(title);
       }

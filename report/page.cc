@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "core/parallel.h"
 #include "report/page_template.h"
 #include "report/verdict.h"
 
@@ -58,14 +59,19 @@ std::string figure_html(const PageFigure& f, const std::string& caption_html) {
 std::string cells_html(const Context& ctx, const std::vector<int>& cells,
                        const std::vector<cv::Mat>& images, const std::string& id,
                        const std::string& what, int highlight) {
+  // The PNGs encoded side by side (most of the page's time is theirs).
+  const std::size_t n = std::min(cells.size(), images.size());
+  std::vector<std::string> uris(n);
+  parallel_for(static_cast<int>(n), ctx.in.compare.threads,
+               [&](int i) { uris[i] = png_uri(images[i]); });
   std::string h = "<div class=\"cells\">";
-  for (std::size_t i = 0; i < cells.size() && i < images.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const std::string label = ctx.display(cells[i]);
     const std::string cell_id = id + "-" + std::to_string(i + 1);
     h += std::string("<figure class=\"cell") + (cells[i] == highlight ? " chosen" : "") +
          "\" id=\"" + esc(cell_id) + "\"><a href=\"#" + esc(cell_id) +
-         "\" title=\"enlarge\"><img alt=\"" + esc(what + ": " + label) + "\" src=\"" +
-         png_uri(images[i]) + "\" width=\"" + std::to_string(images[i].cols) + "\" height=\"" +
+         "\" title=\"enlarge\"><img alt=\"" + esc(what + ": " + label) + "\" src=\"" + uris[i] +
+         "\" width=\"" + std::to_string(images[i].cols) + "\" height=\"" +
          std::to_string(images[i].rows) + "\"></a><a class=\"close\" href=\"#" + esc(id) +
          "\" title=\"close\">&times;</a><figcaption>" + esc(label) + "</figcaption></figure>";
   }

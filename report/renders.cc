@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <mutex>
 
 #include "core/format.h"
+#include "core/parallel.h"
 
 namespace anisofit::report {
 namespace {
@@ -56,15 +59,16 @@ cv::Mat difference_image(const Render& reference, const ImageDifference& d) {
 std::string pct(double v) { return format_percent(v, "n/a"); }
 
 SceneChoice choose(const Context& ctx, const std::vector<int>& cells,
-                   const std::vector<Render>& renders, double white_point) {
+                   const std::vector<Render>& renders, double white_point, int threads) {
   SceneChoice choice;
   const Selection& sel = ctx.sel;
   choice.reference = sel.selected;
   const auto ref_at = std::find(cells.begin(), cells.end(), sel.selected) - cells.begin();
   const Render& ref = renders[ref_at];
   const int ref_free = sel.candidates[sel.selected].fit.n_free;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    SceneRow row;
+  choice.rows.resize(cells.size());
+  parallel_for(static_cast<int>(cells.size()), threads, [&](int i) {
+    SceneRow& row = choice.rows[i];
     row.candidate = cells[i];
     const Candidate& c = sel.candidates[cells[i]];
     row.compared = c.fit.n_free < ref_free;
@@ -72,8 +76,7 @@ SceneChoice choose(const Context& ctx, const std::vector<int>& cells,
     row.indistinguishable = (row.compared || cells[i] == sel.selected) &&
                             row.difference.delta_e_p99 <= kSceneDeltaE &&
                             row.difference.luminance_error_mean <= kSceneLuminance;
-    choice.rows.push_back(std::move(row));
-  }
+  });
   // The simplest indistinguishable candidate: fewest free parameters, then the report order.
   for (const SceneRow& row : choice.rows) {
     if (!row.indistinguishable) continue;
@@ -150,53 +153,68 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
   set.has_sphere = scene.kind != SceneKind::kSphere;
   const bool cylinder_like = scene.kind != SceneKind::kSphere;
 
-  std::vector<Render> renders, spheres;
-  std::vector<float> lit, lit_sphere;
-  for (int k : set.cells) {
-    const Candidate& c = ctx.sel.candidates[k];
-    if (progress)
+  // Every render, and every cell made from one, is independent of the others: made side by
+  // side, each into its own place, so the result is the same whatever the thread count.
+  const int threads = ctx.in.compare.threads;
+  const int n = static_cast<int>(set.cells.size());
+  std::vector<Render> renders(n), spheres(set.has_sphere ? n : 0);
+  std::mutex say;
+  parallel_for(n + static_cast<int>(spheres.size()), threads, [&](int part) {
+    const int i = part % n;
+    const Candidate& c = ctx.sel.candidates[set.cells[i]];
+    if (part >= n) {
+      spheres[i] = render(evaluable(c), sphere, set.light, set.view, ro);
+      return;
+    }
+    if (progress) {
+      std::lock_guard<std::mutex> lock(say);
       progress("rendering the " + std::string(scene_name(scene.kind)) + " under " + c.label +
                "...");
-    renders.push_back(render(evaluable(c), scene, set.light, set.view, ro));
-    collect_lit(renders.back(), &lit);
-    if (set.has_sphere) {
-      spheres.push_back(render(evaluable(c), sphere, set.light, set.view, ro));
-      collect_lit(spheres.back(), &lit_sphere);
     }
-  }
+    renders[i] = render(evaluable(c), scene, set.light, set.view, ro);
+  });
+  std::vector<float> lit, lit_sphere;
+  for (const Render& r : renders) collect_lit(r, &lit);
+  for (const Render& r : spheres) collect_lit(r, &lit_sphere);
   set.white_point = white_point_of(&lit);
   std::vector<RgbImage> linear;
-  for (std::size_t i = 0; i < renders.size(); ++i) {
+  for (const Render& r : renders) linear.push_back(r.image);
+  set.scene_cells.resize(n);
+  if (cylinder_like) set.highlights.resize(n);
+  std::vector<char> top_uniform(n, 0);  // not vector<bool>: written from several threads
+  parallel_for(n, threads, [&](int i) {
     const Render& r = renders[i];
-    linear.push_back(r.image);
     cv::Mat cell = display(r, set.white_point);
     if (cylinder_like) {
       const CylinderHighlights h = measure_cylinder_highlights(r);
       draw_marks(cell, 0, alpha_marks(r, h));
-      set.highlights.push_back(h);
+      set.highlights[i] = h;
       double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
       for (std::size_t p = 0; p < r.lobe.size(); ++p) {
         if (r.face[p] != Face::kTop || !(r.lobe[p] > 0.0)) continue;
         lo = std::min(lo, r.lobe[p]), hi = std::max(hi, r.lobe[p]);
       }
-      set.top_uniform.push_back(hi > 0.0 && hi - lo <= 1e-9 * hi);
+      top_uniform[i] = hi > 0.0 && hi - lo <= 1e-9 * hi;
     }
-    set.scene_cells.push_back(cell);
-  }
+    set.scene_cells[i] = cell;
+  });
+  if (cylinder_like) set.top_uniform.assign(top_uniform.begin(), top_uniform.end());
   set.scene = hstack(linear);
 
-  set.choice = choose(ctx, set.cells, renders, set.white_point);
-  for (std::size_t i = 0; i < renders.size(); ++i)
-    set.difference_cells.push_back(difference_image(renders[i], set.choice.rows[i].difference));
+  set.choice = choose(ctx, set.cells, renders, set.white_point, threads);
+  set.difference_cells.resize(n);
+  parallel_for(n, threads, [&](int i) {
+    set.difference_cells[i] = difference_image(renders[i], set.choice.rows[i].difference);
+  });
   for (SceneRow& row : set.choice.rows) row.difference.delta_e.clear();
 
   if (set.has_sphere) {
     set.sphere_white_point = white_point_of(&lit_sphere);
     std::vector<RgbImage> sl;
-    for (const Render& r : spheres) {
-      sl.push_back(r.image);
-      set.sphere_cells.push_back(display(r, set.sphere_white_point));
-    }
+    for (const Render& r : spheres) sl.push_back(r.image);
+    set.sphere_cells.resize(n);
+    parallel_for(n, threads,
+                 [&](int i) { set.sphere_cells[i] = display(spheres[i], set.sphere_white_point); });
     set.sphere = hstack(sl);
   }
   return set;

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "io/atomic_file.h"
 #include "io/staged_dir.h"
 #include "render/image_io.h"
@@ -72,24 +73,43 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   };
 
   if (progress) progress("drawing charts...");
+  // The figures do not depend on one another: drawn (and written) side by side.
+  const int threads = in.compare.threads;
   report::PageInput page;
-  page.figures = {
-      {"coverage", "coverage.svg", report::coverage_figure(ctx)},
-      {"region_errors", "region_errors.svg", report::region_figure(ctx)},
-      {"residuals", "residuals.svg", report::residual_figure(ctx)},
-      {"slices_phi0", "slices_phi0.svg", report::slice_figure(ctx, 0.0)},
-      {"slices_phi90", "slices_phi90.svg", report::slice_figure(ctx, 90.0)},
-  };
+  page.figures = {{"coverage", "coverage.svg", {}},
+                  {"region_errors", "region_errors.svg", {}},
+                  {"residuals", "residuals.svg", {}},
+                  {"slices_phi0", "slices_phi0.svg", {}},
+                  {"slices_phi90", "slices_phi90.svg", {}}};
   const char* kWhat[] = {"the measurement design by angular region",
                          "relative error by angular region, per model",
                          "signed relative residual over the half vector, per model",
                          "BRDF along in-plane and cross-plane slices, light along the scratches",
                          "BRDF along in-plane and cross-plane slices, light across the scratches"};
-  for (std::size_t i = 0; i < page.figures.size(); ++i) {
-    const report::PageFigure& f = page.figures[i];
+  parallel_for(static_cast<int>(page.figures.size()), threads, [&](int i) {
+    report::PageFigure& f = page.figures[i];
+    switch (i) {
+      case 0:
+        f.figure = report::coverage_figure(ctx);
+        break;
+      case 1:
+        f.figure = report::region_figure(ctx);
+        break;
+      case 2:
+        f.figure = report::residual_figure(ctx);
+        break;
+      case 3:
+        f.figure = report::slice_figure(ctx, 0.0);
+        break;
+      default:
+        f.figure = report::slice_figure(ctx, 90.0);
+        break;
+    }
     const std::string svg = charts::compose(f.figure).document();
     write_file_atomically(staging.file(f.file), [&](std::ostream& out) { out << svg; });
-    add(f.file, std::string(kWhat[i]) + " (SVG)");
+  });
+  for (std::size_t i = 0; i < page.figures.size(); ++i) {
+    add(page.figures[i].file, std::string(kWhat[i]) + " (SVG)");
   }
 
   const report::RenderSet renders = report::make_renders(ctx, options, progress);
