@@ -132,8 +132,12 @@ class TaskRunner {
     bool started = false;
   };
 
-  explicit TaskRunner(const std::function<void(const CompareEvent&)>& progress)
-      : progress_(progress) {}
+  // `interrupted` (may be empty) is also asked, every 50 ms, by a thread that waits for a task
+  // to become ready: on a thread that waits, as on one that fits, a request to stop is seen
+  // at once (the Python module's hook reads signals on the calling thread only).
+  TaskRunner(const std::function<void(const CompareEvent&)>& progress,
+             const std::function<bool()>& interrupted)
+      : progress_(progress), interrupted_(interrupted) {}
 
   // `after`: tasks this one waits for (already added).
   int add(Task task, const std::vector<int>& after = {}) {
@@ -196,7 +200,15 @@ class TaskRunner {
       const int id = error_ ? -1 : next_ready();
       if (id < 0) {
         if (running_.empty()) return;  // every task has ended, or none more will start
-        wake_.wait(lock);
+        if (!interrupted_) {
+          wake_.wait(lock);
+          continue;
+        }
+        wake_.wait_for(lock, std::chrono::milliseconds(50));
+        lock.unlock();
+        const bool stop = interrupted_();
+        lock.lock();
+        if (stop) fail(std::make_exception_ptr(Interrupted()));
         continue;
       }
       Task& t = tasks_[id];
@@ -224,6 +236,7 @@ class TaskRunner {
   }
 
   const std::function<void(const CompareEvent&)>& progress_;
+  const std::function<bool()>& interrupted_;
   std::vector<Task> tasks_;
   std::vector<int> running_;  // oldest first
   std::exception_ptr error_;
@@ -317,7 +330,7 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     }
   }
 
-  TaskRunner runner(options.progress);
+  TaskRunner runner(options.progress, options.interrupted);
   runner.candidates = static_cast<int>(slots.size());
   runner.folds = with_folds ? options.folds : 0;
 
