@@ -68,6 +68,7 @@ FoldError fold_error(const Dataset& data, const std::vector<int>& fold, int f, c
   FitOptions o = c.options;
   if (warm) o.init = init_from(c.fit, c.options);
   o.test_alternatives = false;  // only the parameters are used
+  o.essentials_only = true;
   FitResult r;
   try {
     r = fit(train_set, o);
@@ -348,6 +349,7 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     o.free_psi = member_is_anisotropic(m);
     o.threads = 1;
     o.test_alternatives = false;  // only the residuals are used
+    o.essentials_only = true;
     o.interrupted = options.interrupted;
     return o;
   };

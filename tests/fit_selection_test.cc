@@ -275,8 +275,10 @@ TEST(FitSelection, SameNumbersOnOneAndTwoThreads) {
 // Property: starting each fold's refit from the candidate's solution on every sample instead
 // of its own grid search does not change the held-out errors where the fold's minimum is
 // unique: lambert (linear) and the takagi family on T data, whose two starts reach the same
-// minimum to the solver's tolerances (relative cost change 1e-15, step 1e-13), so that the
-// held-out RMSEs agree to 1e-8 of their value. Model O is left out: on T data it has two
+// minimum to the solver's tolerances (at 1600 samples a fold is polished by Levenberg-Marquardt
+// to a relative cost change of 1e-15, which leaves the parameters within about 1e-6 of a
+// standard error of the minimum), so that the held-out RMSEs agree to 1e-7 of their value
+// (they agree to about 2e-9 here). Model O is left out: on T data it has two
 // mirror minima (psi near +13 and -16 degrees here), and a grid search on a fold may pick the
 // other one than the full fit did, while the warm start keeps the fold in the full fit's.
 TEST(FitSelection, WarmFoldsGiveTheHeldOutErrorsOfColdOnes) {
@@ -295,7 +297,7 @@ TEST(FitSelection, WarmFoldsGiveTheHeldOutErrorsOfColdOnes) {
                 w.heldout_rmse, c.heldout_rmse, c.heldout_stderr);
     ASSERT_TRUE(std::isfinite(w.heldout_rmse) && std::isfinite(c.heldout_rmse)) << w.label;
     if (w.options.model == FamilyMember::kOhira) continue;
-    EXPECT_NEAR(w.heldout_rmse, c.heldout_rmse, 1e-8 * c.heldout_rmse) << w.label;
+    EXPECT_NEAR(w.heldout_rmse, c.heldout_rmse, 1e-7 * c.heldout_rmse) << w.label;
     EXPECT_NEAR(w.heldout_stderr, c.heldout_stderr, 1e-6 * c.heldout_stderr) << w.label;
     ++compared;
   }
