@@ -41,8 +41,10 @@ std::string status_line(const CompareEvent& e) {
   for (const CompareTask& t : e.running) {
     switch (t.kind) {
       case CompareTask::Kind::kNoise:
-        if (!t.label.empty()) noise += (noise.empty() ? "" : ", ") + t.label;
+        noise += (noise.empty() ? "" : ", ") + t.label;
         break;
+      case CompareTask::Kind::kWeights:
+        break;  // a moment's work
       case CompareTask::Kind::kFit:
         s += " | " + t.label + " on every sample";
         break;

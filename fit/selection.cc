@@ -128,6 +128,9 @@ class TaskRunner {
     // Called under the runner's lock once the body has returned, before any task waiting for
     // this one can start; may report events through emit().
     std::function<void()> ended;
+    // Asked under the runner's lock when the task is ready: true ends it at once, without
+    // running its body or `ended` and without events.
+    std::function<bool()> skip;
     std::vector<int> dependents;
     int waiting = 0;
     bool started = false;
@@ -214,6 +217,10 @@ class TaskRunner {
       }
       Task& t = tasks_[id];
       t.started = true;
+      if (t.skip && t.skip()) {
+        for (int d : t.dependents) --tasks_[d].waiting;
+        continue;
+      }
       running_.push_back(id);
       emit(task_event(CompareEvent::Kind::kStarted, t.what));
       lock.unlock();
@@ -301,112 +308,169 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
   const std::vector<int> fold =
       with_folds ? fold_of_samples(data.size(), options.folds, options.seed) : std::vector<int>();
 
-  // The candidates, in the order of the family; slots filled by the tasks.
+  TaskRunner runner(options.progress, options.interrupted);
+  runner.folds = with_folds ? options.folds : 0;
+
+  // The weights the candidates are fitted with: the file's sigma, or the noise model, which
+  // is estimated from the residuals of the most flexible candidates (psi free; they carry the
+  // fewest lack-of-fit residuals), without weights, whichever of takagi and ohira fits better.
+  // A member that cannot be fitted is skipped here; the candidates below report it.
+  //
+  // The noise model waits for both fits, and ohira's takes longest. Meanwhile the candidates
+  // are fitted, speculatively, with the weights of takagi's fit, which is usually the better
+  // one: once both are known, either those results are kept (takagi fits at least as well)
+  // or the speculative tasks stop and the candidates are fitted again with the right weights.
+  // Every task's result depends on its weights alone, so the numbers are the same either way.
+  struct NoiseModel {
+    Dataset weighted;
+    double floor = 0.0, relative = 0.0;
+    std::string words;
+  };
+  auto noise_model = [&](const FitResult& best) {
+    NoiseModel nm;
+    const Predictions pred = predict(data, best.model, best.params);
+    estimate_noise(data, pred, &nm.floor, &nm.relative);
+    nm.weighted = with_estimated_sigma(data, pred, nm.floor, nm.relative);
+    nm.words = "the file gives no sigma: estimated from the residuals of " +
+               std::string(member_name(best.model)) + " (psi free) as sigma_I = sqrt(" +
+               num(nm.floor) + "^2 + (" + num(nm.relative) +
+               " I)^2), and used as weights by every model";
+    return nm;
+  };
+  const bool speculate = !data.has_sigma;
+  NoiseModel guessed, best_noise;  // from takagi's fit; from the best fit, when not takagi's
+  std::atomic<bool> guess_dropped{false};
+  int verdict = speculate ? 0 : 2;  // 0 undecided, 1 guess kept, 2 guess dropped (runner lock)
+  const Dataset* fitted = &data;
+  std::vector<int> guess_after, final_after;  // the tasks each set of candidates waits for
+  std::vector<std::optional<FitResult>> noise_fits(4);  // takagi, ohira, takagi-iso, lambert
+  std::vector<std::string> noise_errors(4);
+  const std::array<FamilyMember, 4> noise_members = {FamilyMember::kTakagi, FamilyMember::kOhira,
+                                                     FamilyMember::kTakagiIso,
+                                                     FamilyMember::kLambert};
+  auto noise_fit = [&](std::size_t k) {
+    FitOptions o;
+    o.model = noise_members[k];
+    o.free_psi = member_is_anisotropic(o.model);
+    o.threads = 1;
+    o.test_alternatives = false;  // only the residuals are used
+    o.essentials_only = true;
+    o.interrupted = options.interrupted;
+    try {
+      noise_fits[k] = fit(data, o);
+    } catch (const Interrupted&) {
+      throw;
+    } catch (const Error& e) {
+      noise_errors[k] = std::string(member_name(o.model)) + ": " + e.what();
+    }
+  };
+  // Candidates whose end (done or failed) waits for the verdict on the guess.
+  std::vector<std::function<void()>> announce_if_kept;
+  if (data.has_sigma) {
+    sel.noise_model = "sigma from the file";
+  } else {
+    int fit_ids[2];
+    for (std::size_t k = 0; k < 2; ++k) {
+      TaskRunner::Task t;
+      t.what = {CompareTask::Kind::kNoise,
+                std::string(member_name(noise_members[k])) + " (psi free)"};
+      t.rank = k == 1 ? -3 : -2;  // ohira first: it takes longest
+      t.body = [&, k] { noise_fit(k); };
+      fit_ids[k] = runner.add(std::move(t));
+    }
+    TaskRunner::Task guess;
+    guess.what = {CompareTask::Kind::kWeights, "takagi (psi free)"};
+    guess.rank = -1;
+    guess.body = [&] {
+      if (noise_fits[0]) {
+        guessed = noise_model(*noise_fits[0]);
+      } else {
+        guess_dropped = true;
+      }
+    };
+    const int guess_id = runner.add(std::move(guess), {fit_ids[0]});
+    TaskRunner::Task verdict_task;
+    verdict_task.what = {CompareTask::Kind::kWeights, "the better of the two"};
+    verdict_task.rank = -1;
+    verdict_task.body = [&] {
+      const bool keep =
+          noise_fits[0] && !(noise_fits[1] && noise_fits[1]->cost < noise_fits[0]->cost);
+      if (!keep) {
+        guess_dropped = true;
+        // Without an anisotropic fit, the isotropic members in turn, as the simplest
+        // fallbacks.
+        if (!noise_fits[0] && !noise_fits[1]) noise_fit(2);
+        if (!noise_fits[0] && !noise_fits[1] && !noise_fits[2]) noise_fit(3);
+        const FitResult* best = nullptr;
+        std::string errors;
+        for (std::size_t k = 0; k < noise_fits.size(); ++k) {
+          if (noise_fits[k] && (!best || noise_fits[k]->cost < best->cost)) best = &*noise_fits[k];
+          if (!noise_errors[k].empty())
+            errors += std::string(errors.empty() ? "" : "; ") + noise_errors[k];
+        }
+        if (!best)
+          throw Error("no model of the family could be fitted to " + data.source + ": " + errors);
+        best_noise = noise_model(*best);
+        fitted = &best_noise.weighted;
+      }
+      const NoiseModel& used = keep ? guessed : best_noise;
+      sel.noise_floor = used.floor, sel.noise_relative = used.relative;
+      sel.noise_model = used.words;
+    };
+    verdict_task.ended = [&] {
+      verdict = guess_dropped ? 2 : 1;
+      if (verdict == 1) {
+        for (const auto& announce : announce_if_kept) announce();
+      }
+      announce_if_kept.clear();
+    };
+    const int verdict_id = runner.add(std::move(verdict_task), {fit_ids[0], fit_ids[1], guess_id});
+    guess_after = {guess_id};
+    final_after = {verdict_id};
+  }
+
+  // The candidates, in the order of the family, once with the guessed weights (without sigma)
+  // and once with the chosen ones; slots filled by the tasks.
   struct Slot {
     Candidate c;
+    bool guess = false;  // fitted with the guessed weights
     bool failed = false;
     std::string error;
     std::vector<FoldError> folds;
     std::atomic<bool> fold_failed{false};
     int remaining = 0;  // its tasks not yet ended
   };
-  std::vector<std::unique_ptr<Slot>> slots;
+  std::vector<std::unique_ptr<Slot>> guess_slots, final_slots;
   for (FamilyMember m : members) {
     for (bool psi : {false, true}) {
       if (psi && (!member_is_anisotropic(m) || !options.with_psi_free)) continue;
-      auto slot = std::make_unique<Slot>();
-      Candidate& c = slot->c;
-      c.label = std::string(member_name(m)) + (psi ? " (psi free)" : "");
-      c.options.model = m;
-      c.options.free_psi = psi;
-      c.options.residual = options.residual;
-      c.options.loss = options.loss;
-      c.options.threads = 1;  // tasks run side by side instead
-      // The comparison itself weighs the lobe against lambert and psi held against free.
-      c.options.test_alternatives = false;
-      c.options.interrupted = options.interrupted;
-      slot->folds.resize(with_folds ? options.folds : 0);
-      slot->remaining = 1 + (with_folds ? options.folds : 0);
-      slots.push_back(std::move(slot));
-    }
-  }
-
-  TaskRunner runner(options.progress, options.interrupted);
-  runner.candidates = static_cast<int>(slots.size());
-  runner.folds = with_folds ? options.folds : 0;
-
-  // The noise model, when the file gives no sigma: the most flexible candidates (psi free)
-  // carry the fewest lack-of-fit residuals. A member that cannot be fitted is skipped here;
-  // the candidates below report it.
-  const Dataset* fitted = &data;
-  Dataset weighted;
-  std::vector<int> noise_tasks;
-  std::vector<std::optional<FitResult>> noise_fits;
-  std::vector<std::string> noise_errors;
-  auto noise_options = [&](FamilyMember m) {
-    FitOptions o;
-    o.model = m;
-    o.free_psi = member_is_anisotropic(m);
-    o.threads = 1;
-    o.test_alternatives = false;  // only the residuals are used
-    o.essentials_only = true;
-    o.interrupted = options.interrupted;
-    return o;
-  };
-  auto noise_fit = [&](FamilyMember m, std::size_t k) {
-    try {
-      noise_fits[k] = fit(data, noise_options(m));
-    } catch (const Interrupted&) {
-      throw;
-    } catch (const Error& e) {
-      noise_errors[k] = std::string(member_name(m)) + ": " + e.what();
-    }
-  };
-  if (data.has_sigma) {
-    sel.noise_model = "sigma from the file";
-  } else {
-    // Ohira first: it takes longest.
-    const std::vector<FamilyMember> flexible = {FamilyMember::kTakagi, FamilyMember::kOhira};
-    noise_fits.resize(flexible.size() + 2);
-    noise_errors.resize(flexible.size() + 2);
-    for (std::size_t k = 0; k < flexible.size(); ++k) {
-      const FamilyMember m = flexible[k];
-      TaskRunner::Task t;
-      t.what = {CompareTask::Kind::kNoise, std::string(member_name(m)) + " (psi free)"};
-      t.rank = m == FamilyMember::kOhira ? -3 : -2;
-      t.body = [&, m, k] { noise_fit(m, k); };
-      noise_tasks.push_back(runner.add(std::move(t)));
-    }
-    TaskRunner::Task weights;
-    weights.what = {CompareTask::Kind::kNoise, ""};  // the weights from the fits above
-    weights.rank = -1;
-    weights.body = [&] {
-      // Without an anisotropic fit, the isotropic members in turn, as the simplest
-      // fallbacks.
-      const std::size_t n = flexible.size();
-      if (!noise_fits[0] && !noise_fits[1]) noise_fit(FamilyMember::kTakagiIso, n);
-      if (!noise_fits[0] && !noise_fits[1] && !noise_fits[n])
-        noise_fit(FamilyMember::kLambert, n + 1);
-      const FitResult* best = nullptr;
-      std::string errors;
-      for (std::size_t k = 0; k < noise_fits.size(); ++k) {
-        if (noise_fits[k] && (!best || noise_fits[k]->cost < best->cost)) best = &*noise_fits[k];
-        if (!noise_errors[k].empty())
-          errors += std::string(errors.empty() ? "" : "; ") + noise_errors[k];
+      for (bool guess : {true, false}) {
+        if (guess && !speculate) continue;
+        auto slot = std::make_unique<Slot>();
+        Candidate& c = slot->c;
+        c.label = std::string(member_name(m)) + (psi ? " (psi free)" : "");
+        c.options.model = m;
+        c.options.free_psi = psi;
+        c.options.residual = options.residual;
+        c.options.loss = options.loss;
+        c.options.threads = 1;  // tasks run side by side instead
+        // The comparison itself weighs the lobe against lambert and psi held against free.
+        c.options.test_alternatives = false;
+        c.options.interrupted = options.interrupted;
+        if (guess) {
+          // A dropped guess stops its fits at once.
+          c.options.interrupted = [&guess_dropped, &options] {
+            return guess_dropped.load() || (options.interrupted && options.interrupted());
+          };
+        }
+        slot->guess = guess;
+        slot->folds.resize(with_folds ? options.folds : 0);
+        slot->remaining = 1 + (with_folds ? options.folds : 0);
+        (guess ? guess_slots : final_slots).push_back(std::move(slot));
       }
-      if (!best)
-        throw Error("no model of the family could be fitted to " + data.source + ": " + errors);
-      const Predictions pred = predict(data, best->model, best->params);
-      estimate_noise(data, pred, &sel.noise_floor, &sel.noise_relative);
-      weighted = with_estimated_sigma(data, pred, sel.noise_floor, sel.noise_relative);
-      fitted = &weighted;
-      sel.noise_model = "the file gives no sigma: estimated from the residuals of " +
-                        std::string(member_name(best->model)) + " (psi free) as sigma_I = sqrt(" +
-                        num(sel.noise_floor) + "^2 + (" + num(sel.noise_relative) +
-                        " I)^2), and used as weights by every model";
-    };
-    noise_tasks = {runner.add(std::move(weights), noise_tasks)};
+    }
   }
+  runner.candidates = static_cast<int>(final_slots.size());
 
   // Each candidate, and each of its folds once it is fitted. The longest work goes first
   // (ohira's fits take the most iterations, lambert's the fewest), so that the last tasks to
@@ -424,68 +488,98 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     }
     return 5;
   };
-  for (auto& owned : slots) {
-    Slot* slot = owned.get();
-    auto done = [&runner, slot] {
-      if (--slot->remaining > 0 || slot->failed) return;
-      if (!slot->folds.empty()) {
-        set_heldout(slot->folds, &slot->c);
-      } else {
-        slot->c.heldout_rmse = slot->c.heldout_stderr = std::numeric_limits<double>::quiet_NaN();
-      }
-      ++runner.candidates_done;
-      CompareEvent e;
-      e.kind = CompareEvent::Kind::kCandidateDone;
-      e.candidate = &slot->c;
+  // Called under the runner's lock once a slot's last task has ended.
+  auto announce = [&runner](Slot* slot) {
+    ++runner.candidates_done;
+    CompareEvent e;
+    if (slot->failed) {
+      const FailedCandidate f{slot->c.label, slot->error};
+      e.kind = CompareEvent::Kind::kCandidateFailed;
+      e.failed = &f;
       runner.emit(e);
-    };
-    const int rank = cost_rank(slot->c) * (1 + runner.folds);
-    TaskRunner::Task t;
-    t.what = {CompareTask::Kind::kFit, slot->c.label};
-    t.rank = rank;
-    t.body = [&, slot] {
-      try {
-        slot->c.fit = fit(*fitted, slot->c.options);
-      } catch (const Interrupted&) {
-        throw;
-      } catch (const Error& e) {
-        slot->failed = true;
-        slot->error = e.what();
-      }
-    };
-    t.ended = [&runner, slot, done] {
-      if (slot->failed) {
-        ++runner.candidates_done;
-        const FailedCandidate f{slot->c.label, slot->error};
-        CompareEvent e;
-        e.kind = CompareEvent::Kind::kCandidateFailed;
-        e.failed = &f;
-        runner.emit(e);
-        return;
-      }
-      done();
-    };
-    const int full = runner.add(std::move(t), noise_tasks);
-    for (int f = 0; f < runner.folds; ++f) {
-      TaskRunner::Task ft;
-      ft.what = {CompareTask::Kind::kFold, slot->c.label, f};
-      ft.rank = rank + 1 + f;
-      ft.body = [&, slot, f] {
-        // A failed candidate has no folds; after one failed fold the others change nothing.
-        if (slot->failed || slot->fold_failed) return;
-        slot->folds[f] = fold_error(*fitted, fold, f, slot->c, options.warm_folds);
-        if (!slot->folds[f].ok) slot->fold_failed = true;
+      return;
+    }
+    e.kind = CompareEvent::Kind::kCandidateDone;
+    e.candidate = &slot->c;
+    runner.emit(e);
+  };
+  for (auto* set : {&guess_slots, &final_slots}) {
+    for (auto& owned : *set) {
+      Slot* slot = owned.get();
+      // The guess's tasks stop once it is dropped; the others do not start while it stands.
+      auto skip = [&, slot] { return slot->guess ? guess_dropped.load() : verdict == 1; };
+      auto done = [&, slot] {
+        if (--slot->remaining > 0) return;
+        if (!slot->failed) {
+          if (!slot->folds.empty()) {
+            set_heldout(slot->folds, &slot->c);
+          } else {
+            slot->c.heldout_rmse = slot->c.heldout_stderr =
+                std::numeric_limits<double>::quiet_NaN();
+          }
+        }
+        if (!slot->guess) {
+          announce(slot);
+        } else if (verdict == 1) {
+          announce(slot);
+        } else if (verdict == 0) {
+          announce_if_kept.push_back([&announce, slot] { announce(slot); });
+        }
       };
-      ft.ended = done;
-      runner.add(std::move(ft), {full});
+      auto data_of = [&, slot]() -> const Dataset& {
+        return slot->guess ? guessed.weighted : *fitted;
+      };
+      const int rank = cost_rank(slot->c) * (1 + runner.folds);
+      TaskRunner::Task t;
+      t.what = {CompareTask::Kind::kFit, slot->c.label};
+      t.rank = rank;
+      t.skip = skip;
+      t.body = [&, slot, data_of] {
+        try {
+          slot->c.fit = fit(data_of(), slot->c.options);
+        } catch (const Interrupted&) {
+          if (!slot->guess || !guess_dropped) throw;
+          slot->failed = true;  // dropped: nothing of it is kept or said
+        } catch (const Error& e) {
+          slot->failed = true;
+          slot->error = e.what();
+        }
+      };
+      // After a failed fit its folds have nothing to do.
+      t.ended = [slot, done] {
+        if (slot->failed) slot->remaining = 1;
+        done();
+      };
+      const int full = runner.add(std::move(t), slot->guess ? guess_after : final_after);
+      for (int f = 0; f < runner.folds; ++f) {
+        TaskRunner::Task ft;
+        ft.what = {CompareTask::Kind::kFold, slot->c.label, f};
+        ft.rank = rank + 1 + f;
+        ft.skip = [slot, skip] { return skip() || slot->failed; };
+        ft.body = [&, slot, f, data_of] {
+          // After one failed fold the others change nothing.
+          if (slot->fold_failed) return;
+          try {
+            slot->folds[f] = fold_error(data_of(), fold, f, slot->c, options.warm_folds);
+          } catch (const Interrupted&) {
+            if (!slot->guess || !guess_dropped) throw;
+            return;
+          }
+          if (!slot->folds[f].ok) slot->fold_failed = true;
+        };
+        ft.ended = done;
+        runner.add(std::move(ft), {full});
+      }
     }
   }
   runner.run(options.threads);
+  std::vector<std::unique_ptr<Slot>>& slots = verdict == 1 ? guess_slots : final_slots;
 
   for (auto& slot : slots) {
     if (slot->failed) {
       sel.failed.push_back({slot->c.label, slot->error});
     } else {
+      slot->c.options.interrupted = options.interrupted;  // not the guess's hook
       sel.candidates.push_back(std::move(slot->c));
     }
   }

@@ -21,8 +21,10 @@
 // Work: the noise model's fits, every candidate's fit and every fold's refit are tasks run
 // side by side on CompareOptions::threads threads of the pool (core/parallel.h), each fit on
 // one thread. A fold's refit starts from its candidate's solution on every sample and waits
-// for it; everything else waits for the noise model. The numbers do not depend on the thread
-// count or on the order the tasks ran in.
+// for it; the candidates wait for the noise model, except that while ohira's noise fit runs
+// they are fitted with takagi's weights, kept if takagi's fit turns out the better one and
+// fitted again otherwise. The numbers do not depend on the thread count or on the order the
+// tasks ran in.
 #pragma once
 
 #include <cstdint>
@@ -44,12 +46,13 @@ struct FailedCandidate;
 // One task of a comparison, for a progress display.
 struct CompareTask {
   enum class Kind {
-    kNoise,  // a psi-free member fitted without weights, or the weights made from the best
-    kFit,    // a candidate fitted to every sample
-    kFold,   // a candidate refitted without one fold, for its held-out error
+    kNoise,    // a psi-free member fitted without weights, for the noise model
+    kWeights,  // weights made from the residuals of a kNoise fit
+    kFit,      // a candidate fitted to every sample
+    kFold,     // a candidate refitted without one fold, for its held-out error
   };
   Kind kind = Kind::kFit;
-  std::string label;  // the candidate's label; kNoise: the member fitted, "" for the weights
+  std::string label;  // the candidate's label; kNoise, kWeights: the member fitted
   int fold = -1;      // kFold: 0 .. folds - 1
 };
 
@@ -57,7 +60,9 @@ struct CompareTask {
 struct CompareEvent {
   enum class Kind {
     kStarted,          // `task` started
-    kFinished,         // `task` ended (done, failed or interrupted)
+    kFinished,         // `task` ended (done, failed, interrupted, or stopped because the
+                       // weights it was given turned out not to be the noise model's; the
+                       // same task then starts again, with the right ones)
     kCandidateDone,    // `candidate` is fitted and its held-out error known (its delta_bic
                        // is not: it is 0 until every candidate is done)
     kCandidateFailed,  // `failed` could not be fitted

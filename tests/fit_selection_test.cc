@@ -4,10 +4,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <set>
+#include <thread>
 #include <vector>
 
 #include "fit/selection.h"
@@ -140,31 +143,44 @@ Selection compare_recording(const Dataset& data, int threads, Recorded* rec) {
 }
 
 std::string task_name(const CompareTask& t) {
-  return t.label + (t.kind == CompareTask::Kind::kFold    ? " fold " + std::to_string(t.fold)
-                    : t.kind == CompareTask::Kind::kNoise ? " (noise)"
-                                                          : "");
+  switch (t.kind) {
+    case CompareTask::Kind::kNoise:
+      return t.label + " (noise)";
+    case CompareTask::Kind::kWeights:
+      return t.label + " (weights)";
+    case CompareTask::Kind::kFit:
+      return t.label;
+    case CompareTask::Kind::kFold:
+      return t.label + " fold " + std::to_string(t.fold);
+  }
+  return t.label;
 }
 
 // Property: the progress events describe the work as it happens. Every task that starts
-// ends; no candidate is fitted before the noise model's fits have ended, and no fold starts
-// before its candidate's fit on every sample has ended (it starts from that solution); each
-// candidate is reported done exactly once, after all six of its tasks, with the held-out
-// error it ends up with; and never more tasks run at once than there are threads.
+// ends; no candidate is fitted before takagi's noise fit and the weights made from it (on T
+// data they are the noise model's: nothing is fitted twice), and no fold starts before its
+// candidate's fit on every sample has ended (it starts from that solution); each candidate is
+// reported done exactly once, after all six of its tasks, with the held-out error it ends up
+// with; and never more tasks run at once than there are threads.
 TEST(FitSelection, ProgressEventsFollowTheWork) {
   const Dataset data = takagi_data(7);
   Recorded rec;
   const Selection sel = compare_recording(data, 2, &rec);
-  std::set<std::string> started, ended, noise_ended, done;
+  EXPECT_NE(sel.noise_model.find("residuals of takagi"), std::string::npos) << sel.noise_model;
+  std::set<std::string> started, ended, done;
   std::size_t noise_tasks = 0, done_events = 0;
   for (const CompareEvent& e : rec.events) {
     const std::string name = task_name(e.task);
     switch (e.kind) {
       case CompareEvent::Kind::kStarted:
         EXPECT_TRUE(started.insert(name).second) << name << " started twice";
-        if (e.task.kind == CompareTask::Kind::kNoise) {
+        if (e.task.kind == CompareTask::Kind::kNoise ||
+            e.task.kind == CompareTask::Kind::kWeights) {
           ++noise_tasks;
         } else {
-          EXPECT_EQ(noise_ended.size(), 3u) << name << " started before the noise model";
+          EXPECT_TRUE(ended.count("takagi (psi free) (noise)") &&
+                      ended.count("takagi (psi free) (weights)"))
+              << name << " started before takagi's weights";
         }
         if (e.task.kind == CompareTask::Kind::kFold) {
           EXPECT_TRUE(ended.count(e.task.label)) << name << " started before its candidate's fit";
@@ -173,7 +189,6 @@ TEST(FitSelection, ProgressEventsFollowTheWork) {
       case CompareEvent::Kind::kFinished:
         EXPECT_TRUE(started.count(name)) << name << " ended without starting";
         ended.insert(name);
-        if (e.task.kind == CompareTask::Kind::kNoise) noise_ended.insert(name);
         break;
       case CompareEvent::Kind::kCandidateDone: {
         ASSERT_LT(done_events, rec.done.size());
@@ -183,6 +198,8 @@ TEST(FitSelection, ProgressEventsFollowTheWork) {
         for (int f = 0; f < 5; ++f) {
           EXPECT_TRUE(ended.count(label + " fold " + std::to_string(f))) << label << " fold " << f;
         }
+        // The noise model is known before a candidate is said to be done.
+        EXPECT_TRUE(ended.count("ohira (psi free) (noise)")) << label;
         EXPECT_EQ(e.candidates, 6);
         EXPECT_EQ(e.candidates_done, static_cast<int>(done.size()));
         break;
@@ -192,9 +209,10 @@ TEST(FitSelection, ProgressEventsFollowTheWork) {
         break;
     }
   }
-  EXPECT_EQ(noise_tasks, 3u);  // takagi and ohira with psi free, then the weights
+  // takagi's and ohira's fits with psi free, the weights from takagi's, the choice of the two
+  EXPECT_EQ(noise_tasks, 4u);
   EXPECT_EQ(started, ended);
-  EXPECT_EQ(started.size(), 3u + 6u * 6u);
+  EXPECT_EQ(started.size(), 4u + 6u * 6u);
   EXPECT_EQ(done.size(), sel.candidates.size());
   EXPECT_LE(rec.most_running, 2u);
   EXPECT_EQ(rec.most_running, 2u);  // the two threads were used
@@ -202,6 +220,80 @@ TEST(FitSelection, ProgressEventsFollowTheWork) {
   std::multiset<double> kept, said(rec.heldout_at_done.begin(), rec.heldout_at_done.end());
   for (const Candidate& c : sel.candidates) kept.insert(c.heldout_rmse);
   EXPECT_EQ(kept, said);
+}
+
+// O data (2000 samples, 2 % noise, no sigma): ohira's noise fit is the better one.
+Dataset ohira_data(std::uint64_t seed) {
+  ModelParams t = ModelParams::defaults(Lobe::kOhira);
+  t.s1 = 0.1, t.s2 = 0.35, t.s3 = 1.0, t.ks[0] = 1.0, t.kd[0] = 0.1;
+  Noise noise;
+  noise.relative = 0.02;
+  return synthesize(t, selection_design(), noise, seed);
+}
+
+// Property: when ohira's noise fit turns out the better one, the candidates fitted meanwhile
+// with takagi's weights are dropped and fitted again with the noise model's: on two threads
+// (ohira's noise fit held back until a candidate has started with takagi's weights) the
+// numbers are those of one thread (where the noise model is known before any candidate
+// starts), bit for bit, and each candidate is said to be done once, with the held-out error it
+// ends up with.
+TEST(FitSelection, CandidatesFittedWithTheWrongWeightsAreFittedAgain) {
+  const Dataset data = ohira_data(3);
+  Recorded one_rec;
+  const Selection one = compare_recording(data, 1, &one_rec);
+  EXPECT_NE(one.noise_model.find("residuals of ohira"), std::string::npos) << one.noise_model;
+
+  std::mutex m;
+  std::thread::id ohira_noise;
+  bool candidate_started = false;
+  std::vector<std::string> done;
+  std::map<std::string, int> starts;
+  CompareOptions o;
+  o.folds = 5;
+  o.threads = 2;
+  o.progress = [&](const CompareEvent& e) {
+    std::lock_guard<std::mutex> lock(m);
+    if (e.kind == CompareEvent::Kind::kStarted && e.task.kind == CompareTask::Kind::kNoise &&
+        e.task.label == "ohira (psi free)")
+      ohira_noise = std::this_thread::get_id();
+    if (e.kind == CompareEvent::Kind::kStarted && e.task.kind == CompareTask::Kind::kFit) {
+      candidate_started = true;
+      ++starts[e.task.label];
+    }
+    if (e.kind == CompareEvent::Kind::kCandidateDone) done.push_back(e.candidate->label);
+  };
+  // Asked at every iteration of every fit: ohira's noise fit waits (up to 10 s) for a
+  // candidate to start.
+  o.interrupted = [&] {
+    for (int i = 0; i < 1000; ++i) {
+      {
+        std::lock_guard<std::mutex> lock(m);
+        if (candidate_started || std::this_thread::get_id() != ohira_noise) return false;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  };
+  const Selection two = compare_models(data, o);
+  EXPECT_EQ(one.noise_model, two.noise_model);
+  EXPECT_EQ(one.noise_floor, two.noise_floor);
+  EXPECT_EQ(one.reason, two.reason);
+  ASSERT_EQ(one.candidates.size(), 6u);
+  ASSERT_EQ(two.candidates.size(), 6u);
+  std::multiset<std::string> labels;
+  for (std::size_t i = 0; i < one.candidates.size(); ++i) {
+    const Candidate &a = one.candidates[i], &b = two.candidates[i];
+    EXPECT_EQ(a.fit.cost, b.fit.cost) << a.label;
+    EXPECT_EQ(a.fit.params.full_vector(), b.fit.params.full_vector()) << a.label;
+    EXPECT_EQ(a.heldout_rmse, b.heldout_rmse) << a.label;
+    labels.insert(a.label);
+  }
+  EXPECT_EQ(std::multiset<std::string>(done.begin(), done.end()), labels);
+  EXPECT_EQ(std::multiset<std::string>(one_rec.done.begin(), one_rec.done.end()), labels);
+  // A candidate started with takagi's weights, then again with ohira's.
+  int twice = 0;
+  for (const auto& [label, n] : starts) twice += n == 2;
+  EXPECT_GE(twice, 1);
 }
 
 // Property: a candidate is reported as soon as it is done, not when the comparison ends: on
