@@ -45,8 +45,7 @@ build-bench/anisofit synth --model takagi --param a=0.08 --param b=0.3 --param c
   --param ks=1 --param kd=0.2 --design random --count 95000 --grazing 5000 --noise-rel 0.01 \
   --seed 1 --out "$work/compare.csv" > /dev/null
 start=$(date +%s.%N)
-build-bench/anisofit compare "$work/compare.csv" --out "$work/report" --quiet > /dev/null 2>&1 ||
-  build-bench/anisofit compare "$work/compare.csv" --out "$work/report" > /dev/null 2>&1
+build-bench/anisofit compare "$work/compare.csv" --out "$work/report" --quiet > /dev/null
 end=$(date +%s.%N)
 compare_s=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.2f", b - a }')
 build-bench/csv_load 10000000 > "$work/csv.txt" 2>&1
