@@ -330,13 +330,11 @@ struct Normal4 {
 
 template <typename S>
 Normal4 pass4(const Arrays<S>& a, const double* x, int threads) {
-  const std::size_t n = a.hx.size(), part = 32768;
-  const int parts = static_cast<int>((n + part - 1) / part);
-  std::vector<Normal4> sums(parts);
+  std::vector<Normal4> sums(range_parts(a.hx.size()));
   const double ia = 1 / x[0], ib = 1 / x[1], ks = x[2], kd = x[3];
-  parallel_for(parts, threads, [&](int t) {
+  parallel_ranges(a.hx.size(), threads, [&](int t, std::size_t begin, std::size_t end) {
     double j[10] = {}, g[4] = {}, rr = 0;
-    for (std::size_t i = t * part; i < std::min(n, (t + 1) * part); ++i) {
+    for (std::size_t i = begin; i < end; ++i) {
       const double hw = a.hz[i];
       double lobe = 0, da = 0, db = 0;
       if (hw > 0) {
@@ -742,12 +740,10 @@ std::string profile(std::size_t n, std::uint64_t seed, int threads, int repeats)
     }
     // One pass: read every array a pass of the fit reads, split over the threads.
     const auto t0 = Clock::now();
-    const std::size_t part = 32768;
-    const int parts = static_cast<int>((n + part - 1) / part);
-    std::vector<double> sums(parts);
-    parallel_for(parts, threads, [&](int t) {
+    std::vector<double> sums(range_parts(n));
+    parallel_ranges(n, threads, [&](int t, std::size_t begin, std::size_t end) {
       double s = 0;
-      for (std::size_t i = t * part; i < std::min(n, (t + 1) * part); ++i)
+      for (std::size_t i = begin; i < end; ++i)
         s += data.hx[i] + data.hy[i] + data.hz[i] + data.lx[i] + data.lz[i] + rd.target[0][i] +
              rd.weight[0][i];
       sums[t] = s;

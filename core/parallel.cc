@@ -131,4 +131,16 @@ void parallel_for(int parts, int threads, const std::function<void(int part)>& f
   if (batch.error) std::rethrow_exception(batch.error);
 }
 
+int range_parts(std::size_t n) {
+  return static_cast<int>(std::max<std::size_t>((n + kRangePart - 1) / kRangePart, 1));
+}
+
+void parallel_ranges(std::size_t n, int threads,
+                     const std::function<void(int part, std::size_t begin, std::size_t end)>& fn) {
+  parallel_for(range_parts(n), threads, [&](int part) {
+    const std::size_t begin = static_cast<std::size_t>(part) * kRangePart;
+    fn(part, begin, std::min(n, begin + kRangePart));
+  });
+}
+
 }  // namespace anisofit

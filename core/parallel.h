@@ -12,6 +12,7 @@
 // nesting cannot deadlock.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 
 namespace anisofit {
@@ -20,5 +21,15 @@ namespace anisofit {
 int hardware_threads();
 
 void parallel_for(int parts, int threads, const std::function<void(int part)>& fn);
+
+// [0, n) in parts of kRangePart elements (the last one shorter; one empty part when n is 0).
+// The partition depends on n alone, so sums made per part and added in part order are the
+// same whatever the number of threads.
+inline constexpr std::size_t kRangePart = 32768;
+int range_parts(std::size_t n);
+
+// fn(part, begin, end) for every part of [0, n), on at most `threads` threads (as above).
+void parallel_ranges(std::size_t n, int threads,
+                     const std::function<void(int part, std::size_t begin, std::size_t end)>& fn);
 
 }  // namespace anisofit

@@ -38,12 +38,6 @@ struct RegionSums {
   std::size_t used = 0, shoulder = 0;
 };
 
-constexpr std::size_t kDiagnosticsPart = 32768;
-
-int parts_of(std::size_t n) {
-  return static_cast<int>(std::max<std::size_t>((n + kDiagnosticsPart - 1) / kDiagnosticsPart, 1));
-}
-
 }  // namespace
 
 void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result, int threads,
@@ -59,10 +53,9 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
   const bool takagi = mp.lobe == Lobe::kTakagi;
   const int channels = data.channels;
   const std::size_t n = data.size();
-  std::vector<RegionSums> parts(parts_of(n));
-  parallel_for(static_cast<int>(parts.size()), threads, [&](int part) {
+  std::vector<RegionSums> parts(range_parts(n));
+  parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
     RegionSums& sums = parts[part];
-    const std::size_t begin = part * kDiagnosticsPart, end = std::min(n, begin + kDiagnosticsPart);
     for (std::size_t i = begin; i < end; ++i) {
       if (rd.weight[0][i] == 0.0) continue;
       const int region = static_cast<int>(classify_sample(data, i));

@@ -18,7 +18,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kRowsPerBlock = 256;
-constexpr std::size_t kAccumulatePart = 32768;
 
 }  // namespace
 
@@ -192,22 +191,6 @@ std::string sample_name(const Dataset& data, std::size_t i) {
 
 namespace {
 
-// The samples in parts of kSamplePart, each part's sums added in part order: the same numbers
-// whatever the thread count.
-constexpr std::size_t kSamplePart = 32768;
-
-int sample_parts(std::size_t n) {
-  return static_cast<int>(std::max<std::size_t>((n + kSamplePart - 1) / kSamplePart, 1));
-}
-
-void for_each_part(std::size_t n, int threads,
-                   const std::function<void(int part, std::size_t begin, std::size_t end)>& fn) {
-  parallel_for(sample_parts(n), threads, [&](int part) {
-    const std::size_t begin = part * kSamplePart;
-    fn(part, begin, std::min(n, begin + kSamplePart));
-  });
-}
-
 // The first sample whose value or sigma is not finite (or not positive): throws naming it.
 void require_finite_samples(const Dataset& data, std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
@@ -229,10 +212,10 @@ void require_finite_samples(const Dataset& data, std::size_t begin, std::size_t 
 
 double intensity_scale(const Dataset& data, ResidualSpace space, int threads) {
   const std::size_t n_samples = data.size();
-  const int parts = sample_parts(n_samples);
+  const int parts = range_parts(n_samples);
   std::vector<double> largest_of(parts, 0.0);
   std::vector<char> bad(parts, 0);
-  for_each_part(n_samples, threads, [&](int part, std::size_t begin, std::size_t end) {
+  parallel_ranges(n_samples, threads, [&](int part, std::size_t begin, std::size_t end) {
     double largest = 0.0;
     for (std::size_t i = begin; i < end; ++i) {
       if (!data.usable(i)) continue;
@@ -248,8 +231,7 @@ double intensity_scale(const Dataset& data, ResidualSpace space, int threads) {
   });
   for (int part = 0; part < parts; ++part) {
     if (bad[part]) {
-      require_finite_samples(data, part * kSamplePart,
-                             std::min(n_samples, (part + 1) * kSamplePart));
+      require_finite_samples(data, part * kRangePart, std::min(n_samples, (part + 1) * kRangePart));
     }
   }
   double largest = 0.0;
@@ -258,7 +240,7 @@ double intensity_scale(const Dataset& data, ResidualSpace space, int threads) {
   // Root mean square, summed relative to the largest value so that it cannot overflow.
   std::vector<double> sum_of(parts, 0.0);
   std::vector<std::size_t> count_of(parts, 0);
-  for_each_part(n_samples, threads, [&](int part, std::size_t begin, std::size_t end) {
+  parallel_ranges(n_samples, threads, [&](int part, std::size_t begin, std::size_t end) {
     double sum = 0.0;
     std::size_t n = 0;
     for (std::size_t i = begin; i < end; ++i) {
@@ -296,13 +278,13 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
     rd.target[c] = (*storage)[c];
     rd.weight[c] = (*storage)[kMaxChannels + c];
   }
-  const int parts = sample_parts(n);
+  const int parts = range_parts(n);
   // Per part: the samples left out, the residuals used, the sum of squares that guards
   // against overflow, and whether a sample failed (found again in order, below).
   std::vector<std::size_t> skipped_of(parts, 0), used_of(parts, 0);
   std::vector<double> squares_of(parts, 0.0);
   std::vector<char> bad(parts, 0);
-  for_each_part(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+  parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
     double sum_squares = 0.0;  // of weight * (|target| + 1): the residuals' size near a start
     for (int c = 0; c < data.channels; ++c) {
       double* target = (*storage)[c].data();
@@ -609,22 +591,14 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
 
 void accumulate_all(const ResidualData& rd, const Parametrization& p, const double* y,
                     bool with_jacobian, bool with_meat, int threads, Accumulation* acc) {
-  // Parts of kAccumulatePart samples, summed in order: the same sums whatever the threads.
+  // Parts of fixed size, summed in order: the same sums whatever the threads.
   const std::size_t n = rd.data->size();
-  const int parts =
-      static_cast<int>(std::max<std::size_t>((n + kAccumulatePart - 1) / kAccumulatePart, 1));
-  if (parts == 1) {
-    accumulate(rd, p, y, 0, n, with_jacobian, with_meat, acc);
-    return;
-  }
-  std::vector<Accumulation> partial(parts);
-  parallel_for(parts, threads, [&](int t) {
-    const std::size_t b = static_cast<std::size_t>(t) * kAccumulatePart;
-    accumulate(rd, p, y, b, std::min(n, b + kAccumulatePart), with_jacobian, with_meat,
-               &partial[t]);
+  std::vector<Accumulation> partial(range_parts(n));
+  parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+    accumulate(rd, p, y, begin, end, with_jacobian, with_meat, &partial[part]);
   });
   *acc = std::move(partial[0]);
-  for (int t = 1; t < parts; ++t) {
+  for (std::size_t t = 1; t < partial.size(); ++t) {
     acc->rtr += partial[t].rtr;
     if (with_jacobian) {
       acc->jtj += partial[t].jtj;

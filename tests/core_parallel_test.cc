@@ -2,11 +2,13 @@
 // come back to the caller, nesting and concurrent callers do not deadlock.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "core/parallel.h"
@@ -68,6 +70,28 @@ TEST(ParallelFor, NestedAndConcurrentCallsFinish) {
   }
   for (std::thread& t : callers) t.join();
   EXPECT_EQ(total.load(), 3 * 50 * 8);
+}
+
+// Property: parallel_ranges covers [0, n) exactly once, in parts of kRangePart (the last one
+// shorter, one empty part for n = 0), and the parts are the same whatever the thread count.
+TEST(ParallelRanges, FixedPartsCoverEveryIndexOnce) {
+  for (std::size_t n :
+       {std::size_t{0}, std::size_t{1}, kRangePart, kRangePart + 1, 5 * kRangePart + 7}) {
+    for (int threads : {1, 2, 4}) {
+      std::vector<int> seen(n, 0);
+      std::vector<std::pair<std::size_t, std::size_t>> parts(range_parts(n));
+      parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+        parts[part] = {begin, end};
+        for (std::size_t i = begin; i < end; ++i) ++seen[i];
+      });
+      for (int v : seen) ASSERT_EQ(v, 1) << n << " samples, " << threads << " threads";
+      for (std::size_t k = 0; k < parts.size(); ++k) {
+        EXPECT_EQ(parts[k].first, k * kRangePart);
+        EXPECT_EQ(parts[k].second, std::min(n, (k + 1) * kRangePart));
+      }
+      EXPECT_EQ(range_parts(n), n == 0 ? 1 : static_cast<int>((n + kRangePart - 1) / kRangePart));
+    }
+  }
 }
 
 }  // namespace
