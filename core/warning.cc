@@ -72,6 +72,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "psi_held_misfits";
     case WarningCode::kNothingSelected:
       return "nothing_selected";
+    case WarningCode::kNotOptimal:
+      return "not_optimal";
     case WarningCode::kSigmaInconsistent:
       return "sigma_inconsistent";
     case WarningCode::kLobeUnresolved:
@@ -135,6 +137,13 @@ std::string warning_message(const Warning& w) {
              "): the held psi biases the lobe's shape; fit with --free psi";
     case WarningCode::kNothingSelected:
       return "no model selected: " + w.text("reason");
+    case WarningCode::kNotOptimal:
+      return "the solver stopped (" + w.text("termination") +
+             ") short of the optimum: the first-order conditions fail, one more Gauss-Newton "
+             "step on the free parameters would lower the cost by " +
+             format_sig(w.number("decrement"), 2) + " noise variances (more than " +
+             format_sig(w.number("threshold"), 2) +
+             "); the parameters may be off; try other starts (--init) or --residual log";
   }
   return "unknown warning";
 }

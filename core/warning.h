@@ -26,6 +26,8 @@ enum class WarningCode {
   kLobeNotSignificant,  // delta_bic: BIC of the lambert fit minus the member's, threshold
   kPsiHeldMisfits,      // psi_held_deg, psi_free_deg, delta_bic (held minus free), threshold
   kNothingSelected,     // reason: a model comparison that selects no candidate, and why
+  kNotOptimal,          // decrement (noise variances), threshold, termination: the first-order
+                        //   conditions fail at the solution
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -33,7 +35,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kBoundActive,        WarningCode::kRankDeficient,
     WarningCode::kSigmaInconsistent,  WarningCode::kLobeUnresolved,
     WarningCode::kLobeNotSignificant, WarningCode::kPsiHeldMisfits,
-    WarningCode::kNothingSelected,
+    WarningCode::kNothingSelected,    WarningCode::kNotOptimal,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

@@ -133,16 +133,14 @@ void information_criteria(bool has_sigma, FitResult* result) {
 
 void solution_warnings(const Parametrization& p, const std::vector<double>& y, std::size_t shoulder,
                        FitResult* result) {
-  if (!result->converged) {
+  if (!result->converged && result->first_order_ok) {
     result->warnings.push_back(
         Warning(WarningCode::kNotConverged, {{"termination", result->termination}}));
   }
+  const std::vector<int> sides = bound_sides(p, y);
   for (int j = 0; j < p.n(); ++j) {
-    const double tol = 1e-7 * std::max(1.0, std::fabs(y[j]));
-    std::string side;
-    if (std::isfinite(p.upper[j]) && p.upper[j] - y[j] <= tol) side = "upper";
-    if (std::isfinite(p.lower[j]) && y[j] - p.lower[j] <= tol) side = "lower";
-    if (side.empty()) continue;
+    if (sides[j] == 0) continue;
+    const std::string side = sides[j] > 0 ? "upper" : "lower";
     const double bound = side == "upper" ? p.upper[j] : p.lower[j];
     const std::string& name = p.names[j];
     result->active_bounds.push_back(name + " at its " + side + " bound " + format_sig(bound));

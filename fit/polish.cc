@@ -13,6 +13,7 @@
 
 #include "core/angles.h"
 #include "fit/batch_cost.h"
+#include "fit/uncertainty.h"
 
 namespace anisofit {
 namespace {
@@ -243,7 +244,72 @@ Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametr
     Polish pol = polish(rd, p, s.y, options);
     if (pol.cost < winner.cost || winner.y.empty()) winner = std::move(pol);
   }
+  // Levenberg-Marquardt's projected steps can stop short where a bound is active; the
+  // Gauss-Newton finish holds the bound variables and goes on with the others.
+  Polish finished;
+  const bool meat = !data.has_sigma && !options.essentials_only;
+  if (!winner.failed && std::isfinite(winner.cost) &&
+      gauss_newton_finish(rd, p, winner.y, options, meat, &finished) &&
+      finished.cost <= winner.cost) {
+    finished.iterations += winner.iterations;
+    return finished;
+  }
   return winner;
+}
+
+Optimality first_order_check(const Parametrization& p, const std::vector<double>& y,
+                             const Accumulation& acc, std::size_t n_used) {
+  const int k = p.n();
+  Optimality out;
+  if (k == 0) return out;
+  const std::vector<int> side = bound_sides(p, y);
+  // Held: at a bound with the descent direction -g pointing outwards.
+  std::vector<bool> held(k, false);
+  for (int j = 0; j < k; ++j) {
+    held[j] = (side[j] < 0 && acc.jtr[j] >= 0.0) || (side[j] > 0 && acc.jtr[j] <= 0.0);
+  }
+  // The rounding level of r^T r: the residuals of an exact fit are ~1e-16 of the model's
+  // terms, whose squares sum to about sum_j jtj_jj y_j^2 (the linear coefficients' columns).
+  double terms = 0.0;
+  for (int j = 0; j < k; ++j) terms += acc.jtj(j, j) * y[j] * y[j];
+  const double dof = std::max(static_cast<double>(n_used) - k, 1.0);
+  const double variance = std::max(acc.rtr / dof, 1e-20 * terms / std::max<double>(n_used, 1));
+  for (int round = 0; round <= k; ++round) {
+    std::vector<int> moving;
+    for (int j = 0; j < k; ++j) {
+      if (!held[j]) moving.push_back(j);
+    }
+    const int m = static_cast<int>(moving.size());
+    if (m == 0) break;
+    Eigen::MatrixXd h(m, m);
+    Eigen::VectorXd g(m);
+    for (int a = 0; a < m; ++a) {
+      g[a] = acc.jtr[moving[a]];
+      for (int b = 0; b < m; ++b) h(a, b) = acc.jtj(moving[a], moving[b]);
+    }
+    // The pseudo-inverse in correlation scaling: a direction the data do not determine (the
+    // rank check reports it) neither moves nor counts.
+    bool finite_ok = false;
+    const Eigen::MatrixXd h_inv = covariance_from_normal(h, &finite_ok);
+    if (!finite_ok || !g.allFinite()) {
+      out.ok = false, out.decrement = std::numeric_limits<double>::infinity();
+      return out;
+    }
+    const Eigen::VectorXd d = -(h_inv * g);
+    // A variable at its bound that the step would push through it is held, and the rest
+    // solved again.
+    bool changed = false;
+    for (int a = 0; a < m; ++a) {
+      const int j = moving[a];
+      if ((side[j] < 0 && d[a] < 0.0) || (side[j] > 0 && d[a] > 0.0))
+        held[j] = true, changed = true;
+    }
+    if (changed) continue;
+    out.decrement = std::max(-g.dot(d), 0.0) / variance;
+    break;
+  }
+  out.ok = out.decrement <= kOptimalityTolerance;
+  return out;
 }
 
 std::vector<double> canonical_form(const Parametrization& p, const std::vector<double>& y) {

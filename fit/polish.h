@@ -9,7 +9,10 @@
 // step is almost always taken), until every step is below kNewtonTolerance of its standard
 // error; where Gauss-Newton stalls (a singular normal matrix, a step that does not lower the
 // cost when halved, kNewtonSteps steps without converging), by Levenberg-Marquardt as on the
-// subsample.
+// subsample. A Levenberg-Marquardt solution is finished the same way when Gauss-Newton can go
+// on from it: with a bound active, Ceres' projected steps can stop short of the optimum of
+// the free variables (the first-order conditions, first_order_check, then fail), which the
+// finish, holding the bound variables, reaches.
 #pragma once
 
 #include <ceres/loss_function.h>
@@ -67,6 +70,20 @@ bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
 Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametrization& p,
                      const std::vector<Start>& starts, const FitOptions& options,
                      const ceres::LossFunction* loss);
+
+// The first-order (Karush-Kuhn-Tucker) conditions at y, from J^T J, J^T r and r^T r there. A
+// variable at a bound whose gradient pushes it outwards is held there (as is one that a
+// Newton step would push through its bound); for the others, the Newton decrement
+// g^T H^-1 g is the decrease of r^T r that one more Gauss-Newton step on them would bring.
+// In units of the noise variance r^T r / (n - k) it says how far from the optimum y is in
+// the data's own terms; the conditions hold below kOptimalityTolerance (fit/result.h: a step
+// of about 1 % of a standard error). Rounding-level residuals (exact data) count as optimal.
+struct Optimality {
+  double decrement = 0.0;  // in noise variances
+  bool ok = true;
+};
+Optimality first_order_check(const Parametrization& p, const std::vector<double>& y,
+                             const Accumulation& acc, std::size_t n_used);
 
 // The same surface in canonical form: psi in (-90, 90] deg and, for takagi with psi free,
 // a <= b (a swap with psi + 90 deg).

@@ -79,6 +79,16 @@ Parametrization::Parametrization(FamilyMember m, int ch, const FitOptions& optio
   }
 }
 
+std::vector<int> bound_sides(const Parametrization& p, const std::vector<double>& y) {
+  std::vector<int> side(p.n(), 0);
+  for (int j = 0; j < p.n(); ++j) {
+    const double tol = kAtBoundTolerance * std::max(1.0, std::fabs(y[j]));
+    if (std::isfinite(p.upper[j]) && p.upper[j] - y[j] <= tol) side[j] = 1;
+    if (std::isfinite(p.lower[j]) && y[j] - p.lower[j] <= tol) side[j] = -1;
+  }
+  return side;
+}
+
 void Parametrization::to_full(const double* y, double* x) const {
   const double scale = i_scale >= 0 ? y[i_scale] : gauge.value;
   switch (mode) {

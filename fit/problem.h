@@ -58,6 +58,11 @@ class Parametrization {
   std::vector<std::string> names;    // solver variable names, e.g. "b/c", "ks[1]"
 };
 
+// Where each solver variable is at y: -1 at its lower bound, +1 at its upper, 0 inside (within
+// kAtBoundTolerance of the bound, relative to max(1, |y|)).
+inline constexpr double kAtBoundTolerance = 1e-7;
+std::vector<int> bound_sides(const Parametrization& p, const std::vector<double>& y);
+
 // The data as the residuals see it: target, weight per residual, and the loss.
 struct ResidualData {
   const Dataset* data = nullptr;

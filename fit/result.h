@@ -32,6 +32,19 @@ struct RegionError {
 
 inline constexpr double kRelativeErrorFloor = 1e-3;
 
+// A solver variable (docs/models.md name, e.g. "kd", "a/b", "ks[1]") at a bound of its
+// domain at the solution: it has no symmetric standard error, and the others' errors are
+// conditional on it staying there.
+struct BoundAt {
+  std::string parameter;
+  std::string side;  // "lower" or "upper"
+  double bound = 0.0;
+};
+
+// The Newton decrement, in noise variances, below which a solution meets the first-order
+// conditions (fit/polish.h first_order_check).
+inline constexpr double kOptimalityTolerance = 1e-4;
+
 struct FitResult {
   FamilyMember model = FamilyMember::kTakagi;
   std::string gauge;                   // e.g. "c=1"
@@ -63,6 +76,11 @@ struct FitResult {
   bool converged = false;
   std::string termination;
   std::vector<std::string> active_bounds;
+  std::vector<BoundAt> at_bound;
+  // The first-order conditions at the solution (fit/polish.h first_order_check): the decrease
+  // of the cost one more step on the free variables would bring, in noise variances.
+  double first_order_decrement = 0.0;
+  bool first_order_ok = true;
   std::vector<Warning> warnings;  // in the order they arose; words only at output
 };
 

@@ -153,6 +153,17 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
     accumulate_all(rd, p, y.data(), true, need_meat, thread_count(options), &acc);
   }
   require_finite(winner, acc);
+  // The first-order conditions: a solver that stopped short of the optimum says so.
+  const Optimality optimality = first_order_check(p, y, acc, rd.n_used);
+  result.first_order_decrement = optimality.decrement;
+  result.first_order_ok = optimality.ok;
+  if (!optimality.ok) {
+    result.converged = false;
+    result.warnings.push_back(
+        Warning(WarningCode::kNotOptimal, {{"decrement", optimality.decrement},
+                                           {"threshold", kOptimalityTolerance},
+                                           {"termination", result.termination}}));
+  }
   result.cost = 0.5 * acc.rtr;
   result.n_residuals = rd.n_used;
   result.n_free = p.n();

@@ -116,8 +116,31 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
                           FitResult* result) {
   const int k = p.n();
   const double n = static_cast<double>(result->n_residuals);
+  // A variable at a bound has no symmetric error: the others' covariance is the conditional
+  // one, with it held where it is (its rows and columns left out).
+  const std::vector<int> side = bound_sides(p, y);
+  std::vector<int> inside;
+  for (int j = 0; j < k; ++j) {
+    if (side[j] == 0) inside.push_back(j);
+  }
+  const int m = static_cast<int>(inside.size());
+  auto reduce = [&](const Eigen::MatrixXd& a) {
+    Eigen::MatrixXd r(m, m);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) r(i, j) = a(inside[i], inside[j]);
+    }
+    return r;
+  };
+  auto expand = [&](const Eigen::MatrixXd& r) {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(k, k);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) a(inside[i], inside[j]) = r(i, j);
+    }
+    return a;
+  };
+  const Eigen::MatrixXd jtj = reduce(acc.jtj);
   bool ok = false;
-  Eigen::MatrixXd cov_y = covariance_from_normal(acc.jtj, &ok);
+  Eigen::MatrixXd cov_y = covariance_from_normal(jtj, &ok);
   if (!ok) {
     throw Error(
         "the fit failed: the covariance of the parameters is not finite at the solution; "
@@ -142,7 +165,7 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
     result->covariance_kind = "not computed: the caller reads only the parameters and criteria";
   } else {
     // Heteroscedasticity-robust (HC1 sandwich): B M B n/(n-k), B = (J^T J)^-1.
-    cov_y = cov_y * acc.meat * cov_y * (n / dof);
+    cov_y = cov_y * reduce(acc.meat) * cov_y * (n / dof);
     if (!cov_y.allFinite()) {
       throw Error("the fit failed: the sandwich covariance of the parameters is not finite");
     }
@@ -151,6 +174,8 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
         "no assumption about how the noise varies between samples";
   }
 
+  // What the data determine is judged on every variable, at a bound or not.
+  cov_y = expand(cov_y);
   const RankCheck rank = check_rank(acc.jtj, y);
   if (rank.deficient) {
     result->rank_deficient = true;
@@ -164,12 +189,32 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
     result->warnings.push_back(
         Warning(WarningCode::kRankDeficient, {{"parameters", involved}, {"ratio", rank.ratio}}));
   }
+  for (int j = 0; j < k; ++j) {
+    if (side[j] == 0) continue;
+    result->at_bound.push_back(
+        {p.names[j], side[j] < 0 ? "lower" : "upper", side[j] < 0 ? p.lower[j] : p.upper[j]});
+  }
+  if (m < k) {
+    std::string held;
+    for (const BoundAt& b : result->at_bound) held += (held.empty() ? "" : ", ") + b.parameter;
+    result->covariance_kind += "; conditional on " + held + " held at " +
+                               (result->at_bound.size() > 1 ? "their bounds" : "its bound");
+  }
 
   // Named parameters, standard errors, correlation, gauge-invariant quantities.
   std::vector<double> x(num_full_params(p.channels));
   p.to_full(y.data(), x.data());
   const Eigen::MatrixXd dx_dy = p.full_jacobian(y.data());
   const Eigen::MatrixXd cov_x = dx_dy * cov_y * dx_dy.transpose();
+  // A quantity that moves with a variable at its bound (gradient g in the full parameters)
+  // can move only one way from its value: no symmetric error means anything for it.
+  auto on_bound = [&](const Eigen::VectorXd& g) {
+    const Eigen::VectorXd along = dx_dy.transpose() * g;
+    for (int j = 0; j < k; ++j) {
+      if (side[j] != 0 && along[j] != 0.0) return true;
+    }
+    return false;
+  };
   std::vector<int> free_rows;
   for (const NamedIndex& ni : named_indices(p, options)) {
     NamedValue value{ni.name, {}}, err{ni.name, {}};
@@ -179,10 +224,12 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
       bool held = !ni.free || (ni.name == "ks" && c == 0 && p.gauge.kind == Gauge::Kind::kSpecular);
       err.values.push_back(held ? 0.0 : std::sqrt(std::max(cov_x(idx, idx), 0.0)) * ni.factor);
       if (std::isnan(cov_x(idx, idx))) err.values.back() = kNaN;
+      if (on_bound(Eigen::VectorXd::Unit(dx_dy.rows(), idx))) err.values.back() = kNaN;
+      const std::string name =
+          ni.full.size() > 1 ? ni.name + "[" + std::to_string(c) + "]" : ni.name;
       if (!held) {
         free_rows.push_back(idx);
-        result->free_names.push_back(ni.full.size() > 1 ? ni.name + "[" + std::to_string(c) + "]"
-                                                        : ni.name);
+        result->free_names.push_back(name);
       }
     }
     result->values.push_back(value);
@@ -205,7 +252,7 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
     NamedValue v{name, values}, e{name, {}};
     for (const Eigen::VectorXd& g : grads) {
       const double var = g.dot(cov_x * g);
-      e.values.push_back(std::isnan(var) ? kNaN : std::sqrt(std::max(var, 0.0)));
+      e.values.push_back(std::isnan(var) || on_bound(g) ? kNaN : std::sqrt(std::max(var, 0.0)));
     }
     result->invariants.push_back(v);
     result->invariant_stderrs.push_back(e);

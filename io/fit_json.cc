@@ -111,6 +111,13 @@ nlohmann::json fit_result_json(const FitResult& r) {
   j["covariance"] = r.covariance_kind;
   j["rank_deficient"] = r.rank_deficient;
   j["active_bounds"] = r.active_bounds;
+  nlohmann::json at_bound = nlohmann::json::object();
+  for (const BoundAt& b : r.at_bound)
+    at_bound[b.parameter] = {{"side", b.side}, {"bound", b.bound}};
+  j["at_bound"] = at_bound;
+  j["first_order"] = {{"decrement", number(r.first_order_decrement)},
+                      {"threshold", kOptimalityTolerance},
+                      {"ok", r.first_order_ok}};
   j["warnings"] = warnings_json(r.warnings);
   return j;
 }
@@ -139,7 +146,17 @@ std::string fit_result_summary(const FitResult& r) {
     os << "  " << v.name << (v.name == "psi" ? " (deg)" : "") << " =";
     for (std::size_t c = 0; c < v.values.size(); ++c) {
       os << " " << num(v.values[c]);
-      if (e != nullptr) os << " +- " << num(e->values[c]);
+      const std::string name =
+          v.values.size() > 1 ? v.name + "[" + std::to_string(c) + "]" : v.name;
+      std::string side;
+      for (const BoundAt& b : r.at_bound) {
+        if (b.parameter == name) side = b.side;
+      }
+      if (!side.empty()) {
+        os << " (at its " << side << " bound)";
+      } else if (e != nullptr) {
+        os << " +- " << num(e->values[c]);
+      }
     }
     if (e == nullptr) os << "  (held)";
     os << "\n";

@@ -260,6 +260,18 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
           "active_bounds", [r](const FitHandle& h) { return r(h).active_bounds; },
           "bounds the solution rests on")
       .def_property_readonly(
+          "at_bound",
+          [r](const FitHandle& h) {
+            py::dict d;
+            for (const BoundAt& b : r(h).at_bound) d[py::str(b.parameter)] = b.side;
+            return d;
+          },
+          "solver variables at a bound of their domain: name -> 'lower' or 'upper' (no "
+          "symmetric standard error; the others' are conditional on them)")
+      .def_property_readonly(
+          "first_order_ok", [r](const FitHandle& h) { return r(h).first_order_ok; },
+          "the first-order (KKT) conditions hold at the solution (docs/fitting.md Optimality)")
+      .def_property_readonly(
           "warnings", [r](const FitHandle& h) { return warnings_list(r(h)); },
           "what the result does not support, as Warning objects (code, message, values)")
       .def(
