@@ -36,7 +36,10 @@ void register_fit(CLI::App& root) {
   cmd->add_option("--free", args->free, "also fit psi (scratch angle) or ka (ambient)");
   cmd->add_option("--gauge", args->gauge, "hold c=V (r=V for ohira; default c=1 / r=1) or ks=V");
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
-  cmd->add_option("--loss", args->loss, "none | huber:S | cauchy:S (S in residual units)")
+  cmd->add_option(
+         "--loss", args->loss,
+         "none | huber:S | cauchy:S (S in residual units) | huber:auto | cauchy:auto (S from the "
+         "data: docs/fitting.md)")
       ->capture_default_str();
   cmd->add_option("--starts", args->starts, "grid starts polished by Ceres")
       ->check(kWholeNumber)

@@ -321,39 +321,6 @@ std::vector<Method> methods() {
   };
 }
 
-// Robust losses need a scale in residual units. Rule (stated in the doc): fit once without a
-// loss, estimate the noise of the residuals by the median absolute deviation (times
-// 1.4826, the normal consistency factor), and use Huber's 1.345 or Cauchy's 2.385 times it
-// (the constants that keep 95 % efficiency on Gaussian noise).
-constexpr double kMadToSigma = 1.4826;
-constexpr double kHuberFactor = 1.345, kCauchyFactor = 2.385;
-
-double residual_noise(const Dataset& data, const FitResult& pilot, ResidualSpace space) {
-  std::vector<double> r;
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    if (!(data.lz[i] > 0.0)) continue;
-    const auto model = intensity(pilot.params, data.light(i), data.view(i));
-    for (int ch = 0; ch < data.channels; ++ch) {
-      const double measured = data.intensity(i, ch);
-      const double s = data.has_sigma ? data.sigma_intensity(i, ch) : 1.0;
-      if (space == ResidualSpace::kLinear) {
-        r.push_back((model[ch] - measured) / s);
-      } else {
-        r.push_back((std::log1p(model[ch]) - std::log1p(measured)) * (1.0 + measured) / s);
-      }
-    }
-  }
-  if (r.empty()) return 1.0;
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  const double m = median(r);
-  for (double& x : r) x = std::fabs(x - m);
-  const double mad = kMadToSigma * median(r);
-  return mad > 0.0 ? mad : 1.0;
-}
-
 // The user start of a condition, by name; c (r) is the gauge's, 1. psi only when it is
 // free: a held psi given with --init is not a start but the value the fit keeps.
 std::map<std::string, std::vector<double>> start_values(const Condition& c, bool free_psi) {
@@ -449,11 +416,8 @@ Trial run_trial(const Condition& c, const Method& m, std::uint64_t seed) {
     if (m.compare) {
       r = selected_fit(data, m);
     } else if (m.loss != LossSpec::Kind::kNone) {
-      FitOptions pilot_options = o;
-      const FitResult pilot = fit(data, pilot_options);
-      const double noise = residual_noise(data, pilot, m.residual);
       o.loss.kind = m.loss;
-      o.loss.scale = noise * (m.loss == LossSpec::Kind::kHuber ? kHuberFactor : kCauchyFactor);
+      o.loss.auto_scale = true;  // --loss huber:auto (fit/robust.h)
     }
     if (!m.compare) r = fit(data, o);
   } catch (const Error& e) {
@@ -705,7 +669,7 @@ std::string method_words(const Method& m) {
   s += m.loss == LossSpec::Kind::kNone    ? "none"
        : m.loss == LossSpec::Kind::kHuber ? "huber"
                                           : "cauchy";
-  s += m.loss == LossSpec::Kind::kNone ? "" : " (scale from the residuals' MAD)";
+  s += m.loss == LossSpec::Kind::kNone ? "" : " (--loss KIND:auto, scale from the data)";
   s += m.free_psi ? ", psi free" : ", psi held at 0";
   s += m.user_start ? ", the condition's start given with --init" : ", no start (grid search)";
   if (m.compare) {
@@ -787,9 +751,10 @@ void write_doc(const std::string& path, const std::string& chart, const SweepArg
   for (const Method& m : meths) o << "| " << m.name << " | " << method_words(m) << " |\n";
   o << "\nThe start of `start` is the condition's: a plausible guess 30 % off in the shape, "
        "ks and kd (and 3° off in psi when psi is free), unless the condition gives another. Robust "
-       "losses take "
-       "their scale from the data: a fit without a loss first, then 1.4826 times the median "
-       "absolute deviation of its residuals, times 1.345 (Huber) or 2.385 (Cauchy).\n";
+       "losses take their scale from the data, as `--loss huber:auto` does (docs/fitting.md): a "
+       "fit without a loss first, then fits at 1.345 (Huber) or 2.385 (Cauchy) times the robust "
+       "noise level (1.4826 times the median absolute deviation) of the previous fit's "
+       "residuals, until the scale settles.\n";
   const std::string text = o.str();
   write_file_atomically(path, [&](std::ostream& out) { out << text; });
 }

@@ -253,6 +253,13 @@ std::vector<std::string> domain_warnings(const ModelParams& p) {
   return w;
 }
 
+ModelParams in_unit_gauge(ModelParams p) {
+  if (!(p.s3 > 0.0) || p.s3 == 1.0) return p;
+  for (int c = 0; c < kMaxChannels; ++c) p.ks[c] *= p.s3;
+  p.s1 /= p.s3, p.s2 /= p.s3, p.s3 = 1.0;
+  return p;
+}
+
 std::array<double, kMaxChannels> intensity(const ModelParams& params, const Vec3<double>& l,
                                            const Vec3<double>& v) {
   const std::vector<double> x = params.full_vector();

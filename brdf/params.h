@@ -71,6 +71,10 @@ void validate(const ModelParams& params);
 // words; empty when inside. These are legitimate to evaluate but worth telling the user.
 std::vector<std::string> domain_warnings(const ModelParams& params);
 
+// The same intensities in the gauge s3 = 1 (s divided by s3, ks times it), where every lobe
+// term is of order 1: a gauge far from 1 (c = 1e100, ks = 1e300) would overflow them.
+ModelParams in_unit_gauge(ModelParams params);
+
 // Intensity of each channel for unit local directions l and v.
 std::array<double, kMaxChannels> intensity(const ModelParams& params, const Vec3<double>& l,
                                            const Vec3<double>& v);

@@ -74,6 +74,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "nothing_selected";
     case WarningCode::kNotOptimal:
       return "not_optimal";
+    case WarningCode::kHeavyTails:
+      return "heavy_tails";
     case WarningCode::kSigmaInconsistent:
       return "sigma_inconsistent";
     case WarningCode::kLobeUnresolved:
@@ -144,6 +146,17 @@ std::string warning_message(const Warning& w) {
              format_sig(w.number("decrement"), 2) + " noise variances (more than " +
              format_sig(w.number("threshold"), 2) +
              "); the parameters may be off; try other starts (--init) or --residual log";
+    case WarningCode::kHeavyTails:
+      return "heavy residual tails: " + format_sig(100.0 * w.number("share"), 2) +
+             " % of the residuals lie beyond " + format_sig(w.number("z"), 2) +
+             " robust noise levels of residuals of similar intensity (Gaussian noise puts "
+             "0.00006 % there; more than " +
+             format_sig(100.0 * w.number("threshold"), 2) +
+             " % is reported): outliers, or structure the model misses, weigh on the fit; "
+             "check the file and the errors by region, and if they are outliers refit with "
+             "--loss huber:auto (its scale is 1.345 times the robust noise level of the "
+             "residuals, now " +
+             format_sig(w.number("noise"), 2) + ", re-estimated after each robust fit)";
   }
   return "unknown warning";
 }

@@ -28,6 +28,8 @@ enum class WarningCode {
   kNothingSelected,     // reason: a model comparison that selects no candidate, and why
   kNotOptimal,          // decrement (noise variances), threshold, termination: the first-order
                         //   conditions fail at the solution
+  kHeavyTails,          // share (of residuals beyond z local noise levels), z, threshold, noise
+                        //   (robust noise level, residual units)
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -36,6 +38,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kSigmaInconsistent,  WarningCode::kLobeUnresolved,
     WarningCode::kLobeNotSignificant, WarningCode::kPsiHeldMisfits,
     WarningCode::kNothingSelected,    WarningCode::kNotOptimal,
+    WarningCode::kHeavyTails,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

@@ -17,19 +17,6 @@
 namespace anisofit {
 namespace {
 
-// The same intensities in the gauge s3 = 1, where every lobe value is of order 1: a gauge far
-// from 1 (c = 1e100, ks = 1e300) would overflow the lobe's terms.
-ModelParams in_unit_gauge(ModelParams p) {
-  if (!(p.s3 > 0.0) || p.s3 == 1.0) return p;
-  for (int c = 0; c < kMaxChannels; ++c) p.ks[c] *= p.s3;
-  p.s1 /= p.s3, p.s2 /= p.s3, p.s3 = 1.0;
-  return p;
-}
-
-}  // namespace
-
-namespace {
-
 // Sums over a part of the samples, added in part order: the same whatever the threads.
 struct RegionSums {
   std::array<double, kNumRegions> se{}, sd{};

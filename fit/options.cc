@@ -45,10 +45,15 @@ LossSpec parse_loss(const std::string& text) {
   } else if (kind == "cauchy") {
     loss.kind = LossSpec::Kind::kCauchy;
   } else {
-    throw Error("--loss: unknown loss '" + text + "' (expected none, huber:S or cauchy:S)");
+    throw Error("--loss: unknown loss '" + text +
+                "' (expected none, huber:S, cauchy:S, huber:auto or cauchy:auto)");
   }
   if (colon == std::string::npos) {
     throw Error("--loss: '" + text + "' needs a scale in residual units, e.g. " + kind + ":0.1");
+  }
+  if (text.substr(colon + 1) == "auto") {
+    loss.auto_scale = true;
+    return loss;
   }
   loss.scale = parse_positive(text.substr(colon + 1), "--loss scale");
   return loss;
@@ -60,9 +65,11 @@ std::string loss_name(const LossSpec& loss) {
     case LossSpec::Kind::kNone:
       return "none";
     case LossSpec::Kind::kHuber:
+      if (loss.auto_scale) return "huber:auto";
       std::snprintf(buf, sizeof buf, "huber:%g", loss.scale);
       return buf;
     case LossSpec::Kind::kCauchy:
+      if (loss.auto_scale) return "cauchy:auto";
       std::snprintf(buf, sizeof buf, "cauchy:%g", loss.scale);
       return buf;
   }

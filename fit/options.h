@@ -22,6 +22,8 @@ struct LossSpec {
   enum class Kind { kNone, kHuber, kCauchy };
   Kind kind = Kind::kNone;
   double scale = 1.0;  // S, in residual units
+  // --loss huber:auto / cauchy:auto: S from the data (fit/robust.h fit_auto_scale).
+  bool auto_scale = false;
 };
 
 // The gauge (docs/models.md "Gauge"): exactly one of {c, ks} ({r, ks} for ohira) is held.
@@ -77,7 +79,8 @@ inline void stop_if_asked(const std::function<bool()>& interrupted) {
 
 ResidualSpace parse_residual_space(const std::string& text);
 std::string residual_space_name(ResidualSpace s);
-LossSpec parse_loss(const std::string& text);  // "none", "huber:S", "cauchy:S"
+// "none", "huber:S", "cauchy:S", "huber:auto", "cauchy:auto"
+LossSpec parse_loss(const std::string& text);
 std::string loss_name(const LossSpec& loss);
 // "c=1", "r=1", "ks=0.5", ... for the member; "all" or "none" is refused with the reason.
 Gauge parse_gauge(const std::string& text, FamilyMember model);

@@ -41,6 +41,11 @@ int thread_count(const FitOptions& o) {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
+bool needs_meat(const Dataset& data, const FitOptions& options) {
+  if (options.essentials_only) return false;
+  return !data.has_sigma || options.loss.kind != LossSpec::Kind::kNone;
+}
+
 std::unique_ptr<ceres::LossFunction> make_loss(const LossSpec& spec) {
   switch (spec.kind) {
     case LossSpec::Kind::kNone:
@@ -230,7 +235,7 @@ Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametr
       const double subsample_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       Polish finished;
-      const bool meat = !data.has_sigma && !options.essentials_only;
+      const bool meat = needs_meat(data, options);
       if (gauss_newton_finish(rd, p, best_y, options, meat, &finished)) {
         finished.subsample_seconds = subsample_seconds;
         return finished;
@@ -247,7 +252,7 @@ Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametr
   // Levenberg-Marquardt's projected steps can stop short where a bound is active; the
   // Gauss-Newton finish holds the bound variables and goes on with the others.
   Polish finished;
-  const bool meat = !data.has_sigma && !options.essentials_only;
+  const bool meat = needs_meat(data, options);
   if (!winner.failed && std::isfinite(winner.cost) &&
       gauss_newton_finish(rd, p, winner.y, options, meat, &finished) &&
       finished.cost <= winner.cost) {

@@ -36,6 +36,10 @@ inline constexpr int kNewtonSteps = 12;
 // The threads a fit uses: options.threads, or every hardware thread when it is 0.
 int thread_count(const FitOptions& options);
 
+// Whether the uncertainty needs the sandwich's meat sum r^2 j j^T: without sigma (HC1) and with
+// a robust loss (the M-estimator's sandwich), unless the caller reads only the essentials.
+bool needs_meat(const Dataset& data, const FitOptions& options);
+
 // The Ceres loss of a LossSpec (null for plain least squares).
 std::unique_ptr<ceres::LossFunction> make_loss(const LossSpec& spec);
 

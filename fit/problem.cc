@@ -524,7 +524,11 @@ double residual_pass(const ResidualData& rd, const Parametrization& p, const dou
         double rho[3];
         rd.loss->Evaluate(s, rho);
         const double root = std::sqrt(rho[0]);
-        scale = root > 1e-300 ? rho[1] * std::fabs(r) / root : 1.0;
+        if (rd.curvature_rows) {
+          scale = std::sqrt(std::max(rho[1] + 2.0 * s * rho[2], 0.0));
+        } else {
+          scale = root > 1e-300 ? rho[1] * std::fabs(r) / root : 1.0;
+        }
         r = std::copysign(root, r);
       }
       rtr += r * r;
@@ -616,6 +620,15 @@ void accumulate_all(const ResidualData& rd, const Parametrization& p, const doub
       if (with_meat) acc->meat += partial[t].meat;
     }
   }
+}
+
+Eigen::MatrixXd robust_curvature(const ResidualData& rd, const Parametrization& p, const double* y,
+                                 int threads) {
+  ResidualData curvature = rd;  // the arrays are shared, not copied
+  curvature.curvature_rows = true;
+  Accumulation acc;
+  accumulate_all(curvature, p, y, true, false, threads, &acc);
+  return acc.jtj;
 }
 
 std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, FamilyMember model,

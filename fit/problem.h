@@ -79,6 +79,10 @@ struct ResidualData {
   std::size_t n_used = 0;  // residuals with weight > 0
   // Intensities are in units of this scale: target and model are I / intensity_scale.
   double intensity_scale = 1.0;
+  // With a loss, the rows accumulate() gives: false, those of the robustified residuals
+  // (what the solver sees); true, the unrobustified rows times sqrt(psi'(r)), so that J^T J is
+  // the M-estimator's curvature (robust_curvature below).
+  bool curvature_rows = false;
 };
 
 // linear: target = I_data / F, weight = F/sigma_I (or 1); log: target = log(1 + I_data),
@@ -100,6 +104,7 @@ double intensity_scale(const Dataset& data, ResidualSpace space, int threads = 1
 // jtj = sum j j^T, jtr = sum j r, rtr = sum r^2, and, when asked, meat = sum r^2 j j^T.
 struct Accumulation {
   Eigen::MatrixXd jtj, meat;
+  Eigen::MatrixXd curvature;  // set by the fit when a robust loss is used (robust_curvature)
   Eigen::VectorXd jtr;
   double rtr = 0.0;
 };
@@ -110,6 +115,14 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
 // The same over every sample, split across `threads` threads and summed.
 void accumulate_all(const ResidualData& rd, const Parametrization& p, const double* y,
                     bool with_jacobian, bool with_meat, int threads, Accumulation* acc);
+
+// With a robust loss rho (cost 1/2 sum rho(r^2)): the curvature H = sum psi'(r) j j^T of the
+// M-estimator, psi(r) = rho'(r^2) r, psi'(r) = rho' + 2 r^2 rho'' (clamped at 0), j the row of
+// the plain residual. With the meat M = sum psi(r)^2 j j^T (accumulate's, robustified), the
+// estimator's covariance is H^-1 M H^-1: the robustified J^T J alone (sum rho'^2 r^2/rho j j^T)
+// overstates the information that samples beyond the loss's scale carry.
+Eigen::MatrixXd robust_curvature(const ResidualData& rd, const Parametrization& p, const double* y,
+                                 int threads);
 
 // Model intensities of every sample and channel for full parameters x (member's lobe).
 std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, FamilyMember model,

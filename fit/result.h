@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -81,6 +82,10 @@ struct FitResult {
   // of the cost one more step on the free variables would bring, in noise variances.
   double first_order_decrement = 0.0;
   bool first_order_ok = true;
+  // The residuals' robust noise level (1.4826 MAD, residual units) and the share of them
+  // beyond 5 local noise levels (fit/robust.h); NaN when not computed.
+  double noise_level = std::numeric_limits<double>::quiet_NaN();
+  double tail_share = std::numeric_limits<double>::quiet_NaN();
   std::vector<Warning> warnings;  // in the order they arose; words only at output
 };
 

@@ -13,6 +13,7 @@
 #include "fit/diagnostics.h"
 #include "fit/polish.h"
 #include "fit/problem.h"
+#include "fit/robust.h"
 #include "fit/scaling.h"
 #include "fit/starts.h"
 #include "fit/uncertainty.h"
@@ -145,12 +146,15 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
 
   // Uncertainty from J^T J (and the sandwich's meat) at the solution.
   Accumulation acc;
-  const bool need_meat = !data.has_sigma && !options.essentials_only;
+  const bool need_meat = needs_meat(data, options);
   if (winner.has_accumulation && y == winner.y &&
       (!need_meat || winner.accumulation.meat.size() > 0)) {
     acc = winner.accumulation;  // the finish's last pass was at y
   } else {
     accumulate_all(rd, p, y.data(), true, need_meat, thread_count(options), &acc);
+  }
+  if (rd.loss != nullptr && need_meat) {
+    acc.curvature = robust_curvature(rd, p, y.data(), thread_count(options));
   }
   require_finite(winner, acc);
   // The first-order conditions: a solver that stopped short of the optimum says so.
@@ -182,6 +186,7 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   std::size_t shoulder = 0;
   region_errors(data, rd, &result, thread_count(options), &shoulder);
   solution_warnings(p, y, shoulder, &result);
+  heavy_tail_test(data, options, &result);
   stage("diagnostics");
   const Shared mine{scaling, &rd};
   const RefitFn refit = [&](const FitOptions& o) { return fit_with(data, o, &mine); };
@@ -197,6 +202,11 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
 }  // namespace
 
 FitResult fit(const Dataset& data, const FitOptions& options) {
+  if (options.loss.kind != LossSpec::Kind::kNone && options.loss.auto_scale) {
+    return fit_auto_scale(data, options, [](const Dataset& d, const FitOptions& o) {
+      return fit_with(d, o, nullptr);
+    });
+  }
   return fit_with(data, options, nullptr);
 }
 

@@ -139,8 +139,10 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
     return a;
   };
   const Eigen::MatrixXd jtj = reduce(acc.jtj);
+  // With a robust loss the curvature of the M-estimator takes the place of J^T J.
+  const bool robust = acc.curvature.size() > 0;
   bool ok = false;
-  Eigen::MatrixXd cov_y = covariance_from_normal(jtj, &ok);
+  Eigen::MatrixXd cov_y = covariance_from_normal(robust ? reduce(acc.curvature) : jtj, &ok);
   if (!ok) {
     throw Error(
         "the fit failed: the covariance of the parameters is not finite at the solution; "
@@ -149,7 +151,17 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
 
   const double dof = std::max(n - k, 1.0);
   const bool estimated = data.sigma_estimated;
-  if (data.has_sigma) {
+  if (robust) {
+    // H^-1 M H^-1 n/(n-k): the weights of the loss decide what each sample tells.
+    cov_y = cov_y * reduce(acc.meat) * cov_y * (n / dof);
+    if (!cov_y.allFinite()) {
+      throw Error("the fit failed: the robust covariance of the parameters is not finite");
+    }
+    result->covariance_kind =
+        "M-estimator sandwich of the robust loss, H^-1 M H^-1 n/(n-k) with H = sum psi'(r) j j^T "
+        "and M = sum psi(r)^2 j j^T: samples beyond the loss's scale count as the loss weighs "
+        "them";
+  } else if (data.has_sigma) {
     result->covariance_kind =
         estimated ? "from the noise model estimated from the residuals (see the comparison's "
                     "noise model), not rescaled"

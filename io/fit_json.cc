@@ -115,6 +115,8 @@ nlohmann::json fit_result_json(const FitResult& r) {
   for (const BoundAt& b : r.at_bound)
     at_bound[b.parameter] = {{"side", b.side}, {"bound", b.bound}};
   j["at_bound"] = at_bound;
+  j["residual_tails"] = {{"noise_level", number(r.noise_level)},
+                         {"share_beyond_5", number(r.tail_share)}};
   j["first_order"] = {{"decrement", number(r.first_order_decrement)},
                       {"threshold", kOptimalityTolerance},
                       {"ok", r.first_order_ok}};

@@ -310,7 +310,8 @@ free      parameters freed beyond the always-free ones: "psi" (the scratch angle
           () holds psi at 0 (or at init's psi), as the command line does without --free.
 gauge     the parameter held: "c=1" (takagi; "r=1" for ohira; the default) or "ks=V".
 residual  "linear" or "log".
-loss      None, "huber:S" or "cauchy:S" (S in residual units).
+loss      None, "huber:S" or "cauchy:S" (S in residual units), "huber:auto" or
+          "cauchy:auto" (S from the data, docs/fitting.md).
 init      dict name -> value to start from instead of the grid search (psi in degrees).
 threads   0: all hardware threads.  starts: grid starts polished by Ceres.
 outside_paper_domain  drop the paper's domain bounds (a <= b <= c; p, q < r).

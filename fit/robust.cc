@@ -1,0 +1,241 @@
+#include "fit/robust.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "brdf/params.h"
+#include "fit/problem.h"
+#include "fit/starts.h"
+
+namespace anisofit {
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// 1.4826 times the median absolute deviation from the median.
+double mad_sigma(const std::vector<double>& r) {
+  const double m = median_of(r);
+  std::vector<double> dev(r.size());
+  for (std::size_t i = 0; i < r.size(); ++i) dev[i] = std::fabs(r[i] - m);
+  return kMadToSigma * median_of(std::move(dev));
+}
+
+ModelParams member_params(const FitResult& fit, int channels) {
+  ModelParams p = fit.params;
+  p.channels = channels;
+  if (!member_has_lobe(fit.model)) p.ks = {0.0, 0.0, 0.0};
+  return p;
+}
+
+}  // namespace
+
+std::vector<double> fit_residuals(const Dataset& data, FamilyMember model,
+                                  const ModelParams& params_in, ResidualSpace space,
+                                  const std::vector<std::size_t>& rows,
+                                  std::vector<double>* levels) {
+  ModelParams params = params_in;
+  params.channels = data.channels;
+  if (!member_has_lobe(model)) params.ks = {0.0, 0.0, 0.0};
+  params = in_unit_gauge(params);
+  std::vector<double> r;
+  r.reserve(rows.size() * data.channels);
+  for (std::size_t i : rows) {
+    if (!data.usable(i)) continue;
+    const auto m = intensity(params, data.light(i), data.view(i));
+    for (int c = 0; c < data.channels; ++c) {
+      if (levels != nullptr) levels->push_back(m[c]);
+      const double measured = data.intensity(i, c);
+      const double sigma = data.has_sigma ? data.sigma_intensity(i, c) : 1.0;
+      if (space == ResidualSpace::kLinear) {
+        r.push_back((m[c] - measured) / sigma);
+      } else {
+        const double w = data.has_sigma ? (1.0 + measured) / sigma : 1.0;
+        r.push_back(w * (std::log1p(std::max(m[c], -1.0 + 1e-300)) - std::log1p(measured)));
+      }
+    }
+  }
+  return r;
+}
+
+namespace {
+
+// Residuals grouped by the model intensity they belong to: bins of at least 100 residuals, at
+// most 16, each with its median intensity, median residual and robust noise level.
+struct Bin {
+  std::vector<double> r;
+  double level = 0.0, centre = 0.0, sigma = 0.0;
+};
+
+std::vector<Bin> intensity_bins(const std::vector<double>& r, const std::vector<double>& level) {
+  std::vector<std::size_t> order(r.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return level[a] < level[b] || (level[a] == level[b] && a < b);
+  });
+  const std::size_t count = std::clamp<std::size_t>(r.size() / 100, 1, 16);
+  std::vector<Bin> bins(r.empty() ? 0 : count);
+  for (std::size_t b = 0; b < bins.size(); ++b) {
+    const std::size_t begin = b * r.size() / count, end = (b + 1) * r.size() / count;
+    std::vector<double> levels;
+    for (std::size_t k = begin; k < end; ++k) {
+      bins[b].r.push_back(r[order[k]]);
+      levels.push_back(level[order[k]]);
+    }
+    bins[b].level = median_of(std::move(levels));
+    bins[b].centre = median_of(bins[b].r);
+    bins[b].sigma = mad_sigma(bins[b].r);
+  }
+  return bins;
+}
+
+// The noise level at model intensity I: piecewise linear between the bins' levels, flat
+// beyond; bins without noise (an exact fit there) take their neighbours'.
+double noise_at(const std::vector<Bin>& bins, double intensity, double fallback) {
+  std::vector<std::pair<double, double>> knots;
+  for (const Bin& b : bins) {
+    if (b.sigma > 0.0) knots.emplace_back(b.level, b.sigma);
+  }
+  if (knots.empty()) return fallback;
+  if (intensity <= knots.front().first) return knots.front().second;
+  for (std::size_t k = 1; k < knots.size(); ++k) {
+    if (intensity <= knots[k].first) {
+      const auto [x0, y0] = knots[k - 1];
+      const auto [x1, y1] = knots[k];
+      const double t = x1 > x0 ? (intensity - x0) / (x1 - x0) : 1.0;
+      return y0 + t * (y1 - y0);
+    }
+  }
+  return knots.back().second;
+}
+
+}  // namespace
+
+ResidualTails residual_tails(const Dataset& data, const FitResult& fit, ResidualSpace space) {
+  const std::vector<std::size_t> rows = subsample_indices(data.size(), kTailSubsample);
+  const ModelParams params = member_params(fit, data.channels);
+  // With the model intensity of each residual, to group residuals of similar signal.
+  std::vector<double> level;
+  const std::vector<double> r = fit_residuals(data, fit.model, params, space, rows, &level);
+  ResidualTails t;
+  t.count = r.size();
+  t.noise = mad_sigma(r);
+  for (const Bin& bin : intensity_bins(r, level)) {
+    if (!(bin.sigma > 0.0)) continue;  // an exact fit here: no noise to compare with
+    for (double v : bin.r) t.beyond += std::fabs(v - bin.centre) > kTailZ * bin.sigma;
+  }
+  return t;
+}
+
+void heavy_tail_test(const Dataset& data, const FitOptions& options, FitResult* result) {
+  const ResidualTails t = residual_tails(data, *result, options.residual);
+  result->tail_share = t.share();
+  result->noise_level = t.noise;
+  if (options.loss.kind != LossSpec::Kind::kNone || !t.heavy()) return;
+  result->warnings.push_back(Warning(
+      WarningCode::kHeavyTails,
+      {{"share", t.share()}, {"z", kTailZ}, {"threshold", kHeavyTailShare}, {"noise", t.noise}}));
+}
+
+std::map<std::string, std::vector<double>> start_at(const FitResult& result,
+                                                    const FitOptions& options) {
+  std::map<std::string, std::vector<double>> init;
+  const std::string held = options.model == FamilyMember::kOhira ? "r" : "c";
+  for (const NamedValue& v : result.values) {
+    if (v.name == held && options.gauge.kind == Gauge::Kind::kShapeScale) continue;
+    if (v.name == "ks" && options.gauge.kind == Gauge::Kind::kSpecular) continue;
+    if (v.name == "ka" && !options.free_ka) continue;
+    init[v.name] = v.values;  // psi in degrees, as --init takes it
+  }
+  return init;
+}
+
+namespace {
+
+// The data with sigma from the local noise levels of `fit`'s residuals (a file without sigma,
+// whose noise may follow the signal): sigma_I = noise(I_model) for linear residuals,
+// noise(I_model) (1 + I) for log ones, so that each weighted residual is in noise levels.
+Dataset with_local_sigma(const Dataset& data, const FitResult& fit, ResidualSpace space) {
+  const std::vector<std::size_t> rows = subsample_indices(data.size(), kTailSubsample);
+  std::vector<double> level;
+  const std::vector<double> r = fit_residuals(data, fit.model, fit.params, space, rows, &level);
+  const std::vector<Bin> bins = intensity_bins(r, level);
+  const double overall = mad_sigma(r);
+  const auto model = predict(data, fit.model, fit.params);
+  Dataset out = data;
+  out.has_sigma = true;
+  out.sigma_estimated = true;  // so every output says where the weights came from
+  for (int c = 0; c < data.channels; ++c) {
+    out.sigma[c].assign(data.size(), 1.0);  // unused at theta_i = 90
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      if (!data.usable(i)) continue;
+      double sigma = noise_at(bins, model[c][i], overall);
+      if (!(sigma > 0.0)) sigma = 1.0;  // an exact fit: any weight
+      if (space == ResidualSpace::kLog) sigma *= 1.0 + data.intensity(i, c);
+      out.sigma[c][i] = sigma / data.cos_theta_i(i);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+FitResult fit_auto_scale(const Dataset& data, const FitOptions& options, const FitFn& fit_once) {
+  const LossSpec::Kind kind = options.loss.kind;
+  const double factor = kind == LossSpec::Kind::kCauchy ? kCauchyFactor : kHuberFactor;
+  const std::vector<std::size_t> rows = subsample_indices(data.size(), kTailSubsample);
+  FitOptions step = options;
+  step.loss = LossSpec{};
+  step.test_alternatives = false;
+  step.essentials_only = true;
+  FitResult r = fit_once(data, step);
+  if (!data.has_sigma) {
+    // Weights from the residuals' noise levels by intensity, re-estimated from each robust
+    // fit (the first, from the least-squares fit, sees the outliers' pull); the loss's scale
+    // is then `factor` noise levels for every sample.
+    Dataset weighted;
+    for (int round = 0; round < 3; ++round) {
+      weighted = with_local_sigma(data, r, options.residual);
+      step.loss = LossSpec{kind, factor, false};
+      step.init = start_at(r, options);
+      r = fit_once(weighted, step);
+    }
+    weighted = with_local_sigma(data, r, options.residual);
+    FitOptions last = options;
+    last.loss = LossSpec{kind, factor, false};
+    last.init = start_at(r, options);
+    FitResult out = fit_once(weighted, last);
+    out.loss += " (auto: weights from the residuals' noise level by intensity)";
+    return out;
+  }
+  auto noise_of = [&](const FitResult& fit) {
+    return mad_sigma(fit_residuals(data, fit.model, fit.params, options.residual, rows));
+  };
+  double scale = factor * noise_of(r);
+  for (int round = 0; round < 4 && scale > 0.0; ++round) {
+    step.loss = LossSpec{kind, scale, false};
+    step.init = start_at(r, options);
+    r = fit_once(data, step);
+    const double next = factor * noise_of(r);
+    const bool settled = std::fabs(next - scale) <= 0.05 * scale;
+    scale = next;
+    if (settled) break;
+  }
+  FitOptions last = options;
+  if (scale > 0.0) {
+    last.loss = LossSpec{kind, scale, false};
+    last.init = start_at(r, options);
+  } else {
+    last.loss = LossSpec{};  // an exact fit: no noise, nothing to be robust against
+  }
+  FitResult out = fit_once(data, last);
+  if (scale > 0.0) out.loss += " (auto)";
+  return out;
+}
+
+}  // namespace anisofit

@@ -1,0 +1,74 @@
+// Residual tails and robust losses: how far the residuals of a fit are from Gaussian noise,
+// and the robust loss's scale taken from the data (--loss huber:auto, cauchy:auto).
+//
+// The noise level of a fit is estimated robustly, by the median absolute deviation of its
+// residuals (in the residual units of the fit: (I_model - I_data) / sigma_I, or intensity
+// units without sigma; the log residual likewise) times 1.4826, the normal consistency
+// factor: outliers barely move it. Heavy tails are judged against a local noise level, the
+// same estimate within bins of similar model intensity, so that noise proportional to the
+// signal (bright samples noisier than dark ones) is not mistaken for outliers.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fit/options.h"
+#include "fit/result.h"
+#include "samples/dataset.h"
+
+namespace anisofit {
+
+inline constexpr double kMadToSigma = 1.4826;
+// Huber's 1.345 and Cauchy's 2.385 noise levels: the scales that keep 95 % efficiency on
+// Gaussian noise.
+inline constexpr double kHuberFactor = 1.345, kCauchyFactor = 2.385;
+// A residual beyond kTailZ local noise levels is in the tail; Gaussian noise puts 5.7e-7 of
+// its residuals there. More than kHeavyTailShare (and at least kHeavyTailMin residuals) is a
+// heavy tail.
+inline constexpr double kTailZ = 5.0;
+inline constexpr double kHeavyTailShare = 2e-3;
+inline constexpr std::size_t kHeavyTailMin = 5;
+// The tail test and the noise level look at an evenly spaced subsample of at most this many
+// samples (a tail of 0.2 % is then seen in about 30 residuals).
+inline constexpr std::size_t kTailSubsample = 16384;
+
+// The residuals of `params` (member `model`) in the units of residual space `space`, for the
+// usable samples among `rows` (every channel); with `levels`, also the model intensity of each.
+std::vector<double> fit_residuals(const Dataset& data, FamilyMember model,
+                                  const ModelParams& params, ResidualSpace space,
+                                  const std::vector<std::size_t>& rows,
+                                  std::vector<double>* levels = nullptr);
+
+struct ResidualTails {
+  std::size_t count = 0;   // residuals examined
+  std::size_t beyond = 0;  // beyond kTailZ local noise levels
+  double noise = 0.0;      // 1.4826 MAD of every residual examined (0 for an exact fit)
+  double share() const { return count ? static_cast<double>(beyond) / count : 0.0; }
+  bool heavy() const { return beyond >= kHeavyTailMin && share() > kHeavyTailShare; }
+};
+ResidualTails residual_tails(const Dataset& data, const FitResult& fit, ResidualSpace space);
+
+// Adds the heavy_tails warning to a fit without a robust loss whose residuals have a heavy
+// tail, with the scale --loss huber:auto would use; records the tail in result->tails.
+void heavy_tail_test(const Dataset& data, const FitOptions& options, FitResult* result);
+
+// A fit with --loss KIND:auto (fit_once fits a dataset with options). First a least-squares
+// fit. With sigma in the file (residuals in noise units): fits with the loss at kHuberFactor
+// (kCauchyFactor) times the robust noise level of the previous fit's residuals, each from the
+// previous solution, until the scale settles within 5 % (at most 4 robust fits). Without
+// sigma, where the noise often follows the signal: the samples are weighted by the local
+// noise level of the previous fit's residuals (robust, in bins of model intensity), and the
+// loss is at kHuberFactor noise levels, re-estimated over three robust fits. The last fit is
+// the result, its `loss` saying how the scale was found.
+using FitFn = std::function<FitResult(const Dataset&, const FitOptions&)>;
+FitResult fit_auto_scale(const Dataset& data, const FitOptions& options, const FitFn& fit_once);
+
+// --init values that start a refit at a result's solution (psi in degrees; the gauge's
+// parameter left out when the gauge holds it).
+std::map<std::string, std::vector<double>> start_at(const FitResult& result,
+                                                    const FitOptions& options);
+
+}  // namespace anisofit
