@@ -76,6 +76,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "not_optimal";
     case WarningCode::kHeavyTails:
       return "heavy_tails";
+    case WarningCode::kResidualsConcentrated:
+      return "residuals_concentrated";
     case WarningCode::kSigmaInconsistent:
       return "sigma_inconsistent";
     case WarningCode::kLobeUnresolved:
@@ -146,6 +148,13 @@ std::string warning_message(const Warning& w) {
              format_sig(w.number("decrement"), 2) + " noise variances (more than " +
              format_sig(w.number("threshold"), 2) +
              "); the parameters may be off; try other starts (--init) or --residual log";
+    case WarningCode::kResidualsConcentrated:
+      return "the residuals are concentrated in the " + w.text("region") +
+             " region: " + format_sig(100.0 * w.number("sample_share"), 2) +
+             " % of the residuals carry " + format_sig(100.0 * w.number("error_share"), 2) +
+             " % of the squared error (in noise levels; " + format_sig(w.number("ratio"), 2) +
+             " times the rest's mean): the model misses something there (a peak it does not "
+             "have, a lobe shape it cannot take); see the errors by region";
     case WarningCode::kHeavyTails:
       return "heavy residual tails: " + format_sig(100.0 * w.number("share"), 2) +
              " % of the residuals lie beyond " + format_sig(w.number("z"), 2) +

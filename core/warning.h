@@ -16,20 +16,22 @@
 namespace anisofit {
 
 enum class WarningCode {
-  kSamplesExcluded,     // count: samples at theta_i = 90 deg left out of the fit
-  kNotConverged,        // termination: Ceres' termination type
-  kBoundActive,         // parameter, side ("lower"|"upper"), bound, meaning ("domain"|
-                        //   "no_specular"|"no_diffuse"|""), domain (text, for "domain")
-  kRankDeficient,       // parameters (names), ratio: smallest/largest scaled eigenvalue
-  kSigmaInconsistent,   // ratio, reduced_chi2, sigma_source ("file"|"estimated")
-  kLobeUnresolved,      // shoulder (count), width1_deg, width2_deg, around ("mirror"|"half")
-  kLobeNotSignificant,  // delta_bic: BIC of the lambert fit minus the member's, threshold
-  kPsiHeldMisfits,      // psi_held_deg, psi_free_deg, delta_bic (held minus free), threshold
-  kNothingSelected,     // reason: a model comparison that selects no candidate, and why
-  kNotOptimal,          // decrement (noise variances), threshold, termination: the first-order
-                        //   conditions fail at the solution
-  kHeavyTails,          // share (of residuals beyond z local noise levels), z, threshold, noise
-                        //   (robust noise level, residual units)
+  kSamplesExcluded,        // count: samples at theta_i = 90 deg left out of the fit
+  kNotConverged,           // termination: Ceres' termination type
+  kBoundActive,            // parameter, side ("lower"|"upper"), bound, meaning ("domain"|
+                           //   "no_specular"|"no_diffuse"|""), domain (text, for "domain")
+  kRankDeficient,          // parameters (names), ratio: smallest/largest scaled eigenvalue
+  kSigmaInconsistent,      // ratio, reduced_chi2, sigma_source ("file"|"estimated")
+  kLobeUnresolved,         // shoulder (count), width1_deg, width2_deg, around ("mirror"|"half")
+  kLobeNotSignificant,     // delta_bic: BIC of the lambert fit minus the member's, threshold
+  kPsiHeldMisfits,         // psi_held_deg, psi_free_deg, delta_bic (held minus free), threshold
+  kNothingSelected,        // reason: a model comparison that selects no candidate, and why
+  kNotOptimal,             // decrement (noise variances), threshold, termination: the first-order
+                           //   conditions fail at the solution
+  kHeavyTails,             // share (of residuals beyond z local noise levels), z, threshold, noise
+                           //   (robust noise level, residual units)
+  kResidualsConcentrated,  // region, sample_share, error_share, ratio (its mean squared
+                           //   residual over the rest's, in local noise levels)
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -38,7 +40,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kSigmaInconsistent,  WarningCode::kLobeUnresolved,
     WarningCode::kLobeNotSignificant, WarningCode::kPsiHeldMisfits,
     WarningCode::kNothingSelected,    WarningCode::kNotOptimal,
-    WarningCode::kHeavyTails,
+    WarningCode::kHeavyTails,         WarningCode::kResidualsConcentrated,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

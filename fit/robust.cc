@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "brdf/params.h"
 #include "fit/problem.h"
 #include "fit/starts.h"
+#include "samples/regions.h"
 
 namespace anisofit {
 namespace {
@@ -69,6 +71,7 @@ namespace {
 // most 16, each with its median intensity, median residual and robust noise level.
 struct Bin {
   std::vector<double> r;
+  std::vector<std::size_t> index;  // of each residual in the input
   double level = 0.0, centre = 0.0, sigma = 0.0;
 };
 
@@ -85,6 +88,7 @@ std::vector<Bin> intensity_bins(const std::vector<double>& r, const std::vector<
     std::vector<double> levels;
     for (std::size_t k = begin; k < end; ++k) {
       bins[b].r.push_back(r[order[k]]);
+      bins[b].index.push_back(order[k]);
       levels.push_back(level[order[k]]);
     }
     bins[b].level = median_of(std::move(levels));
@@ -122,20 +126,71 @@ ResidualTails residual_tails(const Dataset& data, const FitResult& fit, Residual
   // With the model intensity of each residual, to group residuals of similar signal.
   std::vector<double> level;
   const std::vector<double> r = fit_residuals(data, fit.model, params, space, rows, &level);
+  // The region of each residual (fit_residuals: usable rows, every channel).
+  std::vector<int> region;
+  region.reserve(r.size());
+  for (std::size_t i : rows) {
+    if (!data.usable(i)) continue;
+    const int g = static_cast<int>(classify_sample(data, i));
+    for (int c = 0; c < data.channels; ++c) region.push_back(g);
+  }
   ResidualTails t;
   t.count = r.size();
   t.noise = mad_sigma(r);
   for (const Bin& bin : intensity_bins(r, level)) {
     if (!(bin.sigma > 0.0)) continue;  // an exact fit here: no noise to compare with
-    for (double v : bin.r) t.beyond += std::fabs(v - bin.centre) > kTailZ * bin.sigma;
+    for (std::size_t k = 0; k < bin.r.size(); ++k) {
+      const double z = (bin.r[k] - bin.centre) / bin.sigma;
+      t.beyond += std::fabs(z) > kTailZ;
+      const int g = region[bin.index[k]];
+      t.z2[g] += z * z;
+      ++t.in_region[g];
+    }
   }
   return t;
+}
+
+int concentrated_region(const ResidualTails& t, double* sample_share, double* error_share,
+                        double* ratio) {
+  double z2_all = 0.0;
+  std::size_t n_all = 0;
+  for (int g = 0; g < kNumRegions; ++g) z2_all += t.z2[g], n_all += t.in_region[g];
+  if (!(z2_all > 0.0)) return -1;
+  int found = -1;
+  double best = 0.0;
+  for (int g = 0; g < kNumRegions; ++g) {
+    const std::size_t n_rest = n_all - t.in_region[g];
+    if (t.in_region[g] < kConcentrationMinCount || n_rest == 0) continue;
+    // A region of most of the residuals is where the misfit is spread, not concentrated.
+    if (static_cast<double>(t.in_region[g]) > kConcentrationMaxSamples * n_all) continue;
+    const double mean = t.z2[g] / t.in_region[g];
+    const double mean_rest = (z2_all - t.z2[g]) / n_rest;
+    const double r = mean_rest > 0.0 ? mean / mean_rest : std::numeric_limits<double>::infinity();
+    const double share = t.z2[g] / z2_all;
+    if (r >= kConcentrationRatio && share >= kConcentrationShare && r > best) {
+      best = r, found = g;
+      *sample_share = static_cast<double>(t.in_region[g]) / n_all;
+      *error_share = share;
+      *ratio = r;
+    }
+  }
+  return found;
 }
 
 void heavy_tail_test(const Dataset& data, const FitOptions& options, FitResult* result) {
   const ResidualTails t = residual_tails(data, *result, options.residual);
   result->tail_share = t.share();
   result->noise_level = t.noise;
+  double sample_share = 0.0, error_share = 0.0, ratio = 0.0;
+  const int g = concentrated_region(t, &sample_share, &error_share, &ratio);
+  if (g >= 0) {
+    result->warnings.push_back(
+        Warning(WarningCode::kResidualsConcentrated,
+                {{"region", std::string(region_name(static_cast<Region>(g)))},
+                 {"sample_share", sample_share},
+                 {"error_share", error_share},
+                 {"ratio", ratio}}));
+  }
   if (options.loss.kind != LossSpec::Kind::kNone || !t.heavy()) return;
   result->warnings.push_back(Warning(
       WarningCode::kHeavyTails,

@@ -9,6 +9,7 @@
 // signal (bright samples noisier than dark ones) is not mistaken for outliers.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <map>
@@ -18,6 +19,7 @@
 #include "fit/options.h"
 #include "fit/result.h"
 #include "samples/dataset.h"
+#include "samples/regions.h"
 
 namespace anisofit {
 
@@ -46,12 +48,30 @@ struct ResidualTails {
   std::size_t count = 0;   // residuals examined
   std::size_t beyond = 0;  // beyond kTailZ local noise levels
   double noise = 0.0;      // 1.4826 MAD of every residual examined (0 for an exact fit)
+  // By angular region (samples/regions.h): the sum of squared residuals in local noise
+  // levels, and how many residuals.
+  std::array<double, kNumRegions> z2{};
+  std::array<std::size_t, kNumRegions> in_region{};
   double share() const { return count ? static_cast<double>(beyond) / count : 0.0; }
   bool heavy() const { return beyond >= kHeavyTailMin && share() > kHeavyTailShare; }
 };
 ResidualTails residual_tails(const Dataset& data, const FitResult& fit, ResidualSpace space);
 
-// Adds the heavy_tails warning to a fit without a robust loss whose residuals have a heavy
+// Residuals concentrated in one region: the region's mean squared residual (in local noise
+// levels) at least kConcentrationRatio times the rest's, holding at least kConcentrationShare
+// of the sum, over at least kConcentrationMinCount residuals and at most kConcentrationMaxSamples
+// of them: the model misses something
+// there (a retro-reflection peak, a lobe shape it cannot take). Returns the region (-1: none)
+// and its share of the residuals and of the squared sum, and the ratio.
+inline constexpr double kConcentrationRatio = 4.0;
+inline constexpr double kConcentrationShare = 0.2;
+inline constexpr std::size_t kConcentrationMinCount = 5;
+inline constexpr double kConcentrationMaxSamples = 0.5;
+int concentrated_region(const ResidualTails& tails, double* sample_share, double* error_share,
+                        double* ratio);
+
+// Adds the residuals_concentrated warning where concentrated_region finds a region, and the
+// heavy_tails warning to a fit without a robust loss whose residuals have a heavy
 // tail, with the scale --loss huber:auto would use; records the tail in result->tails.
 void heavy_tail_test(const Dataset& data, const FitOptions& options, FitResult* result);
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "fit/options.h"
@@ -65,6 +66,47 @@ TEST(HeavyTails, ReportedWithOutliersAndNotOnCleanData) {
             << "sigma " << sigma << " seed " << seed << " share " << clean.tail_share;
         EXPECT_LT(clean.tail_share, kHeavyTailShare);
       }
+    }
+  }
+}
+
+// The outlier-free data with a retro-reflection peak no member has: the BRDF of samples whose
+// view is within 10 deg of the light raised by up to 3 times (a Gaussian of 4 deg in that
+// angle).
+Dataset with_retro_peak(Dataset d) {
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const double cos_angle = d.lx[i] * d.vx[i] + d.ly[i] * d.vy[i] + d.lz[i] * d.vz[i];
+    const double angle = std::acos(std::clamp(cos_angle, -1.0, 1.0)) * 180.0 / M_PI;
+    if (angle < 10.0) d.brdf[0][i] *= 1.0 + 2.0 * std::exp(-0.5 * std::pow(angle / 4.0, 2));
+  }
+  return d;
+}
+
+bool warns_region(const FitResult& r, const std::string& region) {
+  return std::any_of(r.warnings.begin(), r.warnings.end(), [&](const Warning& w) {
+    return w.code == WarningCode::kResidualsConcentrated && w.text("region") == region;
+  });
+}
+
+// Property: a retro-reflection peak the model does not have leaves the residuals concentrated
+// in the retro region, and the fit says which region; the same data without the peak raise
+// no such warning over ten seeds.
+TEST(ResidualsConcentrated, NameTheRegionTheModelMisses) {
+  Design d;
+  d.kind = DesignKind::kRandom;
+  d.count = 4000;
+  d.retro_cone = 0.0;  // keep the samples near the light
+  Noise n;
+  n.relative = 0.01;
+  ModelParams truth = ModelParams::defaults(Lobe::kTakagi);
+  truth.s1 = 0.05, truth.s2 = 0.25, truth.s3 = 1.0, truth.ks[0] = 0.5, truth.kd[0] = 0.1;
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    const Dataset clean = synthesize(truth, d, n, seed);
+    const FitResult plain = fit(clean, FitOptions{});
+    EXPECT_FALSE(warns(plain, WarningCode::kResidualsConcentrated)) << seed;
+    if (seed < 3) {
+      const FitResult peaked = fit(with_retro_peak(clean), FitOptions{});
+      EXPECT_TRUE(warns_region(peaked, "retro")) << seed;
     }
   }
 }
