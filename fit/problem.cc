@@ -453,6 +453,25 @@ struct DynamicSums {
   }
 };
 
+// The HC4 meat: each row weighted by r^2 / (1 - h)^min(4, h / mean h), h its leverage under
+// the bread.
+struct LeverageSums {
+  const Eigen::MatrixXd* bread;
+  double mean_leverage = 1.0;
+  Eigen::VectorXd buffer;
+  Eigen::MatrixXd meat;
+
+  LeverageSums(int k, const Eigen::MatrixXd* b)
+      : bread(b), buffer(Eigen::VectorXd::Zero(k)), meat(Eigen::MatrixXd::Zero(k, k)) {}
+  double* row() { return buffer.data(); }
+  void commit(double r) {
+    const double h = buffer.dot(*bread * buffer);
+    const double one_minus = std::max(1.0 - h, 1e-3);
+    const double delta = std::min(4.0, h / mean_leverage);
+    meat.selfadjointView<Eigen::Lower>().rankUpdate(buffer, r * r / std::pow(one_minus, delta));
+  }
+};
+
 // The residuals of samples [begin, end) and, with `sums`, their rows.
 template <class Sums, bool kJacobian>
 double residual_pass(const ResidualData& rd, const Parametrization& p, const double* y,
@@ -620,6 +639,22 @@ void accumulate_all(const ResidualData& rd, const Parametrization& p, const doub
       if (with_meat) acc->meat += partial[t].meat;
     }
   }
+}
+
+Eigen::MatrixXd leverage_meat(const ResidualData& rd, const Parametrization& p, const double* y,
+                              const Eigen::MatrixXd& bread, int threads) {
+  const std::size_t n = rd.data->size();
+  std::vector<Eigen::MatrixXd> partial(range_parts(n));
+  parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+    LeverageSums sums(p.n(), &bread);
+    sums.mean_leverage = static_cast<double>(p.n()) / std::max<std::size_t>(rd.n_used, 1);
+    residual_pass<LeverageSums, true>(rd, p, y, begin, end, &sums);
+    partial[part] = sums.meat;
+  });
+  Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(p.n(), p.n());
+  for (const Eigen::MatrixXd& m : partial) meat += m;  // in part order: thread-independent
+  meat.triangularView<Eigen::StrictlyUpper>() = meat.transpose();
+  return meat;
 }
 
 Eigen::MatrixXd robust_curvature(const ResidualData& rd, const Parametrization& p, const double* y,

@@ -124,6 +124,14 @@ void accumulate_all(const ResidualData& rd, const Parametrization& p, const doub
 Eigen::MatrixXd robust_curvature(const ResidualData& rd, const Parametrization& p, const double* y,
                                  int threads);
 
+// The meat of the HC4 sandwich (Cribari-Neto 2004): sum r_k^2 / (1 - h_k)^d_k j_k j_k^T over
+// the residuals, with h_k = j_k^T B j_k the leverage of residual k under `bread` B = (J^T J)^-1
+// (k x k, zero rows for variables held out) and d_k = min(4, h_k / mean h). A high-leverage
+// residual is pulled towards the fit, so its r^2 understates its noise; the exponent undoes
+// that, more strongly the higher the leverage (1 - h_k is clamped at 1e-3).
+Eigen::MatrixXd leverage_meat(const ResidualData& rd, const Parametrization& p, const double* y,
+                              const Eigen::MatrixXd& bread, int threads);
+
 // Model intensities of every sample and channel for full parameters x (member's lobe).
 std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, FamilyMember model,
                                                       const ModelParams& params);

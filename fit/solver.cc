@@ -171,7 +171,10 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   result.cost = 0.5 * acc.rtr;
   result.n_residuals = rd.n_used;
   result.n_free = p.n();
-  estimate_uncertainty(data, p, internal, y, acc, &result);
+  const LeverageMeatFn meat_for = [&](const Eigen::MatrixXd& bread) {
+    return leverage_meat(rd, p, y.data(), bread, thread_count(options));
+  };
+  estimate_uncertainty(data, p, internal, y, acc, &result, meat_for);
   to_user_units(scaling, data.has_sigma, &result);
   stage("uncertainty");
 

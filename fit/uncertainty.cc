@@ -112,8 +112,8 @@ RankCheck check_rank(const Eigen::MatrixXd& jtj, const std::vector<double>& y) {
 }
 
 void estimate_uncertainty(const Dataset& data, const Parametrization& p, const FitOptions& options,
-                          const std::vector<double>& y, const Accumulation& acc,
-                          FitResult* result) {
+                          const std::vector<double>& y, const Accumulation& acc, FitResult* result,
+                          const LeverageMeatFn& leverage_meat) {
   const int k = p.n();
   const double n = static_cast<double>(result->n_residuals);
   // A variable at a bound has no symmetric error: the others' covariance is the conditional
@@ -176,14 +176,22 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
   } else if (options.essentials_only) {
     result->covariance_kind = "not computed: the caller reads only the parameters and criteria";
   } else {
-    // Heteroscedasticity-robust (HC1 sandwich): B M B n/(n-k), B = (J^T J)^-1.
-    cov_y = cov_y * reduce(acc.meat) * cov_y * (n / dof);
+    // Heteroscedasticity-robust sandwich B M B, B = (J^T J)^-1: HC4 for small samples (each
+    // r^2 over a power of 1 - leverage), HC1 (M = sum r^2 j j^T, times n/(n-k)) for large
+    // ones, where the two agree.
+    const bool hc4 = leverage_meat && result->n_residuals <= kLeverageResiduals;
+    if (hc4) {
+      cov_y = cov_y * reduce(leverage_meat(expand(cov_y))) * cov_y;
+    } else {
+      cov_y = cov_y * reduce(acc.meat) * cov_y * (n / dof);
+    }
     if (!cov_y.allFinite()) {
       throw Error("the fit failed: the sandwich covariance of the parameters is not finite");
     }
     result->covariance_kind =
-        "heteroscedasticity-robust sandwich (HC1): the file gives no sigma, so the errors make "
-        "no assumption about how the noise varies between samples";
+        std::string("heteroscedasticity-robust sandwich (") + (hc4 ? "HC4" : "HC1") +
+        "): the file gives no sigma, so the errors make no assumption about how the noise "
+        "varies between samples";
   }
 
   // What the data determine is judged on every variable, at a bound or not.

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,12 @@ RankCheck check_rank(const Eigen::MatrixXd& jtj, const std::vector<double>& y);
 // Fills covariance_kind, rank_deficient, values, stderrs, free_names, correlation,
 // invariants and invariant_stderrs of *result, and adds the covariance, rank and sigma
 // warnings. n is the number of residuals.
+// Small samples (at most kLeverageResiduals residuals, where leverage matters) take the HC4
+// sandwich instead of HC1: `leverage_meat` gives its meat for a bread (problem.h).
+inline constexpr std::size_t kLeverageResiduals = 65536;
+using LeverageMeatFn = std::function<Eigen::MatrixXd(const Eigen::MatrixXd& bread)>;
 void estimate_uncertainty(const Dataset& data, const Parametrization& p, const FitOptions& options,
-                          const std::vector<double>& y, const Accumulation& acc, FitResult* result);
+                          const std::vector<double>& y, const Accumulation& acc, FitResult* result,
+                          const LeverageMeatFn& leverage_meat = {});
 
 }  // namespace anisofit

@@ -13,6 +13,7 @@ namespace anisofit {
 namespace {
 
 constexpr int kSeeds = 200;
+constexpr int kSmallSeeds = 400;  // at 200 samples a fit takes about a millisecond
 
 ModelParams calibration_truth() {
   ModelParams t = ModelParams::defaults(Lobe::kTakagi);
@@ -21,19 +22,20 @@ ModelParams calibration_truth() {
 }
 
 // Fraction of seeds whose 95 % interval (value +- 1.96 stderr) holds the truth, by name.
-std::map<std::string, double> coverage(bool record_sigma) {
+std::map<std::string, double> coverage(bool record_sigma, std::size_t count = 3000,
+                                       int seeds = kSeeds) {
   const ModelParams truth = calibration_truth();
   const std::map<std::string, double> true_values = {
       {"a", truth.s1}, {"b", truth.s2}, {"ks", truth.ks[0]}, {"kd", truth.kd[0]}, {"psi", 20.0}};
   Design design;
   design.kind = DesignKind::kRandom;
-  design.count = 3000;
-  design.grazing = 100;
+  design.count = count;
+  design.grazing = count / 30;
   Noise noise;
   noise.relative = 0.01;
   noise.record_sigma = record_sigma;
   std::map<std::string, int> hits;
-  for (int seed = 0; seed < kSeeds; ++seed) {
+  for (int seed = 0; seed < seeds; ++seed) {
     const Dataset data = synthesize(truth, design, noise, 500 + seed);
     FitOptions o;
     o.model = FamilyMember::kTakagi;
@@ -50,7 +52,7 @@ std::map<std::string, double> coverage(bool record_sigma) {
     }
   }
   std::map<std::string, double> out;
-  for (const auto& [name, v] : true_values) out[name] = hits[name] / double(kSeeds);
+  for (const auto& [name, v] : true_values) out[name] = hits[name] / double(seeds);
   return out;
 }
 
@@ -76,6 +78,24 @@ TEST(FitCalibration, SandwichIntervalsCoverWithoutSigma) {
                 100 * c);
     EXPECT_GE(c, 0.88) << name;
     EXPECT_LE(c, 0.99) << name;
+  }
+}
+
+// Property: a small sample (200 samples, 6 of them grazing) keeps the intervals from being too
+// narrow: with sigma, and without it by the HC4 sandwich (each squared residual divided by
+// (1 - h)^min(4, h/mean h), h its leverage: the samples near the peak, which carry the lobe,
+// have high leverage, and a least-squares fit pulls them in), the 95 % intervals cover the
+// truth in 93 % to 99 % of 400 seeds (binomial spread 1.1 %). HC1 covered 72-91 % here,
+// HC3 89-96 %; HC4 errs on the wide side (96-98.5 %).
+TEST(FitCalibration, SmallSampleIntervalsCover) {
+  for (bool sigma : {true, false}) {
+    const auto cov = coverage(sigma, 200, kSmallSeeds);
+    for (const auto& [name, c] : cov) {
+      std::printf("200 samples, %s: %-3s 95%% interval coverage %.1f %%\n",
+                  sigma ? "with sigma   " : "without sigma", name.c_str(), 100 * c);
+      EXPECT_GE(c, 0.93) << name << (sigma ? " with sigma" : " without sigma");
+      EXPECT_LE(c, 0.99) << name << (sigma ? " with sigma" : " without sigma");
+    }
   }
 }
 
