@@ -78,6 +78,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "heavy_tails";
     case WarningCode::kResidualsConcentrated:
       return "residuals_concentrated";
+    case WarningCode::kFewSamples:
+      return "few_samples";
     case WarningCode::kSigmaInconsistent:
       return "sigma_inconsistent";
     case WarningCode::kLobeUnresolved:
@@ -148,6 +150,12 @@ std::string warning_message(const Warning& w) {
              format_sig(w.number("decrement"), 2) + " noise variances (more than " +
              format_sig(w.number("threshold"), 2) +
              "); the parameters may be off; try other starts (--init) or --residual log";
+    case WarningCode::kFewSamples:
+      return "only " + count(w.number("residuals")) + " residuals for " +
+             count(w.number("parameters")) + " free parameters (fewer than " +
+             count(w.number("per_parameter")) +
+             " a parameter): the standard errors assume many more samples and may be much too "
+             "small; measure more samples or free fewer parameters";
     case WarningCode::kResidualsConcentrated:
       return "the residuals are concentrated in the " + w.text("region") +
              " region: " + format_sig(100.0 * w.number("sample_share"), 2) +

@@ -32,6 +32,7 @@ enum class WarningCode {
                            //   (robust noise level, residual units)
   kResidualsConcentrated,  // region, sample_share, error_share, ratio (its mean squared
                            //   residual over the rest's, in local noise levels)
+  kFewSamples,             // residuals, parameters (free), per_parameter (the minimum asked)
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -41,6 +42,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kLobeNotSignificant, WarningCode::kPsiHeldMisfits,
     WarningCode::kNothingSelected,    WarningCode::kNotOptimal,
     WarningCode::kHeavyTails,         WarningCode::kResidualsConcentrated,
+    WarningCode::kFewSamples,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

@@ -124,6 +124,13 @@ void solution_warnings(const Parametrization& p, const std::vector<double>& y, s
     result->warnings.push_back(
         Warning(WarningCode::kNotConverged, {{"termination", result->termination}}));
   }
+  if (result->n_residuals < kResidualsPerParameter * static_cast<std::size_t>(p.n())) {
+    result->warnings.push_back(
+        Warning(WarningCode::kFewSamples,
+                {{"residuals", static_cast<double>(result->n_residuals)},
+                 {"parameters", static_cast<double>(p.n())},
+                 {"per_parameter", static_cast<double>(kResidualsPerParameter)}}));
+  }
   const std::vector<int> sides = bound_sides(p, y);
   for (int j = 0; j < p.n(); ++j) {
     if (sides[j] == 0) continue;

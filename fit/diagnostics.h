@@ -36,7 +36,12 @@ void information_criteria(bool has_sigma, FitResult* result);
 // Relative standard error of a shape ratio within which the lobe's width counts as known.
 inline constexpr double kWidthKnown = 0.05;
 
-// Warnings of the solution y (canonical form): convergence, active bounds (also listed in
+// Fewer residuals than this a free parameter: the standard errors' large-sample assumptions
+// fail (at 10 random samples for 4 free parameters the shape was 5-7 of its errors off).
+inline constexpr std::size_t kResidualsPerParameter = 10;
+
+// Warnings of the solution y (canonical form): too few residuals for the parameters,
+// convergence, active bounds (also listed in
 // result->active_bounds) and the lobe's resolution by the sampling (`shoulder` samples on
 // its shoulder, from region_errors).
 void solution_warnings(const Parametrization& p, const std::vector<double>& y, std::size_t shoulder,

@@ -258,7 +258,8 @@ std::string heldout_text(const Candidate& c) {
 }
 
 // sigma_I^2 = s0^2 + (s1 I)^2 by non-negative least squares of e^2 on (1, I^2), with I the
-// model intensity of the best flexible fit and e its residual.
+// model intensity of the best flexible fit and e its residual (the caller corrects for the
+// degrees of freedom the fit took).
 using Predictions = std::array<std::vector<double>, kMaxChannels>;
 
 void estimate_noise(const Dataset& data, const Predictions& pred, double* s0, double* s1) {
@@ -330,6 +331,11 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     NoiseModel nm;
     const Predictions pred = predict(data, best.model, best.params);
     estimate_noise(data, pred, &nm.floor, &nm.relative);
+    // Residuals of a fit are smaller than the noise: on average their squares sum to
+    // (n - k)/n of it. Scaled back, the weights do not overstate what a small sample knows.
+    const double n = static_cast<double>(best.n_residuals);
+    const double dof_factor = std::sqrt(n / std::max(n - best.n_free, 1.0));
+    nm.floor *= dof_factor, nm.relative *= dof_factor;
     nm.weighted = with_estimated_sigma(data, pred, nm.floor, nm.relative);
     nm.words = "the file gives no sigma: estimated from the residuals of " +
                std::string(member_name(best.model)) + " (psi free) as sigma_I = sqrt(" +
