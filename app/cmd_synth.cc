@@ -102,19 +102,14 @@ void run(const CLI::App& cmd, SynthOptions& o) {
 
   o.d.kind = design_kind_from_name(o.design);
   // Options that the chosen design does not use are refused rather than ignored.
-  const std::map<std::string, std::vector<DesignKind>> applies = {
-      {"--theta-step", {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kHalfDiff}},
-      {"--phi-step", {DesignKind::kGrid, DesignKind::kHalfDiff}},
-      {"--theta-max",
-       {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kRandom, DesignKind::kHalfDiff}},
-      {"--rings", {DesignKind::kHalfDiff}},
-      {"--scan-step", {DesignKind::kPlanes}},
-      {"--phi-i", {DesignKind::kPlanes}},
-      {"--count", {DesignKind::kRandom}},
+  const std::map<std::string, DesignOption> design_flags = {
+      {"--theta-step", DesignOption::kThetaStep}, {"--phi-step", DesignOption::kPhiStep},
+      {"--theta-max", DesignOption::kThetaMax},   {"--rings", DesignOption::kRings},
+      {"--scan-step", DesignOption::kScanStep},   {"--phi-i", DesignOption::kPlanePhiI},
+      {"--count", DesignOption::kCount},
   };
-  for (const auto& [flag, kinds] : applies) {
-    if (cmd.count(flag) == 0) continue;
-    if (std::find(kinds.begin(), kinds.end(), o.d.kind) == kinds.end()) {
+  for (const auto& [flag, option] : design_flags) {
+    if (cmd.count(flag) > 0 && !design_uses(o.d.kind, option)) {
       throw Error(flag + " does not apply to --design " + o.design);
     }
   }

@@ -162,19 +162,15 @@ DatasetPtr load(const py::object& path_object, const py::object& format,
   return handle;
 }
 
-// The design options each design uses (anisofit synth refuses the others the same way).
-const std::map<std::string, std::vector<DesignKind>>& design_option_kinds() {
-  static const std::map<std::string, std::vector<DesignKind>> kinds = {
-      {"theta_step", {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kHalfDiff}},
-      {"phi_step", {DesignKind::kGrid, DesignKind::kHalfDiff}},
-      {"theta_max",
-       {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kRandom, DesignKind::kHalfDiff}},
-      {"rings", {DesignKind::kHalfDiff}},
-      {"scan_step", {DesignKind::kPlanes}},
-      {"plane_phi_i", {DesignKind::kPlanes}},
-      {"count", {DesignKind::kRandom}},
+// The keyword of each design option (anisofit synth refuses the same ones, by design_uses).
+const std::map<std::string, DesignOption>& design_keywords() {
+  static const std::map<std::string, DesignOption> keywords = {
+      {"theta_step", DesignOption::kThetaStep}, {"phi_step", DesignOption::kPhiStep},
+      {"theta_max", DesignOption::kThetaMax},   {"rings", DesignOption::kRings},
+      {"scan_step", DesignOption::kScanStep},   {"plane_phi_i", DesignOption::kPlanePhiI},
+      {"count", DesignOption::kCount},
   };
-  return kinds;
+  return keywords;
 }
 
 DatasetPtr synth(const std::string& model, const py::object& params, const std::string& design,
@@ -187,10 +183,8 @@ DatasetPtr synth(const std::string& model, const py::object& params, const std::
   std::string outlier_mode = "multiply";
   for (const auto& [key, value] : options) {
     const std::string name = py::cast<std::string>(key);
-    const auto applies = design_option_kinds().find(name);
-    if (applies != design_option_kinds().end() &&
-        std::find(applies->second.begin(), applies->second.end(), d.kind) ==
-            applies->second.end()) {
+    const auto option = design_keywords().find(name);
+    if (option != design_keywords().end() && !design_uses(d.kind, option->second)) {
       throw Error(name + " does not apply to design '" + design + "'");
     }
     const auto number = [&] { return py::cast<double>(value); };

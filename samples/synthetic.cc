@@ -157,6 +157,26 @@ DesignKind design_kind_from_name(std::string_view name) {
               "' (expected grid, planes, utia, random or halfdiff)");
 }
 
+bool design_uses(DesignKind kind, DesignOption option) {
+  switch (option) {
+    case DesignOption::kThetaStep:
+      return kind == DesignKind::kGrid || kind == DesignKind::kPlanes ||
+             kind == DesignKind::kHalfDiff;
+    case DesignOption::kPhiStep:
+      return kind == DesignKind::kGrid || kind == DesignKind::kHalfDiff;
+    case DesignOption::kThetaMax:
+      return kind != DesignKind::kUtia;
+    case DesignOption::kRings:
+      return kind == DesignKind::kHalfDiff;
+    case DesignOption::kScanStep:
+    case DesignOption::kPlanePhiI:
+      return kind == DesignKind::kPlanes;
+    case DesignOption::kCount:
+      return kind == DesignKind::kRandom;
+  }
+  return false;
+}
+
 void validate(const Design& d) {
   for (auto [v, what] :
        {std::pair{d.theta_step, "design theta step"}, std::pair{d.phi_step, "design phi step"},

@@ -78,6 +78,11 @@ std::string_view design_kind_name(
     DesignKind kind);  // "grid", "planes", "utia", "random", "halfdiff"
 DesignKind design_kind_from_name(std::string_view name);  // throws Error
 
+// The options of a design beyond its kind (the Design fields below) and which designs use
+// them: a tool refuses an option the chosen design does not use rather than ignore it.
+enum class DesignOption { kThetaStep, kPhiStep, kThetaMax, kRings, kScanStep, kPlanePhiI, kCount };
+bool design_uses(DesignKind kind, DesignOption option);
+
 struct Design {
   DesignKind kind = DesignKind::kGrid;
   double theta_step = 15.0;  // grid: light and view polar step; planes: incidence step (deg)

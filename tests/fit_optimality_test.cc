@@ -18,6 +18,7 @@
 #include "fit/starts.h"
 #include "samples/reference_models.h"
 #include "samples/synthetic.h"
+#include "tests/fit_test_util.h"
 
 namespace anisofit {
 namespace {
@@ -32,14 +33,9 @@ Dataset rolled_aluminium(std::uint64_t seed) {
 }
 
 Dataset brushed_t(double noise, std::uint64_t seed) {
-  ModelParams truth = ModelParams::defaults(Lobe::kTakagi);
-  truth.s1 = 0.05, truth.s2 = 0.25, truth.s3 = 1.0, truth.ks[0] = 0.5, truth.kd[0] = 0.1;
-  Design d;
-  d.kind = DesignKind::kRandom;
-  d.count = 2000;
   Noise n;
   n.relative = noise;
-  return synthesize(truth, d, n, seed);
+  return testing::reference_samples(2000, n, seed);
 }
 
 const NamedValue* find(const std::vector<NamedValue>& list, const std::string& name) {

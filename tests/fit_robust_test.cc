@@ -16,21 +16,17 @@
 #include "fit/robust.h"
 #include "fit/solver.h"
 #include "samples/synthetic.h"
+#include "tests/fit_test_util.h"
 
 namespace anisofit {
 namespace {
 
 Dataset brushed(double outliers, std::uint64_t seed, bool sigma = false) {
-  ModelParams truth = ModelParams::defaults(Lobe::kTakagi);
-  truth.s1 = 0.05, truth.s2 = 0.25, truth.s3 = 1.0, truth.ks[0] = 0.5, truth.kd[0] = 0.1;
-  Design d;
-  d.kind = DesignKind::kRandom;
-  d.count = 2000;
   Noise n;
   n.relative = 0.01;
   n.outlier_fraction = outliers;
   n.record_sigma = sigma;
-  return synthesize(truth, d, n, seed);
+  return testing::reference_samples(2000, n, seed);
 }
 
 bool warns(const FitResult& r, WarningCode code) {
@@ -98,10 +94,8 @@ TEST(ResidualsConcentrated, NameTheRegionTheModelMisses) {
   d.retro_cone = 0.0;  // keep the samples near the light
   Noise n;
   n.relative = 0.01;
-  ModelParams truth = ModelParams::defaults(Lobe::kTakagi);
-  truth.s1 = 0.05, truth.s2 = 0.25, truth.s3 = 1.0, truth.ks[0] = 0.5, truth.kd[0] = 0.1;
   for (std::uint64_t seed = 0; seed < 10; ++seed) {
-    const Dataset clean = synthesize(truth, d, n, seed);
+    const Dataset clean = synthesize(testing::reference_truth(), d, n, seed);
     const FitResult plain = fit(clean, FitOptions{});
     EXPECT_FALSE(warns(plain, WarningCode::kResidualsConcentrated)) << seed;
     if (seed < 3) {

@@ -32,6 +32,20 @@ inline ModelParams random_truth(std::mt19937_64& rng, Lobe lobe, bool with_psi) 
   return p;
 }
 
+// The reference surface of the stability map ("clean"): model T with a/c 0.05, b/c 0.25,
+// ks 0.5, kd 0.1, psi 0, sampled by `count` random geometries under `noise`.
+inline ModelParams reference_truth() {
+  ModelParams t = ModelParams::defaults(Lobe::kTakagi);
+  t.s1 = 0.05, t.s2 = 0.25, t.s3 = 1.0, t.ks[0] = 0.5, t.kd[0] = 0.1;
+  return t;
+}
+inline Dataset reference_samples(std::size_t count, const Noise& noise, std::uint64_t seed) {
+  Design d;
+  d.kind = DesignKind::kRandom;
+  d.count = count;
+  return synthesize(reference_truth(), d, noise, seed);
+}
+
 // Largest error of the gauge-invariant quantities s1/s3, s2/s3, ks*s3 (relative) and kd
 // (absolute, kd is of order 1), over the channels. psi is compared separately (its
 // error is meaningful only when the lobe is anisotropic).
