@@ -35,32 +35,58 @@ inline constexpr int index_ks(int channels, int ch) {
 inline constexpr int index_kd(int channels, int ch) { return 4 + channels + ch; }
 inline constexpr int index_ka(int channels, int ch) { return 4 + 2 * channels + ch; }
 
-// Lobe value and d lobe / d (s1, s2, s3, psi) for either model.
+// The lobe in the unit gauge s3 = 1, for either model. Both lobes are homogeneous of degree 1
+// in their semi-axes (docs/models.md, "Gauge"): lobe(s1, s2, s3) = s3 lobe(s1/s3, s2/s3, 1).
+// Evaluated in that gauge, the sums of squares inside the chord see only the ratios s1/s3 and
+// s2/s3, never the size of s3, so a model given in any gauge (c = 1e100, or ks = 1e300 and
+// c = 1e-300) is evaluated to full precision while the ratios stay within the range of
+// params.h (kMaxShapeRatio). The gradient with respect to (s1, s2, s3) is homogeneous of
+// degree 0, the same in both gauges; with respect to psi it is of degree 1 (times s3).
+template <typename T>
+T unit_gauge_lobe(Lobe lobe, const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& h, const T& s1,
+                  const T& s2, const T& s3, const T& cos_psi, const T& sin_psi) {
+  const T r1 = s1 / s3, r2 = s2 / s3;
+  if (lobe == Lobe::kTakagi) return takagi_lobe(h, r1, r2, T(1), cos_psi, sin_psi);
+  return ohira_lobe(l, v, r1, r2, T(1), cos_psi, sin_psi);
+}
+
+// The unit-gauge lobe and d lobe / d (s1, s2, s3, psi) of the model in the gauge s3 (grad[3],
+// the psi derivative, already times s3).
+template <typename T>
+T unit_gauge_lobe(Lobe lobe, const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& h, const T& s1,
+                  const T& s2, const T& s3, const T& cos_psi, const T& sin_psi, T grad[4]) {
+  const T r1 = s1 / s3, r2 = s2 / s3;
+  T value;
+  if (lobe == Lobe::kTakagi) {
+    TakagiGradient<T> g;
+    value = takagi_lobe(h, r1, r2, T(1), cos_psi, sin_psi, &g);
+    grad[0] = g.d_a, grad[1] = g.d_b, grad[2] = g.d_c, grad[3] = s3 * g.d_psi;
+  } else {
+    OhiraGradient<T> g;
+    value = ohira_lobe(l, v, r1, r2, T(1), cos_psi, sin_psi, &g);
+    grad[0] = g.d_p, grad[1] = g.d_q, grad[2] = g.d_r, grad[3] = s3 * g.d_psi;
+  }
+  return value;
+}
+
+// Lobe value (and d lobe / d (s1, s2, s3, psi)) for either model, evaluated in the unit gauge.
 template <typename T>
 T lobe_value(Lobe lobe, const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& h, const T& s1,
              const T& s2, const T& s3, const T& cos_psi, const T& sin_psi) {
-  if (lobe == Lobe::kTakagi) return takagi_lobe(h, s1, s2, s3, cos_psi, sin_psi);
-  return ohira_lobe(l, v, s1, s2, s3, cos_psi, sin_psi);
+  return s3 * unit_gauge_lobe(lobe, l, v, h, s1, s2, s3, cos_psi, sin_psi);
 }
 
 template <typename T>
 T lobe_value(Lobe lobe, const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& h, const T& s1,
              const T& s2, const T& s3, const T& cos_psi, const T& sin_psi, T grad[4]) {
-  if (lobe == Lobe::kTakagi) {
-    TakagiGradient<T> g;
-    const T value = takagi_lobe(h, s1, s2, s3, cos_psi, sin_psi, &g);
-    grad[0] = g.d_a, grad[1] = g.d_b, grad[2] = g.d_c, grad[3] = g.d_psi;
-    return value;
-  }
-  OhiraGradient<T> g;
-  const T value = ohira_lobe(l, v, s1, s2, s3, cos_psi, sin_psi, &g);
-  grad[0] = g.d_p, grad[1] = g.d_q, grad[2] = g.d_r, grad[3] = g.d_psi;
-  return value;
+  return s3 * unit_gauge_lobe(lobe, l, v, h, s1, s2, s3, cos_psi, sin_psi, grad);
 }
 
 // Intensity of every channel for light l and view v (unit, local frame), full parameters x.
 // out[ch] receives I of channel ch. If jacobian is not null it receives, row-major,
-// d out[ch] / d x[j] for ch < channels, j < num_full_params(channels).
+// d out[ch] / d x[j] for ch < channels, j < num_full_params(channels). The lobe is evaluated
+// in the unit gauge and scaled by ks s3 as one factor, so that neither s3 nor ks alone needs
+// to be of ordinary size: only their product, the lobe's scale.
 template <typename T>
 void model_intensity(Lobe lobe, int channels, const T* x, const Vec3<T>& l, const Vec3<T>& v,
                      T* out, T* jacobian = nullptr) {
@@ -69,24 +95,25 @@ void model_intensity(Lobe lobe, int channels, const T* x, const Vec3<T>& l, cons
   const T cos_psi = cos(x[kIndexPsi]), sin_psi = sin(x[kIndexPsi]);
   const Vec3<T> h = half_vector(l, v);
   const T cos_i = l.z() > T(0) ? l.z() : T(0);
+  const T s3 = x[kIndexS3];
   if (jacobian == nullptr) {
-    const T value = lobe_value(lobe, l, v, h, x[0], x[1], x[2], cos_psi, sin_psi);
+    const T unit = unit_gauge_lobe(lobe, l, v, h, x[0], x[1], s3, cos_psi, sin_psi);
     for (int ch = 0; ch < channels; ++ch) {
       out[ch] = x[index_ka(channels, ch)] + x[index_kd(channels, ch)] * cos_i +
-                x[index_ks(channels, ch)] * value;
+                (x[index_ks(channels, ch)] * s3) * unit;
     }
     return;
   }
   T grad[4];
-  const T value = lobe_value(lobe, l, v, h, x[0], x[1], x[2], cos_psi, sin_psi, grad);
+  const T unit = unit_gauge_lobe(lobe, l, v, h, x[0], x[1], s3, cos_psi, sin_psi, grad);
   const int n = num_full_params(channels);
   for (int ch = 0; ch < channels; ++ch) {
     const T ks = x[index_ks(channels, ch)];
-    out[ch] = x[index_ka(channels, ch)] + x[index_kd(channels, ch)] * cos_i + ks * value;
+    out[ch] = x[index_ka(channels, ch)] + x[index_kd(channels, ch)] * cos_i + (ks * s3) * unit;
     T* row = jacobian + ch * n;
     for (int j = 0; j < n; ++j) row[j] = T(0);
     for (int j = 0; j < 4; ++j) row[j] = ks * grad[j];
-    row[index_ks(channels, ch)] = value;
+    row[index_ks(channels, ch)] = s3 * unit;
     row[index_kd(channels, ch)] = cos_i;
     row[index_ka(channels, ch)] = T(1);
   }

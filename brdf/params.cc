@@ -214,19 +214,66 @@ void validate(const ModelParams& params) {
   if (params.channels != 1 && params.channels != 3) {
     throw Error("channel count must be 1 or 3, got " + std::to_string(params.channels));
   }
-  for (const ParamSpec& spec : param_table(params.lobe)) {
+  const std::vector<ParamSpec>& table = param_table(params.lobe);
+  const auto label = [&](const ParamSpec& spec, int ch) {
+    std::string text = "parameter '" + std::string(spec.name) + "'";
+    if (spec.per_channel && params.channels > 1) text += " (channel " + std::to_string(ch) + ")";
+    return text;
+  };
+  for (const ParamSpec& spec : table) {
     const int n = spec.per_channel ? params.channels : 1;
     for (int ch = 0; ch < n; ++ch) {
       const double v = params.get(spec.name, ch);
-      std::string label = "parameter '" + std::string(spec.name) + "'";
-      if (spec.per_channel && params.channels > 1) label += " (channel " + std::to_string(ch) + ")";
-      if (!std::isfinite(v)) throw Error(label + " must be finite, got " + format_sig(v, 10));
+      if (!std::isfinite(v))
+        throw Error(label(spec, ch) + " must be finite, got " + format_sig(v, 10));
       if (spec.domain == Domain::kPositive && !(v > 0.0)) {
-        throw Error(label + " must be > 0, got " + format_sig(v, 10));
+        throw Error(label(spec, ch) + " must be > 0, got " + format_sig(v, 10));
       }
       if (spec.domain == Domain::kNonNegative && !(v >= 0.0)) {
-        throw Error(label + " must be >= 0, got " + format_sig(v, 10));
+        throw Error(label(spec, ch) + " must be >= 0, got " + format_sig(v, 10));
       }
+    }
+  }
+  // The range of docs/models.md, "Parameter ranges" (params.h).
+  const std::string range_note = " (docs/models.md, \"Parameter ranges\")";
+  const ParamSpec& s1 = table[0];
+  const ParamSpec& s2 = table[1];
+  const ParamSpec& s3 = table[2];
+  for (const ParamSpec* spec : {&s1, &s2, &s3}) {
+    const double v = params.get(spec->name);
+    if (v < kMinSemiAxis || v > kMaxSemiAxis) {
+      throw Error(label(*spec, 0) + " must be within [" + format_sig(kMinSemiAxis) + ", " +
+                  format_sig(kMaxSemiAxis) + "], got " + format_sig(v, 10) + range_note);
+    }
+  }
+  for (const ParamSpec* spec : {&s1, &s2}) {
+    const double ratio = params.get(spec->name) / params.s3;
+    if (ratio < 1.0 / kMaxShapeRatio || ratio > kMaxShapeRatio) {
+      throw Error("the shape ratio " + std::string(spec->name) + "/" + std::string(s3.name) +
+                  " = " + format_sig(ratio, 10) + " must be within [" +
+                  format_sig(1.0 / kMaxShapeRatio) + ", " + format_sig(kMaxShapeRatio) +
+                  "]: the lobe of a shape beyond it is not computed to double precision" +
+                  range_note);
+    }
+  }
+  for (int ch = 0; ch < params.channels; ++ch) {
+    const std::string channel = params.channels > 1 ? " (channel " + std::to_string(ch) + ")" : "";
+    const double scale = params.ks[ch] * params.s3;
+    if (scale > kMaxCoefficient) {
+      throw Error("ks" + channel + " times " + std::string(s3.name) + " (" +
+                  format_sig(params.ks[ch], 10) + " x " + format_sig(params.s3, 10) +
+                  ") must be at most " + format_sig(kMaxCoefficient) +
+                  ", so that the intensity (up to ka + kd + 2 ks " + std::string(s3.name) +
+                  ") stays finite" + range_note);
+    }
+    const std::string limit = format_sig(kMaxCoefficient);
+    if (params.kd[ch] > kMaxCoefficient) {
+      throw Error(label(table[4], ch) + " must be within [0, " + limit + "], got " +
+                  format_sig(params.kd[ch], 10) + range_note);
+    }
+    if (std::fabs(params.ka[ch]) > kMaxCoefficient) {
+      throw Error(label(table[5], ch) + " must be within [-" + limit + ", " + limit + "], got " +
+                  format_sig(params.ka[ch], 10) + range_note);
     }
   }
 }

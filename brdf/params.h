@@ -63,8 +63,24 @@ struct ModelParams {
 // channel count other than 1 or 3. Validates the result (validate()).
 ModelParams params_from_assignments(Lobe lobe, const std::vector<std::string>& assignments);
 
-// Refuses impossible parameters: NaN or infinite values, semi-axes <= 0, ks or kd < 0.
-// The message names the parameter and its value. Throws Error.
+// The range of parameters a model is evaluated in, to full double precision and without
+// overflow, whatever its gauge (docs/models.md, "Parameter ranges"). The lobe is evaluated in
+// the unit gauge (model.h unit_gauge_lobe), so what bounds it is the shape, not the size:
+//   a, b, c (p, q, r)          each in [kMinSemiAxis, kMaxSemiAxis]: normal doubles, so
+//                              that their ratios are exact to rounding and the lobe (at
+//                              most 2c) is finite;
+//   a/c, b/c (p/r, q/r)        each in [1/kMaxShapeRatio, kMaxShapeRatio]: the sums of
+//                              squares of the chord and of its gradient (up to ratio^4)
+//                              stay within the normal doubles for every direction;
+//   ks*c (ks*r), kd, |ka|      at most kMaxCoefficient per channel, so that the intensity
+//                              (at most ka + kd + 2 ks c) is finite.
+inline constexpr double kMinSemiAxis = 1e-307, kMaxSemiAxis = 1e307;
+inline constexpr double kMaxShapeRatio = 1e50;
+inline constexpr double kMaxCoefficient = 1e300;
+
+// Refuses impossible parameters: NaN or infinite values, semi-axes <= 0, ks or kd < 0, and
+// parameters outside the range above. The message names the parameter (or the ratio or
+// product), its value and the range. Throws Error.
 void validate(const ModelParams& params);
 
 // Ways the parameters leave the paper's domain (0 < a <= b <= c; p != q, p, q < r), in

@@ -5,6 +5,7 @@
 // psi ~ psi + 180 deg, and the absence of the 90-degree swap for model O.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -138,6 +139,53 @@ TEST(Gauge, ScalingSemiAxesAndInverseKsLeavesIntensitiesUnchanged) {
       }
     }
     EXPECT_GT(controls, 1000) << c.name;
+  }
+}
+
+// Property: a model is evaluated in the unit gauge whatever gauge it is given in (model.h
+// unit_gauge_lobe), so scaling the semi-axes by s and ks by 1/s leaves the intensities
+// unchanged to 1e-13 relative even for s from 1e-290 to 1e290 (semi-axes and ks far beyond
+// the range where (h/s)^2 is a normal double), and the Jacobian transforms as the
+// reparametrisation says: d/d(s1, s2, s3) times 1/s, d/d ks times s, d/d (psi, kd, ka)
+// unchanged. (Evaluated in the given gauge, the chord's squares underflow or overflow there
+// and the values and derivatives are rounded subnormals, zeros or NaN.)
+TEST(Gauge, ExtremeGaugesEvaluateAsTheUnitGauge) {
+  Rng rng(7005);
+  for (const Case& c : kCases) {
+    const int n = num_full_params(c.channels);
+    for (int i = 0; i < 2000; ++i) {
+      std::vector<double> x = random_full_params(rng, c.channels);
+      Vec3<double> l, v;
+      random_geometry(rng, c.lobe, &l, &v);
+      const double s =
+          rng.chance(0.5) ? rng.log_uniform(1e200, 1e290) : rng.log_uniform(1e-290, 1e-200);
+      std::vector<double> scaled = x;
+      for (int k = 0; k < 3; ++k) scaled[k] *= s;
+      for (int ch = 0; ch < c.channels; ++ch) scaled[index_ks(c.channels, ch)] /= s;
+      std::vector<double> out(c.channels), out_scaled(c.channels);
+      std::vector<double> jac(c.channels * n), jac_scaled(c.channels * n);
+      model_intensity(c.lobe, c.channels, x.data(), l, v, out.data(), jac.data());
+      model_intensity(c.lobe, c.channels, scaled.data(), l, v, out_scaled.data(),
+                      jac_scaled.data());
+      for (int ch = 0; ch < c.channels; ++ch) {
+        ASSERT_NEAR(out_scaled[ch], out[ch], 1e-13 * out[ch]) << c.name << " draw " << i;
+        for (int j = 0; j < n; ++j) {
+          double factor = 1.0;
+          if (j < 3) factor = 1.0 / s;
+          if (j == index_ks(c.channels, ch)) factor = s;
+          const double want = jac[ch * n + j] * factor;
+          // Relative to the row's largest semi-axis derivative in the same units (times s3
+          // for psi, a difference of such terms), so that a derivative that cancels to
+          // rounding in one gauge may cancel to other rounding in the other.
+          double largest = 0.0;
+          for (int k = 0; k < 3; ++k) largest = std::max(largest, std::abs(jac[ch * n + k]));
+          const double terms = j < 3 ? largest / s : j == kIndexPsi ? largest * x[kIndexS3] : 0.0;
+          const double tolerance = 1e-12 * (std::abs(want) + terms);
+          ASSERT_NEAR(jac_scaled[ch * n + j], want, tolerance)
+              << c.name << " draw " << i << " column " << j;
+        }
+      }
+    }
   }
 }
 

@@ -128,11 +128,72 @@ TEST(ParamsFromAssignments, RefusesImpossibleSemiAxes) {
   EXPECT_THAT(refusal(Lobe::kTakagi, {"a=0"}), HasSubstr("must be > 0"));
   EXPECT_THAT(refusal(Lobe::kTakagi, {"a=nan"}), HasSubstr("must be finite"));
   EXPECT_THAT(refusal(Lobe::kTakagi, {"b=inf"}), HasSubstr("must be finite"));
-  // The smallest positive values are legitimate.
-  EXPECT_EQ(refusal(Lobe::kTakagi, {"a=1e-300", "b=5e-324"}), "");
+  // Positive values outside the range of docs/models.md ("Parameter ranges") are refused
+  // (ParamRange below); the edges of the range are legitimate.
+  EXPECT_EQ(refusal(Lobe::kTakagi, {"a=1e-307", "b=1e-307", "c=1e-307", "ks=1e300"}), "");
   // Beyond the range of double: refused, naming the parameter and the text.
   EXPECT_THAT(refusal(Lobe::kTakagi, {"c=1e999"}), HasSubstr("parameter 'c'"));
   EXPECT_THAT(refusal(Lobe::kTakagi, {"c=1e999"}), HasSubstr("'1e999'"));
+}
+
+// Property: a model outside the range that a double evaluates to full precision is refused
+// (docs/models.md, "Parameter ranges"), the message naming the parameter, ratio or product,
+// its value and the range; the edges of the range are accepted. Semi-axes in [1e-307, 1e307],
+// shape ratios a/c, b/c (p/r, q/r) in [1e-50, 1e50], ks*c, kd and |ka| at most 1e300.
+TEST(ParamRange, RefusesModelsOutsideTheRangeNamingParameterAndRange) {
+  const struct {
+    Lobe lobe;
+    std::vector<std::string> assignments;
+    std::string expected;
+  } refused[] = {
+      {Lobe::kTakagi, {"a=1e308", "b=1e308", "c=1e308"}, "parameter 'a' must be within [1e-307, "},
+      {Lobe::kTakagi, {"a=1e-308", "b=1e-308", "c=1e-308"}, "parameter 'a' must be within"},
+      {Lobe::kOhira, {"p=1", "q=1", "r=5e-324"}, "parameter 'r' must be within [1e-307, 1e+307]"},
+      {Lobe::kTakagi, {"a=1e-60"}, "the shape ratio a/c = 1e-60 must be within [1e-50, 1e+50]"},
+      {Lobe::kTakagi, {"a=1e139", "b=1e200", "c=1e140"}, "the shape ratio b/c = 1e+60"},
+      {Lobe::kOhira, {"q=1e-300"}, "the shape ratio q/r"},
+      {Lobe::kTakagi, {"ks=1e301"}, "ks times c (1e+301 x 1) must be at most 1e+300"},
+      {Lobe::kOhira, {"r=1e200", "p=1e199", "q=1e199", "ks=1e150"}, "ks times r"},
+      {Lobe::kTakagi, {"ks=1,1e301,1"}, "ks (channel 1) times c"},
+      {Lobe::kTakagi, {"kd=2e300"}, "parameter 'kd' must be within [0, 1e+300], got 2e+300"},
+      {Lobe::kTakagi, {"ka=-2e300"}, "parameter 'ka' must be within [-1e+300, 1e+300]"},
+  };
+  for (const auto& c : refused) {
+    const std::string message = refusal(c.lobe, c.assignments);
+    EXPECT_THAT(message, HasSubstr(c.expected)) << c.assignments.front();
+    EXPECT_THAT(message, HasSubstr("Parameter ranges")) << c.assignments.front();
+  }
+  // Edges of the range, and the extreme gauges a fit produces (c = 1e100; ks = 1e300 with c
+  // near 1e-300), are accepted.
+  EXPECT_EQ(refusal(Lobe::kTakagi, {"a=1e-50", "b=1e50", "c=1"}), "");
+  EXPECT_EQ(refusal(Lobe::kTakagi, {"a=5e98", "b=2.5e99", "c=1e100", "ks=9e-101"}), "");
+  EXPECT_EQ(refusal(Lobe::kTakagi, {"a=4.6e-302", "b=2.3e-301", "c=9.1e-301", "ks=1e300"}), "");
+  EXPECT_EQ(refusal(Lobe::kOhira, {"p=1e306", "q=2e306", "r=1e307", "ks=1e-7"}), "");
+  EXPECT_EQ(refusal(Lobe::kTakagi, {"ks=1e300", "kd=1e300", "ka=-1e300"}), "");
+  // validate() is the one check: a ModelParams made in code is held to the same range.
+  ModelParams p = ModelParams::defaults(Lobe::kTakagi);
+  p.s1 = 1e-80;
+  EXPECT_THAT(refusal(p), HasSubstr("the shape ratio a/c"));
+}
+
+// Property: a model with huge or tiny semi-axes inside the range evaluates to its exact
+// value, not to an overflow or a rounded subnormal. At H = N the lobe is 2c: a = b = c = 1e150
+// and 1e160 (whose squares (h/c)^2 were subnormal, giving 2.0000223e160) and 1e300 give
+// 2c to a few ulps, and the same ratios at c = 1e-300 give 2e-300.
+TEST(ParamRange, HugeAndTinySemiAxesEvaluateExactly) {
+  const Vec3<double> l = direction_from_degrees(30.0, 0.0);
+  const Vec3<double> v = direction_from_degrees(30.0, 180.0);
+  for (const char* c : {"1e150", "1e160", "1e300", "1e-300"}) {
+    const double value = std::stod(c);
+    for (const Lobe lobe : {Lobe::kTakagi, Lobe::kOhira}) {
+      const bool t = lobe == Lobe::kTakagi;
+      const ModelParams p = params_from_assignments(
+          lobe, {std::string(t ? "a=" : "p=") + c, std::string(t ? "b=" : "q=") + c,
+                 std::string(t ? "c=" : "r=") + c, "ks=1e-7"});
+      const double expected = 2.0 * value * 1e-7;  // the peak: V is the mirror of L
+      EXPECT_NEAR(intensity(p, l, v)[0], expected, 4e-16 * expected) << c;
+    }
+  }
 }
 
 // Property: negative or non-finite coefficients are refused (ks, kd >= 0; ka and psi any
