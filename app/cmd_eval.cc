@@ -94,12 +94,17 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
   const std::string undefined_why =
       "brdf is undefined at theta_i = 90 deg: brdf = intensity / cos theta_i and cos theta_i = 0";
   if (!brdf_defined) warnings.push_back(undefined_why);
+  // Within the range of validate() the intensity and the lobe are finite; the BRDF can still
+  // overflow a hair from grazing, where cos theta_i is tiny. Nothing non-finite is printed.
   for (int ch = 0; ch < params.channels; ++ch) {
-    if (!std::isfinite(in[ch]) || !std::isfinite(lobe) ||
-        (brdf_defined && !std::isfinite(brdf[ch]))) {
+    if (!std::isfinite(in[ch]) || !std::isfinite(lobe)) {
       throw Error("the model's value is not a finite number at these parameters (" +
-                  params_text(params) +
-                  "): they are beyond the range a double can evaluate; scale them down");
+                  params_text(params) + ")");
+    }
+    if (brdf_defined && !std::isfinite(brdf[ch])) {
+      throw Error("the model's BRDF is not a finite number at theta_i = " + number(ti) +
+                  " deg: intensity " + number(in[ch]) + " / cos theta_i " + number(l.z()) +
+                  " overflows");
     }
   }
 

@@ -881,6 +881,16 @@ CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::st
       // At theta_i = 90 cos theta_i is 0 (6e-17 in floating point): no model BRDF.
       const bool brdf_defined = values[kThetaI] < 90.0;
       if (!brdf_defined) ++rep.undefined_brdf_rows;
+      std::array<double, kMaxChannels> brdf{};
+      for (int ch = 0; ch < model.channels; ++ch) {
+        if (brdf_defined) brdf[ch] = brdf_from_intensity(in[ch], l.z());
+        if (!std::isfinite(in[ch]) || !std::isfinite(brdf[ch])) {
+          fail(in_path, ctx.line_no, 1,
+               "the model's " + std::string(std::isfinite(in[ch]) ? "BRDF" : "intensity") +
+                   " is not a finite number at this row (intensity / cos theta_i overflows); "
+                   "nothing written");
+        }
+      }
       out += line;
       for (int ch = 0; ch < model.channels; ++ch) {
         out += ',';
@@ -888,7 +898,7 @@ CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::st
       }
       for (int ch = 0; ch < model.channels; ++ch) {
         out += ',';
-        if (brdf_defined) append_number(out, brdf_from_intensity(in[ch], l.z()));
+        if (brdf_defined) append_number(out, brdf[ch]);
       }
       out += '\n';
       ++rep.data_rows;

@@ -68,8 +68,9 @@ struct CsvAnnotateReport {
 // theta_i = 90 the model BRDF is undefined and its cells are left empty. Comments, blank
 // lines, other columns and the original cell text are kept. The input must have the four
 // angle columns; BRDF and sigma columns are optional but validated when present. Input
-// and output may be the same file. Throws Error as read_samples_csv does, and also when
-// the input already has one of the columns to be added.
+// and output may be the same file. Throws Error as read_samples_csv does, when the input
+// already has one of the columns to be added, and (nothing written) when a model value is
+// not finite (a BRDF = intensity / cos theta_i that overflows a hair from grazing).
 CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::string& out_path,
                                        const ModelParams& model);
 

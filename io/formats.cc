@@ -312,9 +312,17 @@ CsvAnnotateReport write_annotated_dataset_csv(const std::string& out_path, const
         for (int c = 0; c < data.channels; ++c) row += "," + format_exact(data.sigma[c][i]);
       }
       const auto in = intensity(model, data.light(i), data.view(i));
-      for (int c = 0; c < model.channels; ++c) row += "," + format_exact(in[c]);
       const bool defined = data.lz[i] > 0.0;
       rep.undefined_brdf_rows += !defined;
+      for (int c = 0; c < model.channels; ++c) {
+        if (!std::isfinite(in[c]) ||
+            (defined && !std::isfinite(brdf_from_intensity(in[c], data.lz[i])))) {
+          throw Error("'" + out_path + "': the model's value at sample " + std::to_string(i + 1) +
+                      " is not a finite number (intensity / cos theta_i overflows); nothing "
+                      "written");
+        }
+      }
+      for (int c = 0; c < model.channels; ++c) row += "," + format_exact(in[c]);
       for (int c = 0; c < model.channels; ++c) {
         row += ",";
         if (defined) row += format_exact(brdf_from_intensity(in[c], data.lz[i]));

@@ -103,6 +103,7 @@ std::vector<py::ssize_t> with_tail(std::vector<py::ssize_t> shape,
 py::tuple eval_model(const ModelParams& p, const py::object& theta_i, const py::object& phi_i,
                      const py::object& theta_o, const py::object& phi_o, bool degrees,
                      bool jacobian) {
+  validate(p);  // a fitted model too: the one range of brdf/params.h
   const Geometry g = broadcast_geometry({theta_i, phi_i, theta_o, phi_o}, degrees);
   const std::size_t n = g.deg[0].size();
   const int channels = p.channels;
@@ -122,6 +123,13 @@ py::tuple eval_model(const ModelParams& p, const py::object& theta_i, const py::
         in[i * channels + ch] = value[ch];
         brdf[i * channels + ch] = brdf_defined ? brdf_from_intensity(value[ch], l.z())
                                                : std::numeric_limits<double>::quiet_NaN();
+        // NaN means undefined (theta_i = 90 deg) and nothing else: an overflow is an error.
+        if (!std::isfinite(value[ch]) ||
+            (brdf_defined && !std::isfinite(brdf[i * channels + ch]))) {
+          throw Error("the model's value at flat index " + std::to_string(i) + " (theta_i " +
+                      format_sig(g.deg[0][i], 10) +
+                      " deg) is not a finite number: intensity / cos theta_i overflows");
+        }
       }
       if (jacobian) {
         std::array<double, kMaxChannels> unused{};
@@ -178,8 +186,9 @@ With jacobian=True also the derivatives of the intensity with respect to the par
 array of shape (..., P) (or (..., 3, P) for RGB) whose columns are jacobian_columns(model,
 channels): the hand-written gradients the fitter uses, psi per degree.
 
-Raises ValueError for an unknown model or parameter, impossible parameters, angles out of
-range or NaN, or shapes that do not broadcast.)");
+Raises ValueError for an unknown model or parameter, impossible parameters or parameters
+outside the range of docs/models.md ("Parameter ranges"), angles out of range or NaN, shapes
+that do not broadcast, or a BRDF that overflows a hair from grazing.)");
   m.def(
       "jacobian_columns",
       [](const std::string& model, int channels) {

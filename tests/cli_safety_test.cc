@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -228,17 +229,59 @@ TEST_F(Cli, NonFiniteOutputIsRefused) {
   EXPECT_EQ(bg.exit_code, 2);  // outside the option's range: a usage error
   EXPECT_NE(bg.err.find("--background"), std::string::npos) << bg.err;
   EXPECT_FALSE(fs::exists(work() / "c.exr"));
-  const CommandResult ev = run({"eval", "--model", "takagi", "--param", "a=1e300", "--param",
-                                "b=1e300", "--param", "c=1e300", "--theta-i", "30", "--phi-i", "0",
-                                "--theta-o", "30", "--phi-o", "180", "--json"});
+  // Beyond the range of docs/models.md ("Parameter ranges"): refused naming the product.
+  const CommandResult ev =
+      run({"eval",    "--model",   "takagi",  "--param", "a=1e300",   "--param", "b=1e300",
+           "--param", "c=1e300",   "--param", "ks=10",   "--theta-i", "30",      "--phi-i",
+           "0",       "--theta-o", "30",      "--phi-o", "180",       "--json"});
   EXPECT_EQ(ev.exit_code, 1) << ev.out;
-  EXPECT_NE(ev.err.find("not a finite number"), std::string::npos) << ev.err;
+  EXPECT_NE(ev.err.find("ks times c (10 x 1e+300) must be at most 1e+300"), std::string::npos)
+      << ev.err;
   EXPECT_TRUE(ev.out.empty()) << ev.out;
+  // A BRDF that overflows a hair from grazing is refused with the angle, in eval at one
+  // geometry and in eval --samples, where nothing is written.
+  const CommandResult grazing =
+      run({"eval", "--model", "takagi", "--param", "ka=1e300", "--theta-i", "89.99999999999",
+           "--phi-i", "0", "--theta-o", "30", "--phi-o", "180", "--json"});
+  EXPECT_EQ(grazing.exit_code, 1) << grazing.out;
+  EXPECT_NE(grazing.err.find("BRDF is not a finite number at theta_i = 89.99999999999"),
+            std::string::npos)
+      << grazing.err;
+  EXPECT_TRUE(grazing.out.empty()) << grazing.out;
+  {
+    std::ofstream csv(work() / "g.csv");
+    csv << "theta_i,phi_i,theta_o,phi_o,brdf\n30,0,30,180,1\n89.99999999999,0,30,180,1\n";
+  }
+  const CommandResult rows = run(
+      {"eval", "--model", "takagi", "--param", "ka=1e300", "--samples", "g.csv", "--out", "o.csv"});
+  EXPECT_EQ(rows.exit_code, 1) << rows.out;
+  EXPECT_NE(rows.err.find("g.csv:3:1: the model's BRDF is not a finite number"), std::string::npos)
+      << rows.err;
+  EXPECT_FALSE(fs::exists(work() / "o.csv"));
   const CommandResult big = run({"render", "--model", "takagi", "--param", "a=0.5", "--param",
                                  "b=5", "--param", "c=40", "--light", "60,0", "--view", "50,90",
                                  "--size", "16384x16384", "--samples", "8", "--out", "c.exr"});
   EXPECT_EQ(big.exit_code, 1);
   EXPECT_NE(big.err.find("--force"), std::string::npos) << big.err;
+}
+
+// Semi-axes whose squares overflow or underflow a double (a = b = c = 1e150, 1e160, 1e300)
+// give the model's exact value, never null or a rounded one: at H = N the lobe is 2c, and
+// intensity = ks 2c, brdf = intensity / cos 30 deg. (Before, 1e160 printed 2.0000223e160 and
+// 1e200 was refused as non-finite.)
+TEST_F(Cli, EvalOfHugeSemiAxesIsExact) {
+  for (const std::string c : {"1e150", "1e160", "1e200", "1e300"}) {
+    const nlohmann::json j =
+        eval_json({"--model", "takagi", "--param", "a=" + c, "--param", "b=" + c, "--param",
+                   "c=" + c, "--param", "ks=1e-7", "--theta-i", "30", "--phi-i", "0", "--theta-o",
+                   "30", "--phi-o", "180"});
+    const double expected = 2.0 * std::stod(c) * 1e-7;
+    ASSERT_TRUE(j["intensity"].is_number()) << j.dump();
+    ASSERT_TRUE(j["brdf"].is_number()) << j.dump();
+    EXPECT_NEAR(j["intensity"].get<double>(), expected, 4e-16 * expected) << c;
+    EXPECT_NEAR(j["brdf"].get<double>(), expected / std::cos(30.0 * M_PI / 180.0), 1e-15 * expected)
+        << c;
+  }
 }
 
 // render's lists and ranges are checked by the parser: a malformed or out-of-range value is

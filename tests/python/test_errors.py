@@ -69,6 +69,23 @@ def test_unknown_model_or_parameter():
         anisofit.compare(data, folds=1)
 
 
+def test_parameters_outside_the_range_are_refused_and_huge_ones_are_exact():
+    # docs/models.md, "Parameter ranges": the one check of brdf/params.h, with its sentence.
+    with pytest.raises(ValueError, match=r"the shape ratio a/c = 1e-60 must be within \[1e-50"):
+        anisofit.eval("takagi", {"a": 1e-60}, 30, 0, 30, 180)
+    with pytest.raises(ValueError, match=r"ks times r \(10 x 1e\+300\) must be at most 1e\+300"):
+        anisofit.eval("ohira", {"p": 1e299, "q": 2e299, "r": 1e300, "ks": 10}, 30, 0, 30, 180)
+    with pytest.raises(ValueError, match=r"parameter 'a' must be within \[1e-307"):
+        anisofit.render("takagi", {"a": 1e308, "b": 1e308, "c": 1e308}, size=(8, 8))
+    # Inside the range a huge model is evaluated exactly (the peak 2 ks c at H = N) ...
+    brdf, intensity = anisofit.eval("takagi", {"a": 1e160, "b": 1e160, "c": 1e160, "ks": 1e-7},
+                                    30, 0, 30, 180)
+    assert intensity == pytest.approx(2e153, rel=1e-15)
+    # ... and a BRDF that overflows a hair from grazing is an error, not an infinity.
+    with pytest.raises(ValueError, match="flat index 1 .* is not a finite number"):
+        anisofit.eval("takagi", {"ka": 1e300}, [30, 89.99999999999], 0, 30, 180)
+
+
 def test_bad_angles_for_eval():
     with pytest.raises(ValueError, match=r"theta_i at flat index 1 is 95 deg"):
         anisofit.eval("takagi", T, [30, 95], 0, 30, 180)
