@@ -61,7 +61,8 @@ Dataset read_merl(const std::string& path, const DomainOptions& domain, ReadRepo
   for (int ih = 0; ih < grid.theta_h; ++ih) {
     for (int id = 0; id < grid.theta_d; ++id) {
       for (int ip = 0; ip < grid.phi_d; ++ip) {
-        const std::size_t k = ip + static_cast<std::size_t>(grid.phi_d) * (id + grid.theta_d * ih);
+        const std::size_t k = ip + static_cast<std::size_t>(grid.phi_d) *
+                                       (id + static_cast<std::size_t>(grid.theta_d) * ih);
         double v[3];
         bool measured = true;
         for (int c = 0; c < 3; ++c) {
@@ -95,7 +96,8 @@ void write_merl(const std::string& path, const BrdfTable& brdf, const MerlGrid& 
   for (int ih = 0; ih < grid.theta_h; ++ih) {
     for (int id = 0; id < grid.theta_d; ++id) {
       for (int ip = 0; ip < grid.phi_d; ++ip) {
-        const std::size_t k = ip + static_cast<std::size_t>(grid.phi_d) * (id + grid.theta_d * ih);
+        const std::size_t k = ip + static_cast<std::size_t>(grid.phi_d) *
+                                       (id + static_cast<std::size_t>(grid.theta_d) * ih);
         Vec3<double> l, v;
         merl_cell_directions(grid, ih, id, ip, &l, &v);
         if (l.z() <= 0.0 || v.z() <= 0.0) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/format.h"
 
 namespace anisofit {
 
@@ -54,14 +55,26 @@ Dataset read_mit(const std::string& path, const DomainOptions& domain, ReadRepor
                 "; anisofit reads 1 or 3 channels");
   }
   const int n0 = h[0], n1 = h[1], n2 = h[2], n3 = h[3], channels = h[10];
-  const std::size_t cells = static_cast<std::size_t>(n0) * n1 * n2 * n3;
+  // The cells the bins ask for, counted only as far as the file could hold them: four counts
+  // of up to 100,000 multiply to 10^20, past 2^64 (65536^4 wraps to 0, which would pass for
+  // a 64-byte file), and the table is allocated only once its size is the file's.
+  const std::uint64_t room = (bytes - header_bytes) / (channels * sizeof(float));
+  std::uint64_t cells = 1;
+  bool fits = true;
+  for (int k = 0; k < 4 && fits; ++k) {
+    fits = cells <= room / static_cast<std::uint64_t>(h[k]);
+    cells *= fits ? static_cast<std::uint64_t>(h[k]) : 1;
+  }
   const std::uint64_t expected = header_bytes + channels * cells * sizeof(float);
-  if (bytes != expected) {
+  if (!fits || bytes != expected) {
+    const double wanted = 64.0 + static_cast<double>(channels) * sizeof(float) * n0 *
+                                     static_cast<double>(n1) * n2 * static_cast<double>(n3);
     throw Error("'" + path + "': the header gives " + std::to_string(n0) + " x " +
                 std::to_string(n1) + " x " + std::to_string(n2) + " x " + std::to_string(n3) +
                 " cells of " + std::to_string(channels) +
-                " float32 channels = " + std::to_string(expected) + " bytes, the file has " +
-                std::to_string(bytes) + (bytes < expected ? " (truncated)" : ""));
+                " float32 channels = " + (fits ? std::to_string(expected) : format_sig(wanted, 4)) +
+                " bytes, the file has " + std::to_string(bytes) +
+                (!fits || bytes < expected ? " (truncated)" : ""));
   }
   std::vector<float> table(channels * cells);
   read_bytes(path, header_bytes, table.data(), table.size() * sizeof(float));
@@ -81,7 +94,8 @@ Dataset read_mit(const std::string& path, const DomainOptions& domain, ReadRepor
         const double pd = (k + 0.5) * phi_diff_range / n2;
         for (int l = 0; l < n3; ++l) {
           const double pi = (l + 0.5) * 360.0 / n3;
-          const std::size_t cell = l + static_cast<std::size_t>(n3) * (k + n2 * (j + n1 * i));
+          const std::size_t cell =
+              l + static_cast<std::size_t>(n3) * (k + n2 * (j + static_cast<std::size_t>(n1) * i));
           double v[3];
           bool measured = true;
           for (int c = 0; c < channels; ++c) {

@@ -1,6 +1,9 @@
 // The MIT anisotropic .dat reader (io/mit.h) on small files written byte for byte.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdint>
+
 #include "io/formats.h"
 #include "io/mit.h"
 #include "tests/io_format_test_util.h"
@@ -92,6 +95,28 @@ TEST(Mit, LocatedErrors) {
   write_bytes(dir / "s.dat", std::vector<char>(10, 0));
   EXPECT_NE(error_of([&] { read_dataset((dir / "s.dat").string(), {}); }).find("64 bytes"),
             std::string::npos);
+}
+
+// Property: bin counts whose product overflows 64 bits are refused as a size mismatch, not
+// read. 65536^4 = 2^64 cells wrap to 0 bytes of table, which matched a 64-byte file (a
+// header alone) and the reader then walked 2^64 cells of an empty table.
+TEST(Mit, BinsWhoseProductOverflowsAreRefused) {
+  const auto dir = fresh_dir("mit");
+  for (const std::array<std::int32_t, 4> bins :
+       {std::array<std::int32_t, 4>{65536, 65536, 65536, 65536},
+        std::array<std::int32_t, 4>{16384, 65536, 65536, 65536},
+        std::array<std::int32_t, 4>{100000, 100000, 100000, 100000}}) {
+    std::vector<char> b;
+    for (int k = 0; k < 16; ++k) {
+      std::int32_t v = k < 4 ? bins[k] : 0;
+      if (k == 6) v = 1;   // standard parametrisation
+      if (k == 10) v = 1;  // one channel
+      put(&b, v);
+    }
+    write_bytes(dir / "w.dat", b);
+    const std::string e = error_of([&] { read_dataset((dir / "w.dat").string(), {}); });
+    EXPECT_NE(e.find("the file has 64 (truncated)"), std::string::npos) << e;
+  }
 }
 
 }  // namespace
