@@ -1,7 +1,9 @@
 // anisofit: fit anisotropic reflection models to measured reflectance.
 //
 // Exit status (README "Exit status"): 0 success; 1 an error the user can fix (a file, a
-// parameter, a failed fit), with one "anisofit: error: ..." line; 2 a usage error (unknown
+// parameter, a failed fit, memory exhausted: "out of memory: could not allocate 2.4 GB for
+// the table of 'x.binary'" where the size is known, core/memory.h, and a sentence without
+// it otherwise), with one "anisofit: error: ..." line; 2 a usage error (unknown
 // command or option, a missing or malformed option value), with "anisofit CMD: error: ..." and
 // the nearest command or option for a typo; 3 an internal error (a bug: please report it).
 // A fatal signal removes the run's temporary files first (io/cleanup.h).
@@ -157,6 +159,7 @@ int main(int argc, char** argv) {
     std::cerr << "anisofit: error: " << e.what() << "\n";
     return 1;
   } catch (const std::bad_alloc&) {
+    // An allocation whose size was not known where it failed (core/memory.h names the others).
     std::cerr << "anisofit: error: out of memory: the input or the options ask for more memory "
                  "than this machine has (try fewer samples, a smaller --size or fewer "
                  "--threads)\n";

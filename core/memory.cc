@@ -4,7 +4,23 @@
 
 #include <cstdint>
 
+#include "core/error.h"
+#include "core/format.h"
+
 namespace anisofit {
+
+std::string byte_size_text(double bytes) {
+  if (bytes < 1000.0) return format_fixed(bytes, 0) + " bytes";
+  static const char* kUnits[] = {"KB", "MB", "GB", "TB", "PB", "EB"};
+  int unit = -1;
+  while (bytes >= 999.95 && unit < 5) bytes /= 1000.0, ++unit;
+  return format_fixed(bytes, 1) + " " + kUnits[unit];
+}
+
+void throw_out_of_memory(double bytes, std::string_view what) {
+  throw OutOfMemory("out of memory: could not allocate " + byte_size_text(bytes) + " for " +
+                    std::string(what));
+}
 
 void advise_huge_pages(void* p, std::size_t bytes) {
   constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;

@@ -9,26 +9,52 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <new>
+#include <stdexcept>
+#include <string>
+#include <string_view>
 #include <vector>
 
 namespace anisofit {
+
+// A size in bytes for a message: "512 bytes", "3.2 KB", "35.0 MB", "12.3 GB" (powers of 1000).
+std::string byte_size_text(double bytes);
+
+// Throws OutOfMemory("out of memory: could not allocate 12.3 GB for WHAT"; core/error.h), the
+// sentence the command line prints (exit status 1) instead of "std::bad_alloc".
+[[noreturn]] void throw_out_of_memory(double bytes, std::string_view what);
+
+// Runs `allocate`, which asks for `bytes` in all; if the memory is not there (std::bad_alloc,
+// or std::length_error for a size beyond what a vector can hold), throws OutOfMemory.
+template <typename F>
+void allocate_or_explain(double bytes, std::string_view what, F&& allocate) {
+  try {
+    allocate();
+  } catch (const std::bad_alloc&) {
+    throw_out_of_memory(bytes, what);
+  } catch (const std::length_error&) {
+    throw_out_of_memory(bytes, what);
+  }
+}
 
 // Advises [p, p + bytes) (its 2 MiB-aligned interior) for huge pages, before it is touched.
 void advise_huge_pages(void* p, std::size_t bytes);
 
 // Reserves room for n elements and advises it for huge pages (arrays of 1 MiB or more); then
-// fill it by resize() or push_back() as usual.
+// fill it by resize() or push_back() as usual. `what` says what the array is for when the
+// memory runs out ("the table of FILE"): throws OutOfMemory.
 template <typename T>
-void reserve_huge(std::vector<T>& v, std::size_t n) {
+void reserve_huge(std::vector<T>& v, std::size_t n, std::string_view what) {
   if (n <= v.capacity()) return;
-  v.reserve(n);
+  allocate_or_explain(static_cast<double>(n) * sizeof(T), what, [&] { v.reserve(n); });
   if (n * sizeof(T) >= (std::size_t{1} << 20)) advise_huge_pages(v.data(), n * sizeof(T));
 }
 
 // A vector of n value-initialised elements, reserved as above.
 template <typename T>
-void resize_huge(std::vector<T>& v, std::size_t n) {
-  reserve_huge(v, n);
+void resize_huge(std::vector<T>& v, std::size_t n, std::string_view what) {
+  reserve_huge(v, n, what);
   v.resize(n);
 }
 

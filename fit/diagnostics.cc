@@ -202,6 +202,8 @@ void lobe_significance(const FitOptions& options, const RefitFn& refit, FitResul
   FitResult lambert;
   try {
     lambert = refit(o);
+  } catch (const OutOfMemory&) {
+    throw;
   } catch (const Error&) {
     return;  // nothing to compare with
   }
@@ -230,6 +232,8 @@ void held_psi_test(const Dataset& data, const FitOptions& options, const RefitFn
   FitResult freed;
   try {
     freed = refit(o);
+  } catch (const OutOfMemory&) {
+    throw;
   } catch (const Error&) {
     return;
   }

@@ -272,9 +272,12 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
   const double f = rd.intensity_scale;
   const std::size_t n = data.size();
   auto storage = std::make_shared<std::array<std::vector<double>, 2 * kMaxChannels>>();
+  const std::string what =
+      "the residual targets and weights of " + std::to_string(n) + " samples (" +
+      byte_size_text(2.0 * data.channels * static_cast<double>(n) * sizeof(double)) + " in all)";
   for (int c = 0; c < data.channels; ++c) {
-    resize_huge((*storage)[c], n);
-    resize_huge((*storage)[kMaxChannels + c], n);
+    resize_huge((*storage)[c], n, what);
+    resize_huge((*storage)[kMaxChannels + c], n, what);
     rd.target[c] = (*storage)[c];
     rd.weight[c] = (*storage)[kMaxChannels + c];
   }

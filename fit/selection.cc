@@ -74,6 +74,8 @@ FoldError fold_error(const Dataset& data, const std::vector<int>& fold, int f, c
     r = fit(train_set, o);
   } catch (const Interrupted&) {
     throw;
+  } catch (const OutOfMemory&) {
+    throw;  // the whole comparison, not this fold: it says so and ends
   } catch (const Error&) {
     return {};  // a fold the candidate cannot fit leaves its held-out error unknown
   }
@@ -360,6 +362,8 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
       noise_fits[k] = fit(data, o);
     } catch (const Interrupted&) {
       throw;
+    } catch (const OutOfMemory&) {
+      throw;
     } catch (const Error& e) {
       noise_errors[k] = std::string(member_name(o.model)) + ": " + e.what();
     }
@@ -540,6 +544,8 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
         } catch (const Interrupted&) {
           if (!slot->guess || !guess_dropped) throw;
           slot->failed = true;  // dropped: nothing of it is kept or said
+        } catch (const OutOfMemory&) {
+          throw;
         } catch (const Error& e) {
           slot->failed = true;
           slot->error = e.what();

@@ -20,6 +20,7 @@
 #include "brdf/units.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/memory.h"
 #include "core/parallel.h"
 #include "core/parse.h"
 #include "io/atomic_file.h"
@@ -686,7 +687,10 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
     // mostly provided while the previous block was parsed.
     const std::size_t new_size = data.size() + rows;
     const int n_arrays = static_cast<int>(arrays.size());
-    parallel_for(n_arrays, run_threads, [&](int a) { arrays[a]->resize(new_size); });
+    allocate_or_explain(
+        static_cast<double>(new_size) * n_arrays * sizeof(double),
+        std::to_string(new_size) + " samples of '" + path + "'",
+        [&] { parallel_for(n_arrays, run_threads, [&](int a) { arrays[a]->resize(new_size); }); });
     // Parse the runs, then have the kernel provide the pages for the next block's rows
     // (as many as this block's, or fewer at the end of the file), so that its page faults
     // share the threads with the parsing.

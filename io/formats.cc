@@ -10,6 +10,7 @@
 #include "brdf/units.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/memory.h"
 #include "io/alta.h"
 #include "io/astm.h"
 #include "io/atomic_file.h"
@@ -139,7 +140,9 @@ void read_bytes(const std::string& path, std::uint64_t offset, void* dst, std::s
 
 std::string read_text_file(const std::string& path) {
   const std::uint64_t n = file_size(path);
-  std::string text(static_cast<std::size_t>(n), '\0');
+  std::string text;
+  allocate_or_explain(static_cast<double>(n), "the text of '" + path + "'",
+                      [&] { text.resize(static_cast<std::size_t>(n)); });
   if (n > 0) read_bytes(path, 0, text.data(), text.size());
   return text;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/memory.h"
 #include "io/atomic_file.h"
 
 namespace anisofit {
@@ -42,7 +43,8 @@ Dataset read_merl(const std::string& path, const DomainOptions& domain, ReadRepo
                 (bytes < expected ? " (truncated)" : ""));
   }
   // One read of the whole table; every cell goes from it straight into the Dataset.
-  std::vector<double> table(3 * grid.cells());
+  std::vector<double> table;
+  resize_huge(table, 3 * grid.cells(), "the table of '" + path + "'");
   read_bytes(path, 12, table.data(), table.size() * sizeof(double));
   report->records = grid.cells();
   if (grid.theta_h != kMerlThetaH || grid.theta_d != kMerlThetaD || grid.phi_d != kMerlPhiD) {

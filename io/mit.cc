@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "core/memory.h"
 
 namespace anisofit {
 
@@ -76,7 +77,8 @@ Dataset read_mit(const std::string& path, const DomainOptions& domain, ReadRepor
                 " bytes, the file has " + std::to_string(bytes) +
                 (!fits || bytes < expected ? " (truncated)" : ""));
   }
-  std::vector<float> table(channels * cells);
+  std::vector<float> table;
+  resize_huge(table, channels * cells, "the table of '" + path + "'");
   read_bytes(path, header_bytes, table.data(), table.size() * sizeof(float));
   report->records = cells;
 

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "core/memory.h"
 #include "io/atomic_file.h"
 
 namespace anisofit {
@@ -48,7 +49,8 @@ Dataset read_utia_bin(const std::string& path, ValueEncoding encoding, const Dom
                 " bytes (248,832 float64 values, 3 x 288 x 288), this file has " +
                 std::to_string(bytes) + (bytes < expected ? " (truncated?)" : ""));
   }
-  std::vector<double> table(kUtiaValues);
+  std::vector<double> table;
+  resize_huge(table, kUtiaValues, "the table of '" + path + "'");
   read_bytes(path, 0, table.data(), expected);
   report->records = static_cast<std::size_t>(kUtiaSide) * kUtiaSide;
 

@@ -63,7 +63,8 @@ PYBIND11_MODULE(_anisofit, m) {
   m.attr("__version__") = ANISOFIT_VERSION;
 
   // Errors a user can cause: anisofit::Error is a bad parameter or bad data (ValueError, the
-  // message names the parameter, or the file, line and column); FileError an OSError.
+  // message names the parameter, or the file, line and column); FileError an OSError;
+  // OutOfMemory (the size and what it was for) a MemoryError.
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -73,6 +74,8 @@ PYBIND11_MODULE(_anisofit, m) {
                                           : Py_BuildValue("(s)", e.message.c_str());
       PyErr_SetObject(PyExc_OSError, args);
       Py_XDECREF(args);
+    } catch (const anisofit::OutOfMemory& e) {
+      PyErr_SetString(PyExc_MemoryError, e.what());
     } catch (const anisofit::Error& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }

@@ -7,6 +7,7 @@
 
 #include "brdf/model.h"
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace anisofit {
 namespace {
@@ -288,11 +289,17 @@ Render render(const ModelParams& params, const Scene& scene, const Vec3<double>&
   out.light = unit_or_throw(light, "light");
   out.view = unit_or_throw(view, "view");
   out.camera = make_camera(scene, out.view, options.width, options.height);
-  out.image = RgbImage(options.width, options.height);
   const size_t n = static_cast<size_t>(options.width) * options.height;
-  out.face.assign(n, Face::kBackground);
-  out.theta.assign(n, std::numeric_limits<double>::quiet_NaN());
-  out.lobe.assign(n, 0.0);
+  allocate_or_explain(
+      static_cast<double>(n) * (3 * sizeof(float) + sizeof(Face) + 2 * sizeof(double)),
+      "a " + std::to_string(options.width) + "x" + std::to_string(options.height) +
+          " render (its image and per-pixel buffers)",
+      [&] {
+        out.image = RgbImage(options.width, options.height);
+        out.face.assign(n, Face::kBackground);
+        out.theta.assign(n, std::numeric_limits<double>::quiet_NaN());
+        out.lobe.assign(n, 0.0);
+      });
 
   const std::vector<double> x = params.full_vector();
   const double cos_psi = std::cos(params.psi), sin_psi = std::sin(params.psi);

@@ -1,19 +1,24 @@
 #include "samples/dataset.h"
 
 #include <cassert>
+#include <string>
 
 #include "core/memory.h"
 
 namespace anisofit {
 
 void Dataset::reserve(std::size_t n) {
+  const int arrays = 13 + channels * (has_sigma ? 2 : 1);
+  const std::string what =
+      "one of the " + std::to_string(arrays) + " arrays of " + std::to_string(n) + " samples (" +
+      byte_size_text(static_cast<double>(n) * arrays * sizeof(double)) + " in all)";
   for (auto* v :
        {&theta_i, &phi_i, &theta_o, &phi_o, &lx, &ly, &lz, &vx, &vy, &vz, &hx, &hy, &hz}) {
-    reserve_huge(*v, n);
+    reserve_huge(*v, n, what);
   }
   for (int ch = 0; ch < channels; ++ch) {
-    reserve_huge(brdf[ch], n);
-    if (has_sigma) reserve_huge(sigma[ch], n);
+    reserve_huge(brdf[ch], n, what);
+    if (has_sigma) reserve_huge(sigma[ch], n, what);
   }
 }
 

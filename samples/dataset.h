@@ -37,6 +37,8 @@ struct Dataset {
 
   std::size_t size() const { return lx.size(); }
   bool empty() const { return lx.empty(); }
+  // Room for n samples in every array. Throws Error ("out of memory: could not allocate ...
+  // for one of the 17 arrays of n samples") when the memory is not there.
   void reserve(std::size_t n);
 
   // Appends a sample. values and sigmas hold `channels` numbers; sigmas may be null only

@@ -36,10 +36,14 @@ struct CommandResult {
 };
 
 // Runs the binary with `args` in `cwd` (with `stdin_file` as its input, if given); stdout and
-// stderr are captured in files of `scratch`.
+// stderr are captured in files of `scratch`. A positive `address_space_kb` limits the
+// binary's virtual memory (ulimit -v), so that an allocation beyond it fails.
 inline CommandResult run_cli(const std::vector<std::string>& args, const fs::path& cwd,
-                             const fs::path& scratch, const std::string& stdin_file = "") {
-  std::string shell = "cd " + shell_quoted(cwd.string()) + " && " + shell_quoted(ANISOFIT_BINARY);
+                             const fs::path& scratch, const std::string& stdin_file = "",
+                             long address_space_kb = 0) {
+  std::string shell = "cd " + shell_quoted(cwd.string()) + " && ";
+  if (address_space_kb > 0) shell += "ulimit -v " + std::to_string(address_space_kb) + " && ";
+  shell += shell_quoted(ANISOFIT_BINARY);
   for (const std::string& a : args) shell += " " + shell_quoted(a);
   if (!stdin_file.empty()) shell += " < " + shell_quoted(stdin_file);
   shell += " > " + shell_quoted((scratch / "stdout").string()) + " 2> " +
@@ -92,6 +96,10 @@ class Cli : public ::testing::Test {
   // Runs the binary in dir_/work with the given arguments (and `stdin_file` as its input).
   CommandResult run(const std::vector<std::string>& args, const std::string& stdin_file = "") {
     return run_cli(args, dir_ / "work", dir_, stdin_file);
+  }
+  // The same with the binary's virtual memory limited to `address_space_kb` (ulimit -v).
+  CommandResult run_limited(const std::vector<std::string>& args, long address_space_kb) {
+    return run_cli(args, dir_ / "work", dir_, "", address_space_kb);
   }
 
   nlohmann::json eval_json(const std::vector<std::string>& args) {

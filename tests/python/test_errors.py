@@ -1,5 +1,10 @@
 # Bad input raises ValueError (parameters, data, options) or OSError (files) with the message
 # the command line prints, and never takes the interpreter down.
+import os
+import struct
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -113,6 +118,27 @@ def test_files(tmp_path):
         data.to_csv(tmp_path / "no" / "such" / "dir.csv")
     with pytest.raises(ValueError, match="out of range"):
         data.subset([0, len(data)])
+
+
+def test_memory_exhaustion_is_a_memory_error_with_the_size(tmp_path):
+    # A MERL table of 1000 x 1000 x 100 cells is 2.4 GB (a sparse file: the size without the
+    # disk space); loaded in a child Python with 1 GiB of address space it is a MemoryError
+    # saying how much was asked for and what for.
+    big = tmp_path / "big.binary"
+    big.write_bytes(struct.pack("<3i", 1000, 1000, 100))
+    os.truncate(big, 12 + 3 * 1000 * 1000 * 100 * 8)
+    child = (
+        "import resource, sys\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))\n"
+        "import anisofit\n"
+        "try:\n"
+        "    anisofit.load(sys.argv[1])\n"
+        "except MemoryError as e:\n"
+        "    print('MemoryError:', e)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", child, str(big)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "MemoryError: out of memory: could not allocate 2.4 GB for the table of" in done.stdout
 
 
 def test_arrays_are_read_only_views():
