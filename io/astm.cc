@@ -1,5 +1,6 @@
 #include "io/astm.h"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
@@ -34,6 +35,7 @@ Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadRepo
   std::optional<SampleSink> sink;
   std::size_t line_no = 0, pos = 0, rows = 0;
   while (pos < text.size()) {
+    const std::size_t line_start = pos;
     std::size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();
     const std::string_view line(text.data() + pos, end - pos);
@@ -84,7 +86,11 @@ Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadRepo
       if (!num_points) throw fail(line_no, "data before NUM_POINTS (the header must give it)");
       if (vars.empty()) throw fail(line_no, "data before VARS (the header must name the columns)");
       data.channels = static_cast<int>(channel_cols.size());
-      data.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(*num_points, 1u << 24)));
+      // Room for NUM_POINTS rows, but no more than the rest of the file can hold (a row is at
+      // least one character and one separator per column), so that a short file claiming
+      // 10^12 points asks for no more memory than its own size.
+      const std::uint64_t most_rows = (text.size() - line_start + 1) / (2 * vars.size());
+      data.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(*num_points, most_rows)));
       sink.emplace(&data, domain, report);
     }
     if (f.size() != vars.size()) {

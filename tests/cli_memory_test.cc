@@ -1,6 +1,7 @@
 // Memory exhaustion as a sentence: the binary is run with its virtual memory limited (ulimit
 // -v) on inputs that ask for more, and must end with exit status 1 and "out of memory: could
-// not allocate SIZE for WHAT", never a crash or "internal error: std::bad_alloc".
+// not allocate SIZE for WHAT", never a crash or "internal error: std::bad_alloc"; and a short
+// file whose header claims a huge count must not ask for memory beyond its own size.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -59,6 +60,22 @@ TEST_F(Cli, OutOfMemoryIsASentenceWithTheSize) {
       << r.err;
   EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+// Property: an ASTM file of a hundred bytes whose NUM_POINTS claims 10^12 rows is refused for
+// its row count under the same 1 GiB limit: the reader reserves room for the rows the file
+// can hold, not for the count (it reserved 2^24 rows, 1.9 GB, before).
+TEST_F(Cli, AHeaderCountDoesNotAskForMoreThanTheFileHolds) {
+  if (under_sanitizers()) GTEST_SKIP() << "AddressSanitizer reserves more than the limit";
+  {
+    std::ofstream out(work() / "short.astm");
+    out << "NUM_POINTS 999999999999\nVARS theta_i phi_i theta_s phi_s R G B\n0.1 0 0.2 3.1 1 1 1\n";
+  }
+  const CommandResult r = run_limited({"fit", "short.astm", "--model", "lambert"}, kLimitKb);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("NUM_POINTS says 999999999999 rows, the file has 1"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("out of memory"), std::string::npos) << r.err;
 }
 
 }  // namespace
