@@ -1,10 +1,12 @@
 // anisofit fit DATA.csv --model ... : fit one member of the model family to a sample file.
 #include <chrono>
 #include <iostream>
+#include <string>
 
 #include "app/commands.h"
 #include "app/options.h"
 #include "app/sample_options.h"
+#include "brdf/family.h"
 #include "core/error.h"
 #include "fit/solver.h"
 #include "io/atomic_file.h"
@@ -42,7 +44,15 @@ void register_fit(CLI::App& root) {
       ->check(kWholeNumber)
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  cmd->add_option("--init", args->init, "start from name=value instead of the grid (psi in deg)");
+  std::string init_names;  // brdf/family.h member_param_names
+  for (const FamilyMember m : kFamily) {
+    init_names += std::string(init_names.empty() ? "" : ", ") + std::string(member_name(m));
+    for (std::string_view n : member_param_names(m)) init_names += " " + std::string(n);
+  }
+  cmd->add_option("--init", args->init,
+                  "start from name=value instead of the grid (psi in deg); the model's own "
+                  "parameters only: " +
+                      init_names);
   add_threads_option(cmd, &args->threads);
   cmd->add_flag("--outside-paper-domain", args->outside_domain,
                 "drop the paper's domain bounds (a <= b <= c; p, q < r), keep positivity");
@@ -55,7 +65,13 @@ void register_fit(CLI::App& root) {
     if (!args->gauge.empty()) options.gauge = parse_gauge(args->gauge, options.model);
     options.residual = parse_residual_space(args->residual);
     options.loss = parse_loss(args->loss);
-    for (const std::string& i : args->init) apply_init(i, options.model, &options);
+    for (const std::string& i : args->init) {
+      try {
+        apply_init(i, options.model, &options);
+      } catch (const Error& e) {
+        throw CLI::ValidationError(e.what());  // a malformed option value: usage, status 2
+      }
+    }
     options.starts = args->starts;
     options.threads = args->threads;
     options.paper_domain = !args->outside_domain;

@@ -10,6 +10,7 @@
 #include <array>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "brdf/model.h"
 #include "core/error.h"
@@ -53,6 +54,38 @@ inline bool member_has_lobe(FamilyMember m) { return m != FamilyMember::kLambert
 // Whether the member's lobe has a scratch direction (and so a psi to hold or free).
 inline bool member_is_anisotropic(FamilyMember m) {
   return m == FamilyMember::kTakagi || m == FamilyMember::kOhira;
+}
+
+// The parameters a member has, by docs/models.md name in table order (brdf/params.h): the
+// names a start (--init) may give. Those of its lobe's table that it lacks:
+//   lambert      kd ka                (no lobe: no a b c, no ks, no psi)
+//   takagi-iso   a c ks kd ka         (b is a, and a round lobe has no psi)
+//   takagi       a b c ks kd ka psi
+//   ohira        p q r ks kd ka psi
+inline std::vector<std::string_view> member_param_names(FamilyMember m) {
+  switch (m) {
+    case FamilyMember::kLambert:
+      return {"kd", "ka"};
+    case FamilyMember::kTakagiIso:
+      return {"a", "c", "ks", "kd", "ka"};
+    case FamilyMember::kTakagi:
+      return {"a", "b", "c", "ks", "kd", "ka", "psi"};
+    case FamilyMember::kOhira:
+      return {"p", "q", "r", "ks", "kd", "ka", "psi"};
+  }
+  return {};
+}
+
+// Why a member lacks parameters its lobe's table has ("" when it lacks none), for messages.
+inline std::string_view member_params_note(FamilyMember m) {
+  switch (m) {
+    case FamilyMember::kLambert:
+      return "lambert has no specular lobe";
+    case FamilyMember::kTakagiIso:
+      return "takagi-iso has b = a and a round lobe, without psi";
+    default:
+      return "";
+  }
 }
 
 }  // namespace anisofit

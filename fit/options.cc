@@ -1,5 +1,6 @@
 #include "fit/options.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -137,12 +138,16 @@ void apply_init(const std::string& assignment, FamilyMember model, FitOptions* o
   const auto eq = assignment.find('=');
   if (eq == std::string::npos) throw Error("--init: expected name=value, got '" + assignment + "'");
   const std::string name = assignment.substr(0, eq);
-  const Lobe lobe = member_lobe(model);
-  const ParamSpec* spec = find_param(lobe, name);
-  if (spec == nullptr) {
-    throw Error("--init: unknown parameter '" + name + "' for model " +
-                std::string(member_name(model)));
+  const std::vector<std::string_view> names = member_param_names(model);
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string list;
+    for (std::string_view n : names) list += (list.empty() ? "" : " ") + std::string(n);
+    const std::string_view note = member_params_note(model);
+    throw Error("--init " + name + ": model " + std::string(member_name(model)) +
+                " has no parameter '" + name + "' (its parameters: " + list +
+                (note.empty() ? "" : "; " + std::string(note)) + ")");
   }
+  const ParamSpec* spec = find_param(member_lobe(model), name);
   std::vector<double> values;
   std::string rest = assignment.substr(eq + 1);
   while (true) {

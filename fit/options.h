@@ -84,7 +84,8 @@ Gauge parse_gauge(const std::string& text, FamilyMember model);
 std::string gauge_name(const Gauge& gauge, FamilyMember model);
 // --free: "psi", "ka", or a gauge-breaking request ("c", "r", "all") that is refused.
 void apply_free(const std::string& name, FamilyMember model, FitOptions* options);
-// --init name=value[,g,b]
+// --init name=value[,g,b]: a name the member does not have (member_param_names: ohira's a,
+// lambert's psi or ks, takagi-iso's b or psi) is refused, naming the member's parameters.
 void apply_init(const std::string& assignment, FamilyMember model, FitOptions* options);
 
 }  // namespace anisofit

@@ -299,7 +299,9 @@ free      parameters freed beyond the always-free ones: "psi" (the scratch angle
 gauge     the parameter held: "c=1" (takagi; "r=1" for ohira; the default) or "ks=V".
 residual  "linear" or "log".
 loss      None, "huber:S" or "cauchy:S" (S in residual units).
-init      dict name -> value to start from instead of the grid search (psi in degrees).
+init      dict name -> value to start from instead of the grid search (psi in degrees);
+          only the model's own parameters (lambert: kd ka; takagi-iso: a c ks kd ka), as
+          the command line's --init: another name raises ValueError.
 threads   0: all hardware threads.  starts: grid starts polished by Ceres.
 outside_paper_domain  drop the paper's domain bounds (a <= b <= c; p, q < r).
 

@@ -212,6 +212,30 @@ TEST_F(Cli, UsageErrorsExitTwoWithASuggestion) {
   EXPECT_EQ(run({"fit", "--help"}).exit_code, 0);
 }
 
+// --init names a model does not have are a usage error (exit 2) naming the parameter and
+// the model's parameters, before the data are read; a malformed value is one too. (Before,
+// lambert's psi and takagi-iso's b were ignored, and ohira's a exited 1.)
+TEST_F(Cli, InitNamesTheModelLacksAreUsageErrors) {
+  make_samples("s.csv");
+  const auto usage = [&](const std::vector<std::string>& args, const std::string& message) {
+    const CommandResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("anisofit fit: error: " + message), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  };
+  usage({"fit", "s.csv", "--model", "ohira", "--init", "a=0.1"},
+        "--init a: model ohira has no parameter 'a' (its parameters: p q r ks kd ka psi)");
+  usage({"fit", "s.csv", "--model", "lambert", "--init", "psi=10"},
+        "--init psi: model lambert has no parameter 'psi' (its parameters: kd ka");
+  usage({"fit", "s.csv", "--model", "takagi-iso", "--init", "b=0.3"},
+        "--init b: model takagi-iso has no parameter 'b' (its parameters: a c ks kd ka");
+  usage({"fit", "missing.csv", "--model", "lambert", "--init", "ks=1"}, "--init ks: model lambert");
+  usage({"fit", "s.csv", "--init", "a=abc"}, "--init a: 'abc' is not a finite number");
+  // The model's own names still start the fit.
+  const CommandResult ok = run({"fit", "s.csv", "--model", "takagi-iso", "--init", "a=0.1"});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
 // More folds than samples is refused before any fit.
 TEST_F(Cli, FoldsBeyondTheSamplesAreRefused) {
   make_samples("s.csv");

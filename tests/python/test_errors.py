@@ -64,6 +64,12 @@ def test_unknown_model_or_parameter():
         anisofit.fit(data, "takagi", free=("c",))
     with pytest.raises(ValueError, match="isotropic"):
         anisofit.fit(data, "takagi-iso", free=("psi",))
+    # init names the model lacks are refused as the command line's --init refuses them.
+    with pytest.raises(ValueError, match=r"--init a: model ohira has no parameter 'a' "
+                                         r"\(its parameters: p q r ks kd ka psi\)"):
+        anisofit.fit(data, "ohira", init={"a": 0.1})
+    with pytest.raises(ValueError, match="model lambert has no parameter 'psi'"):
+        anisofit.fit(data, "lambert", init={"psi": 10})
     with pytest.raises(ValueError, match="loss"):
         anisofit.fit(data, "takagi", loss="quadratic")
     with pytest.raises(ValueError, match="count does not apply to design 'grid'"):

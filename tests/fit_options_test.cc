@@ -1,0 +1,81 @@
+// The words of a fit's options (fit/options.h): a start (--init) may name only the
+// parameters the chosen member has.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "brdf/family.h"
+#include "brdf/params.h"
+#include "core/error.h"
+#include "fit/options.h"
+
+namespace anisofit {
+namespace {
+
+using ::testing::HasSubstr;
+
+bool has(const std::vector<std::string_view>& names, std::string_view name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// Property: for every member and every name of either lobe's table, --init name=0.5 is
+// accepted exactly when the member has that parameter (lambert: kd ka; takagi-iso: a c ks kd
+// ka; takagi and ohira: their lobe's seven), and a refusal names the parameter, the member
+// and the member's parameters. (Before, ohira's table was checked for ohira, and takagi's
+// for lambert and takagi-iso, so lambert's psi, ks or a and takagi-iso's b or psi were
+// silently ignored.)
+TEST(FitOptions, InitNamesTheModelLacksAreRefused) {
+  std::vector<std::string> every;
+  for (const Lobe lobe : {Lobe::kTakagi, Lobe::kOhira}) {
+    for (const ParamSpec& spec : param_table(lobe)) {
+      if (std::find(every.begin(), every.end(), spec.name) == every.end()) {
+        every.emplace_back(spec.name);
+      }
+    }
+  }
+  for (const FamilyMember m : kFamily) {
+    const std::vector<std::string_view> names = member_param_names(m);
+    for (std::string_view n : names) {  // a member's names are its lobe's
+      EXPECT_NE(find_param(member_lobe(m), n), nullptr) << member_name(m) << " " << n;
+    }
+    for (const std::string& name : every) {
+      FitOptions o;
+      const std::string assignment = name + "=0.5";
+      if (has(names, name)) {
+        EXPECT_NO_THROW(apply_init(assignment, m, &o)) << member_name(m) << " " << name;
+        EXPECT_EQ(o.init.count(name), 1u) << member_name(m) << " " << name;
+        continue;
+      }
+      try {
+        apply_init(assignment, m, &o);
+        ADD_FAILURE() << member_name(m) << " accepted --init " << assignment;
+      } catch (const Error& e) {
+        EXPECT_THAT(e.what(),
+                    HasSubstr("--init " + name + ": model " + std::string(member_name(m)) +
+                              " has no parameter '" + name + "'"));
+        std::string list;
+        for (std::string_view n : names) list += (list.empty() ? "" : " ") + std::string(n);
+        EXPECT_THAT(e.what(), HasSubstr("its parameters: " + list));
+      }
+      EXPECT_TRUE(o.init.empty());
+    }
+  }
+  // The three cases that were ignored, word for word.
+  FitOptions o;
+  try {
+    apply_init("psi=10", FamilyMember::kLambert, &o);
+    ADD_FAILURE() << "lambert accepted psi";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "--init psi: model lambert has no parameter 'psi' (its parameters: kd ka; "
+                 "lambert has no specular lobe)");
+  }
+  EXPECT_THROW(apply_init("a=0.1", FamilyMember::kOhira, &o), Error);
+  EXPECT_THROW(apply_init("b=0.1", FamilyMember::kTakagiIso, &o), Error);
+}
+
+}  // namespace
+}  // namespace anisofit
