@@ -20,6 +20,7 @@
 #include "brdf/units.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/memory.h"
 #include "core/parallel.h"
 #include "core/parse.h"
 #include "io/atomic_file.h"
@@ -686,7 +687,10 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
     // mostly provided while the previous block was parsed.
     const std::size_t new_size = data.size() + rows;
     const int n_arrays = static_cast<int>(arrays.size());
-    parallel_for(n_arrays, run_threads, [&](int a) { arrays[a]->resize(new_size); });
+    allocate_or_explain(
+        static_cast<double>(new_size) * n_arrays * sizeof(double),
+        std::to_string(new_size) + " samples of '" + path + "'",
+        [&] { parallel_for(n_arrays, run_threads, [&](int a) { arrays[a]->resize(new_size); }); });
     // Parse the runs, then have the kernel provide the pages for the next block's rows
     // (as many as this block's, or fewer at the end of the file), so that its page faults
     // share the threads with the parsing.
@@ -881,6 +885,16 @@ CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::st
       // At theta_i = 90 cos theta_i is 0 (6e-17 in floating point): no model BRDF.
       const bool brdf_defined = values[kThetaI] < 90.0;
       if (!brdf_defined) ++rep.undefined_brdf_rows;
+      std::array<double, kMaxChannels> brdf{};
+      for (int ch = 0; ch < model.channels; ++ch) {
+        if (brdf_defined) brdf[ch] = brdf_from_intensity(in[ch], l.z());
+        if (!std::isfinite(in[ch]) || !std::isfinite(brdf[ch])) {
+          fail(in_path, ctx.line_no, 1,
+               "the model's " + std::string(std::isfinite(in[ch]) ? "BRDF" : "intensity") +
+                   " is not a finite number at this row (intensity / cos theta_i overflows); "
+                   "nothing written");
+        }
+      }
       out += line;
       for (int ch = 0; ch < model.channels; ++ch) {
         out += ',';
@@ -888,7 +902,7 @@ CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::st
       }
       for (int ch = 0; ch < model.channels; ++ch) {
         out += ',';
-        if (brdf_defined) append_number(out, brdf_from_intensity(in[ch], l.z()));
+        if (brdf_defined) append_number(out, brdf[ch]);
       }
       out += '\n';
       ++rep.data_rows;

@@ -10,6 +10,7 @@
 #include "brdf/units.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/memory.h"
 #include "io/alta.h"
 #include "io/astm.h"
 #include "io/atomic_file.h"
@@ -139,7 +140,9 @@ void read_bytes(const std::string& path, std::uint64_t offset, void* dst, std::s
 
 std::string read_text_file(const std::string& path) {
   const std::uint64_t n = file_size(path);
-  std::string text(static_cast<std::size_t>(n), '\0');
+  std::string text;
+  allocate_or_explain(static_cast<double>(n), "the text of '" + path + "'",
+                      [&] { text.resize(static_cast<std::size_t>(n)); });
   if (n > 0) read_bytes(path, 0, text.data(), text.size());
   return text;
 }
@@ -312,9 +315,17 @@ CsvAnnotateReport write_annotated_dataset_csv(const std::string& out_path, const
         for (int c = 0; c < data.channels; ++c) row += "," + format_exact(data.sigma[c][i]);
       }
       const auto in = intensity(model, data.light(i), data.view(i));
-      for (int c = 0; c < model.channels; ++c) row += "," + format_exact(in[c]);
       const bool defined = data.lz[i] > 0.0;
       rep.undefined_brdf_rows += !defined;
+      for (int c = 0; c < model.channels; ++c) {
+        if (!std::isfinite(in[c]) ||
+            (defined && !std::isfinite(brdf_from_intensity(in[c], data.lz[i])))) {
+          throw Error("'" + out_path + "': the model's value at sample " + std::to_string(i + 1) +
+                      " is not a finite number (intensity / cos theta_i overflows); nothing "
+                      "written");
+        }
+      }
+      for (int c = 0; c < model.channels; ++c) row += "," + format_exact(in[c]);
       for (int c = 0; c < model.channels; ++c) {
         row += ",";
         if (defined) row += format_exact(brdf_from_intensity(in[c], data.lz[i]));

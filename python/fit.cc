@@ -312,7 +312,9 @@ gauge     the parameter held: "c=1" (takagi; "r=1" for ohira; the default) or "k
 residual  "linear" or "log".
 loss      None, "huber:S" or "cauchy:S" (S in residual units), "huber:auto" or
           "cauchy:auto" (S from the data, docs/fitting.md).
-init      dict name -> value to start from instead of the grid search (psi in degrees).
+init      dict name -> value to start from instead of the grid search (psi in degrees);
+          only the model's own parameters (lambert: kd ka; takagi-iso: a c ks kd ka), as
+          the command line's --init: another name raises ValueError.
 threads   0: all hardware threads.  starts: grid starts polished by Ceres.
 outside_paper_domain  drop the paper's domain bounds (a <= b <= c; p, q < r).
 

@@ -1,5 +1,10 @@
 # Bad input raises ValueError (parameters, data, options) or OSError (files) with the message
 # the command line prints, and never takes the interpreter down.
+import os
+import struct
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -59,6 +64,12 @@ def test_unknown_model_or_parameter():
         anisofit.fit(data, "takagi", free=("c",))
     with pytest.raises(ValueError, match="isotropic"):
         anisofit.fit(data, "takagi-iso", free=("psi",))
+    # init names the model lacks are refused as the command line's --init refuses them.
+    with pytest.raises(ValueError, match=r"--init a: model ohira has no parameter 'a' "
+                                         r"\(its parameters: p q r ks kd ka psi\)"):
+        anisofit.fit(data, "ohira", init={"a": 0.1})
+    with pytest.raises(ValueError, match="model lambert has no parameter 'psi'"):
+        anisofit.fit(data, "lambert", init={"psi": 10})
     with pytest.raises(ValueError, match="loss"):
         anisofit.fit(data, "takagi", loss="quadratic")
     with pytest.raises(ValueError, match="count does not apply to design 'grid'"):
@@ -67,6 +78,23 @@ def test_unknown_model_or_parameter():
         anisofit.synth("takagi", T, "random", noise=0.1)
     with pytest.raises(ValueError, match="folds must be 0"):
         anisofit.compare(data, folds=1)
+
+
+def test_parameters_outside_the_range_are_refused_and_huge_ones_are_exact():
+    # docs/models.md, "Parameter ranges": the one check of brdf/params.h, with its sentence.
+    with pytest.raises(ValueError, match=r"the shape ratio a/c = 1e-60 must be within \[1e-50"):
+        anisofit.eval("takagi", {"a": 1e-60}, 30, 0, 30, 180)
+    with pytest.raises(ValueError, match=r"ks times r \(10 x 1e\+300\) must be at most 1e\+300"):
+        anisofit.eval("ohira", {"p": 1e299, "q": 2e299, "r": 1e300, "ks": 10}, 30, 0, 30, 180)
+    with pytest.raises(ValueError, match=r"parameter 'a' must be within \[1e-307"):
+        anisofit.render("takagi", {"a": 1e308, "b": 1e308, "c": 1e308}, size=(8, 8))
+    # Inside the range a huge model is evaluated exactly (the peak 2 ks c at H = N) ...
+    brdf, intensity = anisofit.eval("takagi", {"a": 1e160, "b": 1e160, "c": 1e160, "ks": 1e-7},
+                                    30, 0, 30, 180)
+    assert intensity == pytest.approx(2e153, rel=1e-15)
+    # ... and a BRDF that overflows a hair from grazing is an error, not an infinity.
+    with pytest.raises(ValueError, match="flat index 1 .* is not a finite number"):
+        anisofit.eval("takagi", {"ka": 1e300}, [30, 89.99999999999], 0, 30, 180)
 
 
 def test_bad_angles_for_eval():
@@ -96,6 +124,27 @@ def test_files(tmp_path):
         data.to_csv(tmp_path / "no" / "such" / "dir.csv")
     with pytest.raises(ValueError, match="out of range"):
         data.subset([0, len(data)])
+
+
+def test_memory_exhaustion_is_a_memory_error_with_the_size(tmp_path):
+    # A MERL table of 1000 x 1000 x 100 cells is 2.4 GB (a sparse file: the size without the
+    # disk space); loaded in a child Python with 1 GiB of address space it is a MemoryError
+    # saying how much was asked for and what for.
+    big = tmp_path / "big.binary"
+    big.write_bytes(struct.pack("<3i", 1000, 1000, 100))
+    os.truncate(big, 12 + 3 * 1000 * 1000 * 100 * 8)
+    child = (
+        "import resource, sys\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))\n"
+        "import anisofit\n"
+        "try:\n"
+        "    anisofit.load(sys.argv[1])\n"
+        "except MemoryError as e:\n"
+        "    print('MemoryError:', e)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", child, str(big)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "MemoryError: out of memory: could not allocate 2.4 GB for the table of" in done.stdout
 
 
 def test_arrays_are_read_only_views():
