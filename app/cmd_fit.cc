@@ -63,17 +63,15 @@ void register_fit(CLI::App& root) {
   cmd->callback([args] {
     check_outputs({{"--json", args->json}}, {args->data});
     FitOptions options;
-    options.model = member_from_name(args->model);
-    for (const std::string& f : args->free) apply_free(f, options.model, &options);
-    if (!args->gauge.empty()) options.gauge = parse_gauge(args->gauge, options.model);
-    options.residual = parse_residual_space(args->residual);
-    options.loss = parse_loss(args->loss);
-    for (const std::string& i : args->init) {
-      try {
-        apply_init(i, options.model, &options);
-      } catch (const Error& e) {
-        throw CLI::ValidationError(e.what());  // a malformed option value: usage, status 2
-      }
+    try {  // a malformed or refused option value is a usage error: status 2
+      options.model = member_from_name(args->model);
+      for (const std::string& f : args->free) apply_free(f, options.model, &options);
+      if (!args->gauge.empty()) options.gauge = parse_gauge(args->gauge, options.model);
+      options.residual = parse_residual_space(args->residual);
+      options.loss = parse_loss(args->loss);
+      for (const std::string& i : args->init) apply_init(i, options.model, &options);
+    } catch (const Error& e) {
+      throw CLI::ValidationError(e.what());
     }
     options.starts = args->starts;
     options.threads = args->threads;

@@ -236,6 +236,24 @@ TEST_F(Cli, InitNamesTheModelLacksAreUsageErrors) {
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
 
+// Property: every other malformed or refused option value of fit is a usage error too (status
+// 2, the option named, nothing on stdout), as the README's exit-status table says.
+TEST_F(Cli, FitOptionValuesAreUsageErrors) {
+  make_samples("s.csv");
+  const auto usage = [&](const std::vector<std::string>& args, const std::string& word) {
+    const CommandResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(word), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  };
+  usage({"fit", "s.csv", "--gauge", "c=abc"}, "--gauge");
+  usage({"fit", "s.csv", "--gauge", "all"}, "--gauge");
+  usage({"fit", "s.csv", "--free", "c"}, "gauge");
+  usage({"fit", "s.csv", "--residual", "cubic"}, "--residual");
+  usage({"fit", "s.csv", "--loss", "huber:x"}, "--loss");
+  usage({"fit", "s.csv", "--loss", "tukey:1"}, "--loss");
+}
+
 // More folds than samples is refused before any fit.
 TEST_F(Cli, FoldsBeyondTheSamplesAreRefused) {
   make_samples("s.csv");
