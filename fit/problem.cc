@@ -461,14 +461,18 @@ struct DynamicSums {
 struct LeverageSums {
   const Eigen::MatrixXd* bread;
   double mean_leverage = 1.0;
-  Eigen::VectorXd buffer;
+  Eigen::VectorXd buffer, bread_row;  // bread_row: B j, kept to allocate nothing a residual
   Eigen::MatrixXd meat;
 
   LeverageSums(int k, const Eigen::MatrixXd* b)
-      : bread(b), buffer(Eigen::VectorXd::Zero(k)), meat(Eigen::MatrixXd::Zero(k, k)) {}
+      : bread(b),
+        buffer(Eigen::VectorXd::Zero(k)),
+        bread_row(k),
+        meat(Eigen::MatrixXd::Zero(k, k)) {}
   double* row() { return buffer.data(); }
   void commit(double r) {
-    const double h = buffer.dot(*bread * buffer);
+    bread_row.noalias() = *bread * buffer;
+    const double h = buffer.dot(bread_row);
     const double one_minus = std::max(1.0 - h, 1e-3);
     const double delta = std::min(4.0, h / mean_leverage);
     meat.selfadjointView<Eigen::Lower>().rankUpdate(buffer, r * r / std::pow(one_minus, delta));

@@ -28,13 +28,6 @@ double mad_sigma(const std::vector<double>& r) {
   return kMadToSigma * median_of(std::move(dev));
 }
 
-ModelParams member_params(const FitResult& fit, int channels) {
-  ModelParams p = fit.params;
-  p.channels = channels;
-  if (!member_has_lobe(fit.model)) p.ks = {0.0, 0.0, 0.0};
-  return p;
-}
-
 }  // namespace
 
 std::vector<double> fit_residuals(const Dataset& data, FamilyMember model,
@@ -43,8 +36,7 @@ std::vector<double> fit_residuals(const Dataset& data, FamilyMember model,
                                   std::vector<double>* levels) {
   ModelParams params = params_in;
   params.channels = data.channels;
-  if (!member_has_lobe(model)) params.ks = {0.0, 0.0, 0.0};
-  params = in_unit_gauge(params);
+  if (!member_has_lobe(model)) params.ks = {0.0, 0.0, 0.0};  // intensity() is in the unit gauge
   std::vector<double> r;
   r.reserve(rows.size() * data.channels);
   for (std::size_t i : rows) {
@@ -122,10 +114,9 @@ double noise_at(const std::vector<Bin>& bins, double intensity, double fallback)
 
 ResidualTails residual_tails(const Dataset& data, const FitResult& fit, ResidualSpace space) {
   const std::vector<std::size_t> rows = subsample_indices(data.size(), kTailSubsample);
-  const ModelParams params = member_params(fit, data.channels);
   // With the model intensity of each residual, to group residuals of similar signal.
   std::vector<double> level;
-  const std::vector<double> r = fit_residuals(data, fit.model, params, space, rows, &level);
+  const std::vector<double> r = fit_residuals(data, fit.model, fit.params, space, rows, &level);
   // The region of each residual (fit_residuals: usable rows, every channel).
   std::vector<int> region;
   region.reserve(r.size());
