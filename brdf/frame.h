@@ -49,4 +49,30 @@ inline double angle_between_degrees(const Vec3<double>& a, const Vec3<double>& b
   return std::atan2(a.cross(b).norm(), a.dot(b)) * kRadToDeg;
 }
 
+// Light and view from Rusinkiewicz's half/difference angles (radians): the half vector at
+// (theta_h, phi_h), the light at (theta_d, phi_d) in the half vector's frame, the view its
+// mirror about the half vector.
+inline void directions_from_half_diff(double theta_h, double phi_h, double theta_d, double phi_d,
+                                      Vec3<double>* light, Vec3<double>* view) {
+  const double dx = std::sin(theta_d) * std::cos(phi_d), dy = std::sin(theta_d) * std::sin(phi_d);
+  const double dz = std::cos(theta_d);
+  // Turn the difference vector by theta_h about y, then by phi_h about the normal.
+  const double ct = std::cos(theta_h), st = std::sin(theta_h);
+  const double cp = std::cos(phi_h), sp = std::sin(phi_h);
+  const double x = dx * ct + dz * st, z = -dx * st + dz * ct;
+  const Vec3<double> l(x * cp - dy * sp, x * sp + dy * cp, z);
+  const Vec3<double> h(st * cp, st * sp, ct);
+  *light = l;
+  *view = 2.0 * h.dot(l) * h - l;
+}
+
+// Polar angle and azimuth (degrees) of a unit direction; theta in [0, 90] for z >= 0 (90 for
+// z <= 0), phi in (-180, 180]. Exact for the axis directions.
+inline void degrees_from_direction(const Vec3<double>& d, double* theta_deg, double* phi_deg) {
+  const double rho = std::hypot(d.x(), d.y());
+  *theta_deg = d.z() <= 0.0 ? 90.0 : std::atan2(rho, d.z()) * kRadToDeg;
+  *phi_deg = rho == 0.0 ? 0.0 : std::atan2(d.y(), d.x()) * kRadToDeg;
+  if (*theta_deg > 90.0) *theta_deg = 90.0;
+}
+
 }  // namespace anisofit

@@ -31,7 +31,7 @@ struct FormatEntry {
 
 constexpr std::array<FormatEntry, 6> kFormats = {{
     {SampleFormat::kCsv, "csv", {".csv", "", ""}},
-    {SampleFormat::kUtia, "utia", {".bin", "", ""}},
+    {SampleFormat::kUtia, "utia", {".bin", ".exr", ""}},
     {SampleFormat::kAlta, "alta", {".alta", ".data", ".txt"}},
     {SampleFormat::kAstm, "astm", {".astm", "", ""}},
     {SampleFormat::kMerl, "merl", {".binary", ".merl", ""}},
@@ -161,32 +161,11 @@ std::vector<std::string_view> split_fields(std::string_view line, std::string_vi
   return out;
 }
 
-void directions_from_half_diff(double th, double ph, double td, double pd, Vec3<double>* light,
-                               Vec3<double>* view) {
-  const double dx = std::sin(td) * std::cos(pd), dy = std::sin(td) * std::sin(pd);
-  const double dz = std::cos(td);
-  // Turn the difference vector by theta_h about y, then by phi_h about the normal.
-  const double x = dx * std::cos(th) + dz * std::sin(th),
-               z = -dx * std::sin(th) + dz * std::cos(th);
-  const Vec3<double> l(x * std::cos(ph) - dy * std::sin(ph), x * std::sin(ph) + dy * std::cos(ph),
-                       z);
-  const Vec3<double> h(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
-  *light = l;
-  *view = 2.0 * h.dot(l) * h - l;
-}
-
 bool theta_degrees_from_radians(double theta_rad, double* theta_deg) {
   double d = theta_rad * kRadToDeg;
   if (std::fabs(d - 90.0) <= 1e-9) d = 90.0;
   *theta_deg = d;
   return d <= 90.0;
-}
-
-void degrees_from_direction(const Vec3<double>& d, double* theta_deg, double* phi_deg) {
-  const double rho = std::hypot(d.x(), d.y());
-  *theta_deg = d.z() <= 0.0 ? 90.0 : std::atan2(rho, d.z()) * kRadToDeg;
-  *phi_deg = rho == 0.0 ? 0.0 : std::atan2(d.y(), d.x()) * kRadToDeg;
-  if (*theta_deg > 90.0) *theta_deg = 90.0;
 }
 
 SampleSink::SampleSink(Dataset* data, const DomainOptions& domain, ReadReport* report)
@@ -385,7 +364,8 @@ Dataset read_dataset(const std::string& path, const ReadOptions& options, ReadRe
       break;
     }
     case SampleFormat::kUtia:
-      data = read_utia_bin(path, options.encoding, options.domain, &rep);
+      data = is_openexr(path) ? read_utia_exr(path, options.encoding, options.domain, &rep)
+                              : read_utia_bin(path, options.encoding, options.domain, &rep);
       break;
     case SampleFormat::kAlta:
       data = read_alta(path, options.domain, &rep);

@@ -130,18 +130,8 @@ void read_bytes(const std::string& path, std::uint64_t offset, void* dst, std::s
 std::string read_text_file(const std::string& path);
 std::vector<std::string_view> split_fields(std::string_view line, std::string_view separators);
 
-// Light and view from Rusinkiewicz's half/difference angles (radians): the half vector at
-// (theta_h, phi_h), the light at (theta_d, phi_d) in the half vector's frame, the view its
-// mirror about the half vector.
-void directions_from_half_diff(double theta_h, double phi_h, double theta_d, double phi_d,
-                               Vec3<double>* light, Vec3<double>* view);
-
 // A polar angle in radians as degrees for the Dataset: values within 1e-9 deg of 90 become
 // exactly 90. Returns false for angles beyond 90 deg (below the surface).
 bool theta_degrees_from_radians(double theta_rad, double* theta_deg);
-
-// Polar angle and azimuth (degrees) of a unit direction; theta in [0, 90] for z >= 0,
-// phi in (-180, 180]. Exact for the axis directions.
-void degrees_from_direction(const Vec3<double>& d, double* theta_deg, double* phi_deg);
 
 }  // namespace anisofit
