@@ -113,7 +113,7 @@ anisofit_link(anisofit_fit anisofit_samples Ceres::ceres Threads::Threads)
 
 # io/: sample files, JSON results, atomic writes. No Ceres.
 anisofit_library(anisofit_io io)
-anisofit_link(anisofit_io anisofit_samples nlohmann_json::nlohmann_json)
+anisofit_link(anisofit_io anisofit_samples nlohmann_json::nlohmann_json OpenEXR::OpenEXR)
 
 # render/: scenes, the ray caster, highlight measurement, EXR and PNG images.
 anisofit_library(anisofit_render render)

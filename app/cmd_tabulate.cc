@@ -1,4 +1,4 @@
-// anisofit tabulate FIT.json --utia OUT.bin --merl OUT.binary: a fitted (or given) model as
+// anisofit tabulate FIT.json --utia OUT.bin --utia OUT.exr --merl OUT.binary: a fitted (or given) model as
 // measured-data tables (export/tabulate.h), for viewers and renderers that load them.
 #include <iostream>
 #include <memory>
@@ -14,10 +14,12 @@ namespace anisofit::app {
 void register_tabulate(CLI::App& root) {
   auto* cmd = root.add_subcommand(
       "tabulate",
-      "Write a fitted (or given) model as a UTIA .bin table and/or a MERL binary, the layouts "
+      "Write a fitted (or given) model as a UTIA table (.bin or .exr) and/or a MERL binary, the "
+      "layouts "
       "of docs/formats.md");
   struct Args {
-    std::string fit, model, utia, merl;
+    std::string fit, model, merl;
+    std::vector<std::string> utia;
     std::vector<std::string> params;
   };
   auto a = std::make_shared<Args>();
@@ -26,7 +28,11 @@ void register_tabulate(CLI::App& root) {
   cmd->add_option("--param", a->params, "with --model: name=value (repeatable, as eval takes)")
       ->expected(1)
       ->take_all();
-  cmd->add_option("--utia", a->utia, "write the UTIA .bin table (6 x 48 x 6 x 48, RGB float64)");
+  cmd->add_option("--utia", a->utia,
+                  "write the UTIA table (6 x 48 x 6 x 48, RGB): FILE.bin float64, FILE.exr the "
+                  "288 x 288 OpenEXR image (float); repeatable")
+      ->expected(1)
+      ->take_all();
   cmd->add_option("--merl", a->merl, "write the MERL binary (90 x 90 x 180, RGB float64)");
   cmd->callback([a] {
     if (a->fit.empty() == a->model.empty()) {
@@ -45,9 +51,10 @@ void register_tabulate(CLI::App& root) {
       source = a->model;
     }
     for (const std::string& w : domain_warnings(params)) std::cerr << "warning: " << w << "\n";
-    if (!a->utia.empty()) {
-      tabulate_utia(a->utia, params);
-      std::cout << "wrote " << a->utia << " (UTIA table of " << source << ")\n";
+    for (const std::string& path : a->utia) {
+      tabulate_utia(path, params);
+      std::cout << "wrote " << path << " (UTIA table of " << source
+                << (is_exr_path(path) ? ", OpenEXR image" : "") << ")\n";
     }
     if (!a->merl.empty()) {
       tabulate_merl(a->merl, params);

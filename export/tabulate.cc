@@ -1,5 +1,8 @@
 #include "export/tabulate.h"
 
+#include <cctype>
+#include <filesystem>
+
 #include "brdf/frame.h"
 #include "brdf/units.h"
 
@@ -19,8 +22,19 @@ BrdfTable model_brdf_table(const ModelParams& params) {
   };
 }
 
+bool is_exr_path(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  return ext.size() == 4 && std::tolower(static_cast<unsigned char>(ext[1])) == 'e' &&
+         std::tolower(static_cast<unsigned char>(ext[2])) == 'x' &&
+         std::tolower(static_cast<unsigned char>(ext[3])) == 'r';
+}
+
 void tabulate_utia(const std::string& path, const ModelParams& params) {
-  write_utia_bin(path, model_brdf_table(params));
+  if (is_exr_path(path)) {
+    write_utia_exr(path, model_brdf_table(params));
+  } else {
+    write_utia_bin(path, model_brdf_table(params));
+  }
 }
 
 void tabulate_merl(const std::string& path, const ModelParams& params, const MerlGrid& grid) {

@@ -17,7 +17,9 @@ namespace anisofit {
 // either direction is at or below the surface.
 BrdfTable model_brdf_table(const ModelParams& params);
 
-// Write the tables atomically; throw Error (nothing written) as the writers do.
+// Write the tables atomically; throw Error (nothing written) as the writers do. A UTIA path
+// ending in .exr (any case) gets the OpenEXR image of the table, any other the .bin.
+bool is_exr_path(const std::string& path);
 void tabulate_utia(const std::string& path, const ModelParams& params);
 void tabulate_merl(const std::string& path, const ModelParams& params, const MerlGrid& grid = {});
 

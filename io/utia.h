@@ -7,6 +7,16 @@
 //   phi = 7.5 deg * ip (0..352.5). theta = 0 holds 48 azimuths of the same direction, which
 //   the instrument measured separately (the sample turned), and all are kept.
 //
+// The same table as a 288 x 288 RGB OpenEXR image (any pixel type; written FLOAT, ZIP):
+// pixel (x, y), y from the top, holds table row 287 - y, column x (row 48*iti + ipi, column
+// 48*itv + ipv): the first light direction at the bottom, as the public UTIA EXR loader and
+// writer (ALTA's, after J. Filip's code) store it. Whether a file follows that order is
+// checked from its values: the 48 rows of theta_i = 0 are one light direction (the sample
+// turned) and agree up to noise, where the rows of theta_i = 75 deg do not. The reader reads
+// a file whose top rows are the agreeing ones top-down and says so, and warns when neither end
+// agrees (check_utia_rows); a .bin whose last rows agree is read as its layout says, with a
+// warning.
+//
 // Values are BRDFs (1/sr). Negative cells occur (noise around zero) and are kept, counted in
 // ReadReport::negative_values. ValueEncoding::kSrgb decodes the sRGB transfer curve from
 // every value (odd-symmetric for negative values) for users who hold that the table is
@@ -16,6 +26,7 @@
 #include <array>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "io/formats.h"
 
@@ -43,6 +54,27 @@ double srgb_encode(double linear);
 Dataset read_utia_bin(const std::string& path, ValueEncoding encoding, const DomainOptions& domain,
                       ReadReport* report);
 
+// Whether the file starts with OpenEXR's magic number (how read_dataset tells the two apart).
+// Throws Error as file_size does for a missing or special file.
+bool is_openexr(const std::string& path);
+
+// Reads the table stored as an OpenEXR image (the layout above); errors as read_utia_bin's,
+// and a file OpenEXR cannot read, or of another size, or without R, G, B channels.
+Dataset read_utia_exr(const std::string& path, ValueEncoding encoding, const DomainOptions& domain,
+                      ReadReport* report);
+
+// The row-order check: the relative spread of the first 48 rows (theta_i = 0 in the layout)
+// and of the last 48 (theta_i = 75 deg) about their means, column by column. In order when the
+// first block's spread is at most 1/kUtiaRowCheckRatio of the last's, reversed when the last's
+// is at most that of the first's, else undecided.
+inline constexpr double kUtiaRowCheckRatio = 4.0;
+struct UtiaRowCheck {
+  enum Verdict { kInOrder, kReversed, kUndecided };
+  Verdict verdict = kUndecided;
+  double first_block_spread = 0.0, last_block_spread = 0.0;
+};
+UtiaRowCheck check_utia_rows(const std::vector<double>& table);  // table in the .bin layout
+
 // BRDF (1/sr, R, G, B) at light (theta_i, phi_i) and view (theta_o, phi_o), degrees.
 using BrdfTable = std::function<std::array<double, 3>(double theta_i, double phi_i, double theta_o,
                                                       double phi_o)>;
@@ -50,5 +82,8 @@ using BrdfTable = std::function<std::array<double, 3>(double theta_i, double phi
 // Writes the table of `brdf` on the UTIA grid as a .bin file, atomically, values linear.
 // Throws Error (nothing written) if a value is not finite.
 void write_utia_bin(const std::string& path, const BrdfTable& brdf);
+// The same table as an OpenEXR image (FLOAT R, G, B, the row order above), atomically; a value
+// beyond float's range is refused (nothing written).
+void write_utia_exr(const std::string& path, const BrdfTable& brdf);
 
 }  // namespace anisofit

@@ -1,6 +1,8 @@
 // Tabulation (export/tabulate.h) read back by the readers and fitted: the model is recovered.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "export/fitted_model.h"
 #include "export/tabulate.h"
 #include "fit/solver.h"
@@ -40,6 +42,31 @@ TEST(Tabulate, UtiaGridRecoversTheModel) {
   const auto e = invariant_errors(r.params, truth);
   EXPECT_LT(e.max_shape(), 1e-6) << r.termination;
   EXPECT_LT(e.psi_deg, 1e-4);
+}
+
+// Property: the same table as an OpenEXR image (float: values rounded to 24 bits, a relative
+// 6e-8) reads back to the .bin's samples within float rounding and is recovered as well, to
+// what float storage allows.
+TEST(Tabulate, UtiaImageRecoversTheModel) {
+  const auto dir = fresh_dir("tab");
+  const ModelParams truth = brushed_truth(0.45);
+  tabulate_utia((dir / "t.exr").string(), truth);
+  tabulate_utia((dir / "t.bin").string(), truth);
+  const Dataset e = read_dataset((dir / "t.exr").string(), {});
+  const Dataset b = read_dataset((dir / "t.bin").string(), {});
+  ASSERT_EQ(e.size(), b.size());
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    ASSERT_EQ(e.theta_i[i], b.theta_i[i]);
+    ASSERT_EQ(e.phi_o[i], b.phi_o[i]);
+    ASSERT_NEAR(e.brdf[1][i], b.brdf[1][i], 1e-7 * std::fabs(b.brdf[1][i]) + 1e-300);
+  }
+  FitOptions o;
+  o.model = FamilyMember::kTakagi;
+  o.free_psi = true;
+  const FitResult r = fit(e, o);
+  const auto err = invariant_errors(r.params, truth);
+  EXPECT_LT(err.max_shape(), 1e-5) << r.termination;
+  EXPECT_LT(err.psi_deg, 1e-3);
 }
 
 // Property: the isotropic limit (a = b) tabulated on the MERL grid (90 x 90 x 180, every 7th
