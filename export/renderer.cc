@@ -1,0 +1,195 @@
+#include "export/renderer.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "core/format.h"
+
+namespace anisofit {
+
+namespace {
+
+std::string rgb_text(const std::array<double, kMaxChannels>& v, int channels) {
+  std::string s;
+  for (int c = 0; c < 3; ++c) {
+    if (c) s += " ";
+    s += format_exact(v[channels == 3 ? c : 0]);
+  }
+  return s;
+}
+
+double largest(const std::array<double, kMaxChannels>& v, int channels) {
+  return *std::max_element(v.begin(), v.begin() + channels);
+}
+
+std::string mitsuba_text(const MicrofacetMaterial& m, const std::vector<std::string>& comments) {
+  std::ostringstream o;
+  o << "<!--\n";
+  for (std::string c : comments) {
+    // "--" may not appear inside an XML comment.
+    for (std::size_t k = c.find("--"); k != std::string::npos; k = c.find("--", k)) {
+      c.replace(k, 2, "- -");
+    }
+    o << "  " << c << "\n";
+  }
+  o << "-->\n";
+  std::array<double, kMaxChannels> rho{}, s{};
+  for (int c = 0; c < m.channels; ++c) rho[c] = kPi * m.kd[c], s[c] = m.ks[c];
+  const double P = largest(rho, m.channels), S = largest(s, m.channels);
+  auto conductor = [&](const std::array<double, kMaxChannels>& spec, const std::string& indent) {
+    o << indent << "<bsdf type=\"roughconductor\">\n"
+      << indent << "    <string name=\"material\" value=\"none\"/>\n"
+      << indent << "    <string name=\"distribution\" value=\"ggx\"/>\n"
+      << indent << "    <float name=\"alpha_u\" value=\"" << format_exact(m.alpha_u) << "\"/>\n"
+      << indent << "    <float name=\"alpha_v\" value=\"" << format_exact(m.alpha_v) << "\"/>\n"
+      << indent << "    <rgb name=\"specular_reflectance\" value=\"" << rgb_text(spec, m.channels)
+      << "\"/>\n"
+      << indent << "</bsdf>\n";
+  };
+  auto diffuse = [&](const std::array<double, kMaxChannels>& r, const std::string& indent) {
+    o << indent << "<bsdf type=\"diffuse\">\n"
+      << indent << "    <rgb name=\"reflectance\" value=\"" << rgb_text(r, m.channels)
+      << "\"/>\n"
+      << indent << "</bsdf>\n";
+  };
+  if (S == 0.0) {
+    diffuse(rho, "");
+  } else if (P == 0.0) {
+    conductor(s, "");
+  } else {
+    const double w = S / (P + S);
+    std::array<double, kMaxChannels> r2{}, s2{};
+    for (int c = 0; c < m.channels; ++c) r2[c] = rho[c] / (1.0 - w), s2[c] = s[c] / w;
+    o << "<bsdf type=\"blendbsdf\">\n"
+      << "    <float name=\"weight\" value=\"" << format_exact(w) << "\"/>\n";
+    diffuse(r2, "    ");
+    conductor(s2, "    ");
+    o << "</bsdf>\n";
+  }
+  return o.str();
+}
+
+std::string pbrt_text(const MicrofacetMaterial& m, const std::vector<std::string>& comments) {
+  std::ostringstream o;
+  for (const std::string& c : comments) o << "# " << c << "\n";
+  // The specular scale is one number (the conductor is grey at Fresnel 1): m.ks[0] holds it.
+  const double a = m.ks[0];
+  std::array<double, kMaxChannels> rho{};
+  for (int c = 0; c < m.channels; ++c) rho[c] = kPi * m.kd[c] / (a < 1.0 ? 1.0 - a : 1.0);
+  const std::string conductor =
+      "\"string type\" \"conductor\" \"spectrum eta\" [ 200 0 900 0 ] \"spectrum k\" [ 200 1 900 1 "
+      "] \"float uroughness\" " +
+      format_exact(m.alpha_u) + " \"float vroughness\" " + format_exact(m.alpha_v) +
+      " \"bool remaproughness\" false";
+  const std::string diffuse = "\"string type\" \"diffuse\" \"rgb reflectance\" [ " +
+                              rgb_text(rho, m.channels) + " ]";
+  if (a == 0.0) {
+    o << "MakeNamedMaterial \"anisofit\" " << diffuse << "\n";
+  } else if (a == 1.0) {
+    o << "MakeNamedMaterial \"anisofit\" " << conductor << "\n";
+  } else {
+    o << "MakeNamedMaterial \"anisofit-diffuse\" " << diffuse << "\n"
+      << "MakeNamedMaterial \"anisofit-specular\" " << conductor << "\n"
+      << "MakeNamedMaterial \"anisofit\" \"string type\" \"mix\"\n"
+      << "    \"string materials\" [ \"anisofit-diffuse\" \"anisofit-specular\" ] \"float amount\" "
+      << format_exact(a) << "\n";
+  }
+  o << "NamedMaterial \"anisofit\"\n";
+  return o.str();
+}
+
+}  // namespace
+
+std::vector<std::string> approximation_table(const ApproximationErrors& e) {
+  std::vector<std::string> out;
+  out.push_back("region               share of the light   relative RMS   relative bias");
+  auto row = [&](std::string_view name, const RegionError& r) {
+    std::string line(name);
+    line.resize(21, ' ');
+    std::string share = format_percent(r.share), rms = format_percent(r.relative_rms),
+                bias = (r.relative_bias >= 0 ? "+" : "") + format_percent(r.relative_bias);
+    share.resize(21, ' ');
+    rms.resize(15, ' ');
+    out.push_back(line + share + rms + bias);
+  };
+  for (int r = 0; r < kNumRegions; ++r) row(region_name(static_cast<Region>(r)), e.region[r]);
+  row("all", e.all);
+  return out;
+}
+
+RendererExport export_for_renderer(const ModelParams& model_in, Renderer renderer,
+                                   const std::vector<std::string>& comments) {
+  ModelParams model = model_in;
+  RendererExport out;
+  const Masking masking =
+      renderer == Renderer::kMitsuba ? Masking::kSeparable : Masking::kHeightCorrelated;
+  bool any_lobe = false;
+  for (int c = 0; c < model.channels; ++c) any_lobe = any_lobe || model.ks[c] != 0.0;
+  MicrofacetMaterial m;
+  if (any_lobe) {
+    out.fit = fit_microfacet(model, masking);
+    m = out.fit.material;
+  } else {
+    m.masking = masking, m.channels = model.channels, m.psi = model.psi;
+    m.kd = model.kd;
+    m.ks = {0.0, 0.0, 0.0};
+    out.exact = true;
+  }
+  std::vector<std::string> notes;
+  if (renderer == Renderer::kPbrt && m.channels == 3 && any_lobe) {
+    const double mean = (m.ks[0] + m.ks[1] + m.ks[2]) / 3.0;
+    if (largest(m.ks, 3) - std::min({m.ks[0], m.ks[1], m.ks[2]}) > 1e-3 * mean) {
+      notes.push_back("pbrt-v4's conductor at Fresnel 1 is grey: the specular colour (" +
+                      format_sig(m.ks[0]) + ", " + format_sig(m.ks[1]) + ", " +
+                      format_sig(m.ks[2]) + ") is written as its mean " + format_sig(mean) +
+                      " (the errors stated include it)");
+    }
+    m.ks = {mean, mean, mean};
+  }
+  std::array<double, kMaxChannels> rho{};
+  for (int c = 0; c < m.channels; ++c) rho[c] = kPi * m.kd[c];
+  const double K = std::max(1.0, largest(rho, m.channels) + largest(m.ks, m.channels));
+  MicrofacetMaterial written = m;
+  for (int c = 0; c < kMaxChannels; ++c) written.ks[c] /= K, written.kd[c] /= K;
+  out.scale = K;
+  out.written = m;
+  if (K > 1.0) {
+    notes.push_back("the model's albedos sum to " + format_sig(K) +
+                    " > 1 in the data's units: the material is the model divided by " +
+                    format_sig(K) + "; multiply the lights by " + format_sig(K) +
+                    " to reproduce the measured values");
+  }
+  if (any_lobe) {
+    out.errors = out.fit.errors;
+    if (renderer == Renderer::kPbrt && m.channels == 3) {
+      out.errors = approximation_errors(model, m);
+    }
+  }
+  std::vector<std::string> all = comments;
+  all.push_back(std::string(renderer == Renderer::kMitsuba ? "Mitsuba 3" : "pbrt-v4") +
+                " material: anisotropic GGX (" +
+                (masking == Masking::kSeparable ? "separable" : "height-correlated") +
+                " Smith masking, Fresnel 1) plus a diffuse term, fitted to the model over the "
+                "hemisphere (anisofit, fit/microfacet_fit.h)");
+  if (any_lobe) {
+    all.push_back("alpha_u " + format_sig(m.alpha_u) + " lies along the scratch direction, " +
+                  "turned by psi = " + format_sig(model.psi * kRadToDeg) +
+                  " deg from the sample's x axis towards y: give the mesh's u direction (its "
+                  "tangent) that direction");
+    all.push_back("what the renderer loses against the model, by region (intensity I = f cos "
+                  "theta_i, every pair of directions alike):");
+    for (const std::string& line : approximation_table(out.errors)) all.push_back("  " + line);
+    if (!out.fit.converged) {
+      notes.push_back("the GGX fit did not report convergence after " +
+                      std::to_string(out.fit.iterations) + " iterations");
+    }
+  } else {
+    all.push_back("the model has no lobe: the diffuse material is exact");
+  }
+  for (const std::string& n : notes) all.push_back("note: " + n);
+  out.notes = notes;
+  out.text = renderer == Renderer::kMitsuba ? mitsuba_text(written, all) : pbrt_text(written, all);
+  return out;
+}
+
+}  // namespace anisofit

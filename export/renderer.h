@@ -1,0 +1,53 @@
+// A fitted model as a material of Mitsuba 3 or pbrt-v4, with what the renderer loses.
+//
+// Renderers have neither model T nor model O. The export fits the renderer's anisotropic
+// GGX microfacet BRDF with a diffuse term to the model over the hemisphere
+// (fit/microfacet_fit.h; Mitsuba's separable masking, pbrt's height-correlated one) and writes
+//
+//   Mitsuba 3  roughconductor (distribution ggx, material "none": Fresnel 1, alpha_u,
+//              alpha_v, specular_reflectance), inside a blendbsdf with a diffuse bsdf when the
+//              model has a diffuse term: (1 - w) diffuse(rho') + w roughconductor(s') is the
+//              sum rho / pi + s GGX exactly for w = S / (P + S), rho' = rho (P + S) / P,
+//              s' = s (P + S) / S (P, S the largest rho and s over the channels).
+//              roughplastic is not used: Mitsuba 3's refuses anisotropic roughness.
+//   pbrt-v4    conductor (eta 0, k 1: Fresnel 1; uroughness, vroughness, remaproughness
+//              false), inside a mix material with a diffuse one at amount a = s: pbrt's mix
+//              picks the conductor with probability a, so the mean is rho / pi + s GGX for
+//              rho' = rho / (1 - a). pbrt's conductor is grey at Fresnel 1: a specular colour
+//              becomes its mean (stated, and in the errors). coateddiffuse is not used: its
+//              dielectric coating's Fresnel and interreflection change the lobe the fit chose.
+//
+// Units: a model's kd and ks are in the data's units. A material whose albedos would exceed
+// 1 (P + S > 1) is written divided by K = P + S, and the file says to multiply the lights by K.
+// The errors stated are those of the material as written (times K) against the model, by
+// region, over the fit's grid: nothing is lost silently.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fit/microfacet_fit.h"
+
+namespace anisofit {
+
+enum class Renderer { kMitsuba, kPbrt };
+
+struct RendererExport {
+  std::string text;               // the file's contents
+  MicrofacetMaterial written;     // as written, times `scale`
+  double scale = 1.0;             // K: the lights' factor
+  bool exact = false;             // the model has no lobe: the diffuse material is the model
+  ApproximationErrors errors;     // of `written` against the model
+  MicrofacetFit fit;              // the fit itself
+  std::vector<std::string> notes;  // what the user should know (also in the file's comments)
+};
+
+// comments open the file (the model's source). Throws Error for a model without a lobe.
+RendererExport export_for_renderer(const ModelParams& model, Renderer renderer,
+                                   const std::vector<std::string>& comments);
+
+// The errors as a table of text lines: region, share of the model's light, relative RMS,
+// relative bias.
+std::vector<std::string> approximation_table(const ApproximationErrors& e);
+
+}  // namespace anisofit

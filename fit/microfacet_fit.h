@@ -1,0 +1,75 @@
+// A renderer's own model fitted to a model T or O: what `anisofit export --to mitsuba|pbrt`
+// writes, and what a renderer will lose.
+//
+// Renderers do not have models T or O. They have the anisotropic Trowbridge-Reitz (GGX)
+// microfacet BRDF with a diffuse term (brdf/ggx.h): roughnesses alpha_u, alpha_v along the
+// model's scratch direction and across it, a specular scale ks and a diffuse BRDF kd per
+// channel. fit_microfacet() chooses them to minimise
+//
+//   integral over lights L and views V of the upper hemisphere of (I_ggx - I_model)^2,
+//   I = f(L, V) cos theta_i
+//
+// (the radiance error under a distant light, every pair of directions alike), over a grid in
+// Rusinkiewicz's half/difference angles with theta_h spaced by its square root, so that the
+// highlight is resolved; each grid cell is weighted by its solid angle (dw_i dw_o =
+// 4 cos theta_d dw_h dw_d). The start is the best of a grid of roughnesses with ks and kd
+// solved linearly (non-negative); Ceres then polishes every parameter.
+//
+// approximation_errors() states the result by angular region (samples/regions.h) over the
+// same grid: the relative RMS error of the intensity and its relative bias (the renderer's
+// mean intensity there against the model's, -0.4 = 40 % darker), grazing included, where
+// model T keeps a highlight that GGX's masking takes away.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "brdf/ggx.h"
+#include "brdf/params.h"
+#include "samples/regions.h"
+
+namespace anisofit {
+
+struct MicrofacetMaterial {
+  Masking masking = Masking::kSeparable;
+  double alpha_u = 0.1, alpha_v = 0.1;  // along the scratch direction, across it
+  double psi = 0.0;                     // the scratch direction's turn (radians), the model's
+  int channels = 1;
+  std::array<double, kMaxChannels> ks{0.0, 0.0, 0.0};
+  std::array<double, kMaxChannels> kd{0.0, 0.0, 0.0};  // diffuse BRDF (1/sr): albedo / pi
+};
+
+// The material's BRDF per channel (1/sr) for local unit directions above the surface.
+std::array<double, kMaxChannels> microfacet_brdf(const MicrofacetMaterial& m,
+                                                 const Vec3<double>& l, const Vec3<double>& v);
+
+struct RegionError {
+  std::size_t pairs = 0;       // grid pairs in the region
+  double share = 0.0;          // the region's share of the model's integral of I^2
+  double relative_rms = 0.0;   // sqrt(sum w (I_ggx - I_model)^2 / sum w I_model^2)
+  double relative_bias = 0.0;  // sum w (I_ggx - I_model) / sum w I_model
+};
+
+struct ApproximationErrors {
+  std::array<RegionError, kNumRegions> region;  // indexed by Region
+  RegionError all;
+};
+
+struct MicrofacetFit {
+  MicrofacetMaterial material;
+  ApproximationErrors errors;
+  bool converged = false;
+  int iterations = 0;
+  double seconds = 0.0;
+};
+
+// Fits the material to `model` (any lobe; ka, an ambient term, is not part of a BRDF and is
+// left out). Throws Error when the model has no lobe (lambert: export its kd alone).
+MicrofacetFit fit_microfacet(const ModelParams& model, Masking masking);
+
+// The errors of `material` against `model` over the fitting grid.
+ApproximationErrors approximation_errors(const ModelParams& model,
+                                         const MicrofacetMaterial& material);
+
+}  // namespace anisofit
