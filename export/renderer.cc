@@ -103,7 +103,7 @@ std::string pbrt_text(const MicrofacetMaterial& m, const std::vector<std::string
 std::vector<std::string> approximation_table(const ApproximationErrors& e) {
   std::vector<std::string> out;
   out.push_back("region               share of the light   relative RMS   relative bias");
-  auto row = [&](std::string_view name, const RegionError& r) {
+  auto row = [&](std::string_view name, const ApproximationRegion& r) {
     std::string line(name);
     line.resize(21, ' ');
     std::string share = format_percent(r.share), rms = format_percent(r.relative_rms),

@@ -205,7 +205,7 @@ ApproximationErrors errors_on(const Grid& g, const MicrofacetMaterial& m, int ch
     }
   }
   auto finish = [&](const Sums& t) {
-    RegionError out;
+    ApproximationRegion out;
     out.pairs = t.n;
     out.share = all.y2 > 0 ? t.y2 / all.y2 : 0.0;
     out.relative_rms = t.y2 > 0 ? std::sqrt(t.e2 / t.y2) : 0.0;

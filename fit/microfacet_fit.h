@@ -44,7 +44,7 @@ struct MicrofacetMaterial {
 std::array<double, kMaxChannels> microfacet_brdf(const MicrofacetMaterial& m,
                                                  const Vec3<double>& l, const Vec3<double>& v);
 
-struct RegionError {
+struct ApproximationRegion {
   std::size_t pairs = 0;       // grid pairs in the region
   double share = 0.0;          // the region's share of the model's integral of I^2
   double relative_rms = 0.0;   // sqrt(sum w (I_ggx - I_model)^2 / sum w I_model^2)
@@ -52,8 +52,8 @@ struct RegionError {
 };
 
 struct ApproximationErrors {
-  std::array<RegionError, kNumRegions> region;  // indexed by Region
-  RegionError all;
+  std::array<ApproximationRegion, kNumRegions> region;  // indexed by Region
+  ApproximationRegion all;
 };
 
 struct MicrofacetFit {

@@ -288,6 +288,39 @@ void parting_section(std::ostringstream& h, const PageInput& in) {
       "squares are grazing_same_side samples, near the rim; hover one for its residual.");
 }
 
+void renderer_section(std::ostringstream& h, const PageInput& in) {
+  const Context& ctx = *in.ctx;
+  const Candidate& c = ctx.sel.candidates[ctx.sel.selected];
+  h << "<h2 id=\"renderer\">In a renderer</h2>\n";
+  if (!in.renderer) {
+    h << "<p>" << esc(c.label) << ": "
+      << esc(in.renderer_error.empty() ? "no lobe; a renderer's diffuse material is exact"
+                                       : in.renderer_error)
+      << ".</p>\n";
+    return;
+  }
+  const MicrofacetFit& f = *in.renderer;
+  h << "<p>Renderers have neither model T nor model O. The anisotropic GGX they have (Mitsuba "
+       "3's masking), fitted to <b>"
+    << esc(c.label) << "</b> over the hemisphere: &alpha;<sub>u</sub> = " << sig(f.material.alpha_u, 3)
+    << " along the scratch direction, &alpha;<sub>v</sub> = " << sig(f.material.alpha_v, 3)
+    << " across it. What the renderer loses against the model, by region (intensity, every "
+       "pair of light and view directions alike; bias: the renderer's mean against the "
+       "model's):</p>\n";
+  h << "<div class=\"scroll\"><table><tr><th>region</th><th>share of the light</th>"
+       "<th>relative RMS</th><th>relative bias</th></tr>\n";
+  auto row = [&](std::string_view name, const ApproximationRegion& e) {
+    h << "<tr><td>" << esc(name) << "</td><td class=\"num\">" << format_percent(e.share)
+      << "</td><td class=\"num\">" << format_percent(e.relative_rms) << "</td><td class=\"num\">"
+      << (e.relative_bias >= 0 ? "+" : "") << format_percent(e.relative_bias) << "</td></tr>\n";
+  };
+  for (int r = 0; r < kNumRegions; ++r) row(region_name(static_cast<Region>(r)), f.errors.region[r]);
+  row("all", f.errors.all);
+  h << "</table></div>\n<p class=\"note\"><code>anisofit export report.json --to mitsuba</code> "
+       "(or <code>--to pbrt</code>) writes the material, fitted with that renderer's own "
+       "masking, and states its errors (docs/export.md).</p>\n";
+}
+
 void slices_section(std::ostringstream& h, const PageInput& in) {
   h << "<h2 id=\"slices\">Slices</h2>\n<p>Each candidate&rsquo;s BRDF along a slice of fixed "
        "light, evaluated densely (curves; hover for values every 10&deg;), and the measured "
@@ -455,13 +488,15 @@ std::string make_page(const PageInput& in) {
   h << "<nav><a href=\"#evidence\">Evidence</a><a href=\"#data\">Dataset</a>"
     << "<a href=\"#models\">Models</a><a href=\"#part\">Where the models part</a>"
     << "<a href=\"#slices\">Slices</a><a href=\"#scene\">The scene</a>"
-    << "<a href=\"#noise\">Noise model</a><a href=\"#files\">Files</a></nav>\n";
+    << "<a href=\"#renderer\">In a renderer</a><a href=\"#noise\">Noise model</a>"
+    << "<a href=\"#files\">Files</a></nav>\n";
   evidence_section(h, in);
   dataset_section(h, in);
   models_section(h, in);
   parting_section(h, in);
   slices_section(h, in);
   scene_section(h, in);
+  renderer_section(h, in);
   noise_section(h, in);
   files_section(h, in);
 

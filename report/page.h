@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "fit/microfacet_fit.h"
+
 #include "report/charts.h"
 #include "report/context.h"
 #include "report/renders.h"
@@ -30,6 +32,9 @@ struct PageInput {
   const RenderSet* renders = nullptr;
   std::vector<PageFigure> figures;  // coverage, region errors, residuals, slices φi = 0, 90
   std::vector<ReportFile> files;    // every file of the report but the page
+  // The renderers' GGX fitted to the selected model (null when it has no lobe), or why not.
+  const MicrofacetFit* renderer = nullptr;
+  std::string renderer_error;
 };
 
 std::string make_page(const PageInput& input);

@@ -1,5 +1,7 @@
 #include "report/report.h"
 
+#include <optional>
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -86,7 +88,21 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
                          "signed relative residual over the half vector, per model",
                          "BRDF along in-plane and cross-plane slices, light along the scratches",
                          "BRDF along in-plane and cross-plane slices, light across the scratches"};
-  parallel_for(static_cast<int>(page.figures.size()), threads, [&](int i) {
+  // The renderers' GGX for the selected model is fitted beside the figures.
+  const ModelParams& chosen = in.selection->candidates[in.selection->selected].fit.params;
+  std::optional<MicrofacetFit> renderer;
+  std::string renderer_error;
+  parallel_for(static_cast<int>(page.figures.size()) + 1, threads, [&](int i) {
+    if (i == static_cast<int>(page.figures.size())) {
+      try {
+        bool lobe = false;
+        for (int c = 0; c < chosen.channels; ++c) lobe = lobe || chosen.ks[c] != 0.0;
+        if (lobe) renderer = fit_microfacet(chosen, Masking::kSeparable);
+      } catch (const Error& e) {
+        renderer_error = std::string("the GGX fit failed: ") + e.what();
+      }
+      return;
+    }
     report::PageFigure& f = page.figures[i];
     switch (i) {
       case 0:
@@ -125,6 +141,7 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   const std::vector<std::string> summary = summary_lines(*in.selection);
   const std::vector<std::string> verdict = report::verdict_sentences(*in.selection);
   nlohmann::json j = report::report_json(ctx, options, summary, verdict, renders, images);
+  j["renderer"] = report::renderer_json(renderer ? &*renderer : nullptr, renderer_error);
   write_file_atomically(staging.file("report.json"),
                         [&](std::ostream& out) { out << j.dump(2) << "\n"; });
   files.push_back("report.json");
@@ -135,6 +152,8 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   page.verdict = verdict;
   page.renders = &renders;
   page.files = images;
+  page.renderer = renderer ? &*renderer : nullptr;
+  page.renderer_error = renderer_error;
   page.files.push_back({"report.json", "every number of this page"});
   const std::string html = report::make_page(page);
   write_file_atomically(staging.file("report.html"), [&](std::ostream& out) { out << html; });

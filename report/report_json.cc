@@ -80,6 +80,34 @@ nlohmann::json scene_json(const Context& ctx, const RenderSet& r) {
 
 }  // namespace
 
+nlohmann::json renderer_json(const MicrofacetFit* fit, const std::string& error) {
+  nlohmann::json j;
+  if (!fit) {
+    j["fitted"] = false;
+    j["why"] = error.empty() ? "the selected model has no lobe" : error;
+    return j;
+  }
+  const MicrofacetMaterial& m = fit->material;
+  j["fitted"] = true;
+  j["model"] = "anisotropic GGX, separable Smith masking (Mitsuba 3), Fresnel 1";
+  j["alpha_u"] = m.alpha_u;
+  j["alpha_v"] = m.alpha_v;
+  j["ks"] = std::vector<double>(m.ks.begin(), m.ks.begin() + m.channels);
+  j["kd"] = std::vector<double>(m.kd.begin(), m.kd.begin() + m.channels);
+  j["converged"] = fit->converged;
+  auto region = [](const ApproximationRegion& e) {
+    return nlohmann::json{{"pairs", e.pairs},
+                          {"share", e.share},
+                          {"relative_rms", e.relative_rms},
+                          {"relative_bias", e.relative_bias}};
+  };
+  for (int r = 0; r < kNumRegions; ++r) {
+    j["errors"][std::string(region_name(static_cast<Region>(r)))] = region(fit->errors.region[r]);
+  }
+  j["errors"]["all"] = region(fit->errors.all);
+  return j;
+}
+
 nlohmann::json report_json(const Context& ctx, const ReportOptions& options,
                            const std::vector<std::string>& summary,
                            const std::vector<std::string>& verdict, const RenderSet& renders,

@@ -1,6 +1,8 @@
 // report.json: every number of the comparison report (docs/report.md lists the keys).
 #pragma once
 
+#include "fit/microfacet_fit.h"
+
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -20,5 +22,9 @@ nlohmann::json report_json(const Context& ctx, const ReportOptions& options,
                            const std::vector<std::string>& summary,
                            const std::vector<std::string>& verdict, const RenderSet& renders,
                            const std::vector<ReportFile>& images);
+
+// The renderers' GGX fitted to the selected model: roughnesses, ks, kd and the errors by
+// region; {"fitted": false, "why": ...} without one.
+nlohmann::json renderer_json(const MicrofacetFit* fit, const std::string& error);
 
 }  // namespace anisofit::report

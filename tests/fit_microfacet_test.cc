@@ -106,7 +106,7 @@ TEST(MicrofacetFit, RoughnessesFollowTheLobesShape) {
   EXPECT_DOUBLE_EQ(e.all.relative_rms, f.errors.all.relative_rms);
   double share = 0.0;
   std::size_t pairs = 0;
-  for (const RegionError& r : e.region) share += r.share, pairs += r.pairs;
+  for (const ApproximationRegion& r : e.region) share += r.share, pairs += r.pairs;
   EXPECT_NEAR(share, 1.0, 1e-12);
   EXPECT_EQ(pairs, e.all.pairs);
   // Swapping a and b turns the highlight by 90 degrees: the roughnesses swap.
@@ -136,7 +136,7 @@ TEST(MicrofacetFit, RegionErrorsComposeTheWhole) {
   const MicrofacetFit f = fit_microfacet(brushed(0), Masking::kSeparable);
   double sum = 0.0;
   for (int r = 0; r < kNumRegions; ++r) {
-    const RegionError& e = f.errors.region[r];
+    const ApproximationRegion& e = f.errors.region[r];
     std::printf("%-18s pairs %6zu share %.4f rms %.4f bias %+.4f\n",
                 std::string(region_name(static_cast<Region>(r))).c_str(), e.pairs, e.share,
                 e.relative_rms, e.relative_bias);

@@ -217,6 +217,25 @@ TEST_F(CompareReport, JsonHasTheSelectionAndEveryFitWithTheFitJsonKeys) {
   }
 }
 
+// The report says what a renderer loses: the GGX fitted to the selected model, its errors by
+// region (every region, the grazing one included) in report.json and as a section of the page.
+TEST_F(CompareReport, StatesWhatARendererLoses) {
+  const nlohmann::json j = report_json();
+  ASSERT_TRUE(j.contains("renderer"));
+  const nlohmann::json& r = j["renderer"];
+  ASSERT_EQ(r["fitted"], true) << r.dump();
+  EXPECT_GT(r["alpha_u"].get<double>(), 0.0);
+  EXPECT_GT(r["alpha_v"].get<double>(), 0.0);
+  for (const char* region : {"grazing_same_side", "specular", "retro", "other", "all"}) {
+    ASSERT_TRUE(r["errors"].contains(region)) << region;
+    EXPECT_TRUE(r["errors"][region]["relative_rms"].is_number()) << region;
+    EXPECT_TRUE(r["errors"][region]["relative_bias"].is_number()) << region;
+  }
+  const std::string html = read_all(*report_dir_ / "report.html");
+  EXPECT_NE(html.find("id=\"renderer\""), std::string::npos);
+  EXPECT_NE(html.find("--to mitsuba"), std::string::npos);
+}
+
 TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
   const std::string html = read_all(*report_dir_ / "report.html");
   ASSERT_FALSE(html.empty());
