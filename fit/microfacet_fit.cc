@@ -16,8 +16,11 @@ namespace anisofit {
 
 namespace {
 
-// The grid: theta_h at ((k + 1/2) / N)^2 * 90 deg, the other three angles uniform.
-constexpr int kThetaH = 18, kPhiH = 36, kThetaD = 12, kPhiD = 24;
+// The grid: theta_h at ((k + 1/2) / N)^2 * 90 deg, the other three angles uniform. phi_h
+// covers half a turn, each cell counted twice: models T and O, GGX and the regions are all
+// unchanged by a half turn about the normal (both ellipsoids are symmetric about their axes;
+// tests/fit_microfacet_test.cc checks it), so the other half holds the same pairs turned.
+constexpr int kThetaH = 18, kPhiH = 18, kThetaD = 12, kPhiD = 24;
 // Pairs a Ceres residual block holds.
 constexpr int kBlock = 128;
 // Roughness range searched and allowed.
@@ -33,7 +36,7 @@ struct Grid {
 Grid make_grid(const ModelParams& model) {
   Grid g;
   g.pairs.channels = 1;
-  const double dth = 1.0 / kThetaH, dph = 2.0 * kPi / kPhiH;
+  const double dth = 1.0 / kThetaH, dph = kPi / kPhiH;
   const double dtd = 0.5 * kPi / kThetaD, dpd = 2.0 * kPi / kPhiD;
   const double zero = 0.0;
   for (int ih = 0; ih < kThetaH; ++ih) {
@@ -52,8 +55,8 @@ Grid make_grid(const ModelParams& model) {
           degrees_from_direction(l, &ti, &pi);
           degrees_from_direction(v, &to, &po);
           g.pairs.add_sample(ti, pi, to, po, &zero);
-          g.weight.push_back(4.0 * std::cos(td) * std::sin(th) * d_th * dph * std::sin(td) *
-                             dtd * dpd);
+          g.weight.push_back(2.0 * 4.0 * std::cos(td) * std::sin(th) * d_th * dph *
+                             std::sin(td) * dtd * dpd);
         }
       }
     }

@@ -82,6 +82,29 @@ ModelParams brushed(double psi_deg) {
   return p;
 }
 
+// The fit's grid covers half a turn of the half vector's azimuth, which holds when the models
+// are unchanged by a half turn about the normal: T and O (any psi, any shape), and GGX.
+TEST(MicrofacetFit, ModelsAreUnchangedByAHalfTurn) {
+  auto turn = [](const Vec3<double>& d) { return Vec3<double>(-d.x(), -d.y(), d.z()); };
+  for (Lobe lobe : {Lobe::kTakagi, Lobe::kOhira}) {
+    ModelParams p = ModelParams::defaults(lobe);
+    p.set("psi", 0, 37.0);
+    for (double ti : {10.0, 45.0, 80.0})
+      for (double to : {5.0, 50.0, 85.0})
+        for (double dp : {0.0, 70.0, 180.0, 250.0}) {
+          const Vec3<double> l = direction_from_degrees(ti, 20.0);
+          const Vec3<double> v = direction_from_degrees(to, 20.0 + dp);
+          const double a = intensity(p, l, v)[0], b = intensity(p, turn(l), turn(v))[0];
+          EXPECT_NEAR(a, b, 1e-12 * std::fabs(a)) << ti << " " << to << " " << dp;
+          const double ga = ggx_specular(l, v, 0.1, 0.4, std::cos(0.6), std::sin(0.6),
+                                         Masking::kSeparable);
+          const double gb = ggx_specular(turn(l), turn(v), 0.1, 0.4, std::cos(0.6),
+                                         std::sin(0.6), Masking::kSeparable);
+          EXPECT_NEAR(ga, gb, 1e-12 * ga);
+        }
+  }
+}
+
 // The fit follows the model's frame: a model turned by psi gives the same roughnesses and the
 // same errors, with the material turned by the same psi.
 TEST(MicrofacetFit, FollowsTheModelsScratchDirection) {
