@@ -36,9 +36,14 @@ std::string mitsuba_text(const MicrofacetMaterial& m, const std::vector<std::str
   std::array<double, kMaxChannels> rho{}, s{};
   for (int c = 0; c < m.channels; ++c) rho[c] = kPi * m.kd[c], s[c] = m.ks[c];
   const double P = largest(rho, m.channels), S = largest(s, m.channels);
+  // The outermost element carries id="anisofit", for a scene to reference.
+  auto open = [&](const std::string& type, const std::string& indent) {
+    o << indent << "<bsdf type=\"" << type << "\"" << (indent.empty() ? " id=\"anisofit\"" : "")
+      << ">\n";
+  };
   auto conductor = [&](const std::array<double, kMaxChannels>& spec, const std::string& indent) {
-    o << indent << "<bsdf type=\"roughconductor\">\n"
-      << indent << "    <string name=\"material\" value=\"none\"/>\n"
+    open("roughconductor", indent);
+    o << indent << "    <string name=\"material\" value=\"none\"/>\n"
       << indent << "    <string name=\"distribution\" value=\"ggx\"/>\n"
       << indent << "    <float name=\"alpha_u\" value=\"" << format_exact(m.alpha_u) << "\"/>\n"
       << indent << "    <float name=\"alpha_v\" value=\"" << format_exact(m.alpha_v) << "\"/>\n"
@@ -47,8 +52,8 @@ std::string mitsuba_text(const MicrofacetMaterial& m, const std::vector<std::str
       << indent << "</bsdf>\n";
   };
   auto diffuse = [&](const std::array<double, kMaxChannels>& r, const std::string& indent) {
-    o << indent << "<bsdf type=\"diffuse\">\n"
-      << indent << "    <rgb name=\"reflectance\" value=\"" << rgb_text(r, m.channels)
+    open("diffuse", indent);
+    o << indent << "    <rgb name=\"reflectance\" value=\"" << rgb_text(r, m.channels)
       << "\"/>\n"
       << indent << "</bsdf>\n";
   };
@@ -60,8 +65,8 @@ std::string mitsuba_text(const MicrofacetMaterial& m, const std::vector<std::str
     const double w = S / (P + S);
     std::array<double, kMaxChannels> r2{}, s2{};
     for (int c = 0; c < m.channels; ++c) r2[c] = rho[c] / (1.0 - w), s2[c] = s[c] / w;
-    o << "<bsdf type=\"blendbsdf\">\n"
-      << "    <float name=\"weight\" value=\"" << format_exact(w) << "\"/>\n";
+    open("blendbsdf", "");
+    o << "    <float name=\"weight\" value=\"" << format_exact(w) << "\"/>\n";
     diffuse(r2, "    ");
     conductor(s2, "    ");
     o << "</bsdf>\n";

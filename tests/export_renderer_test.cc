@@ -87,6 +87,7 @@ TEST(RendererExport, MitsubaFileHoldsTheMaterialItsErrorsDescribe) {
   const std::string cmd = "python3 -c \"import sys, xml.dom.minidom as m; "
                           "m.parse(sys.argv[1])\" " + (dir / "m.xml").string();
   EXPECT_EQ(std::system(cmd.c_str()), 0) << t;
+  EXPECT_NE(t.find("<bsdf type=\"blendbsdf\" id=\"anisofit\">"), std::string::npos) << t;
 }
 
 // pbrt: the mix read back, (1 - amount) reflectance / pi + amount GGX (height-correlated, the
