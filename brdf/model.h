@@ -25,15 +25,49 @@ namespace anisofit {
 
 enum class Lobe { kTakagi, kOhira };
 
-inline constexpr int kIndexS1 = 0, kIndexS2 = 1, kIndexS3 = 2, kIndexPsi = 3;
+// Where each parameter is in a one-channel full parameter vector. The shape (s1, s2, s3, psi)
+// comes first and is shared by the channels; with C channels the coefficients of channel ch
+// are at index_ks/kd/ka(C, ch) below.
+enum FullIndex : int { kIndexS1, kIndexS2, kIndexS3, kIndexPsi, kIndexKs, kIndexKd, kIndexKa };
+inline constexpr int kNumShapeParams = kIndexKs;  // s1, s2, s3, psi
 inline constexpr int kMaxChannels = 3;
-inline constexpr int num_full_params(int channels) { return 4 + 3 * channels; }
+inline constexpr int num_full_params(int channels) { return kNumShapeParams + 3 * channels; }
 inline constexpr int index_ks(int channels, int ch) {
   (void)channels;
-  return 4 + ch;
+  return kNumShapeParams + ch;
 }
-inline constexpr int index_kd(int channels, int ch) { return 4 + channels + ch; }
-inline constexpr int index_ka(int channels, int ch) { return 4 + 2 * channels + ch; }
+inline constexpr int index_kd(int channels, int ch) { return kNumShapeParams + channels + ch; }
+inline constexpr int index_ka(int channels, int ch) { return kNumShapeParams + 2 * channels + ch; }
+static_assert(index_ks(1, 0) == kIndexKs && index_kd(1, 0) == kIndexKd &&
+              index_ka(1, 0) == kIndexKa && num_full_params(1) == kIndexKa + 1);
+
+// max(0, cos theta_i) for the light's z component: the diffuse term's factor.
+template <typename T>
+T diffuse_cosine(const T& lz) {
+  return lz > T(0) ? lz : T(0);
+}
+
+// I = ka + kd max(0, cos theta_i) + ks lobe of one channel, the model's sum written once.
+template <typename T>
+T channel_intensity(const T& ka, const T& kd, const T& ks, const T& cos_i, const T& lobe) {
+  return ka + kd * cos_i + ks * lobe;
+}
+
+// The same from full parameters x of `channels` channels, for channel ch.
+template <typename T>
+T channel_intensity(const T* x, int channels, int ch, const T& cos_i, const T& lobe) {
+  return channel_intensity(x[index_ka(channels, ch)], x[index_kd(channels, ch)],
+                           x[index_ks(channels, ch)], cos_i, lobe);
+}
+
+// Calls f once with the lobe value type (TakagiLobe or OhiraLobe, takagi.h and ohira.h) of
+// `lobe` for the shape (s1, s2, s3, psi): the choice of lobe is made here, outside any loop
+// over samples, and f's loop is compiled for each type.
+template <typename F>
+decltype(auto) with_lobe(Lobe lobe, double s1, double s2, double s3, double psi, F&& f) {
+  if (lobe == Lobe::kTakagi) return f(TakagiLobe<double>(s1, s2, s3, psi));
+  return f(OhiraLobe<double>(s1, s2, s3, psi));
+}
 
 // The lobe in the unit gauge s3 = 1, for either model. Both lobes are homogeneous of degree 1
 // in their semi-axes (docs/models.md, "Gauge"): lobe(s1, s2, s3) = s3 lobe(s1/s3, s2/s3, 1).
@@ -94,25 +128,26 @@ void model_intensity(Lobe lobe, int channels, const T* x, const Vec3<T>& l, cons
   using std::sin;
   const T cos_psi = cos(x[kIndexPsi]), sin_psi = sin(x[kIndexPsi]);
   const Vec3<T> h = half_vector(l, v);
-  const T cos_i = l.z() > T(0) ? l.z() : T(0);
+  const T cos_i = diffuse_cosine(l.z());
   const T s3 = x[kIndexS3];
   if (jacobian == nullptr) {
     const T unit = unit_gauge_lobe(lobe, l, v, h, x[0], x[1], s3, cos_psi, sin_psi);
     for (int ch = 0; ch < channels; ++ch) {
-      out[ch] = x[index_ka(channels, ch)] + x[index_kd(channels, ch)] * cos_i +
-                (x[index_ks(channels, ch)] * s3) * unit;
+      out[ch] = channel_intensity(x[index_ka(channels, ch)], x[index_kd(channels, ch)],
+                                  x[index_ks(channels, ch)] * s3, cos_i, unit);
     }
     return;
   }
-  T grad[4];
+  T grad[kNumShapeParams];
   const T unit = unit_gauge_lobe(lobe, l, v, h, x[0], x[1], s3, cos_psi, sin_psi, grad);
   const int n = num_full_params(channels);
   for (int ch = 0; ch < channels; ++ch) {
     const T ks = x[index_ks(channels, ch)];
-    out[ch] = x[index_ka(channels, ch)] + x[index_kd(channels, ch)] * cos_i + (ks * s3) * unit;
+    out[ch] = channel_intensity(x[index_ka(channels, ch)], x[index_kd(channels, ch)], ks * s3,
+                                cos_i, unit);
     T* row = jacobian + ch * n;
     for (int j = 0; j < n; ++j) row[j] = T(0);
-    for (int j = 0; j < 4; ++j) row[j] = ks * grad[j];
+    for (int j = 0; j < kNumShapeParams; ++j) row[j] = ks * grad[j];
     row[index_ks(channels, ch)] = s3 * unit;
     row[index_kd(channels, ch)] = cos_i;
     row[index_ka(channels, ch)] = T(1);

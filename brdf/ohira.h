@@ -17,6 +17,8 @@
 // Above it the formulas are used as they are; the psi derivative grows like 1/|m|.
 #pragma once
 
+#include <cmath>
+
 #include "brdf/chord.h"
 #include "brdf/frame.h"
 
@@ -88,5 +90,43 @@ T ohira_lobe(const Vec3<T>& l, const Vec3<T>& v, const T& p, const T& q, const T
   }
   return value;
 }
+
+// Model O for one set of parameters, evaluated over many directions: the cosine and sine of
+// psi formed once. The frame follows the light, so nothing else is shared between samples.
+// The directions are those of every lobe type (l, v and the half vector h, unit, local
+// frame); model O reads l and v.
+template <typename T>
+class OhiraLobe {
+ public:
+  OhiraLobe(const T& p, const T& q, const T& r, const T& psi) : p_(p), q_(q), r_(r) {
+    using std::cos;
+    using std::sin;
+    cos_psi_ = cos(psi), sin_psi_ = sin(psi);
+  }
+
+  // The components of v in the frame (U, V_O, W), whose chord is the lobe.
+  void chord_components(const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& /*h*/, T* x1, T* x2,
+                        T* x3) const {
+    Vec3<T> u, vo, w;
+    ohira_frame(l, cos_psi_, sin_psi_, &u, &vo, &w);
+    *x1 = v.dot(u), *x2 = v.dot(vo), *x3 = v.dot(w);
+  }
+
+  T value(const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& /*h*/) const {
+    return ohira_lobe(l, v, p_, q_, r_, cos_psi_, sin_psi_);
+  }
+
+  // The lobe and grad = d lobe / d (p, q, r, psi).
+  T value_and_gradient(const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& /*h*/, T grad[4]) const {
+    OhiraGradient<T> g;
+    const T value = ohira_lobe(l, v, p_, q_, r_, cos_psi_, sin_psi_, &g);
+    grad[0] = g.d_p, grad[1] = g.d_q, grad[2] = g.d_r, grad[3] = g.d_psi;
+    return value;
+  }
+
+ private:
+  T p_, q_, r_;
+  T cos_psi_, sin_psi_;
+};
 
 }  // namespace anisofit

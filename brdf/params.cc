@@ -30,11 +30,11 @@ std::vector<ParamSpec> make_table(Lobe lobe) {
          : "intensity-ellipsoid semi-axis along the mirror direction (peak lobe 2r)",
        "", Domain::kPositive, 1.0, false, kIndexS3},
       {"ks", "specular coefficient (the paper's k), per channel", "", Domain::kNonNegative, 1.0,
-       true, 4},
+       true, kIndexKs},
       {"kd", "diffuse coefficient (the paper's a), per channel", "", Domain::kNonNegative, 0.0,
-       true, 5},
+       true, kIndexKd},
       {"ka", "ambient term (the paper's d; a scene hack, not part of a BRDF), per channel", "",
-       Domain::kAnyReal, 0.0, true, 6},
+       Domain::kAnyReal, 0.0, true, kIndexKa},
       {"psi", "rotation of the scratch direction about the normal", "deg", Domain::kAnyReal, 0.0,
        false, kIndexPsi},
   };
@@ -125,13 +125,14 @@ double ModelParams::get(std::string_view name, int channel) const {
       return s3;
     case kIndexPsi:
       return psi * kRadToDeg;
-    case 4:
+    case kIndexKs:
       return ks[channel];
-    case 5:
+    case kIndexKd:
       return kd[channel];
-    default:
-      return ka[channel];
+    case kIndexKa:
+      break;
   }
+  return ka[channel];
 }
 
 void ModelParams::set(std::string_view name, int channel, double value) {
@@ -150,13 +151,13 @@ void ModelParams::set(std::string_view name, int channel, double value) {
     case kIndexPsi:
       psi = value * kDegToRad;
       break;
-    case 4:
+    case kIndexKs:
       ks[channel] = value;
       break;
-    case 5:
+    case kIndexKd:
       kd[channel] = value;
       break;
-    default:
+    case kIndexKa:
       ka[channel] = value;
       break;
   }

@@ -24,8 +24,8 @@ struct ParamSpec {
   Domain domain;
   double default_value;  // in the unit shown (degrees for psi)
   bool per_channel;
-  int full_index;  // index in a one-channel full parameter vector (model.h); for
-                   // per-channel parameters of C channels use index_ks/kd/ka (model.h)
+  FullIndex full_index;  // index in a one-channel full parameter vector (model.h); for
+                         // per-channel parameters of C channels use index_ks/kd/ka (model.h)
 };
 
 // The seven parameters of a lobe, in the order s1, s2, s3, ks, kd, ka, psi.

@@ -13,6 +13,8 @@
 // cosine and sine, computed once by the caller, so hot loops call no trig function.
 #pragma once
 
+#include <cmath>
+
 #include "brdf/chord.h"
 #include "brdf/frame.h"
 
@@ -57,48 +59,59 @@ T takagi_lobe(const Vec3<T>& h, const T& a, const T& b, const T& c, const T& cos
   return value;
 }
 
-// The semi-axes with their reciprocals, formed once for a pass over many half vectors, so
-// that each lobe costs one division (the fitter's hot loop).
+// Model T for one set of parameters, evaluated over many half vectors (the fitter's hot
+// loop): the reciprocals of the semi-axes and the cosine and sine of psi are formed once, so
+// that each lobe costs one division. The same values as takagi_lobe() above to rounding
+// (multiplications by reciprocals in place of divisions). The directions are those of every
+// lobe type (l, v and the half vector h, unit, local frame); model T reads h alone.
 template <typename T>
-struct TakagiAxes {
-  T a, b, c;
-  T inv_a, inv_b, inv_c;
-  TakagiAxes(const T& a_in, const T& b_in, const T& c_in)
-      : a(a_in), b(b_in), c(c_in), inv_a(T(1) / a_in), inv_b(T(1) / b_in), inv_c(T(1) / c_in) {}
-};
-
-// lobe_T and its gradient as above, with the reciprocals of the semi-axes precomputed: the
-// same values to rounding (multiplications by reciprocals in place of divisions).
-template <typename T>
-inline T takagi_lobe(const Vec3<T>& h, const TakagiAxes<T>& axes, const T& cos_psi,
-                     const T& sin_psi, TakagiGradient<T>* g) {
-  T hu, hv, hw;
-  takagi_frame_components(h, cos_psi, sin_psi, &hu, &hv, &hw);
-  if (!(hw > T(0))) {
-    *g = {T(0), T(0), T(0), T(0)};
-    return T(0);
+class TakagiLobe {
+ public:
+  TakagiLobe(const T& a, const T& b, const T& c, const T& psi) {
+    using std::cos;
+    using std::sin;
+    inv_a_ = T(1) / a, inv_b_ = T(1) / b, inv_c_ = T(1) / c;
+    cos_psi_ = cos(psi), sin_psi_ = sin(psi);
   }
-  const T q1 = hu * axes.inv_a, q2 = hv * axes.inv_b, q3 = hw * axes.inv_c;
-  const T inv_d = T(1) / (q1 * q1 + q2 * q2 + q3 * q3);
-  const T phi = T(2) * q3 * inv_d;
-  const T k = T(4) * q3 * inv_d * inv_d;  // as in chord(): 4 x3 / (s3 D^2)
-  const T k1 = k * q1 * axes.inv_a, k2 = k * q2 * axes.inv_b;
-  g->d_a = k1 * q1;
-  g->d_b = k2 * q2;
-  g->d_c = (k * q3 * q3 - phi) * axes.inv_c;
-  g->d_psi = k2 * hu - k1 * hv;  // d_x1 = -k1, d_x2 = -k2
-  return phi;
-}
 
-// lobe_T alone, with precomputed reciprocals.
-template <typename T>
-inline T takagi_lobe(const Vec3<T>& h, const TakagiAxes<T>& axes, const T& cos_psi,
-                     const T& sin_psi) {
-  T hu, hv, hw;
-  takagi_frame_components(h, cos_psi, sin_psi, &hu, &hv, &hw);
-  if (!(hw > T(0))) return T(0);
-  const T q1 = hu * axes.inv_a, q2 = hv * axes.inv_b, q3 = hw * axes.inv_c;
-  return T(2) * q3 / (q1 * q1 + q2 * q2 + q3 * q3);
-}
+  // The components of h in the ellipsoid's frame (u, v, w), whose chord is the lobe.
+  void chord_components(const Vec3<T>& /*l*/, const Vec3<T>& /*v*/, const Vec3<T>& h, T* x1, T* x2,
+                        T* x3) const {
+    takagi_frame_components(h, cos_psi_, sin_psi_, x1, x2, x3);
+  }
+
+  T value(const Vec3<T>& /*l*/, const Vec3<T>& /*v*/, const Vec3<T>& h) const {
+    T hu, hv, hw;
+    takagi_frame_components(h, cos_psi_, sin_psi_, &hu, &hv, &hw);
+    if (!(hw > T(0))) return T(0);
+    const T q1 = hu * inv_a_, q2 = hv * inv_b_, q3 = hw * inv_c_;
+    return T(2) * q3 / (q1 * q1 + q2 * q2 + q3 * q3);
+  }
+
+  // The lobe and grad = d lobe / d (a, b, c, psi).
+  T value_and_gradient(const Vec3<T>& /*l*/, const Vec3<T>& /*v*/, const Vec3<T>& h,
+                       T grad[4]) const {
+    T hu, hv, hw;
+    takagi_frame_components(h, cos_psi_, sin_psi_, &hu, &hv, &hw);
+    if (!(hw > T(0))) {
+      grad[0] = grad[1] = grad[2] = grad[3] = T(0);
+      return T(0);
+    }
+    const T q1 = hu * inv_a_, q2 = hv * inv_b_, q3 = hw * inv_c_;
+    const T inv_d = T(1) / (q1 * q1 + q2 * q2 + q3 * q3);
+    const T phi = T(2) * q3 * inv_d;
+    const T k = T(4) * q3 * inv_d * inv_d;  // as in chord(): 4 x3 / (s3 D^2)
+    const T k1 = k * q1 * inv_a_, k2 = k * q2 * inv_b_;
+    grad[0] = k1 * q1;
+    grad[1] = k2 * q2;
+    grad[2] = (k * q3 * q3 - phi) * inv_c_;
+    grad[3] = k2 * hu - k1 * hv;  // d_x1 = -k1, d_x2 = -k2
+    return phi;
+  }
+
+ private:
+  T inv_a_, inv_b_, inv_c_;
+  T cos_psi_, sin_psi_;
+};
 
 }  // namespace anisofit

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "brdf/model.h"
 #include "brdf/params.h"
-#include "brdf/takagi.h"
 #include "core/angles.h"
 #include "core/error.h"
 #include "core/format.h"
@@ -29,41 +29,37 @@ struct RegionSums {
 
 void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result, int threads,
                    std::size_t* shoulder) {
-  // The model's intensities as predict() gives them, computed where they are used.
+  // The model's intensities (predict()'s, to rounding), computed where they are used.
   ModelParams mp = in_unit_gauge(result->params);
   mp.channels = data.channels;
   const bool has_lobe = member_has_lobe(result->model);
   if (!has_lobe) mp.ks = {0.0, 0.0, 0.0};
   const std::vector<double> x = mp.full_vector();
-  const double cp = std::cos(mp.psi), sp = std::sin(mp.psi);
-  const TakagiAxes<double> axes(mp.s1, mp.s2, mp.s3);
-  const bool takagi = mp.lobe == Lobe::kTakagi;
   const int channels = data.channels;
   const std::size_t n = data.size();
   std::vector<RegionSums> parts(range_parts(n));
   parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
     RegionSums& sums = parts[part];
-    for (std::size_t i = begin; i < end; ++i) {
-      if (rd.weight[0][i] == 0.0) continue;
-      const int region = static_cast<int>(classify_sample(data, i));
-      double lobe = 0.0;
-      if (has_lobe) {
-        lobe = takagi ? takagi_lobe(data.half(i), axes, cp, sp)
-                      : lobe_value(mp.lobe, data.light(i), data.view(i), data.half(i), mp.s1, mp.s2,
-                                   mp.s3, cp, sp);
-        sums.shoulder += lobe >= kShoulderLow * mp.s3 && lobe <= kShoulderHigh * mp.s3;
+    with_lobe(mp.lobe, mp.s1, mp.s2, mp.s3, mp.psi, [&](const auto& lobe_type) {
+      for (std::size_t i = begin; i < end; ++i) {
+        if (rd.weight[0][i] == 0.0) continue;
+        const int region = static_cast<int>(classify_sample(data, i));
+        double lobe = 0.0;
+        if (has_lobe) {
+          lobe = lobe_type.value(data.light(i), data.view(i), data.half(i));
+          sums.shoulder += lobe >= kShoulderLow * mp.s3 && lobe <= kShoulderHigh * mp.s3;
+        }
+        const double cos_i = diffuse_cosine(data.lz[i]);
+        for (int c = 0; c < channels; ++c) {
+          const double model = channel_intensity(x.data(), channels, c, cos_i, lobe);
+          const double measured = data.intensity(i, c);
+          const double e = model - measured;
+          sums.se[region] += e * e, sums.sd[region] += measured * measured, sums.se_all += e * e;
+          ++sums.count[region];
+          ++sums.used;
+        }
       }
-      const double cos_i = data.lz[i] > 0.0 ? data.lz[i] : 0.0;
-      for (int c = 0; c < channels; ++c) {
-        const double model = x[index_ka(channels, c)] + x[index_kd(channels, c)] * cos_i +
-                             x[index_ks(channels, c)] * lobe;
-        const double measured = data.intensity(i, c);
-        const double e = model - measured;
-        sums.se[region] += e * e, sums.sd[region] += measured * measured, sums.se_all += e * e;
-        ++sums.count[region];
-        ++sums.used;
-      }
-    }
+    });
   });
   std::array<double, kNumRegions> se{}, sd{};
   double se_all = 0.0;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <stdexcept>
+#include <type_traits>
 
 #include "brdf/params.h"
 #include "core/error.h"
@@ -77,6 +79,7 @@ Parametrization::Parametrization(FamilyMember m, int ch, const FitOptions& optio
     for (int c = 0; c < channels; ++c)
       i_ka[c] = add("ka" + (channels > 1 ? suffix[c] : ""), -kInf, kInf);
   }
+  if (n() > kMaxSolverVariables) throw std::logic_error("more solver variables than a row holds");
 }
 
 std::vector<int> bound_sides(const Parametrization& p, const std::vector<double>& y) {
@@ -479,60 +482,45 @@ struct LeverageSums {
   }
 };
 
-// The residuals of samples [begin, end) and, with `sums`, their rows.
-template <class Sums, bool kJacobian>
-double residual_pass(const ResidualData& rd, const Parametrization& p, const double* y,
-                     std::size_t begin, std::size_t end, Sums* sums) {
+// Lambert's members: no lobe, ks held at 0, no shape variables.
+struct NoLobe {};
+
+// The residuals of samples [begin, end) and, with `sums`, their rows, for full parameters x
+// and the lobe value type `lobe` built from them (TakagiLobe, OhiraLobe or NoLobe).
+template <class Sums, bool kJacobian, class LobeType>
+double residual_loop(const ResidualData& rd, const Parametrization& p, const double* y,
+                     const double* x, const LobeType& lobe_type, std::size_t begin, std::size_t end,
+                     Sums* sums) {
+  constexpr bool kHasLobe = !std::is_same_v<LobeType, NoLobe>;
   const Dataset& d = *rd.data;
   const int k = p.n();
   const int channels = rd.channels;
-  double x[num_full_params(kMaxChannels)];
-  p.to_full(y, x);
-  const double cos_psi = std::cos(x[kIndexPsi]), sin_psi = std::sin(x[kIndexPsi]);
-  const TakagiAxes<double> axes(x[0], x[1], x[2]);
-  double g[4 * 16];
-  if (kJacobian) p.shape_jacobian(y, g);
-  const bool ordered_shape = p.mode != ShapeMode::kNone;
+  // d (s1, s2, s3, psi) / d y, row-major kNumShapeParams x k.
+  double g[kNumShapeParams * kMaxSolverVariables];
+  if (kJacobian && kHasLobe) p.shape_jacobian(y, g);
   double rtr = 0.0;
-  double shape_grad[4] = {0, 0, 0, 0};
-  double dlobe[16];
+  double shape_grad[kNumShapeParams];
+  double dlobe[kMaxSolverVariables];  // d lobe / d y
   for (std::size_t i = begin; i < end; ++i) {
     double lobe = 0.0;
-    if (ordered_shape) {
-      if (rd.lobe == Lobe::kTakagi) {
-        const Vec3<double> h(d.hx[i], d.hy[i], d.hz[i]);
-        if constexpr (kJacobian) {
-          TakagiGradient<double> tg;
-          lobe = takagi_lobe(h, axes, cos_psi, sin_psi, &tg);
-          shape_grad[0] = tg.d_a, shape_grad[1] = tg.d_b, shape_grad[2] = tg.d_c;
-          shape_grad[3] = tg.d_psi;
-        } else {
-          lobe = takagi_lobe(h, axes, cos_psi, sin_psi);
-        }
-      } else {
-        const Vec3<double> l(d.lx[i], d.ly[i], d.lz[i]), v(d.vx[i], d.vy[i], d.vz[i]);
-        if constexpr (kJacobian) {
-          OhiraGradient<double> og;
-          lobe = ohira_lobe(l, v, x[0], x[1], x[2], cos_psi, sin_psi, &og);
-          shape_grad[0] = og.d_p, shape_grad[1] = og.d_q, shape_grad[2] = og.d_r;
-          shape_grad[3] = og.d_psi;
-        } else {
-          lobe = ohira_lobe(l, v, x[0], x[1], x[2], cos_psi, sin_psi);
-        }
-      }
+    if constexpr (kHasLobe) {
+      const Vec3<double> l = d.light(i), v = d.view(i), h = d.half(i);
       if constexpr (kJacobian) {
+        lobe = lobe_type.value_and_gradient(l, v, h, shape_grad);
         for (int j = 0; j < k; ++j) {
           dlobe[j] = shape_grad[0] * g[j] + shape_grad[1] * g[k + j] +
                      shape_grad[2] * g[2 * k + j] + shape_grad[3] * g[3 * k + j];
         }
+      } else {
+        lobe = lobe_type.value(l, v, h);
       }
     }
-    const double cos_i = d.lz[i] > 0.0 ? d.lz[i] : 0.0;
+    const double cos_i = diffuse_cosine(d.lz[i]);
     for (int c = 0; c < channels; ++c) {
       const double w = rd.weight[c][i];
       if (w == 0.0) continue;
       const double ks = x[index_ks(channels, c)];
-      const double model = x[index_ka(channels, c)] + x[index_kd(channels, c)] * cos_i + ks * lobe;
+      const double model = channel_intensity(x, channels, c, cos_i, lobe);
       double r, dr_dmodel;
       if (rd.space == ResidualSpace::kLinear) {
         r = w * (model - rd.target[c][i]);
@@ -561,7 +549,7 @@ double residual_pass(const ResidualData& rd, const Parametrization& p, const dou
       if constexpr (kJacobian) {
         const double f = dr_dmodel * scale;
         double* row = sums->row();
-        if (ordered_shape) {
+        if constexpr (kHasLobe) {
           for (int j = 0; j < k; ++j) row[j] = f * ks * dlobe[j];
         } else {
           for (int j = 0; j < k; ++j) row[j] = 0.0;
@@ -574,6 +562,21 @@ double residual_pass(const ResidualData& rd, const Parametrization& p, const dou
     }
   }
   return rtr;
+}
+
+// The same, the lobe chosen once for the whole range.
+template <class Sums, bool kJacobian>
+double residual_pass(const ResidualData& rd, const Parametrization& p, const double* y,
+                     std::size_t begin, std::size_t end, Sums* sums) {
+  double x[num_full_params(kMaxChannels)];
+  p.to_full(y, x);
+  if (p.mode == ShapeMode::kNone) {
+    return residual_loop<Sums, kJacobian>(rd, p, y, x, NoLobe{}, begin, end, sums);
+  }
+  return with_lobe(
+      rd.lobe, x[kIndexS1], x[kIndexS2], x[kIndexS3], x[kIndexPsi], [&](const auto& lobe_type) {
+        return residual_loop<Sums, kJacobian>(rd, p, y, x, lobe_type, begin, end, sums);
+      });
 }
 
 template <class Sums>
@@ -688,11 +691,9 @@ std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, Famil
     const double lobe = has_lobe ? lobe_value(p.lobe, data.light(i), data.view(i), data.half(i),
                                               p.s1, p.s2, p.s3, cp, sp)
                                  : 0.0;
-    const double cos_i = data.lz[i] > 0.0 ? data.lz[i] : 0.0;
-    for (int c = 0; c < channels; ++c) {
-      out[c][i] = x[index_ka(channels, c)] + x[index_kd(channels, c)] * cos_i +
-                  x[index_ks(channels, c)] * lobe;
-    }
+    const double cos_i = diffuse_cosine(data.lz[i]);
+    for (int c = 0; c < channels; ++c)
+      out[c][i] = channel_intensity(x.data(), channels, c, cos_i, lobe);
   }
   return out;
 }

@@ -33,6 +33,13 @@ enum class ShapeMode { kNone, kIso, kOrdered, kRatios };
 
 inline constexpr double kRatioLowerBound = 1e-4;
 
+// The most solver variables a member has: two shape ratios, the scale s3 (under a ks gauge)
+// and psi, then ks, kd and ka of every channel, less the one the gauge holds (s3 or ks of the
+// first channel). Every full parameter but the held one, so arrays of this size hold a row.
+inline constexpr int kMaxSolverVariables = 2 + 1 + 1 + 3 * kMaxChannels - 1;
+static_assert(kMaxSolverVariables == num_full_params(kMaxChannels) - 1,
+              "the gauge holds one full parameter and every other may be a solver variable");
+
 class Parametrization {
  public:
   Parametrization(FamilyMember model, int channels, const FitOptions& options, double fixed_psi);

@@ -187,17 +187,12 @@ std::vector<Start> grid_starts(const Dataset& data, const ResidualData& rd_full,
   for (const GridShape& s : grid_shapes(p.model, options.free_psi, p.fixed_psi)) {
     if (has_lobe && !(s.psi == frame_psi)) {
       frame_psi = s.psi;
-      const double cp = std::cos(s.psi), sp = std::sin(s.psi);
-      for (std::size_t i = 0; i < n; ++i) {
-        if (p.lobe == Lobe::kTakagi) {
-          takagi_frame_components(sub.half(i), cp, sp, &x1[i], &x2[i], &x3[i]);
-        } else {
-          Vec3<double> u, vo, mirror;
-          ohira_frame(sub.light(i), cp, sp, &u, &vo, &mirror);
-          const Vec3<double> v = sub.view(i);
-          x1[i] = v.dot(u), x2[i] = v.dot(vo), x3[i] = v.dot(mirror);
+      // The frame depends on psi alone: any semi-axes will do.
+      with_lobe(p.lobe, 1.0, 1.0, 1.0, s.psi, [&](const auto& frame) {
+        for (std::size_t i = 0; i < n; ++i) {
+          frame.chord_components(sub.light(i), sub.view(i), sub.half(i), &x1[i], &x2[i], &x3[i]);
         }
-      }
+      });
     }
     if (has_lobe) {
       for (std::size_t i = 0; i < n; ++i) lobe[i] = chord(x1[i], x2[i], x3[i], s.r1, s.r2, 1.0);

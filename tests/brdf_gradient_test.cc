@@ -70,7 +70,7 @@ std::array<double, 4> draw_lobe_params(Rng& rng) {
   return {s.s1, s.s2, s.s3, rng.uniform(-kPi, kPi)};
 }
 
-struct TakagiLobe {
+struct TakagiLobeFunction {
   static constexpr const char* kName = "TakagiLobe";
   static constexpr int kNumParams = 4, kNumOutputs = 1;
   static constexpr std::array<Kind, 4> kKinds = {Kind::kSemiAxis, Kind::kSemiAxis, Kind::kSemiAxis,
@@ -95,7 +95,7 @@ struct TakagiLobe {
   }
 };
 
-struct OhiraLobe {
+struct OhiraLobeFunction {
   static constexpr const char* kName = "OhiraLobe";
   static constexpr int kNumParams = 4, kNumOutputs = 1;
   static constexpr std::array<Kind, 4> kKinds = {Kind::kSemiAxis, Kind::kSemiAxis, Kind::kSemiAxis,
@@ -195,8 +195,8 @@ struct FullModel {
     model_intensity<double>(kLobe, kChannels, x, l, v, out, jac);
   }
   static double x3_conditioning(const double* x, const Vec3<double>& l, const Vec3<double>& v) {
-    return kLobe == Lobe::kTakagi ? TakagiLobe::x3_conditioning(x, l, v)
-                                  : OhiraLobe::x3_conditioning(x, l, v);
+    return kLobe == Lobe::kTakagi ? TakagiLobeFunction::x3_conditioning(x, l, v)
+                                  : OhiraLobeFunction::x3_conditioning(x, l, v);
   }
 };
 
@@ -446,7 +446,7 @@ struct ModelNames {
   }
 };
 
-using ModelsUnderTest = ::testing::Types<TakagiLobe, OhiraLobe, ChordFunction,
+using ModelsUnderTest = ::testing::Types<TakagiLobeFunction, OhiraLobeFunction, ChordFunction,
                                          FullModel<Lobe::kTakagi, 1>, FullModel<Lobe::kTakagi, 3>,
                                          FullModel<Lobe::kOhira, 1>, FullModel<Lobe::kOhira, 3>>;
 TYPED_TEST_SUITE(BrdfGradientTest, ModelsUnderTest, ModelNames);
@@ -669,40 +669,66 @@ TEST(OhiraSingularFrame, FallbackIsTheLimitInThePlaneOfScratchesAndNormal) {
   EXPECT_GT(swapped_detected, kDrawsHere * 9 / 10);
 }
 
-// The fitter's form of lobe_T (reciprocal semi-axes formed once) gives the value and every
-// derivative of the reference form to rounding, over random half vectors (both hemispheres)
-// and semi-axes spanning three decades; exactly 0 below the surface.
-TEST(TakagiAxes, ReciprocalFormMatchesTheReference) {
+// The fitter's form of lobe_T (TakagiLobe: reciprocal semi-axes formed once) gives the value
+// and every derivative of the reference form to rounding, over random half vectors (both
+// hemispheres) and semi-axes spanning three decades; exactly 0 below the surface.
+TEST(TakagiLobe, ReciprocalFormMatchesTheReference) {
   Rng rng(20261215);
   double worst = 0.0;
+  const Vec3<double> unused(0.0, 0.0, 1.0);  // model T reads the half vector alone
   for (int i = 0; i < 20000; ++i) {
     const Vec3<double> h = test::random_unit(rng);
     const double c = std::exp(rng.uniform(-3.0, 3.0));
     const double a = c * std::exp(rng.uniform(-7.0, 0.5)), b = c * std::exp(rng.uniform(-7.0, 0.5));
     const double psi = rng.uniform(-3.2, 3.2), cp = std::cos(psi), sp = std::sin(psi);
-    TakagiGradient<double> ref, fast;
+    TakagiGradient<double> ref;
     const double v_ref = takagi_lobe(h, a, b, c, cp, sp, &ref);
-    const double v_fast = takagi_lobe(h, TakagiAxes<double>(a, b, c), cp, sp, &fast);
-    const double v_plain = takagi_lobe(h, TakagiAxes<double>(a, b, c), cp, sp);
+    const TakagiLobe<double> lobe(a, b, c, psi);
+    double fast[4];
+    const double v_fast = lobe.value_and_gradient(unused, unused, h, fast);
+    const double v_plain = lobe.value(unused, unused, h);
     if (!(h.z() > 0.0)) {
       EXPECT_EQ(v_fast, 0.0);
       EXPECT_EQ(v_plain, 0.0);
-      EXPECT_EQ(fast.d_a, 0.0);
-      EXPECT_EQ(fast.d_psi, 0.0);
+      for (double d : fast) EXPECT_EQ(d, 0.0);
       continue;
     }
     // Each term against the gradient's scale (the largest dimensionless term), as above.
     const double scale = std::max({std::abs(v_ref), std::abs(ref.d_a * a), std::abs(ref.d_b * b),
                                    std::abs(ref.d_c * c), std::abs(ref.d_psi)});
-    const double e =
-        std::max({std::abs(v_fast - v_ref), std::abs(v_plain - v_ref),
-                  std::abs(fast.d_a - ref.d_a) * a, std::abs(fast.d_b - ref.d_b) * b,
-                  std::abs(fast.d_c - ref.d_c) * c, std::abs(fast.d_psi - ref.d_psi)}) /
-        scale;
+    const double e = std::max({std::abs(v_fast - v_ref), std::abs(v_plain - v_ref),
+                               std::abs(fast[0] - ref.d_a) * a, std::abs(fast[1] - ref.d_b) * b,
+                               std::abs(fast[2] - ref.d_c) * c, std::abs(fast[3] - ref.d_psi)}) /
+                     scale;
     worst = std::max(worst, e);
     ASSERT_LE(e, 64 * kEps) << "draw " << i << ": a " << a << " b " << b << " c " << c;
   }
   std::printf("[ summary  ] reciprocal-axes lobe_T: worst relative difference %.2e\n", worst);
+}
+
+// OhiraLobe is ohira_lobe() of its parameters, value and gradient, exactly; its chord
+// components are those of ohira_frame().
+TEST(OhiraLobe, IsTheLobeOfItsParameters) {
+  Rng rng(20261216);
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3<double> l = test::random_direction(rng, 0.0, 89.9);
+    const Vec3<double> v = test::random_direction(rng, 0.0, 89.9);
+    const std::array<double, 4> x = draw_lobe_params(rng);
+    const double cp = std::cos(x[3]), sp = std::sin(x[3]);
+    OhiraGradient<double> ref;
+    const double v_ref = ohira_lobe(l, v, x[0], x[1], x[2], cp, sp, &ref);
+    const OhiraLobe<double> lobe(x[0], x[1], x[2], x[3]);
+    double grad[4];
+    EXPECT_EQ(lobe.value_and_gradient(l, v, half_vector(l, v), grad), v_ref);
+    EXPECT_EQ(lobe.value(l, v, half_vector(l, v)), ohira_lobe(l, v, x[0], x[1], x[2], cp, sp));
+    EXPECT_EQ(grad[0], ref.d_p);
+    EXPECT_EQ(grad[1], ref.d_q);
+    EXPECT_EQ(grad[2], ref.d_r);
+    EXPECT_EQ(grad[3], ref.d_psi);
+    double x1, x2, x3;
+    lobe.chord_components(l, v, half_vector(l, v), &x1, &x2, &x3);
+    EXPECT_EQ(chord(x1, x2, x3, x[0], x[1], x[2]), ohira_lobe(l, v, x[0], x[1], x[2], cp, sp));
+  }
 }
 
 }  // namespace
