@@ -99,22 +99,13 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Compari
         "isotropic, so only lambert and takagi-iso are compared");
     if (sink.notice) sink.notice("warning: " + notes.back());
   }
-  std::vector<std::string> labels;
-  const std::vector<FamilyMember> members =
-      compare.members.empty() ? std::vector<FamilyMember>(kFamily.begin(), kFamily.end())
-                              : compare.members;
-  for (FamilyMember m : members) {
-    labels.push_back(std::string(member_name(m)));
-    const bool anisotropic = m == FamilyMember::kTakagi || m == FamilyMember::kOhira;
-    if (anisotropic && compare.with_psi_free)
-      labels.push_back(std::string(member_name(m)) + " (psi free)");
-  }
   if (progress) {
     if (!data.has_sigma)
       progress("estimating the noise model from takagi and ohira with psi free...");
+    const std::vector<CandidateSpec> candidates = comparison_candidates(compare);
     std::string list;
-    for (std::size_t i = 0; i < labels.size(); ++i) list += (i ? ", " : "") + labels[i];
-    progress("fitting " + std::to_string(labels.size()) + " candidates (" + list + ")" +
+    for (const CandidateSpec& c : candidates) list += (list.empty() ? "" : ", ") + c.label;
+    progress("fitting " + std::to_string(candidates.size()) + " candidates (" + list + ")" +
              (compare.folds >= 2 ? ", each refitted on " + std::to_string(compare.folds) +
                                        " folds for its held-out error"
                                  : std::string()) +

@@ -302,10 +302,25 @@ Dataset with_estimated_sigma(const Dataset& data, const Predictions& pred, doubl
 
 }  // namespace
 
-Selection compare_models(const Dataset& data, const CompareOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
+std::string candidate_label(FamilyMember model, bool free_psi) {
+  return std::string(member_name(model)) + (free_psi ? " (psi free)" : "");
+}
+
+std::vector<CandidateSpec> comparison_candidates(const CompareOptions& options) {
   std::vector<FamilyMember> members = options.members;
   if (members.empty()) members.assign(kFamily.begin(), kFamily.end());
+  std::vector<CandidateSpec> out;
+  for (FamilyMember m : members) {
+    for (bool psi : {false, true}) {
+      if (psi && (!member_is_anisotropic(m) || !options.with_psi_free)) continue;
+      out.push_back({m, psi, candidate_label(m, psi)});
+    }
+  }
+  return out;
+}
+
+Selection compare_models(const Dataset& data, const CompareOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
   Selection sel;
   const bool with_folds = options.folds >= 2;
   const std::vector<int> fold =
@@ -340,9 +355,8 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     nm.floor *= dof_factor, nm.relative *= dof_factor;
     nm.weighted = with_estimated_sigma(data, pred, nm.floor, nm.relative);
     nm.words = "the file gives no sigma: estimated from the residuals of " +
-               std::string(member_name(best.model)) + " (psi free) as sigma_I = sqrt(" +
-               num(nm.floor) + "^2 + (" + num(nm.relative) +
-               " I)^2), and used as weights by every model";
+               candidate_label(best.model, true) + " as sigma_I = sqrt(" + num(nm.floor) +
+               "^2 + (" + num(nm.relative) + " I)^2), and used as weights by every model";
     return nm;
   };
   const bool speculate = !data.has_sigma;
@@ -382,14 +396,13 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     int fit_ids[2];
     for (std::size_t k = 0; k < 2; ++k) {
       TaskRunner::Task t;
-      t.what = {CompareTask::Kind::kNoise,
-                std::string(member_name(noise_members[k])) + " (psi free)"};
+      t.what = {CompareTask::Kind::kNoise, candidate_label(noise_members[k], true)};
       t.rank = k == 1 ? -3 : -2;  // ohira first: it takes longest
       t.body = [&, k] { noise_fit(k); };
       fit_ids[k] = runner.add(std::move(t));
     }
     TaskRunner::Task guess;
-    guess.what = {CompareTask::Kind::kWeights, "takagi (psi free)"};
+    guess.what = {CompareTask::Kind::kWeights, candidate_label(noise_members[0], true)};
     guess.rank = -1;
     guess.body = [&] {
       if (noise_fits[0]) {
@@ -451,33 +464,30 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
     int remaining = 0;  // its tasks not yet ended
   };
   std::vector<std::unique_ptr<Slot>> guess_slots, final_slots;
-  for (FamilyMember m : members) {
-    for (bool psi : {false, true}) {
-      if (psi && (!member_is_anisotropic(m) || !options.with_psi_free)) continue;
-      for (bool guess : {true, false}) {
-        if (guess && !speculate) continue;
-        auto slot = std::make_unique<Slot>();
-        Candidate& c = slot->c;
-        c.label = std::string(member_name(m)) + (psi ? " (psi free)" : "");
-        c.options.model = m;
-        c.options.free_psi = psi;
-        c.options.residual = options.residual;
-        c.options.loss = options.loss;
-        c.options.threads = 1;  // tasks run side by side instead
-        // The comparison itself weighs the lobe against lambert and psi held against free.
-        c.options.test_alternatives = false;
-        c.options.interrupted = options.interrupted;
-        if (guess) {
-          // A dropped guess stops its fits at once.
-          c.options.interrupted = [&guess_dropped, &options] {
-            return guess_dropped.load() || (options.interrupted && options.interrupted());
-          };
-        }
-        slot->guess = guess;
-        slot->folds.resize(with_folds ? options.folds : 0);
-        slot->remaining = 1 + (with_folds ? options.folds : 0);
-        (guess ? guess_slots : final_slots).push_back(std::move(slot));
+  for (const CandidateSpec& spec : comparison_candidates(options)) {
+    for (bool guess : {true, false}) {
+      if (guess && !speculate) continue;
+      auto slot = std::make_unique<Slot>();
+      Candidate& c = slot->c;
+      c.label = spec.label;
+      c.options.model = spec.model;
+      c.options.free_psi = spec.free_psi;
+      c.options.residual = options.residual;
+      c.options.loss = options.loss;
+      c.options.threads = 1;  // tasks run side by side instead
+      // The comparison itself weighs the lobe against lambert and psi held against free.
+      c.options.test_alternatives = false;
+      c.options.interrupted = options.interrupted;
+      if (guess) {
+        // A dropped guess stops its fits at once.
+        c.options.interrupted = [&guess_dropped, &options] {
+          return guess_dropped.load() || (options.interrupted && options.interrupted());
+        };
       }
+      slot->guess = guess;
+      slot->folds.resize(with_folds ? options.folds : 0);
+      slot->remaining = 1 + (with_folds ? options.folds : 0);
+      (guess ? guess_slots : final_slots).push_back(std::move(slot));
     }
   }
   runner.candidates = static_cast<int>(final_slots.size());

@@ -100,8 +100,23 @@ struct CompareOptions {
   std::function<void(const CompareEvent&)> progress;
 };
 
-struct Candidate {
+// One candidate of a comparison before it is fitted: a member, psi held or free, and its label.
+struct CandidateSpec {
+  FamilyMember model = FamilyMember::kTakagi;
+  bool free_psi = false;
   std::string label;  // "takagi", "takagi (psi free)", ...
+};
+
+// "takagi" or "takagi (psi free)": how a candidate is named everywhere.
+std::string candidate_label(FamilyMember model, bool free_psi);
+
+// The candidates compare_models fits, in order of complexity: each of options.members (the
+// whole family when empty) with psi held and, for the anisotropic members when
+// options.with_psi_free, with psi free.
+std::vector<CandidateSpec> comparison_candidates(const CompareOptions& options);
+
+struct Candidate {
+  std::string label;  // candidate_label()
   FitOptions options;
   FitResult fit;
   double heldout_rmse = 0.0;    // intensity units, NaN without folds
