@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/parse.h"
+#include "io/lines.h"
 
 namespace anisofit {
 
@@ -46,17 +47,13 @@ Dataset read_alta(const std::string& path, const DomainOptions& domain, ReadRepo
   Dataset data;
   data.source = path;
   std::optional<SampleSink> sink;
-  std::size_t line_no = 0, pos = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    const std::string_view line(text.data() + pos, end - pos);
-    pos = end + 1;
+  std::size_t line_no = 0;
+  for_each_line(text, [&](std::string_view line, bool) {
     ++line_no;
     const std::vector<std::string_view> f = split_fields(line, " \t");
-    if (f.empty()) continue;
+    if (f.empty()) return;
     if (f[0].front() == '#') {
-      if (sink) continue;  // comments between rows
+      if (sink) return;  // comments between rows
       const std::string_view key = f[0];
       if (key == "#DIM") {
         if (f.size() != 3) throw fail(line_no, "#DIM needs two numbers: inputs and outputs");
@@ -96,10 +93,10 @@ Dataset read_alta(const std::string& path, const DomainOptions& domain, ReadRepo
         throw fail(line_no, "binary ALTA data is not read; convert it to text with ALTA");
       } else {
         std::string c(line.substr(1));
-        while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
+        while (!c.empty() && c.back() == ' ') c.pop_back();
         report->comments.push_back(c);
       }
-      continue;
+      return;
     }
     if (!sink) {  // first data row: the header is complete
       if (dim_in < 0) throw fail(line_no, "data before #DIM (the header must give #DIM n m)");
@@ -164,7 +161,7 @@ Dataset read_alta(const std::string& path, const DomainOptions& domain, ReadRepo
     }
     if (l.z() <= 1e-12 || v.z() <= 1e-12) {
       ++report->below_horizon;
-      continue;
+      return;
     }
     double values[3], sigmas[3];
     const double* out = x + dim_in;
@@ -187,7 +184,7 @@ Dataset read_alta(const std::string& path, const DomainOptions& domain, ReadRepo
       }
     }
     sink->add_directions(l, v, values, vs > 0 ? sigmas : nullptr);
-  }
+  });
   if (!sink) throw fail(line_no, "no data rows");
   sink->finish(path);
   return data;

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/parse.h"
+#include "io/lines.h"
 
 namespace anisofit {
 
@@ -33,16 +34,12 @@ Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadRepo
   Dataset data;
   data.source = path;
   std::optional<SampleSink> sink;
-  std::size_t line_no = 0, pos = 0, rows = 0;
-  while (pos < text.size()) {
-    const std::size_t line_start = pos;
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    const std::string_view line(text.data() + pos, end - pos);
-    pos = end + 1;
+  std::size_t line_no = 0, rows = 0;
+  for_each_line(text, [&](std::string_view line, bool) {
+    const std::size_t line_start = line.data() - text.data();
     ++line_no;
     const std::vector<std::string_view> f = split_fields(line, ", \t");
-    if (f.empty()) continue;
+    if (f.empty()) return;
     const bool numeric = parse_finite(f[0]).has_value() || f[0].front() == '-' ||
                          f[0].front() == '.' ||
                          std::isdigit(static_cast<unsigned char>(f[0].front()));
@@ -77,10 +74,10 @@ Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadRepo
         }
       } else {
         std::string c(line);
-        while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
+        while (!c.empty() && c.back() == ' ') c.pop_back();
         report->comments.push_back(c);
       }
-      continue;
+      return;
     }
     if (!sink) {
       if (!num_points) throw fail(line_no, "data before NUM_POINTS (the header must give it)");
@@ -119,12 +116,12 @@ Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadRepo
                        theta_degrees_from_radians(x[angle_col[2]], &to);
     if (!above) {
       ++report->below_horizon;
-      continue;
+      return;
     }
     double values[3];
     for (std::size_t c = 0; c < channel_cols.size(); ++c) values[c] = x[channel_cols[c]];
     sink->add(ti, x[angle_col[1]] * kRadToDeg, to, x[angle_col[3]] * kRadToDeg, values);
-  }
+  });
   if (!sink) throw fail(line_no, "no data rows");
   if (rows != *num_points) {
     throw fail(line_no, "NUM_POINTS says " + std::to_string(*num_points) + " rows, the file has " +

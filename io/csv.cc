@@ -24,6 +24,7 @@
 #include "core/parallel.h"
 #include "core/parse.h"
 #include "io/atomic_file.h"
+#include "io/lines.h"
 
 namespace anisofit {
 namespace {
@@ -536,21 +537,6 @@ std::vector<std::vector<double>*> sample_arrays(Dataset& d) {
     if (d.has_sigma) out.push_back(&d.sigma[ch]);
   }
   return out;
-}
-
-// Calls f(line, ended_by_newline) for each physical line of `text` (whole lines; the last
-// may lack its line end only at the end of the file), without its "\n" or "\r\n".
-template <typename F>
-void for_each_line(std::string_view text, F f) {
-  const char* p = text.data();
-  const char* const end = p + text.size();
-  while (p < end) {
-    const char* nl = static_cast<const char*>(std::memchr(p, '\n', end - p));
-    std::string_view line(p, (nl == nullptr ? end : nl) - p);
-    p = nl == nullptr ? end : nl + 1;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    f(line, nl != nullptr);
-  }
 }
 
 // One run of whole lines of the file, parsed on its own so that runs can be parsed at the
