@@ -5,6 +5,7 @@
 // which read only the parameters, cost, rmse and BIC.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -33,43 +34,61 @@ Dataset brushed(std::size_t count, double noise, std::uint64_t seed, int channel
   return synthesize(truth, design, n, seed);
 }
 
-std::vector<double> solver_start(const Parametrization& p, double a, double b, double ks,
-                                 double kd) {
-  ModelParams mp = ModelParams::defaults(Lobe::kTakagi);
-  mp.channels = p.channels;
-  mp.s1 = a, mp.s2 = b, mp.s3 = 1.0;
-  mp.ks = {ks, ks, ks}, mp.kd = {kd, kd, kd};
-  const std::vector<double> x = mp.full_vector();
-  return p.from_full(x.data());
-}
+// A finish problem on brushed data (takagi, psi held at 0): the data, the options the
+// finish is given (`threads` for them; 0 is every hardware thread), the residuals of every
+// sample and the parametrisation.
+struct BrushedProblem {
+  BrushedProblem(std::size_t count, double noise, std::uint64_t seed, int threads = 0)
+      : data(brushed(count, noise, seed)),
+        options(options_with_threads(threads)),
+        rd(make_residual_data(data, options.model, options.residual, nullptr, nullptr, 1.0,
+                              std::max(threads, 1))),
+        p(options.model, data.channels, options, 0.0) {}
+
+  static FitOptions options_with_threads(int threads) {
+    FitOptions o;
+    o.threads = threads;
+    return o;
+  }
+
+  // The solver variables of the model with semi-axes (a, b, 1) and every channel's ks, kd.
+  std::vector<double> start(double a, double b, double ks, double kd) const {
+    ModelParams mp = ModelParams::defaults(Lobe::kTakagi);
+    mp.channels = p.channels;
+    mp.s1 = a, mp.s2 = b, mp.s3 = 1.0;
+    mp.ks = {ks, ks, ks}, mp.kd = {kd, kd, kd};
+    const std::vector<double> x = mp.full_vector();
+    return p.from_full(x.data());
+  }
+
+  Dataset data;
+  FitOptions options;
+  ResidualData rd;
+  Parametrization p;
+};
 
 // Property: from a start a few percent off, the Gauss-Newton finish ends where
 // Levenberg-Marquardt (tolerances 1e-15) ends, to a small fraction of a standard error, in
 // a few steps, and its J^T J, J^T r, r^T r are those of a fresh pass at its solution.
 TEST(GaussNewtonFinish, ReachesTheMinimumOfLevenbergMarquardt) {
-  const Dataset data = brushed(60000, 0.01, 3);
-  FitOptions o;
-  o.threads = 2;
-  const ResidualData rd =
-      make_residual_data(data, o.model, o.residual, nullptr, nullptr, 1.0, o.threads);
-  const Parametrization p(o.model, data.channels, o, 0.0);
-  const std::vector<double> y0 = solver_start(p, 0.083, 0.29, 1.03, 0.19);
+  const BrushedProblem b(60000, 0.01, 3, 2);
+  const std::vector<double> y0 = b.start(0.083, 0.29, 1.03, 0.19);
 
   Polish gn;
-  ASSERT_TRUE(gauss_newton_finish(rd, p, y0, o, true, &gn));
-  const Polish lm = polish(rd, p, y0, o);
+  ASSERT_TRUE(gauss_newton_finish(b.rd, b.p, y0, b.options, true, &gn));
+  const Polish lm = polish(b.rd, b.p, y0, b.options);
   ASSERT_TRUE(lm.converged) << lm.termination;
   EXPECT_TRUE(gn.converged);
   EXPECT_LE(gn.iterations, 6);
   ASSERT_TRUE(gn.has_accumulation);
 
   Accumulation at;
-  accumulate_all(rd, p, gn.y.data(), true, true, 1, &at);
-  const double dof = static_cast<double>(rd.n_used - p.n());
+  accumulate_all(b.rd, b.p, gn.y.data(), true, true, 1, &at);
+  const double dof = static_cast<double>(b.rd.n_used - b.p.n());
   const Eigen::MatrixXd cov = at.jtj.inverse() * (at.rtr / dof);
-  for (int j = 0; j < p.n(); ++j) {
+  for (int j = 0; j < b.p.n(); ++j) {
     const double se = std::sqrt(cov(j, j));
-    EXPECT_LE(std::fabs(gn.y[j] - lm.y[j]), 1e-3 * se) << p.names[j];
+    EXPECT_LE(std::fabs(gn.y[j] - lm.y[j]), 1e-3 * se) << b.p.names[j];
   }
   EXPECT_NEAR(gn.cost, lm.cost, 1e-9 * lm.cost);
   // The finish's accumulation is a pass at its own solution, meat included.
@@ -81,14 +100,12 @@ TEST(GaussNewtonFinish, ReachesTheMinimumOfLevenbergMarquardt) {
 // Property: on exact data the finish converges to the truth within rounding (its step test
 // then cannot use the standard errors, which are 0).
 TEST(GaussNewtonFinish, ConvergesOnExactData) {
-  const Dataset data = brushed(40000, 0.0, 4);
-  FitOptions o;
-  const ResidualData rd = make_residual_data(data, o.model, o.residual, nullptr, nullptr);
-  const Parametrization p(o.model, data.channels, o, 0.0);
+  const BrushedProblem b(40000, 0.0, 4);
   Polish gn;
-  ASSERT_TRUE(gauss_newton_finish(rd, p, solver_start(p, 0.081, 0.302, 0.99, 0.2), o, true, &gn));
-  const std::vector<double> truth = solver_start(p, 0.08, 0.3, 1.0, 0.2);
-  for (int j = 0; j < p.n(); ++j) EXPECT_NEAR(gn.y[j], truth[j], 1e-10) << p.names[j];
+  ASSERT_TRUE(
+      gauss_newton_finish(b.rd, b.p, b.start(0.081, 0.302, 0.99, 0.2), b.options, true, &gn));
+  const std::vector<double> truth = b.start(0.08, 0.3, 1.0, 0.2);
+  for (int j = 0; j < b.p.n(); ++j) EXPECT_NEAR(gn.y[j], truth[j], 1e-10) << b.p.names[j];
 }
 
 // Property: where Gauss-Newton cannot make progress (a start so far off that the
@@ -96,20 +113,17 @@ TEST(GaussNewtonFinish, ConvergesOnExactData) {
 // point, and fit() on such data still converges (its finish falls back to
 // Levenberg-Marquardt, or the subsample polish has already brought it close).
 TEST(GaussNewtonFinish, StallsHonestlyAndTheFitStillConverges) {
-  const Dataset data = brushed(40000, 0.01, 5);
-  FitOptions o;
-  const ResidualData rd = make_residual_data(data, o.model, o.residual, nullptr, nullptr);
-  const Parametrization p(o.model, data.channels, o, 0.0);
+  const BrushedProblem b(40000, 0.01, 5);
   Polish gn;
-  const std::vector<double> far = solver_start(p, 0.0101, 0.0102, 50.0, 0.0);
-  const bool finished = gauss_newton_finish(rd, p, far, o, true, &gn);
+  const std::vector<double> far = b.start(0.0101, 0.0102, 50.0, 0.0);
+  const bool finished = gauss_newton_finish(b.rd, b.p, far, b.options, true, &gn);
   std::printf("[ summary  ] finish from far: %s\n", finished ? "converged" : "stalled");
   if (finished) {
     // It may also succeed; then it must be the minimum.
-    const Polish lm = polish(rd, p, far, o);
+    const Polish lm = polish(b.rd, b.p, far, b.options);
     EXPECT_NEAR(gn.cost, lm.cost, 1e-6 * lm.cost);
   }
-  const FitResult r = fit(data, o);
+  const FitResult r = fit(b.data, b.options);
   EXPECT_TRUE(r.converged) << r.termination;
   EXPECT_NEAR(r.params.s2 / r.params.s3, 0.3, 0.01);
 }
