@@ -87,7 +87,7 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
   const std::array<double, kMaxChannels> in = intensity(params, l, v);
   const double lobe = lobe_value(params.lobe, l, v, half_vector(l, v), params.s1, params.s2,
                                  params.s3, std::cos(params.psi), std::sin(params.psi));
-  // cos(90 deg) is 6e-17 in floating point, not 0: decide on the angle itself.
+  // brdf = intensity / cos theta_i, and cos theta_i is 0 at theta_i = 90 deg.
   const bool brdf_defined = ti < 90.0;
   std::array<double, kMaxChannels> brdf{};
   for (int ch = 0; ch < params.channels; ++ch) brdf[ch] = brdf_from_intensity(in[ch], l.z());

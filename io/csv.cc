@@ -868,7 +868,7 @@ CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::st
       const Vec3<double> l = direction_from_degrees(values[kThetaI], values[kPhiI]);
       const Vec3<double> v = direction_from_degrees(values[kThetaO], values[kPhiO]);
       model_intensity(model.lobe, model.channels, x.data(), l, v, in.data());
-      // At theta_i = 90 cos theta_i is 0 (6e-17 in floating point): no model BRDF.
+      // At theta_i = 90 cos theta_i is 0 (direction_from_degrees makes it exact): no model BRDF.
       const bool brdf_defined = values[kThetaI] < 90.0;
       if (!brdf_defined) ++rep.undefined_brdf_rows;
       std::array<double, kMaxChannels> brdf{};
