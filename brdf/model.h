@@ -103,17 +103,11 @@ T unit_gauge_lobe(Lobe lobe, const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& 
   return value;
 }
 
-// Lobe value (and d lobe / d (s1, s2, s3, psi)) for either model, evaluated in the unit gauge.
+// Lobe value for either model, evaluated in the unit gauge.
 template <typename T>
 T lobe_value(Lobe lobe, const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& h, const T& s1,
              const T& s2, const T& s3, const T& cos_psi, const T& sin_psi) {
   return s3 * unit_gauge_lobe(lobe, l, v, h, s1, s2, s3, cos_psi, sin_psi);
-}
-
-template <typename T>
-T lobe_value(Lobe lobe, const Vec3<T>& l, const Vec3<T>& v, const Vec3<T>& h, const T& s1,
-             const T& s2, const T& s3, const T& cos_psi, const T& sin_psi, T grad[4]) {
-  return s3 * unit_gauge_lobe(lobe, l, v, h, s1, s2, s3, cos_psi, sin_psi, grad);
 }
 
 // Intensity of every channel for light l and view v (unit, local frame), full parameters x.
