@@ -87,7 +87,7 @@ void register_compare(CLI::App& root) {
     request.out_dir = args->out;
     request.compare.folds = args->folds;
     request.compare.seed = args->seed;
-    request.compare.residual = parse_residual_space(args->residual);
+    request.compare.residual = parse_residual_option(args->residual);
     request.compare.threads = args->threads;
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
     const std::string options_text = " --folds " + std::to_string(args->folds) + " --seed " +

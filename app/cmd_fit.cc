@@ -65,11 +65,11 @@ void register_fit(CLI::App& root) {
     FitOptions options;
     try {  // a malformed or refused option value is a usage error: status 2
       options.model = member_from_name(args->model);
-      for (const std::string& f : args->free) apply_free(f, options.model, &options);
-      if (!args->gauge.empty()) options.gauge = parse_gauge(args->gauge, options.model);
-      options.residual = parse_residual_space(args->residual);
-      options.loss = parse_loss(args->loss);
-      for (const std::string& i : args->init) apply_init(i, options.model, &options);
+      for (const std::string& f : args->free) apply_free_option(f, options.model, &options);
+      if (!args->gauge.empty()) options.gauge = parse_gauge_option(args->gauge, options.model);
+      options.residual = parse_residual_option(args->residual);
+      options.loss = parse_loss_option(args->loss);
+      for (const std::string& i : args->init) apply_init_option(i, options.model, &options);
     } catch (const Error& e) {
       throw CLI::ValidationError(e.what());
     }

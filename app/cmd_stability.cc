@@ -409,8 +409,8 @@ Trial run_trial(const Condition& c, const Method& m, std::uint64_t seed) {
     o.residual = m.residual;
     o.free_psi = m.free_psi || c.force_free_psi;
     if (c.free_everything) {
-      apply_free("c", o.model, &o);
-      apply_free("ks", o.model, &o);
+      free_parameter(shape_scale_name(o.model), o.model, &o);
+      free_parameter("ks", o.model, &o);
     }
     if (m.user_start) o.init = start_values(c, o.free_psi);
     if (m.compare) {

@@ -1,5 +1,8 @@
 #include "app/options.h"
 
+#include <optional>
+#include <string_view>
+
 #include "core/error.h"
 #include "core/parse.h"
 #include "io/atomic_file.h"
@@ -50,6 +53,80 @@ CLI::Option* add_quiet_flag(CLI::App* cmd, bool* quiet) {
 
 CLI::Option* add_seed_option(CLI::App* cmd, std::uint64_t* seed, const std::string& what) {
   return cmd->add_option("--seed", *seed, what)->check(kWholeNumber)->capture_default_str();
+}
+
+ResidualSpace parse_residual_option(const std::string& text) {
+  try {
+    return parse_residual_space(text);
+  } catch (const Error& e) {
+    throw Error(std::string("--residual: ") + e.what());
+  }
+}
+
+LossSpec parse_loss_option(const std::string& text) {
+  try {
+    return parse_loss(text);
+  } catch (const Error& e) {
+    throw Error(std::string("--loss: ") + e.what());
+  }
+}
+
+Gauge parse_gauge_option(const std::string& text, FamilyMember model) {
+  const std::string scale = shape_scale_name(model);
+  const std::string examples = "--gauge " + scale + "=1 or --gauge ks=1";
+  if (text == "none" || text == "all" || text == "free") {
+    throw Error("--gauge " + text + " refused: " + gauge_reason(model) + " (e.g. " + examples +
+                ")");
+  }
+  const auto eq = text.find('=');
+  if (eq == std::string::npos) {
+    throw Error("--gauge: expected " + scale + "=V or ks=V, got '" + text + "'");
+  }
+  const std::string name = text.substr(0, eq), value = text.substr(eq + 1);
+  const std::optional<double> v = parse_finite(value);
+  if (!v) throw Error("--gauge " + name + ": '" + value + "' is not a positive number");
+  try {
+    return gauge_holding(name, *v, model);
+  } catch (const Error& e) {
+    throw Error("--gauge " + text + ": " + e.what());
+  }
+}
+
+void apply_free_option(const std::string& name, FamilyMember model, FitOptions* options) {
+  const std::string scale = shape_scale_name(model);
+  try {
+    free_parameter(name, model, options);
+  } catch (const Error& e) {
+    if (name == scale || name == "all") {
+      throw Error("--free " + name + " refused: " + e.what() + " Set it with --gauge " + scale +
+                  "=V or --gauge ks=V.");
+    }
+    throw Error("--free " + name + ": " + e.what());
+  }
+}
+
+void apply_init_option(const std::string& assignment, FamilyMember model, FitOptions* options) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) throw Error("--init: expected name=value, got '" + assignment + "'");
+  const std::string name = assignment.substr(0, eq);
+  std::vector<double> values;
+  std::string_view rest = std::string_view(assignment).substr(eq + 1);
+  while (true) {
+    const auto comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    const std::optional<double> v = parse_finite(item);
+    if (!v) {
+      throw Error("--init " + name + ": '" + std::string(item) + "' is not a finite number");
+    }
+    values.push_back(*v);
+    if (comma == std::string_view::npos) break;
+    rest.remove_prefix(comma + 1);
+  }
+  try {
+    set_initial_value(name, values, model, options);
+  } catch (const Error& e) {
+    throw Error("--init " + name + ": " + e.what());
+  }
 }
 
 void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "fit/options.h"
+
 namespace anisofit::app {
 
 // A plain non-negative whole number (CLI11 alone would wrap "-1" into 2^64 - 1).
@@ -24,6 +26,15 @@ CLI::Option* add_folds_option(CLI::App* cmd, int* folds);
 CLI::Option* add_quiet_flag(CLI::App* cmd, bool* quiet);
 // --seed N: a non-negative whole number below 2^64.
 CLI::Option* add_seed_option(CLI::App* cmd, std::uint64_t* seed, const std::string& what);
+
+// --gauge NAME=V, --free NAME and --init NAME=V[,G,B] for a member: each parses
+// its text and asks fit/options.h, and a refusal (Error) names the option as it was given.
+// --residual and --loss: fit/options.h's words, a refusal naming the option.
+ResidualSpace parse_residual_option(const std::string& text);
+LossSpec parse_loss_option(const std::string& text);
+Gauge parse_gauge_option(const std::string& text, FamilyMember model);
+void apply_free_option(const std::string& name, FamilyMember model, FitOptions* options);
+void apply_init_option(const std::string& assignment, FamilyMember model, FitOptions* options);
 
 // Checks before any work that every output can be written (io/atomic_file.h rules) and that
 // none of them is one of the inputs. outputs: (option, path) pairs; empty paths are skipped.

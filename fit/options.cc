@@ -6,6 +6,7 @@
 
 #include "brdf/params.h"
 #include "core/error.h"
+#include "core/format.h"
 
 namespace anisofit {
 namespace {
@@ -20,16 +21,12 @@ double parse_positive(const std::string& text, const std::string& what) {
   return v;
 }
 
-std::string shape_scale_name(FamilyMember model) {
-  return model == FamilyMember::kOhira ? "r" : "c";
-}
-
 }  // namespace
 
 ResidualSpace parse_residual_space(const std::string& text) {
   if (text == "linear") return ResidualSpace::kLinear;
   if (text == "log") return ResidualSpace::kLog;
-  throw Error("--residual: unknown space '" + text + "' (expected linear or log)");
+  throw Error("unknown residual space '" + text + "' (expected linear or log)");
 }
 
 std::string residual_space_name(ResidualSpace s) {
@@ -46,17 +43,17 @@ LossSpec parse_loss(const std::string& text) {
   } else if (kind == "cauchy") {
     loss.kind = LossSpec::Kind::kCauchy;
   } else {
-    throw Error("--loss: unknown loss '" + text +
+    throw Error("unknown loss '" + text +
                 "' (expected none, huber:S, cauchy:S, huber:auto or cauchy:auto)");
   }
   if (colon == std::string::npos) {
-    throw Error("--loss: '" + text + "' needs a scale in residual units, e.g. " + kind + ":0.1");
+    throw Error("loss '" + text + "' needs a scale in residual units, e.g. " + kind + ":0.1");
   }
   if (text.substr(colon + 1) == "auto") {
     loss.auto_scale = true;
     return loss;
   }
-  loss.scale = parse_positive(text.substr(colon + 1), "--loss scale");
+  loss.scale = parse_positive(text.substr(colon + 1), "the scale of " + kind);
   return loss;
 }
 
@@ -77,35 +74,37 @@ std::string loss_name(const LossSpec& loss) {
   return "none";
 }
 
-Gauge parse_gauge(const std::string& text, FamilyMember model) {
+std::string shape_scale_name(FamilyMember model) {
+  return model == FamilyMember::kOhira ? "r" : "c";
+}
+
+std::string gauge_reason(FamilyMember model) {
   const std::string scale = shape_scale_name(model);
-  const std::string why =
-      "the lobe is homogeneous of degree 1 in its semi-axes, so scaling (" +
-      std::string(model == FamilyMember::kOhira ? "p, q, r" : "a, b, c") +
-      ") by s and ks by 1/s gives identical intensities: the data cannot determine both " + scale +
-      " and ks, and exactly one of them must be held (e.g. --gauge " + scale +
-      "=1 or --gauge ks=1)";
-  if (text == "none" || text == "all" || text == "free") {
-    throw Error("--gauge " + text + " refused: " + why);
-  }
-  const auto eq = text.find('=');
-  if (eq == std::string::npos) {
-    throw Error("--gauge: expected " + scale + "=V or ks=V, got '" + text + "'");
-  }
-  const std::string name = text.substr(0, eq);
+  return "the lobe is homogeneous of degree 1 in its semi-axes, so scaling (" +
+         std::string(model == FamilyMember::kOhira ? "p, q, r" : "a, b, c") +
+         ") by s and ks by 1/s gives identical intensities: the data cannot determine both " +
+         scale + " and ks, and exactly one of them must be held";
+}
+
+Gauge gauge_holding(std::string_view name, double value, FamilyMember model) {
+  const std::string scale = shape_scale_name(model);
   Gauge g;
-  g.value = parse_positive(text.substr(eq + 1), "--gauge " + name);
   if (name == scale) {
     g.kind = Gauge::Kind::kShapeScale;
   } else if (name == "ks") {
     g.kind = Gauge::Kind::kSpecular;
   } else {
-    throw Error("--gauge: can hold " + scale + " or ks for model " +
-                std::string(member_name(model)) + ", not '" + name + "'");
+    throw Error("the gauge can hold " + scale + " or ks for model " +
+                std::string(member_name(model)) + ", not '" + std::string(name) + "'");
   }
   if (model == FamilyMember::kLambert && g.kind == Gauge::Kind::kSpecular) {
-    throw Error("--gauge ks=... makes no sense for lambert, which has no specular term");
+    throw Error("holding ks makes no sense for lambert, which has no specular term");
   }
+  if (!std::isfinite(value) || !(value > 0.0)) {
+    throw Error("the held " + std::string(name) + " must be a positive number, not " +
+                format_sig(value));
+  }
+  g.value = value;
   return g;
 }
 
@@ -117,67 +116,50 @@ std::string gauge_name(const Gauge& gauge, FamilyMember model) {
   return buf;
 }
 
-void apply_free(const std::string& name, FamilyMember model, FitOptions* options) {
+void free_parameter(std::string_view name, FamilyMember model, FitOptions* options) {
   const std::string scale = shape_scale_name(model);
   if (name == "psi") {
     if (model == FamilyMember::kLambert || model == FamilyMember::kTakagiIso) {
-      throw Error("--free psi: model " + std::string(member_name(model)) +
+      throw Error("model " + std::string(member_name(model)) +
                   " is isotropic, so the scratch angle psi is not identifiable");
     }
     options->free_psi = true;
   } else if (name == "ka") {
     options->free_ka = true;
   } else if (name == scale || name == "all") {
-    throw Error("--free " + name + " refused: " + scale + " and ks cannot both be free. " +
+    throw Error(scale + " and ks cannot both be free. " +
                 "The lobe is homogeneous of degree 1 in its semi-axes, so scaling the semi-axes "
                 "by s and ks by 1/s leaves every intensity unchanged; the Jacobian has the null "
-                "vector (semi-axes, -ks) and the parameters would wander. Hold one with "
-                "--gauge " +
-                scale + "=V or --gauge ks=V.");
+                "vector (semi-axes, -ks) and the parameters would wander. The gauge holds one "
+                "of them (" +
+                scale + " or ks).");
   } else {
-    throw Error("--free: '" + name +
-                "' cannot be freed (expected psi or ka; the other "
-                "parameters of the model are always free)");
+    throw Error(
+        "cannot be freed (expected psi or ka; the other parameters of the model are always "
+        "free)");
   }
 }
 
-void apply_init(const std::string& assignment, FamilyMember model, FitOptions* options) {
-  const auto eq = assignment.find('=');
-  if (eq == std::string::npos) throw Error("--init: expected name=value, got '" + assignment + "'");
-  const std::string name = assignment.substr(0, eq);
+void set_initial_value(std::string_view name, const std::vector<double>& values, FamilyMember model,
+                       FitOptions* options) {
   const std::vector<std::string_view> names = member_param_names(model);
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     std::string list;
     for (std::string_view n : names) list += (list.empty() ? "" : " ") + std::string(n);
     const std::string_view note = member_params_note(model);
-    throw Error("--init " + name + ": model " + std::string(member_name(model)) +
-                " has no parameter '" + name + "' (its parameters: " + list +
+    throw Error("model " + std::string(member_name(model)) + " has no parameter '" +
+                std::string(name) + "' (its parameters: " + list +
                 (note.empty() ? "" : "; " + std::string(note)) + ")");
   }
   const ParamSpec* spec = find_param(member_lobe(model), name);
-  std::vector<double> values;
-  std::string rest = assignment.substr(eq + 1);
-  while (true) {
-    const auto comma = rest.find(',');
-    const std::string item = rest.substr(0, comma);
-    double v = 0.0;
-    auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
-    if (ec != std::errc() || ptr != item.data() + item.size() || item.empty() ||
-        !std::isfinite(v)) {
-      throw Error("--init " + name + ": '" + item + "' is not a finite number");
-    }
-    values.push_back(v);
-    if (comma == std::string::npos) break;
-    rest = rest.substr(comma + 1);
-  }
   if (values.size() != 1 && !(spec->per_channel && values.size() == 3)) {
-    throw Error("--init " + name + ": expected " +
-                std::string(spec->per_channel ? "1 or 3 values" : "one value"));
+    throw Error("expected " + std::string(spec->per_channel ? "1 or 3 values" : "one value"));
   }
-  if (spec->domain == Domain::kPositive && !(values[0] > 0.0)) {
-    throw Error("--init " + name + ": must be > 0");
+  for (double v : values) {
+    if (!std::isfinite(v)) throw Error(format_sig(v) + " is not a finite number");
   }
-  options->init[name] = values;
+  if (spec->domain == Domain::kPositive && !(values[0] > 0.0)) throw Error("must be > 0");
+  options->init[std::string(name)] = values;
 }
 
 }  // namespace anisofit

@@ -1,12 +1,13 @@
 // What a fit is asked to do: the model, which parameters are free, the gauge, the residual
-// space and loss, and how it starts. Parsed from the command line's words by the functions
-// below (each throws Error with a message naming the bad value).
+// space and loss, and how it starts; the functions below check what is asked of the parameters
+// (each throws Error with a message naming the bad value).
 #pragma once
 
 #include <cstddef>
 #include <functional>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "brdf/family.h"
@@ -82,13 +83,27 @@ std::string residual_space_name(ResidualSpace s);
 // "none", "huber:S", "cauchy:S", "huber:auto", "cauchy:auto"
 LossSpec parse_loss(const std::string& text);
 std::string loss_name(const LossSpec& loss);
-// "c=1", "r=1", "ks=0.5", ... for the member; "all" or "none" is refused with the reason.
-Gauge parse_gauge(const std::string& text, FamilyMember model);
-std::string gauge_name(const Gauge& gauge, FamilyMember model);
-// --free: "psi", "ka", or a gauge-breaking request ("c", "r", "all") that is refused.
-void apply_free(const std::string& name, FamilyMember model, FitOptions* options);
-// --init name=value[,g,b]: a name the member does not have (member_param_names: ohira's a,
+
+// The parameters a fit holds, frees and starts from, by their docs/models.md names. Each
+// throws Error with a message about the parameter, to which a front end (the command line's
+// --gauge, --free and --init in app/options.h, the Python module's arguments) adds its own
+// spelling of the request.
+
+// "c", or "r" for ohira: the shape scale the gauge may hold.
+std::string shape_scale_name(FamilyMember model);
+// Why exactly one of the shape scale and ks is held, in a sentence.
+std::string gauge_reason(FamilyMember model);
+// The gauge holding the member's parameter `name` (its shape scale or ks) at `value`, which
+// must be finite and positive. Refuses any other parameter, and ks for lambert.
+Gauge gauge_holding(std::string_view name, double value, FamilyMember model);
+std::string gauge_name(const Gauge& gauge, FamilyMember model);  // "c=1", "ks=0.5"
+// Frees psi or ka. Refuses, with the reason, the shape scale (or "all"), which cannot be free
+// with ks; psi of an isotropic member; and any other name (those parameters are always free).
+void free_parameter(std::string_view name, FamilyMember model, FitOptions* options);
+// Starts the fit from `values` of parameter `name` (psi in degrees; one value, or three for a
+// per-channel parameter). A name the member does not have (member_param_names: ohira's a,
 // lambert's psi or ks, takagi-iso's b or psi) is refused, naming the member's parameters.
-void apply_init(const std::string& assignment, FamilyMember model, FitOptions* options);
+void set_initial_value(std::string_view name, const std::vector<double>& values, FamilyMember model,
+                       FitOptions* options);
 
 }  // namespace anisofit

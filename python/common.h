@@ -49,6 +49,9 @@ struct FileError {
 // defaults exactly as the command line's --param name=value (params_from_assignments).
 ModelParams params_from_mapping(Lobe lobe, const py::handle& params);
 
+// The number, or the three numbers (RGB), a mapping gives parameter `name`.
+std::vector<double> parameter_values(const std::string& name, const py::handle& value);
+
 // "name=v" or "name=v1,v2,v3" with the shortest text that reads back to the same doubles.
 std::string assignment_text(const std::string& name, const py::handle& value);
 

@@ -4,7 +4,10 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <string_view>
 
+#include "core/parse.h"
 #include "fit/options.h"
 #include "fit/solver.h"
 #include "io/fit_json.h"
@@ -102,6 +105,22 @@ std::vector<FitWarning> warnings_list(const FitResult& r) {
   return out;
 }
 
+// gauge="c=1", "r=1" or "ks=V": the parameter held and its value.
+Gauge gauge_from_text(const std::string& text, FamilyMember model) {
+  const auto eq = text.find('=');
+  const std::optional<double> value =
+      eq == std::string::npos ? std::nullopt : parse_finite(std::string_view(text).substr(eq + 1));
+  if (!value) {
+    throw Error("gauge '" + text + "': expected " + shape_scale_name(model) +
+                "=V or ks=V with V a positive number; " + gauge_reason(model));
+  }
+  try {
+    return gauge_holding(text.substr(0, eq), *value, model);
+  } catch (const Error& e) {
+    throw Error("gauge '" + text + "': " + e.what());
+  }
+}
+
 FitOptions fit_options(const std::string& model, const py::object& free, const py::object& gauge,
                        const std::string& residual, const py::object& loss, const py::object& init,
                        int threads, int starts, bool outside_paper_domain) {
@@ -118,8 +137,15 @@ FitOptions fit_options(const std::string& model, const py::object& free, const p
   } else {
     free_names = py::cast<std::vector<std::string>>(free);
   }
-  for (const std::string& f : free_names) apply_free(f, options.model, &options);
-  if (!gauge.is_none()) options.gauge = parse_gauge(py::cast<std::string>(gauge), options.model);
+  for (const std::string& f : free_names) {
+    try {
+      free_parameter(f, options.model, &options);
+    } catch (const Error& e) {
+      throw Error("free '" + f + "': " + e.what());
+    }
+  }
+  if (!gauge.is_none())
+    options.gauge = gauge_from_text(py::cast<std::string>(gauge), options.model);
   options.residual = parse_residual_space(residual);
   options.loss = parse_loss(loss.is_none() ? "none" : py::cast<std::string>(loss));
   if (!init.is_none()) {
@@ -127,7 +153,12 @@ FitOptions fit_options(const std::string& model, const py::object& free, const p
       throw Error("init: expected a dict of name -> value (e.g. {'a': 0.1, 'psi': 30})");
     }
     for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(init)) {
-      apply_init(assignment_text(py::cast<std::string>(key), value), options.model, &options);
+      const std::string name = py::cast<std::string>(key);
+      try {
+        set_initial_value(name, parameter_values(name, value), options.model, &options);
+      } catch (const Error& e) {
+        throw Error("init " + name + ": " + e.what());
+      }
     }
   }
   if (threads < 0) throw Error("threads must be >= 0 (0: all), got " + std::to_string(threads));

@@ -9,7 +9,7 @@
 
 namespace anisofit::python {
 
-std::string assignment_text(const std::string& name, const py::handle& value) {
+std::vector<double> parameter_values(const std::string& name, const py::handle& value) {
   std::vector<double> values;
   if (py::isinstance<py::str>(value) || py::isinstance<py::bytes>(value)) {
     throw Error("parameter '" + name + "': expected a number or three numbers (r, g, b), got " +
@@ -20,6 +20,11 @@ std::string assignment_text(const std::string& name, const py::handle& value) {
   } else {
     values.push_back(py::cast<double>(value));
   }
+  return values;
+}
+
+std::string assignment_text(const std::string& name, const py::handle& value) {
+  const std::vector<double> values = parameter_values(name, value);
   std::string text = name + "=";
   for (std::size_t k = 0; k < values.size(); ++k) {
     text += (k ? "," : "") + format_exact(values[k]);

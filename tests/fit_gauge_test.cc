@@ -2,6 +2,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 #include "core/error.h"
 #include "fit/solver.h"
 #include "samples/synthetic.h"
@@ -17,18 +20,23 @@ using ::testing::HasSubstr;
 TEST(FitGauge, FreeingAllFourIsRefusedWithTheReason) {
   FitOptions o;
   try {
-    apply_free("c", FamilyMember::kTakagi, &o);
+    free_parameter("c", FamilyMember::kTakagi, &o);
     FAIL() << "freeing c was accepted";
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("homogeneous of degree 1"));
-    EXPECT_THAT(e.what(), HasSubstr("--gauge"));
+    EXPECT_THAT(e.what(), HasSubstr("The gauge holds one of them (c or ks)"));
   }
-  EXPECT_THROW(apply_free("r", FamilyMember::kOhira, &o), Error);
-  EXPECT_THROW(apply_free("all", FamilyMember::kTakagi, &o), Error);
-  EXPECT_THROW(parse_gauge("none", FamilyMember::kTakagi), Error);
-  EXPECT_THROW(parse_gauge("c=0", FamilyMember::kTakagi), Error);
-  EXPECT_THROW(parse_gauge("r=1", FamilyMember::kTakagi), Error);  // r belongs to ohira
-  EXPECT_EQ(parse_gauge("ks=2", FamilyMember::kOhira).kind, Gauge::Kind::kSpecular);
+  EXPECT_THROW(free_parameter("r", FamilyMember::kOhira, &o), Error);
+  EXPECT_THROW(free_parameter("all", FamilyMember::kTakagi, &o), Error);
+  EXPECT_FALSE(o.free_psi || o.free_ka);
+  EXPECT_THAT(gauge_reason(FamilyMember::kTakagi), HasSubstr("homogeneous of degree 1"));
+  EXPECT_THROW(gauge_holding("none", 1.0, FamilyMember::kTakagi), Error);
+  EXPECT_THROW(gauge_holding("c", 0.0, FamilyMember::kTakagi), Error);
+  EXPECT_THROW(gauge_holding("c", std::nan(""), FamilyMember::kTakagi), Error);
+  EXPECT_THROW(gauge_holding("r", 1.0, FamilyMember::kTakagi), Error);  // r belongs to ohira
+  EXPECT_THROW(gauge_holding("ks", 1.0, FamilyMember::kLambert), Error);
+  EXPECT_EQ(gauge_holding("ks", 2.0, FamilyMember::kOhira).kind, Gauge::Kind::kSpecular);
+  EXPECT_EQ(gauge_holding("ks", 2.0, FamilyMember::kOhira).value, 2.0);
 }
 
 // Property: the gauge-invariant quantities do not depend on the gauge: holding c = 1,
@@ -47,7 +55,8 @@ TEST(FitGauge, InvariantsAgreeAcrossGauges) {
   const FitResult base = fit(data, o);
   EXPECT_EQ(base.params.s3, 1.0);
   for (const std::string g : {"c=40", "ks=0.5"}) {
-    o.gauge = parse_gauge(g, FamilyMember::kTakagi);
+    o.gauge = g == "c=40" ? gauge_holding("c", 40.0, FamilyMember::kTakagi)
+                          : gauge_holding("ks", 0.5, FamilyMember::kTakagi);
     const FitResult r = fit(data, o);
     SCOPED_TRACE(g);
     if (g == "c=40") {

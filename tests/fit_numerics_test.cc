@@ -6,6 +6,8 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/error.h"
 #include "fit/solver.h"
@@ -83,10 +85,12 @@ TEST(FitNumerics, ResultsDoNotDependOnTheGaugeValue) {
   FitOptions o;
   o.model = FamilyMember::kTakagi;
   const FitResult base = fit(data, o);
-  for (const char* g :
-       {"c=1e-10", "c=1e10", "c=1e100", "ks=1e-300", "ks=0.5", "ks=1e200", "ks=1e300"}) {
-    SCOPED_TRACE(g);
-    o.gauge = parse_gauge(g, o.model);
+  const std::vector<std::pair<std::string, double>> gauges = {
+      {"c", 1e-10}, {"c", 1e10},   {"c", 1e100}, {"ks", 1e-300},
+      {"ks", 0.5},  {"ks", 1e200}, {"ks", 1e300}};
+  for (const auto& [held, value] : gauges) {
+    SCOPED_TRACE(held + "=" + std::to_string(value));
+    o.gauge = gauge_holding(held, value, o.model);
     const FitResult r = fit(data, o);
     EXPECT_NEAR(invariant(r, "a/c"), invariant(base, "a/c"), 1e-9 * invariant(base, "a/c"));
     EXPECT_NEAR(invariant(r, "b/c"), invariant(base, "b/c"), 1e-9 * invariant(base, "b/c"));

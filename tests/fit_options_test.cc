@@ -1,9 +1,10 @@
-// The words of a fit's options (fit/options.h): a start (--init) may name only the
+// What a fit's options may ask of the parameters (fit/options.h): a start may name only the
 // parameters the chosen member has.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,7 @@ bool has(const std::vector<std::string_view>& names, std::string_view name) {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-// Property: for every member and every name of either lobe's table, --init name=0.5 is
+// Property: for every member and every name of either lobe's table, a start name = 0.5 is
 // accepted exactly when the member has that parameter (lambert: kd ka; takagi-iso: a c ks kd
 // ka; takagi and ohira: their lobe's seven), and a refusal names the parameter, the member
 // and the member's parameters. (Before, ohira's table was checked for ohira, and takagi's
@@ -43,19 +44,17 @@ TEST(FitOptions, InitNamesTheModelLacksAreRefused) {
     }
     for (const std::string& name : every) {
       FitOptions o;
-      const std::string assignment = name + "=0.5";
       if (has(names, name)) {
-        EXPECT_NO_THROW(apply_init(assignment, m, &o)) << member_name(m) << " " << name;
+        EXPECT_NO_THROW(set_initial_value(name, {0.5}, m, &o)) << member_name(m) << " " << name;
         EXPECT_EQ(o.init.count(name), 1u) << member_name(m) << " " << name;
         continue;
       }
       try {
-        apply_init(assignment, m, &o);
-        ADD_FAILURE() << member_name(m) << " accepted --init " << assignment;
+        set_initial_value(name, {0.5}, m, &o);
+        ADD_FAILURE() << member_name(m) << " accepted a start for " << name;
       } catch (const Error& e) {
-        EXPECT_THAT(e.what(),
-                    HasSubstr("--init " + name + ": model " + std::string(member_name(m)) +
-                              " has no parameter '" + name + "'"));
+        EXPECT_THAT(e.what(), HasSubstr("model " + std::string(member_name(m)) +
+                                        " has no parameter '" + name + "'"));
         std::string list;
         for (std::string_view n : names) list += (list.empty() ? "" : " ") + std::string(n);
         EXPECT_THAT(e.what(), HasSubstr("its parameters: " + list));
@@ -66,15 +65,23 @@ TEST(FitOptions, InitNamesTheModelLacksAreRefused) {
   // The three cases that were ignored, word for word.
   FitOptions o;
   try {
-    apply_init("psi=10", FamilyMember::kLambert, &o);
+    set_initial_value("psi", {10.0}, FamilyMember::kLambert, &o);
     ADD_FAILURE() << "lambert accepted psi";
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(),
-                 "--init psi: model lambert has no parameter 'psi' (its parameters: kd ka; "
+                 "model lambert has no parameter 'psi' (its parameters: kd ka; "
                  "lambert has no specular lobe)");
   }
-  EXPECT_THROW(apply_init("a=0.1", FamilyMember::kOhira, &o), Error);
-  EXPECT_THROW(apply_init("b=0.1", FamilyMember::kTakagiIso, &o), Error);
+  EXPECT_THROW(set_initial_value("a", {0.1}, FamilyMember::kOhira, &o), Error);
+  EXPECT_THROW(set_initial_value("b", {0.1}, FamilyMember::kTakagiIso, &o), Error);
+  // The values: one, or three for a per-channel parameter; finite; positive semi-axes.
+  EXPECT_THROW(set_initial_value("a", {0.1, 0.2, 0.3}, FamilyMember::kTakagi, &o), Error);
+  EXPECT_THROW(set_initial_value("ks", {0.1, 0.2}, FamilyMember::kTakagi, &o), Error);
+  EXPECT_THROW(set_initial_value("kd", {std::nan("")}, FamilyMember::kTakagi, &o), Error);
+  EXPECT_THROW(set_initial_value("a", {-0.1}, FamilyMember::kTakagi, &o), Error);
+  EXPECT_TRUE(o.init.empty());
+  EXPECT_NO_THROW(set_initial_value("ks", {0.1, 0.2, 0.3}, FamilyMember::kTakagi, &o));
+  EXPECT_EQ(o.init.at("ks"), (std::vector<double>{0.1, 0.2, 0.3}));
 }
 
 }  // namespace

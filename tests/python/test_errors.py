@@ -60,12 +60,12 @@ def test_unknown_model_or_parameter():
     data = anisofit.synth("takagi", T, "grid", theta_step=30, phi_step=90, seed=1)
     with pytest.raises(ValueError, match="unknown model 'phong'"):
         anisofit.fit(data, "phong")
-    with pytest.raises(ValueError, match="--free c refused"):
+    with pytest.raises(ValueError, match="free 'c': c and ks cannot both be free"):
         anisofit.fit(data, "takagi", free=("c",))
     with pytest.raises(ValueError, match="isotropic"):
         anisofit.fit(data, "takagi-iso", free=("psi",))
     # init names the model lacks are refused as the command line's --init refuses them.
-    with pytest.raises(ValueError, match=r"--init a: model ohira has no parameter 'a' "
+    with pytest.raises(ValueError, match=r"init a: model ohira has no parameter 'a' "
                                          r"\(its parameters: p q r ks kd ka psi\)"):
         anisofit.fit(data, "ohira", init={"a": 0.1})
     with pytest.raises(ValueError, match="model lambert has no parameter 'psi'"):
