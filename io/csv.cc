@@ -24,6 +24,7 @@
 #include "core/parallel.h"
 #include "core/parse.h"
 #include "io/atomic_file.h"
+#include "io/lines.h"
 
 namespace anisofit {
 namespace {
@@ -538,21 +539,6 @@ std::vector<std::vector<double>*> sample_arrays(Dataset& d) {
   return out;
 }
 
-// Calls f(line, ended_by_newline) for each physical line of `text` (whole lines; the last
-// may lack its line end only at the end of the file), without its "\n" or "\r\n".
-template <typename F>
-void for_each_line(std::string_view text, F f) {
-  const char* p = text.data();
-  const char* const end = p + text.size();
-  while (p < end) {
-    const char* nl = static_cast<const char*>(std::memchr(p, '\n', end - p));
-    std::string_view line(p, (nl == nullptr ? end : nl) - p);
-    p = nl == nullptr ? end : nl + 1;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    f(line, nl != nullptr);
-  }
-}
-
 // One run of whole lines of the file, parsed on its own so that runs can be parsed at the
 // same time, each into its own range of the Dataset's rows.
 struct Run {
@@ -882,7 +868,7 @@ CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::st
       const Vec3<double> l = direction_from_degrees(values[kThetaI], values[kPhiI]);
       const Vec3<double> v = direction_from_degrees(values[kThetaO], values[kPhiO]);
       model_intensity(model.lobe, model.channels, x.data(), l, v, in.data());
-      // At theta_i = 90 cos theta_i is 0 (6e-17 in floating point): no model BRDF.
+      // At theta_i = 90 cos theta_i is 0 (direction_from_degrees makes it exact): no model BRDF.
       const bool brdf_defined = values[kThetaI] < 90.0;
       if (!brdf_defined) ++rep.undefined_brdf_rows;
       std::array<double, kMaxChannels> brdf{};
