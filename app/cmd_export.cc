@@ -29,8 +29,8 @@ void export_renderer(const FittedModel& m, Renderer renderer, const std::string&
   }
   const RendererExport e = export_for_renderer(m.params, renderer, comments);
   write_file_atomically(out_path, [&](std::ostream& out) { out << e.text; });
-  std::cout << "wrote " << out_path << " (" << name << " material for "
-            << member_name(m.member) << ")\n";
+  std::cout << "wrote " << out_path << " (" << name << " material for " << member_name(m.member)
+            << ")\n";
   if (!e.exact) {
     std::cout << "GGX alpha_u " << format_sig(e.written.alpha_u) << ", alpha_v "
               << format_sig(e.written.alpha_v) << " (along and across the scratch direction, psi "

@@ -1,5 +1,5 @@
-// anisofit tabulate FIT.json --utia OUT.bin --utia OUT.exr --merl OUT.binary: a fitted (or given) model as
-// measured-data tables (export/tabulate.h), for viewers and renderers that load them.
+// anisofit tabulate FIT.json --utia OUT.bin --utia OUT.exr --merl OUT.binary: a fitted (or given)
+// model as measured-data tables (export/tabulate.h), for viewers and renderers that load them.
 #include <iostream>
 #include <memory>
 

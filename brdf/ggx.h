@@ -47,8 +47,8 @@ T ggx_specular(const Vec3<double>& l, const Vec3<double>& v, const T& au, const 
   const T d = T(1) / (T(kPi) * au * av * e * e);
   const T ll = ggx_lambda(T(to_u(l)), T(to_v(l)), T(l.z()), au, av);
   const T lv = ggx_lambda(T(to_u(v)), T(to_v(v)), T(v.z()), au, av);
-  const T g = masking == Masking::kSeparable ? T(1) / ((T(1) + ll) * (T(1) + lv))
-                                             : T(1) / (T(1) + ll + lv);
+  const T g =
+      masking == Masking::kSeparable ? T(1) / ((T(1) + ll) * (T(1) + lv)) : T(1) / (T(1) + ll + lv);
   return d * g / T(4.0 * l.z() * v.z());
 }
 

@@ -53,8 +53,7 @@ std::string mitsuba_text(const MicrofacetMaterial& m, const std::vector<std::str
   };
   auto diffuse = [&](const std::array<double, kMaxChannels>& r, const std::string& indent) {
     open("diffuse", indent);
-    o << indent << "    <rgb name=\"reflectance\" value=\"" << rgb_text(r, m.channels)
-      << "\"/>\n"
+    o << indent << "    <rgb name=\"reflectance\" value=\"" << rgb_text(r, m.channels) << "\"/>\n"
       << indent << "</bsdf>\n";
   };
   if (S == 0.0) {
@@ -86,8 +85,8 @@ std::string pbrt_text(const MicrofacetMaterial& m, const std::vector<std::string
       "] \"float uroughness\" " +
       format_exact(m.alpha_u) + " \"float vroughness\" " + format_exact(m.alpha_v) +
       " \"bool remaproughness\" false";
-  const std::string diffuse = "\"string type\" \"diffuse\" \"rgb reflectance\" [ " +
-                              rgb_text(rho, m.channels) + " ]";
+  const std::string diffuse =
+      "\"string type\" \"diffuse\" \"rgb reflectance\" [ " + rgb_text(rho, m.channels) + " ]";
   if (a == 0.0) {
     o << "MakeNamedMaterial \"anisofit\" " << diffuse << "\n";
   } else if (a == 1.0) {
@@ -181,8 +180,9 @@ RendererExport export_for_renderer(const ModelParams& model_in, Renderer rendere
                   "turned by psi = " + format_sig(model.psi * kRadToDeg) +
                   " deg from the sample's x axis towards y: give the mesh's u direction (its "
                   "tangent) that direction");
-    all.push_back("what the renderer loses against the model, by region (intensity I = f cos "
-                  "theta_i, every pair of directions alike):");
+    all.push_back(
+        "what the renderer loses against the model, by region (intensity I = f cos "
+        "theta_i, every pair of directions alike):");
     for (const std::string& line : approximation_table(out.errors)) all.push_back("  " + line);
     if (!out.fit.converged) {
       notes.push_back("the GGX fit did not report convergence after " +

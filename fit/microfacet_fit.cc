@@ -27,8 +27,8 @@ constexpr int kBlock = 128;
 constexpr double kMinAlpha = 1e-3, kMaxAlpha = 4.0;
 
 struct Grid {
-  Dataset pairs;                  // l, v, angles (for the regions); values unused
-  std::vector<double> weight;     // solid angle of the cell, dw_i dw_o
+  Dataset pairs;               // l, v, angles (for the regions); values unused
+  std::vector<double> weight;  // solid angle of the cell, dw_i dw_o
   std::vector<Region> region;
   std::vector<std::array<double, kMaxChannels>> target;  // the model's intensity I = f cos
 };
@@ -55,8 +55,8 @@ Grid make_grid(const ModelParams& model) {
           degrees_from_direction(l, &ti, &pi);
           degrees_from_direction(v, &to, &po);
           g.pairs.add_sample(ti, pi, to, po, &zero);
-          g.weight.push_back(2.0 * 4.0 * std::cos(td) * std::sin(th) * d_th * dph *
-                             std::sin(td) * dtd * dpd);
+          g.weight.push_back(2.0 * 4.0 * std::cos(td) * std::sin(th) * d_th * dph * std::sin(td) *
+                             dtd * dpd);
         }
       }
     }
@@ -131,8 +131,7 @@ class BlockCost {
       const T spec = ggx_specular(l, g_->pairs.view(i), au, av, cp, sp, m_->masking) * l.z();
       const double sw = std::sqrt(g_->weight[i]) / scale_;
       for (int c = 0; c < channels_; ++c) {
-        r[k * channels_ + c] =
-            sw * (lin[2 * c] * spec + lin[2 * c + 1] * l.z() - g_->target[i][c]);
+        r[k * channels_ + c] = sw * (lin[2 * c] * spec + lin[2 * c + 1] * l.z() - g_->target[i][c]);
       }
     }
     return true;
@@ -176,12 +175,12 @@ double project(const Grid& g, MicrofacetMaterial* m, std::size_t stride) {
 
 }  // namespace
 
-std::array<double, kMaxChannels> microfacet_brdf(const MicrofacetMaterial& m,
-                                                 const Vec3<double>& l, const Vec3<double>& v) {
+std::array<double, kMaxChannels> microfacet_brdf(const MicrofacetMaterial& m, const Vec3<double>& l,
+                                                 const Vec3<double>& v) {
   std::array<double, kMaxChannels> f{0.0, 0.0, 0.0};
   if (l.z() <= 0.0 || v.z() <= 0.0) return f;
-  const double spec = ggx_specular(l, v, m.alpha_u, m.alpha_v, std::cos(m.psi), std::sin(m.psi),
-                                   m.masking);
+  const double spec =
+      ggx_specular(l, v, m.alpha_u, m.alpha_v, std::cos(m.psi), std::sin(m.psi), m.masking);
   for (int c = 0; c < kMaxChannels; ++c) {
     const int k = m.channels == 3 ? c : 0;
     f[c] = m.ks[k] * spec + m.kd[k];
@@ -204,7 +203,8 @@ ApproximationErrors errors_on(const Grid& g, const MicrofacetMaterial& m, int ch
     ++r.n, ++all.n;
     for (int c = 0; c < channels; ++c) {
       const double y = g.target[i][c], e = f[c] * g.pairs.lz[i] - y, w = g.weight[i];
-      for (Sums* t : {&r, &all}) t->e2 += w * e * e, t->y2 += w * y * y, t->e += w * e, t->y += w * y;
+      for (Sums* t : {&r, &all})
+        t->e2 += w * e * e, t->y2 += w * y * y, t->e += w * e, t->y += w * y;
     }
   }
   auto finish = [&](const Sums& t) {

@@ -41,8 +41,8 @@ struct MicrofacetMaterial {
 };
 
 // The material's BRDF per channel (1/sr) for local unit directions above the surface.
-std::array<double, kMaxChannels> microfacet_brdf(const MicrofacetMaterial& m,
-                                                 const Vec3<double>& l, const Vec3<double>& v);
+std::array<double, kMaxChannels> microfacet_brdf(const MicrofacetMaterial& m, const Vec3<double>& l,
+                                                 const Vec3<double>& v);
 
 struct ApproximationRegion {
   std::size_t pairs = 0;       // grid pairs in the region

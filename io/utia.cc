@@ -1,5 +1,11 @@
 #include "io/utia.h"
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -11,12 +17,6 @@
 #include "core/format.h"
 #include "core/memory.h"
 #include "io/atomic_file.h"
-
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfInputFile.h>
-#include <ImfOutputFile.h>
 
 namespace anisofit {
 
@@ -70,8 +70,8 @@ Dataset dataset_from_table(const std::string& path, const std::vector<double>& t
             const std::size_t k = utia_index(c, iti, ipi, itv, ipv);
             const double raw = table[k];
             if (!std::isfinite(raw)) {
-              throw Error("'" + path + "': " + where(k) + " (" +
-                          cell_text(c, iti, ipi, itv, ipv) + ") is not finite");
+              throw Error("'" + path + "': " + where(k) + " (" + cell_text(c, iti, ipi, itv, ipv) +
+                          ") is not finite");
             }
             v[c] = encoding == ValueEncoding::kSrgb ? srgb_decode(raw) : raw;
           }
@@ -226,12 +226,14 @@ Dataset read_utia_exr(const std::string& path, ValueEncoding encoding, const Dom
     }
     report->warnings.push_back("'" + path +
                                "': the rows of theta_i = 0 (one light direction, so alike) are "
-                               "at the top of the image: read top-down (" + spreads + ")");
+                               "at the top of the image: read top-down (" +
+                               spreads + ")");
   } else if (check.verdict == UtiaRowCheck::kUndecided) {
     report->warnings.push_back(
         "'" + path +
         "': the row order could not be checked from the values (neither end's 48 rows agree "
-        "as the rows of theta_i = 0 must: " + spreads +
+        "as the rows of theta_i = 0 must: " +
+        spreads +
         "); read bottom-up, the first light direction at the bottom, as the public loaders do");
   }
   const bool top_down = check.verdict == UtiaRowCheck::kReversed;
@@ -298,7 +300,8 @@ void write_utia_exr(const std::string& path, const BrdfTable& brdf) {
   try {
     Imf::Header header(kUtiaSide, kUtiaSide);
     header.compression() = Imf::ZIP_COMPRESSION;
-    for (const char* name : {"R", "G", "B"}) header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+    for (const char* name : {"R", "G", "B"})
+      header.channels().insert(name, Imf::Channel(Imf::FLOAT));
     char* base = reinterpret_cast<char*>(pixels.data());
     const std::size_t pixel = 3 * sizeof(float), row = pixel * kUtiaSide;
     Imf::FrameBuffer frame;

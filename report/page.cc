@@ -302,7 +302,8 @@ void renderer_section(std::ostringstream& h, const PageInput& in) {
   const MicrofacetFit& f = *in.renderer;
   h << "<p>Renderers have neither model T nor model O. The anisotropic GGX they have (Mitsuba "
        "3's masking), fitted to <b>"
-    << esc(c.label) << "</b> over the hemisphere: &alpha;<sub>u</sub> = " << sig(f.material.alpha_u, 3)
+    << esc(c.label)
+    << "</b> over the hemisphere: &alpha;<sub>u</sub> = " << sig(f.material.alpha_u, 3)
     << " along the scratch direction, &alpha;<sub>v</sub> = " << sig(f.material.alpha_v, 3)
     << " across it. What the renderer loses against the model, by region (intensity, every "
        "pair of light and view directions alike; bias: the renderer's mean against the "
@@ -314,7 +315,8 @@ void renderer_section(std::ostringstream& h, const PageInput& in) {
       << "</td><td class=\"num\">" << format_percent(e.relative_rms) << "</td><td class=\"num\">"
       << (e.relative_bias >= 0 ? "+" : "") << format_percent(e.relative_bias) << "</td></tr>\n";
   };
-  for (int r = 0; r < kNumRegions; ++r) row(region_name(static_cast<Region>(r)), f.errors.region[r]);
+  for (int r = 0; r < kNumRegions; ++r)
+    row(region_name(static_cast<Region>(r)), f.errors.region[r]);
   row("all", f.errors.all);
   h << "</table></div>\n<p class=\"note\"><code>anisofit export report.json --to mitsuba</code> "
        "(or <code>--to pbrt</code>) writes the material, fitted with that renderer's own "

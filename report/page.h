@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "fit/microfacet_fit.h"
-
 #include "report/charts.h"
 #include "report/context.h"
 #include "report/renders.h"

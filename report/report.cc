@@ -1,13 +1,12 @@
 #include "report/report.h"
 
-#include <optional>
-
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <system_error>
 

@@ -1,12 +1,11 @@
 // report.json: every number of the comparison report (docs/report.md lists the keys).
 #pragma once
 
-#include "fit/microfacet_fit.h"
-
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "fit/microfacet_fit.h"
 #include "report/context.h"
 #include "report/renders.h"
 

@@ -25,8 +25,8 @@ TEST_F(Cli, ExportWritesRendererMaterialsWithTheirErrors) {
 
 // tabulate --utia takes both forms of the table at once, by extension.
 TEST_F(Cli, TabulateWritesTheUtiaImageAndBin) {
-  const CommandResult r = run({"tabulate", "--model", "takagi", "--param", "a=0.1", "--utia",
-                               "t.exr", "--utia", "t.bin"});
+  const CommandResult r = run(
+      {"tabulate", "--model", "takagi", "--param", "a=0.1", "--utia", "t.exr", "--utia", "t.bin"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("OpenEXR image"), std::string::npos) << r.out;
   EXPECT_EQ(fs::file_size(work() / "t.bin"), 248832u * 8u);

@@ -84,8 +84,10 @@ TEST(RendererExport, MitsubaFileHoldsTheMaterialItsErrorsDescribe) {
   EXPECT_EQ(comment.find("--", 4), std::string::npos);
   const auto dir = fresh_dir("mitsuba");
   write_text(dir / "m.xml", t);
-  const std::string cmd = "python3 -c \"import sys, xml.dom.minidom as m; "
-                          "m.parse(sys.argv[1])\" " + (dir / "m.xml").string();
+  const std::string cmd =
+      "python3 -c \"import sys, xml.dom.minidom as m; "
+      "m.parse(sys.argv[1])\" " +
+      (dir / "m.xml").string();
   EXPECT_EQ(std::system(cmd.c_str()), 0) << t;
   EXPECT_NE(t.find("<bsdf type=\"blendbsdf\" id=\"anisofit\">"), std::string::npos) << t;
 }

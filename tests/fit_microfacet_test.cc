@@ -21,8 +21,8 @@ TEST(Ggx, DistributionIntegratesToOneProjected) {
     const int nt = 4000, np = 256;
     double sum = 0.0;
     for (int i = 0; i < nt; ++i) {
-      const double t = (i + 0.5) / nt * std::sqrt(0.5 * kPi), th = t * t, dth = 2 * t / nt *
-                                                                              std::sqrt(0.5 * kPi);
+      const double t = (i + 0.5) / nt * std::sqrt(0.5 * kPi), th = t * t,
+                   dth = 2 * t / nt * std::sqrt(0.5 * kPi);
       for (int j = 0; j < np; ++j) {
         const double ph = (j + 0.5) * 2 * kPi / np;
         const double hu = std::sin(th) * std::cos(ph), hv = std::sin(th) * std::sin(ph),
@@ -70,8 +70,8 @@ TEST(Ggx, PsiTurnsTheTangentFrame) {
   const Vec3<double> l = Vec3<double>(0.3, 0.2, 0.9).normalized();
   const Vec3<double> v = Vec3<double>(-0.4, 0.1, 0.8).normalized();
   const double a = ggx_specular(l, v, 0.1, 0.4, std::cos(psi), std::sin(psi), Masking::kSeparable);
-  const double b = ggx_specular(turn(l, -psi), turn(v, -psi), 0.1, 0.4, 1.0, 0.0,
-                                Masking::kSeparable);
+  const double b =
+      ggx_specular(turn(l, -psi), turn(v, -psi), 0.1, 0.4, 1.0, 0.0, Masking::kSeparable);
   EXPECT_NEAR(a, b, 1e-12 * b);
 }
 
@@ -96,10 +96,10 @@ TEST(MicrofacetFit, ModelsAreUnchangedByAHalfTurn) {
           const Vec3<double> v = direction_from_degrees(to, 20.0 + dp);
           const double a = intensity(p, l, v)[0], b = intensity(p, turn(l), turn(v))[0];
           EXPECT_NEAR(a, b, 1e-12 * std::fabs(a)) << ti << " " << to << " " << dp;
-          const double ga = ggx_specular(l, v, 0.1, 0.4, std::cos(0.6), std::sin(0.6),
+          const double ga =
+              ggx_specular(l, v, 0.1, 0.4, std::cos(0.6), std::sin(0.6), Masking::kSeparable);
+          const double gb = ggx_specular(turn(l), turn(v), 0.1, 0.4, std::cos(0.6), std::sin(0.6),
                                          Masking::kSeparable);
-          const double gb = ggx_specular(turn(l), turn(v), 0.1, 0.4, std::cos(0.6),
-                                         std::sin(0.6), Masking::kSeparable);
           EXPECT_NEAR(ga, gb, 1e-12 * ga);
         }
   }

@@ -1,10 +1,10 @@
 // The UTIA table stored as a 288 x 288 OpenEXR image (io/utia.h): its row order, checked
 // against the .bin and from the values; written by the tests with OpenEXR itself.
+#include <Imath/half.h>
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
-#include <Imath/half.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -45,17 +45,16 @@ std::vector<char> bin_bytes(Value f) {
 
 // The documented image: pixel (x, y), y from the top, is table row 287 - y (bottom-up) or
 // row y (top_down), column x; row 48 iti + ipi, column 48 itv + ipv. HALF pixels when half.
-void write_image(const std::string& path, Value f, bool top_down, int side = 288,
-                 bool half = false, bool with_blue = true) {
+void write_image(const std::string& path, Value f, bool top_down, int side = 288, bool half = false,
+                 bool with_blue = true) {
   std::vector<float> px(3ull * side * side, 0.0f);
   for (int y = 0; y < side; ++y)
     for (int x = 0; x < side; ++x) {
       const int row = top_down ? y : side - 1 - y;
       for (int c = 0; c < 3; ++c)
         px[3 * (std::size_t(y) * side + x) + c] =
-            row < 288 && x < 288
-                ? static_cast<float>(f(c, row / 48, row % 48, x / 48, x % 48))
-                : 0.0f;
+            row < 288 && x < 288 ? static_cast<float>(f(c, row / 48, row % 48, x / 48, x % 48))
+                                 : 0.0f;
     }
   Imf::Header header(side, side);
   const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
@@ -165,8 +164,9 @@ TEST(UtiaExr, ReversedBinIsReadAsItsLayoutSaysWithAWarning) {
 TEST(UtiaExr, WrongImagesAreLocatedErrors) {
   const auto dir = fresh_dir("utiaexr");
   write_image((dir / "small.exr").string(), physical_value, false, 144);
-  EXPECT_NE(error_of([&] { read_dataset((dir / "small.exr").string(), {}); })
-                .find("288 x 288 pixels, this one is 144 x 144"),
+  EXPECT_NE(error_of([&] {
+              read_dataset((dir / "small.exr").string(), {});
+            }).find("288 x 288 pixels, this one is 144 x 144"),
             std::string::npos);
   write_image((dir / "rg.exr").string(), physical_value, false, 288, false, false);
   EXPECT_NE(error_of([&] { read_dataset((dir / "rg.exr").string(), {}); }).find("B is missing"),
