@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "fit/batch_cost.h"
 #include "fit/options.h"
 #include "fit/problem.h"
 #include "samples/synthetic.h"
@@ -163,6 +164,50 @@ TEST(Parametrization, FullJacobianMatchesCentralDifferences) {
             << c.name << ": d x[" << r << "] / d " << p.names[j];
       }
     }
+  }
+}
+
+// BatchCost hands Ceres k + 1 residuals for a whole block of samples: the property its
+// compression must keep is that Ceres sees the block as the samples themselves. Against one
+// block per sample (each sample's residuals and rows from the pass): the same cost, the same
+// J^T r and the same J^T J, at a point off the solution (noisy data, perturbed variables), for
+// every kind of problem.
+TEST(BatchCost, IsTheSamplesThemselvesToCeres) {
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(c.name);
+    const auto s = setup(c, 0.02);
+    std::vector<double> y = s->y_truth;
+    for (std::size_t j = 0; j < y.size(); ++j) y[j] += 0.01 * (1.0 + 0.3 * j);
+    const int k = s->p.n();
+    const std::size_t begin = 100, end = 700;
+    BatchCost block(&s->rd, &s->p, begin, end);
+    std::vector<double> res(k + 1), jac((k + 1) * k);
+    const double* params[] = {y.data()};
+    double* jacs[] = {jac.data()};
+    ASSERT_TRUE(block.Evaluate(params, res.data(), jacs));
+    Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jb(
+        jac.data(), k + 1, k);
+    const Eigen::Map<const Eigen::VectorXd> rb(res.data(), k + 1);
+    double rtr = 0.0;
+    Eigen::VectorXd jtr = Eigen::VectorXd::Zero(k);
+    Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(k, k);
+    for (std::size_t i = begin; i < end; ++i) {
+      Accumulation one;
+      accumulate(s->rd, s->p, y.data(), i, i + 1, true, false, &one);
+      rtr += one.rtr, jtr += one.jtr, jtj += one.jtj;
+    }
+    EXPECT_NEAR(rb.squaredNorm(), rtr, 1e-10 * rtr);
+    const Eigen::VectorXd g = jb.transpose() * rb;
+    EXPECT_LE((g - jtr).norm(), 1e-9 * (jtr.norm() + 1e-300)) << g.transpose() << "\n"
+                                                              << jtr.transpose();
+    const Eigen::MatrixXd h = jb.transpose() * jb;
+    EXPECT_LE((h - jtj).norm(), 1e-9 * jtj.norm());
+    // Without a Jacobian the block still reports the cost.
+    std::vector<double> res2(k + 1);
+    ASSERT_TRUE(block.Evaluate(params, res2.data(), nullptr));
+    double sum2 = 0.0;
+    for (double r : res2) sum2 += r * r;
+    EXPECT_NEAR(sum2, rtr, 1e-10 * rtr);
   }
 }
 
