@@ -117,7 +117,7 @@ anisofit_link(anisofit_io anisofit_samples nlohmann_json::nlohmann_json OpenEXR:
 
 # render/: scenes, the ray caster, highlight measurement, EXR and PNG images.
 anisofit_library(anisofit_render render)
-anisofit_link(anisofit_render anisofit_io ${OpenCV_LIBS} OpenEXR::OpenEXR)
+anisofit_link(anisofit_render anisofit_io ${OpenCV_LIBS})
 target_include_directories(anisofit_render SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
 
 # report/: SVG charts, the figures, renders and JSON of a comparison, the HTML page (its

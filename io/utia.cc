@@ -1,11 +1,5 @@
 #include "io/utia.h"
 
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfInputFile.h>
-#include <ImfOutputFile.h>
-
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -17,6 +11,7 @@
 #include "core/format.h"
 #include "core/memory.h"
 #include "io/atomic_file.h"
+#include "io/exr.h"
 
 namespace anisofit {
 
@@ -166,50 +161,22 @@ Dataset read_utia_exr(const std::string& path, ValueEncoding encoding, const Dom
   if (!is_openexr(path)) {
     throw Error("'" + path + "': not an OpenEXR image (no EXR magic number in its first 4 bytes)");
   }
+  ExrReadOptions need;
+  need.width = need.height = kUtiaSide;
+  need.grey_as_rgb = false;
+  const ExrRgb image = read_exr_rgb(path, need);
   std::vector<double> table;
   resize_huge(table, kUtiaValues, "the table of '" + path + "'");
-  try {
-    Imf::InputFile file(path.c_str());
-    const Imath::Box2i window = file.header().dataWindow();
-    const long width = long(window.max.x) - window.min.x + 1;
-    const long height = long(window.max.y) - window.min.y + 1;
-    if (width != kUtiaSide || height != kUtiaSide) {
-      throw Error("'" + path + "': a UTIA table image is 288 x 288 pixels, this one is " +
-                  std::to_string(width) + " x " + std::to_string(height));
-    }
-    const Imf::ChannelList& channels = file.header().channels();
-    for (const char* name : {"R", "G", "B"}) {
-      if (!channels.findChannel(name)) {
-        throw Error("'" + path + "': a UTIA table image has channels R, G and B; " + name +
-                    " is missing");
+  // Image row y (top to bottom) holds table row 287 - y: the first light direction at the
+  // bottom, as the public UTIA EXR loader and writer store it.
+  for (int y = 0; y < kUtiaSide; ++y) {
+    for (int x = 0; x < kUtiaSide; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        table[static_cast<std::size_t>(c) * kUtiaSide * kUtiaSide +
+              static_cast<std::size_t>(kUtiaSide - 1 - y) * kUtiaSide + x] =
+            image.pixels[3 * (static_cast<std::size_t>(y) * kUtiaSide + x) + c];
       }
     }
-    std::vector<float> pixels(3ull * kUtiaSide * kUtiaSide);
-    const std::size_t pixel = 3 * sizeof(float), row = pixel * kUtiaSide;
-    char* base = reinterpret_cast<char*>(pixels.data()) - std::ptrdiff_t(window.min.x) * pixel -
-                 std::ptrdiff_t(window.min.y) * std::ptrdiff_t(row);
-    Imf::FrameBuffer frame;
-    const char* names[3] = {"R", "G", "B"};
-    for (int c = 0; c < 3; ++c) {
-      frame.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), pixel, row));
-    }
-    file.setFrameBuffer(frame);
-    file.readPixels(window.min.y, window.max.y);
-    // Image row y (top to bottom) holds table row 287 - y: the first light direction at the
-    // bottom, as the public UTIA EXR loader and writer store it.
-    for (int y = 0; y < kUtiaSide; ++y) {
-      for (int x = 0; x < kUtiaSide; ++x) {
-        for (int c = 0; c < 3; ++c) {
-          table[static_cast<std::size_t>(c) * kUtiaSide * kUtiaSide +
-                static_cast<std::size_t>(kUtiaSide - 1 - y) * kUtiaSide + x] =
-              pixels[3 * (static_cast<std::size_t>(y) * kUtiaSide + x) + c];
-        }
-      }
-    }
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw Error("cannot read '" + path + "' as an OpenEXR image: " + e.what());
   }
   const UtiaRowCheck check = check_utia_rows(table);
   const std::string spreads = "the 48 rows of each end of the image differ by " +
@@ -297,26 +264,7 @@ void write_utia_exr(const std::string& path, const BrdfTable& brdf) {
     }
   }
   AtomicPath out(path);
-  try {
-    Imf::Header header(kUtiaSide, kUtiaSide);
-    header.compression() = Imf::ZIP_COMPRESSION;
-    for (const char* name : {"R", "G", "B"})
-      header.channels().insert(name, Imf::Channel(Imf::FLOAT));
-    char* base = reinterpret_cast<char*>(pixels.data());
-    const std::size_t pixel = 3 * sizeof(float), row = pixel * kUtiaSide;
-    Imf::FrameBuffer frame;
-    const char* names[3] = {"R", "G", "B"};
-    for (int c = 0; c < 3; ++c) {
-      frame.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), pixel, row));
-    }
-    {
-      Imf::OutputFile file(out.temp_path().c_str(), header);
-      file.setFrameBuffer(frame);
-      file.writePixels(kUtiaSide);
-    }
-  } catch (const std::exception& e) {
-    throw Error("cannot write '" + path + "': " + e.what());
-  }
+  write_exr_rgb(out.temp_path(), path, kUtiaSide, kUtiaSide, pixels.data());
   out.commit();
 }
 

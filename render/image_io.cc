@@ -1,11 +1,5 @@
 #include "render/image_io.h"
 
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfInputFile.h>
-#include <ImfOutputFile.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,11 +9,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "io/exr.h"
 
 namespace anisofit {
 namespace {
-
-constexpr size_t kPixelStride = 3 * sizeof(float);
 
 void check_not_empty(const RgbImage& image, const std::string& path) {
   if (image.width <= 0 || image.height <= 0 ||
@@ -55,27 +48,7 @@ RgbImage hstack(const std::vector<RgbImage>& images, float fill) {
 
 void write_exr_uncommitted(AtomicPath& out, const RgbImage& image) {
   check_not_empty(image, out.destination());
-  try {
-    Imf::Header header(image.width, image.height);
-    header.compression() = Imf::ZIP_COMPRESSION;
-    for (const char* name : {"R", "G", "B"})
-      header.channels().insert(name, Imf::Channel(Imf::FLOAT));
-    // OpenEXR only reads through the slices; the cast does not lead to a write.
-    char* base = reinterpret_cast<char*>(const_cast<float*>(image.pixels.data()));
-    const size_t row_stride = kPixelStride * image.width;
-    Imf::FrameBuffer frame;
-    frame.insert("R", Imf::Slice(Imf::FLOAT, base + 0 * sizeof(float), kPixelStride, row_stride));
-    frame.insert("G", Imf::Slice(Imf::FLOAT, base + 1 * sizeof(float), kPixelStride, row_stride));
-    frame.insert("B", Imf::Slice(Imf::FLOAT, base + 2 * sizeof(float), kPixelStride, row_stride));
-    // The file is complete (offset table written) when the OutputFile is destroyed.
-    Imf::OutputFile file(out.temp_path().c_str(), header);
-    file.setFrameBuffer(frame);
-    file.writePixels(image.height);
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw Error("cannot write '" + out.destination() + "': " + e.what());
-  }
+  write_exr_rgb(out.temp_path(), out.destination(), image.width, image.height, image.pixels.data());
 }
 
 void write_exr(const std::string& path, const RgbImage& image) {
@@ -85,46 +58,10 @@ void write_exr(const std::string& path, const RgbImage& image) {
 }
 
 RgbImage read_exr(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) {
-    throw Error("cannot read '" + path + "': no such file");
-  }
-  try {
-    Imf::InputFile file(path.c_str());
-    const Imath::Box2i window = file.header().dataWindow();
-    const int width = window.max.x - window.min.x + 1;
-    const int height = window.max.y - window.min.y + 1;
-    if (width <= 0 || height <= 0) throw Error("cannot read '" + path + "': empty data window");
-    RgbImage image(width, height);
-    const Imf::ChannelList& channels = file.header().channels();
-    const bool rgb =
-        channels.findChannel("R") && channels.findChannel("G") && channels.findChannel("B");
-    const bool grey = channels.findChannel("Y") != nullptr;
-    if (!rgb && !grey) throw Error("cannot read '" + path + "': no R, G, B or Y channels");
-    // Slices are addressed with absolute data-window coordinates.
-    const size_t row_stride = kPixelStride * width;
-    char* base = reinterpret_cast<char*>(image.pixels.data()) -
-                 static_cast<ptrdiff_t>(window.min.x) * static_cast<ptrdiff_t>(kPixelStride) -
-                 static_cast<ptrdiff_t>(window.min.y) * static_cast<ptrdiff_t>(row_stride);
-    Imf::FrameBuffer frame;
-    const char* names[3] = {"R", "G", "B"};
-    for (int ch = 0; ch < 3; ++ch) {
-      frame.insert(rgb ? names[ch] : "Y",
-                   Imf::Slice(Imf::FLOAT, base + ch * sizeof(float), kPixelStride, row_stride));
-      if (!rgb) break;
-    }
-    file.setFrameBuffer(frame);
-    file.readPixels(window.min.y, window.max.y);
-    if (!rgb) {
-      for (size_t i = 0; i < image.pixels.size(); i += 3) {
-        image.pixels[i + 1] = image.pixels[i + 2] = image.pixels[i];
-      }
-    }
-    return image;
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw Error("cannot read '" + path + "': " + e.what());
-  }
+  ExrRgb e = read_exr_rgb(path);
+  RgbImage image;
+  image.width = e.width, image.height = e.height, image.pixels = std::move(e.pixels);
+  return image;
 }
 
 ToneCurve tone_curve_from_name(const std::string& name) {

@@ -169,8 +169,9 @@ TEST(UtiaExr, WrongImagesAreLocatedErrors) {
             }).find("288 x 288 pixels, this one is 144 x 144"),
             std::string::npos);
   write_image((dir / "rg.exr").string(), physical_value, false, 288, false, false);
-  EXPECT_NE(error_of([&] { read_dataset((dir / "rg.exr").string(), {}); }).find("B is missing"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { read_dataset((dir / "rg.exr").string(), {}); }).find("channel B missing"),
+      std::string::npos);
   // EXR magic, then garbage: OpenEXR's own error, with the file named.
   std::vector<char> bytes = {0x76, 0x2f, 0x31, 0x01, 2, 0, 0, 0, 'x', 'y'};
   write_bytes(dir / "bad.exr", bytes);
