@@ -1,8 +1,11 @@
 #include "fit/diagnostics.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "brdf/model.h"
 #include "brdf/params.h"
@@ -11,6 +14,7 @@
 #include "core/format.h"
 #include "core/parallel.h"
 #include "core/warning.h"
+#include "fit/polish.h"
 #include "fit/solver.h"
 #include "samples/regions.h"
 
@@ -177,23 +181,95 @@ void solution_warnings(const Parametrization& p, const std::vector<double>& y, s
 
 namespace anisofit {
 
-void lobe_significance(const FitOptions& options, const RefitFn& refit, FitResult* result) {
-  if (!member_has_lobe(options.model) || !options.test_alternatives) return;
-  FitOptions o;
-  o.model = FamilyMember::kLambert;
-  o.residual = options.residual;
-  o.loss = options.loss;
-  o.free_ka = options.free_ka;
-  o.threads = options.threads;
-  o.essentials_only = true;  // only its BIC is read
-  o.interrupted = options.interrupted;
+double lambert_bic(const ResidualData& rd, bool has_sigma, bool free_ka, int threads) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (rd.space != ResidualSpace::kLinear || rd.loss != nullptr || rd.n_used == 0) return nan;
+  const Dataset& d = *rd.data;
+  const int channels = rd.channels;
+  const std::size_t n = d.size();
+  const int parts = range_parts(n);
+  // Per part and channel: sums of w^2 times cos^2, cos, 1, cos t, t (t the target).
+  struct Sums {
+    double cc = 0, c1 = 0, w1 = 0, ct = 0, t1 = 0;
+  };
+  std::vector<std::array<Sums, kMaxChannels>> sums(parts);
+  parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+    for (int c = 0; c < channels; ++c) {
+      Sums s;
+      for (std::size_t i = begin; i < end; ++i) {
+        const double w = rd.weight[c][i];
+        if (w == 0.0) continue;
+        const double w2 = w * w, cos_i = diffuse_cosine(d.lz[i]), t = rd.target[c][i];
+        s.cc += w2 * cos_i * cos_i, s.c1 += w2 * cos_i, s.w1 += w2;
+        s.ct += w2 * cos_i * t, s.t1 += w2 * t;
+      }
+      sums[part][c] = s;
+    }
+  });
+  std::array<double, kMaxChannels> kd{}, ka{};
+  for (int c = 0; c < channels; ++c) {
+    Sums s;
+    for (const auto& part : sums) {
+      s.cc += part[c].cc, s.c1 += part[c].c1, s.w1 += part[c].w1;
+      s.ct += part[c].ct, s.t1 += part[c].t1;
+    }
+    const double det = s.cc * s.w1 - s.c1 * s.c1;
+    if (free_ka && det > 1e-12 * s.cc * s.w1) {
+      kd[c] = (s.ct * s.w1 - s.c1 * s.t1) / det, ka[c] = (s.cc * s.t1 - s.c1 * s.ct) / det;
+      if (kd[c] < 0.0) kd[c] = 0.0, ka[c] = s.t1 / s.w1;  // kd at its bound: ka alone
+    } else if (free_ka) {
+      kd[c] = 0.0, ka[c] = s.w1 > 0 ? s.t1 / s.w1 : 0.0;  // every cosine alike: ka alone
+    } else {
+      kd[c] = s.cc > 0 ? std::max(0.0, s.ct / s.cc) : 0.0;
+    }
+  }
+  // The cost at that solution, summed directly (no cancellation).
+  std::vector<double> rss_of(parts, 0.0);
+  parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+    double rss = 0.0;
+    for (int c = 0; c < channels; ++c) {
+      for (std::size_t i = begin; i < end; ++i) {
+        const double w = rd.weight[c][i];
+        if (w == 0.0) continue;
+        const double r = w * (kd[c] * diffuse_cosine(d.lz[i]) + ka[c] - rd.target[c][i]);
+        rss += r * r;
+      }
+    }
+    rss_of[part] = rss;
+  });
+  double rss = 0.0;
+  for (double r : rss_of) rss += r;
+  if (!std::isfinite(rss)) return nan;
   FitResult lambert;
-  try {
-    lambert = refit(o);
-  } catch (const OutOfMemory&) {
-    throw;
-  } catch (const Error&) {
-    return;  // nothing to compare with
+  const double f = rd.intensity_scale;
+  lambert.cost = 0.5 * rss * (has_sigma ? 1.0 : f * f);
+  lambert.n_residuals = rd.n_used;
+  lambert.n_free = channels * (free_ka ? 2 : 1);
+  information_criteria(has_sigma, &lambert);
+  return lambert.bic;
+}
+
+void lobe_significance(const ResidualData& rd, bool has_sigma, const FitOptions& options,
+                       const RefitFn& refit, FitResult* result) {
+  if (!member_has_lobe(options.model) || !options.test_alternatives) return;
+  FitResult lambert;
+  lambert.bic = lambert_bic(rd, has_sigma, options.free_ka, thread_count(options));
+  if (std::isnan(lambert.bic)) {
+    FitOptions o;
+    o.model = FamilyMember::kLambert;
+    o.residual = options.residual;
+    o.loss = options.loss;
+    o.free_ka = options.free_ka;
+    o.threads = options.threads;
+    o.essentials_only = true;  // only its BIC is read
+    o.interrupted = options.interrupted;
+    try {
+      lambert = refit(o);
+    } catch (const OutOfMemory&) {
+      throw;
+    } catch (const Error&) {
+      return;  // nothing to compare with
+    }
   }
   const double delta = lambert.bic - result->bic;
   if (delta < kLobeEvidence) {

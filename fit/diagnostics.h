@@ -55,7 +55,17 @@ inline constexpr double kLobeEvidence = 10.0;  // also for a held psi
 // kLobeEvidence (likelihood with sigma, or with the estimated noise variance without).
 // A refit of the same data with other options (fit() on the same dataset, reusing its arrays).
 using RefitFn = std::function<FitResult(const FitOptions&)>;
-void lobe_significance(const FitOptions& options, const RefitFn& refit, FitResult* result);
+// Where the lambert fit is linear least squares (linear residuals, no loss) it is solved in
+// closed form from the fit's own residual arrays, in two passes (lambert_bic); otherwise it is
+// refitted.
+void lobe_significance(const ResidualData& rd, bool has_sigma, const FitOptions& options,
+                       const RefitFn& refit, FitResult* result);
+
+// The BIC of the lambert fit (kd >= 0 per channel, and ka per channel with free_ka) of the
+// data behind `rd`, in user units as fit() gives it: one pass for the normal equations, one
+// for the cost at their solution. NaN where that fit is not linear least squares (log
+// residuals, a robust loss) or has no usable residual.
+double lambert_bic(const ResidualData& rd, bool has_sigma, bool free_ka, int threads);
 
 // For takagi and ohira with psi held: refits with psi free from the solution and warns when
 // that lowers BIC by more than kLobeEvidence and turns psi by kPsiMaterialDeg or more (the

@@ -193,7 +193,7 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   stage("diagnostics");
   const Shared mine{scaling, &rd};
   const RefitFn refit = [&](const FitOptions& o) { return fit_with(data, o, &mine); };
-  lobe_significance(options, refit, &result);
+  lobe_significance(rd, data.has_sigma, options, refit, &result);
   stage("lambert refit");
   held_psi_test(data, options, refit, &result);
   stage("psi-free refit");

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include "fit/diagnostics.h"
+#include "fit/problem.h"
 #include "fit/selection.h"
 #include "fit/solver.h"
 #include "fit_test_util.h"
@@ -43,6 +45,63 @@ TEST(FitDiagnostics, AWeakLobeIsReportedAsNotSignificant) {
   const FitResult clear = fit(random_design(takagi(0.05, 0.3, 1.0, 0.2), 0.01, 1), o);
   EXPECT_FALSE(testing::has_warning(clear, WarningCode::kLobeNotSignificant))
       << testing::warning_list(clear);
+}
+
+// Property: the lambert fit's BIC in closed form (two passes over the fit's own residual
+// arrays) is the BIC of fitting lambert itself, to far below the evidence threshold (10),
+// whatever the internal intensity scale: one channel and RGB, with sigma and without, ka free,
+// and kd at its bound 0 with ka free (an intensity that falls as cos theta_i grows). Where the
+// lambert fit is not linear least squares (log residuals, a robust loss) there is no closed
+// form (NaN).
+TEST(FitDiagnostics, LambertBicInClosedFormIsTheLambertFits) {
+  ModelParams rgb = takagi(0.1, 0.3, 1.0, 0.2);
+  rgb.channels = 3, rgb.ks = {1.0, 0.7, 0.5}, rgb.kd = {0.2, 0.3, 0.1};
+  // I = 0.5 - 0.3 cos theta_i, with a small deterministic ripple: lambert's best kd is < 0.
+  Dataset falling;
+  falling.channels = 1;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 30; ++j) {
+      const double ti = 1.0 + 2.1 * i, to = 1.5 + 2.9 * j, cos_i = std::cos(ti * kDegToRad);
+      const double value = (0.5 - 0.3 * cos_i) * (1.0 + 0.01 * std::sin(7.0 * i + 3.0 * j)) / cos_i;
+      falling.add_sample(ti, 10.0 * i, to, 7.0 * j, &value);
+    }
+  struct Case {
+    const char* name;
+    ModelParams truth;
+    bool free_ka, sigma;
+  } cases[] = {{"1 channel", takagi(0.08, 0.3, 1.0, 0.2), false, false},
+               {"rgb, ka free", rgb, true, false},
+               {"rgb, sigma", rgb, false, true},
+               {"kd at 0, ka free", rgb, true, false}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Design design;
+    design.kind = DesignKind::kRandom;
+    design.count = 3000;
+    Noise noise;
+    noise.relative = 0.02;
+    noise.floor = 0.01;
+    noise.record_sigma = c.sigma;
+    const bool at_bound = std::string(c.name) == "kd at 0, ka free";
+    const Dataset data = at_bound ? falling : synthesize(c.truth, design, noise, 4);
+    ASSERT_EQ(data.has_sigma, c.sigma);
+    FitOptions o;
+    o.model = FamilyMember::kLambert;
+    o.free_ka = c.free_ka;
+    const FitResult f = fit(data, o);
+    if (at_bound) {
+      ASSERT_EQ(f.params.kd[0], 0.0) << "the case must hold kd at its bound";
+    }
+    for (double scale : {1.0, 3.7}) {
+      const ResidualData rd = make_residual_data(
+          data, FamilyMember::kLambert, ResidualSpace::kLinear, nullptr, nullptr, scale, 2);
+      EXPECT_NEAR(lambert_bic(rd, data.has_sigma, c.free_ka, 2), f.bic, 1e-3) << scale;
+    }
+  }
+  const Dataset data = random_design(takagi(0.1, 0.3, 1.0, 0.2), 0.02, 5);
+  const ResidualData log_rd = make_residual_data(data, FamilyMember::kLambert, ResidualSpace::kLog,
+                                                 nullptr, nullptr, 1.0, 2);
+  EXPECT_TRUE(std::isnan(lambert_bic(log_rd, false, false, 2)));
 }
 
 // Property: a region whose data are all zero gets a finite relative error, marked as
