@@ -279,6 +279,13 @@ void validate(const ModelParams& params) {
   }
 }
 
+bool has_lobe(const ModelParams& p) {
+  for (int c = 0; c < p.channels; ++c) {
+    if (p.ks[c] != 0.0) return true;
+  }
+  return false;
+}
+
 std::vector<std::string> domain_warnings(const ModelParams& p) {
   std::vector<std::string> w;
   if (p.lobe == Lobe::kTakagi) {

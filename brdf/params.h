@@ -87,6 +87,9 @@ void validate(const ModelParams& params);
 // words; empty when inside. These are legitimate to evaluate but worth telling the user.
 std::vector<std::string> domain_warnings(const ModelParams& params);
 
+// Whether the model has a specular term: some channel's ks is not 0 (lambert's are all 0).
+bool has_lobe(const ModelParams& params);
+
 // The same intensities in the gauge s3 = 1 (s divided by s3, ks times it), where every lobe
 // term is of order 1: a gauge far from 1 (c = 1e100, ks = 1e300) would overflow them.
 ModelParams in_unit_gauge(ModelParams params);

@@ -127,8 +127,7 @@ RendererExport export_for_renderer(const ModelParams& model_in, Renderer rendere
   RendererExport out;
   const Masking masking =
       renderer == Renderer::kMitsuba ? Masking::kSeparable : Masking::kHeightCorrelated;
-  bool any_lobe = false;
-  for (int c = 0; c < model.channels; ++c) any_lobe = any_lobe || model.ks[c] != 0.0;
+  const bool any_lobe = has_lobe(model);
   MicrofacetMaterial m;
   if (any_lobe) {
     out.fit = fit_microfacet(model, masking);

@@ -230,9 +230,7 @@ ApproximationErrors approximation_errors(const ModelParams& model,
 
 MicrofacetFit fit_microfacet(const ModelParams& model, Masking masking) {
   const auto t0 = std::chrono::steady_clock::now();
-  bool any_lobe = false;
-  for (int c = 0; c < model.channels; ++c) any_lobe = any_lobe || model.ks[c] != 0.0;
-  if (!any_lobe) {
+  if (!has_lobe(model)) {
     throw Error("the model has no lobe (ks = 0): a renderer's diffuse material alone is exact");
   }
   const Grid g = make_grid(model);

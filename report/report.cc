@@ -94,9 +94,7 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   parallel_for(static_cast<int>(page.figures.size()) + 1, threads, [&](int i) {
     if (i == static_cast<int>(page.figures.size())) {
       try {
-        bool lobe = false;
-        for (int c = 0; c < chosen.channels; ++c) lobe = lobe || chosen.ks[c] != 0.0;
-        if (lobe) renderer = fit_microfacet(chosen, Masking::kSeparable);
+        if (has_lobe(chosen)) renderer = fit_microfacet(chosen, Masking::kSeparable);
       } catch (const Error& e) {
         renderer_error = std::string("the GGX fit failed: ") + e.what();
       }
