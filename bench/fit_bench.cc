@@ -744,8 +744,8 @@ std::string profile(std::size_t n, std::uint64_t seed, int threads, int repeats)
     parallel_ranges(n, threads, [&](int t, std::size_t begin, std::size_t end) {
       double s = 0;
       for (std::size_t i = begin; i < end; ++i)
-        s += data.hx[i] + data.hy[i] + data.hz[i] + data.lx[i] + data.lz[i] + rd.target[0][i] +
-             rd.weight[0][i];
+        s += data.hx[i] + data.hy[i] + data.hz[i] + data.lx[i] + data.lz[i] + rd.target_at(0, i) +
+             rd.weight_at(0, i);
       sums[t] = s;
     });
     floors.push_back(std::chrono::duration<double>(Clock::now() - t0).count());

@@ -43,10 +43,12 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
   const std::size_t n = data.size();
   std::vector<RegionSums> parts(range_parts(n));
   parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
-    RegionSums& sums = parts[part];
+    // Summed here and stored once: parts side by side in memory, written by two threads
+    // sample by sample, would share cache lines.
+    RegionSums sums;
     with_lobe(mp.lobe, mp.s1, mp.s2, mp.s3, mp.psi, [&](const auto& lobe_type) {
       for (std::size_t i = begin; i < end; ++i) {
-        if (rd.weight[0][i] == 0.0) continue;
+        if (rd.weight_at(0, i) == 0.0) continue;
         const int region = static_cast<int>(classify_sample(data, i));
         double lobe = 0.0;
         if (has_lobe) {
@@ -64,6 +66,7 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
         }
       }
     });
+    parts[part] = sums;
   });
   std::array<double, kNumRegions> se{}, sd{};
   double se_all = 0.0;
@@ -197,9 +200,9 @@ double lambert_bic(const ResidualData& rd, bool has_sigma, bool free_ka, int thr
     for (int c = 0; c < channels; ++c) {
       Sums s;
       for (std::size_t i = begin; i < end; ++i) {
-        const double w = rd.weight[c][i];
+        const double w = rd.weight_at(c, i);
         if (w == 0.0) continue;
-        const double w2 = w * w, cos_i = diffuse_cosine(d.lz[i]), t = rd.target[c][i];
+        const double w2 = w * w, cos_i = diffuse_cosine(d.lz[i]), t = rd.target_at(c, i);
         s.cc += w2 * cos_i * cos_i, s.c1 += w2 * cos_i, s.w1 += w2;
         s.ct += w2 * cos_i * t, s.t1 += w2 * t;
       }
@@ -229,9 +232,9 @@ double lambert_bic(const ResidualData& rd, bool has_sigma, bool free_ka, int thr
     double rss = 0.0;
     for (int c = 0; c < channels; ++c) {
       for (std::size_t i = begin; i < end; ++i) {
-        const double w = rd.weight[c][i];
+        const double w = rd.weight_at(c, i);
         if (w == 0.0) continue;
-        const double r = w * (kd[c] * diffuse_cosine(d.lz[i]) + ka[c] - rd.target[c][i]);
+        const double r = w * (kd[c] * diffuse_cosine(d.lz[i]) + ka[c] - rd.target_at(c, i));
         rss += r * r;
       }
     }

@@ -230,17 +230,18 @@ double intensity_scale(const Dataset& data, ResidualSpace space, int threads) {
   std::vector<char> bad(parts, 0);
   parallel_ranges(n_samples, threads, [&](int part, std::size_t begin, std::size_t end) {
     double largest = 0.0;
+    bool failed = false;
     for (std::size_t i = begin; i < end; ++i) {
       if (!data.usable(i)) continue;
       for (int c = 0; c < data.channels; ++c) {
         const double v = data.intensity(i, c);
         const bool sigma_ok =
             !data.has_sigma || (std::isfinite(data.sigma[c][i]) && data.sigma[c][i] > 0.0);
-        if (!std::isfinite(v) || !sigma_ok) bad[part] = 1;
+        if (!std::isfinite(v) || !sigma_ok) failed = true;
         largest = std::max(largest, std::fabs(v));
       }
     }
-    largest_of[part] = largest;
+    largest_of[part] = largest, bad[part] = failed;
   });
   for (int part = 0; part < parts; ++part) {
     if (bad[part]) {
@@ -284,11 +285,16 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
   rd.intensity_scale = space == ResidualSpace::kLinear ? scale : 1.0;
   const double f = rd.intensity_scale;
   const std::size_t n = data.size();
+  rd.inv_intensity_scale = 1.0 / f;
+  // Direct where 1/F is a normal number (F itself of a normal size), so that I * (1/F) is
+  // I / F to rounding.
+  rd.direct = space == ResidualSpace::kLinear && !data.has_sigma &&
+              std::isnormal(rd.inv_intensity_scale) && std::isnormal(f);
   auto storage = std::make_shared<std::array<std::vector<double>, 2 * kMaxChannels>>();
   const std::string what =
       "the residual targets and weights of " + std::to_string(n) + " samples (" +
       byte_size_text(2.0 * data.channels * static_cast<double>(n) * sizeof(double)) + " in all)";
-  for (int c = 0; c < data.channels; ++c) {
+  for (int c = 0; c < data.channels && !rd.direct; ++c) {
     resize_huge((*storage)[c], n, what);
     resize_huge((*storage)[kMaxChannels + c], n, what);
     rd.target[c] = (*storage)[c];
@@ -301,34 +307,42 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
   std::vector<double> squares_of(parts, 0.0);
   std::vector<char> bad(parts, 0);
   parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+    // Counted here and stored once (the parts' counters share cache lines).
     double sum_squares = 0.0;  // of weight * (|target| + 1): the residuals' size near a start
+    std::size_t skipped = 0, used = 0;
+    bool failed = false;
     for (int c = 0; c < data.channels; ++c) {
-      double* target = (*storage)[c].data();
-      double* weight = (*storage)[kMaxChannels + c].data();
+      double* target = rd.direct ? nullptr : (*storage)[c].data();
+      double* weight = rd.direct ? nullptr : (*storage)[kMaxChannels + c].data();
       for (std::size_t i = begin; i < end; ++i) {
         if (!data.usable(i)) {
-          target[i] = 0.0, weight[i] = 0.0;
-          if (c == 0) ++skipped_of[part];
+          if (!rd.direct) target[i] = 0.0, weight[i] = 0.0;
+          if (c == 0) ++skipped;
           continue;
         }
         const double intensity = data.intensity(i, c);
         const double sigma = data.has_sigma ? data.sigma_intensity(i, c) : 1.0;
-        if (space == ResidualSpace::kLinear) {
-          target[i] = intensity / f;
-          weight[i] = data.has_sigma ? f / sigma : 1.0;
+        double t, w;
+        if (rd.direct) {
+          t = rd.target_at(c, i), w = 1.0;
+        } else if (space == ResidualSpace::kLinear) {
+          t = intensity / f;
+          w = data.has_sigma ? f / sigma : 1.0;
         } else {
-          if (!(intensity > -1.0)) bad[part] = 1;
-          target[i] = std::log1p(intensity);
-          weight[i] = data.has_sigma ? (1.0 + intensity) / sigma : 1.0;
+          if (!(intensity > -1.0)) failed = true;
+          t = std::log1p(intensity);
+          w = data.has_sigma ? (1.0 + intensity) / sigma : 1.0;
         }
-        const double size = weight[i] * (std::fabs(target[i]) + 1.0);
+        if (!rd.direct) target[i] = t, weight[i] = w;
+        const double size = w * (std::fabs(t) + 1.0);
         sum_squares += size * size;
-        if (!std::isfinite(target[i])) bad[part] = 1;
-        ++used_of[part];
+        if (!std::isfinite(t)) failed = true;
+        ++used;
       }
     }
-    if (!std::isfinite(sum_squares)) bad[part] = 1;
+    if (!std::isfinite(sum_squares)) failed = true;
     squares_of[part] = sum_squares;
+    skipped_of[part] = skipped, used_of[part] = used, bad[part] = failed;
   });
   double sum_squares = 0.0;
   bool failed = false;
@@ -349,9 +363,9 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
                       " has intensity <= -1, where the log residual log(1 + I) is undefined; "
                       "use --residual linear");
         }
-        const double size = rd.weight[c][i] * (std::fabs(rd.target[c][i]) + 1.0);
+        const double size = rd.weight_at(c, i) * (std::fabs(rd.target_at(c, i)) + 1.0);
         running += size * size;
-        if (!std::isfinite(rd.target[c][i]) || !std::isfinite(running)) {
+        if (!std::isfinite(rd.target_at(c, i)) || !std::isfinite(running)) {
           throw Error(sample_name(data, i) + " (brdf " + format_sig(data.brdf[c][i]) +
                       (data.has_sigma ? ", sigma " + format_sig(data.sigma[c][i]) : "") +
                       ") makes the weighted residuals overflow: " +
@@ -517,17 +531,17 @@ double residual_loop(const ResidualData& rd, const Parametrization& p, const dou
     }
     const double cos_i = diffuse_cosine(d.lz[i]);
     for (int c = 0; c < channels; ++c) {
-      const double w = rd.weight[c][i];
+      const double w = rd.weight_at(c, i);
       if (w == 0.0) continue;
       const double ks = x[index_ks(channels, c)];
       const double model = channel_intensity(x, channels, c, cos_i, lobe);
       double r, dr_dmodel;
       if (rd.space == ResidualSpace::kLinear) {
-        r = w * (model - rd.target[c][i]);
+        r = w * (model - rd.target_at(c, i));
         dr_dmodel = w;
       } else {
         const double one_plus = std::max(1.0 + model, 1e-300);
-        r = w * (std::log(one_plus) - rd.target[c][i]);
+        r = w * (std::log(one_plus) - rd.target_at(c, i));
         dr_dmodel = w / one_plus;
       }
       double scale = 1.0;

@@ -78,11 +78,23 @@ struct ResidualData {
   Lobe lobe = Lobe::kTakagi;
   ResidualSpace space = ResidualSpace::kLinear;
   const ceres::LossFunction* loss = nullptr;  // not owned; null for plain least squares
-  // Per channel, per sample. weight 0 leaves the sample out (theta_i = 90 deg). The arrays
-  // live in `storage`, shared by copies of this struct (a refit of the same data reads them
-  // without making them again).
-  std::array<std::span<const double>, kMaxChannels> target, weight;
+  // Per channel, per sample: target_at() and weight_at(). weight 0 leaves the sample out
+  // (theta_i = 90 deg). Linear residuals of a file without sigma (direct) have weight 1 and
+  // target I / intensity_scale, computed from the dataset where they are read: no arrays are
+  // made (a pass reads the file's values where it would read the targets, and no fresh memory
+  // is touched). Otherwise the arrays live in `storage`, shared by copies of this struct (a
+  // refit of the same data reads them without making them again).
+  bool direct = false;
+  double inv_intensity_scale = 1.0;  // 1 / intensity_scale, for direct targets
+  std::array<std::span<const double>, kMaxChannels> target, weight;  // empty when direct
   std::shared_ptr<const std::array<std::vector<double>, 2 * kMaxChannels>> storage;
+  double target_at(int c, std::size_t i) const {
+    return direct ? intensity_from_brdf(data->brdf[c][i], data->lz[i]) * inv_intensity_scale
+                  : target[c][i];
+  }
+  double weight_at(int c, std::size_t i) const {
+    return direct ? (data->usable(i) ? 1.0 : 0.0) : weight[c][i];
+  }
   std::size_t n_used = 0;  // residuals with weight > 0
   // Intensities are in units of this scale: target and model are I / intensity_scale.
   double intensity_scale = 1.0;
@@ -92,11 +104,11 @@ struct ResidualData {
   bool curvature_rows = false;
 };
 
-// linear: target = I_data / F, weight = F/sigma_I (or 1); log: target = log(1 + I_data),
-// weight = (1 + I_data)/sigma_I (or 1), with F = intensity_scale (1 for log residuals,
-// which are not scale-free). With sigma the weighted residuals do not depend on F; without,
-// they are those of the data divided by F. Throws Error when a log residual cannot be formed,
-// and when a value, a sigma or a weighted residual would not be finite (naming the sample).
+// linear: target = I_data / F, weight = F/sigma_I (or 1: direct, as I_data * (1/F)); log: target =
+// log(1 + I_data), weight = (1 + I_data)/sigma_I (or 1), with F = intensity_scale (1 for log
+// residuals, which are not scale-free). With sigma the weighted residuals do not depend on F;
+// without, they are those of the data divided by F. Throws Error when a log residual cannot be
+// formed, and when a value, a sigma or a weighted residual would not be finite (naming the sample).
 // The work is split over `threads` threads (the same result whatever their number).
 ResidualData make_residual_data(const Dataset& data, FamilyMember model, ResidualSpace space,
                                 const ceres::LossFunction* loss, std::size_t* excluded,

@@ -117,14 +117,15 @@ std::vector<GridShape> grid_shapes(FamilyMember m, bool free_psi, double fixed_p
 // first-order form (I_m - I_d) / (1 + I_d)).
 void scoring_arrays(const ResidualData& rd, std::array<std::vector<double>, kMaxChannels>* t,
                     std::array<std::vector<double>, kMaxChannels>* w) {
+  const std::size_t n = rd.data->size();
   for (int c = 0; c < rd.channels; ++c) {
-    (*t)[c].assign(rd.target[c].begin(), rd.target[c].end());
-    (*w)[c].assign(rd.weight[c].begin(), rd.weight[c].end());
-    if (rd.space == ResidualSpace::kLog) {
-      for (std::size_t i = 0; i < (*t)[c].size(); ++i) {
-        const double intensity = std::expm1(rd.target[c][i]);
+    (*t)[c].resize(n), (*w)[c].resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      (*t)[c][i] = rd.target_at(c, i), (*w)[c][i] = rd.weight_at(c, i);
+      if (rd.space == ResidualSpace::kLog) {
+        const double intensity = std::expm1((*t)[c][i]);
         (*t)[c][i] = intensity;
-        (*w)[c][i] = rd.weight[c][i] / (1.0 + intensity);
+        (*w)[c][i] /= 1.0 + intensity;
       }
     }
   }
