@@ -14,6 +14,7 @@
 #include "core/format.h"
 #include "core/memory.h"
 #include "core/parallel.h"
+#include "fit/vector_pass.h"
 
 namespace anisofit {
 namespace {
@@ -616,6 +617,15 @@ void accumulate_fixed(const ResidualData& rd, const Parametrization& p, const do
 void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
                 std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
                 Accumulation* acc) {
+  if (vector_pass_applies(rd, p)) {
+    return vector_accumulate(rd, p, y, begin, end, with_jacobian, with_meat, acc);
+  }
+  accumulate_general(rd, p, y, begin, end, with_jacobian, with_meat, acc);
+}
+
+void accumulate_general(const ResidualData& rd, const Parametrization& p, const double* y,
+                        std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
+                        Accumulation* acc) {
   if (!with_jacobian) {
     acc->rtr = residual_pass<DynamicSums, false>(rd, p, y, begin, end, nullptr);
     return;

@@ -127,9 +127,14 @@ struct Accumulation {
   Eigen::VectorXd jtr;
   double rtr = 0.0;
 };
+// Model T of one channel with linear residuals and no loss takes the vector pass
+// (fit/vector_pass.h); every other case, the general loop, accumulate_general().
 void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
                 std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
                 Accumulation* acc);
+void accumulate_general(const ResidualData& rd, const Parametrization& p, const double* y,
+                        std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
+                        Accumulation* acc);
 
 // The same over every sample, split across `threads` threads and summed.
 void accumulate_all(const ResidualData& rd, const Parametrization& p, const double* y,

@@ -88,12 +88,14 @@ def test_a_fit_releases_the_gil_and_ctrl_c_stops_it(synthetic):
     t.start()
     time.sleep(0.05)
     # The fit must last long enough to tell (at least 0.5 s): the samples are doubled until it
-    # does, so the test holds on a fast idle machine as on a loaded one.
+    # does, so the test holds on a fast idle machine as on a loaded one. Log residuals, whose
+    # passes are the general loop's (several times slower than the vector pass of linear
+    # ones), keep the data small.
     count = 600000
     while True:
         big = anisofit.synth("takagi", TRUTH, "random", count=count, noise_rel=0.01, seed=2)
         start = time.perf_counter()
-        result = anisofit.fit(big, "takagi", threads=1)
+        result = anisofit.fit(big, "takagi", residual="log", threads=1)
         end = time.perf_counter()
         full = end - start
         if full > 0.5 or count >= 8 * 600000:
@@ -110,7 +112,7 @@ def test_a_fit_releases_the_gil_and_ctrl_c_stops_it(synthetic):
     start = time.perf_counter()
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        anisofit.fit(big, "takagi", threads=1)
+        anisofit.fit(big, "takagi", residual="log", threads=1)
     stopped = time.perf_counter() - start
     timer.join()
     assert stopped < 0.7 * full, (stopped, full)

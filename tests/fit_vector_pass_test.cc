@@ -1,0 +1,143 @@
+// The vector pass (fit/vector_pass.h) is the general loop's pass, written another way: for
+// every shape of problem it takes (model T and its isotropic member; psi held or free, ka
+// free, the ks gauge; a file with sigma, whose residuals are stored, and one without, whose
+// targets are read from the file), over ranges that end inside a group of lanes, with
+// samples at theta_i = 90 (left out) among them, accumulate() gives the sums of
+// accumulate_general() to rounding. Residuals without sigma are the file's values: the
+// direct targets are I / F and the weights 1, 0 where a sample is left out.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "fit/options.h"
+#include "fit/problem.h"
+#include "fit/vector_pass.h"
+#include "samples/synthetic.h"
+
+namespace anisofit {
+namespace {
+
+struct Case {
+  std::string name;
+  FamilyMember model;
+  bool free_psi, free_ka, sigma;
+  Gauge::Kind gauge = Gauge::Kind::kShapeScale;
+};
+
+const Case kCases[] = {
+    {"takagi, psi held", FamilyMember::kTakagi, false, false, false},
+    {"takagi, psi and ka free", FamilyMember::kTakagi, true, true, false},
+    {"takagi, sigma, psi free", FamilyMember::kTakagi, true, false, true},
+    {"takagi, ks gauge, psi free", FamilyMember::kTakagi, true, false, false,
+     Gauge::Kind::kSpecular},
+    {"takagi-iso, sigma, ka free", FamilyMember::kTakagiIso, false, true, true},
+};
+
+Dataset dataset_for(const Case& c) {
+  ModelParams truth = ModelParams::defaults(Lobe::kTakagi);
+  truth.s1 = c.model == FamilyMember::kTakagiIso ? 0.2 : 0.1;
+  truth.s2 = 0.2, truth.s3 = 1.0, truth.psi = c.free_psi ? 0.4 : 0.0;
+  truth.ks = {0.9, 0, 0}, truth.kd = {0.2, 0, 0};
+  Design design;
+  design.kind = DesignKind::kRandom;
+  design.count = 2001;  // not a multiple of the lanes
+  design.grazing = 150;
+  Noise noise;
+  noise.relative = 0.02;
+  noise.record_sigma = c.sigma;
+  Dataset d = synthesize(truth, design, noise, 5);
+  // Samples the fit leaves out (theta_i = 90 deg), at the start, inside and at the end.
+  for (std::size_t i : {std::size_t{0}, std::size_t{7}, d.size() / 2, d.size() - 1}) {
+    const double value = d.brdf[0][i], sigma = c.sigma ? d.sigma[0][i] : 0.0;
+    d.set_sample(i, 90.0, d.phi_i[i], d.theta_o[i], d.phi_o[i], &value, c.sigma ? &sigma : nullptr);
+  }
+  return d;
+}
+
+void expect_close(double a, double b, double scale, const std::string& what) {
+  EXPECT_NEAR(a, b, 1e-12 * scale) << what;
+}
+
+TEST(VectorPass, GivesTheGeneralLoopsSums) {
+  for (const Case& c : kCases) {
+    SCOPED_TRACE(c.name);
+    const Dataset d = dataset_for(c);
+    FitOptions o;
+    o.model = c.model, o.free_psi = c.free_psi, o.free_ka = c.free_ka, o.gauge.kind = c.gauge;
+    if (c.gauge == Gauge::Kind::kSpecular) o.gauge.value = 1.0;
+    const ResidualData rd =
+        make_residual_data(d, c.model, ResidualSpace::kLinear, nullptr, nullptr, 0.7);
+    EXPECT_EQ(rd.direct, !c.sigma);
+    const Parametrization p(c.model, 1, o, 0.0);
+    ASSERT_TRUE(vector_pass_applies(rd, p));
+    // A point away from the truth, so that the residuals and the gradient are not small.
+    std::vector<double> y(p.n());
+    for (int j = 0; j < p.n(); ++j) {
+      y[j] = std::isfinite(p.upper[j]) ? 0.5 * p.upper[j] : 0.3 + 0.1 * j;
+    }
+    if (p.i_psi >= 0) y[p.i_psi] = 0.25;
+    for (auto [begin, end] :
+         {std::pair<std::size_t, std::size_t>{0, d.size()}, {3, 1002}, {1001, 1002}, {5, 5}}) {
+      for (bool meat : {false, true}) {
+        Accumulation fast, general;
+        accumulate(rd, p, y.data(), begin, end, true, meat, &fast);
+        accumulate_general(rd, p, y.data(), begin, end, true, meat, &general);
+        const std::string where = "samples " + std::to_string(begin) + " to " + std::to_string(end);
+        expect_close(fast.rtr, general.rtr, general.rtr + 1e-300, where + ": r^T r");
+        ASSERT_EQ(fast.jtj.rows(), p.n());
+        const double jj = general.jtj.cwiseAbs().maxCoeff() + 1e-300;
+        const double jr = general.jtr.cwiseAbs().maxCoeff() + 1e-300;
+        for (int a = 0; a < p.n(); ++a) {
+          expect_close(fast.jtr[a], general.jtr[a], jr, where + ": J^T r " + p.names[a]);
+          for (int b = 0; b < p.n(); ++b) {
+            expect_close(fast.jtj(a, b), general.jtj(a, b), jj, where + ": J^T J");
+            if (meat) {
+              const double mm = general.meat.cwiseAbs().maxCoeff() + 1e-300;
+              expect_close(fast.meat(a, b), general.meat(a, b), mm, where + ": meat");
+            }
+          }
+        }
+        Accumulation cost_only;
+        accumulate(rd, p, y.data(), begin, end, false, false, &cost_only);
+        expect_close(cost_only.rtr, general.rtr, general.rtr + 1e-300, where + ": cost alone");
+      }
+    }
+  }
+}
+
+TEST(VectorPass, DirectResidualsAreTheFilesValues) {
+  const Dataset d = dataset_for(kCases[0]);
+  const double scale = 0.7;
+  const ResidualData rd =
+      make_residual_data(d, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr, scale);
+  ASSERT_TRUE(rd.direct);
+  EXPECT_TRUE(rd.target[0].empty());  // no arrays made
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    EXPECT_EQ(rd.weight_at(0, i), d.usable(i) ? 1.0 : 0.0);
+    EXPECT_NEAR(rd.target_at(0, i), d.intensity(i, 0) / scale, 1e-15 * d.intensity(i, 0) / scale);
+    used += d.usable(i);
+  }
+  EXPECT_EQ(rd.n_used, used);
+  EXPECT_EQ(used, d.size() - 4);
+}
+
+// Log residuals, a robust loss and model O keep the general loop.
+TEST(VectorPass, LeavesOtherProblemsToTheGeneralLoop) {
+  const Dataset d = dataset_for(kCases[0]);
+  FitOptions o;
+  o.model = FamilyMember::kTakagi;
+  const Parametrization p(FamilyMember::kTakagi, 1, o, 0.0);
+  EXPECT_FALSE(vector_pass_applies(
+      make_residual_data(d, FamilyMember::kTakagi, ResidualSpace::kLog, nullptr, nullptr), p));
+  FitOptions oo;
+  oo.model = FamilyMember::kOhira;
+  EXPECT_FALSE(vector_pass_applies(
+      make_residual_data(d, FamilyMember::kOhira, ResidualSpace::kLinear, nullptr, nullptr),
+      Parametrization(FamilyMember::kOhira, 1, oo, 0.0)));
+}
+
+}  // namespace
+}  // namespace anisofit
