@@ -22,6 +22,7 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(fmt REQUIRED)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 
 # The Python module (python/): AUTO builds it when pybind11, the Python headers and numpy are
 # found. Never under sanitizers: an instrumented extension cannot load into a plain python3.
@@ -111,9 +112,10 @@ anisofit_link(anisofit_samples anisofit_brdf)
 anisofit_library(anisofit_fit fit)
 anisofit_link(anisofit_fit anisofit_samples Ceres::ceres Threads::Threads)
 
-# io/: sample files, JSON results, atomic writes. No Ceres.
+# io/: sample files, JSON results, atomic writes, SHA-256 (OpenSSL). No Ceres.
 anisofit_library(anisofit_io io)
-anisofit_link(anisofit_io anisofit_samples nlohmann_json::nlohmann_json OpenEXR::OpenEXR)
+anisofit_link(anisofit_io anisofit_samples nlohmann_json::nlohmann_json OpenEXR::OpenEXR
+              OpenSSL::Crypto)
 
 # render/: scenes, the ray caster, highlight measurement, EXR and PNG images.
 anisofit_library(anisofit_render render)

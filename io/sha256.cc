@@ -1,9 +1,11 @@
 #include "io/sha256.h"
 
+#include <openssl/evp.h>
+
 #include <array>
 #include <cerrno>
-#include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <system_error>
 #include <vector>
 
@@ -12,79 +14,41 @@
 namespace anisofit {
 namespace {
 
-constexpr std::array<std::uint32_t, 64> kRound = {
-    0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
-    0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
-    0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
-    0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967,
-    0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85,
-    0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070,
-    0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
-    0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
-
-std::uint32_t rotr(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
-
+// OpenSSL's SHA-256 (with the processor's SHA instructions where it has them).
 class Sha256 {
  public:
-  void update(const unsigned char* data, std::size_t n) {
-    length_ += n;
-    for (std::size_t i = 0; i < n; ++i) {
-      block_[fill_++] = data[i];
-      if (fill_ == 64) compress(), fill_ = 0;
+  Sha256() : context_(EVP_MD_CTX_new(), &EVP_MD_CTX_free) {
+    if (!context_ || EVP_DigestInit_ex(context_.get(), EVP_sha256(), nullptr) != 1) {
+      throw Error("SHA-256 is not available from OpenSSL");
     }
   }
+  void update(const void* data, std::size_t n) {
+    if (EVP_DigestUpdate(context_.get(), data, n) != 1) throw Error("SHA-256 failed");
+  }
   std::string hex() {
-    const std::uint64_t bits = length_ * 8;
-    const unsigned char one = 0x80, zero = 0;
-    update(&one, 1);
-    while (fill_ != 56) update(&zero, 1);
-    for (int k = 7; k >= 0; --k) block_[fill_++] = static_cast<unsigned char>(bits >> (8 * k));
-    compress();
-    std::string out;
+    std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
+    unsigned int size = 0;
+    if (EVP_DigestFinal_ex(context_.get(), digest.data(), &size) != 1) {
+      throw Error("SHA-256 failed");
+    }
     static const char* digits = "0123456789abcdef";
-    for (std::uint32_t h : state_) {
-      for (int k = 28; k >= 0; k -= 4) out += digits[(h >> k) & 0xf];
+    std::string out;
+    for (unsigned int k = 0; k < size; ++k) {
+      out += digits[digest[k] >> 4];
+      out += digits[digest[k] & 0xf];
     }
     return out;
   }
 
  private:
-  void compress() {
-    std::uint32_t w[64];
-    for (int t = 0; t < 16; ++t) {
-      w[t] = std::uint32_t(block_[4 * t]) << 24 | std::uint32_t(block_[4 * t + 1]) << 16 |
-             std::uint32_t(block_[4 * t + 2]) << 8 | std::uint32_t(block_[4 * t + 3]);
-    }
-    for (int t = 16; t < 64; ++t) {
-      const std::uint32_t s0 = rotr(w[t - 15], 7) ^ rotr(w[t - 15], 18) ^ (w[t - 15] >> 3);
-      const std::uint32_t s1 = rotr(w[t - 2], 17) ^ rotr(w[t - 2], 19) ^ (w[t - 2] >> 10);
-      w[t] = w[t - 16] + s0 + w[t - 7] + s1;
-    }
-    std::uint32_t a = state_[0], b = state_[1], c = state_[2], d = state_[3], e = state_[4],
-                  f = state_[5], g = state_[6], h = state_[7];
-    for (int t = 0; t < 64; ++t) {
-      const std::uint32_t t1 =
-          h + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + kRound[t] + w[t];
-      const std::uint32_t t2 =
-          (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
-      h = g, g = f, f = e, e = d + t1, d = c, c = b, b = a, a = t1 + t2;
-    }
-    const std::uint32_t add[8] = {a, b, c, d, e, f, g, h};
-    for (int k = 0; k < 8; ++k) state_[k] += add[k];
-  }
-
-  std::array<std::uint32_t, 8> state_ = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                         0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
-  std::array<unsigned char, 64> block_{};
-  std::size_t fill_ = 0;
-  std::uint64_t length_ = 0;
+  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context_;
 };
 
 }  // namespace
 
 std::string sha256_hex(std::string_view bytes) {
   Sha256 h;
-  h.update(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+  h.update(bytes.data(), bytes.size());
   return h.hex();
 }
 
@@ -94,7 +58,7 @@ std::string sha256_file_hex(const std::string& path) {
     throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
   }
   Sha256 h;
-  std::vector<unsigned char> buffer(1 << 16);
+  std::vector<unsigned char> buffer(1 << 20);
   std::size_t got = 0;
   while ((got = std::fread(buffer.data(), 1, buffer.size(), f)) > 0) h.update(buffer.data(), got);
   const bool failed = std::ferror(f) != 0;

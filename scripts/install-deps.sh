@@ -7,7 +7,7 @@ PACKAGES=(
   libceres-dev libeigen3-dev
   libopenexr-dev libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev libfmt-dev
+  libcli11-dev nlohmann-json3-dev libfmt-dev libssl-dev
   clang-format
   pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy
   clang libfuzzer-14-dev

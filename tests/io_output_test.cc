@@ -182,4 +182,20 @@ TEST(Sha256, KnownDigests) {
             "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
 }
 
+// A file's digest is that of its bytes, across the reader's buffers: the FIPS 180-4 example of
+// a million 'a's, read from a file of more than one buffer.
+TEST(Sha256, FileOfManyBuffersIsItsBytes) {
+  TempFolder dir;
+  const std::string million(1000000, 'a');
+  const std::string path = (dir.path() / "a.txt").string();
+  {
+    std::ofstream out(path, std::ios::binary);
+    for (int k = 0; k < 3; ++k) out << million;
+  }
+  EXPECT_EQ(sha256_hex(million),
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  EXPECT_EQ(sha256_file_hex(path), sha256_hex(million + million + million));
+  EXPECT_THROW(sha256_file_hex((dir.path() / "missing").string()), Error);
+}
+
 }  // namespace
