@@ -111,6 +111,9 @@ anisofit_link(anisofit_samples anisofit_brdf)
 # fit/: residuals, the Ceres solver, covariance, model selection.
 anisofit_library(anisofit_fit fit)
 anisofit_link(anisofit_fit anisofit_samples Ceres::ceres Threads::Threads)
+# The vector pass's square roots as vector instructions (no errno to set: their arguments are
+# sums of squares).
+set_source_files_properties(fit/vector_pass.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 
 # io/: sample files, JSON results, atomic writes, SHA-256 (OpenSSL). No Ceres.
 anisofit_library(anisofit_io io)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "brdf/ohira.h"
 #include "brdf/params.h"
 
 // Two copies of the pass, one for baseline x86-64 and one for x86-64-v3, chosen by the
@@ -21,19 +22,159 @@ namespace {
 constexpr int L = kVectorLanes;
 constexpr int kMaxK = 10;  // the widest row the fixed-size sums take (as accumulate()'s)
 
-// What a pass needs of the parameters, formed once: the lobe's reciprocal semi-axes and the
-// cosine and sine of psi (as TakagiLobe's), the linear coefficients, and the row of sample i,
+// Four doubles, one per lane: GCC's vector extension, compiled to one AVX2 register in the
+// x86-64-v3 copy and to two SSE2 registers in the baseline one.
+typedef double Lanes __attribute__((vector_size(L * sizeof(double))));
+
+// Lanes i ... i + L - 1 of p; the last group of a range has n < L samples, and its other
+// lanes are `pad`. (Results by reference: a function returning a vector type would have a
+// different ABI in each copy.)
+[[gnu::always_inline]] inline void load_lanes(Lanes& v, const double* p, std::size_t i, int n,
+                                              double pad) {
+  if (n == L) {
+    __builtin_memcpy(&v, p + i, sizeof(Lanes));
+    return;
+  }
+  for (int l = 0; l < L; ++l) v[l] = l < n ? p[i + l] : pad;
+}
+
+// Model T's lobe and d lobe / d (a, b, c, psi) (TakagiLobe::value_and_gradient, brdf/takagi.h),
+// branch-free: below the horizon (hw <= 0) the lobe and its gradient are selected as 0.
+// Padding lanes get a lit half vector, so that nothing in them is undefined.
+struct TakagiLanes {
+  const double *hx, *hy, *hz;
+  double inv_a, inv_b, inv_c, cos_psi, sin_psi;
+
+  TakagiLanes(const Dataset& d, const double* x)
+      : hx(d.hx.data()),
+        hy(d.hy.data()),
+        hz(d.hz.data()),
+        inv_a(1.0 / x[kIndexS1]),
+        inv_b(1.0 / x[kIndexS2]),
+        inv_c(1.0 / x[kIndexS3]),
+        cos_psi(std::cos(x[kIndexPsi])),
+        sin_psi(std::sin(x[kIndexPsi])) {}
+
+  template <bool kJacobian>
+  [[gnu::always_inline]] void eval(std::size_t i, int n, Lanes* lobe,
+                                   Lanes grad[kNumShapeParams]) const {
+    Lanes x, y, hw;
+    load_lanes(x, hx, i, n, 0.0);
+    load_lanes(y, hy, i, n, 0.0);
+    load_lanes(hw, hz, i, n, 1.0);
+    const Lanes zero = {};
+    const Lanes hu = x * cos_psi + y * sin_psi;
+    const Lanes hv = y * cos_psi - x * sin_psi;
+    const Lanes q1 = hu * inv_a, q2 = hv * inv_b, q3 = hw * inv_c;
+    const Lanes inv_d = 1.0 / (q1 * q1 + q2 * q2 + q3 * q3);
+    const auto lit = hw > zero;
+    const Lanes phi = lit ? 2.0 * q3 * inv_d : zero;
+    *lobe = phi;
+    if constexpr (kJacobian) {
+      const Lanes k = lit ? 4.0 * q3 * inv_d * inv_d : zero;
+      const Lanes k1 = k * q1 * inv_a, k2 = k * q2 * inv_b;
+      grad[0] = k1 * q1;
+      grad[1] = k2 * q2;
+      grad[2] = (k * q3 * q3 - phi) * inv_c;
+      grad[3] = k2 * hu - k1 * hv;
+    }
+  }
+};
+
+// Model O's lobe and d lobe / d (p, q, r, psi) (ohira_lobe, brdf/ohira.h), branch-free: the
+// frame's fallback where |m| < kOhiraSingularFrame (d/d psi 0 there) and the lobe's zero
+// where the eye is 90 degrees or more from the mirror direction are selections, the values
+// the other branch would give discarded. Padding lanes get l = v = N.
+struct OhiraLanes {
+  const double *lx, *ly, *lz, *vx, *vy, *vz;
+  double inv_p, inv_q, inv_r, cos_psi, sin_psi;
+
+  OhiraLanes(const Dataset& d, const double* x)
+      : lx(d.lx.data()),
+        ly(d.ly.data()),
+        lz(d.lz.data()),
+        vx(d.vx.data()),
+        vy(d.vy.data()),
+        vz(d.vz.data()),
+        inv_p(1.0 / x[kIndexS1]),
+        inv_q(1.0 / x[kIndexS2]),
+        inv_r(1.0 / x[kIndexS3]),
+        cos_psi(std::cos(x[kIndexPsi])),
+        sin_psi(std::sin(x[kIndexPsi])) {}
+
+  template <bool kJacobian>
+  [[gnu::always_inline]] void eval(std::size_t i, int n, Lanes* lobe,
+                                   Lanes grad[kNumShapeParams]) const {
+    Lanes l1, l2, l3, v1, v2, v3;
+    load_lanes(l1, lx, i, n, 0.0);
+    load_lanes(l2, ly, i, n, 0.0);
+    load_lanes(l3, lz, i, n, 1.0);
+    load_lanes(v1, vx, i, n, 0.0);
+    load_lanes(v2, vy, i, n, 0.0);
+    load_lanes(v3, vz, i, n, 1.0);
+    const Lanes zero = {};
+    // W, the mirror direction of L; m = M - (M.W) W, U = m / |m|, or the fallback frame.
+    const Lanes w1 = -l1, w2 = -l2, w3 = l3;
+    const Lanes mw = w1 * cos_psi + w2 * sin_psi;
+    const Lanes m1 = cos_psi - mw * w1, m2 = sin_psi - mw * w2, m3 = -mw * w3;
+    Lanes m_norm;
+    const Lanes m2sum = m1 * m1 + m2 * m2 + m3 * m3;
+    for (int l = 0; l < L; ++l) m_norm[l] = std::sqrt(m2sum[l]);
+    const auto singular = m_norm < zero + kOhiraSingularFrame;
+    // Fallback: N projected perpendicular to W, normalised.
+    const Lanes f1 = -w3 * w1, f2 = -w3 * w2, f3 = 1.0 - w3 * w3;
+    Lanes f_norm;
+    const Lanes f2sum = f1 * f1 + f2 * f2 + f3 * f3;
+    for (int l = 0; l < L; ++l) f_norm[l] = std::sqrt(f2sum[l]);
+    const Lanes inv_m = 1.0 / (singular ? zero + 1.0 : m_norm);
+    const Lanes inv_f = 1.0 / (singular ? f_norm : zero + 1.0);
+    const Lanes u1 = singular ? f1 * inv_f : m1 * inv_m;
+    const Lanes u2 = singular ? f2 * inv_f : m2 * inv_m;
+    const Lanes u3 = singular ? f3 * inv_f : m3 * inv_m;
+    // V_O = W x U.
+    const Lanes o1 = w2 * u3 - w3 * u2, o2 = w3 * u1 - w1 * u3, o3 = w1 * u2 - w2 * u1;
+    const Lanes x1 = v1 * u1 + v2 * u2 + v3 * u3;
+    const Lanes x2 = v1 * o1 + v2 * o2 + v3 * o3;
+    const Lanes x3 = v1 * w1 + v2 * w2 + v3 * w3;
+    const Lanes q1 = x1 * inv_p, q2 = x2 * inv_q, q3 = x3 * inv_r;
+    const Lanes inv_d = 1.0 / (q1 * q1 + q2 * q2 + q3 * q3);
+    const auto lit = x3 > zero;
+    const Lanes phi = lit ? 2.0 * q3 * inv_d : zero;
+    *lobe = phi;
+    if constexpr (kJacobian) {
+      const Lanes k = lit ? 4.0 * q3 * inv_d * inv_d : zero;
+      const Lanes k1 = k * q1 * inv_p, k2 = k * q2 * inv_q;  // -d lobe / d x1, x2
+      grad[0] = k1 * q1;
+      grad[1] = k2 * q2;
+      grad[2] = (k * q3 * q3 - phi) * inv_r;
+      // The frame turns with psi: dM = (-sin, cos, 0), dm = dM - (dM.W) W,
+      // dU = (dm - U (U.dm)) / |m|, dV_O = W x dU.
+      const Lanes dmw = w2 * cos_psi - w1 * sin_psi;
+      const Lanes dm1 = -sin_psi - dmw * w1, dm2 = cos_psi - dmw * w2, dm3 = -dmw * w3;
+      const Lanes udm = u1 * dm1 + u2 * dm2 + u3 * dm3;
+      const Lanes du1 = (dm1 - u1 * udm) * inv_m, du2 = (dm2 - u2 * udm) * inv_m,
+                  du3 = (dm3 - u3 * udm) * inv_m;
+      const Lanes do1 = w2 * du3 - w3 * du2, do2 = w3 * du1 - w1 * du3, do3 = w1 * du2 - w2 * du1;
+      const Lanes vdu = v1 * du1 + v2 * du2 + v3 * du3;
+      const Lanes vdo = v1 * do1 + v2 * do2 + v3 * do3;
+      grad[3] = singular ? zero : -(k1 * vdu + k2 * vdo);
+    }
+  }
+};
+
+// What a pass needs of the parameters, formed once: the lobe's (LobeLanes, above), the
+// linear coefficients, and the row of sample i,
 //   row_j = w (ks sum_s grad_s shape[s][j] + lobe e_ks[j] + cos_i e_kd[j] + e_ka[j]),
-// grad = d lobe / d (a, b, c, psi), shape = d (a, b, c, psi) / d y.
+// grad = d lobe / d (s1, s2, s3, psi), shape = d (s1, s2, s3, psi) / d y.
 struct PassInput {
   // Direct (ResidualData::direct): `target` is the file's BRDF values, the target
   // brdf lz inv_scale and the weight 1 where lz > Dataset::kMinUsableCos, 0 elsewhere; weight
   // is not read.
   bool direct;
-  const double *hx, *hy, *hz, *lz, *target, *weight;
+  const double *lz, *target, *weight;
   std::size_t begin, end;
   double inv_scale;
-  double inv_a, inv_b, inv_c, cos_psi, sin_psi, ks, kd, ka;
+  double ks, kd, ka;
   double shape[kNumShapeParams][kMaxK];
   double e_ks[kMaxK], e_kd[kMaxK], e_ka[kMaxK];
 };
@@ -42,13 +183,6 @@ struct PassOutput {
   double jtj[kMaxK * (kMaxK + 1) / 2], meat[kMaxK * (kMaxK + 1) / 2], jtr[kMaxK], rtr;
 };
 
-// Four doubles, one per lane: GCC's vector extension, compiled to one AVX2 register in the
-// x86-64-v3 copy and to two SSE2 registers in the baseline one.
-typedef double Lanes __attribute__((vector_size(L * sizeof(double))));
-
-// (A macro, as a function returning a vector type would be a different ABI in each copy.)
-#define ANISOFIT_LOAD_LANES(v, p) __builtin_memcpy(&(v), (p), sizeof(Lanes))
-
 template <int K, bool kJacobian, bool kMeat>
 struct LaneSums {
   static constexpr int kTriangle = K * (K + 1) / 2;
@@ -56,48 +190,30 @@ struct LaneSums {
   Lanes jtr[kJacobian ? K : 1] = {}, rtr = {};
 };
 
-// kVectorLanes samples from the given pointers into the lanes' sums. The lobe is model T's
-// (TakagiLobe::value_and_gradient, brdf/takagi.h), written without a branch: below the
-// horizon (hw <= 0) the lobe and its gradient are selected as 0.
-template <int K, bool kJacobian, bool kMeat, bool kDirect>
-[[gnu::always_inline]] inline void lanes(const PassInput& in, const double* hx_p,
-                                         const double* hy_p, const double* hz_p, const double* lz_p,
-                                         const double* target_p, const double* weight_p,
-                                         LaneSums<K, kJacobian, kMeat>& s) {
-  Lanes hx, hy, hw, lz, w, target;
-  ANISOFIT_LOAD_LANES(hx, hx_p);
-  ANISOFIT_LOAD_LANES(hy, hy_p);
-  ANISOFIT_LOAD_LANES(hw, hz_p);
-  ANISOFIT_LOAD_LANES(lz, lz_p);
-  ANISOFIT_LOAD_LANES(target, target_p);
+// The n <= kVectorLanes samples from i into the lanes' sums (lanes beyond n have weight 0).
+template <int K, bool kJacobian, bool kMeat, bool kDirect, class LobeLanes>
+[[gnu::always_inline]] inline void lanes(const PassInput& in, const LobeLanes& lobe_lanes,
+                                         std::size_t i, int n, LaneSums<K, kJacobian, kMeat>& s) {
+  Lanes phi, grad[kNumShapeParams];
+  lobe_lanes.template eval<kJacobian>(i, n, &phi, grad);
+  Lanes lz, w, target;
+  load_lanes(lz, in.lz, i, n, 0.0);
+  load_lanes(target, in.target, i, n, 0.0);
   const Lanes zero = {};
   if constexpr (kDirect) {
-    const Lanes one = zero + 1.0;
     target *= lz * in.inv_scale;
-    w = lz > zero + Dataset::kMinUsableCos ? one : zero;
+    w = lz > zero + Dataset::kMinUsableCos ? zero + 1.0 : zero;
   } else {
-    ANISOFIT_LOAD_LANES(w, weight_p);
+    load_lanes(w, in.weight, i, n, 0.0);
   }
-  const Lanes hu = hx * in.cos_psi + hy * in.sin_psi;
-  const Lanes hv = hy * in.cos_psi - hx * in.sin_psi;
-  const Lanes q1 = hu * in.inv_a, q2 = hv * in.inv_b, q3 = hw * in.inv_c;
-  const Lanes inv_d = 1.0 / (q1 * q1 + q2 * q2 + q3 * q3);
-  const auto lit = hw > zero;
-  const Lanes phi = lit ? 2.0 * q3 * inv_d : zero;
   const Lanes cos_i = lz > zero ? lz : zero;
   const Lanes r = w * (in.ka + in.kd * cos_i + in.ks * phi - target);
   s.rtr += r * r;
   if constexpr (kJacobian) {
-    const Lanes k = lit ? 4.0 * q3 * inv_d * inv_d : zero;
-    const Lanes k1 = k * q1 * in.inv_a, k2 = k * q2 * in.inv_b;
-    const Lanes grad[kNumShapeParams] = {k1 * q1, k2 * q2, (k * q3 * q3 - phi) * in.inv_c,
-                                         k2 * hu - k1 * hv};
     Lanes row[K];
     for (int j = 0; j < K; ++j) {
       Lanes dlobe = zero;
-      for (int q = 0; q < kNumShapeParams; ++q) {
-        dlobe += grad[q] * in.shape[q][j];
-      }
+      for (int q = 0; q < kNumShapeParams; ++q) dlobe += grad[q] * in.shape[q][j];
       row[j] = w * (in.ks * dlobe + phi * in.e_ks[j] + cos_i * in.e_kd[j] + in.e_ka[j]);
     }
     const Lanes r2 = r * r;
@@ -113,24 +229,14 @@ template <int K, bool kJacobian, bool kMeat, bool kDirect>
   }
 }
 
-template <int K, bool kJacobian, bool kMeat, bool kDirect>
-[[gnu::always_inline]] inline void pass_over(const PassInput& in, PassOutput* out) {
+template <int K, bool kJacobian, bool kMeat, bool kDirect, class LobeLanes>
+[[gnu::always_inline]] inline void pass_over(const PassInput& in, const LobeLanes& lobe_lanes,
+                                             PassOutput* out) {
   LaneSums<K, kJacobian, kMeat> s;
   std::size_t i = in.begin;
-  for (; i + L <= in.end; i += L) {
-    lanes<K, kJacobian, kMeat, kDirect>(in, in.hx + i, in.hy + i, in.hz + i, in.lz + i,
-                                        in.target + i, kDirect ? nullptr : in.weight + i, s);
-  }
+  for (; i + L <= in.end; i += L) lanes<K, kJacobian, kMeat, kDirect>(in, lobe_lanes, i, L, s);
   if (i < in.end) {
-    // The last samples, padded with lanes of weight 0 (a lit half vector, so that nothing in
-    // them is undefined).
-    double hx[L] = {}, hy[L] = {}, hz[L], lz[L] = {}, target[L] = {}, weight[L] = {};
-    for (int l = 0; l < L; ++l) hz[l] = 1.0;
-    for (int l = 0; i + l < in.end; ++l) {
-      hx[l] = in.hx[i + l], hy[l] = in.hy[i + l], hz[l] = in.hz[i + l], lz[l] = in.lz[i + l];
-      target[l] = in.target[i + l], weight[l] = kDirect ? 0.0 : in.weight[i + l];
-    }
-    lanes<K, kJacobian, kMeat, kDirect>(in, hx, hy, hz, lz, target, weight, s);
+    lanes<K, kJacobian, kMeat, kDirect>(in, lobe_lanes, i, static_cast<int>(in.end - i), s);
   }
   auto lane_sum = [](const Lanes& v) {
     double sum = 0.0;
@@ -147,53 +253,67 @@ template <int K, bool kJacobian, bool kMeat, bool kDirect>
   }
 }
 
-template <int K, bool kJacobian, bool kMeat>
-[[gnu::always_inline]] inline void pass(const PassInput& in, PassOutput* out) {
-  if (in.direct) return pass_over<K, kJacobian, kMeat, true>(in, out);
-  pass_over<K, kJacobian, kMeat, false>(in, out);
+template <int K, bool kJacobian, bool kMeat, class LobeLanes>
+[[gnu::always_inline]] inline void pass(const PassInput& in, const LobeLanes& lobe_lanes,
+                                        PassOutput* out) {
+  if (in.direct) return pass_over<K, kJacobian, kMeat, true>(in, lobe_lanes, out);
+  pass_over<K, kJacobian, kMeat, false>(in, lobe_lanes, out);
 }
 
-template <int K>
-[[gnu::always_inline]] inline void pass_of(bool with_jacobian, bool with_meat, const PassInput& in,
-                                           PassOutput* out) {
-  if (!with_jacobian) return pass<K, false, false>(in, out);
-  if (with_meat) return pass<K, true, true>(in, out);
-  return pass<K, true, false>(in, out);
+template <int K, class LobeLanes>
+[[gnu::always_inline]] inline void pass_of(bool with_meat, const PassInput& in,
+                                           const LobeLanes& lobe_lanes, PassOutput* out) {
+  if (with_meat) return pass<K, true, true>(in, lobe_lanes, out);
+  pass<K, true, false>(in, lobe_lanes, out);
+}
+
+template <class LobeLanes>
+[[gnu::always_inline]] inline void run_pass_of(int k, bool with_jacobian, bool with_meat,
+                                               const PassInput& in, const LobeLanes& lobe_lanes,
+                                               PassOutput* out) {
+  if (!with_jacobian) return pass<1, false, false>(in, lobe_lanes, out);  // no row: any K
+  switch (k) {
+    case 1:
+      return pass_of<1>(with_meat, in, lobe_lanes, out);
+    case 2:
+      return pass_of<2>(with_meat, in, lobe_lanes, out);
+    case 3:
+      return pass_of<3>(with_meat, in, lobe_lanes, out);
+    case 4:
+      return pass_of<4>(with_meat, in, lobe_lanes, out);
+    case 5:
+      return pass_of<5>(with_meat, in, lobe_lanes, out);
+    case 6:
+      return pass_of<6>(with_meat, in, lobe_lanes, out);
+    case 7:
+      return pass_of<7>(with_meat, in, lobe_lanes, out);
+    case 8:
+      return pass_of<8>(with_meat, in, lobe_lanes, out);
+    case 9:
+      return pass_of<9>(with_meat, in, lobe_lanes, out);
+    default:
+      return pass_of<10>(with_meat, in, lobe_lanes, out);
+  }
 }
 
 ANISOFIT_VECTOR_CLONES
-void run_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in, PassOutput* out) {
-  if (!with_jacobian) return pass<1, false, false>(in, out);  // the row's size is not used
-  switch (k) {
-    case 1:
-      return pass_of<1>(true, with_meat, in, out);
-    case 2:
-      return pass_of<2>(true, with_meat, in, out);
-    case 3:
-      return pass_of<3>(true, with_meat, in, out);
-    case 4:
-      return pass_of<4>(true, with_meat, in, out);
-    case 5:
-      return pass_of<5>(true, with_meat, in, out);
-    case 6:
-      return pass_of<6>(true, with_meat, in, out);
-    case 7:
-      return pass_of<7>(true, with_meat, in, out);
-    case 8:
-      return pass_of<8>(true, with_meat, in, out);
-    case 9:
-      return pass_of<9>(true, with_meat, in, out);
-    default:
-      return pass_of<10>(true, with_meat, in, out);
-  }
+void run_takagi_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
+                     const TakagiLanes& lobe_lanes, PassOutput* out) {
+  run_pass_of(k, with_jacobian, with_meat, in, lobe_lanes, out);
+}
+
+ANISOFIT_VECTOR_CLONES
+void run_ohira_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
+                    const OhiraLanes& lobe_lanes, PassOutput* out) {
+  run_pass_of(k, with_jacobian, with_meat, in, lobe_lanes, out);
 }
 
 }  // namespace
 
 bool vector_pass_applies(const ResidualData& rd, const Parametrization& p) {
-  return rd.channels == 1 && rd.has_lobe && rd.lobe == Lobe::kTakagi &&
-         rd.space == ResidualSpace::kLinear && rd.loss == nullptr && !rd.curvature_rows &&
-         p.mode != ShapeMode::kNone && p.n() >= 1 && p.n() <= kMaxK;
+  return rd.channels == 1 && rd.has_lobe && rd.space == ResidualSpace::kLinear &&
+         rd.loss == nullptr && !rd.curvature_rows && p.mode != ShapeMode::kNone && p.n() >= 1 &&
+         p.n() <= kMaxK;
 }
 
 void vector_accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
@@ -204,14 +324,12 @@ void vector_accumulate(const ResidualData& rd, const Parametrization& p, const d
   double x[num_full_params(1)];
   p.to_full(y, x);
   PassInput in{};
-  in.hx = d.hx.data(), in.hy = d.hy.data(), in.hz = d.hz.data(), in.lz = d.lz.data();
+  in.lz = d.lz.data();
   in.direct = rd.direct;
   in.target = rd.direct ? d.brdf[0].data() : rd.target[0].data();
   in.weight = rd.direct ? nullptr : rd.weight[0].data();
   in.inv_scale = rd.inv_intensity_scale;
   in.begin = begin, in.end = end;
-  in.inv_a = 1.0 / x[kIndexS1], in.inv_b = 1.0 / x[kIndexS2], in.inv_c = 1.0 / x[kIndexS3];
-  in.cos_psi = std::cos(x[kIndexPsi]), in.sin_psi = std::sin(x[kIndexPsi]);
   in.ks = x[index_ks(1, 0)], in.kd = x[index_kd(1, 0)], in.ka = x[index_ka(1, 0)];
   if (with_jacobian) {
     double g[kNumShapeParams * kMaxSolverVariables];
@@ -226,7 +344,11 @@ void vector_accumulate(const ResidualData& rd, const Parametrization& p, const d
     }
   }
   PassOutput out;
-  run_pass(k, with_jacobian, with_meat, in, &out);
+  if (rd.lobe == Lobe::kTakagi) {
+    run_takagi_pass(k, with_jacobian, with_meat, in, TakagiLanes(d, x), &out);
+  } else {
+    run_ohira_pass(k, with_jacobian, with_meat, in, OhiraLanes(d, x), &out);
+  }
   acc->rtr = out.rtr;
   if (!with_jacobian) return;
   acc->jtj.resize(k, k);

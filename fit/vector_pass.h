@@ -1,6 +1,6 @@
-// The residual pass of the commonest fit, written for the vector units: model T (or its
-// isotropic member), one channel, linear residuals, no robust loss. accumulate() (problem.h)
-// hands such passes here; every other case keeps the general loop.
+// The residual pass of the commonest fits, written for the vector units: models T (and its
+// isotropic member) and O, one channel, linear residuals, no robust loss. accumulate()
+// (problem.h) hands such passes here; every other case keeps the general loop.
 //
 // The samples are taken kVectorLanes at a time, each lane its own running sums, and the lanes
 // are added in lane order at the end: the sums are those of the general loop to rounding (they

@@ -1,5 +1,5 @@
 // The vector pass (fit/vector_pass.h) is the general loop's pass, written another way: for
-// every shape of problem it takes (model T and its isotropic member; psi held or free, ka
+// every shape of problem it takes (models T, its isotropic member, and O; psi held or free, ka
 // free, the ks gauge; a file with sigma, whose residuals are stored, and one without, whose
 // targets are read from the file), over ranges that end inside a group of lanes, with
 // samples at theta_i = 90 (left out) among them, accumulate() gives the sums of
@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -33,10 +34,17 @@ const Case kCases[] = {
     {"takagi, ks gauge, psi free", FamilyMember::kTakagi, true, false, false,
      Gauge::Kind::kSpecular},
     {"takagi-iso, sigma, ka free", FamilyMember::kTakagiIso, false, true, true},
+    {"ohira, psi held", FamilyMember::kOhira, false, false, false},
+    {"ohira, sigma, psi and ka free", FamilyMember::kOhira, true, true, true},
+    {"ohira, ks gauge, psi free", FamilyMember::kOhira, true, false, false, Gauge::Kind::kSpecular},
 };
 
+// psi where the sums are compared, when it is free (held, it is 0).
+constexpr double kPsiAt = 0.25;
+
 Dataset dataset_for(const Case& c) {
-  ModelParams truth = ModelParams::defaults(Lobe::kTakagi);
+  const bool ohira = c.model == FamilyMember::kOhira;
+  ModelParams truth = ModelParams::defaults(ohira ? Lobe::kOhira : Lobe::kTakagi);
   truth.s1 = c.model == FamilyMember::kTakagiIso ? 0.2 : 0.1;
   truth.s2 = 0.2, truth.s3 = 1.0, truth.psi = c.free_psi ? 0.4 : 0.0;
   truth.ks = {0.9, 0, 0}, truth.kd = {0.2, 0, 0};
@@ -48,6 +56,22 @@ Dataset dataset_for(const Case& c) {
   noise.relative = 0.02;
   noise.record_sigma = c.sigma;
   Dataset d = synthesize(truth, design, noise, 5);
+  if (ohira) {
+    // Light along the scratches (at the psi of the comparison) at grazing incidence, where
+    // model O's frame is singular (|m| ~ cos theta_i = 5e-11: its fallback frame, d/d psi 0),
+    // and near it (|m| ~ 1e-3, the formulas), both used by the fit (cos theta_i >
+    // Dataset::kMinUsableCos). Nearer still, d lobe / d psi amplifies rounding by ~1/|m|^2
+    // (1e-5 gives 1e-6 of the lobe, which central differences cannot resolve either): the
+    // two passes agree there only to that.
+    for (std::size_t k = 0; k < 2; ++k) {
+      const std::size_t i = 11 + k;
+      const double value = d.brdf[0][i], sigma = c.sigma ? d.sigma[0][i] : 0.0;
+      const double psi_deg = (c.free_psi ? kPsiAt : 0.0) * 180.0 / 3.141592653589793;
+      d.set_sample(i, k == 0 ? 90.0 - 2.9e-9 : 90.0 - 0.06, psi_deg + 180.0, 60.0, 40.0, &value,
+                   c.sigma ? &sigma : nullptr);
+      if (!d.usable(i)) throw std::logic_error("the singular sample must be used");
+    }
+  }
   // Samples the fit leaves out (theta_i = 90 deg), at the start, inside and at the end.
   for (std::size_t i : {std::size_t{0}, std::size_t{7}, d.size() / 2, d.size() - 1}) {
     const double value = d.brdf[0][i], sigma = c.sigma ? d.sigma[0][i] : 0.0;
@@ -72,12 +96,13 @@ TEST(VectorPass, GivesTheGeneralLoopsSums) {
     EXPECT_EQ(rd.direct, !c.sigma);
     const Parametrization p(c.model, 1, o, 0.0);
     ASSERT_TRUE(vector_pass_applies(rd, p));
-    // A point away from the truth, so that the residuals and the gradient are not small.
+    // A point away from the truth, so that the residuals and the gradient are not small, and
+    // anisotropic (s1 != s2), so that the lobe turns with psi.
     std::vector<double> y(p.n());
     for (int j = 0; j < p.n(); ++j) {
-      y[j] = std::isfinite(p.upper[j]) ? 0.5 * p.upper[j] : 0.3 + 0.1 * j;
+      y[j] = std::isfinite(p.upper[j]) ? (0.3 + 0.25 * j) * p.upper[j] : 0.3 + 0.1 * j;
     }
-    if (p.i_psi >= 0) y[p.i_psi] = 0.25;
+    if (p.i_psi >= 0) y[p.i_psi] = kPsiAt;
     for (auto [begin, end] :
          {std::pair<std::size_t, std::size_t>{0, d.size()}, {3, 1002}, {1001, 1002}, {5, 5}}) {
       for (bool meat : {false, true}) {
@@ -87,15 +112,20 @@ TEST(VectorPass, GivesTheGeneralLoopsSums) {
         const std::string where = "samples " + std::to_string(begin) + " to " + std::to_string(end);
         expect_close(fast.rtr, general.rtr, general.rtr + 1e-300, where + ": r^T r");
         ASSERT_EQ(fast.jtj.rows(), p.n());
-        const double jj = general.jtj.cwiseAbs().maxCoeff() + 1e-300;
-        const double jr = general.jtr.cwiseAbs().maxCoeff() + 1e-300;
+        // Each sum to rounding of its own size, |sum_k x_k y_k| <= sqrt(sum x^2 sum y^2) (one
+        // sample's huge weight must not hide the others' terms of another entry).
+        const Eigen::MatrixXd& jtj = general.jtj;
         for (int a = 0; a < p.n(); ++a) {
-          expect_close(fast.jtr[a], general.jtr[a], jr, where + ": J^T r " + p.names[a]);
+          const std::string name = where + ": " + p.names[a];
+          expect_close(fast.jtr[a], general.jtr[a], std::sqrt(jtj(a, a) * general.rtr) + 1e-300,
+                       name + ": J^T r");
           for (int b = 0; b < p.n(); ++b) {
-            expect_close(fast.jtj(a, b), general.jtj(a, b), jj, where + ": J^T J");
+            expect_close(fast.jtj(a, b), jtj(a, b), std::sqrt(jtj(a, a) * jtj(b, b)) + 1e-300,
+                         name + ", " + p.names[b] + ": J^T J");
             if (meat) {
-              const double mm = general.meat.cwiseAbs().maxCoeff() + 1e-300;
-              expect_close(fast.meat(a, b), general.meat(a, b), mm, where + ": meat");
+              const Eigen::MatrixXd& m = general.meat;
+              expect_close(fast.meat(a, b), m(a, b), std::sqrt(m(a, a) * m(b, b)) + 1e-300,
+                           name + ", " + p.names[b] + ": meat");
             }
           }
         }
@@ -124,7 +154,7 @@ TEST(VectorPass, DirectResidualsAreTheFilesValues) {
   EXPECT_EQ(used, d.size() - 4);
 }
 
-// Log residuals, a robust loss and model O keep the general loop.
+// Log residuals, three channels and Lambert's model keep the general loop.
 TEST(VectorPass, LeavesOtherProblemsToTheGeneralLoop) {
   const Dataset d = dataset_for(kCases[0]);
   FitOptions o;
@@ -132,11 +162,20 @@ TEST(VectorPass, LeavesOtherProblemsToTheGeneralLoop) {
   const Parametrization p(FamilyMember::kTakagi, 1, o, 0.0);
   EXPECT_FALSE(vector_pass_applies(
       make_residual_data(d, FamilyMember::kTakagi, ResidualSpace::kLog, nullptr, nullptr), p));
-  FitOptions oo;
-  oo.model = FamilyMember::kOhira;
+  Design design;
+  design.kind = DesignKind::kRandom;
+  design.count = 100;
+  ModelParams rgb = ModelParams::defaults(Lobe::kTakagi);
+  rgb.channels = 3;
+  const Dataset d3 = synthesize(rgb, design, Noise{}, 1);
   EXPECT_FALSE(vector_pass_applies(
-      make_residual_data(d, FamilyMember::kOhira, ResidualSpace::kLinear, nullptr, nullptr),
-      Parametrization(FamilyMember::kOhira, 1, oo, 0.0)));
+      make_residual_data(d3, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr),
+      Parametrization(FamilyMember::kTakagi, 3, o, 0.0)));
+  FitOptions lambert;
+  lambert.model = FamilyMember::kLambert;
+  EXPECT_FALSE(vector_pass_applies(
+      make_residual_data(d, FamilyMember::kLambert, ResidualSpace::kLinear, nullptr, nullptr),
+      Parametrization(FamilyMember::kLambert, 1, lambert, 0.0)));
 }
 
 }  // namespace
