@@ -720,14 +720,12 @@ std::string load_average() {
 }
 
 // The default fit's own stages at n samples, against one pass over the arrays a pass of the
-// fit reads (half vector, light, target and weight: 7 doubles a sample).
+// fit reads (half vector, cos theta_i and the file's value: 5 doubles a sample).
 std::string profile(std::size_t n, std::uint64_t seed, int threads, int repeats) {
   std::fprintf(stderr, "[profile, %zu samples] synthesising...\n", n);
   const Dataset data = make_data(n, seed);
   FitOptions o;
   o.threads = threads;
-  const ResidualData rd =
-      make_residual_data(data, o.model, o.residual, nullptr, nullptr, 1.0, threads);
   std::map<std::string, std::vector<double>> stages;
   std::vector<std::string> order;
   std::vector<double> totals, floors;
@@ -738,14 +736,14 @@ std::string profile(std::size_t n, std::uint64_t seed, int threads, int repeats)
       if (!stages.count(name)) order.push_back(name);
       stages[name].push_back(s);
     }
-    // One pass: read every array a pass of the fit reads, split over the threads.
+    // One pass: read every array the fit's (vector) pass reads, split over the threads: the
+    // half vector, cos theta_i and the file's values (direct residuals, no sigma).
     const auto t0 = Clock::now();
     std::vector<double> sums(range_parts(n));
     parallel_ranges(n, threads, [&](int t, std::size_t begin, std::size_t end) {
       double s = 0;
       for (std::size_t i = begin; i < end; ++i)
-        s += data.hx[i] + data.hy[i] + data.hz[i] + data.lx[i] + data.lz[i] + rd.target_at(0, i) +
-             rd.weight_at(0, i);
+        s += data.hx[i] + data.hy[i] + data.hz[i] + data.lz[i] + data.brdf[0][i];
       sums[t] = s;
     });
     floors.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
@@ -753,7 +751,7 @@ std::string profile(std::size_t n, std::uint64_t seed, int threads, int repeats)
   }
   const double floor = median(floors);
   std::ostringstream h;
-  h << "| stage | wall ms | passes' worth (one pass reading 56 bytes a sample: "
+  h << "| stage | wall ms | passes' worth (one pass reading 40 bytes a sample: "
     << format_sig(1e3 * floor, 2) << " ms) |\n|:---|---:|---:|\n";
   for (const std::string& name : order) {
     const double s = median(stages[name]);
