@@ -311,7 +311,8 @@ void run_ohira_pass(int k, bool with_jacobian, bool with_meat, const PassInput& 
 }  // namespace
 
 bool vector_pass_applies(const ResidualData& rd, const Parametrization& p) {
-  return rd.channels == 1 && rd.has_lobe && rd.space == ResidualSpace::kLinear &&
+  const bool lobe = rd.lobe == Lobe::kTakagi || rd.lobe == Lobe::kOhira;  // the lanes written
+  return rd.channels == 1 && rd.has_lobe && lobe && rd.space == ResidualSpace::kLinear &&
          rd.loss == nullptr && !rd.curvature_rows && p.mode != ShapeMode::kNone && p.n() >= 1 &&
          p.n() <= kMaxK;
 }
