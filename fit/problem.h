@@ -104,12 +104,13 @@ struct ResidualData {
   bool curvature_rows = false;
 };
 
-// linear: target = I_data / F, weight = F/sigma_I (or 1: direct, as I_data * (1/F)); log: target =
-// log(1 + I_data), weight = (1 + I_data)/sigma_I (or 1), with F = intensity_scale (1 for log
-// residuals, which are not scale-free). With sigma the weighted residuals do not depend on F;
-// without, they are those of the data divided by F. Throws Error when a log residual cannot be
-// formed, and when a value, a sigma or a weighted residual would not be finite (naming the sample).
-// The work is split over `threads` threads (the same result whatever their number).
+// linear: target = I_data / F, weight = F/sigma_I (or 1, and then direct: target_at() gives
+// I_data * (1/F)); log: target = log(1 + I_data), weight = (1 + I_data)/sigma_I (or 1), with
+// F = intensity_scale (1 for log residuals, which are not scale-free). With sigma the weighted
+// residuals do not depend on F; without, they are those of the data divided by F. Throws Error when
+// a log residual cannot be formed, and when a value, a sigma or a weighted residual would not be
+// finite (naming the sample). The work is split over `threads` threads (the same result whatever
+// their number).
 ResidualData make_residual_data(const Dataset& data, FamilyMember model, ResidualSpace space,
                                 const ceres::LossFunction* loss, std::size_t* excluded,
                                 double intensity_scale = 1.0, int threads = 1);

@@ -1,6 +1,7 @@
 #include "fit/vector_pass.h"
 
 #include <cmath>
+#include <utility>
 
 #include "brdf/ohira.h"
 #include "brdf/params.h"
@@ -267,45 +268,27 @@ template <int K, class LobeLanes>
   pass<K, true, false>(in, lobe_lanes, out);
 }
 
-template <class LobeLanes>
+// The pass for k = 1 ... kMaxK free variables, each size compiled once.
+template <class LobeLanes, int... Ks>
 [[gnu::always_inline]] inline void run_pass_of(int k, bool with_jacobian, bool with_meat,
                                                const PassInput& in, const LobeLanes& lobe_lanes,
-                                               PassOutput* out) {
+                                               PassOutput* out, std::integer_sequence<int, Ks...>) {
   if (!with_jacobian) return pass<1, false, false>(in, lobe_lanes, out);  // no row: any K
-  switch (k) {
-    case 1:
-      return pass_of<1>(with_meat, in, lobe_lanes, out);
-    case 2:
-      return pass_of<2>(with_meat, in, lobe_lanes, out);
-    case 3:
-      return pass_of<3>(with_meat, in, lobe_lanes, out);
-    case 4:
-      return pass_of<4>(with_meat, in, lobe_lanes, out);
-    case 5:
-      return pass_of<5>(with_meat, in, lobe_lanes, out);
-    case 6:
-      return pass_of<6>(with_meat, in, lobe_lanes, out);
-    case 7:
-      return pass_of<7>(with_meat, in, lobe_lanes, out);
-    case 8:
-      return pass_of<8>(with_meat, in, lobe_lanes, out);
-    case 9:
-      return pass_of<9>(with_meat, in, lobe_lanes, out);
-    default:
-      return pass_of<10>(with_meat, in, lobe_lanes, out);
-  }
+  (void)((k == Ks + 1 && (pass_of<Ks + 1>(with_meat, in, lobe_lanes, out), true)) || ...);
 }
 
 ANISOFIT_VECTOR_CLONES
 void run_takagi_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
                      const TakagiLanes& lobe_lanes, PassOutput* out) {
-  run_pass_of(k, with_jacobian, with_meat, in, lobe_lanes, out);
+  run_pass_of(k, with_jacobian, with_meat, in, lobe_lanes, out,
+              std::make_integer_sequence<int, kMaxK>());
 }
 
 ANISOFIT_VECTOR_CLONES
 void run_ohira_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
                     const OhiraLanes& lobe_lanes, PassOutput* out) {
-  run_pass_of(k, with_jacobian, with_meat, in, lobe_lanes, out);
+  run_pass_of(k, with_jacobian, with_meat, in, lobe_lanes, out,
+              std::make_integer_sequence<int, kMaxK>());
 }
 
 }  // namespace
