@@ -9,6 +9,7 @@
 #include <array>
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <system_error>
@@ -64,8 +65,16 @@ void remove_registered() {
   }
 }
 
+std::atomic<int> g_holds{0};
+std::atomic<int> g_pending{0};  // a signal that arrived under a hold, or 0
+
 void on_fatal_signal(int sig) {
   const int saved = errno;
+  if (g_holds.load() > 0) {
+    g_pending.store(sig);
+    errno = saved;
+    return;
+  }
   remove_registered();
   ::signal(sig, SIG_DFL);
   ::raise(sig);
@@ -131,13 +140,26 @@ void install_cleanup_handlers() {
   struct sigaction action {};
   action.sa_handler = on_fatal_signal;
   sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
+  action.sa_flags = 0;  // not SA_RESETHAND: a second signal under a hold is held off too
   for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) {
     struct sigaction old {};
     ::sigaction(sig, nullptr, &old);
     if (old.sa_handler == SIG_IGN) continue;  // e.g. nohup: keep ignoring
     ::sigaction(sig, &action, nullptr);
   }
+}
+
+SignalHold::SignalHold() { g_holds.fetch_add(1); }
+
+SignalHold::~SignalHold() {
+  if (g_holds.fetch_sub(1) != 1) return;
+  const int sig = g_pending.exchange(0);
+  if (sig != 0) on_fatal_signal(sig);
+}
+
+void test_stop_point(const char* step) {
+  const char* at = std::getenv("ANISOFIT_TEST_STOP_AT");
+  if (at != nullptr && std::strcmp(at, step) == 0) ::raise(SIGSTOP);
 }
 
 int clean_leftovers(const std::string& folder) {

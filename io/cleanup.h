@@ -28,6 +28,26 @@ void unregister_debris(int slot);
 // Installs the signal handlers (once; later calls do nothing).
 void install_cleanup_handlers();
 
+// While at least one SignalHold lives (in any thread), the fatal signals of
+// install_cleanup_handlers() are held off: a signal that arrives is remembered, and when the
+// last hold ends it takes effect (the registered paths removed, the signal raised again), so
+// a group of renames that must not be cut in two (a folder's swap, a pair of files committed
+// together) runs to its end. SIGKILL cannot be held: such steps must also be recoverable by
+// the next run (clean_leftovers).
+class SignalHold {
+ public:
+  SignalHold();
+  ~SignalHold();
+  SignalHold(const SignalHold&) = delete;
+  SignalHold& operator=(const SignalHold&) = delete;
+};
+
+// A named step of a commit, where a test can stop the process: when the environment variable
+// ANISOFIT_TEST_STOP_AT equals `step`, the process stops itself (SIGSTOP) there, so that a
+// test can send it a signal at exactly that step and continue it (SIGCONT). Only tests set
+// the variable.
+void test_stop_point(const char* step);
+
 // Removes, in `folder`, the partial files and folders of processes that no longer run.
 // Returns how many were removed. Errors are ignored (a leftover that cannot be removed stays).
 int clean_leftovers(const std::string& folder);
