@@ -222,10 +222,12 @@ void AtomicPath::commit_stream() {
   if (error != 0) throw Error("cannot write '" + destination_ + "': " + errno_text(error));
 }
 
-FolderLock::FolderLock(const std::string& path_in_folder) {
+FolderLock::FolderLock(const std::string& path_in_folder, const std::function<void()>& on_wait) {
   const fs::path folder = folder_of(resolve_links(path_in_folder));
   fd_ = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd_ < 0) throw Error("cannot lock folder '" + folder.string() + "': " + errno_text(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+  if (errno == EWOULDBLOCK && on_wait) on_wait();
   while (::flock(fd_, LOCK_EX) != 0) {
     if (errno != EINTR) {
       const int e = errno;

@@ -72,11 +72,13 @@ class AtomicPath {
 };
 
 // Holds an exclusive lock (flock) on the folder of `path_in_folder` while it lives, so that
-// outputs written as a group (samples and their manifest) by concurrent runs into the same
-// folder are committed one group after the other, never interleaved.
+// outputs written as a group (samples and their manifest, a report folder's swap) by
+// concurrent runs into the same folder are committed one group after the other, never
+// interleaved. `on_wait`, if given, is called once before waiting when another process holds
+// the lock.
 class FolderLock {
  public:
-  explicit FolderLock(const std::string& path_in_folder);
+  explicit FolderLock(const std::string& path_in_folder, const std::function<void()>& on_wait = {});
   ~FolderLock();
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;

@@ -13,6 +13,9 @@
 #include <cstring>
 #include <filesystem>
 #include <system_error>
+#include <vector>
+
+#include "io/staged_dir.h"
 
 namespace anisofit {
 namespace {
@@ -166,13 +169,29 @@ int clean_leftovers(const std::string& folder) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path dir = folder.empty() ? fs::path(".") : fs::path(folder);
-  fs::directory_iterator it(dir, ec), end;
-  int removed = 0;
-  for (; !ec && it != end; it.increment(ec)) {
+  // First the swaps of report folders a dead process left half done: their staging folders
+  // may hold the user's entries, so they are settled, never removed (io/staged_dir.h).
+  // Settling moves entries with renames that cannot replace anything, so it is safe beside
+  // another run settling the same leftovers, or committing into the same folder.
+  std::vector<fs::path> journals, partials;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (!process_is_gone(partial_pid(name))) continue;
-    std::error_code rm;
-    if (fs::remove_all(it->path(), rm) > 0 && !rm) ++removed;
+    long pid = -1;
+    if (is_swap_journal_name(name, &pid)) {
+      if (process_is_gone(pid)) journals.push_back(it->path());
+    } else if (process_is_gone(partial_pid(name))) {
+      partials.push_back(it->path());
+    }
+  }
+  int removed = 0;
+  for (const fs::path& j : journals) recover_interrupted_swap(j.string());
+  for (const fs::path& p : partials) {
+    // A staging folder whose journal is still there was not settled: leave it.
+    std::string name = p.filename().string();
+    name.replace(name.rfind(kMarker), std::strlen(kMarker), ".anisofit-swap-");
+    std::error_code e;
+    if (fs::exists(fs::symlink_status(p.parent_path() / name, e))) continue;
+    if (fs::remove_all(p, e) > 0 && !e) ++removed;
   }
   return removed;
 }

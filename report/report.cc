@@ -57,7 +57,35 @@ std::vector<std::string> previous_images(const std::string& dir) {
   return names;
 }
 
+struct FigureFile {
+  const char* id;
+  const char* file;
+  const char* what;
+};
+constexpr FigureFile kFigureFiles[] = {
+    {"coverage", "coverage.svg", "the measurement design by angular region"},
+    {"region_errors", "region_errors.svg", "relative error by angular region, per model"},
+    {"residuals", "residuals.svg", "signed relative residual over the half vector, per model"},
+    {"slices_phi0", "slices_phi0.svg",
+     "BRDF along in-plane and cross-plane slices, light along the scratches"},
+    {"slices_phi90", "slices_phi90.svg",
+     "BRDF along in-plane and cross-plane slices, light across the scratches"}};
+
 }  // namespace
+
+std::vector<std::string> report_owned_names(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const FigureFile& f : kFigureFiles) names.push_back(f.file);
+  for (SceneKind k : {SceneKind::kCylinder, SceneKind::kSphere, SceneKind::kDisk}) {
+    names.push_back(std::string(scene_name(k)) + ".exr");
+  }
+  names.push_back("report.json");
+  names.push_back("report.html");
+  for (const std::string& n : previous_images(dir)) {
+    if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+  }
+  return names;
+}
 
 ReportFiles write_report(const ReportInput& in, const std::string& dir,
                          const ReportOptions& options, const ProgressFn& progress) {
@@ -77,16 +105,7 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   // The figures do not depend on one another: drawn (and written) side by side.
   const int threads = in.compare.threads;
   report::PageInput page;
-  page.figures = {{"coverage", "coverage.svg", {}},
-                  {"region_errors", "region_errors.svg", {}},
-                  {"residuals", "residuals.svg", {}},
-                  {"slices_phi0", "slices_phi0.svg", {}},
-                  {"slices_phi90", "slices_phi90.svg", {}}};
-  const char* kWhat[] = {"the measurement design by angular region",
-                         "relative error by angular region, per model",
-                         "signed relative residual over the half vector, per model",
-                         "BRDF along in-plane and cross-plane slices, light along the scratches",
-                         "BRDF along in-plane and cross-plane slices, light across the scratches"};
+  for (const FigureFile& f : kFigureFiles) page.figures.push_back({f.id, f.file, {}});
   // The renderers' GGX for the selected model is fitted beside the figures.
   const ModelParams& chosen = in.selection->candidates[in.selection->selected].fit.params;
   std::optional<MicrofacetFit> renderer;
@@ -122,7 +141,7 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
     write_file_atomically(staging.file(f.file), [&](std::ostream& out) { out << svg; });
   });
   for (std::size_t i = 0; i < page.figures.size(); ++i) {
-    add(page.figures[i].file, std::string(kWhat[i]) + " (SVG)");
+    add(page.figures[i].file, std::string(kFigureFiles[i].what) + " (SVG)");
   }
 
   const report::RenderSet renders = report::make_renders(ctx, options, progress);
@@ -156,8 +175,11 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   write_file_atomically(staging.file("report.html"), [&](std::ostream& out) { out << html; });
   files.push_back("report.html");
 
-  const std::vector<std::string> stale = previous_images(dir);
-  staging.commit(files, stale);
+  // The earlier report's images are read once DIR is locked: another run may have just
+  // replaced it.
+  staging.commit(files, previous_images, [&] {
+    if (progress) progress("waiting for another run writing into '" + dir + "'...");
+  });
 
   ReportFiles out;
   out.dir = strip_trailing_separators(dir);

@@ -23,6 +23,7 @@
 // not make are removed.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -63,6 +64,10 @@ struct ReportInput {
   std::string data_path;                  // as the user gave it
   CompareOptions compare;                 // the options compare_models ran with
   std::vector<std::string> csv_warnings;  // from the sample file reader
+  // The sample file's size and SHA-256, when it is a regular file (report.json's dataset
+  // section: a batch reruns a material whose file's content changed).
+  std::string data_sha256;
+  std::uintmax_t data_bytes = 0;
 };
 
 struct ReportFiles {
@@ -72,6 +77,12 @@ struct ReportFiles {
   nlohmann::json json;             // the content of report.json
   std::vector<std::string> files;  // every file written, names relative to DIR
 };
+
+// The file names a report in `dir` may write or remove there: its own files (the charts, the
+// renders of every scene, report.json, report.html) and the images an earlier report.json in
+// `dir` lists. A file of the user's under one of these names would be replaced, so the
+// command line refuses an input that is one of them before any work.
+std::vector<std::string> report_owned_names(const std::string& dir);
 
 // Writes the report into `dir` (created with its parents if missing) as described above.
 // Throws Error (and leaves DIR as it was) if `dir` exists and is not a directory, or if

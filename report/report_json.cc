@@ -34,16 +34,21 @@ nlohmann::json dataset_json(const Context& ctx) {
   nlohmann::json regions = nlohmann::json::object();
   for (Region r : kRegions)
     regions[std::string(region_name(r))] = ctx.region_count[static_cast<int>(r)];
-  return {{"file", ctx.in.data_path},
-          {"n_samples", d.size()},
-          {"channels", d.channels},
-          {"has_sigma", d.has_sigma},
-          {"counts_by_region", regions},
-          {"theta_i_deg", range_json(d.theta_i)},
-          {"theta_o_deg", range_json(d.theta_o)},
-          {"phi_i_deg", range_json(d.phi_i)},
-          {"phi_o_deg", range_json(d.phi_o)},
-          {"warnings", ctx.in.csv_warnings}};
+  nlohmann::json j = {{"file", ctx.in.data_path},
+                      {"n_samples", d.size()},
+                      {"channels", d.channels},
+                      {"has_sigma", d.has_sigma},
+                      {"counts_by_region", regions},
+                      {"theta_i_deg", range_json(d.theta_i)},
+                      {"theta_o_deg", range_json(d.theta_o)},
+                      {"phi_i_deg", range_json(d.phi_i)},
+                      {"phi_o_deg", range_json(d.phi_o)},
+                      {"warnings", ctx.in.csv_warnings}};
+  if (!ctx.in.data_sha256.empty()) {
+    j["file_sha256"] = ctx.in.data_sha256;
+    j["file_bytes"] = ctx.in.data_bytes;
+  }
+  return j;
 }
 
 nlohmann::json direction_json(const Vec3<double>& w, double theta, double phi) {
