@@ -1,5 +1,7 @@
 #include "app/compare_batch.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -12,8 +14,11 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "io/atomic_file.h"
+#include "io/batch_list.h"
 #include "io/formats.h"
+#include "io/sha256.h"
 #include "render/image_io.h"
+#include "report/report.h"
 #include "report/svg.h"
 
 namespace anisofit::app {
@@ -31,31 +36,70 @@ bool has_sample_extension(const fs::path& p) {
   }
 }
 
-void add_list(const fs::path& list, std::vector<fs::path>* out) {
-  std::ifstream in(list);
-  if (!in) throw Error("cannot read the list '" + list.string() + "'");
-  std::string line;
-  while (std::getline(in, line)) {
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    fs::path p(line);
-    out->push_back(p.is_absolute() ? p : list.parent_path() / p);
-  }
-}
-
-// The report of a material is current when its report.json is newer than the sample file
-// and records the same command line.
+// The report of a material is current when its report.json records the same command line
+// and the same content of the sample file (its size and SHA-256): a file replaced by another
+// with an older modification time is compared again.
 bool report_current(const fs::path& dir, const Material& m, const std::string& command_line) {
   std::error_code ec;
   const fs::path json = dir / "report.json";
   if (!fs::exists(dir / "report.html", ec) || !fs::exists(json, ec)) return false;
-  if (fs::last_write_time(json, ec) < fs::last_write_time(m.path, ec) || ec) return false;
   std::ifstream in(json);
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
-    return j.value("command_line", "") == command_line;
+    if (j.value("command_line", "") != command_line || !j.contains("dataset")) return false;
+    const nlohmann::json& d = j["dataset"];
+    const std::uintmax_t bytes = fs::file_size(m.path, ec);
+    if (ec || d.value("file_bytes", std::uintmax_t{0}) != bytes) return false;
+    return d.value("file_sha256", "") == sha256_file_hex(m.path);
   } catch (const nlohmann::json::exception&) {
     return false;
+  } catch (const Error&) {
+    return false;  // unreadable now: compared again, and its error reported then
+  }
+}
+
+// A material's name as a folder name inside --out: the file's stem with '/' and control
+// characters replaced and no leading dot (so no "..", "." or hidden name); "material" if
+// nothing is left.
+std::string safe_name(const std::string& stem) {
+  std::string name;
+  for (char c : stem) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    name += (c == '/' || u < 0x20 || u == 0x7f) ? '_' : c;
+  }
+  for (char& c : name) {
+    if (c != '.') break;
+    c = '_';
+  }
+  return name.empty() ? std::string("material") : name;
+}
+
+// Refuses, before any work, a batch that would write over one of its inputs: the index and
+// summary in --out, or a file a material's report owns in DIR/<name>/ (by device and inode).
+void refuse_outputs_over_inputs(const std::vector<Material>& materials,
+                                const std::vector<std::string>& lists, const fs::path& out_dir) {
+  std::vector<std::string> inputs = lists;
+  for (const Material& m : materials) inputs.push_back(m.path);
+  std::map<std::pair<dev_t, ino_t>, std::string> by_inode;
+  for (const std::string& in : inputs) {
+    struct stat st {};
+    if (::stat(in.c_str(), &st) == 0) by_inode.emplace(std::make_pair(st.st_dev, st.st_ino), in);
+  }
+  auto check = [&](const fs::path& out) {
+    struct stat st {};
+    if (::stat(out.c_str(), &st) != 0) return;
+    const auto it = by_inode.find({st.st_dev, st.st_ino});
+    if (it == by_inode.end()) return;
+    throw Error("the input '" + it->second + "' is '" + out.string() +
+                "', which the batch writes: refusing to overwrite an input (move it out of '" +
+                out_dir.string() + "', or choose another --out)");
+  };
+  check(out_dir / "index.html");
+  check(out_dir / "summary.csv");
+  for (const Material& m : materials) {
+    for (const std::string& name : report_owned_names((out_dir / m.name).string())) {
+      check(out_dir / m.name / name);
+    }
   }
 }
 
@@ -168,7 +212,8 @@ void write_index(const fs::path& out_dir, const std::vector<Row>& rows) {
 
 }  // namespace
 
-std::vector<Material> batch_materials(const std::vector<std::string>& inputs) {
+std::vector<Material> batch_materials(const std::vector<std::string>& inputs,
+                                      std::vector<std::string>* notes) {
   std::vector<fs::path> files;
   for (const std::string& in : inputs) {
     std::error_code ec;
@@ -181,22 +226,29 @@ std::vector<Material> batch_materials(const std::vector<std::string>& inputs) {
       std::sort(found.begin(), found.end());
       files.insert(files.end(), found.begin(), found.end());
     } else if (p.extension() == ".list") {
-      add_list(p, &files);
+      const std::vector<fs::path> listed = read_batch_list(p.string());
+      files.insert(files.end(), listed.begin(), listed.end());
     } else {
       files.push_back(p);
     }
   }
   if (files.empty()) throw Error("no sample files in " + inputs.front());
   std::vector<Material> out;
-  std::map<std::string, std::string> seen;
+  // The batch's own files in --out are not material names.
+  std::set<std::string> taken = {"index.html", "summary.csv"};
   for (const fs::path& f : files) {
     std::error_code ec;
     if (!fs::is_regular_file(f, ec)) throw Error("cannot read '" + f.string() + "'");
-    const std::string name = f.stem().string();
-    const auto [it, fresh] = seen.emplace(name, f.string());
-    if (!fresh) {
-      throw Error("two materials named '" + name + "' (" + it->second + " and " + f.string() +
-                  "): their reports would share DIR/" + name);
+    const std::string wanted = safe_name(f.stem().string());
+    std::string name = wanted;
+    for (int k = 2; taken.count(name); ++k) name = wanted + "-" + std::to_string(k);
+    taken.insert(name);
+    if (notes != nullptr && name != f.stem().string()) {
+      notes->push_back(
+          "the report of '" + f.string() + "' is in DIR/" + name +
+          (wanted == f.stem().string()
+               ? " (another material is named '" + wanted + "')"
+               : " (its name '" + f.stem().string() + "' is not a plain folder name)"));
     }
     out.push_back({name, f.string()});
   }
@@ -210,8 +262,14 @@ int run_batch(const BatchRequest& request, const ComparisonProgress& progress) {
                 std::to_string(request.task_index) + " of " + std::to_string(request.task_count));
   }
   if (request.jobs < 1) throw Error("--jobs must be at least 1");
-  const std::vector<Material> materials = batch_materials(request.inputs);
+  std::vector<std::string> notes;
+  const std::vector<Material> materials = batch_materials(request.inputs, &notes);
   const fs::path out_dir(request.out_dir);
+  std::vector<std::string> lists;
+  for (const std::string& in : request.inputs) {
+    if (fs::path(in).extension() == ".list") lists.push_back(in);
+  }
+  refuse_outputs_over_inputs(materials, lists, out_dir);
   ensure_directory(out_dir.string());
   std::vector<std::string> errors(materials.size());
   std::mutex print;
@@ -223,6 +281,7 @@ int run_batch(const BatchRequest& request, const ComparisonProgress& progress) {
     std::lock_guard<std::mutex> lock(print);
     if (progress.notice) progress.notice(line);
   };
+  for (const std::string& n : notes) tell(n);
   if (!request.merge_only) {
     std::vector<std::size_t> mine;
     for (std::size_t i = 0; i < materials.size(); ++i) {

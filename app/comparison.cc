@@ -7,7 +7,9 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "io/atomic_file.h"
 #include "io/formats.h"
+#include "io/sha256.h"
 
 namespace anisofit::app {
 namespace {
@@ -25,6 +27,20 @@ std::string strip_trailing_separators(std::string s) {
 }
 
 }  // namespace
+
+void refuse_input_among_report_files(const std::string& input, const std::string& out_dir) {
+  if (input == "-") return;
+  const fs::path dir(strip_trailing_separators(out_dir));
+  for (const std::string& name : report_owned_names(dir.string())) {
+    const fs::path out = dir / name;
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(out, ec)) && same_file(out.string(), input)) {
+      throw Error("the input '" + input + "' is '" + out.string() +
+                  "', a file the report writes there: refusing to overwrite an input (move it "
+                  "out of the report folder, or choose another --out)");
+    }
+  }
+}
 
 std::string candidate_line(const Candidate& c) {
   return "  " + c.label + ": RMSE " + format_sig(c.fit.rmse, 4) + ", BIC " +
@@ -66,6 +82,17 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Compari
     const fs::file_status st = fs::status(strip_trailing_separators(request.out_dir), ec);
     if (fs::exists(st) && !fs::is_directory(st)) {
       throw Error("--out '" + request.out_dir + "' exists and is not a directory");
+    }
+  }
+  refuse_input_among_report_files(request.data_path, request.out_dir);
+  // The file's content, for a batch to tell a changed file from a current report.
+  std::string data_sha256;
+  std::uintmax_t data_bytes = 0;
+  {
+    std::error_code ec;
+    if (request.data_path != "-" && fs::is_regular_file(request.data_path, ec)) {
+      data_bytes = fs::file_size(request.data_path, ec);
+      data_sha256 = sha256_file_hex(request.data_path);
     }
   }
   auto t0 = Clock::now();
@@ -139,6 +166,8 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Compari
   input.data_path = request.data_path;
   input.compare = compare;
   input.csv_warnings = notes;
+  input.data_sha256 = data_sha256;
+  input.data_bytes = data_bytes;
   t0 = Clock::now();
   outcome.report = write_report(input, request.out_dir, request.report, progress);
   outcome.report_seconds = seconds_since(t0);

@@ -42,10 +42,15 @@ struct ComparisonOutcome {
 // Loads the sample file (read_dataset; its fit domain and warnings go into the report), runs
 // compare_models (for isotropic data without an explicit member list, only lambert and
 // takagi-iso, and the report says why) and writes the report, saying what it does through
-// `progress`. Refuses an out_dir that exists and is not a directory before any fitting.
-// Throws Error for a missing or malformed file (nothing is created then).
+// `progress`. Refuses an input that the report would replace, and an out_dir that exists and is not
+// a directory before any fitting. Throws Error for a missing or malformed file (nothing is created
+// then).
 ComparisonOutcome run_comparison(const ComparisonRequest& request,
                                  const ComparisonProgress& progress);
+
+// Throws Error if `input` is one of the files a report in `out_dir` writes or removes
+// (report_owned_names, by device and inode): the report would replace its own input.
+void refuse_input_among_report_files(const std::string& input, const std::string& out_dir);
 
 // The line said when a candidate is done: "  takagi: RMSE 0.003531, BIC 9.4×10⁴, held-out
 // RMSE 0.003532, 0.07 s" (its delta BIC is not known until every candidate is done).

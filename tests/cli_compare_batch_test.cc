@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 #include <sstream>
 
 #include "io/csv.h"
@@ -110,7 +112,7 @@ TEST_F(Batch, SplitByTaskIndexThenMerge) {
 }
 
 // A folder of materials in one run, two at once, writes the index directly; two materials
-// with one name are refused before anything is compared.
+// with one name get two folders, the second numbered, and the run says where each went.
 TEST_F(Batch, FolderWithJobsAndDuplicateNames) {
   fs::remove(dir_ / "in" / "m2.csv");
   const std::string out = (dir_ / "out").string();
@@ -121,13 +123,100 @@ TEST_F(Batch, FolderWithJobsAndDuplicateNames) {
   const std::string csv = slurp(dir_ / "out" / "summary.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << csv;
   fs::create_directories(dir_ / "other");
-  fs::copy_file(dir_ / "in" / "m0.csv", dir_ / "other" / "m0.csv");
+  fs::copy_file(dir_ / "in" / "m1.csv", dir_ / "other" / "m0.csv");
   r = run({"compare", (dir_ / "in" / "m0.csv").string(), (dir_ / "other" / "m0.csv").string(),
-           "--out", (dir_ / "out2").string()},
+           "--out", (dir_ / "out2").string(), "--folds", "0"},
           dir_);
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("two materials named 'm0'"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir_ / "out2"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("is in DIR/m0-2 (another material is named 'm0')"), std::string::npos)
+      << r.err;
+  EXPECT_NE(slurp(dir_ / "out2" / "m0" / "report.json").find((dir_ / "in" / "m0.csv").string()),
+            std::string::npos);
+  EXPECT_NE(
+      slurp(dir_ / "out2" / "m0-2" / "report.json").find((dir_ / "other" / "m0.csv").string()),
+      std::string::npos);
+}
+
+// A material's name never leads its report out of --out or into a hidden folder: the file
+// "...csv" (stem "..") is reported in out/__, and the folders beside out are untouched.
+TEST_F(Batch, NamesStayInsideOut) {
+  fs::copy_file(dir_ / "in" / "m0.csv", dir_ / "in" / "...csv");
+  fs::copy_file(dir_ / "in" / "m1.csv", dir_ / "in" / ".hidden.csv");
+  fs::create_directories(dir_ / "sibling");
+  std::ofstream(dir_ / "sibling" / "keep.txt") << "keep";
+  const std::string out = (dir_ / "out").string();
+  CommandRun r = run({"compare", (dir_ / "in" / "...csv").string(),
+                      (dir_ / "in" / ".hidden.csv").string(), "--out", out, "--folds", "0"},
+                     dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "__" / "report.html"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "_hidden" / "report.html"));
+  EXPECT_NE(r.err.find("is not a plain folder name"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir_ / "sibling" / "keep.txt"), "keep");
+  EXPECT_FALSE(fs::exists(dir_ / "report.html"));
+  std::set<std::string> made;
+  for (const auto& e : fs::directory_iterator(dir_ / "out")) {
+    made.insert(e.path().filename().string());
+  }
+  EXPECT_EQ(made, (std::set<std::string>{"__", "_hidden", "index.html", "summary.csv"}));
+}
+
+// An output over an input is refused before any work, with the input named: the batch's
+// summary.csv, and a render a report writes into its own folder (the input a table named
+// cylinder.exr in --out).
+TEST_F(Batch, OutputsNeverReplaceInputs) {
+  fs::copy_file(dir_ / "in" / "m0.csv", dir_ / "summary.csv");
+  const std::string before = slurp(dir_ / "summary.csv");
+  CommandRun r = run({"compare", (dir_ / "in" / "m1.csv").string(), (dir_ / "summary.csv").string(),
+                      "--out", dir_.string(), "--folds", "0"},
+                     dir_);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("refusing to overwrite an input"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir_ / "summary.csv"), before);
+  EXPECT_FALSE(fs::exists(dir_ / "m1"));
+
+  fs::create_directories(dir_ / "rep");
+  fs::copy_file(dir_ / "in" / "m0.csv", dir_ / "rep" / "cylinder.exr");
+  r = run({"compare", (dir_ / "rep" / "cylinder.exr").string(), "--out", (dir_ / "rep").string(),
+           "--folds", "0"},
+          dir_);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("a file the report writes there"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir_ / "rep" / "cylinder.exr"), before);
+
+  // The same inside a batch's material folder.
+  fs::create_directories(dir_ / "out" / "m1");
+  fs::copy_file(dir_ / "in" / "m0.csv", dir_ / "out" / "m1" / "report.json");
+  r = run(
+      {"compare", (dir_ / "in" / "m1.csv").string(), (dir_ / "out" / "m1" / "report.json").string(),
+       "--format", "csv", "--out", (dir_ / "out").string(), "--folds", "0"},
+      dir_);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("which the batch writes"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir_ / "out" / "m1" / "report.json"), before);
+}
+
+// A report is current by the content of its sample file, not by modification times: a file
+// replaced by other samples with an older time is compared again.
+TEST_F(Batch, ChangedFileWithAnOlderTimeIsComparedAgain) {
+  const std::string out = (dir_ / "out").string();
+  const std::vector<std::string> args = {"compare",
+                                         (dir_ / "in" / "m0.csv").string(),
+                                         (dir_ / "in" / "m1.csv").string(),
+                                         "--out",
+                                         out,
+                                         "--folds",
+                                         "0"};
+  ASSERT_EQ(run(args, dir_).code, 0);
+  const auto old_time = fs::last_write_time(dir_ / "out" / "m0" / "report.json");
+  fs::copy_file(dir_ / "in" / "m2.csv", dir_ / "in" / "m0.csv",
+                fs::copy_options::overwrite_existing);
+  fs::last_write_time(dir_ / "in" / "m0.csv", old_time - std::chrono::hours(24));
+  CommandRun r = run(args, dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("m0: skipped"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("m1: skipped, its report is complete and current"), std::string::npos)
+      << r.err;
 }
 
 }  // namespace
