@@ -40,7 +40,10 @@ FittedModel read_fitted_model(const std::string& path) {
   ModelParams p = ModelParams::defaults(lobe);
   const auto& params = j["params"];
   int channels = 1;
-  for (const auto& [name, value] : params.items()) {
+  for (const auto& item : params.items()) {
+    // Not a structured binding: clang 14 cannot capture one in the lambda below.
+    const std::string& name = item.key();
+    const nlohmann::json& value = item.value();
     if (value.is_array()) channels = static_cast<int>(value.size());
   }
   if (channels != 1 && channels != 3) {
@@ -50,7 +53,10 @@ FittedModel read_fitted_model(const std::string& path) {
   p.channels = channels;
   for (int c = 1; c < channels; ++c) p.ks[c] = p.ks[0], p.kd[c] = p.kd[0], p.ka[c] = p.ka[0];
   if (!member_has_lobe(out.member)) p.ks = {0.0, 0.0, 0.0};
-  for (const auto& [name, value] : params.items()) {
+  for (const auto& item : params.items()) {
+    // Not a structured binding: clang 14 cannot capture one in the lambda below.
+    const std::string& name = item.key();
+    const nlohmann::json& value = item.value();
     const ParamSpec* spec = find_param(lobe, name);
     if (!spec)
       throw Error("'" + path + "': unknown parameter \"" + name + "\" of " +

@@ -261,34 +261,36 @@ template <int K, bool kJacobian, bool kMeat, class LobeLanes>
   pass_over<K, kJacobian, kMeat, false>(in, lobe_lanes, out);
 }
 
+// The pass with the Jacobian for K free variables: one function a size (and a lobe), each
+// cloned on its own. (All of them inlined into one function per lobe made that function so
+// large that compiling it took most of the library's build time.)
 template <int K, class LobeLanes>
-[[gnu::always_inline]] inline void pass_of(bool with_meat, const PassInput& in,
-                                           const LobeLanes& lobe_lanes, PassOutput* out) {
+ANISOFIT_VECTOR_CLONES void pass_of(bool with_meat, const PassInput& in,
+                                    const LobeLanes& lobe_lanes, PassOutput* out) {
   if (with_meat) return pass<K, true, true>(in, lobe_lanes, out);
   pass<K, true, false>(in, lobe_lanes, out);
 }
 
+// The pass without the Jacobian (no row: the same for any K).
+template <class LobeLanes>
+ANISOFIT_VECTOR_CLONES void value_pass(const PassInput& in, const LobeLanes& lobe_lanes,
+                                       PassOutput* out) {
+  pass<1, false, false>(in, lobe_lanes, out);
+}
+
 // The pass for k = 1 ... kMaxK free variables, each size compiled once.
 template <class LobeLanes, int... Ks>
-[[gnu::always_inline]] inline void run_pass_of(int k, bool with_jacobian, bool with_meat,
-                                               const PassInput& in, const LobeLanes& lobe_lanes,
-                                               PassOutput* out, std::integer_sequence<int, Ks...>) {
-  if (!with_jacobian) return pass<1, false, false>(in, lobe_lanes, out);  // no row: any K
+void run_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
+              const LobeLanes& lobe_lanes, PassOutput* out, std::integer_sequence<int, Ks...>) {
+  if (!with_jacobian) return value_pass(in, lobe_lanes, out);
   (void)((k == Ks + 1 && (pass_of<Ks + 1>(with_meat, in, lobe_lanes, out), true)) || ...);
 }
 
-ANISOFIT_VECTOR_CLONES
-void run_takagi_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
-                     const TakagiLanes& lobe_lanes, PassOutput* out) {
-  run_pass_of(k, with_jacobian, with_meat, in, lobe_lanes, out,
-              std::make_integer_sequence<int, kMaxK>());
-}
-
-ANISOFIT_VECTOR_CLONES
-void run_ohira_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
-                    const OhiraLanes& lobe_lanes, PassOutput* out) {
-  run_pass_of(k, with_jacobian, with_meat, in, lobe_lanes, out,
-              std::make_integer_sequence<int, kMaxK>());
+template <class LobeLanes>
+void run_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
+              const LobeLanes& lobe_lanes, PassOutput* out) {
+  run_pass(k, with_jacobian, with_meat, in, lobe_lanes, out,
+           std::make_integer_sequence<int, kMaxK>());
 }
 
 }  // namespace
@@ -329,9 +331,9 @@ void vector_accumulate(const ResidualData& rd, const Parametrization& p, const d
   }
   PassOutput out;
   if (rd.lobe == Lobe::kTakagi) {
-    run_takagi_pass(k, with_jacobian, with_meat, in, TakagiLanes(d, x), &out);
+    run_pass(k, with_jacobian, with_meat, in, TakagiLanes(d, x), &out);
   } else {
-    run_ohira_pass(k, with_jacobian, with_meat, in, OhiraLanes(d, x), &out);
+    run_pass(k, with_jacobian, with_meat, in, OhiraLanes(d, x), &out);
   }
   acc->rtr = out.rtr;
   if (!with_jacobian) return;

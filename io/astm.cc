@@ -112,8 +112,10 @@ Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadRepo
                    vars[angle_col[a]] + " " + std::string(f[angle_col[a]]) + " is negative");
       }
     }
-    const bool above = theta_degrees_from_radians(x[angle_col[0]], &ti) &
-                       theta_degrees_from_radians(x[angle_col[2]], &to);
+    // Both angles converted, whether or not the first is above the horizon.
+    const bool light_above = theta_degrees_from_radians(x[angle_col[0]], &ti);
+    const bool view_above = theta_degrees_from_radians(x[angle_col[2]], &to);
+    const bool above = light_above && view_above;
     if (!above) {
       ++report->below_horizon;
       return;
