@@ -203,8 +203,21 @@ if(ANISOFIT_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB ANISOFIT_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cc)
   # Each test binary links the layer it tests (by the prefix of its name) and nothing above
-  # it, so a change in report/ does not rebuild the model tests. A test that runs the command
-  # line (it names ANISOFIT_BINARY) also waits for the binary to be built.
+  # it, so a change in report/ does not rebuild the model tests.
+  #
+  # The suites that run the command line are named here: only they see ANISOFIT_BINARY (a
+  # suite that uses it without being named does not compile) and they depend on the binary,
+  # so `cmake --build --target SUITE` never runs them against a stale one. Labels: `cli` for
+  # these, `unit` for the rest (`ctest -L unit`: the library alone, in well under a minute),
+  # `python` for the pytest files, and `study` for the reduced stability map (hundreds of
+  # fits: run by the plain pass, left out of the sanitized one, scripts/test.sh).
+  set(ANISOFIT_CLI_TESTS cli_compare_batch_test cli_compare_progress_test cli_eval_test
+      cli_export_test cli_memory_test cli_report_swap_test cli_safety_test fit_stability_test render_test
+      report_test synthetic_test)
+  set(ANISOFIT_STUDY_TESTS fit_stability_test)
+  # Suites whose cases share one costly fixture (SetUpTestSuite): one CTest test for the whole
+  # binary, so the fixture is made once, not once a case in a process of its own.
+  set(ANISOFIT_WHOLE_BINARY_TESTS report_test)
   set(ANISOFIT_TEST_LAYERS core brdf paper samples synthetic fit io render report export)
   set(ANISOFIT_TEST_LIB_core anisofit_core)
   set(ANISOFIT_TEST_LIB_brdf anisofit_brdf Ceres::ceres)  # ceres::Jet as the gradient oracle
@@ -228,19 +241,24 @@ if(ANISOFIT_BUILD_TESTS)
     target_link_libraries(${test_name} PRIVATE ${test_libs} GTest::gtest_main GTest::gmock
                           anisofit_warnings)
     target_compile_definitions(${test_name} PRIVATE
-      ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-      ANISOFIT_BINARY="$<TARGET_FILE:anisofit>")
-    file(READ ${test_source} test_text)
-    if(test_text MATCHES "ANISOFIT_BINARY")
+      ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    if(test_name IN_LIST ANISOFIT_STUDY_TESTS)
+      set(test_labels study cli slow)
+    elseif(test_name IN_LIST ANISOFIT_CLI_TESTS)
+      set(test_labels cli)
+    else()
+      set(test_labels unit)
+    endif()
+    if(test_name IN_LIST ANISOFIT_CLI_TESTS)
+      target_compile_definitions(${test_name} PRIVATE ANISOFIT_BINARY="$<TARGET_FILE:anisofit>")
       add_dependencies(${test_name} anisofit)
     endif()
-    if(test_name STREQUAL "fit_stability_test")
-      # The reduced stability map runs hundreds of fits: label it, so that the sanitizer pass
-      # (scripts/test.sh --sanitize) can leave it out.
-      gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
-                           PROPERTIES TIMEOUT 900 LABELS stability)
+    if(test_name IN_LIST ANISOFIT_WHOLE_BINARY_TESTS)
+      add_test(NAME ${test_name} COMMAND ${test_name})
+      set_tests_properties(${test_name} PROPERTIES TIMEOUT 900 LABELS "${test_labels}")
     else()
-      gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+      gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
+                           PROPERTIES TIMEOUT 900 LABELS "${test_labels}")
     endif()
   endforeach()
   # tests/python/: one CTest test per pytest file, run against the module in the build tree.
@@ -251,7 +269,7 @@ if(ANISOFIT_BUILD_TESTS)
       add_test(NAME python_${test_name}
                COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-      set_tests_properties(python_${test_name} PROPERTIES TIMEOUT 300 ENVIRONMENT
+      set_tests_properties(python_${test_name} PROPERTIES TIMEOUT 300 LABELS python ENVIRONMENT
         "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
     endforeach()
   endif()

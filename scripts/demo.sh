@@ -5,6 +5,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$here/scripts/install-deps.sh"
-cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE=Release > /dev/null
+source "$here/scripts/build-env.sh"
+configure_build build -DCMAKE_BUILD_TYPE=Release
 cmake --build "$here/build" -j"$(nproc)" --target anisofit
 "$here/build/anisofit" demo "$@"

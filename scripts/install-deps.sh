@@ -4,6 +4,7 @@
 set -euo pipefail
 PACKAGES=(
   g++ cmake make pkg-config
+  ninja-build ccache mold
   libceres-dev libeigen3-dev
   libopenexr-dev libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev

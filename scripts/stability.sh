@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 seeds="${1:-10}"
 jobs="${2:-2}"
 if [ ! -x build/anisofit ]; then
-  cmake -S . -B build -DANISOFIT_WERROR=ON
+  source scripts/build-env.sh
+  configure_build build -DANISOFIT_WERROR=ON
 fi
 cmake --build build -j"$jobs" --target anisofit
 mkdir -p docs/figures
