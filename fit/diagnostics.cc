@@ -268,6 +268,8 @@ void lobe_significance(const ResidualData& rd, bool has_sigma, const FitOptions&
     o.interrupted = options.interrupted;
     try {
       lambert = refit(o);
+    } catch (const Interrupted&) {
+      throw;  // a request to stop the fit, not a failure of the alternative
     } catch (const OutOfMemory&) {
       throw;
     } catch (const Error&) {
@@ -299,6 +301,8 @@ void held_psi_test(const Dataset& data, const FitOptions& options, const RefitFn
   FitResult freed;
   try {
     freed = refit(o);
+  } catch (const Interrupted&) {
+    throw;  // a request to stop the fit, not a failure of the alternative
   } catch (const OutOfMemory&) {
     throw;
   } catch (const Error&) {

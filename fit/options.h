@@ -12,6 +12,7 @@
 
 #include "brdf/family.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 
 namespace anisofit {
 
@@ -62,21 +63,10 @@ struct FitOptions {
   // defaults and missing linear coefficients are solved for.
   std::map<std::string, std::vector<double>> init;
   // Asked between the stages of the fit and at every solver iteration; true stops the fit,
-  // which then throws Interrupted (Ctrl-C in the Python module). Empty: never asked. What it
-  // refers to must outlive the fit.
+  // which then throws Interrupted (core/interrupt.h; Ctrl-C in the Python module). Empty:
+  // never asked. What it refers to must outlive the fit.
   std::function<bool()> interrupted;
 };
-
-// Thrown by fit() (and compare_models) when FitOptions::interrupted asked it to stop.
-class Interrupted : public Error {
- public:
-  Interrupted() : Error("interrupted") {}
-};
-
-// Throws Interrupted if the caller asks to stop.
-inline void stop_if_asked(const std::function<bool()>& interrupted) {
-  if (interrupted && interrupted()) throw Interrupted();
-}
 
 ResidualSpace parse_residual_space(const std::string& text);
 std::string residual_space_name(ResidualSpace s);

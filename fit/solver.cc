@@ -87,11 +87,13 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   const auto t0 = Clock::now();
   auto stage_start = t0;
   FitResult result;
+  // Each stage ends by asking whether to stop (FitOptions::interrupted).
   auto stage = [&](const char* name) {
     const auto now = Clock::now();
     result.stage_seconds.emplace_back(name,
                                       std::chrono::duration<double>(now - stage_start).count());
     stage_start = now;
+    stop_if_asked(options.interrupted);
   };
   validate(data, options);
   result.model = options.model;
@@ -127,7 +129,6 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   const std::vector<Start> starts = find_starts(data, rd, p, internal);
   result.starts_tried = static_cast<int>(starts.size());
   stage("starts");
-  stop_if_asked(options.interrupted);
   const Polish winner = polish_starts(data, rd, p, starts, internal, rd.loss);
   if (winner.subsample_seconds > 0.0) {
     stage_start += std::chrono::duration_cast<Clock::duration>(

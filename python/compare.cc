@@ -84,28 +84,23 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
                                 ", seed=" + std::to_string(seed) + ", residual=" + residual + ")";
   Comparison c;
   std::optional<ReportFiles> files;
-  Selection selection;
-  try {
-    selection = without_gil([&] {
-      Selection s = compare_models(dataset.data, options);
-      if (dir) {
-        ReportInput input;
-        input.data = &dataset.data;
-        input.selection = &s;
-        input.data_path = dataset.data.source;
-        input.compare = options;
-        input.csv_warnings = dataset.read_warnings;
-        try {
-          files = write_report(input, *dir, report_options);
-        } catch (const Error& e) {
-          throw FileError{e.what(), 0, *dir};
-        }
+  const Selection selection = watch.run([&] {
+    Selection s = compare_models(dataset.data, options);
+    if (dir) {
+      ReportInput input;
+      input.data = &dataset.data;
+      input.selection = &s;
+      input.data_path = dataset.data.source;
+      input.compare = options;
+      input.csv_warnings = dataset.read_warnings;
+      try {
+        files = write_report(input, *dir, report_options);
+      } catch (const Error& e) {
+        throw FileError{e.what(), 0, *dir};
       }
-      return s;
-    });
-  } catch (const Interrupted&) {
-    watch.raise_kept();
-  }
+    }
+    return s;
+  });
   for (const Candidate& k : selection.candidates) {
     c.candidates.push_back({k.label, FitHandle{k.fit, dataset.data.source, dataset.load_seconds},
                             k.heldout_rmse, k.heldout_stderr, k.delta_bic});

@@ -180,11 +180,7 @@ FitHandle run_fit(const DatasetHandle& dataset, const std::string& model, const 
   FitHandle out;
   out.data = dataset.data.source;
   out.load_seconds = dataset.load_seconds;
-  try {
-    out.result = without_gil([&] { return fit(dataset.data, watched); });
-  } catch (const Interrupted&) {
-    watch.raise_kept();
-  }
+  out.result = watch.run([&] { return fit(dataset.data, watched); });
   return out;
 }
 

@@ -187,5 +187,27 @@ TEST(FitDiagnostics, AMisalignedHeldPsiIsReported) {
   EXPECT_TRUE(testing::has_warning(misaligned, "--free psi"));
 }
 
+// A request to stop (Interrupted) that reaches the refit of an alternative stops the fit: it is
+// not taken for a refit that failed, which the fit goes on without (before, Ctrl-C during the
+// psi-free refit of a fit with psi held was lost and the fit returned as if never asked).
+TEST(FitDiagnostics, AnInterruptedRefitIsNotAFailedOne) {
+  FitOptions o;
+  o.model = FamilyMember::kTakagi;  // psi held: its test refits with psi free
+  const Dataset data = random_design(takagi(0.05, 0.2, 0.5, 0.1), 0.01, 1, 200);
+  FitResult result;
+  int refits = 0;
+  const RefitFn stopped = [&](const FitOptions&) -> FitResult {
+    ++refits;
+    throw Interrupted();
+  };
+  EXPECT_THROW(held_psi_test(data, o, stopped, &result), Interrupted);
+  const RefitFn failed = [&](const FitOptions&) -> FitResult {
+    ++refits;
+    throw Error("the refit failed");
+  };
+  EXPECT_NO_THROW(held_psi_test(data, o, failed, &result));
+  EXPECT_EQ(refits, 2);
+}
+
 }  // namespace
 }  // namespace anisofit
