@@ -47,13 +47,6 @@ struct RenderArgs {
   bool force = false;
 };
 
-// The largest job render takes without --force: ray samples (pixels x samples^2 x images)
-// and bytes of image memory (docs: README "Bounded work").
-constexpr double kMaxRaySamples = 2e9;
-constexpr double kMaxImageBytes = 4.0 * 1024 * 1024 * 1024;
-// Linear background values beyond this would not survive as 32-bit floats in the EXR.
-constexpr double kMaxBackground = 1e30;
-
 std::vector<std::string> split(const std::string& text, char separator) {
   std::vector<std::string> parts;
   std::string::size_type start = 0;
@@ -71,15 +64,6 @@ bool parse_into(const std::string& text, double* value) {
   const std::optional<double> v = parse_finite(text);
   if (v) *value = *v;
   return v.has_value();
-}
-
-// THETA, PHI in degrees (CLI11 has split and checked the numbers), theta in [0, 180] from +y.
-Vec3<double> direction(const std::string& option, const std::vector<double>& theta_phi) {
-  if (theta_phi[0] < 0.0 || theta_phi[0] > 180.0) {
-    throw Error(option + ": THETA is measured from the +y axis and must be in [0, 180], got " +
-                format_exact(theta_phi[0]));
-  }
-  return world_direction(theta_phi[0], theta_phi[1]);
 }
 
 bool has_extension(const std::string& path, const std::string& ext) {
@@ -222,19 +206,14 @@ nlohmann::json params_json(const ModelParams& p) {
 void run_render(const RenderArgs& args) {
   const double light_theta = args.light[0], light_phi = args.light[1];
   const double view_theta = args.view[0], view_phi = args.view[1];
-  const Vec3<double> light = direction("--light", args.light);
-  const Vec3<double> view = direction("--view", args.view);
+  // THETA, PHI in degrees (CLI11 has split and checked the numbers).
+  const Vec3<double> light = user_world_direction("--light", light_theta, light_phi);
+  const Vec3<double> view = user_world_direction("--view", view_theta, view_phi);
   RenderOptions options;
   options.width = args.size[0];
   options.height = args.size[1];
   options.samples = args.samples;
-  if (args.background.size() == 2) {
-    throw Error("--background: expected one value or R,G,B, got two values");
-  }
-  for (int ch = 0; ch < 3; ++ch) {
-    options.background[ch] =
-        static_cast<float>(args.background[args.background.size() == 1 ? 0 : ch]);
-  }
+  options.background = user_background("--background", args.background);
   const ToneMap tone{args.exposure, tone_curve_from_name(args.tone)};
   Scene scene;
   scene.kind = scene_from_name(args.scene);
@@ -250,16 +229,12 @@ void run_render(const RenderArgs& args) {
     throw Error("too many images side by side (" + std::to_string(cells.size()) + " of width " +
                 std::to_string(options.width) + "): at most 64 and 65536 pixels in all");
   }
-  const double pixels = static_cast<double>(cells.size()) * options.width * options.height;
-  const double ray_samples = pixels * options.samples * options.samples;
-  // The linear image, its tone-mapped copy and the per-cell renders.
-  const double image_bytes = pixels * (3 * sizeof(float) * 2 + 3);
-  if (!args.force && (ray_samples > kMaxRaySamples || image_bytes > kMaxImageBytes)) {
-    throw Error("this render asks for " + format_sig(ray_samples, 3) + " ray samples and " +
-                format_sig(image_bytes / (1024.0 * 1024 * 1024), 3) +
-                " GiB of images (limits without --force: " + format_sig(kMaxRaySamples, 3) +
-                " samples, " + format_sig(kMaxImageBytes / (1024.0 * 1024 * 1024), 3) +
-                " GiB); use a smaller --size or --samples, or --force");
+  if (!args.force) {
+    try {
+      check_render_work(static_cast<int>(cells.size()), options);
+    } catch (const Error& e) {
+      throw Error(std::string(e.what()) + "; use a smaller --size or --samples, or --force");
+    }
   }
   for (const Cell& cell : cells) {
     for (const std::string& w : domain_warnings(cell.params)) {
@@ -293,13 +268,7 @@ void run_render(const RenderArgs& args) {
     images.push_back(r.image);
   }
   const RgbImage image = hstack(images, options.background[0]);
-  const std::size_t non_finite = static_cast<std::size_t>(std::count_if(
-      image.pixels.begin(), image.pixels.end(), [](float v) { return !std::isfinite(v); }));
-  if (non_finite > 0) {
-    throw Error(std::to_string(non_finite) +
-                " pixel values are not finite numbers (the model overflows a 32-bit float at "
-                "these parameters); nothing was written: scale ks, kd or the lobe down");
-  }
+  require_finite_pixels(image);  // before anything is written
   write_exr_uncommitted(exr_out, image);
   if (png_out) {
     cv::Mat png = tone_map(image, tone);

@@ -95,6 +95,8 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
       input.csv_warnings = dataset.read_warnings;
       try {
         files = write_report(input, *dir, report_options);
+      } catch (const Interrupted&) {
+        throw;
       } catch (const Error& e) {
         throw FileError{e.what(), 0, *dir};
       }

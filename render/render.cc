@@ -7,12 +7,16 @@
 
 #include "brdf/model.h"
 #include "core/error.h"
+#include "core/format.h"
+#include "core/interrupt.h"
 #include "core/memory.h"
 
 namespace anisofit {
 namespace {
 
 constexpr int kMaxSize = 16384;
+// RenderOptions::interrupted is asked once per this many ray samples (about a millisecond).
+constexpr std::uint64_t kRaySamplesPerAsk = 8192;
 constexpr double kViewMargin = 1.06;
 // Below this |x - (x.n) n| the straight-brushing direction of the sphere is undefined.
 constexpr double kSpherePole = 1e-9;
@@ -98,6 +102,57 @@ Vec3<double> world_direction(double theta_deg, double phi_deg) {
   sin_cos_degrees(theta_deg, &st, &ct);
   sin_cos_degrees(phi_deg, &sp, &cp);
   return {st * cp, ct, st * sp};
+}
+
+Vec3<double> user_world_direction(std::string_view what, double theta_deg, double phi_deg) {
+  if (!(theta_deg >= 0.0 && theta_deg <= 180.0)) {
+    throw Error(std::string(what) +
+                ": theta is measured from the +y axis and must be in [0, 180] degrees, got " +
+                format_exact(theta_deg));
+  }
+  if (!std::isfinite(phi_deg)) {
+    throw Error(std::string(what) + ": phi must be finite, got " + format_exact(phi_deg));
+  }
+  return world_direction(theta_deg, phi_deg);
+}
+
+std::array<float, 3> user_background(std::string_view what, const std::vector<double>& values) {
+  if (values.size() != 1 && values.size() != 3) {
+    throw Error(std::string(what) + ": expected one value or three (r, g, b), got " +
+                std::to_string(values.size()));
+  }
+  std::array<float, 3> out{};
+  for (int ch = 0; ch < 3; ++ch) {
+    const double v = values[values.size() == 1 ? 0 : ch];
+    if (!(v >= 0.0 && v <= kMaxBackground)) {
+      throw Error(std::string(what) + ": a linear value in [0, " + format_sig(kMaxBackground, 3) +
+                  "], got " + format_exact(v));
+    }
+    out[ch] = static_cast<float>(v);
+  }
+  return out;
+}
+
+void check_render_work(int images, const RenderOptions& options) {
+  const double pixels = static_cast<double>(images) * options.width * options.height;
+  const double ray_samples = pixels * options.samples * options.samples;
+  const double image_bytes = pixels * (3 * sizeof(float) * 2 + 3);
+  if (ray_samples <= kMaxRaySamples && image_bytes <= kMaxImageBytes) return;
+  constexpr double kGiB = 1024.0 * 1024 * 1024;
+  throw Error("this render asks for " + format_sig(ray_samples, 3) + " ray samples and " +
+              format_sig(image_bytes / kGiB, 3) +
+              " GiB of images (limits: " + format_sig(kMaxRaySamples, 3) + " samples, " +
+              format_sig(kMaxImageBytes / kGiB, 3) + " GiB)");
+}
+
+void require_finite_pixels(const RgbImage& image) {
+  const std::size_t non_finite = static_cast<std::size_t>(std::count_if(
+      image.pixels.begin(), image.pixels.end(), [](float v) { return !std::isfinite(v); }));
+  if (non_finite > 0) {
+    throw Error(std::to_string(non_finite) +
+                " pixel values are not finite numbers (the model overflows a 32-bit float at "
+                "these parameters): scale ks, kd or the lobe down");
+  }
 }
 
 std::string_view scene_name(SceneKind kind) {
@@ -295,18 +350,30 @@ Render render(const ModelParams& params, const Scene& scene, const Vec3<double>&
       "a " + std::to_string(options.width) + "x" + std::to_string(options.height) +
           " render (its image and per-pixel buffers)",
       [&] {
-        out.image = RgbImage(options.width, options.height);
-        out.face.assign(n, Face::kBackground);
-        out.theta.assign(n, std::numeric_limits<double>::quiet_NaN());
-        out.lobe.assign(n, 0.0);
+        // On huge pages where the kernel has them: filling a large render's buffers costs a
+        // page fault per 4 KiB otherwise, half a second for 2048 x 2048 on a virtual machine,
+        // during which nothing could ask options.interrupted.
+        const auto fill = [](auto& v, std::size_t count, auto value) {
+          v.reserve(count);
+          advise_huge_pages(v.data(), count * sizeof(value));
+          v.assign(count, value);
+        };
+        out.image.width = options.width;
+        out.image.height = options.height;
+        fill(out.image.pixels, 3 * n, 0.0f);
+        fill(out.face, n, Face::kBackground);
+        fill(out.theta, n, std::numeric_limits<double>::quiet_NaN());
+        fill(out.lobe, n, 0.0);
       });
 
   const std::vector<double> x = params.full_vector();
   const double cos_psi = std::cos(params.psi), sin_psi = std::sin(params.psi);
   const Vec3<double> direction = out.camera.ray_direction();
   const int s = options.samples;
+  InterruptPoll poll(options.interrupted, kRaySamplesPerAsk);
   for (int py = 0; py < options.height; ++py) {
     for (int px = 0; px < options.width; ++px) {
+      poll.done(static_cast<std::uint64_t>(s) * s);
       const size_t i = out.index(px, py);
       SurfaceHit hit;
       if (intersect(scene, out.camera.ray_origin(px + 0.5, py + 0.5), direction, &hit)) {

@@ -36,6 +36,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string_view>
 #include <vector>
 
@@ -46,6 +47,9 @@
 namespace anisofit {
 
 Vec3<double> world_direction(double theta_deg, double phi_deg);
+// The same for a direction a user gives (`what` names it in the refusal, "--light", "light"):
+// throws Error unless theta is in [0, 180] degrees.
+Vec3<double> user_world_direction(std::string_view what, double theta_deg, double phi_deg);
 
 enum class SceneKind { kCylinder, kSphere, kDisk };
 std::string_view scene_name(SceneKind kind);       // "cylinder", "sphere", "disk"
@@ -101,7 +105,29 @@ struct RenderOptions {
   int height = 256;
   int samples = 1;  // samples per pixel along each axis (samples^2 in a regular grid)
   std::array<float, 3> background{0.0f, 0.0f, 0.0f};  // linear RGB where no surface is hit
+  // Asked every few thousand ray samples (core/interrupt.h); true stops the render, which
+  // throws Interrupted. Empty: never asked.
+  std::function<bool()> interrupted;
 };
+
+// A background a user gives, one linear value or three (r, g, b), each finite and in
+// [0, kMaxBackground] (beyond it the value would not survive as a 32-bit float). Throws Error
+// naming `what` ("--background", "background") otherwise.
+inline constexpr double kMaxBackground = 1e30;
+std::array<float, 3> user_background(std::string_view what, const std::vector<double>& values);
+
+// The largest job a front end renders unless told to go past it (the command line's --force,
+// Python's force=True): ray samples (pixels x samples^2 over every image) and bytes of image
+// memory (the linear image, a tone-mapped copy and the per-image renders).
+inline constexpr double kMaxRaySamples = 2e9;
+inline constexpr double kMaxImageBytes = 4.0 * 1024 * 1024 * 1024;
+// Refuses `images` renders of `options` side by side beyond either limit: throws Error with
+// what the job asks for and the limits, to which the caller adds how to go past them.
+void check_render_work(int images, const RenderOptions& options);
+
+// Refuses an image with pixels that are not finite (a model that overflows a 32-bit float at
+// its parameters): throws Error with their count. Renders are written and returned only after.
+void require_finite_pixels(const RgbImage& image);
 
 // A rendered image and the per-pixel buffers of the ray through each pixel centre.
 struct Render {
@@ -120,8 +146,9 @@ struct Render {
 };
 
 // Renders `scene` under `params` for distant light and eye directions (world, need not be
-// unit; they are normalised). Throws Error for invalid parameters (validate()), a size or
-// sample count below 1 or above 16384, a cylinder height <= 0, or zero/NaN directions.
+// unit; they are normalised). Throws Error for invalid parameters (validate()), a size
+// below 1 or above 16384, a sample count below 1 or above 64, a cylinder height <= 0, or
+// zero/NaN directions; Interrupted when options.interrupted asks it to stop.
 Render render(const ModelParams& params, const Scene& scene, const Vec3<double>& light,
               const Vec3<double>& view, const RenderOptions& options);
 

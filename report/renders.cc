@@ -146,6 +146,7 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
   ro.width = ro.height = options.render_size;
   ro.samples = options.render_samples;
   ro.background = {0.03f, 0.03f, 0.03f};
+  ro.interrupted = ctx.in.compare.interrupted;  // a comparison's caller may stop its report too
   Scene scene;
   scene.kind = set.spec.kind;
   Scene sphere;

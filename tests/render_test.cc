@@ -18,6 +18,7 @@
 
 #include "brdf/params.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "render/highlight.h"
 #include "render/image_compare.h"
 #include "render/image_io.h"
@@ -363,6 +364,73 @@ TEST_F(RenderFiles, CommandValidatesAndLeavesNoPartialOutput) {
                     dir_.string(), &err),
             1);
   EXPECT_TRUE(listing().empty());
+}
+
+// The checks every front end makes around a render (the command line and the Python module
+// call the same ones): directions from +y within [0, 180], a background a float holds, the
+// work limits, and pixels that are finite numbers.
+TEST(RenderChecks, RefuseWhatCannotBeRenderedOrWritten) {
+  const auto refusal = [](auto&& call) {
+    try {
+      call();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusal([] { user_world_direction("light", 200, 0); }),
+            "light: theta is measured from the +y axis and must be in [0, 180] degrees, got 200");
+  EXPECT_EQ(refusal([] { user_world_direction("view", 180, 0); }), "");
+  EXPECT_EQ(refusal([] {
+              user_background("background", {0.0, 1e31, 0.0});
+            }),
+            "background: a linear value in [0, 1e+30], got 1e+31");
+  EXPECT_EQ(refusal([] {
+              user_background("background", {0.5, 0.5});
+            }),
+            "background: expected one value or three (r, g, b), got 2");
+  EXPECT_EQ(user_background("background", {0.25})[2], 0.25f);
+  RenderOptions o;
+  o.width = o.height = 16384;
+  o.samples = 2;
+  EXPECT_EQ(
+      refusal([&] { check_render_work(1, o); }),
+      "this render asks for 1.07e+09 ray samples and 6.75 GiB of images (limits: 2e+09 samples, "
+      "4 GiB)");
+  o.width = o.height = 4096;
+  EXPECT_EQ(refusal([&] { check_render_work(1, o); }), "");
+  EXPECT_NE(refusal([&] { check_render_work(64, o); }), "");
+  // ks c = 1e300 is within the parameter ranges; its pixels are beyond a 32-bit float.
+  const Render r = render(params_from_assignments(Lobe::kTakagi, {"ks=1e300"}), Scene{},
+                          world_direction(60, 0), world_direction(50, 90), RenderOptions{});
+  EXPECT_NE(refusal([&] { require_finite_pixels(r.image); }).find("pixel values are not finite"),
+            std::string::npos);
+  EXPECT_EQ(refusal([] {
+              require_finite_pixels(render_cylinder(takagi(0.3, 0.6, 1), 50, 20, 60, 90).image);
+            }),
+            "");
+}
+
+// A render asks RenderOptions::interrupted as it goes (every few thousand ray samples) and
+// stops, throwing Interrupted, at the first true; unasked it renders the same image.
+TEST(RenderChecks, ARenderStopsWhenAsked) {
+  RenderOptions o;
+  o.width = o.height = 128;
+  o.samples = 4;  // 262144 ray samples
+  int asked = 0;
+  o.interrupted = [&] { return ++asked == 5; };
+  const ModelParams p = takagi(0.3, 0.6, 1);
+  EXPECT_THROW(render(p, Scene{}, world_direction(50, 20), world_direction(60, 90), o),
+               Interrupted);
+  EXPECT_EQ(asked, 5);
+  asked = 0;
+  o.interrupted = [&] { return ++asked < 0; };
+  const Render asked_along =
+      render(p, Scene{}, world_direction(50, 20), world_direction(60, 90), o);
+  EXPECT_GE(asked, 16);
+  o.interrupted = nullptr;
+  const Render plain = render(p, Scene{}, world_direction(50, 20), world_direction(60, 90), o);
+  EXPECT_EQ(asked_along.image.pixels, plain.image.pixels);
 }
 
 // CIEDE2000 against the published test pairs of Sharma, Wu and Dalal (2005), table 1 (pairs

@@ -230,4 +230,5 @@ def render(
     samples: int = 1,
     height: float = 1.0,
     background: Union[float, Tuple[float, float, float]] = 0.0,
+    force: bool = False,
 ) -> npt.NDArray[np.float32]: ...

@@ -4,6 +4,7 @@ import os
 import struct
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -157,3 +158,30 @@ def test_arrays_are_read_only_views():
     first = float(theta[0])
     del data
     assert theta[0] == first
+
+
+def test_render_refuses_what_the_command_line_refuses():
+    # Pixels beyond a 32-bit float (a model within the parameter ranges, ks c = 1e300) ...
+    with pytest.raises(ValueError, match="pixel values are not finite numbers"):
+        anisofit.render("takagi", {"ks": 1e300}, size=(16, 16))
+    # ... a job past the limits of `anisofit render` without force (refused before any work) ...
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=r"this render asks for 1\.1e\+12 ray samples .*"
+                                         r"or force=True"):
+        anisofit.render("takagi", {}, size=(16384, 16384), samples=64)
+    assert time.perf_counter() - start < 1.0
+    # ... directions from +y beyond [0, 180], backgrounds a float cannot hold, sizes that are
+    # not whole pixels.
+    with pytest.raises(ValueError, match=r"light: theta is measured from the \+y axis and must "
+                                         r"be in \[0, 180\] degrees, got 200"):
+        anisofit.render("takagi", {}, light=(200.0, 0.0), size=(8, 8))
+    with pytest.raises(ValueError, match=r"view: theta .* got -1"):
+        anisofit.render("takagi", {}, view=(-1.0, 0.0), size=(8, 8))
+    with pytest.raises(ValueError, match=r"background: a linear value in \[0, 1e\+30\], got 1e\+300"):
+        anisofit.render("takagi", {}, background=1e300, size=(8, 8))
+    with pytest.raises(ValueError, match=r"background: a linear value in .* got -1"):
+        anisofit.render("takagi", {}, background=(0.0, -1.0, 0.0), size=(8, 8))
+    with pytest.raises(ValueError, match="whole pixels, got 1e"):
+        anisofit.render("takagi", {}, size=(1e20, 8))
+    with pytest.raises(ValueError, match="samples per pixel axis must be between 1 and 64"):
+        anisofit.render("takagi", {}, size=(8, 8), samples=65)

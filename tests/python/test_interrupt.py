@@ -37,6 +37,13 @@ def seconds_to_stop(delay, call):
     return stopped - sent[0]
 
 
+def test_render_stops_at_ctrl_c():
+    # 2048 x 2048 pixels of 3 x 3 samples: about 38 million ray samples, seconds of work.
+    lost = seconds_to_stop(0.3, lambda: anisofit.render("takagi", TRUTH, size=(2048, 2048),
+                                                         samples=3))
+    assert lost < LATENCY, lost
+
+
 @pytest.fixture(scope="module")
 def slow_fit():
     """Samples whose fit with psi held (log residuals, one thread: the general loop) lasts long
@@ -74,3 +81,21 @@ def test_fit_stops_at_ctrl_c_in_the_refit_of_its_alternative(slow_fit):
     assert seconds >= 0.4, stages
     lost = seconds_to_stop(start + 0.5 * seconds, lambda: fit_held_psi(data))
     assert lost < LATENCY, lost
+
+
+def test_compare_stops_at_ctrl_c_while_fitting_and_while_writing_its_report(tmp_path):
+    data = anisofit.synth("takagi", TRUTH, "random", count=200_000, noise_rel=0.01, seed=4)
+    options = dict(folds=2, models=["lambert", "takagi"], psi_free=False, threads=2)
+    start = time.perf_counter()
+    anisofit.compare(data, **options)
+    fitting = time.perf_counter() - start
+    assert fitting > 0.5, fitting
+    lost = seconds_to_stop(0.5 * fitting, lambda: anisofit.compare(data, **options))
+    assert lost < LATENCY, lost
+    # Past the fits, the report's renders (1024 x 1024 pixels of 4 x 4 samples each) take
+    # seconds: a Ctrl-C among them stops the report too, and leaves no report behind.
+    out = tmp_path / "report"
+    lost = seconds_to_stop(fitting + 0.3, lambda: anisofit.compare(
+        data, out=out, render_size=1024, render_samples=4, **options))
+    assert lost < LATENCY, lost
+    assert not out.exists()
