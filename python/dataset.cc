@@ -14,6 +14,7 @@
 #include "io/csv.h"
 #include "io/formats.h"
 #include "python/common.h"
+#include "python/interrupt.h"
 #include "samples/synthetic.h"
 
 namespace anisofit::python {
@@ -232,10 +233,9 @@ DatasetPtr synth(const std::string& model, const py::object& params, const std::
   }
   noise.outlier_mode = outlier_mode_from_name(outlier_mode);
   auto handle = std::make_shared<DatasetHandle>();
-  without_gil([&] {
-    handle->data = synthesize(p, d, noise, seed);
-    return 0;
-  });
+  InterruptWatch watch;
+  const std::function<bool()> interrupted = watch.hook();
+  handle->data = watch.run([&] { return synthesize(p, d, noise, seed, nullptr, interrupted); });
   handle->data.source = "synthetic " + std::string(lobe_name(lobe)) + " samples, design " + design +
                         ", seed " + std::to_string(seed);
   return handle;
@@ -359,7 +359,8 @@ seed            the seed of the design's and the noise's random streams (same se
 Options (keywords, as the command's flags with '_' for '-'): count, theta_step, phi_step,
 theta_max, scan_step, plane_phi_i (list), rings, retro_cone, grazing, theta_ceiling,
 noise_rel, noise_floor, noise_photon, outliers, outlier_mode, outlier_factor, write_sigma.
-A design option the design does not use is refused (ValueError).)");
+A design option the design does not use is refused (ValueError). Runs without the GIL;
+Ctrl-C stops it and raises KeyboardInterrupt.)");
 }
 
 }  // namespace anisofit::python

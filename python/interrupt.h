@@ -1,13 +1,13 @@
-// Ctrl-C during a long call into the library (a fit, a comparison, a render).
+// Ctrl-C during a long call into the library (a fit, a comparison, a render, synthetic samples).
 //
 // The call runs without the GIL, so Python cannot run its SIGINT handler meanwhile. The
 // library asks `hook()` between stages, at every solver iteration (FitOptions::interrupted)
-// and every few thousand units of work in its loops (RenderOptions::interrupted;
-// core/interrupt.h); on the thread that made the call (signals reach Python's main thread)
-// the hook takes the GIL for a moment, at most once every kAskInterval, and lets Python run
-// its signal handlers. What a handler raises (by default KeyboardInterrupt) is kept, the
-// library stops (throws Interrupted), and run() raises that exception in Python, as it does
-// when the work ended before it saw the request.
+// and every few thousand units of work in its loops (RenderOptions::interrupted, synthesize's
+// `interrupted`; core/interrupt.h); on the thread that made the call (signals reach Python's
+// main thread) the hook takes the GIL for a moment, at most once every kAskInterval, and lets
+// Python run its signal handlers. What a handler raises (by default KeyboardInterrupt) is
+// kept, the library stops (throws Interrupted), and run() raises that exception in Python, as
+// it does when the work ended before it saw the request.
 #pragma once
 
 #include <pybind11/pybind11.h>

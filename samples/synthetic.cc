@@ -10,6 +10,7 @@
 #include "brdf/units.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/interrupt.h"
 
 namespace anisofit {
 namespace {
@@ -19,6 +20,8 @@ constexpr double kGrazingHigh = 89.9;           // deg
 constexpr double kGrazingAzimuthSpread = 60.0;  // deg, |phi_o - phi_i| <= this
 constexpr double kMaxSamples = 1e8;
 constexpr double kAngleSlack = 1e-9;  // tolerance when a step lands on a limit
+// The caller's `interrupted` is asked once per this many samples made (a few milliseconds).
+constexpr std::uint64_t kSamplesPerAsk = 16384;
 
 // 0, step, 2 step, ... <= max, each clamped to the ceiling, without repeats.
 std::vector<double> polar_values(double step, double max, double ceiling) {
@@ -64,9 +67,10 @@ bool in_retro_cone(const SampleAngles& s, double cone) {
 // repeats of a physically identical geometry (the azimuth of theta = 0 does not matter).
 class RegularCollector {
  public:
-  RegularCollector(double retro_cone, std::vector<SampleAngles>* out)
-      : retro_cone_(retro_cone), out_(out) {}
+  RegularCollector(double retro_cone, std::vector<SampleAngles>* out, InterruptPoll* poll)
+      : retro_cone_(retro_cone), out_(out), poll_(poll) {}
   void add(double ti, double pi, double to, double po) {
+    poll_->done();
     SampleAngles s{ti, wrap_degrees_360(pi), to, wrap_degrees_360(po)};
     const std::array<double, 4> key{s.theta_i, s.theta_i == 0.0 ? 0.0 : s.phi_i, s.theta_o,
                                     s.theta_o == 0.0 ? 0.0 : s.phi_o};
@@ -78,6 +82,7 @@ class RegularCollector {
  private:
   double retro_cone_;
   std::vector<SampleAngles>* out_;
+  InterruptPoll* poll_;
   std::set<std::array<double, 4>> seen_;
 };
 
@@ -91,10 +96,11 @@ double uniform_polar_in_cap(RandomStream& rng, double max_deg) {
 // Draws until `count` samples lie outside the retro cone.
 template <typename Draw>
 void draw_outside_retro_cone(std::size_t count, double cone, Draw draw,
-                             std::vector<SampleAngles>* out) {
+                             std::vector<SampleAngles>* out, InterruptPoll* poll) {
   const std::size_t max_attempts = 1000 * count + 1000;
   std::size_t accepted = 0;
   for (std::size_t attempt = 0; accepted < count; ++attempt) {
+    poll->done();
     if (attempt >= max_attempts) {
       throw Error("cannot draw " + std::to_string(count) +
                   " samples outside the retro-reflection cone of " + format_sig(cone, 10) + " deg");
@@ -221,10 +227,12 @@ void validate(const Design& d) {
   }
 }
 
-std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed) {
+std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed,
+                                         const std::function<bool()>& interrupted) {
   validate(d);
   std::vector<SampleAngles> out;
-  RegularCollector regular(d.retro_cone, &out);
+  InterruptPoll poll(interrupted, kSamplesPerAsk);
+  RegularCollector regular(d.retro_cone, &out, &poll);
   switch (d.kind) {
     case DesignKind::kGrid: {
       const auto dirs = grid_directions(polar_values(d.theta_step, d.theta_max, d.theta_ceiling),
@@ -265,6 +273,7 @@ std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed) {
           const double cp = std::cos(ph * kDegToRad), sp = std::sin(ph * kDegToRad);
           for (double td : theta_d) {
             for (double pd : (td == 0.0 ? std::vector<double>{0.0} : phis)) {
+              poll.done();  // most geometries may be dropped below
               // L = Rz(phi_h) Ry(theta_h) D, with D the difference direction about H.
               const Vec3<double> dd = direction_from_degrees(td, pd);
               const Vec3<double> ry(ct * dd.x() + st * dd.z(), dd.y(), -st * dd.x() + ct * dd.z());
@@ -295,7 +304,7 @@ std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed) {
             s.phi_o = rng.uniform(0.0, 360.0);
             return s;
           },
-          &out);
+          &out, &poll);
       break;
     }
   }
@@ -313,7 +322,7 @@ std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed) {
                                      rng.uniform(-kGrazingAzimuthSpread, kGrazingAzimuthSpread));
           return s;
         },
-        &out);
+        &out, &poll);
   }
   return out;
 }
@@ -380,7 +389,8 @@ std::uint64_t derived_seed(std::uint64_t seed, std::uint64_t stream) {
 }
 
 Dataset synthesize(const ModelParams& params, const Design& design, const Noise& noise,
-                   std::uint64_t seed, SynthesisLog* log) {
+                   std::uint64_t seed, SynthesisLog* log,
+                   const std::function<bool()>& interrupted) {
   validate(params);
   const BrdfOfDirections brdf = [&params](const Vec3<double>& l, const Vec3<double>& v) {
     std::array<double, kMaxChannels> f = intensity(params, l, v);
@@ -388,22 +398,24 @@ Dataset synthesize(const ModelParams& params, const Design& design, const Noise&
     return f;
   };
   return synthesize(brdf, params.channels, std::string(lobe_name(params.lobe)), design, noise, seed,
-                    log);
+                    log, interrupted);
 }
 
 Dataset synthesize(const BrdfOfDirections& brdf, int channels, const std::string& model_name,
-                   const Design& design, const Noise& noise, std::uint64_t seed,
-                   SynthesisLog* log) {
+                   const Design& design, const Noise& noise, std::uint64_t seed, SynthesisLog* log,
+                   const std::function<bool()>& interrupted) {
   if (channels != 1 && channels != 3) {
     throw Error("synthetic samples have 1 or 3 channels, not " + std::to_string(channels));
   }
   validate(noise);
-  const std::vector<SampleAngles> samples = design_samples(design, seed);
+  const std::vector<SampleAngles> samples = design_samples(design, seed, interrupted);
+  InterruptPoll poll(interrupted, kSamplesPerAsk);
 
   // True BRDF values first: kReplace outliers need the largest of each channel.
   std::vector<double> truth(samples.size() * channels);
   std::array<double, kMaxChannels> max_truth{0.0, 0.0, 0.0};
   for (std::size_t i = 0; i < samples.size(); ++i) {
+    poll.done();
     const SampleAngles& s = samples[i];
     const Vec3<double> l = direction_from_degrees(s.theta_i, s.phi_i);
     const Vec3<double> v = direction_from_degrees(s.theta_o, s.phi_o);
@@ -426,6 +438,7 @@ Dataset synthesize(const BrdfOfDirections& brdf, int channels, const std::string
   RandomStream rng(derived_seed(seed, 3));
   std::array<double, kMaxChannels> values{}, sigmas{};
   for (std::size_t i = 0; i < samples.size(); ++i) {
+    poll.done();
     const SampleAngles& s = samples[i];
     for (int ch = 0; ch < channels; ++ch) {
       const double f = truth[i * channels + ch];

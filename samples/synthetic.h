@@ -103,8 +103,10 @@ struct Design {
 void validate(const Design& design);
 
 // The design's sample geometries, in a fixed order: the design itself, then the grazing
-// samples. `seed` drives random and grazing samples only. Validates first.
-std::vector<SampleAngles> design_samples(const Design& design, std::uint64_t seed);
+// samples. `seed` drives random and grazing samples only. Validates first. `interrupted` is
+// asked every few thousand samples (core/interrupt.h): true stops, throwing Interrupted.
+std::vector<SampleAngles> design_samples(const Design& design, std::uint64_t seed,
+                                         const std::function<bool()>& interrupted = {});
 
 enum class OutlierMode { kMultiply, kReplace };
 
@@ -153,9 +155,11 @@ struct SynthesisLog {
 // Evaluates the model at every sample of the design (brdf/params.h intensity(), converted by
 // units.h brdf_from_intensity) and applies the noise. channels = params.channels.
 // Throws Error for invalid parameters, design or noise, and when record_sigma is asked but
-// some sample would get sigma <= 0 (a true value of 0 with relative-only noise: add a floor).
+// some sample would get sigma <= 0 (a true value of 0 with relative-only noise: add a floor);
+// Interrupted when `interrupted`, asked every few thousand samples, answers true.
 Dataset synthesize(const ModelParams& params, const Design& design, const Noise& noise,
-                   std::uint64_t seed, SynthesisLog* log = nullptr);
+                   std::uint64_t seed, SynthesisLog* log = nullptr,
+                   const std::function<bool()>& interrupted = {});
 
 // The true BRDF (1/sr) of each channel for unit local directions l (light) and v (view).
 using BrdfOfDirections =
@@ -166,6 +170,6 @@ using BrdfOfDirections =
 // dataset's source. Throws Error for channels other than 1 or 3, an invalid design or noise.
 Dataset synthesize(const BrdfOfDirections& brdf, int channels, const std::string& model_name,
                    const Design& design, const Noise& noise, std::uint64_t seed,
-                   SynthesisLog* log = nullptr);
+                   SynthesisLog* log = nullptr, const std::function<bool()>& interrupted = {});
 
 }  // namespace anisofit

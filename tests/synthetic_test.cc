@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <set>
@@ -24,6 +25,7 @@
 #include "brdf/params.h"
 #include "brdf/units.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "io/csv.h"
 
 namespace anisofit {
@@ -253,6 +255,33 @@ TEST(Synthesize, NoiseFreeValuesAreTheModel) {
     }
   }
   EXPECT_TRUE(found_mirror);
+}
+
+// synthesize asks `interrupted` as it goes, through the design and the noise (every few
+// thousand samples), and stops at the first true (Interrupted); unasked, the same bits.
+TEST(Synthesize, StopsWhenAsked) {
+  Design d;
+  d.kind = DesignKind::kRandom;
+  d.count = 200000;
+  Noise noise;
+  noise.relative = 0.01;
+  int asked = 0;
+  const std::function<bool()> counting = [&] { return ++asked < 0; };
+  const Dataset along = synthesize(plastic(), d, noise, 3, nullptr, counting);
+  EXPECT_GE(asked, 3 * 200000 / 20000);  // the draws, the true values, the noise
+  const int all = asked;
+  asked = 0;
+  const std::function<bool()> stop_halfway = [&] { return ++asked == all / 2; };
+  EXPECT_THROW(synthesize(plastic(), d, noise, 3, nullptr, stop_halfway), Interrupted);
+  EXPECT_EQ(asked, all / 2);
+  const Dataset plain = synthesize(plastic(), d, noise, 3);
+  EXPECT_EQ(along.brdf[0], plain.brdf[0]);
+  // A grid design asks as it collects its geometries.
+  asked = 0;
+  d.kind = DesignKind::kGrid;
+  d.theta_step = 5, d.phi_step = 10;  // 649^2 geometries
+  EXPECT_EQ(design_samples(d, 1, counting).size(), design_samples(d, 1).size());
+  EXPECT_GE(asked, 649 * 649 / 20000);
 }
 
 // Same seed, same bits; another seed, other noise; the design stream does not depend on

@@ -1,6 +1,6 @@
-# Ctrl-C during a long call: a SIGINT sent to this process at a known moment inside the call
-# raises KeyboardInterrupt within 0.5 s of the signal, as the command line stops at once;
-# nothing of the call is left running or returned.
+# Ctrl-C during every long call (fit, compare, render, synth): a SIGINT sent to this process
+# at a known moment inside the call raises KeyboardInterrupt within 0.5 s of the signal, as the
+# command line stops at once; nothing of the call is left running or returned.
 import json
 import os
 import signal
@@ -41,6 +41,12 @@ def test_render_stops_at_ctrl_c():
     # 2048 x 2048 pixels of 3 x 3 samples: about 38 million ray samples, seconds of work.
     lost = seconds_to_stop(0.3, lambda: anisofit.render("takagi", TRUTH, size=(2048, 2048),
                                                          samples=3))
+    assert lost < LATENCY, lost
+
+
+def test_synth_stops_at_ctrl_c():
+    lost = seconds_to_stop(0.3, lambda: anisofit.synth("takagi", TRUTH, "random", count=2_500_000,
+                                                        noise_rel=0.01, seed=3))
     assert lost < LATENCY, lost
 
 
