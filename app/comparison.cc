@@ -73,10 +73,10 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Compari
   ReadReport csv;
   const Dataset data = read_dataset(request.data_path, request.read, &csv);
   outcome.load_seconds = seconds_since(t0);
-  if (request.compare.folds > 0 && static_cast<std::size_t>(request.compare.folds) > data.size()) {
-    throw Error("--folds " + std::to_string(request.compare.folds) + " is more than the " +
-                std::to_string(data.size()) + " samples of '" + request.data_path +
-                "': each fold needs at least one sample");
+  try {
+    validate_folds(request.compare.folds, data.size());  // before any fit
+  } catch (const Error& e) {
+    throw Error("--" + std::string(e.what()) + " ('" + request.data_path + "')");
   }
   if (progress) {
     progress("loaded " + std::to_string(data.size()) + " samples, " +

@@ -319,7 +319,21 @@ std::vector<CandidateSpec> comparison_candidates(const CompareOptions& options) 
   return out;
 }
 
+void validate_folds(int folds, std::size_t samples) {
+  if (folds == 1) {
+    throw Error("folds: 1 holds nothing out: give 0 (no held-out error) or at least 2");
+  }
+  if (folds < 0) {
+    throw Error("folds: " + std::to_string(folds) + " must be 0 (no held-out error) or at least 2");
+  }
+  if (static_cast<std::size_t>(folds) > samples) {
+    throw Error("folds: " + std::to_string(folds) + " is more than the " + std::to_string(samples) +
+                " samples: each fold needs at least one sample");
+  }
+}
+
 Selection compare_models(const Dataset& data, const CompareOptions& options) {
+  validate_folds(options.folds, data.size());
   const auto t0 = std::chrono::steady_clock::now();
   Selection sel;
   const bool with_folds = options.folds >= 2;

@@ -144,7 +144,13 @@ struct Selection {
   double seconds = 0.0;
 };
 
-// Throws Error when no candidate can be fitted at all (every message is in the error).
+// Refuses folds of the held-out error that `samples` samples cannot make: below 0, exactly 1
+// (it holds nothing out), or more than the samples (each fold needs one). Throws Error
+// beginning "folds: ", to which a front end may add its spelling of the option.
+void validate_folds(int folds, std::size_t samples);
+
+// Throws Error when no candidate can be fitted at all (every message is in the error), for
+// folds validate_folds refuses, and Interrupted when options.interrupted asks it to stop.
 Selection compare_models(const Dataset& data, const CompareOptions& options);
 
 }  // namespace anisofit

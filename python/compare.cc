@@ -35,9 +35,6 @@ struct Comparison {
 CompareOptions compare_options(int folds, std::uint64_t seed, const std::string& residual,
                                const py::object& loss, int threads, bool psi_free,
                                const py::object& models) {
-  if (folds == 1 || folds < 0) {
-    throw Error("folds must be 0 (no held-out error) or at least 2, got " + std::to_string(folds));
-  }
   if (threads < 0) throw Error("threads must be >= 0 (0: all), got " + std::to_string(threads));
   CompareOptions o;
   o.folds = folds;
@@ -67,6 +64,7 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
                    std::uint64_t seed, const std::string& residual, const py::object& loss,
                    int threads, bool psi_free, const py::object& models, int render_size,
                    int render_samples) {
+  validate_folds(folds, dataset.data.size());  // before any fit, as the command line
   CompareOptions options = compare_options(folds, seed, residual, loss, threads, psi_free, models);
   InterruptWatch watch;
   options.interrupted = watch.hook();
@@ -182,7 +180,8 @@ supports (BIC, with k-fold held-out error beside it), as `anisofit compare` does
 
 out       a directory: also write the report there (report.html, report.json, charts,
           renders), the one the command line writes. None: no files.
-folds     folds of the held-out error (0: none, else >= 2); seed: their assignment.
+folds     folds of the held-out error (0: none, else from 2 to the number of samples);
+          seed: their assignment.
 residual  "linear" or "log"; loss None, "huber:S" or "cauchy:S".
 psi_free  also try psi free for takagi and ohira.  models: members to try (default all).
 render_size, render_samples: pixels and samples per pixel of the report's renders.

@@ -417,5 +417,36 @@ TEST(FitSelection, InterruptionDuringTheFoldsEndsTheComparison) {
   EXPECT_TRUE(stop);
 }
 
+// Folds the samples cannot make are refused before anything is fitted: 1 (it holds nothing
+// out), a negative count, more folds than samples (each fold needs one; 10^6 folds of a few
+// hundred samples were 10^6 refits, for hours). As many folds as samples is a comparison.
+TEST(FitSelection, FoldsAreRefusedUnlessEachCanHoldASample) {
+  EXPECT_NO_THROW(validate_folds(0, 1));
+  EXPECT_NO_THROW(validate_folds(5, 5));
+  const auto refusal = [](int folds, std::size_t samples) {
+    try {
+      validate_folds(folds, samples);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(refusal(1, 100),
+            "folds: 1 holds nothing out: give 0 (no held-out error) or at least 2");
+  EXPECT_EQ(refusal(-3, 100), "folds: -3 must be 0 (no held-out error) or at least 2");
+  EXPECT_EQ(refusal(101, 100),
+            "folds: 101 is more than the 100 samples: each fold needs at least one sample");
+
+  const Dataset data = takagi_data(1, 300);
+  CompareOptions o;
+  o.folds = 1000000;
+  int events = 0;
+  o.progress = [&](const CompareEvent&) { ++events; };
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THROW(compare_models(data, o), Error);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  EXPECT_EQ(events, 0);
+}
+
 }  // namespace
 }  // namespace anisofit

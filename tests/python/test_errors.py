@@ -77,8 +77,10 @@ def test_unknown_model_or_parameter():
         anisofit.synth("takagi", T, "grid", count=10)
     with pytest.raises(ValueError, match="unknown option 'noise'"):
         anisofit.synth("takagi", T, "random", noise=0.1)
-    with pytest.raises(ValueError, match="folds must be 0"):
+    with pytest.raises(ValueError, match="folds: 1 holds nothing out"):
         anisofit.compare(data, folds=1)
+    with pytest.raises(ValueError, match="folds: -2 must be 0"):
+        anisofit.compare(data, folds=-2)
 
 
 def test_parameters_outside_the_range_are_refused_and_huge_ones_are_exact():
@@ -158,6 +160,18 @@ def test_arrays_are_read_only_views():
     first = float(theta[0])
     del data
     assert theta[0] == first
+
+
+def test_compare_refuses_more_folds_than_samples_at_once():
+    # As the command line: each fold needs at least one sample (before, 10^6 folds of 500
+    # samples were 10^6 refits, for hours).
+    data = anisofit.synth("takagi", T, "random", count=500, seed=1)
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match="folds: 1000000 is more than the 500 samples: each fold "
+                                         "needs at least one sample"):
+        anisofit.compare(data, folds=10**6)
+    assert time.perf_counter() - start < 1.0
+    assert len(anisofit.compare(data, folds=500, models=["lambert"], psi_free=False).candidates) == 1
 
 
 def test_render_refuses_what_the_command_line_refuses():
