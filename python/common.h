@@ -55,6 +55,15 @@ std::vector<double> parameter_values(const std::string& name, const py::handle& 
 // "name=v" or "name=v1,v2,v3" with the shortest text that reads back to the same doubles.
 std::string assignment_text(const std::string& name, const py::handle& value);
 
+// `value` as a numpy float64 array (np.asarray; no copy when it is one already, a broadcast
+// view stays a view). What numpy cannot read as numbers is an Error, "NAME: expected WHAT,
+// got ..."; memory numpy cannot find stays its MemoryError.
+py::array float64_array(const py::handle& value, const std::string& name, const char* what);
+
+// Copies the elements of the float64 array `a` in C order into `out` (a.size() doubles),
+// whatever its strides (a broadcast view of any size included), with no temporary array.
+void copy_elements(const py::array& a, double* out);
+
 // A read-only numpy view of `values` (shape `shape`, C order) that keeps `owner` alive.
 py::array read_only_view(const double* values, std::vector<py::ssize_t> shape,
                          const py::handle& owner);

@@ -21,18 +21,13 @@ namespace anisofit::python {
 namespace {
 
 using namespace pybind11::literals;
-using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-Doubles as_doubles(const py::handle& values, const char* name) {
-  try {
-    return Doubles::ensure(py::module_::import("numpy").attr("asarray")(values, "float64"));
-  } catch (py::error_already_set&) {
-    throw Error(std::string(name) + ": expected an array of numbers, got " +
-                std::string(py::str(py::repr(values))));
-  }
+// The arrays are read where they are, through their strides: a view numpy could not copy
+// (np.broadcast_to of a huge shape) is read as it is or refused, never copied whole.
+py::array as_doubles(const py::handle& values, const char* name) {
+  return float64_array(values, name, "an array of numbers");
 }
 
-std::string shape_text(const Doubles& a) {
+std::string shape_text(const py::array& a) {
   std::string text = "(";
   for (py::ssize_t d = 0; d < a.ndim(); ++d) {
     text += (d ? ", " : "") + std::to_string(a.shape(d)) + (a.ndim() == 1 ? "," : "");
@@ -47,10 +42,10 @@ DatasetPtr dataset_from_arrays(const py::object& theta_i, const py::object& phi_
                                const py::object& brdf, const py::object& sigma,
                                const std::string& source) {
   static const std::array<const char*, 4> kNames = {"theta_i", "phi_i", "theta_o", "phi_o"};
-  const std::array<Doubles, 4> angles = {
+  const std::array<py::array, 4> angles = {
       as_doubles(theta_i, kNames[0]), as_doubles(phi_i, kNames[1]), as_doubles(theta_o, kNames[2]),
       as_doubles(phi_o, kNames[3])};
-  const Doubles values = as_doubles(brdf, "brdf");
+  const py::array values = as_doubles(brdf, "brdf");
   const py::ssize_t n = angles[0].ndim() == 1 ? angles[0].shape(0) : -1;
   for (int k = 0; k < 4; ++k) {
     if (angles[k].ndim() != 1 || angles[k].shape(0) != n) {
@@ -64,7 +59,7 @@ DatasetPtr dataset_from_arrays(const py::object& theta_i, const py::object& phi_
     throw Error("brdf has shape " + shape_text(values) + ": expected (" + std::to_string(n) +
                 ",) for one channel or (" + std::to_string(n) + ", 3) for RGB");
   }
-  std::optional<Doubles> sigmas;
+  std::optional<py::array> sigmas;
   if (!sigma.is_none()) {
     sigmas = as_doubles(sigma, "sigma");
     if (sigmas->ndim() != values.ndim() || sigmas->shape(0) != n ||
@@ -84,17 +79,30 @@ DatasetPtr dataset_from_arrays(const py::object& theta_i, const py::object& phi_
     throw Error(std::string(name) + "[" + std::to_string(i) + "] = " + format_sig(v, 10) + ": " +
                 rule);
   };
+  const std::array<py::detail::unchecked_reference<double, 1>, 4> angle = {
+      angles[0].unchecked<double, 1>(), angles[1].unchecked<double, 1>(),
+      angles[2].unchecked<double, 1>(), angles[3].unchecked<double, 1>()};
+  // brdf and sigma as (n, channels), whatever their strides.
+  const auto element = [&](const py::array& a, py::ssize_t i, int ch) {
+    const char* base = static_cast<const char*>(a.data());
+    return *reinterpret_cast<const double*>(base + i * a.strides(0) +
+                                            (a.ndim() == 2 ? ch * a.strides(1) : 0));
+  };
   for (py::ssize_t i = 0; i < n; ++i) {
     double a[4];
     for (int k = 0; k < 4; ++k) {
-      a[k] = angles[k].data()[i];
+      a[k] = angle[k](i);
       if (!std::isfinite(a[k])) refuse(kNames[k], i, a[k], "angles must be finite");
       if (k % 2 == 0 && !(a[k] >= 0.0 && a[k] <= 90.0)) {
         refuse(kNames[k], i, a[k], "polar angles must be in [0, 90] degrees");
       }
     }
-    const double* f = values.data() + i * d.channels;
-    const double* s = sigmas ? sigmas->data() + i * d.channels : nullptr;
+    double f[3], sigma_values[3];
+    const double* s = sigmas ? sigma_values : nullptr;
+    for (int ch = 0; ch < d.channels; ++ch) {
+      f[ch] = element(values, i, ch);
+      if (sigmas) sigma_values[ch] = element(*sigmas, i, ch);
+    }
     for (int ch = 0; ch < d.channels; ++ch) {
       if (!std::isfinite(f[ch])) refuse("brdf", i, f[ch], "values must be finite");
       if (s && !(std::isfinite(s[ch]) && s[ch] > 0.0)) {

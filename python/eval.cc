@@ -11,6 +11,7 @@
 #include "brdf/units.h"
 #include "core/angles.h"
 #include "core/format.h"
+#include "core/memory.h"
 #include "python/common.h"
 
 namespace anisofit::python {
@@ -38,8 +39,6 @@ std::vector<std::string> jacobian_columns(Lobe lobe, int channels) {
   return names;
 }
 
-using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
 // The angles broadcast against each other as numpy does, in degrees, checked as the command
 // line checks --theta-i and friends (finite; polar angles in [0, 90] degrees).
 struct Geometry {
@@ -50,17 +49,13 @@ struct Geometry {
 Geometry broadcast_geometry(const std::array<py::object, 4>& angles, bool degrees) {
   static const std::array<const char*, 4> kNames = {"theta_i", "phi_i", "theta_o", "phi_o"};
   py::module_ np = py::module_::import("numpy");
-  std::array<py::object, 4> as_arrays;
+  std::array<py::array, 4> as_arrays;
   for (int k = 0; k < 4; ++k) {
-    try {
-      as_arrays[k] = np.attr("asarray")(angles[k], "dtype"_a = "float64");
-    } catch (py::error_already_set&) {
-      throw Error(std::string(kNames[k]) + ": expected numbers or an array of numbers, got " +
-                  std::string(py::str(py::repr(angles[k]))));
-    }
+    as_arrays[k] = float64_array(angles[k], kNames[k], "numbers or an array of numbers");
   }
   py::list broadcast;
   try {
+    // Views (stride 0 where an axis is broadcast): nothing of the broadcast shape is made yet.
     broadcast = np.attr("broadcast_arrays")(as_arrays[0], as_arrays[1], as_arrays[2], as_arrays[3]);
   } catch (py::error_already_set&) {
     std::string shapes;
@@ -71,14 +66,19 @@ Geometry broadcast_geometry(const std::array<py::object, 4>& angles, bool degree
     throw Error("the angles cannot be broadcast to one shape (" + shapes + ")");
   }
   Geometry g;
+  const auto first = py::reinterpret_borrow<py::array>(broadcast[0]);
+  g.shape.assign(first.shape(), first.shape() + first.ndim());
+  const auto n = static_cast<std::size_t>(first.size());
+  allocate_or_explain(4.0 * static_cast<double>(n) * sizeof(double),
+                      "the angles of " + std::to_string(n) + " geometries", [&] {
+                        for (std::vector<double>& v : g.deg) v.resize(n);
+                      });
   for (int k = 0; k < 4; ++k) {
-    const Doubles a = Doubles::ensure(broadcast[k]);
-    if (k == 0) g.shape.assign(a.shape(), a.shape() + a.ndim());
+    copy_elements(py::reinterpret_borrow<py::array>(broadcast[k]), g.deg[k].data());
     const double scale = degrees ? 1.0 : kRadToDeg;
     const bool polar = k % 2 == 0;
-    g.deg[k].resize(a.size());
-    for (py::ssize_t i = 0; i < a.size(); ++i) {
-      const double given = a.data()[i];
+    for (std::size_t i = 0; i < n; ++i) {
+      const double given = g.deg[k][i];
       const double v = given * scale;
       if (!std::isfinite(v) || (polar && !(v >= 0.0 && v <= 90.0))) {
         throw Error(
@@ -108,8 +108,14 @@ py::tuple eval_model(const ModelParams& p, const py::object& theta_i, const py::
   const std::size_t n = g.deg[0].size();
   const int channels = p.channels;
   const int np = num_full_params(channels);
-  std::vector<double> brdf(n * channels), in(n * channels);
-  std::vector<double> jac(jacobian ? n * channels * np : 0);
+  std::vector<double> brdf, in, jac;
+  allocate_or_explain(
+      static_cast<double>(n) * channels * (2 + (jacobian ? np : 0)) * sizeof(double),
+      "the values of the model at " + std::to_string(n) + " geometries", [&] {
+        brdf.resize(n * channels);
+        in.resize(n * channels);
+        jac.resize(jacobian ? n * channels * np : 0);
+      });
   without_gil([&] {
     const std::vector<double> x = p.full_vector();
     for (std::size_t i = 0; i < n; ++i) {

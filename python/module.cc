@@ -49,6 +49,27 @@ ModelParams params_from_mapping(Lobe lobe, const py::handle& params) {
   return params_from_assignments(lobe, assignments);
 }
 
+py::array float64_array(const py::handle& value, const std::string& name, const char* what) {
+  py::object a;
+  try {
+    a = py::module_::import("numpy").attr("asarray")(value, py::arg("dtype") = "float64");
+  } catch (py::error_already_set& e) {
+    if (e.matches(PyExc_MemoryError)) throw;
+    throw Error(name + ": expected " + what + ", got " + std::string(py::str(py::repr(value))));
+  }
+  if (!py::isinstance<py::array>(a)) {
+    throw Error(name + ": expected " + what + ", got " + std::string(py::str(py::repr(value))));
+  }
+  return py::reinterpret_borrow<py::array>(a);
+}
+
+void copy_elements(const py::array& a, double* out) {
+  // A writable array over `out` (the capsule, which frees nothing, keeps numpy from copying).
+  const std::vector<py::ssize_t> shape(a.shape(), a.shape() + a.ndim());
+  py::array into(py::dtype::of<double>(), shape, {}, out, py::capsule(out, [](void*) {}));
+  py::module_::import("numpy").attr("copyto")(into, a);
+}
+
 py::array read_only_view(const double* values, std::vector<py::ssize_t> shape,
                          const py::handle& owner) {
   py::array view(py::dtype::of<double>(), shape, {}, values, owner);

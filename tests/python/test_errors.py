@@ -162,6 +162,40 @@ def test_arrays_are_read_only_views():
     assert theta[0] == first
 
 
+def test_arrays_numpy_cannot_copy_are_refused_not_a_crash():
+    # np.broadcast_to makes a view of any size from one number: 2^40 angles would be 8 TiB as
+    # an array. eval and Dataset read such views where they are and refuse what they cannot
+    # hold with the size (MemoryError), in a child Python so that a crash shows as one.
+    child = (
+        "import numpy as np, anisofit\n"
+        "huge = np.broadcast_to(np.float64(30.0), (1 << 40,))\n"
+        "for call in (lambda: anisofit.eval('takagi', {}, huge, 0.0, 30.0, 180.0),\n"
+        "             lambda: anisofit.Dataset(huge, huge, huge, huge, huge)):\n"
+        "    try:\n"
+        "        call()\n"
+        "    except MemoryError as e:\n"
+        "        print('MemoryError:', e)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True)
+    assert done.returncode == 0, (done.returncode, done.stderr)
+    lines = done.stdout.splitlines()
+    assert len(lines) == 2, done.stdout
+    assert lines[0].startswith("MemoryError: out of memory: could not allocate 35.2 TB for the "
+                               "angles of 1099511627776 geometries"), lines[0]
+    assert lines[1].startswith("MemoryError: out of memory: could not allocate"), lines[1]
+    # A broadcast view that fits is read as numpy would copy it: the same values.
+    theta = np.broadcast_to(np.linspace(0.0, 80.0, 5)[:, None], (5, 3))
+    phi = np.broadcast_to(np.array([0.0, 45.0, 90.0]), (5, 3))
+    brdf, _ = anisofit.eval("takagi", T, theta, phi, 30.0, 180.0)
+    expected, _ = anisofit.eval("takagi", T, np.ascontiguousarray(theta),
+                                np.ascontiguousarray(phi), 30.0, 180.0)
+    np.testing.assert_array_equal(brdf, expected)
+    view = np.broadcast_to(np.float64(30.0), (4,))
+    data = anisofit.Dataset(view, np.arange(4.0)[::-1], view, np.full(4, 180.0), view[::2].repeat(2))
+    np.testing.assert_array_equal(data.phi_i, [3.0, 2.0, 1.0, 0.0])
+    np.testing.assert_array_equal(data.brdf, np.full(4, 30.0))
+
+
 def test_compare_refuses_more_folds_than_samples_at_once():
     # As the command line: each fold needs at least one sample (before, 10^6 folds of 500
     # samples were 10^6 refits, for hours).
