@@ -10,6 +10,9 @@ void add_sample_options(CLI::App* cmd, SampleOptionArgs* a) {
   cmd->add_option("--encoding", a->encoding,
                   "UTIA values: linear (default, see docs/formats.md) or srgb")
       ->capture_default_str();
+  cmd->add_option("--angles", a->angles,
+                  "ALTA and ASTM angles: radians (default, the formats' unit) or degrees")
+      ->capture_default_str();
   cmd->add_option("--subsample", a->subsample, "keep every N-th sample of the fit domain")
       ->capture_default_str();
   cmd->add_option("--max-theta", a->max_theta, "keep samples with theta_i and theta_o <= DEG")
@@ -26,6 +29,7 @@ ReadOptions to_read_options(const SampleOptionArgs& a) {
     o.format = a.format;
   }
   o.encoding = encoding_from_name(a.encoding);
+  o.angles = angle_unit_from_name(a.angles);
   o.domain.subsample = a.subsample;
   o.domain.max_theta_deg = a.max_theta;
   for (const std::string& r : a.exclude) o.domain.exclude.push_back(region_from_name(r));
@@ -37,6 +41,7 @@ std::string sample_options_text(const SampleOptionArgs& a) {
   std::string out;
   if (!a.format.empty()) out += " --format " + a.format;
   if (a.encoding != "linear") out += " --encoding " + a.encoding;
+  if (a.angles != "radians") out += " --angles " + a.angles;
   if (a.subsample != 1) out += " --subsample " + std::to_string(a.subsample);
   if (a.max_theta != 90.0) out += " --max-theta " + format_exact(a.max_theta);
   for (const std::string& r : a.exclude) out += " --exclude " + r;

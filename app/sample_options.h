@@ -13,7 +13,7 @@
 namespace anisofit::app {
 
 struct SampleOptionArgs {
-  std::string format, encoding = "linear";
+  std::string format, encoding = "linear", angles = "radians";
   std::size_t subsample = 1;
   double max_theta = 90.0;
   std::vector<std::string> exclude;

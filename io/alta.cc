@@ -35,7 +35,8 @@ Vec3<double> spherical(double theta, double phi) {
 
 }  // namespace
 
-Dataset read_alta(const std::string& path, const DomainOptions& domain, ReadReport* report) {
+Dataset read_alta(const std::string& path, const DomainOptions& domain, ReadReport* report,
+                  AngleUnit angles) {
   const std::string text = read_text_file(path);
   auto fail = [&](std::size_t line, const std::string& msg) -> Error {
     return Error(path + ":" + std::to_string(line) + ": " + msg);
@@ -136,27 +137,47 @@ Dataset read_alta(const std::string& path, const DomainOptions& domain, ReadRepo
     }
     ++report->records;
     Vec3<double> l = Vec3<double>::UnitZ(), v = Vec3<double>::UnitZ();
+    // Each input in radians, refused where it cannot be an angle in the file's unit (degrees
+    // read as radians would wrap around the sphere and be fitted as other directions).
+    auto check = [&](double value, bool is_polar, const std::string& what) {
+      const std::string why = angle_refusal(what, value, is_polar, angles);
+      if (!why.empty()) throw fail(line_no, why);
+    };
+    auto field = [](int k) { return "field " + std::to_string(k + 1); };
     auto polar = [&](int k) {
       if (x[k] < 0.0) {
-        throw fail(line_no, "field " + std::to_string(k + 1) + ": polar angle " +
-                                std::string(f[k]) + " is negative");
+        throw fail(line_no, field(k) + ": polar angle " + std::string(f[k]) + " is negative");
       }
-      return x[k];
+      check(x[k], true, field(k));
+      return radians_from(x[k], angles);
     };
+    auto azimuth = [&](int k) {
+      check(x[k], false, field(k));
+      return radians_from(x[k], angles);
+    };
+    // The inputs in file order, so that the first bad field is the one named.
+    double r[4];
     switch (input->input) {
       case AltaInput::kSpherical:
-        l = spherical(polar(0), x[1]);
-        v = spherical(polar(2), x[3]);
+        r[0] = polar(0), r[1] = azimuth(1), r[2] = polar(2), r[3] = azimuth(3);
+        l = spherical(r[0], r[1]);
+        v = spherical(r[2], r[3]);
         break;
       case AltaInput::kIsoProjected:
-        l = spherical(polar(0), 0.0);
-        v = spherical(std::hypot(x[1], x[2]), std::atan2(x[2], x[1]));
+        r[0] = polar(0);
+        // The view's polar angle is the length of (fields 2, 3).
+        check(std::hypot(x[1], x[2]), true, "fields 2 and 3");
+        r[1] = radians_from(x[1], angles), r[2] = radians_from(x[2], angles);
+        l = spherical(r[0], 0.0);
+        v = spherical(std::hypot(r[1], r[2]), std::atan2(r[2], r[1]));
         break;
       case AltaInput::kRusin3:
-        directions_from_half_diff(polar(0), 0.0, polar(1), x[2], &l, &v);
+        r[0] = polar(0), r[1] = polar(1), r[2] = azimuth(2);
+        directions_from_half_diff(r[0], 0.0, r[1], r[2], &l, &v);
         break;
       case AltaInput::kRusin4:
-        directions_from_half_diff(polar(0), x[1], polar(2), x[3], &l, &v);
+        r[0] = polar(0), r[1] = azimuth(1), r[2] = polar(2), r[3] = azimuth(3);
+        directions_from_half_diff(r[0], r[1], r[2], r[3], &l, &v);
         break;
     }
     if (l.z() <= 1e-12 || v.z() <= 1e-12) {
@@ -187,6 +208,9 @@ Dataset read_alta(const std::string& path, const DomainOptions& domain, ReadRepo
   });
   if (!sink) throw fail(line_no, "no data rows");
   sink->finish(path);
+  if (angles == AngleUnit::kDegrees) {
+    report->warnings.push_back("'" + path + "': angles read as degrees (--angles degrees)");
+  }
   return data;
 }
 

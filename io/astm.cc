@@ -22,7 +22,8 @@ std::string lower(std::string_view s) {
 
 }  // namespace
 
-Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadReport* report) {
+Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadReport* report,
+                  AngleUnit angles) {
   const std::string text = read_text_file(path);
   auto fail = [&](std::size_t line, const std::string& msg) -> Error {
     return Error(path + ":" + std::to_string(line) + ": " + msg);
@@ -112,15 +113,23 @@ Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadRepo
                    vars[angle_col[a]] + " " + std::string(f[angle_col[a]]) + " is negative");
       }
     }
-    const bool above = theta_degrees_from_radians(x[angle_col[0]], &ti) &
-                       theta_degrees_from_radians(x[angle_col[2]], &to);
+    // Refused where it cannot be an angle in the file's unit (degrees read as radians would
+    // wrap around the sphere and be fitted as other directions).
+    for (int a = 0; a < 4; ++a) {
+      const std::string why =
+          angle_refusal(vars[angle_col[a]], x[angle_col[a]], a % 2 == 0, angles);
+      if (!why.empty()) throw fail(line_no, why);
+    }
+    const bool above = theta_degrees_from(x[angle_col[0]], angles, &ti) &
+                       theta_degrees_from(x[angle_col[2]], angles, &to);
     if (!above) {
       ++report->below_horizon;
       return;
     }
     double values[3];
     for (std::size_t c = 0; c < channel_cols.size(); ++c) values[c] = x[channel_cols[c]];
-    sink->add(ti, x[angle_col[1]] * kRadToDeg, to, x[angle_col[3]] * kRadToDeg, values);
+    const double scale = angles == AngleUnit::kRadians ? kRadToDeg : 1.0;
+    sink->add(ti, x[angle_col[1]] * scale, to, x[angle_col[3]] * scale, values);
   });
   if (!sink) throw fail(line_no, "no data rows");
   if (rows != *num_points) {
@@ -128,6 +137,9 @@ Dataset read_astm(const std::string& path, const DomainOptions& domain, ReadRepo
                             std::to_string(rows) + (rows < *num_points ? " (truncated?)" : ""));
   }
   sink->finish(path);
+  if (angles == AngleUnit::kDegrees) {
+    report->warnings.push_back("'" + path + "': angles read as degrees (--angles degrees)");
+  }
   return data;
 }
 

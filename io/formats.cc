@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "brdf/units.h"
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/memory.h"
@@ -89,6 +90,34 @@ ValueEncoding encoding_from_name(std::string_view name) {
   throw Error("unknown --encoding '" + std::string(name) + "' (known: linear, srgb)");
 }
 
+AngleUnit angle_unit_from_name(std::string_view name) {
+  if (name == "radians") return AngleUnit::kRadians;
+  if (name == "degrees") return AngleUnit::kDegrees;
+  throw Error("unknown --angles '" + std::string(name) + "' (known: radians, degrees)");
+}
+
+std::string_view angle_unit_name(AngleUnit unit) {
+  return unit == AngleUnit::kRadians ? "radians" : "degrees";
+}
+
+std::string angle_refusal(std::string_view what, double value, bool polar, AngleUnit unit) {
+  const bool radians = unit == AngleUnit::kRadians;
+  const double most = (polar ? 0.5 : 1.0) * (radians ? 2.0 * kPi : 360.0);
+  // 1 % to spare: pi and 2 pi written to two decimals (3.15, 6.29) round up past them.
+  if (std::fabs(value) <= most * 1.01) return "";
+  const std::string limit = polar ? (radians ? "pi" : "180") : (radians ? "2 pi" : "360");
+  return std::string(what) + ": " + (polar ? "polar angle " : "angle ") + format_exact(value) +
+         " is beyond " + limit + ", so the file's angles cannot be " +
+         std::string(angle_unit_name(unit)) +
+         (radians ? " (the format's unit); if they are degrees, read the file with --angles "
+                    "degrees"
+                  : " (--angles degrees); without it they are read as radians");
+}
+
+double radians_from(double value, AngleUnit unit) {
+  return unit == AngleUnit::kRadians ? value : value * kDegToRad;
+}
+
 Region region_from_name(std::string_view name) {
   std::string known;
   for (Region r : kRegions) {
@@ -162,7 +191,11 @@ std::vector<std::string_view> split_fields(std::string_view line, std::string_vi
 }
 
 bool theta_degrees_from_radians(double theta_rad, double* theta_deg) {
-  double d = theta_rad * kRadToDeg;
+  return theta_degrees_from(theta_rad, AngleUnit::kRadians, theta_deg);
+}
+
+bool theta_degrees_from(double theta, AngleUnit unit, double* theta_deg) {
+  double d = unit == AngleUnit::kRadians ? theta * kRadToDeg : theta;
   if (std::fabs(d - 90.0) <= 1e-9) d = 90.0;
   *theta_deg = d;
   return d <= 90.0;
@@ -327,6 +360,13 @@ Dataset read_dataset(const std::string& path, const ReadOptions& options, ReadRe
   if (format != SampleFormat::kUtia && options.encoding != ValueEncoding::kLinear) {
     throw Error("--encoding srgb applies to UTIA tables only, not to " + rep.format + " files");
   }
+  if (format != SampleFormat::kAlta && format != SampleFormat::kAstm &&
+      options.angles != AngleUnit::kRadians) {
+    throw Error(
+        "--angles degrees applies to ALTA and ASTM files only, not to " + rep.format +
+        " files, whose angles " +
+        (format == SampleFormat::kCsv ? "are degrees already" : "come from the table's layout"));
+  }
   Dataset data;
   switch (format) {
     case SampleFormat::kCsv: {
@@ -368,10 +408,10 @@ Dataset read_dataset(const std::string& path, const ReadOptions& options, ReadRe
                               : read_utia_bin(path, options.encoding, options.domain, &rep);
       break;
     case SampleFormat::kAlta:
-      data = read_alta(path, options.domain, &rep);
+      data = read_alta(path, options.domain, &rep, options.angles);
       break;
     case SampleFormat::kAstm:
-      data = read_astm(path, options.domain, &rep);
+      data = read_astm(path, options.domain, &rep, options.angles);
       break;
     case SampleFormat::kMerl:
       data = read_merl(path, options.domain, &rep);

@@ -46,6 +46,24 @@ std::string format_names();
 enum class ValueEncoding { kLinear, kSrgb };
 ValueEncoding encoding_from_name(std::string_view name);  // "linear" | "srgb"; throws Error
 
+// The unit of the angles of an ALTA or ASTM file: radians, as both formats define them, or
+// degrees for files written in degrees (--angles degrees). CSV files hold degrees by their
+// definition; the angles of UTIA, MERL and MIT tables come from their layout.
+enum class AngleUnit { kRadians, kDegrees };
+AngleUnit angle_unit_from_name(std::string_view name);  // "radians" | "degrees"; throws Error
+std::string_view angle_unit_name(AngleUnit unit);
+
+// Why `value`, an angle of a file read in `unit`, cannot be an angle in that unit; empty when
+// it can. A polar angle (theta) is at most pi (180 degrees: past 90 the direction is below the
+// surface, a row counted and not kept), any other angle at most 2 pi (360 degrees) in
+// magnitude, each with 1 % to spare for rounding. Degrees read as radians fail this at once (a
+// theta of 30 is past pi); the reason names the option that reads the other unit. `what` names the
+// value ("field 3", "theta_i").
+std::string angle_refusal(std::string_view what, double value, bool polar, AngleUnit unit);
+
+// An angle read in `unit`, in radians.
+double radians_from(double value, AngleUnit unit);
+
 struct DomainOptions {
   std::size_t subsample = 1;    // keep every N-th sample of those in the domain (N >= 1)
   double max_theta_deg = 90.0;  // keep samples with theta_i and theta_o <= this
@@ -62,6 +80,7 @@ void validate(const DomainOptions& domain);
 struct ReadOptions {
   std::string format;  // empty: by extension
   ValueEncoding encoding = ValueEncoding::kLinear;
+  AngleUnit angles = AngleUnit::kRadians;  // ALTA and ASTM only
   DomainOptions domain;
 };
 
@@ -130,8 +149,9 @@ void read_bytes(const std::string& path, std::uint64_t offset, void* dst, std::s
 std::string read_text_file(const std::string& path);
 std::vector<std::string_view> split_fields(std::string_view line, std::string_view separators);
 
-// A polar angle in radians as degrees for the Dataset: values within 1e-9 deg of 90 become
-// exactly 90. Returns false for angles beyond 90 deg (below the surface).
+// A polar angle in radians (or in `unit`) as degrees for the Dataset: values within 1e-9 deg
+// of 90 become exactly 90. Returns false for angles beyond 90 deg (below the surface).
 bool theta_degrees_from_radians(double theta_rad, double* theta_deg);
+bool theta_degrees_from(double theta, AngleUnit unit, double* theta_deg);
 
 }  // namespace anisofit

@@ -145,6 +145,8 @@ DatasetPtr load(const py::object& path_object, const py::object& format,
     const std::string key = py::cast<std::string>(item.first);
     if (key == "encoding") {
       read.encoding = encoding_from_name(py::cast<std::string>(item.second));
+    } else if (key == "angles") {
+      read.angles = angle_unit_from_name(py::cast<std::string>(item.second));
     } else if (key == "subsample") {
       read.domain.subsample = py::cast<std::size_t>(item.second);
     } else if (key == "max_theta") {
@@ -155,7 +157,7 @@ DatasetPtr load(const py::object& path_object, const py::object& format,
       }
     } else {
       throw Error("load: unknown option '" + key +
-                  "' (known: encoding, subsample, max_theta, exclude)");
+                  "' (known: encoding, angles, subsample, max_theta, exclude)");
     }
   }
   validate(read.domain);
@@ -352,7 +354,8 @@ OSError if it cannot be written.)");
         R"(Reads a sample file as the command line does (fit, compare).
 
 format    None (from the file's extension) or "csv", "utia", "alta", "astm", "merl", "mit".
-options   encoding="linear"|"srgb" (UTIA), subsample=N, max_theta=DEG,
+options   encoding="linear"|"srgb" (UTIA), angles="radians"|"degrees" (ALTA, ASTM),
+          subsample=N, max_theta=DEG,
           exclude=["retro", ...]: the fit domain, as the command line's options
           (docs/formats.md).
 Raises OSError (FileNotFoundError, ...) when the file cannot be opened and ValueError,

@@ -263,6 +263,31 @@ TEST_F(Cli, FoldsBeyondTheSamplesAreRefused) {
   EXPECT_FALSE(fs::exists(work() / "rep"));
 }
 
+// An ALTA file in degrees (the format's unit is radians) is refused at its first angle no
+// radian can be, naming --angles degrees, which reads it: before, it was fitted on the rows
+// that wrapped around to directions above the surface, with status 0 and no word.
+TEST_F(Cli, AltaAnglesInDegreesAreRefusedUnlessSaid) {
+  {
+    std::ofstream alta(work() / "d.alta");
+    alta << "#DIM 4 1\n#PARAM_IN SPHERICAL_TL_PL_TV_PV\n#PARAM_OUT INV_STERADIAN\n";
+    for (int i = 0; i < 40; ++i) {
+      alta << (i % 8) * 10 << " " << i * 9 << " " << (i % 7) * 12 << " " << 180 + i * 3 << " "
+           << 0.1 + 0.001 * i << "\n";
+    }
+  }
+  const CommandResult refused = run({"fit", "d.alta", "--model", "lambert"});
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("d.alta:4: field 4: angle 180 is beyond 2 pi, so the file's angles "
+                             "cannot be radians (the format's unit); if they are degrees, read "
+                             "the file with --angles degrees"),
+            std::string::npos)
+      << refused.err;
+  const CommandResult read = run({"fit", "d.alta", "--model", "lambert", "--angles", "degrees"});
+  EXPECT_EQ(read.exit_code, 0) << read.err;
+  EXPECT_NE(read.err.find("40 of 40 rows"), std::string::npos) << read.err;
+  EXPECT_EQ(run({"fit", "d.alta", "--angles", "gradians"}).exit_code, 1);
+}
+
 // Values that would make non-finite output are refused with a sentence.
 TEST_F(Cli, NonFiniteOutputIsRefused) {
   const CommandResult bg = run({"render", "--model", "takagi", "--param", "a=0.5", "--param", "b=5",

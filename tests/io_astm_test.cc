@@ -76,5 +76,41 @@ TEST(Astm, LocatedErrors) {
             std::string::npos);
 }
 
+// ASTM angles are radians: a file in degrees read as radians wrapped around the sphere. A
+// theta beyond pi or a phi beyond 2 pi is refused where it is, naming --angles degrees, which
+// reads the file in degrees (exactly: 30 stays 30); there a theta beyond 180 or a phi beyond
+// 360 is refused. A theta between pi/2 and pi remains a transmission row, counted.
+TEST(Astm, AnglesThatCannotBeRadiansAreRefusedNamingTheOption) {
+  auto err = [](const std::string& text) { return error_of([&] { read_text(text); }); };
+  const std::string head = "NUM_POINTS 2\nVARS theta_i phi_i theta_s phi_s R\n";
+  EXPECT_NE(err(head + "0.5 0 0.6 3.1 1\n30 0 60 180 1\n")
+                .find("d.astm:4: theta_i: polar angle 30 is beyond pi, so the file's angles "
+                      "cannot be radians (the format's unit); if they are degrees, read the file "
+                      "with --angles degrees"),
+            std::string::npos);
+  EXPECT_NE(err(head + "0.5 0 0.6 3.1 1\n0.5 0 0.6 180 1\n")
+                .find("d.astm:4: phi_s: angle 180 is beyond 2 pi"),
+            std::string::npos);
+  const auto dir = fresh_dir("astm");
+  write_text(dir / "d.astm", head + "0 0 0 0 1\n30 0 60 180 1\n");
+  ReadOptions degrees;
+  degrees.angles = AngleUnit::kDegrees;
+  ReadReport rep;
+  const Dataset d = read_dataset((dir / "d.astm").string(), degrees, &rep);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d.theta_i[1], 30.0);
+  EXPECT_EQ(d.theta_o[1], 60.0);
+  EXPECT_EQ(d.phi_o[1], 180.0);
+  EXPECT_NE(rep.warnings.back().find("angles read as degrees"), std::string::npos);
+  write_text(dir / "d.astm", head + "0 0 0 0 1\n30 0 60 400 1\n");
+  EXPECT_NE(error_of([&] {
+              read_dataset((dir / "d.astm").string(), degrees);
+            }).find("d.astm:4: phi_s: angle 400 is beyond 360"),
+            std::string::npos);
+  write_text(dir / "d.astm", head + "0 0 0 0 1\n95 0 60 40 1\n");
+  EXPECT_EQ(read_dataset((dir / "d.astm").string(), degrees, &rep).size(), 1u);
+  EXPECT_EQ(rep.below_horizon, 1u);
+}
+
 }  // namespace
 }  // namespace anisofit

@@ -233,3 +233,23 @@ def test_render_refuses_what_the_command_line_refuses():
         anisofit.render("takagi", {}, size=(1e20, 8))
     with pytest.raises(ValueError, match="samples per pixel axis must be between 1 and 64"):
         anisofit.render("takagi", {}, size=(8, 8), samples=65)
+
+
+def test_load_refuses_angles_that_cannot_be_radians_and_reads_degrees_when_told(tmp_path):
+    # An ALTA file in degrees (its format's unit is radians) is refused where it first shows,
+    # naming the option; angles="degrees" is the command line's --angles degrees.
+    alta = tmp_path / "deg.alta"
+    alta.write_text("#DIM 4 1\n#PARAM_IN SPHERICAL_TL_PL_TV_PV\n0 0 1 0 0.5\n30 10 60 200 0.75\n")
+    with pytest.raises(ValueError, match=r"deg\.alta:4: field 1: polar angle 30 is beyond pi, .*"
+                                         r"--angles degrees"):
+        anisofit.load(alta)
+    data = anisofit.load(alta, angles="degrees")
+    assert len(data) == 2
+    np.testing.assert_allclose(data.theta_i, [0.0, 30.0], atol=1e-9)
+    assert any("angles read as degrees" in w for w in data.warnings)
+    csv = tmp_path / "s.csv"
+    csv.write_text("theta_i,phi_i,theta_o,phi_o,brdf\n30,0,30,180,1\n")
+    with pytest.raises(ValueError, match="applies to ALTA and ASTM files only, not to csv"):
+        anisofit.load(csv, angles="degrees")
+    with pytest.raises(ValueError, match="unknown --angles 'grad'"):
+        anisofit.load(alta, angles="grad")
