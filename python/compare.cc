@@ -35,9 +35,6 @@ struct Comparison {
 CompareOptions compare_options(int folds, std::uint64_t seed, const std::string& residual,
                                const py::object& loss, int threads, bool psi_free,
                                const py::object& models) {
-  if (folds == 1 || folds < 0) {
-    throw Error("folds must be 0 (no held-out error) or at least 2, got " + std::to_string(folds));
-  }
   if (threads < 0) throw Error("threads must be >= 0 (0: all), got " + std::to_string(threads));
   CompareOptions o;
   o.folds = folds;
@@ -67,6 +64,7 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
                    std::uint64_t seed, const std::string& residual, const py::object& loss,
                    int threads, bool psi_free, const py::object& models, int render_size,
                    int render_samples) {
+  validate_folds(folds, dataset.data.size());  // before any fit, as the command line
   CompareOptions options = compare_options(folds, seed, residual, loss, threads, psi_free, models);
   InterruptWatch watch;
   options.interrupted = watch.hook();
@@ -84,28 +82,25 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
                                 ", seed=" + std::to_string(seed) + ", residual=" + residual + ")";
   Comparison c;
   std::optional<ReportFiles> files;
-  Selection selection;
-  try {
-    selection = without_gil([&] {
-      Selection s = compare_models(dataset.data, options);
-      if (dir) {
-        ReportInput input;
-        input.data = &dataset.data;
-        input.selection = &s;
-        input.data_path = dataset.data.source;
-        input.compare = options;
-        input.csv_warnings = dataset.read_warnings;
-        try {
-          files = write_report(input, *dir, report_options);
-        } catch (const Error& e) {
-          throw FileError{e.what(), 0, *dir};
-        }
+  const Selection selection = watch.run([&] {
+    Selection s = compare_models(dataset.data, options);
+    if (dir) {
+      ReportInput input;
+      input.data = &dataset.data;
+      input.selection = &s;
+      input.data_path = dataset.data.source;
+      input.compare = options;
+      input.csv_warnings = dataset.read_warnings;
+      try {
+        files = write_report(input, *dir, report_options);
+      } catch (const Interrupted&) {
+        throw;
+      } catch (const Error& e) {
+        throw FileError{e.what(), 0, *dir};
       }
-      return s;
-    });
-  } catch (const Interrupted&) {
-    watch.raise_kept();
-  }
+    }
+    return s;
+  });
   for (const Candidate& k : selection.candidates) {
     c.candidates.push_back({k.label, FitHandle{k.fit, dataset.data.source, dataset.load_seconds},
                             k.heldout_rmse, k.heldout_stderr, k.delta_bic});
@@ -185,7 +180,8 @@ supports (BIC, with k-fold held-out error beside it), as `anisofit compare` does
 
 out       a directory: also write the report there (report.html, report.json, charts,
           renders), the one the command line writes. None: no files.
-folds     folds of the held-out error (0: none, else >= 2); seed: their assignment.
+folds     folds of the held-out error (0: none, else from 2 to the number of samples);
+          seed: their assignment.
 residual  "linear" or "log"; loss None, "huber:S" or "cauchy:S".
 psi_free  also try psi free for takagi and ohira.  models: members to try (default all).
 render_size, render_samples: pixels and samples per pixel of the report's renders.

@@ -14,24 +14,20 @@
 #include "io/csv.h"
 #include "io/formats.h"
 #include "python/common.h"
+#include "python/interrupt.h"
 #include "samples/synthetic.h"
 
 namespace anisofit::python {
 namespace {
 
 using namespace pybind11::literals;
-using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-Doubles as_doubles(const py::handle& values, const char* name) {
-  try {
-    return Doubles::ensure(py::module_::import("numpy").attr("asarray")(values, "float64"));
-  } catch (py::error_already_set&) {
-    throw Error(std::string(name) + ": expected an array of numbers, got " +
-                std::string(py::str(py::repr(values))));
-  }
+// The arrays are read where they are, through their strides: a view numpy could not copy
+// (np.broadcast_to of a huge shape) is read as it is or refused, never copied whole.
+py::array as_doubles(const py::handle& values, const char* name) {
+  return float64_array(values, name, "an array of numbers");
 }
 
-std::string shape_text(const Doubles& a) {
+std::string shape_text(const py::array& a) {
   std::string text = "(";
   for (py::ssize_t d = 0; d < a.ndim(); ++d) {
     text += (d ? ", " : "") + std::to_string(a.shape(d)) + (a.ndim() == 1 ? "," : "");
@@ -46,10 +42,10 @@ DatasetPtr dataset_from_arrays(const py::object& theta_i, const py::object& phi_
                                const py::object& brdf, const py::object& sigma,
                                const std::string& source) {
   static const std::array<const char*, 4> kNames = {"theta_i", "phi_i", "theta_o", "phi_o"};
-  const std::array<Doubles, 4> angles = {
+  const std::array<py::array, 4> angles = {
       as_doubles(theta_i, kNames[0]), as_doubles(phi_i, kNames[1]), as_doubles(theta_o, kNames[2]),
       as_doubles(phi_o, kNames[3])};
-  const Doubles values = as_doubles(brdf, "brdf");
+  const py::array values = as_doubles(brdf, "brdf");
   const py::ssize_t n = angles[0].ndim() == 1 ? angles[0].shape(0) : -1;
   for (int k = 0; k < 4; ++k) {
     if (angles[k].ndim() != 1 || angles[k].shape(0) != n) {
@@ -63,7 +59,7 @@ DatasetPtr dataset_from_arrays(const py::object& theta_i, const py::object& phi_
     throw Error("brdf has shape " + shape_text(values) + ": expected (" + std::to_string(n) +
                 ",) for one channel or (" + std::to_string(n) + ", 3) for RGB");
   }
-  std::optional<Doubles> sigmas;
+  std::optional<py::array> sigmas;
   if (!sigma.is_none()) {
     sigmas = as_doubles(sigma, "sigma");
     if (sigmas->ndim() != values.ndim() || sigmas->shape(0) != n ||
@@ -83,17 +79,30 @@ DatasetPtr dataset_from_arrays(const py::object& theta_i, const py::object& phi_
     throw Error(std::string(name) + "[" + std::to_string(i) + "] = " + format_sig(v, 10) + ": " +
                 rule);
   };
+  const std::array<py::detail::unchecked_reference<double, 1>, 4> angle = {
+      angles[0].unchecked<double, 1>(), angles[1].unchecked<double, 1>(),
+      angles[2].unchecked<double, 1>(), angles[3].unchecked<double, 1>()};
+  // brdf and sigma as (n, channels), whatever their strides.
+  const auto element = [&](const py::array& a, py::ssize_t i, int ch) {
+    const char* base = static_cast<const char*>(a.data());
+    return *reinterpret_cast<const double*>(base + i * a.strides(0) +
+                                            (a.ndim() == 2 ? ch * a.strides(1) : 0));
+  };
   for (py::ssize_t i = 0; i < n; ++i) {
     double a[4];
     for (int k = 0; k < 4; ++k) {
-      a[k] = angles[k].data()[i];
+      a[k] = angle[k](i);
       if (!std::isfinite(a[k])) refuse(kNames[k], i, a[k], "angles must be finite");
       if (k % 2 == 0 && !(a[k] >= 0.0 && a[k] <= 90.0)) {
         refuse(kNames[k], i, a[k], "polar angles must be in [0, 90] degrees");
       }
     }
-    const double* f = values.data() + i * d.channels;
-    const double* s = sigmas ? sigmas->data() + i * d.channels : nullptr;
+    double f[3], sigma_values[3];
+    const double* s = sigmas ? sigma_values : nullptr;
+    for (int ch = 0; ch < d.channels; ++ch) {
+      f[ch] = element(values, i, ch);
+      if (sigmas) sigma_values[ch] = element(*sigmas, i, ch);
+    }
     for (int ch = 0; ch < d.channels; ++ch) {
       if (!std::isfinite(f[ch])) refuse("brdf", i, f[ch], "values must be finite");
       if (s && !(std::isfinite(s[ch]) && s[ch] > 0.0)) {
@@ -136,6 +145,8 @@ DatasetPtr load(const py::object& path_object, const py::object& format,
     const std::string key = py::cast<std::string>(item.first);
     if (key == "encoding") {
       read.encoding = encoding_from_name(py::cast<std::string>(item.second));
+    } else if (key == "angles") {
+      read.angles = angle_unit_from_name(py::cast<std::string>(item.second));
     } else if (key == "subsample") {
       read.domain.subsample = py::cast<std::size_t>(item.second);
     } else if (key == "max_theta") {
@@ -146,7 +157,7 @@ DatasetPtr load(const py::object& path_object, const py::object& format,
       }
     } else {
       throw Error("load: unknown option '" + key +
-                  "' (known: encoding, subsample, max_theta, exclude)");
+                  "' (known: encoding, angles, subsample, max_theta, exclude)");
     }
   }
   validate(read.domain);
@@ -232,10 +243,9 @@ DatasetPtr synth(const std::string& model, const py::object& params, const std::
   }
   noise.outlier_mode = outlier_mode_from_name(outlier_mode);
   auto handle = std::make_shared<DatasetHandle>();
-  without_gil([&] {
-    handle->data = synthesize(p, d, noise, seed);
-    return 0;
-  });
+  InterruptWatch watch;
+  const std::function<bool()> interrupted = watch.hook();
+  handle->data = watch.run([&] { return synthesize(p, d, noise, seed, nullptr, interrupted); });
   handle->data.source = "synthetic " + std::string(lobe_name(lobe)) + " samples, design " + design +
                         ", seed " + std::to_string(seed);
   return handle;
@@ -344,7 +354,8 @@ OSError if it cannot be written.)");
         R"(Reads a sample file as the command line does (fit, compare).
 
 format    None (from the file's extension) or "csv", "utia", "alta", "astm", "merl", "mit".
-options   encoding="linear"|"srgb" (UTIA), subsample=N, max_theta=DEG,
+options   encoding="linear"|"srgb" (UTIA), angles="radians"|"degrees" (ALTA, ASTM),
+          subsample=N, max_theta=DEG,
           exclude=["retro", ...]: the fit domain, as the command line's options
           (docs/formats.md).
 Raises OSError (FileNotFoundError, ...) when the file cannot be opened and ValueError,
@@ -359,7 +370,8 @@ seed            the seed of the design's and the noise's random streams (same se
 Options (keywords, as the command's flags with '_' for '-'): count, theta_step, phi_step,
 theta_max, scan_step, plane_phi_i (list), rings, retro_cone, grazing, theta_ceiling,
 noise_rel, noise_floor, noise_photon, outliers, outlier_mode, outlier_factor, write_sigma.
-A design option the design does not use is refused (ValueError).)");
+A design option the design does not use is refused (ValueError). Runs without the GIL;
+Ctrl-C stops it and raises KeyboardInterrupt.)");
 }
 
 }  // namespace anisofit::python

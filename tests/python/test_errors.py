@@ -4,6 +4,7 @@ import os
 import struct
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -76,8 +77,10 @@ def test_unknown_model_or_parameter():
         anisofit.synth("takagi", T, "grid", count=10)
     with pytest.raises(ValueError, match="unknown option 'noise'"):
         anisofit.synth("takagi", T, "random", noise=0.1)
-    with pytest.raises(ValueError, match="folds must be 0"):
+    with pytest.raises(ValueError, match="folds: 1 holds nothing out"):
         anisofit.compare(data, folds=1)
+    with pytest.raises(ValueError, match="folds: -2 must be 0"):
+        anisofit.compare(data, folds=-2)
 
 
 def test_parameters_outside_the_range_are_refused_and_huge_ones_are_exact():
@@ -157,3 +160,96 @@ def test_arrays_are_read_only_views():
     first = float(theta[0])
     del data
     assert theta[0] == first
+
+
+def test_arrays_numpy_cannot_copy_are_refused_not_a_crash():
+    # np.broadcast_to makes a view of any size from one number: 2^40 angles would be 8 TiB as
+    # an array. eval and Dataset read such views where they are and refuse what they cannot
+    # hold with the size (MemoryError), in a child Python so that a crash shows as one.
+    child = (
+        "import numpy as np, anisofit\n"
+        "huge = np.broadcast_to(np.float64(30.0), (1 << 40,))\n"
+        "for call in (lambda: anisofit.eval('takagi', {}, huge, 0.0, 30.0, 180.0),\n"
+        "             lambda: anisofit.Dataset(huge, huge, huge, huge, huge)):\n"
+        "    try:\n"
+        "        call()\n"
+        "    except MemoryError as e:\n"
+        "        print('MemoryError:', e)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True)
+    assert done.returncode == 0, (done.returncode, done.stderr)
+    lines = done.stdout.splitlines()
+    assert len(lines) == 2, done.stdout
+    assert lines[0].startswith("MemoryError: out of memory: could not allocate 35.2 TB for the "
+                               "angles of 1099511627776 geometries"), lines[0]
+    assert lines[1].startswith("MemoryError: out of memory: could not allocate"), lines[1]
+    # A broadcast view that fits is read as numpy would copy it: the same values.
+    theta = np.broadcast_to(np.linspace(0.0, 80.0, 5)[:, None], (5, 3))
+    phi = np.broadcast_to(np.array([0.0, 45.0, 90.0]), (5, 3))
+    brdf, _ = anisofit.eval("takagi", T, theta, phi, 30.0, 180.0)
+    expected, _ = anisofit.eval("takagi", T, np.ascontiguousarray(theta),
+                                np.ascontiguousarray(phi), 30.0, 180.0)
+    np.testing.assert_array_equal(brdf, expected)
+    view = np.broadcast_to(np.float64(30.0), (4,))
+    data = anisofit.Dataset(view, np.arange(4.0)[::-1], view, np.full(4, 180.0), view[::2].repeat(2))
+    np.testing.assert_array_equal(data.phi_i, [3.0, 2.0, 1.0, 0.0])
+    np.testing.assert_array_equal(data.brdf, np.full(4, 30.0))
+
+
+def test_compare_refuses_more_folds_than_samples_at_once():
+    # As the command line: each fold needs at least one sample (before, 10^6 folds of 500
+    # samples were 10^6 refits, for hours).
+    data = anisofit.synth("takagi", T, "random", count=500, seed=1)
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match="folds: 1000000 is more than the 500 samples: each fold "
+                                         "needs at least one sample"):
+        anisofit.compare(data, folds=10**6)
+    assert time.perf_counter() - start < 1.0
+    assert len(anisofit.compare(data, folds=500, models=["lambert"], psi_free=False).candidates) == 1
+
+
+def test_render_refuses_what_the_command_line_refuses():
+    # Pixels beyond a 32-bit float (a model within the parameter ranges, ks c = 1e300) ...
+    with pytest.raises(ValueError, match="pixel values are not finite numbers"):
+        anisofit.render("takagi", {"ks": 1e300}, size=(16, 16))
+    # ... a job past the limits of `anisofit render` without force (refused before any work) ...
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=r"this render asks for 1\.1e\+12 ray samples .*"
+                                         r"or force=True"):
+        anisofit.render("takagi", {}, size=(16384, 16384), samples=64)
+    assert time.perf_counter() - start < 1.0
+    # ... directions from +y beyond [0, 180], backgrounds a float cannot hold, sizes that are
+    # not whole pixels.
+    with pytest.raises(ValueError, match=r"light: theta is measured from the \+y axis and must "
+                                         r"be in \[0, 180\] degrees, got 200"):
+        anisofit.render("takagi", {}, light=(200.0, 0.0), size=(8, 8))
+    with pytest.raises(ValueError, match=r"view: theta .* got -1"):
+        anisofit.render("takagi", {}, view=(-1.0, 0.0), size=(8, 8))
+    with pytest.raises(ValueError, match=r"background: a linear value in \[0, 1e\+30\], got 1e\+300"):
+        anisofit.render("takagi", {}, background=1e300, size=(8, 8))
+    with pytest.raises(ValueError, match=r"background: a linear value in .* got -1"):
+        anisofit.render("takagi", {}, background=(0.0, -1.0, 0.0), size=(8, 8))
+    with pytest.raises(ValueError, match="whole pixels, got 1e"):
+        anisofit.render("takagi", {}, size=(1e20, 8))
+    with pytest.raises(ValueError, match="samples per pixel axis must be between 1 and 64"):
+        anisofit.render("takagi", {}, size=(8, 8), samples=65)
+
+
+def test_load_refuses_angles_that_cannot_be_radians_and_reads_degrees_when_told(tmp_path):
+    # An ALTA file in degrees (its format's unit is radians) is refused where it first shows,
+    # naming the option; angles="degrees" is the command line's --angles degrees.
+    alta = tmp_path / "deg.alta"
+    alta.write_text("#DIM 4 1\n#PARAM_IN SPHERICAL_TL_PL_TV_PV\n0 0 1 0 0.5\n30 10 60 200 0.75\n")
+    with pytest.raises(ValueError, match=r"deg\.alta:4: field 1: polar angle 30 is beyond pi, .*"
+                                         r"--angles degrees"):
+        anisofit.load(alta)
+    data = anisofit.load(alta, angles="degrees")
+    assert len(data) == 2
+    np.testing.assert_allclose(data.theta_i, [0.0, 30.0], atol=1e-9)
+    assert any("angles read as degrees" in w for w in data.warnings)
+    csv = tmp_path / "s.csv"
+    csv.write_text("theta_i,phi_i,theta_o,phi_o,brdf\n30,0,30,180,1\n")
+    with pytest.raises(ValueError, match="applies to ALTA and ASTM files only, not to csv"):
+        anisofit.load(csv, angles="degrees")
+    with pytest.raises(ValueError, match="unknown --angles 'grad'"):
+        anisofit.load(alta, angles="grad")
