@@ -41,10 +41,7 @@ FittedModel read_fitted_model(const std::string& path) {
   const auto& params = j["params"];
   int channels = 1;
   for (const auto& item : params.items()) {
-    // Not a structured binding: clang 14 cannot capture one in the lambda below.
-    const std::string& name = item.key();
-    const nlohmann::json& value = item.value();
-    if (value.is_array()) channels = static_cast<int>(value.size());
+    if (item.value().is_array()) channels = static_cast<int>(item.value().size());
   }
   if (channels != 1 && channels != 3) {
     throw Error("'" + path + "': per-channel parameters have " + std::to_string(channels) +
