@@ -310,7 +310,8 @@ Optimality first_order_check(const Parametrization& p, const std::vector<double>
         held[j] = true, changed = true;
     }
     if (changed) continue;
-    out.decrement = std::max(-g.dot(d), 0.0) / variance;
+    // A variance of 0 means r = 0 (and so g = 0): the cost is at its least, 0.
+    out.decrement = variance > 0.0 ? std::max(-g.dot(d), 0.0) / variance : 0.0;
     break;
   }
   out.ok = out.decrement <= kOptimalityTolerance;

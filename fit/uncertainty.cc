@@ -55,6 +55,8 @@ Eigen::MatrixXd covariance_from_normal(const Eigen::MatrixXd& jtj, bool* ok) {
   Eigen::MatrixXd cov = Eigen::MatrixXd::Constant(k, k, kNaN);
   *ok = jtj.allFinite();
   if (!*ok) return cov;
+  // No variable (every one held at a bound): nothing to invert, and nothing has a variance.
+  if (k == 0) return cov;
   // Correlation scaling D = diag(1 / sqrt(jtj_jj)) makes the matrix unit-free, so the cutoff
   // below judges directions by what the data determine, not by the units of the variables.
   Eigen::VectorXd d(k);
@@ -82,6 +84,7 @@ RankCheck check_rank(const Eigen::MatrixXd& jtj, const std::vector<double>& y) {
   const int k = static_cast<int>(jtj.rows());
   RankCheck rc;
   rc.undetermined.assign(k, false);
+  if (k == 0) return rc;
   // A parameter the data does not feel: the change of the residuals for a relative change
   // of the parameter (|column| * max(|y|, 0.01)) is negligible against the largest one.
   Eigen::VectorXd dscale(k), sensitivity(k);
@@ -214,7 +217,13 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
     result->at_bound.push_back(
         {p.names[j], side[j] < 0 ? "lower" : "upper", side[j] < 0 ? p.lower[j] : p.upper[j]});
   }
-  if (m < k) {
+  if (m == 0) {
+    // Nothing is left to move: no covariance to condition on the bounds, no error to give.
+    std::string held;
+    for (const BoundAt& b : result->at_bound) held += (held.empty() ? "" : ", ") + b.parameter;
+    result->covariance_kind = "none: every variable is at a bound of its domain (" + held +
+                              "), so no parameter has a standard error";
+  } else if (m < k) {
     std::string held;
     for (const BoundAt& b : result->at_bound) held += (held.empty() ? "" : ", ") + b.parameter;
     result->covariance_kind += "; conditional on " + held + " held at " +
