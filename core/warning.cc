@@ -80,6 +80,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "residuals_concentrated";
     case WarningCode::kFewSamples:
       return "few_samples";
+    case WarningCode::kNoSignal:
+      return "no_signal";
     case WarningCode::kSigmaInconsistent:
       return "sigma_inconsistent";
     case WarningCode::kLobeUnresolved:
@@ -156,6 +158,13 @@ std::string warning_message(const Warning& w) {
              count(w.number("per_parameter")) +
              " a parameter): the standard errors assume many more samples and may be much too "
              "small; measure more samples or free fewer parameters";
+    case WarningCode::kNoSignal: {
+      const std::vector<std::string> names = w.names("parameters");
+      return "the data hold no signal this model can fit: the fitted model is zero everywhere (" +
+             joined(names) + (names.size() > 1 ? " at their" : " at its") +
+             " lower bound, 0), as for values that are zero, negative or noise around zero; no "
+             "parameter is determined and none has a standard error";
+    }
     case WarningCode::kResidualsConcentrated:
       return "the residuals are concentrated in the " + w.text("region") +
              " region: " + format_sig(100.0 * w.number("sample_share"), 2) +

@@ -33,6 +33,7 @@ enum class WarningCode {
   kResidualsConcentrated,  // region, sample_share, error_share, ratio (its mean squared
                            //   residual over the rest's, in local noise levels)
   kFewSamples,             // residuals, parameters (free), per_parameter (the minimum asked)
+  kNoSignal,               // parameters (names, at 0): the fitted model is zero everywhere
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -42,7 +43,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kLobeNotSignificant, WarningCode::kPsiHeldMisfits,
     WarningCode::kNothingSelected,    WarningCode::kNotOptimal,
     WarningCode::kHeavyTails,         WarningCode::kResidualsConcentrated,
-    WarningCode::kFewSamples,
+    WarningCode::kFewSamples,         WarningCode::kNoSignal,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

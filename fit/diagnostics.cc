@@ -135,6 +135,26 @@ void solution_warnings(const Parametrization& p, const std::vector<double>& y, s
                  {"per_parameter", static_cast<double>(kResidualsPerParameter)}}));
   }
   const std::vector<int> sides = bound_sides(p, y);
+  // The amplitudes of the model (ks and kd of every channel) all at their lower bound 0, and
+  // no ka: the model is zero everywhere, and the data hold nothing it can fit.
+  const bool has_lobe = member_has_lobe(p.model);
+  bool lobe_absent = has_lobe, zero_model = true;
+  std::vector<std::string> at_zero;
+  for (int c = 0; c < p.channels; ++c) {
+    if (p.i_ka[c] >= 0 || (has_lobe && p.i_ks[c] < 0)) zero_model = false;
+    if (has_lobe && !(p.i_ks[c] >= 0 && sides[p.i_ks[c]] < 0)) lobe_absent = false;
+    for (const int j : {p.i_ks[c], p.i_kd[c]}) {
+      if (j < 0) continue;
+      if (sides[j] < 0) {
+        at_zero.push_back(p.names[j]);
+      } else {
+        zero_model = false;
+      }
+    }
+  }
+  if (zero_model) {
+    result->warnings.push_back(Warning(WarningCode::kNoSignal, {{"parameters", at_zero}}));
+  }
   for (int j = 0; j < p.n(); ++j) {
     if (sides[j] == 0) continue;
     const std::string side = sides[j] > 0 ? "upper" : "lower";
@@ -156,7 +176,8 @@ void solution_warnings(const Parametrization& p, const std::vector<double>& y, s
       w.set("domain", p.model == FamilyMember::kOhira ? "p, q < r" : "a <= b <= c");
     result->warnings.push_back(std::move(w));
   }
-  if (!member_has_lobe(p.model)) return;
+  // Without a lobe (none in the member, or ks at 0) it has no width to resolve.
+  if (!has_lobe || lobe_absent) return;
   // The samples on the lobe's shoulder (counted by region_errors) carry its shape.
   const ModelParams mp = in_unit_gauge(result->params);
   // Few samples on the shoulder matter only when the width is then poorly known: a fit
