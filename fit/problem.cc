@@ -304,13 +304,16 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
   const int parts = range_parts(n);
   // Per part: the samples left out, the residuals used, the sum of squares that guards
   // against overflow, and whether a sample failed (found again in order, below).
-  std::vector<std::size_t> skipped_of(parts, 0), used_of(parts, 0);
-  std::vector<double> squares_of(parts, 0.0);
+  std::vector<std::size_t> skipped_of(parts, 0), used_of(parts, 0), heaviest_of(parts, 0);
+  std::vector<int> heaviest_channel_of(parts, 0);
+  std::vector<double> squares_of(parts, 0.0), largest_of(parts, 0.0);
   std::vector<char> bad(parts, 0);
   parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
     // Counted here and stored once (the parts' counters share cache lines).
     double sum_squares = 0.0;  // of weight * (|target| + 1): the residuals' size near a start
-    std::size_t skipped = 0, used = 0;
+    double largest = 0.0;      // the largest of those sizes, at sample `heaviest`
+    std::size_t skipped = 0, used = 0, heaviest = 0;
+    int heaviest_channel = 0;
     bool failed = false;
     for (int c = 0; c < data.channels; ++c) {
       double* target = rd.direct ? nullptr : (*storage)[c].data();
@@ -337,20 +340,39 @@ ResidualData make_residual_data(const Dataset& data, FamilyMember model, Residua
         if (!rd.direct) target[i] = t, weight[i] = w;
         const double size = w * (std::fabs(t) + 1.0);
         sum_squares += size * size;
+        if (size > largest) largest = size, heaviest = i, heaviest_channel = c;
         if (!std::isfinite(t)) failed = true;
         ++used;
       }
     }
     if (!std::isfinite(sum_squares)) failed = true;
     squares_of[part] = sum_squares;
+    largest_of[part] = largest, heaviest_of[part] = heaviest;
+    heaviest_channel_of[part] = heaviest_channel;
     skipped_of[part] = skipped, used_of[part] = used, bad[part] = failed;
   });
-  double sum_squares = 0.0;
+  double sum_squares = 0.0, largest = 0.0;
+  std::size_t heaviest = 0;
+  int channel = 0;  // of the heaviest
   bool failed = false;
   for (int part = 0; part < parts; ++part) {
     sum_squares += squares_of[part];
     failed = failed || bad[part] || !std::isfinite(sum_squares);
     rd.n_used += used_of[part];
+    if (largest_of[part] > largest) {
+      largest = largest_of[part], heaviest = heaviest_of[part];
+      channel = heaviest_channel_of[part];
+    }
+  }
+  // The other way: sigmas so large against every value that even the heaviest weighted
+  // residual's square is below the normal doubles. J^T J then underflows to (nearly) zero and
+  // the fit would see no data at all.
+  if (!failed && rd.n_used > 0 && !(largest * largest >= std::numeric_limits<double>::min())) {
+    throw Error("the sigmas are too large for the values: even at the sample that weighs most, " +
+                sample_name(data, heaviest) + " (brdf " + format_sig(data.brdf[channel][heaviest]) +
+                ", sigma " + format_sig(data.sigma[channel][heaviest]) +
+                "), the weighted residual's square underflows a double, so the fit would see no "
+                "data; check the file's sigma (its unit)");
   }
   if (failed) {
     // Find the sample that fails first, in file order, and say why.
