@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "core/parallel.h"
+#include "core/warning.h"
 #include "fit/problem.h"
 #include "fit/solver.h"
 
@@ -261,10 +262,11 @@ std::string heldout_text(const Candidate& c) {
 
 // sigma_I^2 = s0^2 + (s1 I)^2 by non-negative least squares of e^2 on (1, I^2), with I the
 // model intensity of the best flexible fit and e its residual (the caller corrects for the
-// degrees of freedom the fit took).
+// degrees of freedom the fit took). Returns false when every residual is 0: there is no noise
+// to estimate, and s0 is only the floor that keeps the weights finite.
 using Predictions = std::array<std::vector<double>, kMaxChannels>;
 
-void estimate_noise(const Dataset& data, const Predictions& pred, double* s0, double* s1) {
+bool estimate_noise(const Dataset& data, const Predictions& pred, double* s0, double* s1) {
   double s11 = 0, s1x = 0, sxx = 0, sy = 0, sxy = 0;
   for (std::size_t i = 0; i < data.size(); ++i) {
     if (!data.usable(i)) continue;
@@ -283,6 +285,7 @@ void estimate_noise(const Dataset& data, const Predictions& pred, double* s0, do
   const double mean_e2 = sy / std::max(s11, 1.0);
   a = std::max(a, 1e-6 * mean_e2 + 1e-300);
   *s0 = std::sqrt(a), *s1 = std::sqrt(b);
+  return sy > 0.0;
 }
 
 Dataset with_estimated_sigma(const Dataset& data, const Predictions& pred, double s0, double s1) {
@@ -347,13 +350,21 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
   auto noise_model = [&](const FitResult& best) {
     NoiseModel nm;
     const Predictions pred = predict(data, best.model, best.params);
-    estimate_noise(data, pred, &nm.floor, &nm.relative);
+    const bool estimated = estimate_noise(data, pred, &nm.floor, &nm.relative);
     // Residuals of a fit are smaller than the noise: on average their squares sum to
     // (n - k)/n of it. Scaled back, the weights do not overstate what a small sample knows.
     const double n = static_cast<double>(best.n_residuals);
     const double dof_factor = std::sqrt(n / std::max(n - best.n_free, 1.0));
     nm.floor *= dof_factor, nm.relative *= dof_factor;
     nm.weighted = with_estimated_sigma(data, pred, nm.floor, nm.relative);
+    if (!estimated) {
+      nm.words = "the file gives no sigma, and the residuals of " +
+                 candidate_label(best.model, true) +
+                 " are all 0, so the noise cannot be estimated from them: every model is fitted "
+                 "with the same weights, sigma_I = " +
+                 num(nm.floor) + " (a floor that keeps them finite)";
+      return nm;
+    }
     nm.words = "the file gives no sigma: estimated from the residuals of " +
                candidate_label(best.model, true) + " as sigma_I = sqrt(" + num(nm.floor) +
                "^2 + (" + num(nm.relative) + " I)^2), and used as weights by every model";
@@ -654,6 +665,21 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
   }
   sel.selected = chosen;
   const Candidate& s = sel.candidates[chosen];
+  // The model the evidence supports is zero everywhere: the data hold nothing to select a
+  // model by. Say so rather than name a model (the index stays, for display only).
+  for (const Warning& w : s.fit.warnings) {
+    if (w.code != WarningCode::kNoSignal) continue;
+    std::string zero;
+    for (const std::string& name : w.names("parameters")) zero += (zero.empty() ? "" : ", ") + name;
+    sel.selected_model.clear();
+    sel.reason =
+        "no model is selected: the data hold no signal any model can fit; the simplest model "
+        "the evidence supports, " +
+        s.label + ", is zero everywhere (" + zero +
+        " at 0), as for values that are zero, negative or noise around zero";
+    sel.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return sel;
+  }
   sel.selected_model = std::string(member_name(s.options.model));
 
   // The sentence: against the best simpler candidate and the best rival of other form.
