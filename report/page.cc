@@ -114,9 +114,15 @@ void verdict_box(std::ostringstream& h, const PageInput& in) {
   for (std::size_t i = 0; i < in.verdict.size(); ++i) h << (i ? " " : "") << esc(in.verdict[i]);
   h << "</p>\n<p class=\"scene\"><b>The scene:</b> " << esc(sc.sentence) << " <a href=\"#scene\">"
     << "Renders</a>.</p>\n";
-  h << "<p class=\"meta\">Selected by BIC: <b>" << esc(sel.candidates[sel.selected].label)
-    << "</b> (the lowest BIC, a simpler candidate preferred within &Delta;BIC "
-    << format_sig(kBicIndifference, 2) << "). <a href=\"#evidence\">The evidence</a>.</p>\n";
+  if (sel.selected_model.empty()) {
+    h << "<p class=\"meta\">Selected by BIC: <b>none</b> ("
+      << esc(sel.candidates[sel.selected].label)
+      << " is shown for reference). <a href=\"#evidence\">The evidence</a>.</p>\n";
+  } else {
+    h << "<p class=\"meta\">Selected by BIC: <b>" << esc(sel.candidates[sel.selected].label)
+      << "</b> (the lowest BIC, a simpler candidate preferred within &Delta;BIC "
+      << format_sig(kBicIndifference, 2) << "). <a href=\"#evidence\">The evidence</a>.</p>\n";
+  }
   h << "</section>\n";
 }
 
@@ -136,7 +142,8 @@ void evidence_section(std::ostringstream& h, const PageInput& in) {
       "<th>&Delta;BIC</th><th>converged</th><th>seconds</th>");
   for (int k : ctx.order) {
     const Candidate& c = sel.candidates[k];
-    h << row_open(ctx, k) << "<td>" << esc(c.label) << (k == sel.selected ? " (selected)" : "")
+    const char* mark = sel.selected_model.empty() ? " (shown)" : " (selected)";
+    h << row_open(ctx, k) << "<td>" << esc(c.label) << (k == sel.selected ? mark : "")
       << (k == ctx.rival ? " (main rival)" : "") << "</td><td class=\"num\">" << c.fit.n_free
       << "</td><td class=\"num\">" << sig(c.fit.rmse) << "</td><td class=\"num\">"
       << (std::isfinite(c.heldout_rmse)

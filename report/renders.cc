@@ -87,7 +87,14 @@ SceneChoice choose(const Context& ctx, const std::vector<int>& cells,
   if (choice.chosen < 0) choice.chosen = sel.selected;
 
   const Candidate& s = sel.candidates[sel.selected];
-  if (choice.chosen == sel.selected) {
+  if (sel.selected_model.empty()) {
+    // Nothing selected: no scene can need a model the samples do not support.
+    choice.chosen = sel.selected;
+    choice.sentence =
+        "No model is selected, so no model is needed for this scene; the renders "
+        "show " +
+        s.label + " for reference.";
+  } else if (choice.chosen == sel.selected) {
     // The nearest simpler candidate, to say how far it is.
     const SceneRow* nearest = nullptr;
     for (const SceneRow& row : choice.rows) {

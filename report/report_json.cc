@@ -158,7 +158,10 @@ nlohmann::json report_json(const Context& ctx, const ReportOptions& options,
   j["highlights"] = highlights;
   j["scene"] = scene_json(ctx, renders);
   j["scene_selected_model"] =
-      std::string(member_name(sel.candidates[renders.choice.chosen].options.model));
+      sel.selected_model.empty()
+          ? nlohmann::json(nullptr)
+          : nlohmann::json(
+                std::string(member_name(sel.candidates[renders.choice.chosen].options.model)));
   j["scene_selected_label"] = sel.candidates[renders.choice.chosen].label;
   j["images"] = nlohmann::json::array();
   j["figures"] = nlohmann::json::array();

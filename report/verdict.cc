@@ -135,7 +135,9 @@ std::vector<std::string> summary_lines(const Selection& sel) {
   std::vector<std::string> lines;
   if (sel.candidates.empty()) return lines;
   const Candidate& s = sel.candidates[sel.selected];
-  lines.push_back("selected: " + s.label + ": " + sel.reason);
+  // Nothing selected (sel.reason says why): the candidate shown is for reference only.
+  lines.push_back("selected: " + (sel.selected_model.empty() ? std::string("none") : s.label) +
+                  ": " + sel.reason);
 
   std::string params = "parameters (gauge " + s.fit.gauge + "):";
   bool first = true;
@@ -191,6 +193,14 @@ namespace report {
 std::vector<std::string> verdict_sentences(const Selection& sel) {
   std::vector<std::string> out;
   if (sel.candidates.empty()) return out;
+  if (sel.selected_model.empty()) {
+    // Nothing the data support: the reason is the verdict.
+    std::string reason = sel.reason;
+    if (!reason.empty() && reason[0] >= 'a' && reason[0] <= 'z')
+      reason[0] = static_cast<char>(reason[0] - 32);
+    out.push_back(reason + ".");
+    return out;
+  }
   const Candidate& s = sel.candidates[sel.selected];
   std::string first = "The data support " + describe(s);
   if (s.options.free_psi) {
