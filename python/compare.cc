@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <filesystem>
+#include <optional>
 
 #include "fit/options.h"
 #include "fit/selection.h"
@@ -25,7 +26,8 @@ struct CandidateView {
 struct Comparison {
   std::vector<CandidateView> candidates;
   int selected = 0;
-  std::string model, reason, noise_model;
+  std::optional<std::string> model;  // None when nothing is selected (reason says why)
+  std::string reason, noise_model;
   double noise_floor = 0.0, noise_relative = 0.0, seconds = 0.0;
   std::vector<std::string> summary;
   std::optional<std::string> report_dir, report_html;
@@ -111,7 +113,7 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
                             k.heldout_rmse, k.heldout_stderr, k.delta_bic});
   }
   c.selected = selection.selected;
-  c.model = selection.selected_model;
+  if (!selection.selected_model.empty()) c.model = selection.selected_model;
   c.reason = selection.reason;
   c.noise_model = selection.noise_model;
   c.noise_floor = selection.noise_floor;
@@ -156,8 +158,11 @@ void bind_compare(py::module_& m) {
                ">";
       });
   py::class_<Comparison>(m, "Comparison", R"(What compare() selected and why.)")
-      .def_readonly("model", &Comparison::model, "member name of the selected candidate")
-      .def_readonly("selected", &Comparison::selected, "index of the selected candidate")
+      .def_readonly("model", &Comparison::model,
+                    "member name of the selected candidate; None when none is selected (the "
+                    "data hold no signal, or no candidate is identifiable: reason says why)")
+      .def_readonly("selected", &Comparison::selected,
+                    "index of the selected candidate (of the one shown, when none is)")
       .def_readonly("reason", &Comparison::reason, "one sentence with numbers")
       .def_readonly("candidates", &Comparison::candidates, "every Candidate, simplest first")
       .def_property_readonly("table", &table,
@@ -175,7 +180,7 @@ void bind_compare(py::module_& m) {
       .def_readonly("report_files", &Comparison::report_files,
                     "every file written, relative to the report directory")
       .def("__repr__", [](const Comparison& c) {
-        return "<anisofit.Comparison selected " + c.model + ": " + c.reason + ">";
+        return "<anisofit.Comparison selected " + c.model.value_or("none") + ": " + c.reason + ">";
       });
   m.def("compare", &compare, "dataset"_a, "out"_a = py::none(), py::kw_only(), "folds"_a = 5,
         "seed"_a = 1, "residual"_a = "linear", "loss"_a = py::none(), "threads"_a = 0,
