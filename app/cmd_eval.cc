@@ -101,10 +101,10 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
       throw Error("the model's value is not a finite number at these parameters (" +
                   params_text(params) + ")");
     }
-    if (brdf_defined && !std::isfinite(brdf[ch])) {
-      throw Error("the model's BRDF is not a finite number at theta_i = " + number(ti) +
-                  " deg: intensity " + number(in[ch]) + " / cos theta_i " + number(l.z()) +
-                  " overflows");
+    if (brdf_defined) {
+      require_representable(params, brdf[ch], "the model's BRDF",
+                            " at theta_i = " + number(ti) + " deg (intensity " + number(in[ch]) +
+                                " / cos theta_i " + number(l.z()) + " overflows)");
     }
   }
 

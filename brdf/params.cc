@@ -279,6 +279,42 @@ void validate(const ModelParams& params) {
   }
 }
 
+std::string largest_term(const ModelParams& params) {
+  const std::vector<ParamSpec>& table = param_table(params.lobe);
+  const std::string scale(table[2].name);
+  std::string name;
+  double largest = -1.0;
+  for (int ch = 0; ch < params.channels; ++ch) {
+    const std::string channel = params.channels > 1 ? " (channel " + std::to_string(ch) + ")" : "";
+    const double lobe = 2.0 * params.ks[ch] * params.s3;
+    if (lobe > largest) {
+      largest = lobe;
+      name = "ks" + channel + " times " + scale + " (" + format_sig(params.ks[ch], 10) + " x " +
+             format_sig(params.s3, 10) + ")";
+    }
+    if (params.kd[ch] > largest) {
+      largest = params.kd[ch];
+      name = "kd" + channel + " (" + format_sig(params.kd[ch], 10) + ")";
+    }
+    if (std::fabs(params.ka[ch]) > largest) {
+      largest = std::fabs(params.ka[ch]);
+      name = "ka" + channel + " (" + format_sig(params.ka[ch], 10) + ")";
+    }
+  }
+  return name;
+}
+
+void require_representable(const ModelParams& params, double value, const std::string& what,
+                           const std::string& where, double limit, const std::string& output) {
+  if (std::isfinite(value) && std::fabs(value) <= limit) return;
+  if (!std::isfinite(value)) {
+    throw Error(what + " is not a finite number" + where + ": " + largest_term(params) +
+                " is too large");
+  }
+  throw Error(what + where + " is " + format_sig(value) + ", more than " + output + " holds (" +
+              format_sig(limit) + "): " + largest_term(params) + " is too large");
+}
+
 bool has_lobe(const ModelParams& p) {
   for (int c = 0; c < p.channels; ++c) {
     if (p.ks[c] != 0.0) return true;

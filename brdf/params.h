@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -82,6 +83,23 @@ inline constexpr double kMaxCoefficient = 1e300;
 // parameters outside the range above. The message names the parameter (or the ratio or
 // product), its value and the range. Throws Error.
 void validate(const ModelParams& params);
+
+// The term that makes the model's values large, named as validate() names its ranges: the
+// largest over the channels of |ka|, kd and 2 ks c (2 ks r), the terms of the bound of the
+// intensity: "ks times c (1e+300 x 1)", "kd (1e+300)", "ka (channel 2) (-1e+300)".
+std::string largest_term(const ModelParams& params);
+
+// The one check of a value of the model that an output stores (eval's BRDF, a table's cell, a
+// pixel, a renderer fit's intensities): throws Error unless `value` is a finite number of
+// magnitude at most `limit`, the largest `output` holds. The sentence names the value, where
+// it is, the limit and the term that makes it so (largest_term):
+//   "<what> is not a finite number<where>: <term> is too large", or
+//   "<what><where> is <value>, more than <output> holds (<limit>): <term> is too large".
+// `where` starts with a space (" at theta_i = 89.5 deg"), or is empty.
+void require_representable(const ModelParams& params, double value, const std::string& what,
+                           const std::string& where,
+                           double limit = std::numeric_limits<double>::max(),
+                           const std::string& output = "a double");
 
 // Ways the parameters leave the paper's domain (0 < a <= b <= c; p != q, p, q < r), in
 // words; empty when inside. These are legitimate to evaluate but worth telling the user.

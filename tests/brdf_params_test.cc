@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -375,6 +376,37 @@ TEST(DomainWarnings, NameEachViolation) {
   }
   // Outside the domain is still valid.
   EXPECT_EQ(refusal(Lobe::kTakagi, {"a=3", "b=2", "c=1"}), "");
+}
+
+// The one check of a value an output stores (require_representable): a finite value within
+// the limit passes; beyond it, or not finite, the sentence names the value, the output's limit
+// and the model's largest term (of |ka|, kd, 2 ks c), as validate() names its ranges.
+TEST(Representable, RefusesAValueBeyondTheOutputNamingTheTerm) {
+  const auto message = [](const ModelParams& p, double value, double limit) {
+    try {
+      require_representable(p, value, "the model's BRDF", " at theta_i = 80 deg", limit,
+                            "a 32-bit float");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const ModelParams big = params_from_assignments(Lobe::kTakagi, {"ks=1e300", "kd=5"});
+  EXPECT_EQ(message(big, 3e38, 3.4e38), "");
+  EXPECT_EQ(message(big, -3e38, 3.4e38), "");
+  EXPECT_EQ(message(big, 1e39, 3.4e38),
+            "the model's BRDF at theta_i = 80 deg is 1e+39, more than a 32-bit float holds "
+            "(3.4e+38): ks times c (1e+300 x 1) is too large");
+  EXPECT_EQ(message(big, std::numeric_limits<double>::infinity(), 3.4e38),
+            "the model's BRDF is not a finite number at theta_i = 80 deg: ks times c (1e+300 x 1) "
+            "is too large");
+  EXPECT_THAT(message(big, std::nan(""), 3.4e38), HasSubstr("is not a finite number"));
+  // The term is the largest of the bound's: kd, ka (by magnitude), per channel for RGB.
+  EXPECT_EQ(largest_term(params_from_assignments(Lobe::kTakagi, {"kd=1e300"})), "kd (1e+300)");
+  EXPECT_EQ(largest_term(params_from_assignments(Lobe::kOhira, {"ka=-1e300", "ks=2"})),
+            "ka (-1e+300)");
+  EXPECT_EQ(largest_term(params_from_assignments(Lobe::kOhira, {"ks=1,1e200,1", "r=2"})),
+            "ks (channel 1) times r (1e+200 x 2)");
 }
 
 }  // namespace
