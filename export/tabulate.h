@@ -5,6 +5,8 @@
 // one-channel model fills R, G and B alike.
 #pragma once
 
+#include <array>
+#include <limits>
 #include <string>
 
 #include "brdf/params.h"
@@ -14,11 +16,20 @@
 namespace anisofit {
 
 // BRDF of `params` at light (theta_i, phi_i) and view (theta_o, phi_o), degrees; 0 where
-// either direction is at or below the surface.
-BrdfTable model_brdf_table(const ModelParams& params);
+// either direction is at or below the surface. A value beyond `limits` (per channel: the
+// largest BRDF `output` holds) or not finite throws Error, naming the geometry and the
+// model's term that makes it so (require_representable, brdf/params.h).
+BrdfTable model_brdf_table(
+    const ModelParams& params,
+    const std::array<double, 3>& limits = {std::numeric_limits<double>::max(),
+                                           std::numeric_limits<double>::max(),
+                                           std::numeric_limits<double>::max()},
+    const std::string& output = "a double");
 
-// Write the tables atomically; throw Error (nothing written) as the writers do. A UTIA path
-// ending in .exr (any case) gets the OpenEXR image of the table, any other the .bin.
+// Write the tables atomically; throw Error (nothing written) as the writers do, and for a
+// value the format cannot hold (a 32-bit float in the .exr, a double times the MERL scale).
+// A UTIA path ending in .exr (any case) gets the OpenEXR image of the table, any other the
+// .bin.
 bool is_exr_path(const std::string& path);
 void tabulate_utia(const std::string& path, const ModelParams& params);
 void tabulate_merl(const std::string& path, const ModelParams& params, const MerlGrid& grid = {});

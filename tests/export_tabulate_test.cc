@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <string>
 
 #include "export/fitted_model.h"
 #include "export/tabulate.h"
@@ -109,6 +111,25 @@ TEST(Tabulate, ReadsTheModelOfAFitFile) {
   testing::write_text(dir / "x.json", R"({"params": {}})");
   EXPECT_NE(error_of([&] { read_fitted_model((dir / "x.json").string()); }).find("no \"model\""),
             std::string::npos);
+}
+
+// A value the table's format cannot hold is refused naming the model's term, with nothing
+// written: ks = 1e300 (ks c within the range of docs/models.md) gives a BRDF beyond a 32-bit
+// float in the .exr and beyond a double times the MERL scale near grazing; the .bin holds it.
+TEST(Tabulate, AValueTheFormatCannotHoldIsRefusedNamingTheTerm) {
+  const auto dir = fresh_dir("tab");
+  ModelParams big = ModelParams::defaults(Lobe::kTakagi);
+  big.ks[0] = 1e300;
+  const std::string merl = error_of([&] { tabulate_merl((dir / "t.binary").string(), big); });
+  EXPECT_NE(merl.find("more than the MERL binary"), std::string::npos) << merl;
+  EXPECT_NE(merl.find("ks times c (1e+300 x 1) is too large"), std::string::npos) << merl;
+  EXPECT_FALSE(std::filesystem::exists(dir / "t.binary"));
+  const std::string exr = error_of([&] { tabulate_utia((dir / "t.exr").string(), big); });
+  EXPECT_NE(exr.find("32-bit float"), std::string::npos) << exr;
+  EXPECT_NE(exr.find("ks times c (1e+300 x 1) is too large"), std::string::npos) << exr;
+  EXPECT_FALSE(std::filesystem::exists(dir / "t.exr"));
+  tabulate_utia((dir / "t.bin").string(), big);
+  EXPECT_TRUE(std::filesystem::exists(dir / "t.bin"));
 }
 
 }  // namespace
