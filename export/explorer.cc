@@ -1,7 +1,9 @@
 #include "export/explorer.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 #include "brdf/ohira.h"
 #include "core/format.h"
@@ -280,6 +282,21 @@ ShaderProgram explorer_program(const ModelParams& params) {
 std::string explorer_brdf_file(const ModelParams& params,
                                const std::vector<std::string>& comments) {
   const ShaderProgram p = explorer_program(params);
+  // The shader computes in 32-bit floats: every slider, and the peak the model reaches, must
+  // be one (ka is not part of the shader).
+  ModelParams shaded = params;
+  shaded.ka = {0.0, 0.0, 0.0};
+  const double f = std::numeric_limits<float>::max();
+  for (const ShaderProgram::Slider& s : p.sliders()) {
+    const double top = std::max({std::fabs(s.min), std::fabs(s.max), std::fabs(s.value)});
+    require_representable(shaded, top, "the top of the shader's slider " + s.name, "", f,
+                          "a 32-bit float");
+  }
+  double peak = 0.0;
+  for (int c = 0; c < params.channels; ++c)
+    peak = std::max(peak, params.kd[c] + 2.0 * params.ks[c] * params.s3);
+  require_representable(shaded, peak, "the model's peak intensity, kd + 2 ks c,", "", f,
+                        "the shader's 32-bit floats");
   std::string out = "analytic\n\n";
   for (const std::string& c : comments) out += "# " + c + "\n";
   out += "\n::begin parameters\n";

@@ -32,6 +32,11 @@ namespace anisofit {
 
 enum class Renderer { kMitsuba, kPbrt };
 
+// The largest peak intensity (kd + 2 ks c in a channel, in the data's units) the GGX fit works
+// with, and its inverse the smallest: it sums squares of intensities over its grid, and these
+// must stay finite and normal doubles.
+inline constexpr double kMaxExportedIntensity = 1e150;
+
 struct RendererExport {
   std::string text;                // the file's contents
   MicrofacetMaterial written;      // as written, times `scale`
@@ -42,7 +47,9 @@ struct RendererExport {
   std::vector<std::string> notes;  // what the user should know (also in the file's comments)
 };
 
-// comments open the file (the model's source). Throws Error for a model without a lobe.
+// comments open the file (the model's source). Throws Error for a model without a lobe, and
+// and for one whose peak intensity is beyond kMaxExportedIntensity or below its inverse
+// (naming the term, as require_representable does).
 RendererExport export_for_renderer(const ModelParams& model, Renderer renderer,
                                    const std::vector<std::string>& comments);
 

@@ -99,5 +99,17 @@ TEST(Explorer, FileCompilesWithGlslang) {
   }
 }
 
+// The shader computes in 32-bit floats: a model beyond them (ks = 1e300, inside the ranges of
+// docs/models.md) is refused naming the term, where 1e+300 was written into a float slider.
+TEST(Explorer, AModelBeyondAFloatIsRefusedNamingTheTerm) {
+  ModelParams m = model(Lobe::kTakagi, 1);
+  m.ks[0] = 1e300;
+  const std::string e = testing::error_of([&] { explorer_brdf_file(m, {}); });
+  EXPECT_NE(e.find("the top of the shader's slider ks is 4e+300, more than a 32-bit float"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("ks times c (1e+300 x 1) is too large"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace anisofit

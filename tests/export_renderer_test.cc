@@ -143,5 +143,24 @@ TEST(RendererExport, LambertIsExact) {
   }
 }
 
+// A model whose intensities the GGX fit cannot square (ks = 1e300, inside the ranges of
+// docs/models.md; or ks = 1e-300, whose squares underflow) is refused naming the term, where
+// the fit stated -nan (or 0 %) errors before.
+TEST(RendererExport, APeakBeyondTheFitIsRefusedNamingTheTerm) {
+  for (const double ks : {1e300, 1e-300}) {
+    ModelParams p = brushed(1);
+    p.ks = {ks, ks, ks};
+    p.kd = {0.0, 0.0, 0.0};
+    for (Renderer r : {Renderer::kMitsuba, Renderer::kPbrt}) {
+      const std::string e = testing::error_of([&] { export_for_renderer(p, r, {}); });
+      EXPECT_NE(e.find("the model's peak intensity, kd + 2 ks c, is"), std::string::npos) << e;
+      EXPECT_NE(e.find(ks > 1 ? "ks times c (1e+300 x 1) is too large"
+                              : "ks times c (1e-300 x 1) is too small"),
+                std::string::npos)
+          << e;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace anisofit
