@@ -6,6 +6,7 @@
 #include <string>
 
 #include "brdf/model.h"
+#include "brdf/params.h"
 #include "core/error.h"
 #include "core/memory.h"
 
@@ -305,6 +306,17 @@ Render render(const ModelParams& params, const Scene& scene, const Vec3<double>&
   const double cos_psi = std::cos(params.psi), sin_psi = std::sin(params.psi);
   const Vec3<double> direction = out.camera.ray_direction();
   const int s = options.samples;
+  // A pixel is a 32-bit float: a value beyond one is refused, naming the model's term that
+  // makes it so, rather than stored as infinity.
+  const auto pixel = [&](double value, int px, int py) {
+    if (!(std::fabs(value) <= std::numeric_limits<float>::max())) {
+      require_representable(
+          params, value,
+          "the render's pixel (" + std::to_string(px) + ", " + std::to_string(py) + ")", "",
+          std::numeric_limits<float>::max(), "a 32-bit float");
+    }
+    return static_cast<float>(value);
+  };
   for (int py = 0; py < options.height; ++py) {
     for (int px = 0; px < options.width; ++px) {
       const size_t i = out.index(px, py);
@@ -315,8 +327,7 @@ Render render(const ModelParams& params, const Scene& scene, const Vec3<double>&
         out.theta[i] = hit.theta;
         out.lobe[i] = centre.lobe;
         if (s == 1) {
-          for (int ch = 0; ch < 3; ++ch)
-            out.image.at(px, py)[ch] = static_cast<float>(centre.rgb[ch]);
+          for (int ch = 0; ch < 3; ++ch) out.image.at(px, py)[ch] = pixel(centre.rgb[ch], px, py);
           continue;
         }
       } else if (s == 1) {
@@ -339,7 +350,7 @@ Render render(const ModelParams& params, const Scene& scene, const Vec3<double>&
         }
       }
       for (int ch = 0; ch < 3; ++ch) {
-        out.image.at(px, py)[ch] = static_cast<float>(sum[ch] / (s * s));
+        out.image.at(px, py)[ch] = pixel(sum[ch] / (s * s), px, py);
       }
     }
   }

@@ -121,7 +121,8 @@ struct Render {
 
 // Renders `scene` under `params` for distant light and eye directions (world, need not be
 // unit; they are normalised). Throws Error for invalid parameters (validate()), a size or
-// sample count below 1 or above 16384, a cylinder height <= 0, or zero/NaN directions.
+// sample count below 1 or above 16384, a cylinder height <= 0, zero/NaN directions, or a
+// pixel beyond a 32-bit float (require_representable, naming the model's largest term).
 Render render(const ModelParams& params, const Scene& scene, const Vec3<double>& light,
               const Vec3<double>& view, const RenderOptions& options);
 

@@ -415,5 +415,24 @@ TEST(ImageCompare, RendersDifferByWhatChanged) {
   EXPECT_THROW(compare_renders(a, render(p, Scene{}, light, view, small), 1.0), Error);
 }
 
+// A pixel is a 32-bit float: a model whose radiance is beyond one (ks = 1e300, inside the
+// ranges of docs/models.md) is refused by render() naming the term, not stored as infinity.
+TEST(Shading, APixelBeyondAFloatIsRefusedNamingTheTerm) {
+  ModelParams p = ModelParams::defaults(Lobe::kTakagi);
+  p.ks[0] = 1e300;
+  Scene scene;
+  RenderOptions o;
+  o.width = o.height = 16;
+  std::string message;
+  try {
+    render(p, scene, world_direction(60, 0), world_direction(50, 90), o);
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("the render's pixel ("), std::string::npos) << message;
+  EXPECT_NE(message.find("more than a 32-bit float holds"), std::string::npos) << message;
+  EXPECT_NE(message.find("ks times c (1e+300 x 1) is too large"), std::string::npos) << message;
+}
+
 }  // namespace
 }  // namespace anisofit
