@@ -127,24 +127,6 @@ RendererExport export_for_renderer(const ModelParams& model_in, Renderer rendere
                                    const std::vector<std::string>& comments) {
   ModelParams model = model_in;
   RendererExport out;
-  // The GGX fit sums squares of the model's intensities (ka, an ambient term, is not
-  // exported): the peak, kd + 2 ks c in a channel, must stay far below the largest double.
-  {
-    ModelParams exported = model;
-    exported.ka = {0.0, 0.0, 0.0};
-    double peak = 0.0;
-    for (int c = 0; c < model.channels; ++c)
-      peak = std::max(peak, model.kd[c] + 2.0 * model.ks[c] * model.s3);
-    require_representable(exported, peak, "the model's peak intensity, kd + 2 ks c,", "",
-                          kMaxExportedIntensity, "the renderer's GGX fit, which sums its squares,");
-    // And the other way: squares below the normal doubles would make every error 0 %.
-    if (peak > 0.0 && peak < 1.0 / kMaxExportedIntensity) {
-      throw Error("the model's peak intensity, kd + 2 ks c, is " + format_sig(peak) +
-                  ", less than the renderer's GGX fit, which sums its squares, works with (" +
-                  format_sig(1.0 / kMaxExportedIntensity) + "): " + largest_term(exported) +
-                  " is too small");
-    }
-  }
   const Masking masking =
       renderer == Renderer::kMitsuba ? Masking::kSeparable : Masking::kHeightCorrelated;
   const bool any_lobe = has_lobe(model);

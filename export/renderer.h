@@ -32,11 +32,6 @@ namespace anisofit {
 
 enum class Renderer { kMitsuba, kPbrt };
 
-// The largest peak intensity (kd + 2 ks c in a channel, in the data's units) the GGX fit works
-// with, and its inverse the smallest: it sums squares of intensities over its grid, and these
-// must stay finite and normal doubles.
-inline constexpr double kMaxExportedIntensity = 1e150;
-
 struct RendererExport {
   std::string text;                // the file's contents
   MicrofacetMaterial written;      // as written, times `scale`
@@ -48,8 +43,7 @@ struct RendererExport {
 };
 
 // comments open the file (the model's source). Throws Error for a model without a lobe, and
-// and for one whose peak intensity is beyond kMaxExportedIntensity or below its inverse
-// (naming the term, as require_representable does).
+// for one whose peak intensity the GGX fit cannot work with (fit_microfacet).
 RendererExport export_for_renderer(const ModelParams& model, Renderer renderer,
                                    const std::vector<std::string>& comments);
 

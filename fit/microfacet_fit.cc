@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "samples/dataset.h"
 
 namespace anisofit {
@@ -232,6 +233,24 @@ MicrofacetFit fit_microfacet(const ModelParams& model, Masking masking) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!has_lobe(model)) {
     throw Error("the model has no lobe (ks = 0): a renderer's diffuse material alone is exact");
+  }
+  // The fit sums squares of the model's intensities (ka, an ambient term, is left out): the
+  // peak, kd + 2 ks c in a channel, must keep them finite and normal doubles.
+  {
+    ModelParams fitted = model;
+    fitted.ka = {0.0, 0.0, 0.0};
+    double peak = 0.0;
+    for (int c = 0; c < model.channels; ++c)
+      peak = std::max(peak, model.kd[c] + 2.0 * model.ks[c] * model.s3);
+    require_representable(fitted, peak, "the model's peak intensity, kd + 2 ks c,", "",
+                          kMaxMicrofacetIntensity,
+                          "the renderer's GGX fit, which sums its squares,");
+    if (peak < 1.0 / kMaxMicrofacetIntensity) {
+      throw Error("the model's peak intensity, kd + 2 ks c, is " + format_sig(peak) +
+                  ", less than the renderer's GGX fit, which sums its squares, works with (" +
+                  format_sig(1.0 / kMaxMicrofacetIntensity) + "): " + largest_term(fitted) +
+                  " is too small");
+    }
   }
   const Grid g = make_grid(model);
   MicrofacetFit out;

@@ -64,8 +64,15 @@ struct MicrofacetFit {
   double seconds = 0.0;
 };
 
+// The largest peak intensity (kd + 2 ks c in a channel, in the data's units) the fit works
+// with, and its inverse the smallest: it sums squares of intensities over its grid, and these
+// must stay finite and normal doubles.
+inline constexpr double kMaxMicrofacetIntensity = 1e150;
+
 // Fits the material to `model` (any lobe; ka, an ambient term, is not part of a BRDF and is
-// left out). Throws Error when the model has no lobe (lambert: export its kd alone).
+// left out). Throws Error when the model has no lobe (lambert: export its kd alone), and when
+// its peak intensity is beyond kMaxMicrofacetIntensity or below its inverse (naming the
+// term, as require_representable does).
 MicrofacetFit fit_microfacet(const ModelParams& model, Masking masking);
 
 // The errors of `material` against `model` over the fitting grid.
