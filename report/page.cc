@@ -361,6 +361,11 @@ void scene_section(std::ostringstream& h, const PageInput& in) {
     << ", &phi; = " << deg(r.spec.view_phi)
     << ", world frame, &theta; from +y) and one exposure (the 99.8th percentile of the lit "
        "pixels is white, clamped; the EXR holds the linear values).</p>\n";
+  if (r.radiance_scale != 1.0) {
+    h << "<p class=\"meta\">The models&rsquo; values are beyond what a 32-bit pixel holds well: "
+         "every render (and its EXR) shows the radiance times "
+      << format_sig(r.radiance_scale) << ", the same for every candidate.</p>\n";
+  }
   h << "<p><b>" << esc(r.choice.sentence) << "</b></p>\n";
   h << cells_html(ctx, r.cells, r.scene_cells, "render", "render", r.choice.chosen);
   if (r.spec.kind != SceneKind::kSphere) {

@@ -130,7 +130,8 @@ SceneChoice choose(const Context& ctx, const std::vector<int>& cells,
 }  // namespace
 
 cv::Vec3b delta_e_colour(double delta_e) {
-  const double t = std::clamp(delta_e / kSceneDeltaE, 0.0, 2.0);
+  // NaN (no difference can be told) is drawn as the largest.
+  const double t = std::isnan(delta_e) ? 2.0 : std::clamp(delta_e / kSceneDeltaE, 0.0, 2.0);
   // (R, G, B) stops at t = 0, 1, 2.
   static const double kStops[3][3] = {{20, 20, 24}, {240, 200, 40}, {220, 30, 30}};
   const int i = std::min(1, static_cast<int>(t));
@@ -164,13 +165,33 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
   // side, each into its own place, so the result is the same whatever the thread count.
   const int threads = ctx.in.compare.threads;
   const int n = static_cast<int>(set.cells.size());
+  // Data in units far from 1 (values of 1e50, or 1e-50) give radiances a 32-bit pixel cannot
+  // hold (or holds as 0): every candidate is rendered times one power of two, exact, that
+  // brings the largest intensity bound |ka| + kd + 2 ks c to [1, 2).
+  std::vector<ModelParams> shown(n);
+  double bound = 0.0;
+  for (int i = 0; i < n; ++i) {
+    shown[i] = evaluable(ctx.sel.candidates[set.cells[i]]);
+    const ModelParams& p = shown[i];
+    for (int c = 0; c < p.channels; ++c)
+      bound = std::max(bound, std::fabs(p.ka[c]) + p.kd[c] + 2.0 * p.ks[c] * p.s3);
+  }
+  if (bound > kRenderRange || (bound > 0.0 && bound < 1.0 / kRenderRange)) {
+    set.radiance_scale = std::ldexp(1.0, -std::ilogb(bound));
+    for (ModelParams& p : shown) {
+      for (int c = 0; c < kMaxChannels; ++c) {
+        p.ks[c] *= set.radiance_scale, p.kd[c] *= set.radiance_scale;
+        p.ka[c] *= set.radiance_scale;
+      }
+    }
+  }
   std::vector<Render> renders(n), spheres(set.has_sphere ? n : 0);
   std::mutex say;
   parallel_for(n + static_cast<int>(spheres.size()), threads, [&](int part) {
     const int i = part % n;
     const Candidate& c = ctx.sel.candidates[set.cells[i]];
     if (part >= n) {
-      spheres[i] = render(evaluable(c), sphere, set.light, set.view, ro);
+      spheres[i] = render(shown[i], sphere, set.light, set.view, ro);
       return;
     }
     if (progress) {
@@ -178,7 +199,7 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
       progress("rendering the " + std::string(scene_name(scene.kind)) + " under " + c.label +
                "...");
     }
-    renders[i] = render(evaluable(c), scene, set.light, set.view, ro);
+    renders[i] = render(shown[i], scene, set.light, set.view, ro);
   });
   std::vector<float> lit, lit_sphere;
   for (const Render& r : renders) collect_lit(r, &lit);

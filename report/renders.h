@@ -48,7 +48,12 @@ struct RenderSet {
   SceneSpec spec;
   std::vector<int> cells;  // candidate indices, the report's order
   Vec3<double> light, view;
-  double white_point = 1.0;               // scene luminance shown as white
+  double white_point = 1.0;  // scene luminance shown as white
+  // The renders' radiance is the models' times this: 1, unless the models' values are beyond
+  // the range a 32-bit pixel holds well (kRenderRange), when a power of two brings them to
+  // about 1. The page and the scene's comparisons depend on ratios only; the EXRs hold the
+  // scaled values.
+  double radiance_scale = 1.0;
   RgbImage scene;                         // every cell side by side (linear)
   std::vector<cv::Mat> scene_cells;       // tone mapped, one per cell (the page's only copy)
   std::vector<cv::Mat> difference_cells;  // one per cell
@@ -63,6 +68,8 @@ struct RenderSet {
   std::vector<bool> top_uniform;
   SceneChoice choice;
 };
+
+inline constexpr double kRenderRange = 1e30;
 
 RenderSet make_renders(const Context& ctx, const ReportOptions& options,
                        const ProgressFn& progress);

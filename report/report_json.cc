@@ -74,6 +74,7 @@ nlohmann::json scene_json(const Context& ctx, const RenderSet& r) {
       {"selected_label", ctx.sel.candidates[r.choice.chosen].label},
       {"threshold", {{"ciede2000_p99", kSceneDeltaE}, {"luminance_error_mean", kSceneLuminance}}},
       {"white_point", r.white_point},
+      {"radiance_scale", r.radiance_scale},
       {"sentence", r.choice.sentence},
       {"candidates", rows}};
 }
