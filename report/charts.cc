@@ -270,6 +270,16 @@ std::string tick_label(double value, Scale scale, double step) {
     }
     return format_sig(value, 6);
   }
+  // Data far from 1 in its units (values of 1e40, or steps of 1e-9) would need dozens of
+  // digits in fixed notation, wider than the chart: a power of ten instead, "2.5×10⁴⁰".
+  if (value != 0.0 && (std::fabs(value) >= 1e7 || (step > 0.0 && step < 1e-6))) {
+    const int e = static_cast<int>(std::floor(std::log10(std::fabs(value)) + 1e-9));
+    const double m = value / std::pow(10.0, e);
+    std::string mantissa = format_sig(std::fabs(m), 3);
+    std::string s = std::abs(std::fabs(m) - 1.0) < 1e-6 ? "10" + superscript(e)
+                                                        : mantissa + "×10" + superscript(e);
+    return (m < 0 ? "−" : "") + s;
+  }
   int decimals = 0;
   if (step > 0.0 && step < 1.0) decimals = static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
   if (step > 0.0 && std::abs(step * std::pow(10.0, decimals) -
