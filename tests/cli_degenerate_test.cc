@@ -1,8 +1,8 @@
-// Data that holds no signal, run as a user runs it (the built binary): every member of the
-// family fitted, and compared, on samples that are all zero, all negative, constant, dark
-// noise around zero, or a single row. Each run ends cleanly (status 0, or 1 with one
-// sentence where the data cannot be fitted at all) and writes no NaN or infinity; a fit whose
-// model is zero everywhere says so, and gives no standard error.
+// Data at the edges, run as a user runs it (the built binary): every member of the family
+// fitted, and compared, on samples that are all zero, all negative, constant, dark noise
+// around zero, a single row, or far from 1 in their units. Each run ends cleanly (status 0, or 1
+// with one sentence where the data cannot be fitted at all) and writes no NaN or infinity; a fit
+// whose model is zero everywhere says so, and gives no standard error.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,19 +27,35 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string> kModels = {"lambert", "takagi-iso", "takagi", "ohira"};
 
+// The text a reader sees: without the base64 of embedded images (data: URIs), whose letters
+// spell anything. (A loop: std::regex recurses over a run of megabytes.)
+std::string without_data_uris(const std::string& text) {
+  std::string out;
+  std::size_t at = 0;
+  for (std::size_t uri = text.find("data:"); uri != std::string::npos;
+       uri = text.find("data:", at)) {
+    out.append(text, at, uri - at);
+    at = text.find_first_of("\"')", uri);
+    if (at == std::string::npos) at = text.size();
+  }
+  out.append(text, at, std::string::npos);
+  return out;
+}
+
 // A NaN or an infinity as a number would print it ("nan", "-nan", "inf", "Infinity", "NaN"),
 // not inside a word ("information", "infinite").
 bool has_non_finite(const std::string& text) {
   static const std::regex token("(^|[^A-Za-z_])[-+]?(nan|inf|infinity)([^A-Za-z_]|$)",
                                 std::regex::icase);
-  return std::regex_search(text, token);
+  return std::regex_search(without_data_uris(text), token);
 }
 
 std::string first_non_finite(const std::string& text) {
   static const std::regex token(".{0,60}(^|[^A-Za-z_])[-+]?(nan|inf|infinity)([^A-Za-z_]|$).{0,20}",
                                 std::regex::icase);
   std::smatch m;
-  return std::regex_search(text, m, token) ? m.str() : "";
+  const std::string seen = without_data_uris(text);
+  return std::regex_search(seen, m, token) ? m.str() : "";
 }
 
 bool has_warning(const nlohmann::json& j, const std::string& code) {
@@ -52,8 +68,9 @@ bool has_warning(const nlohmann::json& j, const std::string& code) {
 class Degenerate : public Cli {
  protected:
   // The geometries of a synth design (model T, 200 random samples) with the BRDF replaced by
-  // `brdf(row)`; the first `rows` rows only when rows > 0.
-  void write_data(const std::string& name, const std::function<double(int)>& brdf, int rows = 0) {
+  // `brdf(row, value)` (value: the design's BRDF); the first `rows` rows only when rows > 0.
+  void write_data(const std::string& name, const std::function<double(int, double)>& brdf,
+                  int rows = 0) {
     make_samples("geometry.csv");
     std::istringstream in(read_all(work() / "geometry.csv"));
     std::ofstream out(work() / name);
@@ -71,20 +88,21 @@ class Degenerate : public Cli {
       }
       if (rows > 0 && row >= rows) break;
       char cell[64];
-      std::snprintf(cell, sizeof cell, "%.17g", brdf(row++));
+      std::snprintf(cell, sizeof cell, "%.17g",
+                    brdf(row++, std::stod(line.substr(line.rfind(',') + 1))));
       out << head << "," << cell << "\n";
     }
   }
 
   void write_all() {
-    write_data("zero.csv", [](int) { return 0.0; });
-    write_data("negative.csv", [](int) { return -1.5; });
-    write_data("constant.csv", [](int) { return 0.7; });
+    write_data("zero.csv", [](int, double) { return 0.0; });
+    write_data("negative.csv", [](int, double) { return -1.5; });
+    write_data("constant.csv", [](int, double) { return 0.7; });
     std::mt19937_64 rng(7);
     std::normal_distribution<double> noise(0.0, 1e-3);
-    write_data("dark.csv", [&](int) { return noise(rng); });
+    write_data("dark.csv", [&](int, double) { return noise(rng); });
     write_data(
-        "one.csv", [](int) { return 0.3; }, 1);
+        "one.csv", [](int, double) { return 0.3; }, 1);
   }
 
   // `fit FILE --model M --json out.json`: status 0, or 1 with one sentence; no NaN or
@@ -218,6 +236,29 @@ TEST_F(Degenerate, CompareEndsCleanlyOnEveryData) {
   for (const std::string file : {"constant.csv", "dark.csv"}) compare(file, false);
   const nlohmann::json one = compare("one.csv", true);
   EXPECT_TRUE(one.is_null()) << one.dump();
+}
+
+// Data far from 1 in its units: the fits do not depend on the units, and neither does the
+// report: renders of values beyond a 32-bit pixel (1e50) or below it (1e-50) are made at a
+// common power of two and say so, chart labels of 1e40 are powers of ten (a 41-digit label
+// made the chart too small for it, and 1e50 crashed in the renders' difference colours).
+TEST_F(Degenerate, CompareOfDataFarFromOneInItsUnitsWritesItsReport) {
+  for (const double scale : {1e20, 1e40, 1e50, 1e-50}) {
+    const std::string file =
+        "scaled_" + std::to_string(static_cast<int>(std::log10(scale))) + ".csv";
+    write_data(file, [&](int, double value) { return value * scale; });
+    const nlohmann::json j = compare(file, false);
+    if (j.is_null()) continue;
+    EXPECT_EQ(j.at("selected_model"), "takagi") << file << ": " << j.at("reason");
+    const double radiance_scale = j.at("scene").at("radiance_scale").get<double>();
+    if (scale == 1e20) {
+      EXPECT_EQ(radiance_scale, 1.0) << file;  // a 32-bit pixel holds it as it is
+    } else {
+      // A power of two that brings the models' peak to [1, 2).
+      EXPECT_GT(radiance_scale * scale, 0.05) << file;
+      EXPECT_LT(radiance_scale * scale, 2.0) << file;
+    }
+  }
 }
 
 }  // namespace

@@ -42,6 +42,8 @@ def datasets(geometry):
 
 
 def assert_finite_text(text, what):
+    # The base64 of embedded images (data: URIs) spells anything: not text a reader sees.
+    text = re.sub(r"data:[^\"')]*", "data:", text)
     match = NON_FINITE.search(text)
     assert match is None, f"{what}: {text[max(0, match.start() - 60):match.end() + 20]}"
 
