@@ -18,8 +18,10 @@ struct FittedModel {
   std::string source;  // the file, and "selected candidate <label>" for a report
 };
 
-// Throws Error naming the file and the key for a file that is not JSON, lacks model or
-// params, names an unknown model, or gives a parameter that is not a number (null: not
+// Throws Error naming the file and the key for a file that is a directory or is not JSON (a
+// number beyond a double included), lacks model or params, names an unknown model, lacks a
+// parameter its model needs (all of its params but ka, which a fit holds at 0 unless freed;
+// b of takagi-iso, which is a), or gives a parameter that is not a number (null: not
 // identifiable, is refused too: the model is then not known).
 FittedModel read_fitted_model(const std::string& path);
 

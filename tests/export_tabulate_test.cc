@@ -113,6 +113,64 @@ TEST(Tabulate, ReadsTheModelOfAFitFile) {
             std::string::npos);
 }
 
+// A fit file lacking a parameter its model needs is refused naming it, not completed with
+// the table's default (a = 0.1 was silently taken); takagi-iso's b is its a; ka, held at 0
+// by a fit unless freed, may be left out.
+TEST(Tabulate, AFitFileLackingAParameterIsRefusedNamingIt) {
+  const auto dir = fresh_dir("tab");
+  testing::write_text(dir / "a.json", R"({"model": "takagi", "params": {"b": 0.3, "c": 1,
+                          "psi": 0, "ks": 1, "kd": 0.1}})");
+  const std::string a = error_of([&] { read_fitted_model((dir / "a.json").string()); });
+  EXPECT_NE(a.find("params.a is missing: takagi needs it"), std::string::npos) << a;
+  testing::write_text(dir / "psi.json", R"({"model": "ohira", "params": {"p": 0.1, "q": 0.3,
+                          "r": 1, "ks": 1, "kd": 0.1}})");
+  const std::string psi = error_of([&] { read_fitted_model((dir / "psi.json").string()); });
+  EXPECT_NE(psi.find("params.psi is missing: ohira needs it"), std::string::npos) << psi;
+  testing::write_text(dir / "l.json", R"({"model": "lambert", "params": {"ka": 0.1}})");
+  const std::string kd = error_of([&] { read_fitted_model((dir / "l.json").string()); });
+  EXPECT_NE(kd.find("params.kd is missing: lambert needs it"), std::string::npos) << kd;
+  // What a fit writes is enough: takagi-iso gives a, c, ks, kd, and its b is a.
+  testing::write_text(dir / "iso.json", R"({"model": "takagi-iso", "params": {"a": 0.2,
+                          "c": 1, "ks": 1, "kd": 0.1}})");
+  const FittedModel iso = read_fitted_model((dir / "iso.json").string());
+  EXPECT_EQ(iso.params.s2, 0.2);
+  EXPECT_EQ(iso.params.ka[0], 0.0);
+  testing::write_text(dir / "iso_b.json", R"({"model": "takagi-iso", "params": {"a": 0.2,
+                          "b": 0.3, "c": 1, "ks": 1, "kd": 0.1}})");
+  const std::string b = error_of([&] { read_fitted_model((dir / "iso_b.json").string()); });
+  EXPECT_NE(b.find("takagi-iso has b = a"), std::string::npos) << b;
+}
+
+// A fit file that cannot be one is an Error (the user's), never another exception: a
+// directory, a number beyond a double, lists of different lengths, keys of the wrong type.
+TEST(Tabulate, AFileThatIsNoFitFileIsAnError) {
+  const auto dir = fresh_dir("tab");
+  std::filesystem::create_directories(dir / "d.json");
+  const std::string d = error_of([&] { read_fitted_model((dir / "d.json").string()); });
+  EXPECT_NE(d.find("is a directory, not a fit file"), std::string::npos) << d;
+  testing::write_text(dir / "n.json", std::string(400, '9'));
+  const std::string n = error_of([&] { read_fitted_model((dir / "n.json").string()); });
+  EXPECT_NE(n.find("holds a number too large for a double"), std::string::npos) << n;
+  EXPECT_LT(n.size(), 200u) << n;
+  testing::write_text(dir / "e.json", R"({"model": "takagi", "params": {"a": 1e400}})");
+  const std::string e = error_of([&] { read_fitted_model((dir / "e.json").string()); });
+  EXPECT_NE(e.find("'1e400'"), std::string::npos) << e;
+  testing::write_text(dir / "k.json", R"({"model": "takagi", "params": {"a": 0.1, "b": 0.3,
+                          "c": 1, "psi": 0, "ks": [1, 1, 1], "kd": [0.1, 0.1]}})");
+  const std::string k = error_of([&] { read_fitted_model((dir / "k.json").string()); });
+  EXPECT_NE(k.find("params.ks has 3 values and params.kd 2"), std::string::npos) << k;
+  testing::write_text(dir / "m.json", R"({"models": [5], "selected_index": 0})");
+  const std::string m = error_of([&] { read_fitted_model((dir / "m.json").string()); });
+  EXPECT_NE(m.find("is not a fit file anisofit can read"), std::string::npos) << m;
+  // A comparison that selected nothing has no model to export.
+  testing::write_text(dir / "r.json", R"({"models": [{"label": "lambert", "model": "lambert",
+      "params": {"kd": 0}}], "selected_index": 0, "selected_model": null,
+      "reason": "no model is selected: the data hold no signal any model can fit"})");
+  const std::string r = error_of([&] { read_fitted_model((dir / "r.json").string()); });
+  EXPECT_NE(r.find("the comparison selected no model (the data hold no signal"), std::string::npos)
+      << r;
+}
+
 // A value the table's format cannot hold is refused naming the model's term, with nothing
 // written: ks = 1e300 (ks c within the range of docs/models.md) gives a BRDF beyond a 32-bit
 // float in the .exr and beyond a double times the MERL scale near grazing; the .bin holds it.
