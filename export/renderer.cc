@@ -1,8 +1,10 @@
 #include "export/renderer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
+#include "core/error.h"
 #include "core/format.h"
 
 namespace anisofit {

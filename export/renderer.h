@@ -42,7 +42,8 @@ struct RendererExport {
   std::vector<std::string> notes;  // what the user should know (also in the file's comments)
 };
 
-// comments open the file (the model's source). Throws Error for a model without a lobe.
+// comments open the file (the model's source). Throws Error for a model without a lobe, and
+// for one whose peak intensity the GGX fit cannot work with (fit_microfacet).
 RendererExport export_for_renderer(const ModelParams& model, Renderer renderer,
                                    const std::vector<std::string>& comments);
 

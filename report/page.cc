@@ -114,9 +114,15 @@ void verdict_box(std::ostringstream& h, const PageInput& in) {
   for (std::size_t i = 0; i < in.verdict.size(); ++i) h << (i ? " " : "") << esc(in.verdict[i]);
   h << "</p>\n<p class=\"scene\"><b>The scene:</b> " << esc(sc.sentence) << " <a href=\"#scene\">"
     << "Renders</a>.</p>\n";
-  h << "<p class=\"meta\">Selected by BIC: <b>" << esc(sel.candidates[sel.selected].label)
-    << "</b> (the lowest BIC, a simpler candidate preferred within &Delta;BIC "
-    << format_sig(kBicIndifference, 2) << "). <a href=\"#evidence\">The evidence</a>.</p>\n";
+  if (sel.selected_model.empty()) {
+    h << "<p class=\"meta\">Selected by BIC: <b>none</b> ("
+      << esc(sel.candidates[sel.selected].label)
+      << " is shown for reference). <a href=\"#evidence\">The evidence</a>.</p>\n";
+  } else {
+    h << "<p class=\"meta\">Selected by BIC: <b>" << esc(sel.candidates[sel.selected].label)
+      << "</b> (the lowest BIC, a simpler candidate preferred within &Delta;BIC "
+      << format_sig(kBicIndifference, 2) << "). <a href=\"#evidence\">The evidence</a>.</p>\n";
+  }
   h << "</section>\n";
 }
 
@@ -136,7 +142,8 @@ void evidence_section(std::ostringstream& h, const PageInput& in) {
       "<th>&Delta;BIC</th><th>converged</th><th>seconds</th>");
   for (int k : ctx.order) {
     const Candidate& c = sel.candidates[k];
-    h << row_open(ctx, k) << "<td>" << esc(c.label) << (k == sel.selected ? " (selected)" : "")
+    const char* mark = sel.selected_model.empty() ? " (shown)" : " (selected)";
+    h << row_open(ctx, k) << "<td>" << esc(c.label) << (k == sel.selected ? mark : "")
       << (k == ctx.rival ? " (main rival)" : "") << "</td><td class=\"num\">" << c.fit.n_free
       << "</td><td class=\"num\">" << sig(c.fit.rmse) << "</td><td class=\"num\">"
       << (std::isfinite(c.heldout_rmse)
@@ -354,6 +361,11 @@ void scene_section(std::ostringstream& h, const PageInput& in) {
     << ", &phi; = " << deg(r.spec.view_phi)
     << ", world frame, &theta; from +y) and one exposure (the 99.8th percentile of the lit "
        "pixels is white, clamped; the EXR holds the linear values).</p>\n";
+  if (r.radiance_scale != 1.0) {
+    h << "<p class=\"meta\">The models&rsquo; values are beyond what a 32-bit pixel holds well: "
+         "every render (and its EXR) shows the radiance times "
+      << format_sig(r.radiance_scale) << ", the same for every candidate.</p>\n";
+  }
   h << "<p><b>" << esc(r.choice.sentence) << "</b></p>\n";
   h << cells_html(ctx, r.cells, r.scene_cells, "render", "render", r.choice.chosen);
   if (r.spec.kind != SceneKind::kSphere) {

@@ -79,6 +79,7 @@ nlohmann::json scene_json(const Context& ctx, const RenderSet& r) {
       {"selected_label", ctx.sel.candidates[r.choice.chosen].label},
       {"threshold", {{"ciede2000_p99", kSceneDeltaE}, {"luminance_error_mean", kSceneLuminance}}},
       {"white_point", r.white_point},
+      {"radiance_scale", r.radiance_scale},
       {"sentence", r.choice.sentence},
       {"candidates", rows}};
 }
@@ -163,7 +164,10 @@ nlohmann::json report_json(const Context& ctx, const ReportOptions& options,
   j["highlights"] = highlights;
   j["scene"] = scene_json(ctx, renders);
   j["scene_selected_model"] =
-      std::string(member_name(sel.candidates[renders.choice.chosen].options.model));
+      sel.selected_model.empty()
+          ? nlohmann::json(nullptr)
+          : nlohmann::json(
+                std::string(member_name(sel.candidates[renders.choice.chosen].options.model)));
   j["scene_selected_label"] = sel.candidates[renders.choice.chosen].label;
   j["images"] = nlohmann::json::array();
   j["figures"] = nlohmann::json::array();
