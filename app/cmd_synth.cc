@@ -23,6 +23,7 @@
 #include "io/atomic_file.h"
 #include "io/csv.h"
 #include "io/json_util.h"
+#include "io/manifest.h"
 #include "io/sha256.h"
 #include "samples/synthetic.h"
 
@@ -96,6 +97,8 @@ void run(const CLI::App& cmd, SynthOptions& o) {
   }
   const std::string manifest_file = stream ? std::string() : manifest_path(o.out);
   check_outputs({{"--out", o.out}, {"the manifest", manifest_file}}, {});
+  // A JSON beside the samples that synth did not write is kept, and the run refused.
+  if (!stream) refuse_foreign_manifest(manifest_file, o.out, "--out");
   const Lobe lobe = lobe_from_name(o.model);
   const ModelParams params = params_from_assignments(lobe, o.params);
   for (const std::string& w : domain_warnings(params)) warn(w);
@@ -132,7 +135,7 @@ void run(const CLI::App& cmd, SynthOptions& o) {
     write_samples_csv(o.out, data, comments);
   } else {
     Json manifest = Json::object();
-    manifest["format"] = "anisofit synthetic dataset 1";
+    manifest["format"] = kManifestFormat;
     manifest["samples_file"] = std::filesystem::path(o.out).filename().string();
     manifest["sample_count"] = data.size();
     manifest["channels"] = data.channels;
@@ -147,6 +150,7 @@ void run(const CLI::App& cmd, SynthOptions& o) {
     // names commit one pair after the other), and the manifest records the SHA-256 of the
     // samples it describes, so a reader can tell a mismatched pair (io/manifest.h).
     const FolderLock lock(o.out);
+    refuse_foreign_manifest(manifest_file, o.out, "--out");  // again: written meanwhile?
     write_samples_csv(o.out, data, comments);
     manifest["samples_sha256"] = sha256_file_hex(o.out);
     write_file_atomically(manifest_file, [&](std::ostream& os) { os << manifest.dump(2) << "\n"; });

@@ -187,6 +187,48 @@ TEST_F(Cli, MismatchedManifestIsReported) {
   EXPECT_NE(r.err.find("does not describe this file"), std::string::npos) << r.err;
 }
 
+// synth replaces only a manifest it wrote. A JSON of another program beside --out, a file that
+// is not JSON, the manifest of samples of another name, a FIFO: each is kept, and the run is
+// refused with a sentence (status 1) before any work, so no samples are written either. Its
+// own manifest is replaced. (Before, each of them was replaced, or written into.)
+TEST_F(Cli, SynthKeepsAJsonItDidNotWrite) {
+  const auto refused = [&](const std::string& out, const std::string& reason) {
+    const CommandResult r = run(with(kSynthSmall, {"--out", out}));
+    EXPECT_EQ(r.exit_code, 1) << out << ": " << r.err;
+    EXPECT_NE(r.err.find(reason), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("synth replaces only a manifest it wrote"), std::string::npos) << r.err;
+    EXPECT_EQ(count_lines(r.err, "\n"), 1u) << r.err;
+    EXPECT_FALSE(fs::exists(work() / out)) << "samples written beside a kept file: " << out;
+  };
+  std::ofstream(work() / "s.json") << "{\"mine\": 1}\n";
+  refused("s.csv", "'s.json', which is not a manifest of anisofit synth");
+  EXPECT_EQ(read_all(work() / "s.json"), "{\"mine\": 1}\n");
+  std::ofstream(work() / "t.json") << "notes\n";
+  refused("t.csv", "'t.json', which is not JSON");
+  EXPECT_EQ(read_all(work() / "t.json"), "notes\n");
+  // u.json describes u.tsv: writing u.csv would lose it.
+  ASSERT_EQ(run(with(kSynthSmall, {"--out", "u.tsv"})).exit_code, 0);
+  const std::string tsv_manifest = read_all(work() / "u.json");
+  refused("u.csv", "'u.json', which is the manifest of 'u.tsv', not of 'u.csv'");
+  EXPECT_EQ(read_all(work() / "u.json"), tsv_manifest);
+  // A FIFO is not opened (a reader is kept open here, so that a write would not block).
+  const fs::path fifo = work() / "v.json";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(reader, 0);
+  refused("v.csv", "'v.json', which is not a regular file");
+  char byte = 0;
+  EXPECT_LE(::read(reader, &byte, 1), 0) << "the FIFO was written to";
+  ::close(reader);
+  // synth's own manifest of the same samples is replaced.
+  ASSERT_EQ(run(with(kSynthSmall, {"--out", "w.csv"})).exit_code, 0);
+  std::vector<std::string> other = with(kSynthSmall, {"--out", "w.csv"});
+  other[other.size() - 3] = "4";  // the seed
+  const CommandResult again = run(other);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(nlohmann::json::parse(read_all(work() / "w.json")).at("seed"), 4);
+}
+
 // CLI11's own error codes never come back: every usage error exits 2 with one
 // "anisofit CMD: error:" line, and a typo gets the nearest command or option.
 TEST_F(Cli, UsageErrorsExitTwoWithASuggestion) {
