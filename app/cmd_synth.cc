@@ -21,6 +21,7 @@
 #include "brdf/params.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/cleanup.h"
 #include "io/csv.h"
 #include "io/json_util.h"
 #include "io/manifest.h"
@@ -148,12 +149,26 @@ void run(const CLI::App& cmd, SynthOptions& o) {
     manifest["command"] = command;
     // The pair is committed under a lock on the folder (concurrent runs writing the same
     // names commit one pair after the other), and the manifest records the SHA-256 of the
-    // samples it describes, so a reader can tell a mismatched pair (io/manifest.h).
+    // samples it describes (io/manifest.h). Both are written in full first; then the manifest
+    // is renamed into place, then the samples, with fatal signals held off between the two
+    // renames. So the folder holds at every instant the old pair, the new pair, or (SIGKILL
+    // between the renames, or a second rename that fails) the new manifest beside the old
+    // samples, or beside none, which its SHA-256 shows not to describe them (fit and compare
+    // say so): never samples without a manifest, nor a manifest that matches the wrong ones.
     const FolderLock lock(o.out);
     refuse_foreign_manifest(manifest_file, o.out, "--out");  // again: written meanwhile?
-    write_samples_csv(o.out, data, comments);
-    manifest["samples_sha256"] = sha256_file_hex(o.out);
-    write_file_atomically(manifest_file, [&](std::ostream& os) { os << manifest.dump(2) << "\n"; });
+    AtomicPath samples(o.out);
+    write_temporary(samples,
+                    [&](std::ostream& os) { write_samples_csv(os, o.out, data, comments); });
+    manifest["samples_sha256"] = sha256_file_hex(samples.temp_path());
+    AtomicPath manifest_out(manifest_file);
+    write_temporary(manifest_out, [&](std::ostream& os) { os << manifest.dump(2) << "\n"; });
+    {
+      const SignalHold hold;  // a signal now takes effect once both are in place
+      manifest_out.commit();
+      test_stop_point("synth-between-commits");
+      samples.commit();
+    }
   }
 
   if (log.negative_values > 0) {

@@ -240,16 +240,19 @@ FolderLock::~FolderLock() {
   if (fd_ >= 0) ::close(fd_);  // releases the lock
 }
 
+void write_temporary(const AtomicPath& path, const std::function<void(std::ostream&)>& writer) {
+  const std::string& destination = path.destination();
+  std::ofstream out(path.temp_path(), std::ios::binary | std::ios::trunc);
+  if (!out) throw Error("cannot write '" + destination + "': cannot create a file there");
+  writer(out);
+  out.flush();
+  if (!out) throw Error("cannot write '" + destination + "': write failed (disk full?)");
+}
+
 void write_file_atomically(const std::string& destination,
                            const std::function<void(std::ostream&)>& writer) {
   AtomicPath path(destination);
-  {
-    std::ofstream out(path.temp_path(), std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot write '" + destination + "': cannot create a file there");
-    writer(out);
-    out.flush();
-    if (!out) throw Error("cannot write '" + destination + "': write failed (disk full?)");
-  }
+  write_temporary(path, writer);
   path.commit();
 }
 

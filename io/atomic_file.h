@@ -85,6 +85,11 @@ class FolderLock {
   int fd_ = -1;
 };
 
+// Lets `writer` fill the temporary of `path` and checks the stream, without committing (for
+// files committed together, e.g. samples and their manifest). Throws Error naming the
+// destination if anything fails.
+void write_temporary(const AtomicPath& path, const std::function<void(std::ostream&)>& writer);
+
 // Opens a temporary file, lets `writer` fill the stream, checks the stream, then commits.
 // Throws Error naming the destination if anything fails.
 void write_file_atomically(const std::string& destination,

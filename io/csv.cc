@@ -727,8 +727,10 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
   return data;
 }
 
-void write_samples_csv(const std::string& path, const Dataset& data,
-                       const std::vector<std::string>& comment_lines) {
+namespace {
+
+// Refuses what the reader would refuse, before anything is written.
+void check_writable(const std::string& path, const Dataset& data) {
   const std::string where = "cannot write samples to '" + path + "': ";
   if (data.channels != 1 && data.channels != 3) {
     throw Error(where + "channel count must be 1 or 3, got " + std::to_string(data.channels));
@@ -738,7 +740,6 @@ void write_samples_csv(const std::string& path, const Dataset& data,
       data.phi_o.size() != n) {
     throw Error(where + "the dataset has no angles for every sample");
   }
-  // Refuse what the reader would refuse, before anything is written.
   for (std::size_t i = 0; i < n; ++i) {
     const auto bad = [&](const std::string& what, double v) {
       std::string text;
@@ -759,56 +760,72 @@ void write_samples_csv(const std::string& path, const Dataset& data,
       }
     }
   }
+}
 
-  write_file_atomically(path, [&](std::ostream& os) {
-    std::string out;
-    out.reserve(kFlushBytes + 4096);
-    for (const std::string& comment : comment_lines) {
-      std::string_view rest(comment);
-      while (true) {
-        const std::size_t nl = rest.find('\n');
-        std::string_view piece = rest.substr(0, nl);
-        if (!piece.empty() && piece.back() == '\r') piece.remove_suffix(1);
-        out += piece.empty() ? "#" : "# ";
-        out += piece;
-        out += '\n';
-        if (nl == std::string_view::npos) break;
-        rest.remove_prefix(nl + 1);
-      }
+void write_checked(std::ostream& os, const Dataset& data,
+                   const std::vector<std::string>& comment_lines) {
+  const std::size_t n = data.size();
+  std::string out;
+  out.reserve(kFlushBytes + 4096);
+  for (const std::string& comment : comment_lines) {
+    std::string_view rest(comment);
+    while (true) {
+      const std::size_t nl = rest.find('\n');
+      std::string_view piece = rest.substr(0, nl);
+      if (!piece.empty() && piece.back() == '\r') piece.remove_suffix(1);
+      out += piece.empty() ? "#" : "# ";
+      out += piece;
+      out += '\n';
+      if (nl == std::string_view::npos) break;
+      rest.remove_prefix(nl + 1);
     }
-    out += "theta_i,phi_i,theta_o,phi_o";
-    if (data.channels == 1) {
-      out += data.has_sigma ? ",brdf,sigma\n" : ",brdf\n";
-    } else {
-      out += ",brdf_r,brdf_g,brdf_b";
-      out += data.has_sigma ? ",sigma_r,sigma_g,sigma_b\n" : "\n";
+  }
+  out += "theta_i,phi_i,theta_o,phi_o";
+  if (data.channels == 1) {
+    out += data.has_sigma ? ",brdf,sigma\n" : ",brdf\n";
+  } else {
+    out += ",brdf_r,brdf_g,brdf_b";
+    out += data.has_sigma ? ",sigma_r,sigma_g,sigma_b\n" : "\n";
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    append_number(out, data.theta_i[i]);
+    out += ',';
+    append_number(out, data.phi_i[i]);
+    out += ',';
+    append_number(out, data.theta_o[i]);
+    out += ',';
+    append_number(out, data.phi_o[i]);
+    for (int ch = 0; ch < data.channels; ++ch) {
+      out += ',';
+      append_number(out, data.brdf[ch][i]);
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      append_number(out, data.theta_i[i]);
-      out += ',';
-      append_number(out, data.phi_i[i]);
-      out += ',';
-      append_number(out, data.theta_o[i]);
-      out += ',';
-      append_number(out, data.phi_o[i]);
+    if (data.has_sigma) {
       for (int ch = 0; ch < data.channels; ++ch) {
         out += ',';
-        append_number(out, data.brdf[ch][i]);
-      }
-      if (data.has_sigma) {
-        for (int ch = 0; ch < data.channels; ++ch) {
-          out += ',';
-          append_number(out, data.sigma[ch][i]);
-        }
-      }
-      out += '\n';
-      if (out.size() >= kFlushBytes) {
-        os.write(out.data(), static_cast<std::streamsize>(out.size()));
-        out.clear();
+        append_number(out, data.sigma[ch][i]);
       }
     }
-    os.write(out.data(), static_cast<std::streamsize>(out.size()));
-  });
+    out += '\n';
+    if (out.size() >= kFlushBytes) {
+      os.write(out.data(), static_cast<std::streamsize>(out.size()));
+      out.clear();
+    }
+  }
+  os.write(out.data(), static_cast<std::streamsize>(out.size()));
+}
+
+}  // namespace
+
+void write_samples_csv(const std::string& path, const Dataset& data,
+                       const std::vector<std::string>& comment_lines) {
+  check_writable(path, data);
+  write_file_atomically(path, [&](std::ostream& os) { write_checked(os, data, comment_lines); });
+}
+
+void write_samples_csv(std::ostream& out, const std::string& name, const Dataset& data,
+                       const std::vector<std::string>& comment_lines) {
+  check_writable(name, data);
+  write_checked(out, data, comment_lines);
 }
 
 CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::string& out_path,

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstddef>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,11 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report = nullpt
 // read_samples_csv returns bit-identical values. Throws Error, and writes nothing, if a
 // value would not read back (NaN, infinity, theta outside [0, 90], sigma <= 0).
 void write_samples_csv(const std::string& path, const Dataset& data,
+                       const std::vector<std::string>& comment_lines = {});
+// The same into a stream, for a caller that commits the file itself (a pair of files,
+// io/atomic_file.h AtomicPath); `name` is the destination a refusal names. Throws Error before
+// writing anything for a value that would not read back.
+void write_samples_csv(std::ostream& out, const std::string& name, const Dataset& data,
                        const std::vector<std::string>& comment_lines = {});
 
 struct CsvAnnotateReport {

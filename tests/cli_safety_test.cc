@@ -5,9 +5,12 @@
 // the test's own temporary folder (mknod, mkfifo, symlink): no real system file is touched.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/types.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -20,7 +23,10 @@
 #include <thread>
 #include <vector>
 
+#include "io/sha256.h"
 #include "tests/cli_test_util.h"
+
+extern char** environ;
 
 namespace {
 
@@ -174,6 +180,120 @@ TEST_F(Cli, ConcurrentSynthLeavesAMatchingPair) {
     const CommandResult check = run({"fit", "same.csv", "--model", "lambert"});
     EXPECT_EQ(check.err.find("manifest"), std::string::npos) << check.err;
   }
+}
+
+// Starts the binary with `args` in `cwd`, with ANISOFIT_TEST_STOP_AT=`step` (io/cleanup.h
+// test_stop_point) and the fatal signals at their default action, and waits until it has
+// stopped itself there. Returns its pid, or -1 if it ended without stopping.
+pid_t spawn_stopped_at(const std::string& step, const std::vector<std::string>& args,
+                       const fs::path& cwd, const fs::path& stderr_file) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (std::string(*e).rfind("ANISOFIT_TEST_STOP_AT=", 0) != 0) env.emplace_back(*e);
+  }
+  env.push_back("ANISOFIT_TEST_STOP_AT=" + step);
+  std::vector<std::string> words = with({ANISOFIT_BINARY}, args);
+  std::vector<char*> argv, envp;
+  for (std::string& w : words) argv.push_back(w.data());
+  for (std::string& e : env) envp.push_back(e.data());
+  argv.push_back(nullptr);
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none, fatal;
+  sigemptyset(&none);
+  sigemptyset(&fatal);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaddset(&fatal, sig);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &fatal);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  pid_t pid = -1;
+  const int spawned = posix_spawn(&pid, ANISOFIT_BINARY, &actions, &attr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  if (spawned != 0) return -1;
+  int status = 0;
+  while (::waitpid(pid, &status, WUNTRACED) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFSTOPPED(status) ? pid : -1;
+}
+
+// The seed a sample file of synth was made with (its command line, in a comment).
+std::string seed_of_samples(const std::string& csv) {
+  const std::size_t at = csv.find("--seed ");
+  return at == std::string::npos ? "" : csv.substr(at + 7, csv.find(' ', at + 7) - at - 7);
+}
+
+// synth commits its manifest, then its samples, with fatal signals held off in between. A
+// run stopped between the two renames (ANISOFIT_TEST_STOP_AT) and sent INT, TERM or HUP goes
+// on to commit the samples and then dies of the signal: the new pair. Sent KILL, it leaves the
+// new manifest beside the old samples, which are intact, and whose SHA-256 the manifest does
+// not claim: fit says the manifest does not describe them. Never a fresh-looking manifest
+// beside samples it does not describe, never a lost old file, never a temporary left.
+// (Before, the samples were committed first, signals were not held, and a first run killed
+// between the renames left samples without a manifest.)
+TEST_F(Cli, SynthPairIsConsistentWhenKilledBetweenItsCommits) {
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGKILL}) {
+    SCOPED_TRACE(strsignal(sig));
+    const fs::path dir = work() / ("sig" + std::to_string(sig));
+    fs::create_directories(dir);
+    const std::string csv = (dir / "s.csv").string(), json = (dir / "s.json").string();
+    ASSERT_EQ(run(with(kSynthSmall, {"--out", csv})).exit_code, 0);  // the old pair, seed 3
+    const std::string old_samples = read_all(csv);
+    std::vector<std::string> args = with(kSynthSmall, {"--out", "s.csv"});
+    args[args.size() - 3] = "4";  // the new pair's seed
+    const pid_t pid = spawn_stopped_at("synth-between-commits", args, dir, root() / "stderr");
+    ASSERT_GT(pid, 0) << "synth did not stop between its commits: " << read_all(root() / "stderr");
+    // Stopped there: the new manifest is in place, the old samples still are.
+    EXPECT_EQ(nlohmann::json::parse(read_all(json)).at("seed"), 4);
+    EXPECT_TRUE(read_all(csv) == old_samples) << "the samples were committed first";
+    ASSERT_EQ(::kill(pid, sig), 0);
+    ASSERT_EQ(::kill(pid, SIGCONT), 0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "status " << status;
+    EXPECT_EQ(WTERMSIG(status), sig);
+    const auto manifest = nlohmann::json::parse(read_all(json));
+    const std::string samples = read_all(csv);
+    const bool described = manifest.at("samples_sha256") == anisofit::sha256_file_hex(csv);
+    const CommandResult fit = run({"fit", csv, "--model", "lambert"});
+    ASSERT_EQ(fit.exit_code, 0) << fit.err;
+    if (sig == SIGKILL) {
+      EXPECT_TRUE(samples == old_samples) << "the old samples were lost";
+      EXPECT_FALSE(described);
+      EXPECT_NE(fit.err.find("does not describe this file"), std::string::npos) << fit.err;
+    } else {
+      EXPECT_TRUE(described) << "the signal cut the pair in two";
+      EXPECT_EQ(seed_of_samples(samples), "4");
+      EXPECT_EQ(fit.err.find("manifest"), std::string::npos) << fit.err;
+    }
+    // Whichever: a manifest that claims the samples' SHA-256 describes them (its seed).
+    if (described) {
+      EXPECT_EQ(seed_of_samples(samples), std::to_string(manifest.at("seed").get<int>()));
+    }
+    for (const auto& e : fs::directory_iterator(dir)) {
+      EXPECT_EQ(e.path().filename().string().find("anisofit-partial"), std::string::npos)
+          << e.path();
+    }
+  }
+  // A first run killed there leaves its manifest and no samples: nothing it misdescribes.
+  const fs::path dir = work() / "first";
+  fs::create_directories(dir);
+  const pid_t pid = spawn_stopped_at("synth-between-commits", with(kSynthSmall, {"--out", "s.csv"}),
+                                     dir, root() / "stderr");
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(fs::exists(dir / "s.json"));
+  EXPECT_FALSE(fs::exists(dir / "s.csv"));
 }
 
 // A manifest whose samples were replaced is reported by fit.
