@@ -50,11 +50,16 @@ void register_compare(CLI::App& root) {
   add_seed_option(cmd, &args->seed, "seed of the fold assignment");
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
   add_threads_option(cmd, &args->threads);
-  cmd->add_option("--jobs", args->jobs, "batch: materials compared at once")->capture_default_str();
+  cmd->add_option("--jobs", args->jobs, "batch: materials compared at once")
+      ->check(kPositiveWholeNumber)
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
   cmd->add_option("--task-index", args->task_index,
-                  "batch: this task's index (a scheduler's array index, from 0)");
+                  "batch: this task's index (a scheduler's array index, from 0)")
+      ->check(kWholeNumber);
   cmd->add_option("--task-count", args->task_count,
-                  "batch: the number of tasks; task i compares materials i, i + n, ...");
+                  "batch: the number of tasks; task i compares materials i, i + n, ...")
+      ->check(kPositiveWholeNumber);
   cmd->add_flag("--merge", args->merge,
                 "batch: compare nothing, write DIR/index.html and summary.csv from the reports");
   cmd->add_option("--scene", args->scene,
@@ -70,6 +75,12 @@ void register_compare(CLI::App& root) {
                 "print report.json on stdout instead of the summary (paths go to stderr)");
   add_quiet_flag(cmd, &args->quiet);
   cmd->callback([args] {
+    if (args->task_index >= args->task_count) {
+      throw CLI::ValidationError("--task-index", "task " + std::to_string(args->task_index) +
+                                                     " does not exist: tasks are numbered from 0 "
+                                                     "to --task-count - 1 (" +
+                                                     std::to_string(args->task_count - 1) + ")");
+    }
     check_output_folder(args->out, "--out");
     StderrProgress say(args->quiet);
     for (const std::string& input : args->data) {

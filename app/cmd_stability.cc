@@ -794,8 +794,12 @@ void register_stability(CLI::App& root) {
       "Sweep hard conditions x fitting methods over many seeds and map where fits fail "
       "(docs/stability.md)");
   auto args = std::make_shared<SweepArgs>();
-  cmd->add_option("--seeds", args->seeds, "seeds per cell (1 .. N)")->capture_default_str();
+  cmd->add_option("--seeds", args->seeds, "seeds per cell (1 .. N)")
+      ->check(kPositiveWholeNumber)
+      ->capture_default_str();
   cmd->add_option("--jobs", args->jobs, "fits run at once (each on one thread)")
+      ->check(kPositiveWholeNumber)
+      ->check(CLI::Range(1, 4096))
       ->capture_default_str();
   cmd->add_option("--conditions", args->only_conditions, "only these conditions (by name)")
       ->delimiter(';');

@@ -18,6 +18,17 @@ const CLI::Validator kWholeNumber(
     },
     "", "whole number");
 
+const CLI::Validator kPositiveWholeNumber(
+    [](std::string& text) -> std::string {
+      const bool digits =
+          !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+      if (!digits || text.find_first_not_of('0') == std::string::npos) {
+        return "expected a whole number of at least 1, got '" + text + "'";
+      }
+      return "";
+    },
+    "", "whole number >= 1");
+
 const CLI::Validator kFiniteNumber(
     [](std::string& text) -> std::string {
       return parse_finite(text) ? "" : "expected a finite number, got '" + text + "'";

@@ -14,6 +14,9 @@ namespace anisofit::app {
 // A plain non-negative whole number (CLI11 alone would wrap "-1" into 2^64 - 1).
 extern const CLI::Validator kWholeNumber;
 
+// A whole number of at least 1 (a count of things: jobs, tasks, seeds, every N-th sample).
+extern const CLI::Validator kPositiveWholeNumber;
+
 // A finite decimal number (no "nan", "inf" or trailing text).
 extern const CLI::Validator kFiniteNumber;
 

@@ -1,5 +1,7 @@
 #include "app/sample_options.h"
 
+#include "app/options.h"
+#include "core/error.h"
 #include "core/format.h"
 
 namespace anisofit::app {
@@ -11,6 +13,7 @@ void add_sample_options(CLI::App* cmd, SampleOptionArgs* a) {
                   "UTIA values: linear (default, see docs/formats.md) or srgb")
       ->capture_default_str();
   cmd->add_option("--subsample", a->subsample, "keep every N-th sample of the fit domain")
+      ->check(kPositiveWholeNumber)
       ->capture_default_str();
   cmd->add_option("--max-theta", a->max_theta, "keep samples with theta_i and theta_o <= DEG")
       ->capture_default_str();
@@ -21,15 +24,19 @@ void add_sample_options(CLI::App* cmd, SampleOptionArgs* a) {
 
 ReadOptions to_read_options(const SampleOptionArgs& a) {
   ReadOptions o;
-  if (!a.format.empty()) {
-    format_from_name(a.format);  // refuses unknown names now, before any reading
-    o.format = a.format;
+  try {  // a refused value is a usage error: status 2
+    if (!a.format.empty()) {
+      format_from_name(a.format);  // refuses unknown names now, before any reading
+      o.format = a.format;
+    }
+    o.encoding = encoding_from_name(a.encoding);
+    o.domain.subsample = a.subsample;
+    o.domain.max_theta_deg = a.max_theta;
+    for (const std::string& r : a.exclude) o.domain.exclude.push_back(region_from_name(r));
+    validate(o.domain);
+  } catch (const Error& e) {
+    throw CLI::ValidationError(e.what());
   }
-  o.encoding = encoding_from_name(a.encoding);
-  o.domain.subsample = a.subsample;
-  o.domain.max_theta_deg = a.max_theta;
-  for (const std::string& r : a.exclude) o.domain.exclude.push_back(region_from_name(r));
-  validate(o.domain);
   return o;
 }
 

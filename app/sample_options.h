@@ -1,6 +1,7 @@
 // The options every command that reads a sample file shares: the format and the fit domain
 // (io/formats.h). add_sample_options registers them on a subcommand; to_read_options checks
-// them and makes the ReadOptions (throws Error naming the option).
+// them and makes the ReadOptions (throws CLI::ValidationError naming the option: a usage
+// error, status 2).
 #pragma once
 
 #include <CLI/CLI.hpp>

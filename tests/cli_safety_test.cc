@@ -416,6 +416,46 @@ TEST_F(Cli, FitOptionValuesAreUsageErrors) {
   usage({"fit", "s.csv", "--loss", "tukey:1"}, "--loss");
 }
 
+// Counts and the fit domain are checked by the parser: a negative, zero or out-of-range value
+// is a usage error (status 2, one line naming the option, nothing on stdout) before any work.
+// (Before, --subsample -1 wrapped to 2^64 - 1 and the fit failed with status 1; --subsample
+// 0, --max-theta 0 and an unknown --exclude region exited 1; --jobs -3 and --task-count 0
+// were ignored for one file and exited 1 for a batch; stability's --jobs -3 was ignored.)
+TEST_F(Cli, CountsAndDomainOptionsAreUsageErrors) {
+  make_samples("s.csv");
+  const auto usage = [&](const std::vector<std::string>& args, const std::string& message) {
+    const CommandResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(": error: " + message), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("anisofit: error:"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  };
+  const std::vector<std::string> fit = {"fit", "s.csv", "--model", "lambert"};
+  usage(with(fit, {"--subsample", "-1"}), "--subsample: expected a whole number of at least 1");
+  usage(with(fit, {"--subsample", "0"}), "--subsample: expected a whole number of at least 1");
+  usage(with(fit, {"--max-theta", "0"}), "--max-theta must be in (0, 90] degrees");
+  usage(with(fit, {"--exclude", "nowhere"}), "unknown region 'nowhere' for --exclude");
+  usage({"eval", "--model", "takagi", "--samples", "s.csv", "--out", "o.csv", "--subsample", "0"},
+        "--subsample");
+  const std::vector<std::string> compare = {"compare", "s.csv", "--out", "rep", "--folds", "0"};
+  usage(with(compare, {"--jobs", "-3"}), "--jobs: expected a whole number of at least 1");
+  usage(with(compare, {"--jobs", "0"}), "--jobs: expected a whole number of at least 1");
+  usage(with(compare, {"--task-count", "0"}),
+        "--task-count: expected a whole number of at least 1");
+  usage(with(compare, {"--task-index", "-1", "--task-count", "2"}), "--task-index");
+  usage(with(compare, {"--task-index", "2", "--task-count", "2"}),
+        "--task-index: task 2 does not exist");
+  usage(with(compare, {"--task-index", "1"}), "--task-index: task 1 does not exist");
+  usage({"compare", "s.csv", "--out", "rep", "--subsample", "-1"}, "--subsample");
+  EXPECT_FALSE(fs::exists(work() / "rep"));
+  usage({"stability", "--jobs", "-3", "--conditions", "none such"},
+        "--jobs: expected a whole number of at least 1");
+  usage({"stability", "--seeds", "0", "--conditions", "none such"},
+        "--seeds: expected a whole number of at least 1");
+  // Their defaults and ordinary values still run.
+  EXPECT_EQ(run(with(fit, {"--subsample", "2"})).exit_code, 0);
+}
+
 // More folds than samples is refused before any fit.
 TEST_F(Cli, FoldsBeyondTheSamplesAreRefused) {
   make_samples("s.csv");
