@@ -155,10 +155,32 @@ void set_initial_value(std::string_view name, const std::vector<double>& values,
   if (values.size() != 1 && !(spec->per_channel && values.size() == 3)) {
     throw Error("expected " + std::string(spec->per_channel ? "1 or 3 values" : "one value"));
   }
+  // Each value within the range a model is evaluated in (brdf/params.h, docs/models.md
+  // "Parameter ranges"), and psi within a turn either way: the model repeats every half turn,
+  // and beyond that an angle in degrees loses its fraction (at 1e17, all of it).
+  const bool semi_axis =
+      spec->full_index == kIndexS1 || spec->full_index == kIndexS2 || spec->full_index == kIndexS3;
   for (double v : values) {
-    if (!std::isfinite(v)) throw Error(format_sig(v) + " is not a finite number");
+    const std::string text = format_sig(v);
+    if (!std::isfinite(v)) throw Error(text + " is not a finite number");
+    if (spec->domain == Domain::kPositive && !(v > 0.0)) throw Error("must be > 0, got " + text);
+    if (spec->domain == Domain::kNonNegative && !(v >= 0.0))
+      throw Error("must be >= 0, got " + text);
+    if (semi_axis && !(v >= kMinSemiAxis && v <= kMaxSemiAxis)) {
+      throw Error(text + " is outside [" + format_sig(kMinSemiAxis) + ", " +
+                  format_sig(kMaxSemiAxis) + "], the range of a semi-axis");
+    }
+    if (spec->per_channel && !(std::fabs(v) <= kMaxCoefficient)) {
+      throw Error(text + " is beyond " + format_sig(kMaxCoefficient) +
+                  " in magnitude, the range of a coefficient");
+    }
+    if (spec->full_index == kIndexPsi && !(std::fabs(v) <= kMaxInitialPsiDeg)) {
+      const std::string turn = format_sig(kMaxInitialPsiDeg);
+      throw Error(text + " is outside [-" + turn + ", " + turn +
+                  "] degrees (psi is an angle, and the model repeats every 180 degrees: give it "
+                  "within a turn)");
+    }
   }
-  if (spec->domain == Domain::kPositive && !(values[0] > 0.0)) throw Error("must be > 0");
   options->init[std::string(name)] = values;
 }
 

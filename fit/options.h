@@ -102,7 +102,11 @@ std::string gauge_name(const Gauge& gauge, FamilyMember model);  // "c=1", "ks=0
 void free_parameter(std::string_view name, FamilyMember model, FitOptions* options);
 // Starts the fit from `values` of parameter `name` (psi in degrees; one value, or three for a
 // per-channel parameter). A name the member does not have (member_param_names: ohira's a,
-// lambert's psi or ks, takagi-iso's b or psi) is refused, naming the member's parameters.
+// lambert's psi or ks, takagi-iso's b or psi) is refused, naming the member's parameters; so
+// is a value outside the parameter's domain and range (brdf/params.h: a semi-axis in
+// [kMinSemiAxis, kMaxSemiAxis], ks and kd >= 0, |ks|, |kd|, |ka| <= kMaxCoefficient) and a psi
+// beyond kMaxInitialPsiDeg either way.
+inline constexpr double kMaxInitialPsiDeg = 360.0;
 void set_initial_value(std::string_view name, const std::vector<double>& values, FamilyMember model,
                        FitOptions* options);
 

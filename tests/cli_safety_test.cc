@@ -398,6 +398,32 @@ TEST_F(Cli, InitNamesTheModelLacksAreUsageErrors) {
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
 
+// --init values outside their parameter's range are usage errors naming the value and the
+// range, before the data are read. (Before, psi=1e300 was held at 1e300 degrees, an angle
+// with no fraction left, and kd=1e308 reached the solver, whose multi-line refusal, with a
+// pointer in it, was the error.)
+TEST_F(Cli, InitValuesOutsideTheirRangeAreUsageErrors) {
+  make_samples("s.csv");
+  const auto usage = [&](const std::string& init, const std::string& message) {
+    const CommandResult r = run({"fit", "s.csv", "--model", "takagi", "--init", init});
+    EXPECT_EQ(r.exit_code, 2) << init << ": " << r.err;
+    EXPECT_NE(r.err.find("anisofit fit: error: " + message), std::string::npos) << r.err;
+    EXPECT_EQ(count_lines(r.err, "\n"), 2u) << r.err;  // the sentence and where the help is
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  };
+  usage("psi=1e300", "--init psi: 1e+300 is outside [-360, 360] degrees");
+  usage("psi=-400", "--init psi: -400 is outside [-360, 360] degrees");
+  usage("kd=1e308", "--init kd: 1e+308 is beyond 1e+300 in magnitude");
+  usage("ka=-1e301", "--init ka: -1e+301 is beyond 1e+300 in magnitude");
+  usage("a=1e-320", "--init a: 1e-320 is outside [1e-307, 1e+307], the range of a semi-axis");
+  usage("ks=-1", "--init ks: must be >= 0, got -1");
+  usage("ks=0.5,-1,0.5", "--init ks: must be >= 0, got -1");
+  for (const std::string ok : {"psi=30", "psi=-360", "a=0.06"}) {
+    const CommandResult r = run({"fit", "s.csv", "--model", "takagi", "--init", ok});
+    EXPECT_EQ(r.exit_code, 0) << ok << ": " << r.err;
+  }
+}
+
 // Property: every other malformed or refused option value of fit is a usage error too (status
 // 2, the option named, nothing on stdout), as the README's exit-status table says.
 TEST_F(Cli, FitOptionValuesAreUsageErrors) {

@@ -79,7 +79,18 @@ TEST(FitOptions, InitNamesTheModelLacksAreRefused) {
   EXPECT_THROW(set_initial_value("ks", {0.1, 0.2}, FamilyMember::kTakagi, &o), Error);
   EXPECT_THROW(set_initial_value("kd", {std::nan("")}, FamilyMember::kTakagi, &o), Error);
   EXPECT_THROW(set_initial_value("a", {-0.1}, FamilyMember::kTakagi, &o), Error);
+  // Within the ranges of docs/models.md, every channel; psi within a turn.
+  EXPECT_THROW(set_initial_value("ks", {0.1, -0.2, 0.3}, FamilyMember::kTakagi, &o), Error);
+  EXPECT_THROW(set_initial_value("kd", {1e301}, FamilyMember::kTakagi, &o), Error);
+  EXPECT_THROW(set_initial_value("ka", {-1e301}, FamilyMember::kTakagi, &o), Error);
+  EXPECT_THROW(set_initial_value("r", {1e308}, FamilyMember::kOhira, &o), Error);
+  EXPECT_THROW(set_initial_value("a", {1e-308}, FamilyMember::kTakagi, &o), Error);
+  EXPECT_THROW(set_initial_value("psi", {1e300}, FamilyMember::kTakagi, &o), Error);
+  EXPECT_THROW(set_initial_value("psi", {-360.5}, FamilyMember::kOhira, &o), Error);
   EXPECT_TRUE(o.init.empty());
+  EXPECT_NO_THROW(set_initial_value("psi", {-360.0}, FamilyMember::kTakagi, &o));
+  EXPECT_NO_THROW(set_initial_value("ka", {-0.5}, FamilyMember::kTakagi, &o));
+  o.init.clear();
   EXPECT_NO_THROW(set_initial_value("ks", {0.1, 0.2, 0.3}, FamilyMember::kTakagi, &o));
   EXPECT_EQ(o.init.at("ks"), (std::vector<double>{0.1, 0.2, 0.3}));
 }
