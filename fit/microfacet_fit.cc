@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "fit/solver_log.h"
 #include "samples/dataset.h"
 
 namespace anisofit {
@@ -282,6 +283,7 @@ MicrofacetFit fit_microfacet(const ModelParams& model, Masking masking) {
   so.num_threads = std::max(1u, std::thread::hardware_concurrency());
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
+  quiet_solver_log();
   ceres::Solve(so, &problem, &summary);
   out.converged = summary.termination_type == ceres::CONVERGENCE;
   out.iterations = static_cast<int>(summary.iterations.size());

@@ -13,6 +13,7 @@
 
 #include "core/angles.h"
 #include "fit/batch_cost.h"
+#include "fit/solver_log.h"
 #include "fit/uncertainty.h"
 
 namespace anisofit {
@@ -100,6 +101,7 @@ Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<doub
   StopWhenAsked stop(options.interrupted);
   if (options.interrupted) so.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
+  quiet_solver_log();
   ceres::Solve(so, &problem, &summary);
   if (summary.termination_type == ceres::USER_FAILURE) throw Interrupted();
   Polish out;
@@ -109,7 +111,7 @@ Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<doub
   out.converged = summary.termination_type == ceres::CONVERGENCE;
   out.failed = summary.termination_type == ceres::FAILURE;
   out.termination = ceres::TerminationTypeToString(summary.termination_type);
-  if (out.failed) out.termination += ": " + summary.message;
+  if (out.failed) out.termination += ": " + solver_failure_text(summary.message);
   return out;
 }
 

@@ -35,10 +35,11 @@ void validate(const Dataset& data, const FitOptions& options) {
 
 // A polish that failed, or a solution where the residuals, their Jacobian or the sandwich's
 // meat are not finite, ends the fit with the cause: nothing after it would mean anything.
-void require_finite(const Polish& winner, const Accumulation& acc) {
+void require_finite(const Polish& winner, const Accumulation& acc, bool user_start) {
   if (winner.failed || !std::isfinite(winner.cost)) {
     throw Error("the fit failed: the solver reports " + winner.termination +
-                "; the values (or sigmas) in the file may span too many orders of magnitude "
+                (user_start ? "; the initial values given may be too far from the data, or" : ";") +
+                " the values (or sigmas) in the file may span too many orders of magnitude "
                 "for a least-squares fit; check the file, or try --residual log");
   }
   if (!std::isfinite(acc.rtr) || !acc.jtj.allFinite() || !acc.meat.allFinite()) {
@@ -156,7 +157,7 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   if (rd.loss != nullptr && need_meat) {
     acc.curvature = robust_curvature(rd, p, y.data(), thread_count(options));
   }
-  require_finite(winner, acc);
+  require_finite(winner, acc, !options.init.empty());
   // The first-order conditions: a solver that stopped short of the optimum says so.
   const Optimality optimality = first_order_check(p, y, acc, rd.n_used);
   result.first_order_decrement = optimality.decrement;

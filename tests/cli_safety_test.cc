@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "io/sha256.h"
@@ -421,6 +422,41 @@ TEST_F(Cli, InitValuesOutsideTheirRangeAreUsageErrors) {
   for (const std::string ok : {"psi=30", "psi=-360", "a=0.06"}) {
     const CommandResult r = run({"fit", "s.csv", "--model", "takagi", "--init", ok});
     EXPECT_EQ(r.exit_code, 0) << ok << ": " << r.err;
+  }
+}
+
+// A fit the solver cannot even start is refused in anisofit's one sentence: no glog lines
+// before it, no lines of Ceres's after it, no address of a parameter block in it. (Before,
+// "WARNING: Logging before InitGoogleLogging() ..." and "E... trust_region_minimizer.cc:71]
+// Terminating: ..." came first, and a start Ceres found not finite was described over three
+// lines with a pointer.)
+TEST_F(Cli, SolverFailureIsOneSentence) {
+  make_samples("s.csv");
+  {  // the same samples a hundred billion billion times fainter
+    std::ifstream in(work() / "s.csv");
+    std::ofstream out(work() / "faint.csv");
+    out.precision(17);
+    std::string line;
+    while (std::getline(in, line)) {
+      const std::size_t comma = line.rfind(',');
+      if (line.empty() || line[0] == '#' || line[0] == 't') {
+        out << line << "\n";
+      } else {
+        out << line.substr(0, comma + 1) << std::stod(line.substr(comma + 1)) * 1e-20 << "\n";
+      }
+    }
+  }
+  for (const auto& [file, init, cause] :
+       {std::tuple{"s.csv", "ks=1e300", "Residual and Jacobian evaluation failed"},
+        std::tuple{"faint.csv", "kd=1e300", "a start value is not a finite number"}}) {
+    const CommandResult r = run({"fit", file, "--model", "takagi", "--init", init});
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_EQ(r.err.rfind("anisofit: error: the fit failed: the solver reports FAILURE: ", 0), 0u)
+        << r.err;
+    EXPECT_NE(r.err.find(cause), std::string::npos) << r.err;
+    EXPECT_EQ(count_lines(r.err, "\n"), 1u) << r.err;
+    EXPECT_EQ(r.err.find("0x"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
   }
 }
 
