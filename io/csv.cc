@@ -1,7 +1,10 @@
 #include "io/csv.h"
 
+#include <fcntl.h>
+#include <poll.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -12,6 +15,7 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <iostream>
 #include <ostream>
 #include <string_view>
 #include <system_error>
@@ -36,6 +40,37 @@ constexpr std::size_t kFlushBytes = std::size_t{1} << 20;     // writer buffer
 // ---------------------------------------------------------------------------------------
 // Reading lines in large chunks.
 
+// Opens a FIFO for reading. open(2) would wait, silently, for a process to open it for
+// writing; so it is opened without waiting, and when no process has it open for writing (a
+// read then returns end of file, not "try again"), a line on standard error says what the
+// run waits for before it waits (poll: until bytes come, or a writer comes and goes). A byte
+// read while finding out is put in *first. Returns a blocking stream.
+std::FILE* open_fifo(const std::string& path, std::string* first) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
+  struct pollfd p {
+    fd, POLLIN, 0
+  };
+  if (::poll(&p, 1, 0) == 0) {  // nothing to read yet: is anyone writing?
+    char byte = 0;
+    const ssize_t n = ::read(fd, &byte, 1);
+    if (n == 1) first->push_back(byte);
+    if (n == 0) {  // no writer
+      std::cerr << "anisofit: waiting for a writer on FIFO '" << path << "'" << std::endl;
+      while (::poll(&p, 1, -1) < 0 && errno == EINTR) {
+      }
+    }
+  }
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  std::FILE* file = ::fdopen(fd, "rb");
+  if (file == nullptr) {
+    const int e = errno;
+    ::close(fd);
+    throw Error("cannot read '" + path + "': " + std::generic_category().message(e));
+  }
+  return file;
+}
+
 // Physical lines of a file, without their "\n" or "\r\n". A returned view is valid until
 // the next call.
 class LineSource {
@@ -46,7 +81,15 @@ class LineSource {
     if (path != "-" && std::filesystem::is_directory(path, ec)) {
       throw Error("cannot read '" + path + "': is a directory, not a sample file");
     }
-    file_ = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
+    struct stat named {};
+    std::string first;  // a byte read from a FIFO while opening it
+    if (path == "-") {
+      file_ = stdin;
+    } else if (::stat(path.c_str(), &named) == 0 && S_ISFIFO(named.st_mode)) {
+      file_ = open_fifo(path, &first);
+    } else {
+      file_ = std::fopen(path.c_str(), "rb");
+    }
     if (file_ == nullptr) {
       throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
     }
@@ -59,6 +102,8 @@ class LineSource {
     buffer_.resize(file_size_ > 0 && file_size_ < kChunkBytes
                        ? std::max<std::size_t>(4096, static_cast<std::size_t>(file_size_) + 1)
                        : kChunkBytes);
+    std::copy(first.begin(), first.end(), buffer_.begin());
+    end_ = first.size();
   }
   ~LineSource() {
     if (file_ != stdin) std::fclose(file_);

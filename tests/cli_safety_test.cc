@@ -5,6 +5,7 @@
 // the test's own temporary folder (mknod, mkfifo, symlink): no real system file is touched.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -52,6 +53,60 @@ std::size_t count_lines(const std::string& text, const std::string& needle) {
   return n;
 }
 
+// Starts the binary with `args` in `cwd`, `extra_env` added to the environment, standard
+// output to /dev/null, standard error to `stderr_fd`, and the fatal signals at their default
+// action and unblocked. Returns its pid, or -1.
+pid_t spawn_cli(const std::vector<std::string>& args, const fs::path& cwd,
+                const std::vector<std::string>& extra_env, int stderr_fd) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (std::string(*e).rfind("ANISOFIT_TEST_STOP_AT=", 0) != 0) env.emplace_back(*e);
+  }
+  env.insert(env.end(), extra_env.begin(), extra_env.end());
+  std::vector<std::string> words = with({ANISOFIT_BINARY}, args);
+  std::vector<char*> argv, envp;
+  for (std::string& w : words) argv.push_back(w.data());
+  for (std::string& e : env) envp.push_back(e.data());
+  argv.push_back(nullptr);
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, stderr_fd, 2);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none, fatal;
+  sigemptyset(&none);
+  sigemptyset(&fatal);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaddset(&fatal, sig);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &fatal);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  pid_t pid = -1;
+  const int spawned = posix_spawn(&pid, ANISOFIT_BINARY, &actions, &attr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  return spawned == 0 ? pid : -1;
+}
+
+// Starts the binary as spawn_cli does, with ANISOFIT_TEST_STOP_AT=`step` (io/cleanup.h
+// test_stop_point) and standard error into `stderr_file`, and waits until it has stopped
+// itself there. Returns its pid, or -1 if it ended without stopping.
+pid_t spawn_stopped_at(const std::string& step, const std::vector<std::string>& args,
+                       const fs::path& cwd, const fs::path& stderr_file) {
+  const int err = ::open(stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (err < 0) return -1;
+  const pid_t pid = spawn_cli(args, cwd, {"ANISOFIT_TEST_STOP_AT=" + step}, err);
+  ::close(err);
+  if (pid < 0) return -1;
+  int status = 0;
+  while (::waitpid(pid, &status, WUNTRACED) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFSTOPPED(status) ? pid : -1;
+}
+
 // A character device (a copy of the null device's numbers, made in our folder) stays a
 // device: the samples are written into it, and no manifest is made beside it.
 TEST_F(Cli, DeviceOutputIsWrittenInPlace) {
@@ -80,6 +135,42 @@ TEST_F(Cli, FifoOutputIsWrittenInPlace) {
   ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode));
   EXPECT_FALSE(fs::exists(work() / "pipe.json"));
+}
+
+// A FIFO as input that no process has open for writing: the run says, on standard error, that
+// it waits for a writer before it waits, then reads what the writer sends. (Before, it waited
+// in open(2) without a word.) The test reads the child's standard error until the line comes
+// (for at most a minute, so that a run that never says it fails rather than hangs), and only
+// then opens the FIFO for writing.
+TEST_F(Cli, FifoInputWithoutAWriterSaysSo) {
+  make_samples("s.csv");
+  const std::string samples = read_all(work() / "s.csv");
+  const fs::path fifo = work() / "in.csv";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  int err[2];
+  ASSERT_EQ(::pipe2(err, O_CLOEXEC), 0);
+  const pid_t pid = spawn_cli({"fit", "in.csv", "--model", "lambert"}, work(), {}, err[1]);
+  ::close(err[1]);
+  ASSERT_GT(pid, 0);
+  const std::string expected = "anisofit: waiting for a writer on FIFO 'in.csv'\n";
+  std::string said;
+  pollfd p{err[0], POLLIN, 0};
+  while (said.find('\n') == std::string::npos && ::poll(&p, 1, 60000) == 1) {
+    char buffer[256];
+    const ssize_t n = ::read(err[0], buffer, sizeof buffer);
+    if (n <= 0) break;
+    said.append(buffer, static_cast<std::size_t>(n));
+  }
+  EXPECT_EQ(said, expected);
+  {
+    std::ofstream writer(fifo);  // opening it lets the run go on
+    writer << samples;
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ::close(err[0]);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 // "-" is standard output for a written path and standard input for a read one.
@@ -181,49 +272,6 @@ TEST_F(Cli, ConcurrentSynthLeavesAMatchingPair) {
     const CommandResult check = run({"fit", "same.csv", "--model", "lambert"});
     EXPECT_EQ(check.err.find("manifest"), std::string::npos) << check.err;
   }
-}
-
-// Starts the binary with `args` in `cwd`, with ANISOFIT_TEST_STOP_AT=`step` (io/cleanup.h
-// test_stop_point) and the fatal signals at their default action, and waits until it has
-// stopped itself there. Returns its pid, or -1 if it ended without stopping.
-pid_t spawn_stopped_at(const std::string& step, const std::vector<std::string>& args,
-                       const fs::path& cwd, const fs::path& stderr_file) {
-  std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e) {
-    if (std::string(*e).rfind("ANISOFIT_TEST_STOP_AT=", 0) != 0) env.emplace_back(*e);
-  }
-  env.push_back("ANISOFIT_TEST_STOP_AT=" + step);
-  std::vector<std::string> words = with({ANISOFIT_BINARY}, args);
-  std::vector<char*> argv, envp;
-  for (std::string& w : words) argv.push_back(w.data());
-  for (std::string& e : env) envp.push_back(e.data());
-  argv.push_back(nullptr);
-  envp.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t none, fatal;
-  sigemptyset(&none);
-  sigemptyset(&fatal);
-  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaddset(&fatal, sig);
-  posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setsigdefault(&attr, &fatal);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-  pid_t pid = -1;
-  const int spawned = posix_spawn(&pid, ANISOFIT_BINARY, &actions, &attr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  posix_spawnattr_destroy(&attr);
-  if (spawned != 0) return -1;
-  int status = 0;
-  while (::waitpid(pid, &status, WUNTRACED) < 0) {
-    if (errno != EINTR) return -1;
-  }
-  return WIFSTOPPED(status) ? pid : -1;
 }
 
 // The seed a sample file of synth was made with (its command line, in a comment).
