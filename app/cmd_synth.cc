@@ -21,8 +21,10 @@
 #include "brdf/params.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/cleanup.h"
 #include "io/csv.h"
 #include "io/json_util.h"
+#include "io/manifest.h"
 #include "io/sha256.h"
 #include "samples/synthetic.h"
 
@@ -96,6 +98,8 @@ void run(const CLI::App& cmd, SynthOptions& o) {
   }
   const std::string manifest_file = stream ? std::string() : manifest_path(o.out);
   check_outputs({{"--out", o.out}, {"the manifest", manifest_file}}, {});
+  // A JSON beside the samples that synth did not write is kept, and the run refused.
+  if (!stream) refuse_foreign_manifest(manifest_file, o.out, "--out");
   const Lobe lobe = lobe_from_name(o.model);
   const ModelParams params = params_from_assignments(lobe, o.params);
   for (const std::string& w : domain_warnings(params)) warn(w);
@@ -132,7 +136,7 @@ void run(const CLI::App& cmd, SynthOptions& o) {
     write_samples_csv(o.out, data, comments);
   } else {
     Json manifest = Json::object();
-    manifest["format"] = "anisofit synthetic dataset 1";
+    manifest["format"] = kManifestFormat;
     manifest["samples_file"] = std::filesystem::path(o.out).filename().string();
     manifest["sample_count"] = data.size();
     manifest["channels"] = data.channels;
@@ -145,11 +149,26 @@ void run(const CLI::App& cmd, SynthOptions& o) {
     manifest["command"] = command;
     // The pair is committed under a lock on the folder (concurrent runs writing the same
     // names commit one pair after the other), and the manifest records the SHA-256 of the
-    // samples it describes, so a reader can tell a mismatched pair (io/manifest.h).
+    // samples it describes (io/manifest.h). Both are written in full first; then the manifest
+    // is renamed into place, then the samples, with fatal signals held off between the two
+    // renames. So the folder holds at every instant the old pair, the new pair, or (SIGKILL
+    // between the renames, or a second rename that fails) the new manifest beside the old
+    // samples, or beside none, which its SHA-256 shows not to describe them (fit and compare
+    // say so): never samples without a manifest, nor a manifest that matches the wrong ones.
     const FolderLock lock(o.out);
-    write_samples_csv(o.out, data, comments);
-    manifest["samples_sha256"] = sha256_file_hex(o.out);
-    write_file_atomically(manifest_file, [&](std::ostream& os) { os << manifest.dump(2) << "\n"; });
+    refuse_foreign_manifest(manifest_file, o.out, "--out");  // again: written meanwhile?
+    AtomicPath samples(o.out);
+    write_temporary(samples,
+                    [&](std::ostream& os) { write_samples_csv(os, o.out, data, comments); });
+    manifest["samples_sha256"] = sha256_file_hex(samples.temp_path());
+    AtomicPath manifest_out(manifest_file);
+    write_temporary(manifest_out, [&](std::ostream& os) { os << manifest.dump(2) << "\n"; });
+    {
+      const SignalHold hold;  // a signal now takes effect once both are in place
+      manifest_out.commit();
+      test_stop_point("synth-between-commits");
+      samples.commit();
+    }
   }
 
   if (log.negative_values > 0) {

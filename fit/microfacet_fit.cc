@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "fit/solver_log.h"
 #include "samples/dataset.h"
 
 namespace anisofit {
@@ -301,6 +302,7 @@ MicrofacetFit fit_microfacet(const ModelParams& model, Masking masking) {
   so.num_threads = std::max(1u, std::thread::hardware_concurrency());
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
+  quiet_solver_log();
   ceres::Solve(so, &problem, &summary);
   out.converged = summary.termination_type == ceres::CONVERGENCE;
   out.iterations = static_cast<int>(summary.iterations.size());

@@ -1,7 +1,10 @@
 #include "io/csv.h"
 
+#include <fcntl.h>
+#include <poll.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -12,6 +15,7 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <iostream>
 #include <ostream>
 #include <string_view>
 #include <system_error>
@@ -36,6 +40,37 @@ constexpr std::size_t kFlushBytes = std::size_t{1} << 20;     // writer buffer
 // ---------------------------------------------------------------------------------------
 // Reading lines in large chunks.
 
+// Opens a FIFO for reading. open(2) would wait, silently, for a process to open it for
+// writing; so it is opened without waiting, and when no process has it open for writing (a
+// read then returns end of file, not "try again"), a line on standard error says what the
+// run waits for before it waits (poll: until bytes come, or a writer comes and goes). A byte
+// read while finding out is put in *first. Returns a blocking stream.
+std::FILE* open_fifo(const std::string& path, std::string* first) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
+  struct pollfd p {
+    fd, POLLIN, 0
+  };
+  if (::poll(&p, 1, 0) == 0) {  // nothing to read yet: is anyone writing?
+    char byte = 0;
+    const ssize_t n = ::read(fd, &byte, 1);
+    if (n == 1) first->push_back(byte);
+    if (n == 0) {  // no writer
+      std::cerr << "anisofit: waiting for a writer on FIFO '" << path << "'" << std::endl;
+      while (::poll(&p, 1, -1) < 0 && errno == EINTR) {
+      }
+    }
+  }
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  std::FILE* file = ::fdopen(fd, "rb");
+  if (file == nullptr) {
+    const int e = errno;
+    ::close(fd);
+    throw Error("cannot read '" + path + "': " + std::generic_category().message(e));
+  }
+  return file;
+}
+
 // Physical lines of a file, without their "\n" or "\r\n". A returned view is valid until
 // the next call.
 class LineSource {
@@ -46,7 +81,15 @@ class LineSource {
     if (path != "-" && std::filesystem::is_directory(path, ec)) {
       throw Error("cannot read '" + path + "': is a directory, not a sample file");
     }
-    file_ = path == "-" ? stdin : std::fopen(path.c_str(), "rb");
+    struct stat named {};
+    std::string first;  // a byte read from a FIFO while opening it
+    if (path == "-") {
+      file_ = stdin;
+    } else if (::stat(path.c_str(), &named) == 0 && S_ISFIFO(named.st_mode)) {
+      file_ = open_fifo(path, &first);
+    } else {
+      file_ = std::fopen(path.c_str(), "rb");
+    }
     if (file_ == nullptr) {
       throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
     }
@@ -59,6 +102,8 @@ class LineSource {
     buffer_.resize(file_size_ > 0 && file_size_ < kChunkBytes
                        ? std::max<std::size_t>(4096, static_cast<std::size_t>(file_size_) + 1)
                        : kChunkBytes);
+    std::copy(first.begin(), first.end(), buffer_.begin());
+    end_ = first.size();
   }
   ~LineSource() {
     if (file_ != stdin) std::fclose(file_);
@@ -727,8 +772,10 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
   return data;
 }
 
-void write_samples_csv(const std::string& path, const Dataset& data,
-                       const std::vector<std::string>& comment_lines) {
+namespace {
+
+// Refuses what the reader would refuse, before anything is written.
+void check_writable(const std::string& path, const Dataset& data) {
   const std::string where = "cannot write samples to '" + path + "': ";
   if (data.channels != 1 && data.channels != 3) {
     throw Error(where + "channel count must be 1 or 3, got " + std::to_string(data.channels));
@@ -738,7 +785,6 @@ void write_samples_csv(const std::string& path, const Dataset& data,
       data.phi_o.size() != n) {
     throw Error(where + "the dataset has no angles for every sample");
   }
-  // Refuse what the reader would refuse, before anything is written.
   for (std::size_t i = 0; i < n; ++i) {
     const auto bad = [&](const std::string& what, double v) {
       std::string text;
@@ -759,56 +805,72 @@ void write_samples_csv(const std::string& path, const Dataset& data,
       }
     }
   }
+}
 
-  write_file_atomically(path, [&](std::ostream& os) {
-    std::string out;
-    out.reserve(kFlushBytes + 4096);
-    for (const std::string& comment : comment_lines) {
-      std::string_view rest(comment);
-      while (true) {
-        const std::size_t nl = rest.find('\n');
-        std::string_view piece = rest.substr(0, nl);
-        if (!piece.empty() && piece.back() == '\r') piece.remove_suffix(1);
-        out += piece.empty() ? "#" : "# ";
-        out += piece;
-        out += '\n';
-        if (nl == std::string_view::npos) break;
-        rest.remove_prefix(nl + 1);
-      }
+void write_checked(std::ostream& os, const Dataset& data,
+                   const std::vector<std::string>& comment_lines) {
+  const std::size_t n = data.size();
+  std::string out;
+  out.reserve(kFlushBytes + 4096);
+  for (const std::string& comment : comment_lines) {
+    std::string_view rest(comment);
+    while (true) {
+      const std::size_t nl = rest.find('\n');
+      std::string_view piece = rest.substr(0, nl);
+      if (!piece.empty() && piece.back() == '\r') piece.remove_suffix(1);
+      out += piece.empty() ? "#" : "# ";
+      out += piece;
+      out += '\n';
+      if (nl == std::string_view::npos) break;
+      rest.remove_prefix(nl + 1);
     }
-    out += "theta_i,phi_i,theta_o,phi_o";
-    if (data.channels == 1) {
-      out += data.has_sigma ? ",brdf,sigma\n" : ",brdf\n";
-    } else {
-      out += ",brdf_r,brdf_g,brdf_b";
-      out += data.has_sigma ? ",sigma_r,sigma_g,sigma_b\n" : "\n";
+  }
+  out += "theta_i,phi_i,theta_o,phi_o";
+  if (data.channels == 1) {
+    out += data.has_sigma ? ",brdf,sigma\n" : ",brdf\n";
+  } else {
+    out += ",brdf_r,brdf_g,brdf_b";
+    out += data.has_sigma ? ",sigma_r,sigma_g,sigma_b\n" : "\n";
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    append_number(out, data.theta_i[i]);
+    out += ',';
+    append_number(out, data.phi_i[i]);
+    out += ',';
+    append_number(out, data.theta_o[i]);
+    out += ',';
+    append_number(out, data.phi_o[i]);
+    for (int ch = 0; ch < data.channels; ++ch) {
+      out += ',';
+      append_number(out, data.brdf[ch][i]);
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      append_number(out, data.theta_i[i]);
-      out += ',';
-      append_number(out, data.phi_i[i]);
-      out += ',';
-      append_number(out, data.theta_o[i]);
-      out += ',';
-      append_number(out, data.phi_o[i]);
+    if (data.has_sigma) {
       for (int ch = 0; ch < data.channels; ++ch) {
         out += ',';
-        append_number(out, data.brdf[ch][i]);
-      }
-      if (data.has_sigma) {
-        for (int ch = 0; ch < data.channels; ++ch) {
-          out += ',';
-          append_number(out, data.sigma[ch][i]);
-        }
-      }
-      out += '\n';
-      if (out.size() >= kFlushBytes) {
-        os.write(out.data(), static_cast<std::streamsize>(out.size()));
-        out.clear();
+        append_number(out, data.sigma[ch][i]);
       }
     }
-    os.write(out.data(), static_cast<std::streamsize>(out.size()));
-  });
+    out += '\n';
+    if (out.size() >= kFlushBytes) {
+      os.write(out.data(), static_cast<std::streamsize>(out.size()));
+      out.clear();
+    }
+  }
+  os.write(out.data(), static_cast<std::streamsize>(out.size()));
+}
+
+}  // namespace
+
+void write_samples_csv(const std::string& path, const Dataset& data,
+                       const std::vector<std::string>& comment_lines) {
+  check_writable(path, data);
+  write_file_atomically(path, [&](std::ostream& os) { write_checked(os, data, comment_lines); });
+}
+
+void write_samples_csv(std::ostream& out, const std::string& name, const Dataset& data,
+                       const std::vector<std::string>& comment_lines) {
+  check_writable(name, data);
+  write_checked(out, data, comment_lines);
 }
 
 CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::string& out_path,

@@ -5,9 +5,13 @@
 // the test's own temporary folder (mknod, mkfifo, symlink): no real system file is touched.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/types.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,9 +22,13 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
+#include "io/sha256.h"
 #include "tests/cli_test_util.h"
+
+extern char** environ;
 
 namespace {
 
@@ -43,6 +51,60 @@ std::size_t count_lines(const std::string& text, const std::string& needle) {
   for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1))
     ++n;
   return n;
+}
+
+// Starts the binary with `args` in `cwd`, `extra_env` added to the environment, standard
+// output to /dev/null, standard error to `stderr_fd`, and the fatal signals at their default
+// action and unblocked. Returns its pid, or -1.
+pid_t spawn_cli(const std::vector<std::string>& args, const fs::path& cwd,
+                const std::vector<std::string>& extra_env, int stderr_fd) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    if (std::string(*e).rfind("ANISOFIT_TEST_STOP_AT=", 0) != 0) env.emplace_back(*e);
+  }
+  env.insert(env.end(), extra_env.begin(), extra_env.end());
+  std::vector<std::string> words = with({ANISOFIT_BINARY}, args);
+  std::vector<char*> argv, envp;
+  for (std::string& w : words) argv.push_back(w.data());
+  for (std::string& e : env) envp.push_back(e.data());
+  argv.push_back(nullptr);
+  envp.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, stderr_fd, 2);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none, fatal;
+  sigemptyset(&none);
+  sigemptyset(&fatal);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaddset(&fatal, sig);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &fatal);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  pid_t pid = -1;
+  const int spawned = posix_spawn(&pid, ANISOFIT_BINARY, &actions, &attr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  return spawned == 0 ? pid : -1;
+}
+
+// Starts the binary as spawn_cli does, with ANISOFIT_TEST_STOP_AT=`step` (io/cleanup.h
+// test_stop_point) and standard error into `stderr_file`, and waits until it has stopped
+// itself there. Returns its pid, or -1 if it ended without stopping.
+pid_t spawn_stopped_at(const std::string& step, const std::vector<std::string>& args,
+                       const fs::path& cwd, const fs::path& stderr_file) {
+  const int err = ::open(stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (err < 0) return -1;
+  const pid_t pid = spawn_cli(args, cwd, {"ANISOFIT_TEST_STOP_AT=" + step}, err);
+  ::close(err);
+  if (pid < 0) return -1;
+  int status = 0;
+  while (::waitpid(pid, &status, WUNTRACED) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFSTOPPED(status) ? pid : -1;
 }
 
 // A character device (a copy of the null device's numbers, made in our folder) stays a
@@ -73,6 +135,42 @@ TEST_F(Cli, FifoOutputIsWrittenInPlace) {
   ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
   EXPECT_TRUE(S_ISFIFO(st.st_mode));
   EXPECT_FALSE(fs::exists(work() / "pipe.json"));
+}
+
+// A FIFO as input that no process has open for writing: the run says, on standard error, that
+// it waits for a writer before it waits, then reads what the writer sends. (Before, it waited
+// in open(2) without a word.) The test reads the child's standard error until the line comes
+// (for at most a minute, so that a run that never says it fails rather than hangs), and only
+// then opens the FIFO for writing.
+TEST_F(Cli, FifoInputWithoutAWriterSaysSo) {
+  make_samples("s.csv");
+  const std::string samples = read_all(work() / "s.csv");
+  const fs::path fifo = work() / "in.csv";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  int err[2];
+  ASSERT_EQ(::pipe2(err, O_CLOEXEC), 0);
+  const pid_t pid = spawn_cli({"fit", "in.csv", "--model", "lambert"}, work(), {}, err[1]);
+  ::close(err[1]);
+  ASSERT_GT(pid, 0);
+  const std::string expected = "anisofit: waiting for a writer on FIFO 'in.csv'\n";
+  std::string said;
+  pollfd p{err[0], POLLIN, 0};
+  while (said.find('\n') == std::string::npos && ::poll(&p, 1, 60000) == 1) {
+    char buffer[256];
+    const ssize_t n = ::read(err[0], buffer, sizeof buffer);
+    if (n <= 0) break;
+    said.append(buffer, static_cast<std::size_t>(n));
+  }
+  EXPECT_EQ(said, expected);
+  {
+    std::ofstream writer(fifo);  // opening it lets the run go on
+    writer << samples;
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ::close(err[0]);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 // "-" is standard output for a written path and standard input for a read one.
@@ -176,6 +274,77 @@ TEST_F(Cli, ConcurrentSynthLeavesAMatchingPair) {
   }
 }
 
+// The seed a sample file of synth was made with (its command line, in a comment).
+std::string seed_of_samples(const std::string& csv) {
+  const std::size_t at = csv.find("--seed ");
+  return at == std::string::npos ? "" : csv.substr(at + 7, csv.find(' ', at + 7) - at - 7);
+}
+
+// synth commits its manifest, then its samples, with fatal signals held off in between. A
+// run stopped between the two renames (ANISOFIT_TEST_STOP_AT) and sent INT, TERM or HUP goes
+// on to commit the samples and then dies of the signal: the new pair. Sent KILL, it leaves the
+// new manifest beside the old samples, which are intact, and whose SHA-256 the manifest does
+// not claim: fit says the manifest does not describe them. Never a fresh-looking manifest
+// beside samples it does not describe, never a lost old file, never a temporary left.
+// (Before, the samples were committed first, signals were not held, and a first run killed
+// between the renames left samples without a manifest.)
+TEST_F(Cli, SynthPairIsConsistentWhenKilledBetweenItsCommits) {
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGKILL}) {
+    SCOPED_TRACE(strsignal(sig));
+    const fs::path dir = work() / ("sig" + std::to_string(sig));
+    fs::create_directories(dir);
+    const std::string csv = (dir / "s.csv").string(), json = (dir / "s.json").string();
+    ASSERT_EQ(run(with(kSynthSmall, {"--out", csv})).exit_code, 0);  // the old pair, seed 3
+    const std::string old_samples = read_all(csv);
+    std::vector<std::string> args = with(kSynthSmall, {"--out", "s.csv"});
+    args[args.size() - 3] = "4";  // the new pair's seed
+    const pid_t pid = spawn_stopped_at("synth-between-commits", args, dir, root() / "stderr");
+    ASSERT_GT(pid, 0) << "synth did not stop between its commits: " << read_all(root() / "stderr");
+    // Stopped there: the new manifest is in place, the old samples still are.
+    EXPECT_EQ(nlohmann::json::parse(read_all(json)).at("seed"), 4);
+    EXPECT_TRUE(read_all(csv) == old_samples) << "the samples were committed first";
+    ASSERT_EQ(::kill(pid, sig), 0);
+    ASSERT_EQ(::kill(pid, SIGCONT), 0);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "status " << status;
+    EXPECT_EQ(WTERMSIG(status), sig);
+    const auto manifest = nlohmann::json::parse(read_all(json));
+    const std::string samples = read_all(csv);
+    const bool described = manifest.at("samples_sha256") == anisofit::sha256_file_hex(csv);
+    const CommandResult fit = run({"fit", csv, "--model", "lambert"});
+    ASSERT_EQ(fit.exit_code, 0) << fit.err;
+    if (sig == SIGKILL) {
+      EXPECT_TRUE(samples == old_samples) << "the old samples were lost";
+      EXPECT_FALSE(described);
+      EXPECT_NE(fit.err.find("does not describe this file"), std::string::npos) << fit.err;
+    } else {
+      EXPECT_TRUE(described) << "the signal cut the pair in two";
+      EXPECT_EQ(seed_of_samples(samples), "4");
+      EXPECT_EQ(fit.err.find("manifest"), std::string::npos) << fit.err;
+    }
+    // Whichever: a manifest that claims the samples' SHA-256 describes them (its seed).
+    if (described) {
+      EXPECT_EQ(seed_of_samples(samples), std::to_string(manifest.at("seed").get<int>()));
+    }
+    for (const auto& e : fs::directory_iterator(dir)) {
+      EXPECT_EQ(e.path().filename().string().find("anisofit-partial"), std::string::npos)
+          << e.path();
+    }
+  }
+  // A first run killed there leaves its manifest and no samples: nothing it misdescribes.
+  const fs::path dir = work() / "first";
+  fs::create_directories(dir);
+  const pid_t pid = spawn_stopped_at("synth-between-commits", with(kSynthSmall, {"--out", "s.csv"}),
+                                     dir, root() / "stderr");
+  ASSERT_GT(pid, 0);
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(fs::exists(dir / "s.json"));
+  EXPECT_FALSE(fs::exists(dir / "s.csv"));
+}
+
 // A manifest whose samples were replaced is reported by fit.
 TEST_F(Cli, MismatchedManifestIsReported) {
   make_samples("s.csv", 1);
@@ -185,6 +354,48 @@ TEST_F(Cli, MismatchedManifestIsReported) {
   const CommandResult r = run({"fit", "s.csv", "--model", "lambert"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("does not describe this file"), std::string::npos) << r.err;
+}
+
+// synth replaces only a manifest it wrote. A JSON of another program beside --out, a file that
+// is not JSON, the manifest of samples of another name, a FIFO: each is kept, and the run is
+// refused with a sentence (status 1) before any work, so no samples are written either. Its
+// own manifest is replaced. (Before, each of them was replaced, or written into.)
+TEST_F(Cli, SynthKeepsAJsonItDidNotWrite) {
+  const auto refused = [&](const std::string& out, const std::string& reason) {
+    const CommandResult r = run(with(kSynthSmall, {"--out", out}));
+    EXPECT_EQ(r.exit_code, 1) << out << ": " << r.err;
+    EXPECT_NE(r.err.find(reason), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("synth replaces only a manifest it wrote"), std::string::npos) << r.err;
+    EXPECT_EQ(count_lines(r.err, "\n"), 1u) << r.err;
+    EXPECT_FALSE(fs::exists(work() / out)) << "samples written beside a kept file: " << out;
+  };
+  std::ofstream(work() / "s.json") << "{\"mine\": 1}\n";
+  refused("s.csv", "'s.json', which is not a manifest of anisofit synth");
+  EXPECT_EQ(read_all(work() / "s.json"), "{\"mine\": 1}\n");
+  std::ofstream(work() / "t.json") << "notes\n";
+  refused("t.csv", "'t.json', which is not JSON");
+  EXPECT_EQ(read_all(work() / "t.json"), "notes\n");
+  // u.json describes u.tsv: writing u.csv would lose it.
+  ASSERT_EQ(run(with(kSynthSmall, {"--out", "u.tsv"})).exit_code, 0);
+  const std::string tsv_manifest = read_all(work() / "u.json");
+  refused("u.csv", "'u.json', which is the manifest of 'u.tsv', not of 'u.csv'");
+  EXPECT_EQ(read_all(work() / "u.json"), tsv_manifest);
+  // A FIFO is not opened (a reader is kept open here, so that a write would not block).
+  const fs::path fifo = work() / "v.json";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(reader, 0);
+  refused("v.csv", "'v.json', which is not a regular file");
+  char byte = 0;
+  EXPECT_LE(::read(reader, &byte, 1), 0) << "the FIFO was written to";
+  ::close(reader);
+  // synth's own manifest of the same samples is replaced.
+  ASSERT_EQ(run(with(kSynthSmall, {"--out", "w.csv"})).exit_code, 0);
+  std::vector<std::string> other = with(kSynthSmall, {"--out", "w.csv"});
+  other[other.size() - 3] = "4";  // the seed
+  const CommandResult again = run(other);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(nlohmann::json::parse(read_all(work() / "w.json")).at("seed"), 4);
 }
 
 // CLI11's own error codes never come back: every usage error exits 2 with one
@@ -236,6 +447,67 @@ TEST_F(Cli, InitNamesTheModelLacksAreUsageErrors) {
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
 
+// --init values outside their parameter's range are usage errors naming the value and the
+// range, before the data are read. (Before, psi=1e300 was held at 1e300 degrees, an angle
+// with no fraction left, and kd=1e308 reached the solver, whose multi-line refusal, with a
+// pointer in it, was the error.)
+TEST_F(Cli, InitValuesOutsideTheirRangeAreUsageErrors) {
+  make_samples("s.csv");
+  const auto usage = [&](const std::string& init, const std::string& message) {
+    const CommandResult r = run({"fit", "s.csv", "--model", "takagi", "--init", init});
+    EXPECT_EQ(r.exit_code, 2) << init << ": " << r.err;
+    EXPECT_NE(r.err.find("anisofit fit: error: " + message), std::string::npos) << r.err;
+    EXPECT_EQ(count_lines(r.err, "\n"), 2u) << r.err;  // the sentence and where the help is
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  };
+  usage("psi=1e300", "--init psi: 1e+300 is outside [-360, 360] degrees");
+  usage("psi=-400", "--init psi: -400 is outside [-360, 360] degrees");
+  usage("kd=1e308", "--init kd: 1e+308 is beyond 1e+300 in magnitude");
+  usage("ka=-1e301", "--init ka: -1e+301 is beyond 1e+300 in magnitude");
+  usage("a=1e-320", "--init a: 1e-320 is outside [1e-307, 1e+307], the range of a semi-axis");
+  usage("ks=-1", "--init ks: must be >= 0, got -1");
+  usage("ks=0.5,-1,0.5", "--init ks: must be >= 0, got -1");
+  for (const std::string ok : {"psi=30", "psi=-360", "a=0.06"}) {
+    const CommandResult r = run({"fit", "s.csv", "--model", "takagi", "--init", ok});
+    EXPECT_EQ(r.exit_code, 0) << ok << ": " << r.err;
+  }
+}
+
+// A fit the solver cannot even start is refused in anisofit's one sentence: no glog lines
+// before it, no lines of Ceres's after it, no address of a parameter block in it. (Before,
+// "WARNING: Logging before InitGoogleLogging() ..." and "E... trust_region_minimizer.cc:71]
+// Terminating: ..." came first, and a start Ceres found not finite was described over three
+// lines with a pointer.)
+TEST_F(Cli, SolverFailureIsOneSentence) {
+  make_samples("s.csv");
+  {  // the same samples a hundred billion billion times fainter
+    std::ifstream in(work() / "s.csv");
+    std::ofstream out(work() / "faint.csv");
+    out.precision(17);
+    std::string line;
+    while (std::getline(in, line)) {
+      const std::size_t comma = line.rfind(',');
+      if (line.empty() || line[0] == '#' || line[0] == 't') {
+        out << line << "\n";
+      } else {
+        out << line.substr(0, comma + 1) << std::stod(line.substr(comma + 1)) * 1e-20 << "\n";
+      }
+    }
+  }
+  for (const auto& [file, init, cause] :
+       {std::tuple{"s.csv", "ks=1e300", "Residual and Jacobian evaluation failed"},
+        std::tuple{"faint.csv", "kd=1e300", "a start value is not a finite number"}}) {
+    const CommandResult r = run({"fit", file, "--model", "takagi", "--init", init});
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_EQ(r.err.rfind("anisofit: error: the fit failed: the solver reports FAILURE: ", 0), 0u)
+        << r.err;
+    EXPECT_NE(r.err.find(cause), std::string::npos) << r.err;
+    EXPECT_EQ(count_lines(r.err, "\n"), 1u) << r.err;
+    EXPECT_EQ(r.err.find("0x"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
+
 // Property: every other malformed or refused option value of fit is a usage error too (status
 // 2, the option named, nothing on stdout), as the README's exit-status table says.
 TEST_F(Cli, FitOptionValuesAreUsageErrors) {
@@ -252,6 +524,46 @@ TEST_F(Cli, FitOptionValuesAreUsageErrors) {
   usage({"fit", "s.csv", "--residual", "cubic"}, "--residual");
   usage({"fit", "s.csv", "--loss", "huber:x"}, "--loss");
   usage({"fit", "s.csv", "--loss", "tukey:1"}, "--loss");
+}
+
+// Counts and the fit domain are checked by the parser: a negative, zero or out-of-range value
+// is a usage error (status 2, one line naming the option, nothing on stdout) before any work.
+// (Before, --subsample -1 wrapped to 2^64 - 1 and the fit failed with status 1; --subsample
+// 0, --max-theta 0 and an unknown --exclude region exited 1; --jobs -3 and --task-count 0
+// were ignored for one file and exited 1 for a batch; stability's --jobs -3 was ignored.)
+TEST_F(Cli, CountsAndDomainOptionsAreUsageErrors) {
+  make_samples("s.csv");
+  const auto usage = [&](const std::vector<std::string>& args, const std::string& message) {
+    const CommandResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(": error: " + message), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("anisofit: error:"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  };
+  const std::vector<std::string> fit = {"fit", "s.csv", "--model", "lambert"};
+  usage(with(fit, {"--subsample", "-1"}), "--subsample: expected a whole number of at least 1");
+  usage(with(fit, {"--subsample", "0"}), "--subsample: expected a whole number of at least 1");
+  usage(with(fit, {"--max-theta", "0"}), "--max-theta must be in (0, 90] degrees");
+  usage(with(fit, {"--exclude", "nowhere"}), "unknown region 'nowhere' for --exclude");
+  usage({"eval", "--model", "takagi", "--samples", "s.csv", "--out", "o.csv", "--subsample", "0"},
+        "--subsample");
+  const std::vector<std::string> compare = {"compare", "s.csv", "--out", "rep", "--folds", "0"};
+  usage(with(compare, {"--jobs", "-3"}), "--jobs: expected a whole number of at least 1");
+  usage(with(compare, {"--jobs", "0"}), "--jobs: expected a whole number of at least 1");
+  usage(with(compare, {"--task-count", "0"}),
+        "--task-count: expected a whole number of at least 1");
+  usage(with(compare, {"--task-index", "-1", "--task-count", "2"}), "--task-index");
+  usage(with(compare, {"--task-index", "2", "--task-count", "2"}),
+        "--task-index: task 2 does not exist");
+  usage(with(compare, {"--task-index", "1"}), "--task-index: task 1 does not exist");
+  usage({"compare", "s.csv", "--out", "rep", "--subsample", "-1"}, "--subsample");
+  EXPECT_FALSE(fs::exists(work() / "rep"));
+  usage({"stability", "--jobs", "-3", "--conditions", "none such"},
+        "--jobs: expected a whole number of at least 1");
+  usage({"stability", "--seeds", "0", "--conditions", "none such"},
+        "--seeds: expected a whole number of at least 1");
+  // Their defaults and ordinary values still run.
+  EXPECT_EQ(run(with(fit, {"--subsample", "2"})).exit_code, 0);
 }
 
 // More folds than samples is refused before any fit.
