@@ -211,7 +211,7 @@ if(ANISOFIT_BUILD_TESTS)
   # these, `unit` for the rest (`ctest -L unit`: the library alone, in well under a minute),
   # `python` for the pytest files, and `study` for the reduced stability map (hundreds of
   # fits: run by the plain pass, left out of the sanitized one, scripts/test.sh).
-  set(ANISOFIT_CLI_TESTS cli_compare_batch_test cli_compare_progress_test cli_eval_test
+  set(ANISOFIT_CLI_TESTS cli_compare_batch_test cli_compare_progress_test cli_degenerate_test cli_eval_test
       cli_export_test cli_memory_test cli_report_swap_test cli_safety_test fit_stability_test render_test
       report_test synthetic_test)
   set(ANISOFIT_STUDY_TESTS fit_stability_test)
