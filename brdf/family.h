@@ -14,6 +14,7 @@
 
 #include "brdf/model.h"
 #include "core/error.h"
+#include "core/format.h"
 
 namespace anisofit {
 
@@ -40,8 +41,8 @@ inline FamilyMember member_from_name(std::string_view name) {
   for (FamilyMember m : kFamily) {
     if (member_name(m) == name) return m;
   }
-  throw Error("unknown model '" + std::string(name) +
-              "' (expected one of: lambert, takagi-iso, takagi, ohira)");
+  throw Error("unknown model " + quoted_excerpt(name) +
+              " (expected one of: lambert, takagi-iso, takagi, ohira)");
 }
 
 // The lobe evaluated by a member (lambert evaluates none; its ks is held at 0).
