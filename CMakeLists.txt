@@ -271,12 +271,16 @@ if(ANISOFIT_BUILD_BENCH)
 endif()
 
 if(ANISOFIT_FUZZ)
-  # fuzz/NAME_fuzz.cc: one libFuzzer target NAME_fuzz per reader (docs/fuzzing.md).
+  # fuzz/NAME_fuzz.cc: one libFuzzer target NAME_fuzz per reader (docs/fuzzing.md); the
+  # fit-file reader's lives in export/.
   file(GLOB ANISOFIT_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz/*_fuzz.cc)
   foreach(fuzz_source ${ANISOFIT_FUZZ_SOURCES})
     get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
     add_executable(${fuzz_name} ${fuzz_source})
     target_link_libraries(${fuzz_name} PRIVATE anisofit_io)
+    if(fuzz_name STREQUAL "fitjson_fuzz")
+      target_link_libraries(${fuzz_name} PRIVATE anisofit_export)  # the fit-file reader
+    endif()
     target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()

@@ -1,6 +1,6 @@
-// libFuzzer harness for the sample file readers: the fuzzer's bytes become a file (an
-// in-memory memfd, reached by a /proc/self/fd path, so no disk is touched), the reader reads
-// it, and anything but a clean return or an anisofit::Error (a refusal with a message) is a
+// libFuzzer harness for the readers (sample files, fit files): the fuzzer's bytes become a
+// file (an in-memory memfd, reached by a /proc/self/fd path, so no disk is touched), the reader
+// reads it, and anything but a clean return or an anisofit::Error (a refusal with a message) is a
 // finding: a crash, a sanitizer report, a leak, another exception, or a message longer than
 // a message should be.
 //
