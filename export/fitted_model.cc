@@ -13,6 +13,20 @@
 namespace anisofit {
 namespace {
 
+// nlohmann's message of a refused text, with the token it quotes (what it "last read", or the
+// number whose "parsing" overflowed: up to a whole file of one string) cut to an excerpt.
+std::string json_refusal(const nlohmann::json::exception& e) {
+  const std::string what = e.what();
+  for (const std::string marker : {"last read: '", "parsing '"}) {
+    const std::size_t at = what.find(marker);
+    if (at == std::string::npos) continue;
+    std::string token = what.substr(at + marker.size());
+    if (!token.empty() && token.back() == '\'') token.pop_back();
+    return what.substr(0, at + marker.size() - 1) + quoted_excerpt(token);
+  }
+  return what.size() <= 300 ? what : quoted_excerpt(what, 200);
+}
+
 // The parameters a fit file must give for its member: every one the fit writes in params but
 // ka, which a fit holds at 0 unless asked to free it (and then writes).
 std::vector<std::string> required_parameters(FamilyMember member) {
@@ -39,7 +53,7 @@ nlohmann::json parse_file(const std::string& path) {
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {
-    throw Error("'" + path + "' is not JSON: " + e.what());
+    throw Error("'" + path + "' is not JSON: " + json_refusal(e));
   } catch (const nlohmann::json::out_of_range& e) {
     // A number beyond a double (a 400-digit integer, 1e400): the reader's message quotes it
     // whole; a short excerpt says enough.
@@ -49,7 +63,7 @@ nlohmann::json parse_file(const std::string& path) {
     if (open != std::string::npos && close > open) what = what.substr(open + 1, close - open - 1);
     throw Error("'" + path + "' holds a number too large for a double: " + quoted_excerpt(what));
   } catch (const nlohmann::json::exception& e) {
-    throw Error("'" + path + "' is not JSON anisofit can read: " + e.what());
+    throw Error("'" + path + "' is not JSON anisofit can read: " + json_refusal(e));
   } catch (const std::ios_base::failure& e) {
     throw Error("cannot read '" + path + "': " + e.what());
   }
@@ -77,8 +91,14 @@ FittedModel read_model(const std::string& path) {
         index.get<std::size_t>() >= models.size()) {
       throw Error("'" + path + "': selected_index does not name an entry of models");
     }
-    out.source += ", selected candidate " + models[index.get<std::size_t>()].value("label", "?");
-    j = models[index.get<std::size_t>()];
+    const nlohmann::json& entry = models[index.get<std::size_t>()];
+    if (!entry.is_object()) {
+      throw Error("'" + path + "': models[" + std::to_string(index.get<std::size_t>()) +
+                  "], the selected candidate, is not an object");
+    }
+    const bool labelled = entry.contains("label") && entry["label"].is_string();
+    out.source += ", selected candidate " + (labelled ? entry["label"].get<std::string>() : "?");
+    j = entry;
   }
   if (!j.is_object() || !j.contains("model") || !j["model"].is_string()) {
     throw Error("'" + path + "': no \"model\" (a file from anisofit fit --json or compare)");
@@ -90,6 +110,7 @@ FittedModel read_model(const std::string& path) {
   const Lobe lobe = member_lobe(out.member);
   ModelParams p = ModelParams::defaults(lobe);
   const auto& params = j["params"];
+  // Every list the same length, 1 or 3 (the channels), and only for per-channel parameters.
   int channels = 1;
   std::string first_list;  // the first per-channel parameter given as a list
   for (const auto& [name, value] : params.items()) {
@@ -115,7 +136,7 @@ FittedModel read_model(const std::string& path) {
     const nlohmann::json& value = item.value();
     const ParamSpec* spec = find_param(lobe, name);
     if (!spec)
-      throw Error("'" + path + "': unknown parameter \"" + name + "\" of " +
+      throw Error("'" + path + "': unknown parameter " + quoted_excerpt(name) + " of " +
                   j["model"].get<std::string>());
     auto number = [&](const nlohmann::json& v) {
       if (!v.is_number()) {
@@ -165,7 +186,7 @@ FittedModel read_fitted_model(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     // A key of another type than a fit file has (a label that is not text, models that are
     // not objects): the file's fault, not ours.
-    throw Error("'" + path + "' is not a fit file anisofit can read: " + e.what());
+    throw Error("'" + path + "' is not a fit file anisofit can read: " + json_refusal(e));
   }
 }
 

@@ -597,7 +597,7 @@ TEST_F(Cli, AltaAnglesInDegreesAreRefusedUnlessSaid) {
   const CommandResult read = run({"fit", "d.alta", "--model", "lambert", "--angles", "degrees"});
   EXPECT_EQ(read.exit_code, 0) << read.err;
   EXPECT_NE(read.err.find("40 of 40 rows"), std::string::npos) << read.err;
-  EXPECT_EQ(run({"fit", "d.alta", "--angles", "gradians"}).exit_code, 1);
+  EXPECT_EQ(run({"fit", "d.alta", "--angles", "gradians"}).exit_code, 2);  // a usage error
 }
 
 // Values that would make non-finite output are refused with a sentence.

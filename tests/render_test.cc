@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
@@ -400,10 +401,16 @@ TEST(RenderChecks, RefuseWhatCannotBeRenderedOrWritten) {
   o.width = o.height = 4096;
   EXPECT_EQ(refusal([&] { check_render_work(1, o); }), "");
   EXPECT_NE(refusal([&] { check_render_work(64, o); }), "");
-  // ks c = 1e300 is within the parameter ranges; its pixels are beyond a 32-bit float.
-  const Render r = render(params_from_assignments(Lobe::kTakagi, {"ks=1e300"}), Scene{},
-                          world_direction(60, 0), world_direction(50, 90), RenderOptions{});
-  EXPECT_NE(refusal([&] { require_finite_pixels(r.image); }).find("pixel values are not finite"),
+  // ks c = 1e300 is within the parameter ranges; its pixels are beyond a 32-bit float, which
+  // the render refuses where it makes them, naming the term.
+  EXPECT_NE(refusal([] {
+              render(params_from_assignments(Lobe::kTakagi, {"ks=1e300"}), Scene{},
+                     world_direction(60, 0), world_direction(50, 90), RenderOptions{});
+            }).find("more than a 32-bit float holds"),
+            std::string::npos);
+  RgbImage with_inf(2, 2);
+  with_inf.at(1, 1)[0] = std::numeric_limits<float>::infinity();
+  EXPECT_NE(refusal([&] { require_finite_pixels(with_inf); }).find("pixel values are not finite"),
             std::string::npos);
   EXPECT_EQ(refusal([] {
               require_finite_pixels(render_cylinder(takagi(0.3, 0.6, 1), 50, 20, 60, 90).image);

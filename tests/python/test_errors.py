@@ -210,7 +210,7 @@ def test_compare_refuses_more_folds_than_samples_at_once():
 
 def test_render_refuses_what_the_command_line_refuses():
     # Pixels beyond a 32-bit float (a model within the parameter ranges, ks c = 1e300) ...
-    with pytest.raises(ValueError, match="pixel values are not finite numbers"):
+    with pytest.raises(ValueError, match="more than a 32-bit float holds"):
         anisofit.render("takagi", {"ks": 1e300}, size=(16, 16))
     # ... a job past the limits of `anisofit render` without force (refused before any work) ...
     start = time.perf_counter()
