@@ -46,10 +46,11 @@ TEST(FittedModel, ANumberBeyondTheDoublesIsRefused) {
 // list for a parameter that takes one number (before, its last value was kept).
 TEST(FittedModel, ListsAreOfOneLengthAndOnlyPerChannel) {
   expect_refused(R"({"model": "takagi", "params": {"ks": [0.9, 0.8, 0.7], "kd": [0.1]}})",
-                 "params.kd has 1 values and params.ks 3");
+                 "params.ks has 3 values and params.kd 1");
   expect_refused(R"({"model": "takagi", "params": {"a": [0.1, 0.2, 0.3]}})",
                  "params.a is a list, but a has one value for every channel");
-  EXPECT_EQ(outcome(R"({"model": "takagi", "params": {"ks": [0.9, 0.8, 0.7], "kd": [0, 0, 0]}})"),
+  EXPECT_EQ(outcome(R"({"model": "takagi", "params": {"a": 0.1, "b": 0.3, "c": 1, "psi": 0,
+                        "ks": [0.9, 0.8, 0.7], "kd": [0, 0, 0]}})"),
             "ok");
 }
 

@@ -161,7 +161,7 @@ TEST(Tabulate, AFileThatIsNoFitFileIsAnError) {
   EXPECT_NE(k.find("params.ks has 3 values and params.kd 2"), std::string::npos) << k;
   testing::write_text(dir / "m.json", R"({"models": [5], "selected_index": 0})");
   const std::string m = error_of([&] { read_fitted_model((dir / "m.json").string()); });
-  EXPECT_NE(m.find("is not a fit file anisofit can read"), std::string::npos) << m;
+  EXPECT_NE(m.find("models[0], the selected candidate, is not an object"), std::string::npos) << m;
   // A comparison that selected nothing has no model to export.
   testing::write_text(dir / "r.json", R"({"models": [{"label": "lambert", "model": "lambert",
       "params": {"kd": 0}}], "selected_index": 0, "selected_model": null,
