@@ -90,12 +90,20 @@ def test_fit_stops_at_ctrl_c_in_the_refit_of_its_alternative(slow_fit):
 
 
 def test_compare_stops_at_ctrl_c_while_fitting_and_while_writing_its_report(tmp_path):
-    data = anisofit.synth("takagi", TRUTH, "random", count=200_000, noise_rel=0.01, seed=4)
+    # The samples are made many enough that the comparison's fits last a second or more on
+    # this machine, so that a signal half way through them falls inside them however fast the
+    # machine is (the size is measured here, not assumed).
     options = dict(folds=2, models=["lambert", "takagi"], psi_free=False, threads=2)
-    start = time.perf_counter()
-    anisofit.compare(data, **options)
-    fitting = time.perf_counter() - start
-    assert fitting > 0.5, fitting
+    count = 200_000
+    while True:
+        data = anisofit.synth("takagi", TRUTH, "random", count=count, noise_rel=0.01, seed=4)
+        start = time.perf_counter()
+        anisofit.compare(data, **options)
+        fitting = time.perf_counter() - start
+        if fitting >= 1.0 or count >= 3_200_000:
+            break
+        count *= 2
+    assert fitting >= 1.0, (count, fitting)
     lost = seconds_to_stop(0.5 * fitting, lambda: anisofit.compare(data, **options))
     assert lost < LATENCY, lost
     # Past the fits, the report's renders (1024 x 1024 pixels of 4 x 4 samples each) take
