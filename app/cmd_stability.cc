@@ -43,6 +43,7 @@
 #include "io/json_util.h"
 #include "render/image_io.h"
 #include "report/charts.h"
+#include "report/verdict.h"
 #include "samples/reference_models.h"
 #include "samples/synthetic.h"
 
@@ -390,7 +391,8 @@ FitResult selected_fit(const Dataset& data, const Method& m) {
   if (sel.selected_model.empty() || sel.selected < 0 ||
       sel.selected >= static_cast<int>(sel.candidates.size())) {
     FitResult none;  // no candidate selected: the reason says why
-    none.warnings.push_back(Warning(WarningCode::kNothingSelected, {{"reason", sel.reason}}));
+    none.warnings.push_back(
+        Warning(WarningCode::kNothingSelected, {{"reason", report::selection_reason(sel)}}));
     return none;
   }
   return sel.candidates[sel.selected].fit;

@@ -119,20 +119,17 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Compari
   CompareOptions compare = request.compare;
   std::vector<std::string> notes = csv.warnings;
   if (csv.format != "csv" || csv.kept != csv.records) notes.insert(notes.begin(), csv.domain);
-  if (data.isotropic && compare.members.empty()) {
-    compare.members = {FamilyMember::kLambert, FamilyMember::kTakagiIso};
-    notes.push_back(
-        "anisotropic candidates (takagi, ohira) not offered: the file's parametrisation is "
-        "isotropic, so only lambert and takagi-iso are compared");
-    if (sink.notice) sink.notice("warning: " + notes.back());
+  // What compare_models will fit (it applies the same plan; the report gets its notes).
+  const CandidatePlan plan = plan_candidates(data, compare);
+  if (sink.notice) {
+    for (const std::string& n : plan.notes) sink.notice("warning: " + n);
   }
   if (progress) {
     if (!data.has_sigma)
       progress("estimating the noise model from takagi and ohira with psi free...");
-    const std::vector<CandidateSpec> candidates = comparison_candidates(compare);
     std::string list;
-    for (const CandidateSpec& c : candidates) list += (list.empty() ? "" : ", ") + c.label;
-    progress("fitting " + std::to_string(candidates.size()) + " candidates (" + list + ")" +
+    for (const CandidateSpec& c : plan.candidates) list += (list.empty() ? "" : ", ") + c.label;
+    progress("fitting " + std::to_string(plan.candidates.size()) + " candidates (" + list + ")" +
              (compare.folds >= 2 ? ", each refitted on " + std::to_string(compare.folds) +
                                        " folds for its held-out error"
                                  : std::string()) +

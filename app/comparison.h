@@ -40,8 +40,8 @@ struct ComparisonOutcome {
 };
 
 // Loads the sample file (read_dataset; its fit domain and warnings go into the report), runs
-// compare_models (for isotropic data without an explicit member list, only lambert and
-// takagi-iso, and the report says why) and writes the report, saying what it does through
+// compare_models (on the candidates plan_candidates gives, saying why when the list is
+// limited) and writes the report, saying what it does through
 // `progress`. Refuses an input that the report would replace, and an out_dir that exists and is not
 // a directory before any fitting. Throws Error for a missing or malformed file (nothing is created
 // then).

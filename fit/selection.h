@@ -1,9 +1,10 @@
 // Model selection: "model no more than the data needs".
 //
-// Every member of the family is fitted (lambert, takagi-iso, takagi with psi held and with
-// psi free, ohira with psi held and with psi free), compared by BIC and by k-fold held-out
-// error, and the simplest model the evidence supports is named, with a sentence that says
-// why in numbers.
+// Every member of the family the data allow (plan_candidates) is fitted (lambert, takagi-iso,
+// takagi with psi held and with psi free, ohira with psi held and with psi free), compared by
+// BIC and by k-fold held-out error, and the simplest model the evidence supports is named,
+// with the facts of why (SelectionVerdict; report/verdict.h says them in a sentence with
+// numbers).
 //
 // Noise: BIC needs a likelihood. When the file gives sigma it is used. When it does not, a
 // noise model sigma_I^2 = s0^2 + (s1 I)^2 (an additive floor plus relative noise, the two
@@ -20,11 +21,8 @@
 //
 // Work: the noise model's fits, every candidate's fit and every fold's refit are tasks run
 // side by side on CompareOptions::threads threads of the pool (core/parallel.h), each fit on
-// one thread. A fold's refit starts from its candidate's solution on every sample and waits
-// for it; the candidates wait for the noise model, except that while ohira's noise fit runs
-// they are fitted with takagi's weights, kept if takagi's fit turns out the better one and
-// fitted again otherwise. The numbers do not depend on the thread count or on the order the
-// tasks ran in.
+// one thread, on the schedule of fit/compare_schedule.h. The numbers do not depend on the
+// thread count or on the order the tasks ran in.
 #pragma once
 
 #include <cstdint>
@@ -115,6 +113,17 @@ std::string candidate_label(FamilyMember model, bool free_psi);
 // options.with_psi_free, with psi free.
 std::vector<CandidateSpec> comparison_candidates(const CompareOptions& options);
 
+// The candidates a comparison of `data` fits, and why the list is shorter than asked, if it
+// is: for data whose parametrisation is isotropic (Dataset::isotropic) and no explicit member
+// list, only lambert and takagi-iso are offered (the anisotropic members would fit an
+// orientation the file does not hold). Every front end fits this list (compare_models does).
+struct CandidatePlan {
+  CompareOptions options;  // the options with the members that are fitted
+  std::vector<CandidateSpec> candidates;
+  std::vector<std::string> notes;  // one sentence for each rule that limited the list
+};
+CandidatePlan plan_candidates(const Dataset& data, const CompareOptions& options);
+
 struct Candidate {
   std::string label;  // candidate_label()
   FitOptions options;
@@ -131,13 +140,46 @@ struct FailedCandidate {
   std::string error;  // the fit's message
 };
 
+// Why the selection came out as it did, as facts (report/verdict.h puts them in words).
+// Indices are into Selection::candidates.
+struct SelectionVerdict {
+  enum class Kind {
+    kSelected,          // `selected` is the model the evidence supports
+    kNoneIdentifiable,  // every candidate is rank deficient: nothing is selected
+    kNoSignal,          // the candidate the evidence supports is zero everywhere: nothing is
+                        // selected (zero_parameters says which are at 0)
+  };
+  Kind kind = Kind::kSelected;
+  // The simplest identifiable candidate whose BIC is within kBicIndifference of the lowest
+  // identifiable BIC; with nothing selected, the one shown for reference (the lowest BIC).
+  int selected = 0;
+  int lowest_bic = -1;  // the identifiable candidate with the lowest BIC; -1 when none is
+  // The candidates the selected one is weighed against: of those with fewer, more and as many
+  // free parameters, the one with the lowest BIC; -1 when there is none.
+  int simpler = -1, richer = -1, rival = -1;
+  // The first candidate whose held-out RMSE is lower than the selected one's by more than
+  // twice the standard error of the difference (BIC and held-out error disagree); -1: none.
+  int lower_heldout = -1;
+  std::vector<int> rank_deficient;           // not considered: the design cannot identify them
+  std::vector<std::string> zero_parameters;  // kNoSignal: the parameters at 0
+
+  bool operator==(const SelectionVerdict&) const = default;
+};
+
+// The selection rule (fit/selection.h's header) on fitted candidates in order of complexity
+// (ascending free parameters) with delta_bic set: a pure function of their fits and held-out
+// errors.
+SelectionVerdict select_candidate(const std::vector<Candidate>& candidates);
+
 struct Selection {
   std::vector<Candidate> candidates;  // fitted ones, in order of complexity
   std::vector<FailedCandidate> failed;
-  int selected = 0;             // index into candidates (lowest BIC when nothing is selected)
-  std::string selected_model;   // member name of the selected candidate; empty when none is
-                                // identifiable by the design (reason says so)
-  std::string reason;           // one sentence with numbers
+  SelectionVerdict verdict;
+  int selected = 0;            // verdict.selected
+  std::string selected_model;  // member name of the selected candidate; empty when nothing is
+                               // selected (verdict.kind says why)
+  // What limited the candidates before any fit (CandidatePlan::notes), for the report.
+  std::vector<std::string> notes;
   std::string noise_model;      // where the weights came from, in words
   double noise_floor = 0.0;     // s0 (intensity units), when estimated
   double noise_relative = 0.0;  // s1, when estimated

@@ -11,6 +11,7 @@
 #include "python/common.h"
 #include "python/interrupt.h"
 #include "report/report.h"
+#include "report/verdict.h"
 
 namespace anisofit::python {
 namespace {
@@ -28,6 +29,7 @@ struct Comparison {
   int selected = 0;
   std::optional<std::string> model;  // None when nothing is selected (reason says why)
   std::string reason, noise_model;
+  std::vector<std::string> notes;
   double noise_floor = 0.0, noise_relative = 0.0, seconds = 0.0;
   std::vector<std::string> summary;
   std::optional<std::string> report_dir, report_html;
@@ -109,7 +111,8 @@ Comparison compare(const DatasetHandle& dataset, const py::object& out, int fold
   }
   c.selected = selection.selected;
   if (!selection.selected_model.empty()) c.model = selection.selected_model;
-  c.reason = selection.reason;
+  c.reason = report::selection_reason(selection);
+  c.notes = selection.notes;
   c.noise_model = selection.noise_model;
   c.noise_floor = selection.noise_floor;
   c.noise_relative = selection.noise_relative;
@@ -160,6 +163,9 @@ void bind_compare(py::module_& m) {
                     "index of the selected candidate (of the one shown, when none is)")
       .def_readonly("reason", &Comparison::reason, "one sentence with numbers")
       .def_readonly("candidates", &Comparison::candidates, "every Candidate, simplest first")
+      .def_readonly("notes", &Comparison::notes,
+                    "why fewer candidates were fitted than asked, one sentence each (isotropic "
+                    "data are offered lambert and takagi-iso only)")
       .def_property_readonly("table", &table,
                              "the candidates as rows (dicts): label, model, n_free, rmse, aic, "
                              "bic, delta_bic, heldout_rmse, heldout_stderr, selected")

@@ -22,6 +22,12 @@ Context::Context(const ReportInput& input)
   order = report_order(sel);
 }
 
+std::vector<std::string> Context::data_notes() const {
+  std::vector<std::string> notes = in.csv_warnings;
+  notes.insert(notes.end(), sel.notes.begin(), sel.notes.end());
+  return notes;
+}
+
 std::string Context::display(int i) const {
   if (i == sel.selected) return sel.candidates[i].label + " [selected]";
   if (i == rival) return sel.candidates[i].label + " [main rival]";

@@ -29,6 +29,10 @@ struct Context {
 
   Context(const ReportInput& input);
 
+  // What the report says about the data before any model: the reader's warnings and fit
+  // domain (ReportInput::csv_warnings), then what limited the candidates (Selection::notes).
+  std::vector<std::string> data_notes() const;
+
   // The candidate's label, with " [selected]" or " [main rival]".
   std::string display(int i) const;
   double measured_mean(std::size_t i) const;

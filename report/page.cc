@@ -129,7 +129,8 @@ void verdict_box(std::ostringstream& h, const PageInput& in) {
 void evidence_section(std::ostringstream& h, const PageInput& in) {
   const Context& ctx = *in.ctx;
   const Selection& sel = ctx.sel;
-  h << "<h2 id=\"evidence\">The evidence</h2>\n<p>" << esc(sel.reason) << "</p>\n<ul>\n";
+  h << "<h2 id=\"evidence\">The evidence</h2>\n<p>" << esc(report::selection_reason(sel))
+    << "</p>\n<ul>\n";
   for (std::size_t i = 1; i < in.summary.size(); ++i) {
     std::string line = in.summary[i];
     for (std::size_t at = line.find(" +- "); at != std::string::npos; at = line.find(" +- ", at))
@@ -191,7 +192,7 @@ void dataset_section(std::ostringstream& h, const PageInput& in) {
        "same side, where model O is exactly 0 and model T is not); <b>specular</b> eye within "
        "10&deg; of the mirror direction; <b>retro</b> eye within 10&deg; of the light; "
        "<b>other</b> the rest. &phi; = 0 is the nominal scratch direction.</p>\n";
-  for (const std::string& w : ctx.in.csv_warnings) h << "<p class=\"warn\">" << esc(w) << "</p>\n";
+  for (const std::string& w : ctx.data_notes()) h << "<p class=\"warn\">" << esc(w) << "</p>\n";
   h << figure_html(figure_by_id(in, "coverage"),
                    "Where the samples are. Left: incidence against view polar angle. Right: view "
                    "directions about the light&rsquo;s azimuth (radius &theta;<sub>o</sub>, angle "

@@ -43,7 +43,7 @@ nlohmann::json dataset_json(const Context& ctx) {
                       {"theta_o_deg", range_json(d.theta_o)},
                       {"phi_i_deg", range_json(d.phi_i)},
                       {"phi_o_deg", range_json(d.phi_o)},
-                      {"warnings", ctx.in.csv_warnings}};
+                      {"warnings", ctx.data_notes()}};
   if (!ctx.in.data_sha256.empty()) {
     j["file_sha256"] = ctx.in.data_sha256;
     j["file_bytes"] = ctx.in.data_bytes;
@@ -130,7 +130,7 @@ nlohmann::json report_json(const Context& ctx, const ReportOptions& options,
   j["selected_index"] = sel.selected;
   j["main_rival_label"] =
       ctx.rival >= 0 ? nlohmann::json(sel.candidates[ctx.rival].label) : nlohmann::json();
-  j["reason"] = sel.reason;
+  j["reason"] = report::selection_reason(sel);
   j["verdict"] = verdict;
   j["summary"] = summary;
   j["models"] = nlohmann::json::array();

@@ -135,9 +135,9 @@ std::vector<std::string> summary_lines(const Selection& sel) {
   std::vector<std::string> lines;
   if (sel.candidates.empty()) return lines;
   const Candidate& s = sel.candidates[sel.selected];
-  // Nothing selected (sel.reason says why): the candidate shown is for reference only.
+  // Nothing selected (selection_reason says why): the candidate shown is for reference only.
   lines.push_back("selected: " + (sel.selected_model.empty() ? std::string("none") : s.label) +
-                  ": " + sel.reason);
+                  ": " + report::selection_reason(sel));
 
   std::string params = "parameters (gauge " + s.fit.gauge + "):";
   bool first = true;
@@ -188,14 +188,94 @@ std::vector<std::string> summary_lines(const Selection& sel) {
   return lines;
 }
 
+std::string heldout_text(const Candidate& c) {
+  return std::isnan(c.heldout_rmse) ? "" : format_sig(c.heldout_rmse, 4);
+}
+
+std::string label_list(const Selection& sel, const std::vector<int>& which) {
+  std::string out;
+  for (int i : which) out += (out.empty() ? "" : ", ") + sel.candidates[i].label;
+  return out;
+}
+
+// "anisotropy supported, as microfacet ellipsoid (takagi) with the scratch angle psi free"
+std::string supported_form(const Candidate& s) {
+  switch (s.options.model) {
+    case FamilyMember::kLambert:
+      return "a diffuse surface suffices: no specular lobe is supported";
+    case FamilyMember::kTakagiIso:
+      return "the isotropic model suffices: a lobe is supported but not its anisotropy";
+    case FamilyMember::kTakagi:
+    case FamilyMember::kOhira:
+      break;
+  }
+  return std::string(s.options.model == FamilyMember::kTakagi
+                         ? "anisotropy supported, as microfacet ellipsoid (takagi)"
+                         : "anisotropy supported, as intensity ellipsoid around the mirror "
+                           "direction (ohira)") +
+         (s.options.free_psi ? " with the scratch angle psi free" : "");
+}
+
 namespace report {
+
+std::string selection_reason(const Selection& sel) {
+  const SelectionVerdict& v = sel.verdict;
+  if (sel.candidates.empty()) return "";
+  const Candidate& s = sel.candidates[v.selected];
+  if (v.kind == SelectionVerdict::Kind::kNoneIdentifiable) {
+    return "no model is selected: the design cannot identify the parameters of any candidate (" +
+           label_list(sel, v.rank_deficient) + " are all rank deficient); measure more geometries";
+  }
+  if (v.kind == SelectionVerdict::Kind::kNoSignal) {
+    std::string zero;
+    for (const std::string& name : v.zero_parameters) zero += (zero.empty() ? "" : ", ") + name;
+    return "no model is selected: the data hold no signal any model can fit; the simplest model "
+           "the evidence supports, " +
+           s.label + ", is zero everywhere (" + zero +
+           " at 0), as for values that are zero, negative or noise around zero";
+  }
+  auto versus = [&](const Candidate& other) {
+    std::string t =
+        "BIC " + format_rounded(other.fit.bic - s.fit.bic, true) + " for " + other.label;
+    if (!std::isnan(s.heldout_rmse))
+      t += ", held-out RMSE " + heldout_text(s) + " vs " + heldout_text(other);
+    return t;
+  };
+  std::vector<std::string> parts;
+  if (v.simpler >= 0) parts.push_back(versus(sel.candidates[v.simpler]));
+  if (v.richer >= 0) {
+    const Candidate& r = sel.candidates[v.richer];
+    parts.push_back(versus(r) + (r.fit.bic - s.fit.bic <= kBicIndifference && r.fit.bic < s.fit.bic
+                                     ? " (within " + format_sig(kBicIndifference, 1) +
+                                           ": not positive evidence for the extra parameters)"
+                                     : ""));
+  }
+  if (v.rival >= 0) parts.push_back(versus(sel.candidates[v.rival]));
+  std::string reason = supported_form(s);
+  if (!parts.empty()) {
+    reason += " (";
+    for (std::size_t i = 0; i < parts.size(); ++i) reason += (i ? "; " : "") + parts[i];
+    reason += ")";
+  }
+  if (v.lower_heldout >= 0) {
+    const Candidate& c = sel.candidates[v.lower_heldout];
+    reason += "; note: " + c.label + " has a lower held-out RMSE (" + heldout_text(c) + " vs " +
+              heldout_text(s) + ")";
+  }
+  if (!v.rank_deficient.empty()) {
+    reason += "; not considered, as the design cannot identify their parameters: " +
+              label_list(sel, v.rank_deficient);
+  }
+  for (const FailedCandidate& f : sel.failed) reason += "; " + f.label + " failed: " + f.error;
+  return reason;
+}
 
 std::vector<std::string> verdict_sentences(const Selection& sel) {
   std::vector<std::string> out;
   if (sel.candidates.empty()) return out;
   if (sel.selected_model.empty()) {
     // Nothing the data support: the reason is the verdict.
-    std::string reason = sel.reason;
+    std::string reason = selection_reason(sel);
     if (!reason.empty() && reason[0] >= 'a' && reason[0] <= 'z')
       reason[0] = static_cast<char>(reason[0] - 32);
     out.push_back(reason + ".");

@@ -16,6 +16,12 @@ namespace anisofit::report {
 // folds), and where the main rival misses, each number rounded to what it means.
 std::vector<std::string> verdict_sentences(const Selection& sel);
 
+// The selection's reason (SelectionVerdict) as one sentence with numbers: what the selected
+// model says of the surface, its BIC (and held-out RMSE) against the best simpler, richer and
+// same-size candidates, a held-out error that disagrees, the candidates not considered and
+// those that failed; or why nothing is selected.
+std::string selection_reason(const Selection& sel);
+
 // A parameter's value(s) ± standard error as text: one value per channel labelled "R: ",
 // "G: ", "B: " for three channels; "at bound 0" instead of ± for a parameter at an active
 // bound; "held" for a parameter the fit held. `pm` joins value and error.

@@ -165,9 +165,9 @@ TEST(FitDiagnostics, CompareDoesNotConcludeFromOneGeometry) {
   CompareOptions co;
   co.folds = 0;
   const Selection sel = compare_models(data, co);
-  EXPECT_NE(sel.selected_model, "takagi") << sel.reason;
-  EXPECT_NE(sel.selected_model, "ohira") << sel.reason;
-  EXPECT_NE(sel.reason.find("cannot identify"), std::string::npos) << sel.reason;
+  EXPECT_NE(sel.selected_model, "takagi");
+  EXPECT_NE(sel.selected_model, "ohira");
+  EXPECT_FALSE(sel.verdict.rank_deficient.empty());
 }
 
 // Property: psi held at 0 while the scratches run at 5 deg (b/a = 20, where b/c is then

@@ -90,7 +90,6 @@ TEST(FitSelection, HeldOutErrorsAndReason) {
   CompareOptions o;
   o.folds = 5;
   const Selection sel = compare_models(data, o);
-  std::printf("reason: %s\n", sel.reason.c_str());
   EXPECT_EQ(sel.selected_model, "takagi");
   const Candidate* iso = nullptr;
   for (const Candidate& c : sel.candidates) {
@@ -99,9 +98,9 @@ TEST(FitSelection, HeldOutErrorsAndReason) {
   }
   ASSERT_NE(iso, nullptr);
   EXPECT_LT(sel.candidates[sel.selected].heldout_rmse, iso->heldout_rmse);
-  EXPECT_NE(sel.reason.find("BIC"), std::string::npos);
-  EXPECT_NE(sel.reason.find("held-out RMSE"), std::string::npos);
-  EXPECT_NE(sel.reason.find("anisotropy supported"), std::string::npos);
+  // Selected on the evidence, weighed against a simpler candidate.
+  EXPECT_EQ(sel.verdict.kind, SelectionVerdict::Kind::kSelected);
+  EXPECT_GE(sel.verdict.simpler, 0);
 }
 
 // The anisotropic T data of the held-out test above (2000 samples unless told, 5 % of them
@@ -277,7 +276,7 @@ TEST(FitSelection, CandidatesFittedWithTheWrongWeightsAreFittedAgain) {
   const Selection two = compare_models(data, o);
   EXPECT_EQ(one.noise_model, two.noise_model);
   EXPECT_EQ(one.noise_floor, two.noise_floor);
-  EXPECT_EQ(one.reason, two.reason);
+  EXPECT_EQ(one.verdict, two.verdict);
   ASSERT_EQ(one.candidates.size(), 6u);
   ASSERT_EQ(two.candidates.size(), 6u);
   std::multiset<std::string> labels;
@@ -350,7 +349,7 @@ TEST(FitSelection, SameNumbersOnOneAndTwoThreads) {
   const Selection two = compare_models(data, o);
   ASSERT_EQ(one.candidates.size(), two.candidates.size());
   EXPECT_EQ(one.selected, two.selected);
-  EXPECT_EQ(one.reason, two.reason);
+  EXPECT_EQ(one.verdict, two.verdict);
   EXPECT_EQ(one.noise_floor, two.noise_floor);
   EXPECT_EQ(one.noise_relative, two.noise_relative);
   for (std::size_t i = 0; i < one.candidates.size(); ++i) {
@@ -446,6 +445,41 @@ TEST(FitSelection, FoldsAreRefusedUnlessEachCanHoldASample) {
   EXPECT_THROW(compare_models(data, o), Error);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
   EXPECT_EQ(events, 0);
+}
+
+}  // namespace
+}  // namespace anisofit
+
+namespace anisofit {
+namespace {
+
+// Property: data whose parametrisation is isotropic, compared without a member list, are
+// fitted by lambert and takagi-iso only, and the selection says why; a member list given
+// explicitly is fitted as given. Every front end goes through plan_candidates, so this holds
+// for the command line and Python alike.
+TEST(FitSelection, IsotropicDataAreOfferedOnlyTheIsotropicMembers) {
+  ModelParams t = ModelParams::defaults(Lobe::kTakagi);
+  t.s1 = t.s2 = 0.2, t.s3 = 1.0, t.ks[0] = 1.0, t.kd[0] = 0.1;
+  Design d = selection_design();
+  d.count = 400;
+  Noise noise;
+  noise.relative = 0.02;
+  Dataset data = synthesize(t, d, noise, 11);
+  data.isotropic = true;
+  CompareOptions o;
+  o.folds = 0;
+  const CandidatePlan plan = plan_candidates(data, o);
+  ASSERT_EQ(plan.candidates.size(), 2u);
+  EXPECT_EQ(plan.candidates[0].label, "lambert");
+  EXPECT_EQ(plan.candidates[1].label, "takagi-iso");
+  ASSERT_EQ(plan.notes.size(), 1u);
+  const Selection sel = compare_models(data, o);
+  ASSERT_EQ(sel.candidates.size(), 2u);
+  EXPECT_EQ(sel.candidates[1].label, "takagi-iso");
+  EXPECT_EQ(sel.notes, plan.notes);
+  o.members = {FamilyMember::kLambert, FamilyMember::kTakagi};
+  EXPECT_EQ(plan_candidates(data, o).candidates.size(), 3u);  // takagi with psi held and free
+  EXPECT_TRUE(plan_candidates(data, o).notes.empty());
 }
 
 }  // namespace

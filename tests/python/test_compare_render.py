@@ -70,3 +70,29 @@ def test_render_refuses_bad_arguments():
         anisofit.render("takagi", {}, light=(1.0, 2.0, 3.0))
     with pytest.raises(ValueError, match="size"):
         anisofit.render("takagi", {}, size=(0, 10))
+
+
+def test_compare_offers_the_command_lines_candidates_for_isotropic_data(tmp_path):
+    # Property: on a file whose parametrisation is isotropic (ALTA's ISOTROPIC_TL_TV_PROJ_DPHI:
+    # no light azimuth, so no scratch direction), the Python comparison fits the candidates
+    # the command line fits, lambert and takagi-iso only, and both reports say why.
+    data = anisofit.synth("takagi", {"a": 0.2, "b": 0.2, "ks": 0.8, "kd": 0.1}, "random", count=600,
+                          noise_rel=0.02, seed=5)
+    theta_l = np.radians(data.theta_i)
+    theta_v = np.radians(data.theta_o)
+    dphi = np.radians(data.phi_o - data.phi_i)
+    rows = np.column_stack([theta_l, theta_v * np.cos(dphi), theta_v * np.sin(dphi), data.brdf])
+    path = tmp_path / "iso.alta"
+    with open(path, "w") as f:
+        f.write("#DIM 3 1\n#PARAM_IN ISOTROPIC_TL_TV_PROJ_DPHI\n#PARAM_OUT INV_STERADIAN\n")
+        np.savetxt(f, rows, fmt="%.17g")
+    run_cli("compare", path, "--out", tmp_path / "cli", "--folds", "2")
+    cli = json.loads((tmp_path / "cli" / "report.json").read_text())
+    selection = anisofit.compare(anisofit.load(path), out=tmp_path / "py", folds=2)
+    labels = [c.label for c in selection.candidates]
+    assert labels == [m["label"] for m in cli["models"]] == ["lambert", "takagi-iso"]
+    mine = json.loads((tmp_path / "py" / "report.json").read_text())
+    for report in (cli, mine):
+        assert any("not offered" in w for w in report["dataset"]["warnings"]), report["dataset"]
+    assert len(selection.notes) == 1 and "not offered" in selection.notes[0], selection.notes
+    assert selection.reason == cli["reason"]
