@@ -4,12 +4,14 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <unordered_set>
 
 #include "brdf/frame.h"
 #include "brdf/params.h"
 #include "brdf/units.h"
 #include "core/angles.h"
 #include "core/format.h"
+#include "core/interrupt.h"
 #include "fit/problem.h"
 
 namespace anisofit::report {
@@ -224,7 +226,7 @@ ch::Figure coverage_figure(const Context& ctx) {
   ch::Plot a;
   a.width = 460, a.height = 470;
   a.title = "incidence and view polar angles";
-  a.notes = {"one dot per sample (repeated geometries overlap)"};
+  a.notes = {"one dot per sample (samples closer than a pixel share one)"};
   a.x = {"θi (°)", 0.0, 90.0, ch::Scale::kLinear, {0, 15, 30, 45, 60, 75, 90}, {}};
   a.y = {"θo (°)", 0.0, 90.0, ch::Scale::kLinear, {0, 15, 30, 45, 60, 75, 90}, {}};
   a.equal_aspect = true;
@@ -286,25 +288,39 @@ ch::Figure coverage_figure(const Context& ctx) {
   b.labels.push_back({99.0, -90.0, "mirror side", rgb(90, 90, 90), 12, ch::Align::kRight});
   b.labels.push_back({99.0, -98.0, "(φo = φi + 180°)", rgb(90, 90, 90), 11, ch::Align::kRight});
 
-  // Regions drawn from the most common to the rarest, so rare ones stay visible.
+  // Regions drawn from the most common to the rarest, so rare ones stay visible. Samples of
+  // one region that fall on the same cell of a grid finer than a pixel of either panel (0.2°
+  // of theta, 0.4 units of the polar panel's 200) draw one dot: the figure looks the same, and
+  // its size and drawing time stay bounded however many samples the file holds.
   const std::array<Region, kNumRegions> order = {Region::kOther, Region::kRetro, Region::kSpecular,
                                                  Region::kGrazingSameSide};
+  constexpr double kThetaCell = 0.2, kPolarCell = 0.4;
+  auto cell = [](double x, double y, double size) {
+    const auto ix = static_cast<std::uint64_t>(std::llround(x / size) + (1 << 20));
+    const auto iy = static_cast<std::uint64_t>(std::llround(y / size) + (1 << 20));
+    return (ix << 32) | iy;
+  };
+  InterruptPoll poll(ctx.in.compare.interrupted, 1 << 16);
   ch::Figure f;
   f.legend.push_back(grazing_shade_legend("grazing_same_side: θi, θo ≥ 70°, |φo − φi| ≤ 60°"));
   for (Region r : order) {
     ch::Series sa, sb;
+    std::unordered_set<std::uint64_t> seen_a, seen_b;
     for (std::size_t i = 0; i < d.size(); ++i) {
+      poll.done();
       if (ctx.region[i] != r) continue;
-      sa.x.push_back(d.theta_i[i]), sa.y.push_back(d.theta_o[i]);
       const double dphi = wrap_degrees_180(d.phi_o[i] - d.phi_i[i]);
       const svg::Point p = polar(d.theta_o[i], dphi);
-      sb.x.push_back(p.x), sb.y.push_back(p.y);
+      const bool new_a = seen_a.insert(cell(d.theta_i[i], d.theta_o[i], kThetaCell)).second;
+      const bool new_b = seen_b.insert(cell(p.x, p.y, kPolarCell)).second;
+      if (new_a) sa.x.push_back(d.theta_i[i]), sa.y.push_back(d.theta_o[i]);
+      if (new_b) sb.x.push_back(p.x), sb.y.push_back(p.y);
       // Hover text on the rare grazing samples only: thousands of titles weigh on the page.
-      if (r == Region::kGrazingSameSide) {
+      if (r == Region::kGrazingSameSide && (new_a || new_b)) {
         const std::string title = std::string(region_name(r)) + ": θi = " + deg(d.theta_i[i]) +
                                   ", θo = " + deg(d.theta_o[i]) + ", φo − φi = " + deg(dphi);
-        sa.point_titles.push_back(title);
-        sb.point_titles.push_back(title);
+        if (new_a) sa.point_titles.push_back(title);
+        if (new_b) sb.point_titles.push_back(title);
       }
     }
     for (ch::Series* s : {&sa, &sb}) {

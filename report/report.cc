@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/parallel.h"
 #include "io/atomic_file.h"
 #include "io/staged_dir.h"
@@ -110,7 +111,11 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   const ModelParams& chosen = in.selection->candidates[in.selection->selected].fit.params;
   std::optional<MicrofacetFit> renderer;
   std::string renderer_error;
+  // A caller's request to stop (the Python module's Ctrl-C) is asked before each figure and
+  // within the ones that go over every sample.
+  const std::function<bool()>& interrupted = in.compare.interrupted;
   parallel_for(static_cast<int>(page.figures.size()) + 1, threads, [&](int i) {
+    stop_if_asked(interrupted);
     if (i == static_cast<int>(page.figures.size())) {
       try {
         if (has_lobe(chosen)) renderer = fit_microfacet(chosen, Masking::kSeparable);
@@ -153,6 +158,7 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
     add("sphere.exr", "a sphere brushed straight under every candidate, linear (OpenEXR)");
   }
 
+  stop_if_asked(interrupted);
   if (progress) progress("writing report.json and report.html...");
   const std::vector<std::string> summary = summary_lines(*in.selection);
   const std::vector<std::string> verdict = report::verdict_sentences(*in.selection);

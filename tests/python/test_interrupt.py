@@ -53,8 +53,10 @@ def test_synth_stops_at_ctrl_c():
 @pytest.fixture(scope="module")
 def slow_fit():
     """Samples whose fit with psi held (log residuals, one thread: the general loop) lasts long
-    enough that its last stage, the psi-free refit that tests the held psi, takes 0.4 s or
-    more; with the stage times of that fit, each stage's (start, seconds)."""
+    enough that its last stage, the psi-free refit that tests the held psi, takes 0.8 s or
+    more; with the stage times of that fit, each stage's (start, seconds). A signal sent 30 %
+    into that stage falls inside it in a later run that is up to a quarter faster (a shared
+    machine's runs differ by that much)."""
     count = 200_000
     while True:
         data = anisofit.synth("takagi", TRUTH, "random", count=count, noise_rel=0.01, seed=2)
@@ -63,7 +65,7 @@ def slow_fit():
         for s in json.loads(result.to_json())["stage_seconds"]:
             stages[s["stage"]] = (start, s["seconds"])
             start += s["seconds"]
-        if stages["psi-free refit"][1] >= 0.4 or count >= 3_200_000:
+        if stages["psi-free refit"][1] >= 0.8 or count >= 6_400_000:
             return data, stages
         count *= 2
 
@@ -84,8 +86,8 @@ def test_fit_stops_at_ctrl_c_in_the_refit_of_its_alternative(slow_fit):
     # whole fit (it is not taken for a refit that failed, which the fit would go on without).
     data, stages = slow_fit
     start, seconds = stages["psi-free refit"]
-    assert seconds >= 0.4, stages
-    lost = seconds_to_stop(start + 0.5 * seconds, lambda: fit_held_psi(data))
+    assert seconds >= 0.8, stages
+    lost = seconds_to_stop(start + 0.3 * seconds, lambda: fit_held_psi(data))
     assert lost < LATENCY, lost
 
 
