@@ -1,21 +1,12 @@
 #include "io/csv.h"
 
-#include <fcntl.h>
-#include <poll.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
 #include <exception>
-#include <filesystem>
-#include <iostream>
 #include <ostream>
 #include <string_view>
 #include <system_error>
@@ -28,188 +19,16 @@
 #include "core/parallel.h"
 #include "core/parse.h"
 #include "io/atomic_file.h"
+#include "io/chunked_input.h"
 #include "io/lines.h"
 
 namespace anisofit {
 namespace {
 
-constexpr std::size_t kChunkBytes = std::size_t{8} << 20;     // read size
-constexpr std::size_t kMaxLineBytes = std::size_t{64} << 20;  // refuse longer lines
-constexpr std::size_t kFlushBytes = std::size_t{1} << 20;     // writer buffer
+constexpr std::size_t kFlushBytes = std::size_t{1} << 20;  // writer buffer
 
 // ---------------------------------------------------------------------------------------
-// Reading lines in large chunks.
-
-// Opens a FIFO for reading. open(2) would wait, silently, for a process to open it for
-// writing; so it is opened without waiting, and when no process has it open for writing (a
-// read then returns end of file, not "try again"), a line on standard error says what the
-// run waits for before it waits (poll: until bytes come, or a writer comes and goes). A byte
-// read while finding out is put in *first. Returns a blocking stream.
-std::FILE* open_fifo(const std::string& path, std::string* first) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
-  struct pollfd p {
-    fd, POLLIN, 0
-  };
-  if (::poll(&p, 1, 0) == 0) {  // nothing to read yet: is anyone writing?
-    char byte = 0;
-    const ssize_t n = ::read(fd, &byte, 1);
-    if (n == 1) first->push_back(byte);
-    if (n == 0) {  // no writer
-      std::cerr << "anisofit: waiting for a writer on FIFO '" << path << "'" << std::endl;
-      while (::poll(&p, 1, -1) < 0 && errno == EINTR) {
-      }
-    }
-  }
-  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
-  std::FILE* file = ::fdopen(fd, "rb");
-  if (file == nullptr) {
-    const int e = errno;
-    ::close(fd);
-    throw Error("cannot read '" + path + "': " + std::generic_category().message(e));
-  }
-  return file;
-}
-
-// Physical lines of a file, without their "\n" or "\r\n". A returned view is valid until
-// the next call.
-class LineSource {
- public:
-  // "-" reads standard input.
-  explicit LineSource(const std::string& path) : path_(path) {
-    std::error_code ec;
-    if (path != "-" && std::filesystem::is_directory(path, ec)) {
-      throw Error("cannot read '" + path + "': is a directory, not a sample file");
-    }
-    struct stat named {};
-    std::string first;  // a byte read from a FIFO while opening it
-    if (path == "-") {
-      file_ = stdin;
-    } else if (::stat(path.c_str(), &named) == 0 && S_ISFIFO(named.st_mode)) {
-      file_ = open_fifo(path, &first);
-    } else {
-      file_ = std::fopen(path.c_str(), "rb");
-    }
-    if (file_ == nullptr) {
-      throw Error("cannot read '" + path + "': " + std::generic_category().message(errno));
-    }
-    std::setvbuf(file_, nullptr, _IONBF, 0);  // we buffer ourselves
-    struct stat st {};
-    regular_ = ::fstat(fileno(file_), &st) == 0 && S_ISREG(st.st_mode);
-    const auto size = path == "-" ? 0 : std::filesystem::file_size(path, ec);
-    file_size_ = ec ? 0 : static_cast<std::uint64_t>(size);
-    // A small file gets a small buffer (fill() grows it for a longer line).
-    buffer_.resize(file_size_ > 0 && file_size_ < kChunkBytes
-                       ? std::max<std::size_t>(4096, static_cast<std::size_t>(file_size_) + 1)
-                       : kChunkBytes);
-    std::copy(first.begin(), first.end(), buffer_.begin());
-    end_ = first.size();
-  }
-  ~LineSource() {
-    if (file_ != stdin) std::fclose(file_);
-  }
-  LineSource(const LineSource&) = delete;
-  LineSource& operator=(const LineSource&) = delete;
-
-  bool next(std::string_view* line, bool* ended_by_newline) {
-    while (true) {
-      const char* start = buffer_.data() + begin_;
-      const void* nl = std::memchr(start, '\n', end_ - begin_);
-      if (nl != nullptr) {
-        const std::size_t len = static_cast<const char*>(nl) - start;
-        emit(start, len, len + 1, true, line, ended_by_newline);
-        return true;
-      }
-      if (eof_) {
-        if (begin_ == end_) return false;
-        emit(start, end_ - begin_, end_ - begin_, false, line, ended_by_newline);
-        return true;
-      }
-      fill();
-    }
-  }
-
-  // All the complete lines now buffered, reading more when there is none, with their line
-  // ends; at the end of the file, the last line even without its line end. The caller
-  // splits the lines and strips their "\r" itself (a byte order mark is only looked for by
-  // next(), on the first line), and reports how many there were with add_lines() before
-  // the next call, so that a "line too long" error names the right line. The view is valid
-  // until the next call.
-  bool next_block(std::string_view* block) {
-    while (true) {
-      const char* start = buffer_.data() + begin_;
-      const void* last_nl = memrchr(start, '\n', end_ - begin_);
-      std::size_t len = 0;
-      if (last_nl != nullptr) {
-        len = static_cast<const char*>(last_nl) - start + 1;
-      } else if (eof_) {
-        if (begin_ == end_) return false;
-        len = end_ - begin_;
-      } else {
-        fill();
-        continue;
-      }
-      *block = std::string_view(start, len);
-      begin_ += len;
-      consumed_ += len;
-      return true;
-    }
-  }
-  void add_lines(std::size_t n) { line_number_ += n; }
-
-  std::size_t line_number() const { return line_number_; }
-  std::uint64_t bytes_consumed() const { return consumed_; }
-  std::uint64_t file_size() const { return file_size_; }  // 0 when unknown
-  // A regular file (not a pipe, terminal or device), standard input included.
-  bool is_regular_file() const { return regular_; }
-
- private:
-  void emit(const char* start, std::size_t len, std::size_t advance, bool newline,
-            std::string_view* line, bool* ended_by_newline) {
-    if (len > 0 && start[len - 1] == '\r') --len;
-    if (line_number_ == 0 && len >= 3 && std::memcmp(start, "\xEF\xBB\xBF", 3) == 0) {
-      start += 3, len -= 3;  // UTF-8 byte order mark
-    }
-    *line = std::string_view(start, len);
-    *ended_by_newline = newline;
-    begin_ += advance;
-    consumed_ += advance;
-    ++line_number_;
-  }
-
-  void fill() {
-    if (begin_ > 0) {
-      std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
-      end_ -= begin_;
-      begin_ = 0;
-    }
-    if (end_ == buffer_.size()) {
-      if (buffer_.size() >= kMaxLineBytes) {
-        throw Error(path_ + ":" + std::to_string(line_number_ + 1) +
-                    ":1: line longer than 64 MiB (not a sample file?)");
-      }
-      buffer_.resize(buffer_.size() * 2);
-    }
-    const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
-    if (got == 0) {
-      if (std::ferror(file_)) {
-        throw Error("cannot read '" + path_ + "': " + std::generic_category().message(errno));
-      }
-      eof_ = true;
-    }
-    end_ += got;
-  }
-
-  std::string path_;
-  std::FILE* file_ = nullptr;
-  std::vector<char> buffer_;
-  std::size_t begin_ = 0, end_ = 0;
-  bool eof_ = false;
-  std::size_t line_number_ = 0;
-  std::uint64_t consumed_ = 0;
-  std::uint64_t file_size_ = 0;
-  bool regular_ = false;
-};
+// Lines (read in chunks by io/chunked_input.h).
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
 
@@ -301,6 +120,83 @@ bool is_annotation_name(std::string_view name) {
   return false;
 }
 
+// Warns of the header's ignored columns, the last ignored_at.size() names of
+// report->ignored_columns, at byte columns ignored_at (from 1): one warning per column for a
+// few, one line with the count for many.
+void warn_ignored(const std::string& path, std::size_t line_no,
+                  const std::vector<std::size_t>& ignored_at, CsvReadReport* report) {
+  constexpr std::size_t kListed = 3;
+  const std::vector<std::string>& names = report->ignored_columns;
+  const std::size_t first = names.size() - ignored_at.size();
+  auto shown = [](const std::string& n) {
+    return n.empty() ? std::string("(unnamed)") : quoted_excerpt(n);
+  };
+  if (ignored_at.size() <= kListed) {
+    for (std::size_t k = 0; k < ignored_at.size(); ++k) {
+      report->warnings.push_back(
+          path + ":" + std::to_string(line_no) + ":" + std::to_string(ignored_at[k]) + ": column " +
+          shown(names[first + k]) + " is not a sample column and is ignored");
+    }
+  } else {
+    std::string list;
+    for (std::size_t k = 0; k < kListed; ++k) list += shown(names[first + k]) + ", ";
+    report->warnings.push_back(path + ":" + std::to_string(line_no) + ":" +
+                               std::to_string(ignored_at[0]) + ": " +
+                               std::to_string(ignored_at.size()) +
+                               " columns are not sample columns and are ignored: " + list + "...");
+  }
+}
+
+// Checks that the header's columns make a sample file, and sets layout->channels and
+// layout->has_sigma: the four angles present, an RGB family (brdf_r, _g, _b or sigma_r, _g,
+// _b) complete, BRDF values when require_brdf, sigma with the BRDF's channel count. single
+// and rgb_count, for brdf then sigma: the one-channel column given, how many of _r, _g, _b.
+void settle_channels(const std::string& path, std::size_t line_no, bool require_brdf,
+                     const std::array<bool, 2>& single, const std::array<int, 2>& rgb_count,
+                     Layout* layout) {
+  std::string header_names;
+  for (const std::string& n : layout->names) {
+    header_names += (header_names.empty() ? "" : ",") + n;
+  }
+  header_names = quoted_excerpt(header_names);
+  for (int k = 0; k < 4; ++k) {
+    if (layout->column[k] == -1) {
+      fail(path, line_no, 1,
+           std::string("missing column '") + kAngleNames[k] + "' (header: " + header_names + ")");
+    }
+  }
+  for (int family = 0; family < 2; ++family) {
+    if (rgb_count[family] > 0 && rgb_count[family] < 3) {
+      const int first = family == 0 ? kBrdf0 : kSigma0;
+      const char* base = family == 0 ? "brdf" : "sigma";
+      for (int ch = 0; ch < 3; ++ch) {
+        if (layout->column[first + ch] == -1) {
+          fail(path, line_no, 1,
+               std::string("missing column '") + base + kChannelSuffix[ch] + "': RGB " + base +
+                   " needs " + base + "_r, " + base + "_g and " + base + "_b");
+        }
+      }
+    }
+  }
+  layout->channels = single[0] ? 1 : rgb_count[0] == 3 ? 3 : 0;
+  const int sigma_channels = single[1] ? 1 : rgb_count[1] == 3 ? 3 : 0;
+  const std::size_t sigma_col =
+      sigma_channels > 0 ? layout->cell_start[layout->column[kSigma0]] + 1 : 0;
+  if (layout->channels == 0) {
+    if (require_brdf) {
+      fail(path, line_no, 1,
+           "missing column 'brdf' (or brdf_r, brdf_g, brdf_b) (header: " + header_names + ")");
+    }
+    if (sigma_channels > 0) fail(path, line_no, sigma_col, "a sigma column without brdf values");
+  } else if (sigma_channels > 0 && sigma_channels != layout->channels) {
+    fail(path, line_no, sigma_col,
+         layout->channels == 3
+             ? "RGB brdf values need sigma_r, sigma_g and sigma_b, not a single sigma"
+             : "one-channel brdf values need a single 'sigma' column, not sigma_r/g/b");
+  }
+  layout->has_sigma = sigma_channels > 0;
+}
+
 // Parses and checks the header. require_brdf: the reader needs values, the annotator not.
 Layout parse_header(std::string_view line, const std::string& path, std::size_t line_no,
                     bool require_brdf, bool annotating, CsvReadReport* report) {
@@ -363,69 +259,8 @@ Layout parse_header(std::string_view line, const std::string& path, std::size_t 
     if (comma == std::string_view::npos) break;
     pos = comma + 1;
   }
-  if (report != nullptr && !ignored_at.empty()) {
-    // One warning per ignored column for a few, one line with the count for many.
-    constexpr std::size_t kListed = 3;
-    const std::vector<std::string>& names = report->ignored_columns;
-    const std::size_t first = names.size() - ignored_at.size();
-    auto shown = [](const std::string& n) {
-      return n.empty() ? std::string("(unnamed)") : quoted_excerpt(n);
-    };
-    if (ignored_at.size() <= kListed) {
-      for (std::size_t k = 0; k < ignored_at.size(); ++k) {
-        report->warnings.push_back(
-            path + ":" + std::to_string(line_no) + ":" + std::to_string(ignored_at[k]) +
-            ": column " + shown(names[first + k]) + " is not a sample column and is ignored");
-      }
-    } else {
-      std::string list;
-      for (std::size_t k = 0; k < kListed; ++k) list += shown(names[first + k]) + ", ";
-      report->warnings.push_back(
-          path + ":" + std::to_string(line_no) + ":" + std::to_string(ignored_at[0]) + ": " +
-          std::to_string(ignored_at.size()) +
-          " columns are not sample columns and are ignored: " + list + "...");
-    }
-  }
-  std::string header_names;
-  for (const std::string& n : layout.names) header_names += (header_names.empty() ? "" : ",") + n;
-  header_names = quoted_excerpt(header_names);
-  for (int k = 0; k < 4; ++k) {
-    if (layout.column[k] == -1) {
-      fail(path, line_no, 1,
-           std::string("missing column '") + kAngleNames[k] + "' (header: " + header_names + ")");
-    }
-  }
-  for (int family = 0; family < 2; ++family) {
-    if (rgb_count[family] > 0 && rgb_count[family] < 3) {
-      const int first = family == 0 ? kBrdf0 : kSigma0;
-      const char* base = family == 0 ? "brdf" : "sigma";
-      for (int ch = 0; ch < 3; ++ch) {
-        if (layout.column[first + ch] == -1) {
-          fail(path, line_no, 1,
-               std::string("missing column '") + base + kChannelSuffix[ch] + "': RGB " + base +
-                   " needs " + base + "_r, " + base + "_g and " + base + "_b");
-        }
-      }
-    }
-  }
-  layout.channels = single[0] ? 1 : rgb_count[0] == 3 ? 3 : 0;
-  const int sigma_channels = single[1] ? 1 : rgb_count[1] == 3 ? 3 : 0;
-  if (layout.channels == 0) {
-    if (require_brdf) {
-      fail(path, line_no, 1,
-           "missing column 'brdf' (or brdf_r, brdf_g, brdf_b) (header: " + header_names + ")");
-    }
-    if (sigma_channels > 0) {
-      fail(path, line_no, static_cast<std::size_t>(layout.cell_start[layout.column[kSigma0]]) + 1,
-           "a sigma column without brdf values");
-    }
-  } else if (sigma_channels > 0 && sigma_channels != layout.channels) {
-    fail(path, line_no, static_cast<std::size_t>(layout.cell_start[layout.column[kSigma0]]) + 1,
-         layout.channels == 3
-             ? "RGB brdf values need sigma_r, sigma_g and sigma_b, not a single sigma"
-             : "one-channel brdf values need a single 'sigma' column, not sigma_r/g/b");
-  }
-  layout.has_sigma = sigma_channels > 0;
+  if (report != nullptr && !ignored_at.empty()) warn_ignored(path, line_no, ignored_at, report);
+  settle_channels(path, line_no, require_brdf, single, rgb_count, &layout);
   return layout;
 }
 
@@ -528,44 +363,26 @@ void parse_row(std::string_view line, bool ended_by_newline, const RowContext& c
   }
 }
 
-// Skips blank lines and comments (passing them to on_other) up to the header.
+// The header row: skips blank lines and comments (passing them to on_other) up to it.
+// Throws for a file that has none.
 template <typename OnOther>
-bool find_header(LineSource& src, std::string_view* header, OnOther on_other) {
+std::string_view find_header(LineSource& src, const std::string& path, OnOther on_other) {
   std::string_view line;
   bool newline = false;
   while (src.next(&line, &newline)) {
     const LineKind kind = classify(line);
-    if (kind == LineKind::kContent) {
-      *header = line;
-      return true;
-    }
+    if (kind == LineKind::kContent) return line;
     on_other(kind, line);
   }
-  return false;
+  fail(path, std::max<std::size_t>(src.line_number(), 1), 1,
+       src.line_number() == 0 ? "empty file: no header row"
+                              : "no header row (only comments or blank lines)");
 }
 
 void append_number(std::string& out, double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   out.append(buf, r.ptr);
-}
-
-// Asks the kernel to provide now the pages of elements [from, to) of v's reserved capacity
-// (beyond its size), so that growing v later writes to memory that is already there. Only
-// advice, and only whole pages; nothing changes if it is refused.
-void populate_ahead(std::vector<double>& v, std::size_t from, std::size_t to) {
-#ifdef MADV_POPULATE_WRITE
-  constexpr std::uintptr_t kPage = 4096;
-  to = std::min(to, v.capacity());
-  if (from >= to) return;
-  const auto begin = reinterpret_cast<std::uintptr_t>(v.data() + from);
-  const auto end = reinterpret_cast<std::uintptr_t>(v.data() + to);
-  const std::uintptr_t first = (begin + kPage - 1) & ~(kPage - 1);
-  const std::uintptr_t last = end & ~(kPage - 1);
-  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE);
-#else
-  (void)v, (void)from, (void)to;
-#endif
 }
 
 void shrink_if_loose(std::vector<double>& v) {
@@ -630,58 +447,29 @@ void parse_run(const std::string& path, const Layout& layout, Run* run, Dataset*
   });
 }
 
-// Splits `block` (whole lines) into at most `count` runs of about equal size at line ends.
-void split_at_lines(std::string_view block, int count, std::vector<Run>* runs) {
-  runs->clear();
-  std::size_t from = 0;
-  for (int k = 1; k <= count && from < block.size(); ++k) {
-    std::size_t to = block.size();
-    if (k < count) {
-      const std::size_t nl = block.find('\n', std::max(from, block.size() / count * k));
-      if (nl != std::string_view::npos) to = nl + 1;
-    }
-    runs->emplace_back();
-    runs->back().text = block.substr(from, to - from);
-    from = to;
+// Reserves *data for the whole file from the mean row length of its first block (`rows`
+// data rows in `block`), so a large file does not pay for repeated growth (and its transient
+// double memory).
+void reserve_for_file(const LineSource& src, std::string_view block, std::size_t rows,
+                      Dataset* data) {
+  std::size_t expected = data->size() + rows;
+  if (src.file_size() > src.bytes_consumed()) {
+    const double row_bytes = static_cast<double>(block.size()) / static_cast<double>(rows);
+    const double rest = static_cast<double>(src.file_size() - src.bytes_consumed());
+    expected += static_cast<std::size_t>(rest / row_bytes * 1.02) + 64;
   }
+  data->reserve(expected);  // advised for huge pages (core/memory.h)
 }
 
-}  // namespace
-
-// -----------------------------------------------------------------------------------------
-
-Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
-  CsvReadReport local;
-  CsvReadReport& rep = report != nullptr ? *report : local;
-  rep = CsvReadReport{};
-  LineSource src(path);
-
-  std::string_view header;
-  const auto on_other = [&](LineKind kind, std::string_view line) {
-    if (kind == LineKind::kComment) {
-      ++rep.comment_lines;
-      rep.comments.push_back(comment_text(line));
-    }
-  };
-  if (!find_header(src, &header, on_other)) {
-    fail(path, std::max<std::size_t>(src.line_number(), 1), 1,
-         src.line_number() == 0 ? "empty file: no header row"
-                                : "no header row (only comments or blank lines)");
-  }
-  const std::size_t header_line = src.line_number();
-  const Layout layout = parse_header(header, path, header_line, /*require_brdf=*/true,
-                                     /*annotating=*/false, &rep);
-
-  Dataset data;
-  data.channels = layout.channels;
-  data.has_sigma = layout.has_sigma;
-  data.source = path;
-  const std::vector<std::vector<double>*> arrays = sample_arrays(data);
-
-  // The rows come in blocks of whole lines (a read chunk, 8 MiB). A block of a regular file
-  // is split into runs; their rows are counted, the Dataset grown by that many, and the runs
-  // parsed at the same time, each into its own rows. A pipe or a device is read the same
-  // way as one run per block, in this thread.
+// Reads the data rows after the header into *data (its channels and sigma set from the
+// layout), adding their negative values and comments to *rep. The rows come in blocks of
+// whole lines (a read chunk, 8 MiB). A block of a regular file is split into runs; their rows
+// are counted, the Dataset grown by that many, and the runs parsed at the same time, each
+// into its own rows. A pipe or a device is read the same way as one run per block, in this
+// thread. Throws the first error in file order.
+void read_rows(LineSource& src, const std::string& path, const Layout& layout, Dataset* data,
+               CsvReadReport* rep) {
+  const std::vector<std::vector<double>*> arrays = sample_arrays(*data);
   const int threads = src.is_regular_file() ? hardware_threads() : 1;
   // Runs of about 512 KiB: enough of them that the threads finish a block together.
   constexpr std::size_t kRunBytes = std::size_t{512} << 10;
@@ -691,32 +479,27 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
   while (src.next_block(&block)) {
     const std::size_t wanted =
         threads == 1 ? 1 : std::max<std::size_t>(1, block.size() / kRunBytes);
-    split_at_lines(block, static_cast<int>(wanted), &runs);
+    runs.clear();
+    for (std::string_view text : split_at_lines(block, static_cast<int>(wanted))) {
+      runs.emplace_back().text = text;
+    }
     const int n_runs = static_cast<int>(runs.size());
     const int run_threads = n_runs == 1 ? 1 : threads;
     parallel_for(n_runs, run_threads, [&](int k) { count_rows(&runs[k]); });
     std::size_t rows = 0;
     for (Run& run : runs) {
       run.first_line = src.line_number() + 1;
-      run.first_row = data.size() + rows;
+      run.first_row = data->size() + rows;
       src.add_lines(run.lines);
       rows += run.rows;
     }
     if (!reserved && rows > 0) {
-      // Reserve for the whole file from the mean row length of the first block, so a large
-      // file does not pay for repeated growth (and its transient double memory).
       reserved = true;
-      std::size_t expected = data.size() + rows;
-      if (src.file_size() > src.bytes_consumed()) {
-        const double row_bytes = static_cast<double>(block.size()) / static_cast<double>(rows);
-        const double rest = static_cast<double>(src.file_size() - src.bytes_consumed());
-        expected += static_cast<std::size_t>(rest / row_bytes * 1.02) + 64;
-      }
-      data.reserve(expected);  // advised for huge pages (core/memory.h)
+      reserve_for_file(src, block, rows, data);
     }
     // Growing the arrays touches their new memory, one array per part; the pages were
     // mostly provided while the previous block was parsed.
-    const std::size_t new_size = data.size() + rows;
+    const std::size_t new_size = data->size() + rows;
     const int n_arrays = static_cast<int>(arrays.size());
     allocate_or_explain(
         static_cast<double>(new_size) * n_arrays * sizeof(double),
@@ -737,18 +520,59 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
         return;
       }
       try {
-        parse_run(path, layout, &runs[k], &data);
+        parse_run(path, layout, &runs[k], data);
       } catch (...) {
         runs[k].error = std::current_exception();
       }
     });
     for (Run& run : runs) {
       if (run.error) std::rethrow_exception(run.error);  // the first in file order
-      rep.negative_values += run.negative_values;
-      rep.comment_lines += run.comments.size();
-      for (std::string& c : run.comments) rep.comments.push_back(std::move(c));
+      rep->negative_values += run.negative_values;
+      rep->comment_lines += run.comments.size();
+      for (std::string& c : run.comments) rep->comments.push_back(std::move(c));
     }
   }
+}
+
+// Warns when every theta_i and theta_o is below pi/2: degrees are wanted, and such angles
+// look like radians.
+void warn_if_radians(const std::string& path, const Dataset& data, CsvReadReport* rep) {
+  double largest = 0.0;
+  for (const double t : data.theta_i) largest = std::max(largest, t);
+  for (const double t : data.theta_o) largest = std::max(largest, t);
+  if (data.size() >= 3 && largest > 0.0 && largest <= 1.5707963267948966) {
+    rep->warnings.push_back(path + ": every theta_i and theta_o is at most " +
+                            format_sig(largest, 4) +
+                            ", below pi/2: were the angles written in radians? The format "
+                            "wants degrees (docs/sample-format.md)");
+  }
+}
+
+}  // namespace
+
+// -----------------------------------------------------------------------------------------
+
+Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
+  CsvReadReport local;
+  CsvReadReport& rep = report != nullptr ? *report : local;
+  rep = CsvReadReport{};
+  LineSource src(path);
+
+  const std::string_view header = find_header(src, path, [&](LineKind kind, std::string_view line) {
+    if (kind == LineKind::kComment) {
+      ++rep.comment_lines;
+      rep.comments.push_back(comment_text(line));
+    }
+  });
+  const std::size_t header_line = src.line_number();
+  const Layout layout = parse_header(header, path, header_line, /*require_brdf=*/true,
+                                     /*annotating=*/false, &rep);
+
+  Dataset data;
+  data.channels = layout.channels;
+  data.has_sigma = layout.has_sigma;
+  data.source = path;
+  read_rows(src, path, layout, &data, &rep);
   if (data.empty()) fail(path, header_line, 1, "no data rows after the header");
   rep.data_rows = data.size();
   if (rep.negative_values > 0) {
@@ -756,19 +580,8 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
                            " negative BRDF values, kept as measured (noise around zero); the "
                            "fit uses them as they are");
   }
-  {
-    // Degrees are wanted; angles that all fit below pi/2 look like radians.
-    double largest = 0.0;
-    for (const double t : data.theta_i) largest = std::max(largest, t);
-    for (const double t : data.theta_o) largest = std::max(largest, t);
-    if (data.size() >= 3 && largest > 0.0 && largest <= 1.5707963267948966) {
-      rep.warnings.push_back(path + ": every theta_i and theta_o is at most " +
-                             format_sig(largest, 4) +
-                             ", below pi/2: were the angles written in radians? The format "
-                             "wants degrees (docs/sample-format.md)");
-    }
-  }
-  for (auto* v : arrays) shrink_if_loose(*v);
+  warn_if_radians(path, data, &rep);
+  for (auto* v : sample_arrays(data)) shrink_if_loose(*v);
   return data;
 }
 
@@ -893,12 +706,7 @@ CsvAnnotateReport annotate_samples_csv(const std::string& in_path, const std::st
       out += '\n';
       flush_if_full();
     };
-    std::string_view header;
-    if (!find_header(src, &header, copy_line)) {
-      fail(in_path, std::max<std::size_t>(src.line_number(), 1), 1,
-           src.line_number() == 0 ? "empty file: no header row"
-                                  : "no header row (only comments or blank lines)");
-    }
+    const std::string_view header = find_header(src, in_path, copy_line);
     const std::size_t header_line = src.line_number();
     CsvReadReport header_report;
     const Layout layout = parse_header(header, in_path, header_line, /*require_brdf=*/false,
