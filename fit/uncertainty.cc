@@ -114,38 +114,54 @@ RankCheck check_rank(const Eigen::MatrixXd& jtj, const std::vector<double>& y) {
   return rc;
 }
 
-void estimate_uncertainty(const Dataset& data, const Parametrization& p, const FitOptions& options,
-                          const std::vector<double>& y, const Accumulation& acc, FitResult* result,
-                          const LeverageMeatFn& leverage_meat) {
-  const int k = p.n();
-  const double n = static_cast<double>(result->n_residuals);
-  // A variable at a bound has no symmetric error: the others' covariance is the conditional
-  // one, with it held where it is (its rows and columns left out).
-  const std::vector<int> side = bound_sides(p, y);
-  std::vector<int> inside;
-  for (int j = 0; j < k; ++j) {
-    if (side[j] == 0) inside.push_back(j);
+namespace {
+
+// The solver variables that are not at a bound, and matrices over them. A variable at a
+// bound has no symmetric error: the others' covariance is the conditional one, with it held
+// where it is (its rows and columns left out).
+struct Inside {
+  std::vector<int> side;   // of each variable, as bound_sides: -1 lower, +1 upper, 0 inside
+  std::vector<int> index;  // the variables inside, in order
+
+  Inside(const Parametrization& p, const std::vector<double>& y) : side(bound_sides(p, y)) {
+    for (int j = 0; j < static_cast<int>(side.size()); ++j) {
+      if (side[j] == 0) index.push_back(j);
+    }
   }
-  const int m = static_cast<int>(inside.size());
-  auto reduce = [&](const Eigen::MatrixXd& a) {
+  // The rows and columns of a (over every variable) of the variables inside.
+  Eigen::MatrixXd reduce(const Eigen::MatrixXd& a) const {
+    const int m = static_cast<int>(index.size());
     Eigen::MatrixXd r(m, m);
     for (int i = 0; i < m; ++i) {
-      for (int j = 0; j < m; ++j) r(i, j) = a(inside[i], inside[j]);
+      for (int j = 0; j < m; ++j) r(i, j) = a(index[i], index[j]);
     }
     return r;
-  };
-  auto expand = [&](const Eigen::MatrixXd& r) {
+  }
+  // r (over the variables inside) over every variable, zero for those at a bound.
+  Eigen::MatrixXd expand(const Eigen::MatrixXd& r) const {
+    const int k = static_cast<int>(side.size()), m = static_cast<int>(index.size());
     Eigen::MatrixXd a = Eigen::MatrixXd::Zero(k, k);
     for (int i = 0; i < m; ++i) {
-      for (int j = 0; j < m; ++j) a(inside[i], inside[j]) = r(i, j);
+      for (int j = 0; j < m; ++j) a(index[i], index[j]) = r(i, j);
     }
     return a;
-  };
-  const Eigen::MatrixXd jtj = reduce(acc.jtj);
+  }
+};
+
+// The covariance of the solver variables (zero rows and columns for those at a bound), and
+// result->covariance_kind saying what it assumes: the robust loss's sandwich, the sigma of
+// the file (with a warning when the residuals disagree with it), or without sigma the HC4 or
+// HC1 sandwich. Throws Error when it is not finite.
+Eigen::MatrixXd solver_covariance(const Dataset& data, const FitOptions& options,
+                                  const Accumulation& acc, const Inside& inside,
+                                  const LeverageMeatFn& leverage_meat, FitResult* result) {
+  const int k = static_cast<int>(inside.side.size());
+  const double n = static_cast<double>(result->n_residuals);
+  const Eigen::MatrixXd jtj = inside.reduce(acc.jtj);
   // With a robust loss the curvature of the M-estimator takes the place of J^T J.
   const bool robust = acc.curvature.size() > 0;
   bool ok = false;
-  Eigen::MatrixXd cov_y = covariance_from_normal(robust ? reduce(acc.curvature) : jtj, &ok);
+  Eigen::MatrixXd cov_y = covariance_from_normal(robust ? inside.reduce(acc.curvature) : jtj, &ok);
   if (!ok) {
     throw Error(
         "the fit failed: the covariance of the parameters is not finite at the solution; "
@@ -156,7 +172,7 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
   const bool estimated = data.sigma_estimated;
   if (robust) {
     // H^-1 M H^-1 n/(n-k): the weights of the loss decide what each sample tells.
-    cov_y = cov_y * reduce(acc.meat) * cov_y * (n / dof);
+    cov_y = cov_y * inside.reduce(acc.meat) * cov_y * (n / dof);
     if (!cov_y.allFinite()) {
       throw Error("the fit failed: the robust covariance of the parameters is not finite");
     }
@@ -184,9 +200,9 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
     // ones, where the two agree.
     const bool hc4 = leverage_meat && result->n_residuals <= kLeverageResiduals;
     if (hc4) {
-      cov_y = cov_y * reduce(leverage_meat(expand(cov_y))) * cov_y;
+      cov_y = cov_y * inside.reduce(leverage_meat(inside.expand(cov_y))) * cov_y;
     } else {
-      cov_y = cov_y * reduce(acc.meat) * cov_y * (n / dof);
+      cov_y = cov_y * inside.reduce(acc.meat) * cov_y * (n / dof);
     }
     if (!cov_y.allFinite()) {
       throw Error("the fit failed: the sandwich covariance of the parameters is not finite");
@@ -196,54 +212,76 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
         "): the file gives no sigma, so the errors make no assumption about how the noise "
         "varies between samples";
   }
+  return inside.expand(cov_y);
+}
 
-  // What the data determine is judged on every variable, at a bound or not.
-  cov_y = expand(cov_y);
+// Judges what the data determine, on every variable, at a bound or not: the rows and columns
+// of *cov_y of the variables they do not become NaN, and the result says which
+// (rank_deficient, a warning).
+void mark_undetermined(const Parametrization& p, const std::vector<double>& y,
+                       const Accumulation& acc, Eigen::MatrixXd* cov_y, FitResult* result) {
   const RankCheck rank = check_rank(acc.jtj, y);
-  if (rank.deficient) {
-    result->rank_deficient = true;
-    std::vector<std::string> involved;
-    for (int j = 0; j < k; ++j) {
-      if (!rank.undetermined[j]) continue;
-      involved.push_back(p.names[j]);
-      cov_y.row(j).setConstant(kNaN);
-      cov_y.col(j).setConstant(kNaN);
-    }
-    result->warnings.push_back(
-        Warning(WarningCode::kRankDeficient, {{"parameters", involved}, {"ratio", rank.ratio}}));
+  if (!rank.deficient) return;
+  result->rank_deficient = true;
+  std::vector<std::string> involved;
+  for (int j = 0; j < p.n(); ++j) {
+    if (!rank.undetermined[j]) continue;
+    involved.push_back(p.names[j]);
+    cov_y->row(j).setConstant(kNaN);
+    cov_y->col(j).setConstant(kNaN);
   }
-  for (int j = 0; j < k; ++j) {
+  result->warnings.push_back(
+      Warning(WarningCode::kRankDeficient, {{"parameters", involved}, {"ratio", rank.ratio}}));
+}
+
+// Lists the variables at a bound in result->at_bound, and says in covariance_kind that the
+// errors are conditional on them (or that there are none, every variable being at a bound).
+void note_bounds(const Parametrization& p, const Inside& inside, FitResult* result) {
+  const std::vector<int>& side = inside.side;
+  for (int j = 0; j < p.n(); ++j) {
     if (side[j] == 0) continue;
     result->at_bound.push_back(
         {p.names[j], side[j] < 0 ? "lower" : "upper", side[j] < 0 ? p.lower[j] : p.upper[j]});
   }
+  const std::size_t m = inside.index.size();
   if (m == 0) {
     // Nothing is left to move: no covariance to condition on the bounds, no error to give.
     std::string held;
     for (const BoundAt& b : result->at_bound) held += (held.empty() ? "" : ", ") + b.parameter;
     result->covariance_kind = "none: every variable is at a bound of its domain (" + held +
                               "), so no parameter has a standard error";
-  } else if (m < k) {
+  } else if (m < side.size()) {
     std::string held;
     for (const BoundAt& b : result->at_bound) held += (held.empty() ? "" : ", ") + b.parameter;
     result->covariance_kind += "; conditional on " + held + " held at " +
                                (result->at_bound.size() > 1 ? "their bounds" : "its bound");
   }
+}
 
-  // Named parameters, standard errors, correlation, gauge-invariant quantities.
-  std::vector<double> x(num_full_params(p.channels));
-  p.to_full(y.data(), x.data());
-  const Eigen::MatrixXd dx_dy = p.full_jacobian(y.data());
-  const Eigen::MatrixXd cov_x = dx_dy * cov_y * dx_dy.transpose();
+// The covariance carried to the full parameter vector, and what it cannot speak for.
+struct FullCovariance {
+  std::vector<double> x;  // the full parameters at the solution
+  Eigen::MatrixXd dx_dy;  // their Jacobian in the solver variables
+  Eigen::MatrixXd cov;    // dx_dy cov_y dx_dy^T
+  std::vector<int> side;  // of each solver variable, as bound_sides
+
   // A quantity that moves with a variable at its bound (gradient g in the full parameters)
   // can move only one way from its value: no symmetric error means anything for it.
-  auto on_bound = [&](const Eigen::VectorXd& g) {
+  bool on_bound(const Eigen::VectorXd& g) const {
     const Eigen::VectorXd along = dx_dy.transpose() * g;
-    for (int j = 0; j < k; ++j) {
+    for (int j = 0; j < static_cast<int>(side.size()); ++j) {
       if (side[j] != 0 && along[j] != 0.0) return true;
     }
     return false;
-  };
+  }
+};
+
+// Fills values, stderrs, free_names and correlation of *result for the named parameters
+// (0 error for a held one, NaN for one the data or a bound leave without an error).
+void named_parameters(const Parametrization& p, const FitOptions& options,
+                      const FullCovariance& full, FitResult* result) {
+  const std::vector<double>& x = full.x;
+  const Eigen::MatrixXd& cov_x = full.cov;
   std::vector<int> free_rows;
   for (const NamedIndex& ni : named_indices(p, options)) {
     NamedValue value{ni.name, {}}, err{ni.name, {}};
@@ -253,7 +291,7 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
       bool held = !ni.free || (ni.name == "ks" && c == 0 && p.gauge.kind == Gauge::Kind::kSpecular);
       err.values.push_back(held ? 0.0 : std::sqrt(std::max(cov_x(idx, idx), 0.0)) * ni.factor);
       if (std::isnan(cov_x(idx, idx))) err.values.back() = kNaN;
-      if (on_bound(Eigen::VectorXd::Unit(dx_dy.rows(), idx))) err.values.back() = kNaN;
+      if (full.on_bound(Eigen::VectorXd::Unit(full.dx_dy.rows(), idx))) err.values.back() = kNaN;
       const std::string name =
           ni.full.size() > 1 ? ni.name + "[" + std::to_string(c) + "]" : ni.name;
       if (!held) {
@@ -273,15 +311,21 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
           cij / std::sqrt(cov_x(free_rows[i], free_rows[i]) * cov_x(free_rows[j], free_rows[j]));
     }
   }
-  if (p.mode == ShapeMode::kNone) return;
+}
+
+// Fills invariants and invariant_stderrs of *result: the quantities the gauge does not change
+// (a/c, b/c, ks*c; p/r, q/r, ks*r for model O), for a member with a lobe.
+void gauge_invariants(const Parametrization& p, const FullCovariance& full, FitResult* result) {
+  const std::vector<double>& x = full.x;
   const bool ohira = p.model == FamilyMember::kOhira;
   const int nx = num_full_params(p.channels);
   auto invariant = [&](const std::string& name, const std::vector<Eigen::VectorXd>& grads,
                        const std::vector<double>& values) {
     NamedValue v{name, values}, e{name, {}};
     for (const Eigen::VectorXd& g : grads) {
-      const double var = g.dot(cov_x * g);
-      e.values.push_back(std::isnan(var) || on_bound(g) ? kNaN : std::sqrt(std::max(var, 0.0)));
+      const double var = g.dot(full.cov * g);
+      e.values.push_back(std::isnan(var) || full.on_bound(g) ? kNaN
+                                                             : std::sqrt(std::max(var, 0.0)));
     }
     result->invariants.push_back(v);
     result->invariant_stderrs.push_back(e);
@@ -307,6 +351,28 @@ void estimate_uncertainty(const Dataset& data, const Parametrization& p, const F
     v.push_back(x[index_ks(p.channels, c)] * s3);
   }
   invariant(ohira ? "ks*r" : "ks*c", g, v);
+}
+
+}  // namespace
+
+void estimate_uncertainty(const Dataset& data, const Parametrization& p, const FitOptions& options,
+                          const std::vector<double>& y, const Accumulation& acc, FitResult* result,
+                          const LeverageMeatFn& leverage_meat) {
+  const Inside inside(p, y);
+  Eigen::MatrixXd cov_y = solver_covariance(data, options, acc, inside, leverage_meat, result);
+  mark_undetermined(p, y, acc, &cov_y, result);
+  note_bounds(p, inside, result);
+
+  // Named parameters, standard errors, correlation, gauge-invariant quantities.
+  FullCovariance full;
+  full.x.resize(num_full_params(p.channels));
+  p.to_full(y.data(), full.x.data());
+  full.dx_dy = p.full_jacobian(y.data());
+  full.cov = full.dx_dy * cov_y * full.dx_dy.transpose();
+  full.side = inside.side;
+  named_parameters(p, options, full, result);
+  if (p.mode == ShapeMode::kNone) return;
+  gauge_invariants(p, full, result);
 }
 
 }  // namespace anisofit
