@@ -184,24 +184,11 @@ FitHandle run_fit(const DatasetHandle& dataset, const std::string& model, const 
   return out;
 }
 
-}  // namespace
+using FitClass = py::class_<FitHandle>;
 
-void bind_fit(py::module_& m) {
-  py::class_<FitWarning>(m, "FitWarning", R"(A warning of a fit: what the data do not support.
-
-code      a stable snake_case name to act on in a script
-message   the sentence the command line prints
-values    the numbers and names the sentence is made from (dict))")
-      .def_readonly("code", &FitWarning::code)
-      .def_readonly("message", &FitWarning::message)
-      .def_readonly("values", &FitWarning::values)
-      .def("__str__", [](const FitWarning& w) { return w.message; })
-      .def("__repr__", [](const FitWarning& w) {
-        return "<anisofit.FitWarning " + w.code + ": " + w.message + ">";
-      });
-  py::class_<FitHandle> cls(m, "FitResult", R"(The outcome of fit(): parameters, their standard
-errors and covariance, gauge-invariant quantities, errors by angular region, AIC and BIC, and
-warnings. to_json() is the file `anisofit fit --json` writes for the same samples.)");
+// FitResult's model and parameters: values, standard errors, covariance and correlation of
+// the free ones, gauge invariants.
+void def_parameters(FitClass& cls) {
   const auto r = [](const FitHandle& h) -> const FitResult& { return h.result; };
   cls.def_property_readonly(
          "model", [r](const FitHandle& h) { return std::string(member_name(r(h).model)); },
@@ -235,10 +222,15 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
       .def_property_readonly(
           "invariants_stderr",
           [r](const FitHandle& h) { return named_dict(r(h).invariant_stderrs); },
-          "their standard errors")
-      .def_property_readonly(
-          "rmse", [r](const FitHandle& h) { return r(h).rmse; },
-          "root mean square intensity error, unweighted")
+          "their standard errors");
+}
+
+// FitResult's errors of the model over the samples, and the criteria that rank fits.
+void def_errors(FitClass& cls) {
+  const auto r = [](const FitHandle& h) -> const FitResult& { return h.result; };
+  cls.def_property_readonly(
+         "rmse", [r](const FitHandle& h) { return r(h).rmse; },
+         "root mean square intensity error, unweighted")
       .def_property_readonly(
           "rmse_by_region", [r](const FitHandle& h) { return by_region(r(h), &RegionError::rmse); },
           "region -> rmse (None for a region without samples): grazing_same_side, specular, "
@@ -268,9 +260,15 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
       .def_property_readonly(
           "n_samples", [r](const FitHandle& h) { return r(h).n_samples; }, "rows of the dataset")
       .def_property_readonly(
-          "n_free", [r](const FitHandle& h) { return r(h).n_free; }, "free parameters")
-      .def_property_readonly(
-          "converged", [r](const FitHandle& h) { return r(h).converged; }, "Ceres converged")
+          "n_free", [r](const FitHandle& h) { return r(h).n_free; }, "free parameters");
+}
+
+// FitResult's account of the solver: how it stopped, what the solution rests on, the
+// warnings.
+void def_solver(FitClass& cls) {
+  const auto r = [](const FitHandle& h) -> const FitResult& { return h.result; };
+  cls.def_property_readonly(
+         "converged", [r](const FitHandle& h) { return r(h).converged; }, "Ceres converged")
       .def_property_readonly(
           "termination", [r](const FitHandle& h) { return r(h).termination; }, "why Ceres stopped")
       .def_property_readonly(
@@ -300,13 +298,18 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
           "the first-order (KKT) conditions hold at the solution (docs/fitting.md Optimality)")
       .def_property_readonly(
           "warnings", [r](const FitHandle& h) { return warnings_list(r(h)); },
-          "what the result does not support, as Warning objects (code, message, values)")
-      .def(
-          "to_json",
-          [r](const FitHandle& h) {
-            return fit_file_json(r(h), h.data, h.load_seconds).dump(2) + "\n";
-          },
-          "The JSON text `anisofit fit DATA --json FILE` writes (data: Dataset.source).")
+          "what the result does not support, as Warning objects (code, message, values)");
+}
+
+// FitResult's methods: the JSON file and the summary the command line writes, eval(), repr.
+void def_methods(FitClass& cls) {
+  const auto r = [](const FitHandle& h) -> const FitResult& { return h.result; };
+  cls.def(
+         "to_json",
+         [r](const FitHandle& h) {
+           return fit_file_json(r(h), h.data, h.load_seconds).dump(2) + "\n";
+         },
+         "The JSON text `anisofit fit DATA --json FILE` writes (data: Dataset.source).")
       .def(
           "summary", [r](const FitHandle& h) { return fit_result_summary(r(h)); },
           "The readable summary `anisofit fit` prints.")
@@ -324,6 +327,30 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
                std::to_string(r(h).n_samples) + " samples, rmse " + std::to_string(r(h).rmse) +
                ", " + std::to_string(r(h).warnings.size()) + " warnings>";
       });
+}
+
+}  // namespace
+
+void bind_fit(py::module_& m) {
+  py::class_<FitWarning>(m, "FitWarning", R"(A warning of a fit: what the data do not support.
+
+code      a stable snake_case name to act on in a script
+message   the sentence the command line prints
+values    the numbers and names the sentence is made from (dict))")
+      .def_readonly("code", &FitWarning::code)
+      .def_readonly("message", &FitWarning::message)
+      .def_readonly("values", &FitWarning::values)
+      .def("__str__", [](const FitWarning& w) { return w.message; })
+      .def("__repr__", [](const FitWarning& w) {
+        return "<anisofit.FitWarning " + w.code + ": " + w.message + ">";
+      });
+  FitClass cls(m, "FitResult", R"(The outcome of fit(): parameters, their standard
+errors and covariance, gauge-invariant quantities, errors by angular region, AIC and BIC, and
+warnings. to_json() is the file `anisofit fit --json` writes for the same samples.)");
+  def_parameters(cls);
+  def_errors(cls);
+  def_solver(cls);
+  def_methods(cls);
 
   m.def("fit", &run_fit, "dataset"_a, "model"_a = "takagi", py::kw_only(), "free"_a = py::none(),
         "gauge"_a = py::none(), "residual"_a = "linear", "loss"_a = py::none(),
