@@ -146,8 +146,13 @@ target_include_directories(anisofit_report PRIVATE ${ANISOFIT_GENERATED})
 anisofit_library(anisofit_export export)
 anisofit_link(anisofit_export anisofit_fit anisofit_io)
 
+# study/: the stability study (docs/stability.md): hard conditions x fitting methods over
+# many seeds, each fit judged against its truth; the map's JSON, chart and doc.
+anisofit_library(anisofit_study study)
+anisofit_link(anisofit_study anisofit_fit anisofit_io anisofit_report)
+
 # Everything below the command line, for the binaries that use it all.
-set(ANISOFIT_ALL_LIBRARIES anisofit_report anisofit_export)
+set(ANISOFIT_ALL_LIBRARIES anisofit_report anisofit_export anisofit_study)
 
 # app/: the command line.
 file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)
