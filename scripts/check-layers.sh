@@ -15,6 +15,7 @@ declare -A allowed=(
   [render]="core brdf samples io"
   [report]="core brdf samples fit io render"
   [export]="core brdf samples fit io render"
+  [study]="core brdf samples fit io report"
   [python]="core brdf samples fit io render report export app/comparison.h"
 )
 status=0
