@@ -223,7 +223,7 @@ if(ANISOFIT_BUILD_TESTS)
   # Suites whose cases share one costly fixture (SetUpTestSuite): one CTest test for the whole
   # binary, so the fixture is made once, not once a case in a process of its own.
   set(ANISOFIT_WHOLE_BINARY_TESTS report_test)
-  set(ANISOFIT_TEST_LAYERS core brdf paper samples synthetic fit io render report export)
+  set(ANISOFIT_TEST_LAYERS core brdf paper samples synthetic fit io render report export study)
   set(ANISOFIT_TEST_LIB_core anisofit_core)
   set(ANISOFIT_TEST_LIB_brdf anisofit_brdf Ceres::ceres)  # ceres::Jet as the gradient oracle
   set(ANISOFIT_TEST_LIB_paper anisofit_brdf)
@@ -234,6 +234,7 @@ if(ANISOFIT_BUILD_TESTS)
   set(ANISOFIT_TEST_LIB_render anisofit_render)
   set(ANISOFIT_TEST_LIB_report anisofit_report)
   set(ANISOFIT_TEST_LIB_export anisofit_export)
+  set(ANISOFIT_TEST_LIB_study anisofit_study)  # its pieces in process (`unit`, no fits)
   foreach(test_source ${ANISOFIT_TEST_SOURCES})
     get_filename_component(test_name ${test_source} NAME_WE)
     string(REGEX REPLACE "_.*" "" test_layer ${test_name})
