@@ -146,8 +146,13 @@ target_include_directories(anisofit_report PRIVATE ${ANISOFIT_GENERATED})
 anisofit_library(anisofit_export export)
 anisofit_link(anisofit_export anisofit_fit anisofit_io)
 
+# study/: the stability study (docs/stability.md): hard conditions x fitting methods over
+# many seeds, each fit judged against its truth; the map's JSON, chart and doc.
+anisofit_library(anisofit_study study)
+anisofit_link(anisofit_study anisofit_fit anisofit_io anisofit_report)
+
 # Everything below the command line, for the binaries that use it all.
-set(ANISOFIT_ALL_LIBRARIES anisofit_report anisofit_export)
+set(ANISOFIT_ALL_LIBRARIES anisofit_report anisofit_export anisofit_study)
 
 # app/: the command line.
 file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)
@@ -218,7 +223,7 @@ if(ANISOFIT_BUILD_TESTS)
   # Suites whose cases share one costly fixture (SetUpTestSuite): one CTest test for the whole
   # binary, so the fixture is made once, not once a case in a process of its own.
   set(ANISOFIT_WHOLE_BINARY_TESTS report_test)
-  set(ANISOFIT_TEST_LAYERS core brdf paper samples synthetic fit io render report export)
+  set(ANISOFIT_TEST_LAYERS core brdf paper samples synthetic fit io render report export study)
   set(ANISOFIT_TEST_LIB_core anisofit_core)
   set(ANISOFIT_TEST_LIB_brdf anisofit_brdf Ceres::ceres)  # ceres::Jet as the gradient oracle
   set(ANISOFIT_TEST_LIB_paper anisofit_brdf)
@@ -229,6 +234,7 @@ if(ANISOFIT_BUILD_TESTS)
   set(ANISOFIT_TEST_LIB_render anisofit_render)
   set(ANISOFIT_TEST_LIB_report anisofit_report)
   set(ANISOFIT_TEST_LIB_export anisofit_export)
+  set(ANISOFIT_TEST_LIB_study anisofit_study)  # its pieces in process (`unit`, no fits)
   foreach(test_source ${ANISOFIT_TEST_SOURCES})
     get_filename_component(test_name ${test_source} NAME_WE)
     string(REGEX REPLACE "_.*" "" test_layer ${test_name})
