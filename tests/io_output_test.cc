@@ -20,37 +20,15 @@
 #include "io/cleanup.h"
 #include "io/sha256.h"
 #include "io/staged_dir.h"
+#include "tests/io_test_util.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace anisofit;
 
-class TempFolder {
- public:
-  TempFolder() {
-    std::string pattern = (fs::temp_directory_path() / "anisofit-io-XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp");
-    path_ = pattern;
-  }
-  ~TempFolder() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-  std::set<std::string> names() const {
-    std::set<std::string> out;
-    for (const auto& e : fs::directory_iterator(path_)) out.insert(e.path().filename().string());
-    return out;
-  }
-
- private:
-  fs::path path_;
-};
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::read_all;
+using test::TempFolder;
 
 // Runs `body` in a child process and returns its wait status.
 int in_child(const std::function<void()>& body) {

@@ -23,32 +23,20 @@
 #include "io/atomic_file.h"
 #include "io/cleanup.h"
 #include "io/staged_dir.h"
+#include "tests/io_test_util.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace anisofit;
 
-class TempFolder {
+using test::read_all;
+
+// A temporary folder named for this suite.
+class TempFolder : public test::TempFolder {
  public:
-  TempFolder() {
-    std::string pattern = (fs::temp_directory_path() / "anisofit-swap-XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp");
-    path_ = pattern;
-  }
-  ~TempFolder() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+  TempFolder() : test::TempFolder("anisofit-swap") {}
 };
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // Every regular file under `root` (relative path -> content), and every folder (-> "/").
 std::map<std::string, std::string> tree(const fs::path& root) {
