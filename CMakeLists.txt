@@ -214,12 +214,20 @@ if(ANISOFIT_BUILD_TESTS)
   # suite that uses it without being named does not compile) and they depend on the binary,
   # so `cmake --build --target SUITE` never runs them against a stale one. Labels: `cli` for
   # these, `unit` for the rest (`ctest -L unit`: the library alone, in well under a minute),
-  # `python` for the pytest files, and `study` for the reduced stability map (hundreds of
-  # fits: run by the plain pass, left out of the sanitized one, scripts/test.sh).
+  # `python` for the pytest files, `study` for the reduced stability map (hundreds of fits),
+  # and `slow` for it and the suites below: run by the plain pass, left out of the sanitized
+  # one (scripts/test.sh).
   set(ANISOFIT_CLI_TESTS cli_compare_batch_test cli_compare_progress_test cli_degenerate_test cli_eval_test
       cli_export_test cli_memory_test cli_report_swap_test cli_safety_test fit_stability_test render_test
       report_test synthetic_test)
   set(ANISOFIT_STUDY_TESTS fit_stability_test)
+  # Suites of whole comparisons whose property is not the memory behaviour of the code they
+  # run (a batch's file handling, the progress lines, the report folder's swap under a
+  # signal): labelled `slow` too, and run by the plain pass only. Under the sanitizer a case
+  # took 1 to 4.5 minutes; the code they go through runs there in report_test,
+  # cli_degenerate_test and io_swap_test (the swap at every step, in process).
+  set(ANISOFIT_SLOW_CLI_TESTS cli_compare_batch_test cli_compare_progress_test
+      cli_report_swap_test)
   # Suites whose cases share one costly fixture (SetUpTestSuite): one CTest test for the whole
   # binary, so the fixture is made once, not once a case in a process of its own.
   set(ANISOFIT_WHOLE_BINARY_TESTS report_test)
@@ -250,6 +258,8 @@ if(ANISOFIT_BUILD_TESTS)
       ANISOFIT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     if(test_name IN_LIST ANISOFIT_STUDY_TESTS)
       set(test_labels study cli slow)
+    elseif(test_name IN_LIST ANISOFIT_SLOW_CLI_TESTS)
+      set(test_labels cli slow)
     elseif(test_name IN_LIST ANISOFIT_CLI_TESTS)
       set(test_labels cli)
     else()
@@ -263,8 +273,15 @@ if(ANISOFIT_BUILD_TESTS)
       add_test(NAME ${test_name} COMMAND ${test_name})
       set_tests_properties(${test_name} PROPERTIES TIMEOUT 900 LABELS "${test_labels}")
     else()
-      gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
-                           PROPERTIES TIMEOUT 900 LABELS "${test_labels}")
+      gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+      # The labels are set by a file CTest reads after the discovered cases: given to
+      # gtest_discover_tests, a list of labels loses all but its first.
+      set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${test_name}_labels.cmake)
+      file(WRITE ${labels_file}
+           "foreach(t IN LISTS ${test_name}_TESTS)\n"
+           "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${test_labels}\")\n"
+           "endforeach()\n")
+      set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
     endif()
   endforeach()
   # tests/python/: one CTest test per pytest file, run against the module in the build tree.

@@ -3,8 +3,9 @@
 # suite with CTest. Usage: bash scripts/test.sh [--sanitize] [CTEST_ARGS...]
 #   --sanitize   build in build-asan/ with clang, AddressSanitizer + UndefinedBehaviorSanitizer
 #                (scripts/build-env.sh), and run every suite that exercises memory: the suites
-#                labelled `study` (the stability sweep: the same fits, hundreds of times) run
-#                in the plain pass only
+#                labelled `slow` (the stability sweep: the same fits, hundreds of times; the
+#                batch, progress and report-swap suites: whole comparisons checked for their
+#                files and lines) run in the plain pass only
 #   CTEST_ARGS   passed to ctest, e.g. -L unit (docs/architecture.md "Tests")
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,7 +19,7 @@ if [ "${1:-}" = "--sanitize" ]; then
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   export ANISOFIT_SANITIZED=1
-  ctest_extra=(-LE study)
+  ctest_extra=(-LE slow)
 else
   build_dir=build
   configure_build "$build_dir" -DANISOFIT_WERROR=ON
