@@ -228,6 +228,10 @@ if(ANISOFIT_BUILD_TESTS)
   # cli_degenerate_test and io_swap_test (the swap at every step, in process).
   set(ANISOFIT_SLOW_CLI_TESTS cli_compare_batch_test cli_compare_progress_test
       cli_report_swap_test)
+  # The statistical suites of the fitter (coverage of intervals, selection rates, recovery over
+  # grids of truths): hundreds of fits of the code the other fit_ suites run once each under
+  # the sanitizer, where one case took over 8 minutes. `unit slow`: the plain pass only.
+  set(ANISOFIT_SLOW_UNIT_TESTS fit_calibration_test fit_recovery_test fit_selection_test)
   # Suites whose cases share one costly fixture (SetUpTestSuite): one CTest test for the whole
   # binary, so the fixture is made once, not once a case in a process of its own.
   set(ANISOFIT_WHOLE_BINARY_TESTS report_test)
@@ -260,6 +264,8 @@ if(ANISOFIT_BUILD_TESTS)
       set(test_labels study cli slow)
     elseif(test_name IN_LIST ANISOFIT_SLOW_CLI_TESTS)
       set(test_labels cli slow)
+    elseif(test_name IN_LIST ANISOFIT_SLOW_UNIT_TESTS)
+      set(test_labels unit slow)
     elseif(test_name IN_LIST ANISOFIT_CLI_TESTS)
       set(test_labels cli)
     else()

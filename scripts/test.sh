@@ -3,9 +3,10 @@
 # suite with CTest. Usage: bash scripts/test.sh [--sanitize] [CTEST_ARGS...]
 #   --sanitize   build in build-asan/ with clang, AddressSanitizer + UndefinedBehaviorSanitizer
 #                (scripts/build-env.sh), and run every suite that exercises memory: the suites
-#                labelled `slow` (the stability sweep: the same fits, hundreds of times; the
-#                batch, progress and report-swap suites: whole comparisons checked for their
-#                files and lines) run in the plain pass only
+#                labelled `slow` (the stability sweep and the fitter's statistical suites:
+#                the same fits, hundreds of times; the batch, progress and report-swap
+#                suites: whole comparisons checked for their files and lines) run in the
+#                plain pass only
 #   CTEST_ARGS   passed to ctest, e.g. -L unit (docs/architecture.md "Tests")
 set -euo pipefail
 cd "$(dirname "$0")/.."
