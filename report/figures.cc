@@ -303,34 +303,37 @@ ch::Figure coverage_figure(const Context& ctx) {
   InterruptPoll poll(ctx.in.compare.interrupted, 1 << 16);
   ch::Figure f;
   f.legend.push_back(grazing_shade_legend("grazing_same_side: θi, θo ≥ 70°, |φo − φi| ≤ 60°"));
-  for (Region r : order) {
-    ch::Series sa, sb;
-    std::unordered_set<std::uint64_t> seen_a, seen_b;
-    for (std::size_t i = 0; i < d.size(); ++i) {
-      poll.done();
-      if (ctx.region[i] != r) continue;
-      const double dphi = wrap_degrees_180(d.phi_o[i] - d.phi_i[i]);
-      const svg::Point p = polar(d.theta_o[i], dphi);
-      const bool new_a = seen_a.insert(cell(d.theta_i[i], d.theta_o[i], kThetaCell)).second;
-      const bool new_b = seen_b.insert(cell(p.x, p.y, kPolarCell)).second;
-      if (new_a) sa.x.push_back(d.theta_i[i]), sa.y.push_back(d.theta_o[i]);
-      if (new_b) sb.x.push_back(p.x), sb.y.push_back(p.y);
-      // Hover text on the rare grazing samples only: thousands of titles weigh on the page.
-      if (r == Region::kGrazingSameSide && (new_a || new_b)) {
-        const std::string title = std::string(region_name(r)) + ": θi = " + deg(d.theta_i[i]) +
-                                  ", θo = " + deg(d.theta_o[i]) + ", φo − φi = " + deg(dphi);
-        if (new_a) sa.point_titles.push_back(title);
-        if (new_b) sb.point_titles.push_back(title);
-      }
+  // One pass over the samples, each into its region's series.
+  std::array<ch::Series, kNumRegions> sa, sb;
+  std::array<std::unordered_set<std::uint64_t>, kNumRegions> seen_a, seen_b;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    poll.done();
+    const Region r = ctx.region[i];
+    const int k = static_cast<int>(r);
+    const double dphi = wrap_degrees_180(d.phi_o[i] - d.phi_i[i]);
+    const svg::Point p = polar(d.theta_o[i], dphi);
+    const bool new_a = seen_a[k].insert(cell(d.theta_i[i], d.theta_o[i], kThetaCell)).second;
+    const bool new_b = seen_b[k].insert(cell(p.x, p.y, kPolarCell)).second;
+    if (new_a) sa[k].x.push_back(d.theta_i[i]), sa[k].y.push_back(d.theta_o[i]);
+    if (new_b) sb[k].x.push_back(p.x), sb[k].y.push_back(p.y);
+    // Hover text on the rare grazing samples only: thousands of titles weigh on the page.
+    if (r == Region::kGrazingSameSide && (new_a || new_b)) {
+      const std::string title = std::string(region_name(r)) + ": θi = " + deg(d.theta_i[i]) +
+                                ", θo = " + deg(d.theta_o[i]) + ", φo − φi = " + deg(dphi);
+      if (new_a) sa[k].point_titles.push_back(title);
+      if (new_b) sb[k].point_titles.push_back(title);
     }
-    for (ch::Series* s : {&sa, &sb}) {
+  }
+  for (Region r : order) {
+    const int k = static_cast<int>(r);
+    for (ch::Series* s : {&sa[k], &sb[k]}) {
       s->line = false;
       s->marker = ch::Marker::kCircle;
       s->marker_radius = r == Region::kGrazingSameSide ? 3 : 2;
-      s->colour = kRegionColour[static_cast<int>(r)];
+      s->colour = kRegionColour[k];
     }
-    a.series.push_back(sa);
-    b.series.push_back(sb);
+    a.series.push_back(std::move(sa[k]));
+    b.series.push_back(std::move(sb[k]));
   }
   for (Region r : kRegions) {
     ch::LegendEntry e;

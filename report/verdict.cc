@@ -291,12 +291,7 @@ std::vector<std::string> verdict_sentences(const Selection& sel) {
 
   std::vector<std::string> parts;
   // The best simpler candidate: the one the selected model has to beat.
-  int simpler = -1;
-  for (int i = 0; i < static_cast<int>(sel.candidates.size()); ++i) {
-    const Candidate& c = sel.candidates[i];
-    if (c.fit.n_free >= s.fit.n_free) continue;
-    if (simpler < 0 || c.fit.bic < sel.candidates[simpler].fit.bic) simpler = i;
-  }
+  const int simpler = sel.verdict.simpler;
   const bool folds = std::isfinite(s.heldout_rmse) && s.heldout_rmse > 0.0;
   if (simpler >= 0) {
     const Candidate& c = sel.candidates[simpler];
