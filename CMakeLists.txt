@@ -213,7 +213,7 @@ if(ANISOFIT_BUILD_TESTS)
   # The suites that run the command line are named here: only they see ANISOFIT_BINARY (a
   # suite that uses it without being named does not compile) and they depend on the binary,
   # so `cmake --build --target SUITE` never runs them against a stale one. Labels: `cli` for
-  # these, `unit` for the rest (`ctest -L unit`: the library alone, in well under a minute),
+  # these, `unit` for the rest (`ctest -L unit -LE slow`: the library alone, in under a minute),
   # `python` for the pytest files, `study` for the reduced stability map (hundreds of fits),
   # and `slow` for it and the suites below: run by the plain pass, left out of the sanitized
   # one (scripts/test.sh).
