@@ -112,8 +112,11 @@ anisofit_link(anisofit_samples anisofit_brdf)
 anisofit_library(anisofit_fit fit)
 anisofit_link(anisofit_fit anisofit_samples Ceres::ceres Threads::Threads)
 # The vector pass's square roots as vector instructions (no errno to set: their arguments are
-# sums of squares).
-set_source_files_properties(fit/vector_pass.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# sums of squares). Its lanes are passed to and returned from the lobe kernels
+# (brdf/lobe_kernel.h), which are always inlined: no call crosses the baseline/AVX2 boundary
+# whose ABI GCC's -Wpsabi warns of.
+set_source_files_properties(fit/vector_pass.cc PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;$<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>")
 
 # io/: sample files, JSON results, atomic writes, SHA-256 (OpenSSL). No Ceres.
 anisofit_library(anisofit_io io)

@@ -11,6 +11,8 @@
 // Semi-axes must be positive and finite; callers validate them (see params.h).
 #pragma once
 
+#include "brdf/lobe_kernel.h"
+
 namespace anisofit {
 
 // Partial derivatives of the chord: with respect to the semi-axes and the direction
@@ -21,12 +23,10 @@ struct ChordGradient {
   T d_x1, d_x2, d_x3;  // d chord / d x_k (x treated as free components)
 };
 
+// The chord (chord_kernel, lobe_kernel.h, of the reciprocal semi-axes).
 template <typename T>
 T chord(const T& x1, const T& x2, const T& x3, const T& s1, const T& s2, const T& s3) {
-  if (!(x3 > T(0))) return T(0);
-  const T q1 = x1 / s1, q2 = x2 / s2, q3 = x3 / s3;
-  const T d = q1 * q1 + q2 * q2 + q3 * q3;
-  return T(2) * q3 / d;
+  return chord_kernel<T, false>(x1, x2, x3, T(1) / s1, T(1) / s2, T(1) / s3, nullptr, nullptr);
 }
 
 // Chord and its gradient. For x3 <= 0 the chord is identically 0 in a neighbourhood
@@ -34,21 +34,9 @@ T chord(const T& x1, const T& x2, const T& x3, const T& s1, const T& s2, const T
 template <typename T>
 T chord(const T& x1, const T& x2, const T& x3, const T& s1, const T& s2, const T& s3,
         ChordGradient<T>* g) {
-  if (!(x3 > T(0))) {
-    *g = {T(0), T(0), T(0), T(0), T(0), T(0)};
-    return T(0);
-  }
-  const T q1 = x1 / s1, q2 = x2 / s2, q3 = x3 / s3;
-  const T d = q1 * q1 + q2 * q2 + q3 * q3;
-  const T phi = T(2) * q3 / d;
-  // k = 4 x3 / (s3 D^2), the factor shared by every derivative of 1/D.
-  const T k = T(4) * q3 / (d * d);
-  g->d_s1 = k * q1 * q1 / s1;
-  g->d_s2 = k * q2 * q2 / s2;
-  g->d_s3 = -phi / s3 + k * q3 * q3 / s3;
-  g->d_x1 = -k * q1 / s1;
-  g->d_x2 = -k * q2 / s2;
-  g->d_x3 = phi / x3 - k * q3 / s3;
+  T d_s[3], d_x[3];
+  const T phi = chord_kernel<T, true>(x1, x2, x3, T(1) / s1, T(1) / s2, T(1) / s3, d_s, d_x);
+  *g = {d_s[0], d_s[1], d_s[2], d_x[0], d_x[1], d_x[2]};
   return phi;
 }
 

@@ -1,11 +1,12 @@
 #include "export/explorer.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
 
-#include "brdf/ohira.h"
+#include "brdf/lobe_kernel.h"
 #include "core/format.h"
 
 namespace anisofit {
@@ -36,7 +37,74 @@ std::string literal(double v) {
   return s;
 }
 
+// The shader's arithmetic as a number type for the lobe kernels (brdf/lobe_kernel.h): each
+// operation on a ShaderValue records a statement of the program, so that the shader's lobe is
+// the kernels' arithmetic, operation for operation. A constant is kept as its value until an
+// operation with a recorded value needs it (and arithmetic between constants is folded).
+struct ShaderValue {
+  ShaderProgram* program = nullptr;  // null: a constant not yet recorded
+  int index = -1;
+  double value = 0.0;
+
+  bool is_constant(double c) const { return program == nullptr && value == c; }
+};
+
+// True where `positive` > 0, as the program's kSelect reads its first argument.
+struct ShaderMask {
+  ShaderValue positive;
+};
+
+ShaderValue recorded(ShaderProgram* p, int index) { return {p, index, 0.0}; }
+
+int index_in(ShaderProgram* p, const ShaderValue& v) {
+  return v.program != nullptr ? v.index : p->constant(v.value);
+}
+
+template <class Fold>
+ShaderValue binary(Op op, const ShaderValue& a, const ShaderValue& b, Fold fold) {
+  ShaderProgram* p = a.program != nullptr ? a.program : b.program;
+  if (p == nullptr) return {nullptr, -1, fold(a.value, b.value)};
+  return recorded(p, p->op(op, {index_in(p, a), index_in(p, b)}));
+}
+
+ShaderValue operator+(const ShaderValue& a, const ShaderValue& b) {
+  if (a.is_constant(0.0)) return b;
+  if (b.is_constant(0.0)) return a;
+  return binary(Op::kAdd, a, b, [](double x, double y) { return x + y; });
+}
+ShaderValue operator-(const ShaderValue& a, const ShaderValue& b) {
+  if (b.is_constant(0.0)) return a;
+  return binary(Op::kSub, a, b, [](double x, double y) { return x - y; });
+}
+ShaderValue operator-(const ShaderValue& a) { return ShaderValue{} - a; }
+ShaderValue operator*(const ShaderValue& a, const ShaderValue& b) {
+  if (a.is_constant(1.0)) return b;
+  if (b.is_constant(1.0)) return a;
+  return binary(Op::kMul, a, b, [](double x, double y) { return x * y; });
+}
+ShaderValue operator/(const ShaderValue& a, const ShaderValue& b) {
+  return binary(Op::kDiv, a, b, [](double x, double y) { return x / y; });
+}
+ShaderMask operator>(const ShaderValue& a, const ShaderValue& b) { return {a - b}; }
+ShaderMask operator<(const ShaderValue& a, const ShaderValue& b) { return {b - a}; }
+
 }  // namespace
+
+template <>
+struct LobeMath<ShaderValue> {
+  static ShaderValue constant(double c) { return {nullptr, -1, c}; }
+  static ShaderValue select(const ShaderMask& mask, const ShaderValue& if_true,
+                            const ShaderValue& if_false) {
+    ShaderProgram* p = mask.positive.program;
+    if (p == nullptr) return mask.positive.value > 0.0 ? if_true : if_false;
+    return recorded(p, p->op(Op::kSelect, {index_in(p, mask.positive), index_in(p, if_true),
+                                           index_in(p, if_false)}));
+  }
+  static ShaderValue sqrt(const ShaderValue& x) {
+    if (x.program == nullptr) return {nullptr, -1, std::sqrt(x.value)};
+    return recorded(x.program, x.program->op(Op::kSqrt, {x.index}));
+  }
+};
 
 int ShaderProgram::input(const std::string& name) {
   statements_.push_back({name, true, Op::kInput, {}, 0.0});
@@ -230,42 +298,34 @@ ShaderProgram explorer_program(const ModelParams& params) {
   }
   if (!rgb) ks[1] = ks[2] = ks[0], kd[1] = kd[2] = kd[0];
   using O = ShaderProgram::Op;
-  const int zero = p.constant(0.0), two = p.constant(2.0);
+  const int zero = p.constant(0.0);
   const int psi = p.op(O::kMul, {psi_deg, p.constant(kPi / 180.0)}, "psi_rad");
-  const int m = p.op(
-      O::kVAdd,
-      {p.op(O::kVScale, {X, p.op(O::kCos, {psi})}), p.op(O::kVScale, {Y, p.op(O::kSin, {psi})})},
-      "M");
+  const ShaderValue cos_psi = recorded(&p, p.op(O::kCos, {psi}, "cos_psi"));
+  const ShaderValue sin_psi = recorded(&p, p.op(O::kSin, {psi}, "sin_psi"));
   const int nl = p.op(O::kDot, {N, L}, "NdotL"), nv = p.op(O::kDot, {N, V}, "NdotV");
-  int x1, x2, x3;
-  if (takagi) {
-    const int h = p.op(O::kNormalize, {p.op(O::kVAdd, {L, V})}, "H");
-    x1 = p.op(O::kDot, {h, m}, "hu");
-    x2 = p.op(O::kDot, {h, p.op(O::kCross, {N, m}, "Mv")}, "hv");
-    x3 = p.op(O::kDot, {h, N}, "hw");
-  } else {
-    // W = 2 (N.L) N - L; U = M projected perpendicular to W (N's projection when that
-    // vanishes, the singular frame of brdf/ohira.h); V_O = W x U.
-    const int w = p.op(O::kVSub, {p.op(O::kVScale, {N, p.op(O::kMul, {two, nl})}), L}, "W");
-    const int mp = p.op(O::kVSub, {m, p.op(O::kVScale, {w, p.op(O::kDot, {m, w})})}, "m");
-    const int np = p.op(O::kVSub, {N, p.op(O::kVScale, {w, p.op(O::kDot, {N, w})})}, "n");
-    const int mlen = p.op(O::kLength, {mp}, "m_len");
-    const int singular = p.op(O::kSub, {p.constant(kOhiraSingularFrame), mlen});
-    const int u =
-        p.op(O::kSelect, {singular, p.op(O::kNormalize, {np}), p.op(O::kNormalize, {mp})}, "U");
-    const int vo = p.op(O::kCross, {w, u}, "VO");
-    x1 = p.op(O::kDot, {V, u}, "vu");
-    x2 = p.op(O::kDot, {V, vo}, "vv");
-    x3 = p.op(O::kDot, {V, w}, "vw");
-  }
-  // chord = 2 (x3/s3) / ((x1/s1)^2 + (x2/s2)^2 + (x3/s3)^2) for x3 > 0, else 0.
-  auto sq = [&](int a, int s) {
-    const int q = p.op(O::kDiv, {a, s});
-    return p.op(O::kMul, {q, q});
+  // The components in the local frame (X, Y, N) that the kernels read.
+  auto local = [&](int vec, const std::string& name) {
+    return std::array<ShaderValue, 3>{recorded(&p, p.op(O::kDot, {vec, X}, name + "x")),
+                                      recorded(&p, p.op(O::kDot, {vec, Y}, name + "y")),
+                                      recorded(&p, p.op(O::kDot, {vec, N}, name + "z"))};
   };
-  const int d = p.op(O::kAdd, {p.op(O::kAdd, {sq(x1, s1), sq(x2, s2)}), sq(x3, s3)}, "D");
-  const int chord_pos = p.op(O::kDiv, {p.op(O::kMul, {two, p.op(O::kDiv, {x3, s3})}), d});
-  const int lobe = p.op(O::kSelect, {x3, chord_pos, zero}, "lobe");
+  auto reciprocal = [&](int slider, const std::string& name) {
+    return recorded(&p, p.op(O::kDiv, {p.constant(1.0), slider}, name));
+  };
+  const ShaderValue inv_s1 = reciprocal(s1, "inv_s1"), inv_s2 = reciprocal(s2, "inv_s2"),
+                    inv_s3 = reciprocal(s3, "inv_s3");
+  ShaderValue lobe_value;
+  if (takagi) {
+    const auto h = local(p.op(O::kNormalize, {p.op(O::kVAdd, {L, V})}, "H"), "h");
+    lobe_value = takagi_kernel<ShaderValue, false>(h[0], h[1], h[2], inv_s1, inv_s2, inv_s3,
+                                                   cos_psi, sin_psi, nullptr);
+  } else {
+    const auto l = local(L, "l"), v = local(V, "v");
+    lobe_value = ohira_kernel<ShaderValue, false>(l[0], l[1], l[2], v[0], v[1], v[2], inv_s1,
+                                                  inv_s2, inv_s3, cos_psi, sin_psi, nullptr);
+  }
+  const int lobe = lobe_value.index;
+  p.rename(lobe, "lobe");
   const int lit =
       p.op(O::kSelect, {nl, p.op(O::kSelect, {nv, p.constant(1.0), zero}), zero}, "lit");
   const int per_cos =

@@ -2,8 +2,9 @@
 // user compares a fit interactively with the models they know.
 //
 // The model is built once as a small straight-line program (ShaderProgram: statements over
-// the shader's inputs L, V, N, X, Y and the sliders). The same program is printed as GLSL and
-// evaluated in C++, so a test checks the shader's expression against the model of brdf/
+// the shader's inputs L, V, N, X, Y and the sliders); its lobe is recorded from the lobe
+// kernels of brdf/lobe_kernel.h, the arithmetic the fitter evaluates. The same program is printed
+// as GLSL and evaluated in C++, so a test checks the shader's expression against the model of brdf/
 // without a GPU, and compiles the GLSL with glslangValidator.
 //
 // The shader returns the BRDF (1/sr) as BRDF Explorer expects,
@@ -63,6 +64,8 @@ class ShaderProgram {
   int constant(double v);
   int op(Op op, std::vector<int> args, const std::string& name = "");
   void set_result(int index) { result_ = index; }
+  // Names statement `index` (an operation's) in the GLSL.
+  void rename(int index, const std::string& name) { statements_[index].name = name; }
 
   const std::vector<Slider>& sliders() const { return sliders_; }
   const std::vector<Statement>& statements() const { return statements_; }

@@ -14,6 +14,7 @@
 #include "core/format.h"
 #include "core/memory.h"
 #include "core/parallel.h"
+#include "fit/sums.h"
 #include "fit/vector_pass.h"
 
 namespace anisofit {
@@ -413,41 +414,18 @@ namespace {
 // Where accumulate() puts each row j and residual r: J^T J (lower triangle), J^T r and the
 // meat sum r^2 j j^T.
 //   FixedSums<K, kMeat>: K known at compile time (every member up to 10 free parameters):
-//     plain sums the compiler unrolls.
+//     plain sums the compiler unrolls (TriangleSums, fit/sums.h, as the vector pass's).
 //   DynamicSums: any K, rows buffered and added as a block (rank-k updates).
 template <int K, bool kMeat>
 struct FixedSums {
-  static constexpr int kTriangle = K * (K + 1) / 2;
   double buffer[K];
-  double jtj[kTriangle] = {}, jtr[K] = {}, meat[kMeat ? kTriangle : 1] = {};
+  TriangleSums<double, K, kMeat> sums;
 
   FixedSums(int, bool) {}
   double* row() { return buffer; }
-  void commit(double r) {
-    const double r2 = r * r;
-    int t = 0;
-    for (int a = 0; a < K; ++a) {
-      const double ra = buffer[a];
-      jtr[a] += ra * r;
-      for (int b = 0; b <= a; ++b, ++t) {
-        const double product = ra * buffer[b];
-        jtj[t] += product;
-        if constexpr (kMeat) meat[t] += r2 * product;
-      }
-    }
-  }
+  void commit(double r) { sums.add(buffer, r); }
   void finish(Accumulation* acc) const {
-    acc->jtj.resize(K, K);
-    acc->jtr.resize(K);
-    if (kMeat) acc->meat.resize(K, K);
-    int t = 0;
-    for (int a = 0; a < K; ++a) {
-      acc->jtr[a] = jtr[a];
-      for (int b = 0; b <= a; ++b, ++t) {
-        acc->jtj(a, b) = acc->jtj(b, a) = jtj[t];
-        if (kMeat) acc->meat(a, b) = acc->meat(b, a) = meat[t];
-      }
-    }
+    store_sums(K, sums.jtj, sums.jtr, kMeat ? sums.meat : nullptr, acc);
   }
 };
 
@@ -652,30 +630,10 @@ void accumulate_general(const ResidualData& rd, const Parametrization& p, const 
     acc->rtr = residual_pass<DynamicSums, false>(rd, p, y, begin, end, nullptr);
     return;
   }
-  switch (p.n()) {
-    case 1:
-      return accumulate_fixed<1>(rd, p, y, begin, end, with_meat, acc);
-    case 2:
-      return accumulate_fixed<2>(rd, p, y, begin, end, with_meat, acc);
-    case 3:
-      return accumulate_fixed<3>(rd, p, y, begin, end, with_meat, acc);
-    case 4:
-      return accumulate_fixed<4>(rd, p, y, begin, end, with_meat, acc);
-    case 5:
-      return accumulate_fixed<5>(rd, p, y, begin, end, with_meat, acc);
-    case 6:
-      return accumulate_fixed<6>(rd, p, y, begin, end, with_meat, acc);
-    case 7:
-      return accumulate_fixed<7>(rd, p, y, begin, end, with_meat, acc);
-    case 8:
-      return accumulate_fixed<8>(rd, p, y, begin, end, with_meat, acc);
-    case 9:
-      return accumulate_fixed<9>(rd, p, y, begin, end, with_meat, acc);
-    case 10:
-      return accumulate_fixed<10>(rd, p, y, begin, end, with_meat, acc);
-    default:
-      return accumulate_into<DynamicSums>(rd, p, y, begin, end, with_meat, acc);
-  }
+  const bool fixed = with_fixed_size(p.n(), [&](auto k) {
+    accumulate_fixed<decltype(k)::value>(rd, p, y, begin, end, with_meat, acc);
+  });
+  if (!fixed) accumulate_into<DynamicSums>(rd, p, y, begin, end, with_meat, acc);
 }
 
 void accumulate_all(const ResidualData& rd, const Parametrization& p, const double* y,

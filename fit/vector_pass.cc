@@ -3,8 +3,9 @@
 #include <cmath>
 #include <utility>
 
-#include "brdf/ohira.h"
+#include "brdf/lobe_kernel.h"
 #include "brdf/params.h"
+#include "fit/sums.h"
 
 // Two copies of the pass, one for baseline x86-64 and one for x86-64-v3, chosen by the
 // processor at load time (GCC's function multiversioning). Only the function marked is cloned:
@@ -21,7 +22,7 @@ namespace anisofit {
 namespace {
 
 constexpr int L = kVectorLanes;
-constexpr int kMaxK = 10;  // the widest row the fixed-size sums take (as accumulate()'s)
+constexpr int kMaxK = kMaxFixedSize;
 
 // Four doubles, one per lane: GCC's vector extension, compiled to one AVX2 register in the
 // x86-64-v3 copy and to two SSE2 registers in the baseline one.
@@ -39,9 +40,32 @@ typedef double Lanes __attribute__((vector_size(L * sizeof(double))));
   for (int l = 0; l < L; ++l) v[l] = l < n ? p[i + l] : pad;
 }
 
-// Model T's lobe and d lobe / d (a, b, c, psi) (TakagiLobe::value_and_gradient, brdf/takagi.h),
-// branch-free: below the horizon (hw <= 0) the lobe and its gradient are selected as 0.
-// Padding lanes get a lit half vector, so that nothing in them is undefined.
+}  // namespace
+
+// The lobe kernels' arithmetic on lanes: constants broadcast, selection lane by lane (a
+// comparison of two Lanes gives a mask of all-ones or zero per lane), square roots lane by
+// lane (one vector instruction: -fno-math-errno).
+template <>
+struct LobeMath<Lanes> {
+  [[gnu::always_inline]] static Lanes constant(double c) { return Lanes{} + c; }
+  template <class Mask>
+  [[gnu::always_inline]] static Lanes select(const Mask& mask, const Lanes& if_true,
+                                             const Lanes& if_false) {
+    return mask ? if_true : if_false;
+  }
+  [[gnu::always_inline]] static Lanes sqrt(const Lanes& x) {
+    Lanes r;
+    for (int l = 0; l < L; ++l) r[l] = std::sqrt(x[l]);
+    return r;
+  }
+};
+
+namespace {
+
+// The lobes of lobe_kernel.h on lanes: what a lobe value type reads for samples i ... i + n - 1,
+// and the kernel's values and gradients for them (the same arithmetic as the scalar loop's
+// TakagiLobe and OhiraLobe). Padding lanes get a lit half vector (model T) or l = v = N
+// (model O), so that nothing in them is undefined.
 struct TakagiLanes {
   const double *hx, *hy, *hz;
   double inv_a, inv_b, inv_c, cos_psi, sin_psi;
@@ -59,33 +83,16 @@ struct TakagiLanes {
   template <bool kJacobian>
   [[gnu::always_inline]] void eval(std::size_t i, int n, Lanes* lobe,
                                    Lanes grad[kNumShapeParams]) const {
-    Lanes x, y, hw;
+    Lanes x, y, z;
     load_lanes(x, hx, i, n, 0.0);
     load_lanes(y, hy, i, n, 0.0);
-    load_lanes(hw, hz, i, n, 1.0);
+    load_lanes(z, hz, i, n, 1.0);
     const Lanes zero = {};
-    const Lanes hu = x * cos_psi + y * sin_psi;
-    const Lanes hv = y * cos_psi - x * sin_psi;
-    const Lanes q1 = hu * inv_a, q2 = hv * inv_b, q3 = hw * inv_c;
-    const Lanes inv_d = 1.0 / (q1 * q1 + q2 * q2 + q3 * q3);
-    const auto lit = hw > zero;
-    const Lanes phi = lit ? 2.0 * q3 * inv_d : zero;
-    *lobe = phi;
-    if constexpr (kJacobian) {
-      const Lanes k = lit ? 4.0 * q3 * inv_d * inv_d : zero;
-      const Lanes k1 = k * q1 * inv_a, k2 = k * q2 * inv_b;
-      grad[0] = k1 * q1;
-      grad[1] = k2 * q2;
-      grad[2] = (k * q3 * q3 - phi) * inv_c;
-      grad[3] = k2 * hu - k1 * hv;
-    }
+    *lobe = takagi_kernel<Lanes, kJacobian>(x, y, z, zero + inv_a, zero + inv_b, zero + inv_c,
+                                            zero + cos_psi, zero + sin_psi, grad);
   }
 };
 
-// Model O's lobe and d lobe / d (p, q, r, psi) (ohira_lobe, brdf/ohira.h), branch-free: the
-// frame's fallback where |m| < kOhiraSingularFrame (d/d psi 0 there) and the lobe's zero
-// where the eye is 90 degrees or more from the mirror direction are selections, the values
-// the other branch would give discarded. Padding lanes get l = v = N.
 struct OhiraLanes {
   const double *lx, *ly, *lz, *vx, *vy, *vz;
   double inv_p, inv_q, inv_r, cos_psi, sin_psi;
@@ -114,52 +121,8 @@ struct OhiraLanes {
     load_lanes(v2, vy, i, n, 0.0);
     load_lanes(v3, vz, i, n, 1.0);
     const Lanes zero = {};
-    // W, the mirror direction of L; m = M - (M.W) W, U = m / |m|, or the fallback frame.
-    const Lanes w1 = -l1, w2 = -l2, w3 = l3;
-    const Lanes mw = w1 * cos_psi + w2 * sin_psi;
-    const Lanes m1 = cos_psi - mw * w1, m2 = sin_psi - mw * w2, m3 = -mw * w3;
-    Lanes m_norm;
-    const Lanes m2sum = m1 * m1 + m2 * m2 + m3 * m3;
-    for (int l = 0; l < L; ++l) m_norm[l] = std::sqrt(m2sum[l]);
-    const auto singular = m_norm < zero + kOhiraSingularFrame;
-    // Fallback: N projected perpendicular to W, normalised.
-    const Lanes f1 = -w3 * w1, f2 = -w3 * w2, f3 = 1.0 - w3 * w3;
-    Lanes f_norm;
-    const Lanes f2sum = f1 * f1 + f2 * f2 + f3 * f3;
-    for (int l = 0; l < L; ++l) f_norm[l] = std::sqrt(f2sum[l]);
-    const Lanes inv_m = 1.0 / (singular ? zero + 1.0 : m_norm);
-    const Lanes inv_f = 1.0 / (singular ? f_norm : zero + 1.0);
-    const Lanes u1 = singular ? f1 * inv_f : m1 * inv_m;
-    const Lanes u2 = singular ? f2 * inv_f : m2 * inv_m;
-    const Lanes u3 = singular ? f3 * inv_f : m3 * inv_m;
-    // V_O = W x U.
-    const Lanes o1 = w2 * u3 - w3 * u2, o2 = w3 * u1 - w1 * u3, o3 = w1 * u2 - w2 * u1;
-    const Lanes x1 = v1 * u1 + v2 * u2 + v3 * u3;
-    const Lanes x2 = v1 * o1 + v2 * o2 + v3 * o3;
-    const Lanes x3 = v1 * w1 + v2 * w2 + v3 * w3;
-    const Lanes q1 = x1 * inv_p, q2 = x2 * inv_q, q3 = x3 * inv_r;
-    const Lanes inv_d = 1.0 / (q1 * q1 + q2 * q2 + q3 * q3);
-    const auto lit = x3 > zero;
-    const Lanes phi = lit ? 2.0 * q3 * inv_d : zero;
-    *lobe = phi;
-    if constexpr (kJacobian) {
-      const Lanes k = lit ? 4.0 * q3 * inv_d * inv_d : zero;
-      const Lanes k1 = k * q1 * inv_p, k2 = k * q2 * inv_q;  // -d lobe / d x1, x2
-      grad[0] = k1 * q1;
-      grad[1] = k2 * q2;
-      grad[2] = (k * q3 * q3 - phi) * inv_r;
-      // The frame turns with psi: dM = (-sin, cos, 0), dm = dM - (dM.W) W,
-      // dU = (dm - U (U.dm)) / |m|, dV_O = W x dU.
-      const Lanes dmw = w2 * cos_psi - w1 * sin_psi;
-      const Lanes dm1 = -sin_psi - dmw * w1, dm2 = cos_psi - dmw * w2, dm3 = -dmw * w3;
-      const Lanes udm = u1 * dm1 + u2 * dm2 + u3 * dm3;
-      const Lanes du1 = (dm1 - u1 * udm) * inv_m, du2 = (dm2 - u2 * udm) * inv_m,
-                  du3 = (dm3 - u3 * udm) * inv_m;
-      const Lanes do1 = w2 * du3 - w3 * du2, do2 = w3 * du1 - w1 * du3, do3 = w1 * du2 - w2 * du1;
-      const Lanes vdu = v1 * du1 + v2 * du2 + v3 * du3;
-      const Lanes vdo = v1 * do1 + v2 * do2 + v3 * do3;
-      grad[3] = singular ? zero : -(k1 * vdu + k2 * vdo);
-    }
+    *lobe = ohira_kernel<Lanes, kJacobian>(l1, l2, l3, v1, v2, v3, zero + inv_p, zero + inv_q,
+                                           zero + inv_r, zero + cos_psi, zero + sin_psi, grad);
   }
 };
 
@@ -186,9 +149,8 @@ struct PassOutput {
 
 template <int K, bool kJacobian, bool kMeat>
 struct LaneSums {
-  static constexpr int kTriangle = K * (K + 1) / 2;
-  Lanes jtj[kJacobian ? kTriangle : 1] = {}, meat[kMeat ? kTriangle : 1] = {};
-  Lanes jtr[kJacobian ? K : 1] = {}, rtr = {};
+  TriangleSums<Lanes, kJacobian ? K : 1, kMeat> row_sums;
+  Lanes rtr = {};
 };
 
 // The n <= kVectorLanes samples from i into the lanes' sums (lanes beyond n have weight 0).
@@ -217,16 +179,7 @@ template <int K, bool kJacobian, bool kMeat, bool kDirect, class LobeLanes>
       for (int q = 0; q < kNumShapeParams; ++q) dlobe += grad[q] * in.shape[q][j];
       row[j] = w * (in.ks * dlobe + phi * in.e_ks[j] + cos_i * in.e_kd[j] + in.e_ka[j]);
     }
-    const Lanes r2 = r * r;
-    int t = 0;
-    for (int a = 0; a < K; ++a) {
-      s.jtr[a] += row[a] * r;
-      for (int b = 0; b <= a; ++b, ++t) {
-        const Lanes product = row[a] * row[b];
-        s.jtj[t] += product;
-        if constexpr (kMeat) s.meat[t] += r2 * product;
-      }
-    }
+    s.row_sums.add(row, r);
   }
 }
 
@@ -246,10 +199,10 @@ template <int K, bool kJacobian, bool kMeat, bool kDirect, class LobeLanes>
   };
   out->rtr = lane_sum(s.rtr);
   if constexpr (kJacobian) {
-    for (int a = 0; a < K; ++a) out->jtr[a] = lane_sum(s.jtr[a]);
+    for (int a = 0; a < K; ++a) out->jtr[a] = lane_sum(s.row_sums.jtr[a]);
     for (int t = 0; t < K * (K + 1) / 2; ++t) {
-      out->jtj[t] = lane_sum(s.jtj[t]);
-      if constexpr (kMeat) out->meat[t] = lane_sum(s.meat[t]);
+      out->jtj[t] = lane_sum(s.row_sums.jtj[t]);
+      if constexpr (kMeat) out->meat[t] = lane_sum(s.row_sums.meat[t]);
     }
   }
 }
@@ -279,18 +232,12 @@ ANISOFIT_VECTOR_CLONES void value_pass(const PassInput& in, const LobeLanes& lob
 }
 
 // The pass for k = 1 ... kMaxK free variables, each size compiled once.
-template <class LobeLanes, int... Ks>
-void run_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
-              const LobeLanes& lobe_lanes, PassOutput* out, std::integer_sequence<int, Ks...>) {
-  if (!with_jacobian) return value_pass(in, lobe_lanes, out);
-  (void)((k == Ks + 1 && (pass_of<Ks + 1>(with_meat, in, lobe_lanes, out), true)) || ...);
-}
-
 template <class LobeLanes>
 void run_pass(int k, bool with_jacobian, bool with_meat, const PassInput& in,
               const LobeLanes& lobe_lanes, PassOutput* out) {
-  run_pass(k, with_jacobian, with_meat, in, lobe_lanes, out,
-           std::make_integer_sequence<int, kMaxK>());
+  if (!with_jacobian) return value_pass(in, lobe_lanes, out);
+  with_fixed_size(
+      k, [&](auto size) { pass_of<decltype(size)::value>(with_meat, in, lobe_lanes, out); });
 }
 
 }  // namespace
@@ -336,18 +283,7 @@ void vector_accumulate(const ResidualData& rd, const Parametrization& p, const d
     run_pass(k, with_jacobian, with_meat, in, OhiraLanes(d, x), &out);
   }
   acc->rtr = out.rtr;
-  if (!with_jacobian) return;
-  acc->jtj.resize(k, k);
-  acc->jtr.resize(k);
-  if (with_meat) acc->meat.resize(k, k);
-  int t = 0;
-  for (int a = 0; a < k; ++a) {
-    acc->jtr[a] = out.jtr[a];
-    for (int b = 0; b <= a; ++b, ++t) {
-      acc->jtj(a, b) = acc->jtj(b, a) = out.jtj[t];
-      if (with_meat) acc->meat(a, b) = acc->meat(b, a) = out.meat[t];
-    }
-  }
+  if (with_jacobian) store_sums(k, out.jtj, out.jtr, with_meat ? out.meat : nullptr, acc);
 }
 
 }  // namespace anisofit

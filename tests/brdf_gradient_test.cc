@@ -669,10 +669,11 @@ TEST(OhiraSingularFrame, FallbackIsTheLimitInThePlaneOfScratchesAndNormal) {
   EXPECT_GT(swapped_detected, kDrawsHere * 9 / 10);
 }
 
-// The fitter's form of lobe_T (TakagiLobe: reciprocal semi-axes formed once) gives the value
-// and every derivative of the reference form to rounding, over random half vectors (both
-// hemispheres) and semi-axes spanning three decades; exactly 0 below the surface.
-TEST(TakagiLobe, ReciprocalFormMatchesTheReference) {
+// The one body of lobe_T (takagi_kernel, lobe_kernel.h: reciprocal semi-axes, branch-free)
+// is the paper's chord of the facet ellipsoid written with divisions, to rounding, over random
+// half vectors (both hemispheres) and semi-axes spanning three decades, and exactly 0 below
+// the surface; TakagiLobe's value and gradient are takagi_lobe()'s exactly.
+TEST(TakagiLobe, IsThePapersChordToRounding) {
   Rng rng(20261215);
   double worst = 0.0;
   const Vec3<double> unused(0.0, 0.0, 1.0);  // model T reads the half vector alone
@@ -684,30 +685,74 @@ TEST(TakagiLobe, ReciprocalFormMatchesTheReference) {
     TakagiGradient<double> ref;
     const double v_ref = takagi_lobe(h, a, b, c, cp, sp, &ref);
     const TakagiLobe<double> lobe(a, b, c, psi);
-    double fast[4];
-    const double v_fast = lobe.value_and_gradient(unused, unused, h, fast);
-    const double v_plain = lobe.value(unused, unused, h);
-    if (!(h.z() > 0.0)) {
-      EXPECT_EQ(v_fast, 0.0);
-      EXPECT_EQ(v_plain, 0.0);
-      for (double d : fast) EXPECT_EQ(d, 0.0);
+    double grad[4];
+    const double v_fast = lobe.value_and_gradient(unused, unused, h, grad);
+    ASSERT_EQ(v_fast, v_ref);
+    ASSERT_EQ(lobe.value(unused, unused, h), v_ref);
+    ASSERT_EQ(takagi_lobe(h, a, b, c, cp, sp), v_ref);
+    EXPECT_EQ(grad[0], ref.d_a);
+    EXPECT_EQ(grad[1], ref.d_b);
+    EXPECT_EQ(grad[2], ref.d_c);
+    EXPECT_EQ(grad[3], ref.d_psi);
+    // The paper's form: M = (cos psi, sin psi, 0), N x M, N; chord = 2 (hw/c) / D.
+    const Vec3<double> m(cp, sp, 0.0), n(0.0, 0.0, 1.0);
+    const double hu = h.dot(m), hv = h.dot(n.cross(m)), hw = h.dot(n);
+    if (!(hw > 0.0)) {
+      EXPECT_EQ(v_ref, 0.0);
+      for (double d : grad) EXPECT_EQ(d, 0.0);
       continue;
     }
-    // Each term against the gradient's scale (the largest dimensionless term), as above.
-    const double scale = std::max({std::abs(v_ref), std::abs(ref.d_a * a), std::abs(ref.d_b * b),
-                                   std::abs(ref.d_c * c), std::abs(ref.d_psi)});
-    const double e = std::max({std::abs(v_fast - v_ref), std::abs(v_plain - v_ref),
-                               std::abs(fast[0] - ref.d_a) * a, std::abs(fast[1] - ref.d_b) * b,
-                               std::abs(fast[2] - ref.d_c) * c, std::abs(fast[3] - ref.d_psi)}) /
-                     scale;
+    const double paper =
+        2.0 * (hw / c) / ((hu / a) * (hu / a) + (hv / b) * (hv / b) + (hw / c) * (hw / c));
+    const double e = std::abs(v_ref - paper) / paper;
     worst = std::max(worst, e);
-    ASSERT_LE(e, 64 * kEps) << "draw " << i << ": a " << a << " b " << b << " c " << c;
+    ASSERT_LE(e, 16 * kEps) << "draw " << i << ": a " << a << " b " << b << " c " << c;
   }
-  std::printf("[ summary  ] reciprocal-axes lobe_T: worst relative difference %.2e\n", worst);
+  std::printf("[ summary  ] lobe_T against the paper's form: worst relative difference %.2e\n",
+              worst);
+}
+
+// The one body of lobe_O (ohira_kernel: branch-free, the singular frame by selection) is
+// Ohira's ellipsoid around the mirror direction written out with vectors and divisions,
+// W = 2 (N.L) N - L, U = m / |m|, V_O = W x U, to rounding wherever the frame is not near
+// its singularity (|m| > 1e-3).
+TEST(OhiraLobe, IsOhirasEllipsoidToRounding) {
+  Rng rng(20261217);
+  double worst = 0.0;
+  int compared = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec3<double> l = test::random_direction(rng, 0.0, 89.9);
+    const Vec3<double> v = test::random_direction(rng, 0.0, 89.9);
+    const std::array<double, 4> x = draw_lobe_params(rng);
+    const double cp = std::cos(x[3]), sp = std::sin(x[3]);
+    const Vec3<double> n(0.0, 0.0, 1.0), mdir(cp, sp, 0.0);
+    const Vec3<double> w = 2.0 * n.dot(l) * n - l;
+    const Vec3<double> m = mdir - mdir.dot(w) * w;
+    if (m.norm() < 1e-3) continue;
+    const Vec3<double> u = m / m.norm(), vo = w.cross(u);
+    const double x1 = v.dot(u), x2 = v.dot(vo), x3 = v.dot(w);
+    const double value = ohira_lobe(l, v, x[0], x[1], x[2], cp, sp);
+    if (!(x3 > 0.0)) {
+      EXPECT_EQ(value, 0.0);
+      continue;
+    }
+    const double q1 = x1 / x[0], q2 = x2 / x[1], q3 = x3 / x[2];
+    const double ohira = 2.0 * q3 / (q1 * q1 + q2 * q2 + q3 * q3);
+    // The components carry rounding of their own size (|x| <= 1), relative to the lobe's peak.
+    const double e = std::abs(value - ohira) / (2.0 * x[2]);
+    worst = std::max(worst, e);
+    ++compared;
+    ASSERT_LE(e, 1e-13) << "draw " << i;
+  }
+  EXPECT_GT(compared, 5000);
+  std::printf(
+      "[ summary  ] lobe_O against the vector form: %d lit draws, worst difference %.2e "
+      "of the peak\n",
+      compared, worst);
 }
 
 // OhiraLobe is ohira_lobe() of its parameters, value and gradient, exactly; its chord
-// components are those of ohira_frame().
+// components are those of its frame (ohira_frame_kernel).
 TEST(OhiraLobe, IsTheLobeOfItsParameters) {
   Rng rng(20261216);
   for (int i = 0; i < 2000; ++i) {
