@@ -74,15 +74,25 @@ if(ANISOFIT_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# A library of one folder's .cc files (header-only while the folder has none).
+include(GNUInstallDirs)
+
+# A library of one folder's .cc files (header-only while the folder has none). Its headers
+# are included by folder ("brdf/takagi.h") from the source root in the build tree, and from
+# PREFIX/include/anisofit once installed; whatever links the library gets that directory.
+# The warnings are the project's own: linked for the build tree only, so that an installed
+# target does not carry them.
 function(anisofit_library name folder)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cc)
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.cc)
   if(sources)
     add_library(${name} STATIC ${sources})
-    target_link_libraries(${name} PRIVATE anisofit_warnings)
+    target_link_libraries(${name} PRIVATE $<BUILD_INTERFACE:anisofit_warnings>)
+    set(scope PUBLIC)
   else()
     add_library(${name} INTERFACE)
+    set(scope INTERFACE)
   endif()
+  target_include_directories(${name} ${scope} $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/anisofit>)
 endfunction()
 function(anisofit_link name)
   get_target_property(type ${name} TYPE)
@@ -92,8 +102,6 @@ function(anisofit_link name)
     target_link_libraries(${name} PUBLIC ${ARGN})
   endif()
 endfunction()
-
-include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
 # core/: the error type, number formatting and parsing, angles, the parallel-for. Standard
 # library and {fmt}.
@@ -169,7 +177,6 @@ foreach(f ${ANISOFIT_BUNDLED_DATA})
   get_filename_component(f_name ${f} NAME)
   configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/share/anisofit/${f_name} COPYONLY)
 endforeach()
-include(GNUInstallDirs)
 file(RELATIVE_PATH ANISOFIT_DATA_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_DATADIR}/anisofit)
 target_compile_definitions(anisofit PRIVATE ANISOFIT_DATA_FROM_BIN="${ANISOFIT_DATA_FROM_BIN}")
