@@ -81,7 +81,13 @@ include(GNUInstallDirs)
 # PREFIX/include/anisofit once installed; whatever links the library gets that directory.
 # The warnings are the project's own: linked for the build tree only, so that an installed
 # target does not carry them.
+#
+# PUBLIC_HEADERS names the folder's headers that are the installed C++ API
+# (docs/architecture.md, "The installed library"); a library given them is installed and
+# exported as anisofit::<folder> (an alias of that name in the build tree), the others stay
+# inside the build tree.
 function(anisofit_library name folder)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "PUBLIC_HEADERS")
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.cc)
   if(sources)
     add_library(${name} STATIC ${sources})
@@ -93,6 +99,16 @@ function(anisofit_library name folder)
   endif()
   target_include_directories(${name} ${scope} $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/anisofit>)
+  if(arg_PUBLIC_HEADERS)
+    list(TRANSFORM arg_PUBLIC_HEADERS PREPEND ${folder}/)
+    target_sources(${name} ${scope} FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR}
+                   FILES ${arg_PUBLIC_HEADERS})
+    # The headers use C++20 (<span>, <numbers>, defaulted comparisons): so must their users.
+    target_compile_features(${name} ${scope} cxx_std_20)
+    set_target_properties(${name} PROPERTIES EXPORT_NAME ${folder})
+    add_library(anisofit::${folder} ALIAS ${name})
+    set_property(GLOBAL APPEND PROPERTY ANISOFIT_INSTALLED_LIBRARIES ${name})
+  endif()
 endfunction()
 function(anisofit_link name)
   get_target_property(type ${name} TYPE)
@@ -105,26 +121,30 @@ endfunction()
 
 # core/: the error type, number formatting and parsing, angles, the parallel-for. Standard
 # library and {fmt}.
-anisofit_library(anisofit_core core)
+anisofit_library(anisofit_core core PUBLIC_HEADERS angles.h error.h format.h interrupt.h warning.h)
 anisofit_link(anisofit_core fmt::fmt Threads::Threads)
 
 # brdf/: frames, chord, models T and O, parameter tables. Eigen only.
-anisofit_library(anisofit_brdf brdf)
+anisofit_library(anisofit_brdf brdf PUBLIC_HEADERS chord.h family.h frame.h ggx.h model.h ohira.h
+                 params.h takagi.h units.h)
 anisofit_link(anisofit_brdf anisofit_core Eigen3::Eigen)
 
 # samples/: the Dataset, angular regions, synthetic designs and noise. No Ceres.
-anisofit_library(anisofit_samples samples)
+anisofit_library(anisofit_samples samples PUBLIC_HEADERS dataset.h reference_models.h regions.h
+                 synthetic.h)
 anisofit_link(anisofit_samples anisofit_brdf)
 
 # fit/: residuals, the Ceres solver, covariance, model selection.
-anisofit_library(anisofit_fit fit)
+anisofit_library(anisofit_fit fit PUBLIC_HEADERS microfacet_fit.h options.h result.h selection.h
+                 solver.h)
 anisofit_link(anisofit_fit anisofit_samples Ceres::ceres Threads::Threads)
 # The vector pass's square roots as vector instructions (no errno to set: their arguments are
 # sums of squares).
 set_source_files_properties(fit/vector_pass.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 
 # io/: sample files, JSON results, atomic writes, SHA-256 (OpenSSL). No Ceres.
-anisofit_library(anisofit_io io)
+anisofit_library(anisofit_io io PUBLIC_HEADERS alta.h astm.h csv.h fit_json.h formats.h merl.h mit.h
+                 utia.h)
 anisofit_link(anisofit_io anisofit_samples nlohmann_json::nlohmann_json OpenEXR::OpenEXR
               OpenSSL::Crypto)
 
@@ -161,6 +181,31 @@ anisofit_link(anisofit_study anisofit_fit anisofit_io anisofit_report)
 
 # Everything below the command line, for the binaries that use it all.
 set(ANISOFIT_ALL_LIBRARIES anisofit_report anisofit_export anisofit_study)
+
+# The installed C++ library: the layers given PUBLIC_HEADERS above, as static libraries with
+# those headers under PREFIX/include/anisofit/<folder>/.
+get_property(ANISOFIT_INSTALLED_LIBRARIES GLOBAL PROPERTY ANISOFIT_INSTALLED_LIBRARIES)
+# An installed header may include only installed ones: checked here, at every configure.
+set(ANISOFIT_PUBLIC_HEADERS)
+foreach(lib ${ANISOFIT_INSTALLED_LIBRARIES})
+  get_target_property(headers ${lib} HEADER_SET)
+  list(APPEND ANISOFIT_PUBLIC_HEADERS ${headers})
+endforeach()
+foreach(header ${ANISOFIT_PUBLIC_HEADERS})
+  file(STRINGS ${header} includes REGEX "^#include \"")
+  foreach(line ${includes})
+    string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" included "${line}")
+    if(NOT ${PROJECT_SOURCE_DIR}/${included} IN_LIST ANISOFIT_PUBLIC_HEADERS)
+      file(RELATIVE_PATH name ${PROJECT_SOURCE_DIR} ${header})
+      message(FATAL_ERROR "anisofit: the installed header ${name} includes \"${included}\", "
+              "which is not installed: add it to its folder's PUBLIC_HEADERS, or keep it out "
+              "of ${name}")
+    endif()
+  endforeach()
+endforeach()
+install(TARGETS ${ANISOFIT_INSTALLED_LIBRARIES}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/anisofit)
 
 # app/: the command line.
 file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)
