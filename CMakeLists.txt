@@ -183,7 +183,9 @@ anisofit_link(anisofit_study anisofit_fit anisofit_io anisofit_report)
 set(ANISOFIT_ALL_LIBRARIES anisofit_report anisofit_export anisofit_study)
 
 # The installed C++ library: the layers given PUBLIC_HEADERS above, as static libraries with
-# those headers under PREFIX/include/anisofit/<folder>/.
+# those headers under PREFIX/include/anisofit/<folder>/, and a CMake package for
+# find_package(anisofit CONFIG): targets anisofit::core, ::brdf, ::samples, ::fit, ::io and
+# anisofit::anisofit, all of them (tests/consumer/ is a project that uses it).
 get_property(ANISOFIT_INSTALLED_LIBRARIES GLOBAL PROPERTY ANISOFIT_INSTALLED_LIBRARIES)
 # An installed header may include only installed ones: checked here, at every configure.
 set(ANISOFIT_PUBLIC_HEADERS)
@@ -203,9 +205,31 @@ foreach(header ${ANISOFIT_PUBLIC_HEADERS})
     endif()
   endforeach()
 endforeach()
-install(TARGETS ${ANISOFIT_INSTALLED_LIBRARIES}
+# anisofit::anisofit: the whole installed library.
+add_library(anisofit_all INTERFACE)
+target_link_libraries(anisofit_all INTERFACE anisofit_fit anisofit_io)
+set_target_properties(anisofit_all PROPERTIES EXPORT_NAME anisofit)
+add_library(anisofit::anisofit ALIAS anisofit_all)
+set(ANISOFIT_EXPORTED_NAMES)
+foreach(lib ${ANISOFIT_INSTALLED_LIBRARIES} anisofit_all)
+  get_target_property(name ${lib} EXPORT_NAME)
+  list(APPEND ANISOFIT_EXPORTED_NAMES ${name})
+endforeach()
+list(JOIN ANISOFIT_EXPORTED_NAMES " " ANISOFIT_EXPORTED_NAMES)  # the config's components
+include(CMakePackageConfigHelpers)
+set(ANISOFIT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/anisofit)
+install(TARGETS ${ANISOFIT_INSTALLED_LIBRARIES} anisofit_all EXPORT anisofitTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/anisofit)
+install(EXPORT anisofitTargets NAMESPACE anisofit:: DESTINATION ${ANISOFIT_CMAKE_DIR})
+configure_package_config_file(cmake/anisofitConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/anisofitConfig.cmake
+                              INSTALL_DESTINATION ${ANISOFIT_CMAKE_DIR})
+# 0.x: a minor version may change the API.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/anisofitConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/anisofitConfig.cmake
+        ${CMAKE_CURRENT_BINARY_DIR}/anisofitConfigVersion.cmake DESTINATION ${ANISOFIT_CMAKE_DIR})
 
 # app/: the command line.
 file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)
