@@ -378,6 +378,18 @@ if(ANISOFIT_BUILD_TESTS)
         "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
     endforeach()
   endif()
+  # tests/consumer/: the installed package used by a project of its own (find_package, link,
+  # run), against an install of the whole build into build/consumer/prefix, so it needs a full
+  # build first. `cli slow`: half a minute of configuring and compiling, run by the plain pass.
+  # Not in a sanitized build, whose libraries link only into programs built with sanitizers.
+  if(NOT ANISOFIT_SANITIZE AND NOT ANISOFIT_FUZZ)
+    add_test(NAME consumer_test
+             COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+                     -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer -DCXX=${CMAKE_CXX_COMPILER}
+                     "-DGENERATOR=${CMAKE_GENERATOR}" -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/consumer/run.cmake)
+    set_tests_properties(consumer_test PROPERTIES TIMEOUT 900 LABELS "cli;slow")
+  endif()
 endif()
 
 if(ANISOFIT_BUILD_BENCH)
