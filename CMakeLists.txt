@@ -74,14 +74,40 @@ if(ANISOFIT_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# A library of one folder's .cc files (header-only while the folder has none).
+include(GNUInstallDirs)
+
+# A library of one folder's .cc files (header-only while the folder has none). Its headers
+# are included by folder ("brdf/takagi.h") from the source root in the build tree, and from
+# PREFIX/include/anisofit once installed; whatever links the library gets that directory.
+# The warnings are the project's own: linked for the build tree only, so that an installed
+# target does not carry them.
+#
+# PUBLIC_HEADERS names the folder's headers that are the installed C++ API
+# (docs/architecture.md, "The installed library"); a library given them is installed and
+# exported as anisofit::<folder> (an alias of that name in the build tree), the others stay
+# inside the build tree.
 function(anisofit_library name folder)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cc)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "PUBLIC_HEADERS")
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.cc)
   if(sources)
     add_library(${name} STATIC ${sources})
-    target_link_libraries(${name} PRIVATE anisofit_warnings)
+    target_link_libraries(${name} PRIVATE $<BUILD_INTERFACE:anisofit_warnings>)
+    set(scope PUBLIC)
   else()
     add_library(${name} INTERFACE)
+    set(scope INTERFACE)
+  endif()
+  target_include_directories(${name} ${scope} $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/anisofit>)
+  if(arg_PUBLIC_HEADERS)
+    list(TRANSFORM arg_PUBLIC_HEADERS PREPEND ${folder}/)
+    target_sources(${name} ${scope} FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR}
+                   FILES ${arg_PUBLIC_HEADERS})
+    # The headers use C++20 (<span>, <numbers>, defaulted comparisons): so must their users.
+    target_compile_features(${name} ${scope} cxx_std_20)
+    set_target_properties(${name} PROPERTIES EXPORT_NAME ${folder})
+    add_library(anisofit::${folder} ALIAS ${name})
+    set_property(GLOBAL APPEND PROPERTY ANISOFIT_INSTALLED_LIBRARIES ${name})
   endif()
 endfunction()
 function(anisofit_link name)
@@ -93,23 +119,24 @@ function(anisofit_link name)
   endif()
 endfunction()
 
-include_directories(${CMAKE_CURRENT_SOURCE_DIR})
-
 # core/: the error type, number formatting and parsing, angles, the parallel-for. Standard
 # library and {fmt}.
-anisofit_library(anisofit_core core)
+anisofit_library(anisofit_core core PUBLIC_HEADERS angles.h error.h format.h interrupt.h warning.h)
 anisofit_link(anisofit_core fmt::fmt Threads::Threads)
 
 # brdf/: frames, chord, models T and O, parameter tables. Eigen only.
-anisofit_library(anisofit_brdf brdf)
+anisofit_library(anisofit_brdf brdf PUBLIC_HEADERS chord.h family.h frame.h ggx.h model.h ohira.h
+                 params.h takagi.h units.h)
 anisofit_link(anisofit_brdf anisofit_core Eigen3::Eigen)
 
 # samples/: the Dataset, angular regions, synthetic designs and noise. No Ceres.
-anisofit_library(anisofit_samples samples)
+anisofit_library(anisofit_samples samples PUBLIC_HEADERS dataset.h reference_models.h regions.h
+                 synthetic.h)
 anisofit_link(anisofit_samples anisofit_brdf)
 
 # fit/: residuals, the Ceres solver, covariance, model selection.
-anisofit_library(anisofit_fit fit)
+anisofit_library(anisofit_fit fit PUBLIC_HEADERS microfacet_fit.h options.h result.h selection.h
+                 solver.h)
 anisofit_link(anisofit_fit anisofit_samples Ceres::ceres Threads::Threads)
 # The vector pass's square roots as vector instructions (no errno to set: their arguments are
 # sums of squares). Its lanes are passed to and returned from the lobe kernels
@@ -119,7 +146,8 @@ set_source_files_properties(fit/vector_pass.cc PROPERTIES COMPILE_OPTIONS
                             "-fno-math-errno;$<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>")
 
 # io/: sample files, JSON results, atomic writes, SHA-256 (OpenSSL). No Ceres.
-anisofit_library(anisofit_io io)
+anisofit_library(anisofit_io io PUBLIC_HEADERS alta.h astm.h csv.h fit_json.h formats.h merl.h mit.h
+                 utia.h)
 anisofit_link(anisofit_io anisofit_samples nlohmann_json::nlohmann_json OpenEXR::OpenEXR
               OpenSSL::Crypto)
 
@@ -157,6 +185,55 @@ anisofit_link(anisofit_study anisofit_fit anisofit_io anisofit_report)
 # Everything below the command line, for the binaries that use it all.
 set(ANISOFIT_ALL_LIBRARIES anisofit_report anisofit_export anisofit_study)
 
+# The installed C++ library: the layers given PUBLIC_HEADERS above, as static libraries with
+# those headers under PREFIX/include/anisofit/<folder>/, and a CMake package for
+# find_package(anisofit CONFIG): targets anisofit::core, ::brdf, ::samples, ::fit, ::io and
+# anisofit::anisofit, all of them (tests/consumer/ is a project that uses it).
+get_property(ANISOFIT_INSTALLED_LIBRARIES GLOBAL PROPERTY ANISOFIT_INSTALLED_LIBRARIES)
+# An installed header may include only installed ones: checked here, at every configure.
+set(ANISOFIT_PUBLIC_HEADERS)
+foreach(lib ${ANISOFIT_INSTALLED_LIBRARIES})
+  get_target_property(headers ${lib} HEADER_SET)
+  list(APPEND ANISOFIT_PUBLIC_HEADERS ${headers})
+endforeach()
+foreach(header ${ANISOFIT_PUBLIC_HEADERS})
+  file(STRINGS ${header} includes REGEX "^#include \"")
+  foreach(line ${includes})
+    string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" included "${line}")
+    if(NOT ${PROJECT_SOURCE_DIR}/${included} IN_LIST ANISOFIT_PUBLIC_HEADERS)
+      file(RELATIVE_PATH name ${PROJECT_SOURCE_DIR} ${header})
+      message(FATAL_ERROR "anisofit: the installed header ${name} includes \"${included}\", "
+              "which is not installed: add it to its folder's PUBLIC_HEADERS, or keep it out "
+              "of ${name}")
+    endif()
+  endforeach()
+endforeach()
+# anisofit::anisofit: the whole installed library.
+add_library(anisofit_all INTERFACE)
+target_link_libraries(anisofit_all INTERFACE anisofit_fit anisofit_io)
+set_target_properties(anisofit_all PROPERTIES EXPORT_NAME anisofit)
+add_library(anisofit::anisofit ALIAS anisofit_all)
+set(ANISOFIT_EXPORTED_NAMES)
+foreach(lib ${ANISOFIT_INSTALLED_LIBRARIES} anisofit_all)
+  get_target_property(name ${lib} EXPORT_NAME)
+  list(APPEND ANISOFIT_EXPORTED_NAMES ${name})
+endforeach()
+list(JOIN ANISOFIT_EXPORTED_NAMES " " ANISOFIT_EXPORTED_NAMES)  # the config's components
+include(CMakePackageConfigHelpers)
+set(ANISOFIT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/anisofit)
+install(TARGETS ${ANISOFIT_INSTALLED_LIBRARIES} anisofit_all EXPORT anisofitTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/anisofit)
+install(EXPORT anisofitTargets NAMESPACE anisofit:: DESTINATION ${ANISOFIT_CMAKE_DIR})
+configure_package_config_file(cmake/anisofitConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/anisofitConfig.cmake
+                              INSTALL_DESTINATION ${ANISOFIT_CMAKE_DIR})
+# 0.x: a minor version may change the API.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/anisofitConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/anisofitConfig.cmake
+        ${CMAKE_CURRENT_BINARY_DIR}/anisofitConfigVersion.cmake DESTINATION ${ANISOFIT_CMAKE_DIR})
+
 # app/: the command line.
 file(GLOB ANISOFIT_APP_SOURCES CONFIGURE_DEPENDS app/*.cc)
 add_executable(anisofit ${ANISOFIT_APP_SOURCES})
@@ -172,7 +249,6 @@ foreach(f ${ANISOFIT_BUNDLED_DATA})
   get_filename_component(f_name ${f} NAME)
   configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/share/anisofit/${f_name} COPYONLY)
 endforeach()
-include(GNUInstallDirs)
 file(RELATIVE_PATH ANISOFIT_DATA_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_DATADIR}/anisofit)
 target_compile_definitions(anisofit PRIVATE ANISOFIT_DATA_FROM_BIN="${ANISOFIT_DATA_FROM_BIN}")
@@ -304,6 +380,18 @@ if(ANISOFIT_BUILD_TESTS)
       set_tests_properties(python_${test_name} PROPERTIES TIMEOUT 300 LABELS python ENVIRONMENT
         "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
     endforeach()
+  endif()
+  # tests/consumer/: the installed package used by a project of its own (find_package, link,
+  # run), against an install of the whole build into build/consumer/prefix, so it needs a full
+  # build first. `cli slow`: half a minute of configuring and compiling, run by the plain pass.
+  # Not in a sanitized build, whose libraries link only into programs built with sanitizers.
+  if(NOT ANISOFIT_SANITIZE AND NOT ANISOFIT_FUZZ)
+    add_test(NAME consumer_test
+             COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+                     -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer -DCXX=${CMAKE_CXX_COMPILER}
+                     "-DGENERATOR=${CMAKE_GENERATOR}" -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/consumer/run.cmake)
+    set_tests_properties(consumer_test PROPERTIES TIMEOUT 900 LABELS "cli;slow")
   endif()
 endif()
 
