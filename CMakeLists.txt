@@ -65,6 +65,8 @@ if(ANISOFIT_SANITIZE)
                       -fno-sanitize-recover=undefined
                       $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
+  # The layers' invariant checks (core/check.h) on in the sanitized pass, whatever NDEBUG.
+  add_compile_definitions(ANISOFIT_CHECKS=1)
 endif()
 
 if(ANISOFIT_FUZZ)
@@ -121,7 +123,8 @@ endfunction()
 
 # core/: the error type, number formatting and parsing, angles, the parallel-for. Standard
 # library and {fmt}.
-anisofit_library(anisofit_core core PUBLIC_HEADERS angles.h error.h format.h interrupt.h warning.h)
+anisofit_library(anisofit_core core PUBLIC_HEADERS angles.h check.h error.h format.h interrupt.h
+                 warning.h)
 anisofit_link(anisofit_core fmt::fmt Threads::Threads)
 
 # brdf/: frames, chord, models T and O (their one branch-free body in lobe_kernel.h), parameter

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "brdf/model.h"
+#include "brdf/params.h"
 #include "core/error.h"
 #include "core/format.h"
 
@@ -51,6 +52,37 @@ inline Lobe member_lobe(FamilyMember m) {
 }
 
 inline bool member_has_lobe(FamilyMember m) { return m != FamilyMember::kLambert; }
+
+// The parameters as member m holds them: a member without a lobe (lambert) has ks = 0 in
+// every channel, whatever the set held before, so that no evaluation can add a lobe to it
+// (its shape fields are then read by nothing). The one place the rule is applied.
+inline ModelParams member_params(FamilyMember m, ModelParams p) {
+  if (!member_has_lobe(m)) p.ks = {0.0, 0.0, 0.0};
+  return p;
+}
+
+// The names of a lobe's semi-axes (s1, s2, s3), as docs/models.md writes them: a, b, c for
+// model T, p, q, r for model O. Every message, table, file and slider spells them from here.
+inline std::string_view shape_param_name(Lobe lobe, int axis) {
+  static constexpr std::string_view kTakagiNames[3] = {"a", "b", "c"};
+  static constexpr std::string_view kOhiraNames[3] = {"p", "q", "r"};
+  return (lobe == Lobe::kOhira ? kOhiraNames : kTakagiNames)[axis];
+}
+
+// The names of the gauge invariants (docs/models.md, "Gauge"): the ratio of semi-axes
+// `axis`/`over` ("a/c", "q/r", "a/b") and the lobe's scale ks s3 ("ks*c", "ks*r").
+inline std::string shape_ratio_name(Lobe lobe, int axis, int over = 2) {
+  return std::string(shape_param_name(lobe, axis)) + "/" +
+         std::string(shape_param_name(lobe, over));
+}
+inline std::string lobe_scale_name(Lobe lobe) {
+  return "ks*" + std::string(shape_param_name(lobe, 2));
+}
+
+// The name of a member's shape scale s3 (the default gauge holds it at 1): c, or r for ohira.
+inline std::string_view member_scale_name(FamilyMember m) {
+  return shape_param_name(member_lobe(m), 2);
+}
 
 // Whether the member's lobe has a scratch direction (and so a psi to hold or free).
 inline bool member_is_anisotropic(FamilyMember m) {

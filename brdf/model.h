@@ -20,6 +20,7 @@
 #include "brdf/frame.h"
 #include "brdf/ohira.h"
 #include "brdf/takagi.h"
+#include "core/check.h"
 
 namespace anisofit {
 
@@ -65,6 +66,7 @@ T channel_intensity(const T* x, int channels, int ch, const T& cos_i, const T& l
 // over samples, and f's loop is compiled for each type.
 template <typename F>
 decltype(auto) with_lobe(Lobe lobe, double s1, double s2, double s3, double psi, F&& f) {
+  ANISOFIT_DCHECK(!(s1 <= 0.0) && !(s2 <= 0.0) && !(s3 <= 0.0));  // the lobes' semi-axes
   if (lobe == Lobe::kTakagi) return f(TakagiLobe<double>(s1, s2, s3, psi));
   return f(OhiraLobe<double>(s1, s2, s3, psi));
 }

@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "brdf/family.h"
 #include "core/error.h"
 #include "core/format.h"
 
@@ -14,18 +15,18 @@ namespace {
 std::vector<ParamSpec> make_table(Lobe lobe) {
   const bool t = lobe == Lobe::kTakagi;
   return {
-      {t ? "a" : "p",
+      {shape_param_name(lobe, 0),
        t ? "facet-ellipsoid semi-axis along the scratches (a/c: tangent of the lobe half-width "
            "along them)"
          : "intensity-ellipsoid semi-axis along U (the scratch direction projected "
            "perpendicular to the mirror direction)",
        "", Domain::kPositive, 0.1, false, kIndexS1},
-      {t ? "b" : "q",
+      {shape_param_name(lobe, 1),
        t ? "facet-ellipsoid semi-axis across the scratches (b/c: tangent of the lobe "
            "half-width across them)"
          : "intensity-ellipsoid semi-axis along V_O = W x U",
        "", Domain::kPositive, 0.3, false, kIndexS2},
-      {t ? "c" : "r",
+      {shape_param_name(lobe, 2),
        t ? "facet-ellipsoid semi-axis along the normal (peak lobe 2c)"
          : "intensity-ellipsoid semi-axis along the mirror direction (peak lobe 2r)",
        "", Domain::kPositive, 1.0, false, kIndexS3},

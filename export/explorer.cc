@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "brdf/family.h"
 #include "brdf/lobe_kernel.h"
 #include "core/format.h"
 
@@ -284,9 +285,10 @@ ShaderProgram explorer_program(const ModelParams& params) {
             Y = p.input("Y");
   const bool takagi = params.lobe == Lobe::kTakagi;
   auto range = [](double v) { return std::max(1.0, 4.0 * v); };
-  const int s1 = p.slider(takagi ? "a" : "p", 0.001, range(params.s1), params.s1);
-  const int s2 = p.slider(takagi ? "b" : "q", 0.001, range(params.s2), params.s2);
-  const int s3 = p.slider(takagi ? "c" : "r", 0.001, range(params.s3), params.s3);
+  auto axis = [&](int i) { return std::string(shape_param_name(params.lobe, i)); };
+  const int s1 = p.slider(axis(0), 0.001, range(params.s1), params.s1);
+  const int s2 = p.slider(axis(1), 0.001, range(params.s2), params.s2);
+  const int s3 = p.slider(axis(2), 0.001, range(params.s3), params.s3);
   const int psi_deg = p.slider("psi", -90.0, 90.0, params.psi * kRadToDeg);
   const bool rgb = params.channels == 3;
   static const char* kSuffix[3] = {"_r", "_g", "_b"};

@@ -129,7 +129,7 @@ FittedModel read_model(const std::string& path) {
   }
   p.channels = channels;
   for (int c = 1; c < channels; ++c) p.ks[c] = p.ks[0], p.kd[c] = p.kd[0], p.ka[c] = p.ka[0];
-  if (!member_has_lobe(out.member)) p.ks = {0.0, 0.0, 0.0};
+  p = member_params(out.member, p);
   for (const auto& item : params.items()) {
     // Not a structured binding: clang 14 cannot capture one in the lambda below.
     const std::string& name = item.key();

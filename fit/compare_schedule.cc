@@ -28,7 +28,7 @@ std::string num(double v) {
 // The full-data solution as --init values, so each fold refits from it.
 std::map<std::string, std::vector<double>> init_from(const FitResult& r, const FitOptions& o) {
   std::map<std::string, std::vector<double>> init;
-  const std::string held = o.model == FamilyMember::kOhira ? "r" : "c";
+  const std::string held(member_scale_name(o.model));
   for (const NamedValue& v : r.values) {
     if (v.name == held && o.gauge.kind == Gauge::Kind::kShapeScale) continue;
     if (v.name == "b" && o.model == FamilyMember::kTakagiIso) continue;

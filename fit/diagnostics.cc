@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "brdf/family.h"
 #include "brdf/model.h"
 #include "brdf/params.h"
 #include "core/angles.h"
@@ -37,7 +38,7 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
   ModelParams mp = in_unit_gauge(result->params);
   mp.channels = data.channels;
   const bool has_lobe = member_has_lobe(result->model);
-  if (!has_lobe) mp.ks = {0.0, 0.0, 0.0};
+  mp = member_params(result->model, mp);
   const std::vector<double> x = mp.full_vector();
   const int channels = data.channels;
   const std::size_t n = data.size();
@@ -162,8 +163,7 @@ void solution_warnings(const Parametrization& p, const std::vector<double>& y, s
     const std::string& name = p.names[j];
     result->active_bounds.push_back(name + " at its " + side + " bound " + format_sig(bound));
     std::string meaning;
-    if (side == "upper" &&
-        (name == "b/c" || name == "a/c" || name == "a/b" || name == "p/r" || name == "q/r")) {
+    if (side == "upper" && (j == p.i_r1 || j == p.i_r2)) {  // a shape ratio at the paper's domain
       meaning = "domain";
     } else if (side == "lower" && name.rfind("ks", 0) == 0) {
       meaning = "no_specular";
@@ -314,7 +314,7 @@ void held_psi_test(const Dataset& data, const FitOptions& options, const RefitFn
   o.test_alternatives = false;
   o.essentials_only = true;  // only its psi, rmse and BIC are read
   o.init.clear();
-  const std::string held = options.model == FamilyMember::kOhira ? "r" : "c";
+  const std::string held(member_scale_name(options.model));
   for (const NamedValue& v : result->values) {
     if (v.name == held && options.gauge.kind == Gauge::Kind::kShapeScale) continue;
     o.init[v.name] = v.values;  // psi is in degrees here, as --init takes it

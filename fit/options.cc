@@ -74,9 +74,7 @@ std::string loss_name(const LossSpec& loss) {
   return "none";
 }
 
-std::string shape_scale_name(FamilyMember model) {
-  return model == FamilyMember::kOhira ? "r" : "c";
-}
+std::string shape_scale_name(FamilyMember model) { return std::string(member_scale_name(model)); }
 
 std::string gauge_reason(FamilyMember model) {
   const std::string scale = shape_scale_name(model);

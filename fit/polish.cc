@@ -117,12 +117,13 @@ Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<doub
 
 namespace {
 
-bool at_lower(const Parametrization& p, const std::vector<double>& y, int j) {
-  return std::isfinite(p.lower[j]) && y[j] - p.lower[j] <= 1e-12 * std::max(1.0, std::fabs(y[j]));
-}
-bool at_upper(const Parametrization& p, const std::vector<double>& y, int j) {
-  return std::isfinite(p.upper[j]) && p.upper[j] - y[j] <= 1e-12 * std::max(1.0, std::fabs(y[j]));
-}
+// A Newton step relative to its variable (or to kStepSizeFloor for a variable near 0): within
+// rounding below kStepAtRounding (converged on exact data), and negligible below
+// kStepNegligible (no step lowers the cost: at the minimum to the cost's own rounding).
+constexpr double kStepSizeFloor = 1e-3;
+constexpr double kStepAtRounding = 1e-14;
+constexpr double kStepNegligible = 1e-8;
+
 bool finite(const Accumulation& acc) {
   return std::isfinite(acc.rtr) && acc.jtj.allFinite() && acc.jtr.allFinite();
 }
@@ -145,11 +146,13 @@ bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
   int steps = 0;
   for (; steps <= kNewtonSteps && !converged; ++steps) {
     stop_if_asked(options.interrupted);
-    // A variable at a bound that the gradient pushes outwards stays there (its step is 0).
+    // A variable at a bound that the gradient pushes outwards stays there (its step is 0):
+    // at a bound as the result reports it (bound_sides, kAtBoundTolerance).
+    const std::vector<int> sides = bound_sides(p, y);
     std::vector<int> moving;
     for (int j = 0; j < k; ++j) {
-      if (at_lower(p, y, j) && acc.jtr[j] > 0.0) continue;
-      if (at_upper(p, y, j) && acc.jtr[j] < 0.0) continue;
+      if (sides[j] < 0 && acc.jtr[j] > 0.0) continue;
+      if (sides[j] > 0 && acc.jtr[j] < 0.0) continue;
       moving.push_back(j);
     }
     const int m = static_cast<int>(moving.size());
@@ -174,9 +177,10 @@ bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
     for (int a = 0; a < m; ++a) {
       const double yj = y[moving[a]];
       const double se = std::sqrt(h_inv[a] * acc.rtr / dof);
+      const double size = std::max(std::fabs(yj), kStepSizeFloor);
       small = small && (std::fabs(d[a]) <= kNewtonTolerance * se ||
-                        std::fabs(d[a]) <= 1e-14 * std::max(std::fabs(yj), 1e-3));
-      negligible = negligible && std::fabs(d[a]) <= 1e-8 * std::max(std::fabs(yj), 1e-3);
+                        std::fabs(d[a]) <= kStepAtRounding * size);
+      negligible = negligible && std::fabs(d[a]) <= kStepNegligible * size;
     }
     if (small) {
       converged = true;

@@ -10,6 +10,7 @@
 #include <type_traits>
 
 #include "brdf/params.h"
+#include "core/check.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/memory.h"
@@ -34,9 +35,8 @@ Parametrization::Parametrization(FamilyMember m, int ch, const FitOptions& optio
     upper.push_back(hi);
     return n() - 1;
   };
-  const std::string s1 = m == FamilyMember::kOhira ? "p" : "a";
-  const std::string s2 = m == FamilyMember::kOhira ? "q" : "b";
-  const std::string s3 = m == FamilyMember::kOhira ? "r" : "c";
+  const std::string s1(shape_param_name(lobe, 0)), s2(shape_param_name(lobe, 1)),
+      s3(shape_param_name(lobe, 2));
   const double ratio_hi = paper ? 1.0 : kInf;
   switch (m) {
     case FamilyMember::kLambert:
@@ -44,23 +44,23 @@ Parametrization::Parametrization(FamilyMember m, int ch, const FitOptions& optio
       break;
     case FamilyMember::kTakagiIso:
       mode = ShapeMode::kIso;
-      i_r1 = add("a/c", kRatioLowerBound, ratio_hi);
+      i_r1 = add(shape_ratio_name(lobe, 0), kRatioLowerBound, ratio_hi);
       break;
     case FamilyMember::kTakagi:
       if (options.free_psi || !paper) {
         mode = ShapeMode::kRatios;
-        i_r1 = add("a/c", kRatioLowerBound, ratio_hi);
-        i_r2 = add("b/c", kRatioLowerBound, ratio_hi);
+        i_r1 = add(shape_ratio_name(lobe, 0), kRatioLowerBound, ratio_hi);
+        i_r2 = add(shape_ratio_name(lobe, 1), kRatioLowerBound, ratio_hi);
       } else {
         mode = ShapeMode::kOrdered;
-        i_r1 = add("b/c", kRatioLowerBound, 1.0);
-        i_r2 = add("a/b", kRatioLowerBound, 1.0);
+        i_r1 = add(shape_ratio_name(lobe, 1), kRatioLowerBound, 1.0);
+        i_r2 = add(shape_ratio_name(lobe, 0, 1), kRatioLowerBound, 1.0);
       }
       break;
     case FamilyMember::kOhira:
       mode = ShapeMode::kRatios;
-      i_r1 = add("p/r", kRatioLowerBound, ratio_hi);
-      i_r2 = add("q/r", kRatioLowerBound, ratio_hi);
+      i_r1 = add(shape_ratio_name(lobe, 0), kRatioLowerBound, ratio_hi);
+      i_r2 = add(shape_ratio_name(lobe, 1), kRatioLowerBound, ratio_hi);
       break;
   }
   if (mode != ShapeMode::kNone && gauge.kind == Gauge::Kind::kSpecular) {
@@ -475,7 +475,9 @@ struct DynamicSums {
 };
 
 // The HC4 meat: each row weighted by r^2 / (1 - h)^min(4, h / mean h), h its leverage under
-// the bread.
+// the bread; 1 - h is kept at kMinOneMinusLeverage or more (a sample of leverage 1 would
+// otherwise weigh infinitely).
+constexpr double kMinOneMinusLeverage = 1e-3;
 struct LeverageSums {
   const Eigen::MatrixXd* bread;
   double mean_leverage = 1.0;
@@ -491,7 +493,7 @@ struct LeverageSums {
   void commit(double r) {
     bread_row.noalias() = *bread * buffer;
     const double h = buffer.dot(bread_row);
-    const double one_minus = std::max(1.0 - h, 1e-3);
+    const double one_minus = std::max(1.0 - h, kMinOneMinusLeverage);
     const double delta = std::min(4.0, h / mean_leverage);
     meat.selfadjointView<Eigen::Lower>().rankUpdate(buffer, r * r / std::pow(one_minus, delta));
   }
@@ -617,6 +619,8 @@ void accumulate_fixed(const ResidualData& rd, const Parametrization& p, const do
 void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
                 std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
                 Accumulation* acc) {
+  ANISOFIT_DCHECK(rd.data != nullptr && begin <= end && end <= rd.data->size());
+  ANISOFIT_DCHECK(p.n() >= 0 && p.n() <= kMaxSolverVariables);
   if (vector_pass_applies(rd, p)) {
     return vector_accumulate(rd, p, y, begin, end, with_jacobian, with_meat, acc);
   }
@@ -687,7 +691,7 @@ std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, Famil
   for (int c = 0; c < channels; ++c) out[c].resize(data.size());
   ModelParams p = params;
   p.channels = channels;
-  if (!member_has_lobe(model)) p.ks = {0.0, 0.0, 0.0};
+  p = member_params(model, p);
   const std::vector<double> x = p.full_vector();
   const bool has_lobe = member_has_lobe(model);
   const double cp = std::cos(p.psi), sp = std::sin(p.psi);

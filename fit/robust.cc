@@ -36,7 +36,7 @@ std::vector<double> fit_residuals(const Dataset& data, FamilyMember model,
                                   std::vector<double>* levels) {
   ModelParams params = params_in;
   params.channels = data.channels;
-  if (!member_has_lobe(model)) params.ks = {0.0, 0.0, 0.0};  // intensity() is in the unit gauge
+  params = member_params(model, params);  // intensity() is in the unit gauge
   std::vector<double> r;
   r.reserve(rows.size() * data.channels);
   for (std::size_t i : rows) {
@@ -191,7 +191,7 @@ void heavy_tail_test(const Dataset& data, const FitOptions& options, FitResult* 
 std::map<std::string, std::vector<double>> start_at(const FitResult& result,
                                                     const FitOptions& options) {
   std::map<std::string, std::vector<double>> init;
-  const std::string held = options.model == FamilyMember::kOhira ? "r" : "c";
+  const std::string held(member_scale_name(options.model));
   for (const NamedValue& v : result.values) {
     if (v.name == held && options.gauge.kind == Gauge::Kind::kShapeScale) continue;
     if (v.name == "ks" && options.gauge.kind == Gauge::Kind::kSpecular) continue;

@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "brdf/family.h"
 #include "fit/problem.h"
 
 namespace anisofit {
@@ -9,10 +10,14 @@ namespace {
 
 // The factor of a parameter or invariant by its docs/models.md name.
 double factor_of(const std::string& name, const FitScaling& s) {
-  if (name == "a" || name == "b" || name == "c" || name == "p" || name == "q" || name == "r")
-    return s.shape;
+  for (Lobe lobe : {Lobe::kTakagi, Lobe::kOhira}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      if (name == shape_param_name(lobe, axis)) return s.shape;
+    }
+    if (name == lobe_scale_name(lobe)) return s.intensity;
+  }
   if (name == "ks") return s.specular;
-  if (name == "kd" || name == "ka" || name == "ks*c" || name == "ks*r") return s.intensity;
+  if (name == "kd" || name == "ka") return s.intensity;
   return 1.0;  // psi and the shape ratios
 }
 

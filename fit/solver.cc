@@ -7,6 +7,7 @@
 
 #include "brdf/params.h"
 #include "core/angles.h"
+#include "core/check.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/warning.h"
@@ -26,10 +27,10 @@ void validate(const Dataset& data, const FitOptions& options) {
   if (data.channels != 1 && data.channels != 3)
     throw Error("the dataset must have 1 or 3 channels");
   if (options.starts < 1) throw Error("--starts must be at least 1");
-  const bool ohira = options.model == FamilyMember::kOhira;
-  if (options.gauge.kind == Gauge::Kind::kShapeScale && options.init.count(ohira ? "r" : "c")) {
-    throw Error("--init " + std::string(ohira ? "r" : "c") +
-                " conflicts with the gauge, which holds it at " + format_sig(options.gauge.value));
+  const std::string scale(member_scale_name(options.model));
+  if (options.gauge.kind == Gauge::Kind::kShapeScale && options.init.count(scale)) {
+    throw Error("--init " + scale + " conflicts with the gauge, which holds it at " +
+                format_sig(options.gauge.value));
   }
 }
 
@@ -141,7 +142,7 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   std::vector<double> x(num_full_params(data.channels));
   p.to_full(y.data(), x.data());
   result.params = ModelParams::from_full_vector(p.lobe, data.channels, x.data());
-  if (!member_has_lobe(options.model)) result.params.ks = {0.0, 0.0, 0.0};
+  result.params = member_params(options.model, result.params);
   result.iterations = winner.iterations;
   result.converged = winner.converged;
   result.termination = winner.termination;
@@ -207,6 +208,7 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
 }  // namespace
 
 FitResult fit(const Dataset& data, const FitOptions& options) {
+  ANISOFIT_DCHECK(data.coherent());
   if (options.loss.kind != LossSpec::Kind::kNone && options.loss.auto_scale) {
     return fit_auto_scale(data, options, [](const Dataset& d, const FitOptions& o) {
       return fit_with(d, o, nullptr);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "brdf/family.h"
 #include "brdf/params.h"
 #include "core/angles.h"
 #include "core/error.h"
@@ -26,7 +27,6 @@ struct NamedIndex {
 std::vector<NamedIndex> named_indices(const Parametrization& p, const FitOptions& o) {
   const int ch = p.channels;
   std::vector<NamedIndex> out;
-  const bool ohira = p.model == FamilyMember::kOhira;
   const bool specular_gauge = p.gauge.kind == Gauge::Kind::kSpecular;
   auto per_channel = [&](int (*idx)(int, int)) {
     std::vector<int> v;
@@ -34,10 +34,10 @@ std::vector<NamedIndex> named_indices(const Parametrization& p, const FitOptions
     return v;
   };
   if (p.mode != ShapeMode::kNone) {
-    out.push_back({ohira ? "p" : "a", {kIndexS1}, 1.0, true});
-    if (p.model != FamilyMember::kTakagiIso)
-      out.push_back({ohira ? "q" : "b", {kIndexS2}, 1.0, true});
-    out.push_back({ohira ? "r" : "c", {kIndexS3}, 1.0, specular_gauge});
+    auto axis = [&](int i) { return std::string(shape_param_name(p.lobe, i)); };
+    out.push_back({axis(0), {kIndexS1}, 1.0, true});
+    if (p.model != FamilyMember::kTakagiIso) out.push_back({axis(1), {kIndexS2}, 1.0, true});
+    out.push_back({axis(2), {kIndexS3}, 1.0, specular_gauge});
     out.push_back({"ks", per_channel(index_ks), 1.0, true});
   }
   out.push_back({"kd", per_channel(index_kd), 1.0, true});
@@ -317,7 +317,6 @@ void named_parameters(const Parametrization& p, const FitOptions& options,
 // (a/c, b/c, ks*c; p/r, q/r, ks*r for model O), for a member with a lobe.
 void gauge_invariants(const Parametrization& p, const FullCovariance& full, FitResult* result) {
   const std::vector<double>& x = full.x;
-  const bool ohira = p.model == FamilyMember::kOhira;
   const int nx = num_full_params(p.channels);
   auto invariant = [&](const std::string& name, const std::vector<Eigen::VectorXd>& grads,
                        const std::vector<double>& values) {
@@ -337,9 +336,9 @@ void gauge_invariants(const Parametrization& p, const FullCovariance& full, FitR
     g[kIndexS3] = -x[idx] / (s3 * s3);
     return g;
   };
-  invariant(ohira ? "p/r" : "a/c", {ratio_grad(kIndexS1)}, {x[kIndexS1] / s3});
+  invariant(shape_ratio_name(p.lobe, 0), {ratio_grad(kIndexS1)}, {x[kIndexS1] / s3});
   if (p.model != FamilyMember::kTakagiIso) {
-    invariant(ohira ? "q/r" : "b/c", {ratio_grad(kIndexS2)}, {x[kIndexS2] / s3});
+    invariant(shape_ratio_name(p.lobe, 1), {ratio_grad(kIndexS2)}, {x[kIndexS2] / s3});
   }
   std::vector<Eigen::VectorXd> g;
   std::vector<double> v;
@@ -350,7 +349,7 @@ void gauge_invariants(const Parametrization& p, const FullCovariance& full, FitR
     g.push_back(gc);
     v.push_back(x[index_ks(p.channels, c)] * s3);
   }
-  invariant(ohira ? "ks*r" : "ks*c", g, v);
+  invariant(lobe_scale_name(p.lobe), g, v);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "brdf/family.h"
 #include "brdf/params.h"
 #include "samples/synthetic.h"
 
@@ -42,8 +43,8 @@ inline Json params_to_json(const ModelParams& params) {
 // The quantities the data determine whatever the gauge (docs/models.md, "Gauge"):
 // a/c, b/c, ks*c for takagi; p/r, q/r, ks*r for ohira.
 inline Json gauge_invariants_to_json(const ModelParams& params) {
-  const bool t = params.lobe == Lobe::kTakagi;
-  const std::string s1 = t ? "a" : "p", s2 = t ? "b" : "q", s3 = t ? "c" : "r";
+  const std::string s1(shape_param_name(params.lobe, 0)), s2(shape_param_name(params.lobe, 1)),
+      s3(shape_param_name(params.lobe, 2));
   std::array<double, kMaxChannels> ks_s3{};
   for (int ch = 0; ch < params.channels; ++ch) ks_s3[ch] = params.ks[ch] * params.s3;
   Json out = Json::object();

@@ -48,11 +48,7 @@ std::vector<int> report_order(const Selection& sel) {
 
 bool has_lobe(const Candidate& c) { return member_has_lobe(c.options.model); }
 
-ModelParams evaluable(const Candidate& c) {
-  ModelParams p = c.fit.params;
-  if (!has_lobe(c)) p.ks = {0.0, 0.0, 0.0};
-  return p;
-}
+ModelParams evaluable(const Candidate& c) { return member_params(c.options.model, c.fit.params); }
 
 Style candidate_style(const Candidate& c, bool selected) {
   using charts::rgb;

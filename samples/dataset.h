@@ -37,6 +37,19 @@ struct Dataset {
 
   std::size_t size() const { return lx.size(); }
   bool empty() const { return lx.empty(); }
+  // Whether every array holds size() samples (the brdf and sigma arrays of the channels in
+  // use): the invariant add_sample and the readers keep, checked where a fit starts.
+  bool coherent() const {
+    const std::size_t n = size();
+    for (const auto* a :
+         {&theta_i, &phi_i, &theta_o, &phi_o, &ly, &lz, &vx, &vy, &vz, &hx, &hy, &hz}) {
+      if (a->size() != n) return false;
+    }
+    for (int c = 0; c < channels; ++c) {
+      if (brdf[c].size() != n || (has_sigma && sigma[c].size() != n)) return false;
+    }
+    return channels >= 1 && channels <= kMaxChannels;
+  }
   // Room for n samples in every array. Throws Error ("out of memory: could not allocate ...
   // for one of the 17 arrays of n samples") when the memory is not there.
   void reserve(std::size_t n);

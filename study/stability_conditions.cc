@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "brdf/family.h"
 #include "brdf/params.h"
 #include "core/angles.h"
 
@@ -214,7 +215,8 @@ bool applies(const Condition& c, const Method& m) { return !(m.compare && c.free
 std::map<std::string, std::vector<double>> start_values(const Condition& c, bool free_psi) {
   const TruthInvariants t = truth_invariants(c.truth, c.fitted);
   const bool ohira = c.fitted == FamilyMember::kOhira;
-  double r1 = t.values.at(ohira ? "p/r" : "a/c"), r2 = t.values.at(ohira ? "q/r" : "b/c");
+  const Lobe lobe = member_lobe(c.fitted);
+  double r1 = t.values.at(shape_ratio_name(lobe, 0)), r2 = t.values.at(shape_ratio_name(lobe, 1));
   double ks = 0.5, kd = 0.1;
   if (c.truth.kind == TruthKind::kModel) ks = c.truth.model.ks[0], kd = c.truth.model.kd[0];
   if (c.truth.kind == TruthKind::kWard) kd = c.truth.ward.rho_d / kPi;
@@ -233,8 +235,10 @@ std::map<std::string, std::vector<double>> start_values(const Condition& c, bool
       break;
   }
   if (!ohira && r1 > r2) std::swap(r1, r2);
-  std::map<std::string, std::vector<double>> init = {
-      {ohira ? "p" : "a", {r1}}, {ohira ? "q" : "b", {r2}}, {"ks", {ks}}, {"kd", {kd}}};
+  std::map<std::string, std::vector<double>> init = {{std::string(shape_param_name(lobe, 0)), {r1}},
+                                                     {std::string(shape_param_name(lobe, 1)), {r2}},
+                                                     {"ks", {ks}},
+                                                     {"kd", {kd}}};
   if (free_psi) init["psi"] = {psi};
   return init;
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <vector>
 
+#include "brdf/family.h"
 #include "core/angles.h"
 #include "core/format.h"
 
@@ -29,12 +30,12 @@ const char* const kOutcomeNames[kNumOutcomes] = {"right", "within errors", "warn
 
 TruthInvariants truth_invariants(const Truth& t, FamilyMember fitted) {
   TruthInvariants out;
-  const bool ohira = fitted == FamilyMember::kOhira;
-  const std::string n1 = ohira ? "p/r" : "a/c", n2 = ohira ? "q/r" : "b/c";
+  const Lobe lobe = member_lobe(fitted);
+  const std::string n1 = shape_ratio_name(lobe, 0), n2 = shape_ratio_name(lobe, 1);
   double r1 = 0, r2 = 0;
   if (t.kind == TruthKind::kModel) {
     r1 = t.model.s1 / t.model.s3, r2 = t.model.s2 / t.model.s3;
-    out.values[ohira ? "ks*r" : "ks*c"] = t.model.ks[0] * t.model.s3;
+    out.values[lobe_scale_name(lobe)] = t.model.ks[0] * t.model.s3;
     out.psi_deg = t.model.psi * kRadToDeg;
   } else if (t.kind == TruthKind::kWard) {
     r1 = ward_half_width_tangent(t.ward.alpha_x), r2 = ward_half_width_tangent(t.ward.alpha_y);
