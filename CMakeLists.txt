@@ -145,9 +145,9 @@ anisofit_link(anisofit_fit anisofit_samples Ceres::ceres Threads::Threads)
 # The vector pass's square roots as vector instructions (no errno to set: their arguments are
 # sums of squares). Its lanes are passed to and returned from the lobe kernels
 # (brdf/lobe_kernel.h), which are always inlined: no call crosses the baseline/AVX2 boundary
-# whose ABI GCC's -Wpsabi warns of.
+# whose ABI -Wpsabi (GCC and clang) warns of.
 set_source_files_properties(fit/vector_pass.cc PROPERTIES COMPILE_OPTIONS
-                            "-fno-math-errno;$<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>")
+                            "-fno-math-errno;-Wno-psabi")
 
 # io/: sample files, JSON results, atomic writes, SHA-256 (OpenSSL). No Ceres.
 anisofit_library(anisofit_io io PUBLIC_HEADERS alta.h astm.h csv.h fit_json.h formats.h merl.h mit.h
