@@ -8,6 +8,7 @@
 #include "app/commands.h"
 #include "app/compare_batch.h"
 #include "app/comparison.h"
+#include "app/conventions.h"
 #include "app/directions.h"
 #include "app/options.h"
 #include "app/progress.h"
@@ -34,7 +35,8 @@ void register_compare(CLI::App& root) {
     std::string scene = "cylinder", light = "60,0", view = "50,90";
     int folds = 5, threads = 0;
     std::uint64_t seed = 1;
-    bool json = false, quiet = false;
+    JsonRequest json;
+    bool quiet = false;
     SampleOptionArgs read;
   };
   auto args = std::make_shared<Args>();
@@ -71,10 +73,11 @@ void register_compare(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("--view", args->view, "eye direction THETA,PHI (deg, world frame)")
       ->capture_default_str();
-  cmd->add_flag("--json", args->json,
-                "print report.json on stdout instead of the summary (paths go to stderr)");
+  add_json_options(cmd, &args->json, "the report (report.json)");
   add_quiet_flag(cmd, &args->quiet);
   cmd->callback([args] {
+    settle_json_options(&args->json);
+    refuse_stream_folder("--out", args->out);
     if (args->task_index >= args->task_count) {
       throw CLI::ValidationError("--task-index", "task " + std::to_string(args->task_index) +
                                                      " does not exist: tasks are numbered from 0 "
@@ -82,6 +85,8 @@ void register_compare(CLI::App& root) {
                                                      std::to_string(args->task_count - 1) + ")");
     }
     check_output_folder(args->out, "--out");
+    check_output_format("--json-out", args->json.file, {".json"}, "JSON");
+    check_outputs({{"--json-out", args->json.file}}, args->data);
     StderrProgress say(args->quiet);
     for (const std::string& input : args->data) {
       const std::string mismatch = manifest_mismatch(input);
@@ -111,7 +116,9 @@ void register_compare(CLI::App& root) {
                        std::filesystem::path(data).extension() == ".list" || args->merge ||
                        args->task_count > 1 || args->jobs > 1;
     if (batch) {
-      if (args->json) throw Error("--json prints one report; a batch writes DIR/summary.csv");
+      if (args->json.wanted()) {
+        throw Error("--json and --json-out give one report; a batch writes DIR/summary.csv");
+      }
       BatchRequest b;
       b.inputs = args->data;
       b.out_dir = args->out;
@@ -130,13 +137,7 @@ void register_compare(CLI::App& root) {
       return;
     }
     const ComparisonOutcome outcome = run_comparison(request, say.sink());
-    if (args->json) {
-      say.notice("wrote " + outcome.report.html);
-      std::cout << outcome.report.json.dump(2) << "\n";
-      return;
-    }
-    std::cout << outcome.report.html << "\n";
-    for (const std::string& line : outcome.summary) std::cout << line << "\n";
+    say_report(outcome, args->json, say);
   });
 }
 

@@ -7,6 +7,7 @@
 
 #include "app/commands.h"
 #include "app/comparison.h"
+#include "app/conventions.h"
 #include "app/options.h"
 #include "app/progress.h"
 #include "core/error.h"
@@ -42,6 +43,7 @@ void register_demo(CLI::App& root) {
   struct Args {
     std::string data, out = "anisofit-demo";
     int folds = 5, threads = 0;
+    JsonRequest json;
     bool quiet = false;
   };
   auto args = std::make_shared<Args>();
@@ -51,9 +53,14 @@ void register_demo(CLI::App& root) {
   cmd->add_option("--out", args->out, "report directory")->capture_default_str();
   add_folds_option(cmd, &args->folds);
   add_threads_option(cmd, &args->threads);
+  add_json_options(cmd, &args->json, "the report (report.json)");
   add_quiet_flag(cmd, &args->quiet);
   cmd->callback([args] {
+    settle_json_options(&args->json);
+    refuse_stream_folder("--out", args->out);
     check_output_folder(args->out, "--out");
+    check_output_format("--json-out", args->json.file, {".json"}, "JSON");
+    check_outputs({{"--json-out", args->json.file}}, {});
     const bool bundled = args->data.empty();
     const std::string data = bundled ? bundled_data() : args->data;
     if (data.empty()) {
@@ -72,8 +79,7 @@ void register_demo(CLI::App& root) {
                                   args->out + " --folds " + std::to_string(args->folds);
     StderrProgress say(args->quiet);
     const ComparisonOutcome outcome = run_comparison(request, say.sink());
-    std::cout << outcome.report.html << "\n";
-    for (const std::string& line : outcome.summary) std::cout << line << "\n";
+    say_report(outcome, args->json, say);
   });
 }
 

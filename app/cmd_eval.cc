@@ -4,6 +4,7 @@
 //   anisofit eval --model takagi --param a=1 --param b=5 --param c=40
 //       --theta-i 30 --phi-i 0 --theta-o 30 --phi-o 180 [--json]
 //   anisofit eval --model ohira --param p=0.1 ... --samples IN.csv --out OUT.csv
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -15,13 +16,17 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/conventions.h"
+#include "app/model_choice.h"
 #include "app/options.h"
+#include "app/progress.h"
 #include "app/sample_options.h"
 #include "brdf/frame.h"
 #include "brdf/model.h"
 #include "brdf/params.h"
 #include "brdf/units.h"
 #include "core/error.h"
+#include "io/atomic_file.h"
 #include "io/csv.h"
 #include "io/formats.h"
 #include "io/json_util.h"
@@ -33,7 +38,8 @@ struct EvalOptions {
   std::string model;
   std::vector<std::string> params;
   std::optional<double> theta_i, phi_i, theta_o, phi_o;
-  bool json = false;
+  JsonRequest json;
+  bool quiet = false;
   std::string samples;
   std::string out;
   SampleOptionArgs read;
@@ -44,8 +50,6 @@ std::string number(double v) {
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
 }
-
-void warn(const std::string& message) { std::cerr << "anisofit: warning: " << message << "\n"; }
 
 double require_angle(const std::optional<double>& value, const char* flag, bool polar) {
   if (!value) {
@@ -58,9 +62,12 @@ double require_angle(const std::optional<double>& value, const char* flag, bool 
   return *value;
 }
 
-std::string params_text(const ModelParams& p) {
+// The parameters the member has (brdf/family.h member_param_names), in table order.
+std::string params_text(const ModelParams& p, FamilyMember member) {
+  const std::vector<std::string_view> own = member_param_names(member);
   std::string text;
   for (const ParamSpec& spec : param_table(p.lobe)) {
+    if (std::find(own.begin(), own.end(), spec.name) == own.end()) continue;
     text += (text.empty() ? "" : " ") + std::string(spec.name) + "=";
     const int n = spec.per_channel ? p.channels : 1;
     for (int ch = 0; ch < n; ++ch) text += (ch ? "," : "") + number(p.get(spec.name, ch));
@@ -75,8 +82,16 @@ std::string channels_text(const std::array<double, kMaxChannels>& v, int channel
   return channels == 3 ? text + " (r g b)" : text;
 }
 
-void eval_point(const EvalOptions& o, const ModelParams& params,
+void emit_json(const EvalOptions& o, const Json& out) {
+  if (!o.json.file.empty()) {
+    write_file_atomically(o.json.file, [&](std::ostream& os) { os << out.dump(2) << "\n"; });
+  }
+  if (o.json.print) std::cout << out.dump() << "\n";
+}
+
+void eval_point(const EvalOptions& o, const ModelChoice& model,
                 const std::vector<std::string>& warnings_in) {
+  const ModelParams& params = model.params;
   std::vector<std::string> warnings = warnings_in;
   const double ti = require_angle(o.theta_i, "--theta-i", true);
   const double pi = require_angle(o.phi_i, "--phi-i", false);
@@ -99,7 +114,7 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
   for (int ch = 0; ch < params.channels; ++ch) {
     if (!std::isfinite(in[ch]) || !std::isfinite(lobe)) {
       throw Error("the model's value is not a finite number at these parameters (" +
-                  params_text(params) + ")");
+                  params_text(params, model.member) + ")");
     }
     if (brdf_defined) {
       require_representable(params, brdf[ch], "the model's BRDF",
@@ -108,19 +123,24 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
     }
   }
 
-  if (o.json) {
+  if (o.json.wanted()) {
     Json out = Json::object();
+    out["model"] = std::string(member_name(model.member));
     out["intensity"] = channel_values_to_json(in, params.channels);
     out["brdf"] = brdf_defined ? channel_values_to_json(brdf, params.channels) : Json(nullptr);
-    out["lobe"] = lobe;
+    out["lobe"] = member_has_lobe(model.member) ? Json(lobe) : Json(nullptr);
     out["warnings"] = warnings;
-    std::cout << out.dump() << "\n";
-    return;
+    emit_json(o, out);
+    if (o.json.print) return;
   }
-  std::cout << "model      " << lobe_name(params.lobe) << ": " << params_text(params) << "\n"
+  std::cout << "model      " << model.source << ": " << params_text(params, model.member) << "\n"
             << "light      theta_i " << number(ti) << " deg, phi_i " << number(pi) << " deg\n"
             << "view       theta_o " << number(to) << " deg, phi_o " << number(po) << " deg\n"
-            << "lobe       " << number(lobe) << "\n"
+            << "lobe       "
+            << (member_has_lobe(model.member)
+                    ? number(lobe)
+                    : "none (" + std::string(member_params_note(model.member)) + ")")
+            << "\n"
             << "intensity  " << channels_text(in, params.channels) << "\n";
   if (brdf_defined) {
     std::cout << "brdf       " << channels_text(brdf, params.channels) << " 1/sr\n";
@@ -130,10 +150,18 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
   }
 }
 
-void eval_samples(const EvalOptions& o, const ModelParams& params,
+void eval_samples(const EvalOptions& o, const ModelChoice& model,
                   const std::vector<std::string>& warnings) {
+  const ModelParams& params = model.params;
   if (o.out.empty()) throw Error("--samples needs --out FILE for the annotated samples");
-  check_outputs({{"--out", o.out}}, {o.samples});
+  check_output_format("--out", o.out, {".csv"}, "CSV samples");
+  check_output_format("--json-out", o.json.file, {".json"}, "JSON");
+  if (o.out == "-" && o.json.print) {
+    throw Error(
+        "--json prints on standard output, where --out - writes the samples: give "
+        "--json-out FILE");
+  }
+  check_outputs({{"--out", o.out}, {"--json-out", o.json.file}}, {o.samples});
   // A CSV file read whole is annotated in place (its text, comments and other columns kept);
   // any other format, or a chosen fit domain, is read into samples and written as CSV.
   const ReadOptions read = to_read_options(o.read);
@@ -159,8 +187,9 @@ void eval_samples(const EvalOptions& o, const ModelParams& params,
     warn(std::to_string(rep.undefined_brdf_rows) +
          " rows at theta_i = 90 deg: the model BRDF is undefined there, its cells are empty");
   }
-  if (o.json) {
+  if (o.json.wanted()) {
     Json out = Json::object();
+    out["model"] = std::string(member_name(model.member));
     out["samples"] = o.samples;
     out["out"] = o.out;
     out["rows"] = rep.data_rows;
@@ -168,10 +197,12 @@ void eval_samples(const EvalOptions& o, const ModelParams& params,
     std::vector<std::string> all = warnings;
     all.insert(all.end(), rep.warnings.begin(), rep.warnings.end());
     out["warnings"] = all;
-    std::cout << out.dump() << "\n";
-  } else {
-    std::cout << "wrote " << rep.data_rows << " rows of " << o.samples << " with the "
-              << lobe_name(params.lobe) << " model's values to " << o.out << "\n";
+    emit_json(o, out);
+  }
+  if (!o.json.print) {
+    StderrProgress(o.quiet).line("wrote " + std::to_string(rep.data_rows) + " rows of " +
+                                 o.samples + " with the " + model.source + " model's values to " +
+                                 shown_path(o.out));
   }
 }
 
@@ -181,24 +212,28 @@ void register_eval(CLI::App& root) {
   auto o = std::make_shared<EvalOptions>();
   auto* cmd = root.add_subcommand(
       "eval", "Evaluate a model: intensity and BRDF at one geometry, or at every sample of a file");
-  cmd->add_option("--model", o->model, "takagi or ohira")->required();
+  cmd->add_option("--model", o->model, model_option_help())->required();
   cmd->add_option("--param", o->params,
                   "name=value (repeatable); takagi: a b c ks kd ka psi, ohira: p q r ks kd ka "
-                  "psi; psi in degrees; ks, kd, ka take 1 or 3 (r,g,b) values")
+                  "psi, takagi-iso: a c ks kd ka, lambert: kd ka; psi in degrees; ks, kd, ka "
+                  "take 1 or 3 (r,g,b) values")
       ->expected(1)
       ->take_all();
   cmd->add_option("--theta-i", o->theta_i, "light polar angle, degrees [0, 90]");
   cmd->add_option("--phi-i", o->phi_i, "light azimuth, degrees (0 along the scratches)");
   cmd->add_option("--theta-o", o->theta_o, "view polar angle, degrees [0, 90]");
   cmd->add_option("--phi-o", o->phi_o, "view azimuth, degrees");
-  cmd->add_flag("--json", o->json, "print JSON on stdout");
+  add_json_options(cmd, &o->json, "the values");
   cmd->add_option("--samples", o->samples,
                   "sample file to evaluate at every sample (CSV, UTIA, ALTA, ASTM, MERL, MIT)");
   add_sample_options(cmd, &o->read);
-  cmd->add_option("--out", o->out, "with --samples: where to write the annotated samples");
+  cmd->add_option("--out", o->out,
+                  "with --samples: where to write the annotated samples (CSV; '-': stdout)");
+  add_quiet_flag(cmd, &o->quiet);
   cmd->callback([o] {
-    const Lobe lobe = lobe_from_name(o->model);
-    const ModelParams params = params_from_assignments(lobe, o->params);
+    settle_json_options(&o->json);
+    const ModelChoice model = choose_model(o->model, o->params);
+    const ModelParams& params = model.params;
     const std::vector<std::string> warnings = domain_warnings(params);
     for (const std::string& w : warnings) warn(w);
     if (!o->samples.empty()) {
@@ -207,10 +242,12 @@ void register_eval(CLI::App& root) {
             "--samples takes the angles from the file: drop --theta-i/--phi-i/"
             "--theta-o/--phi-o");
       }
-      eval_samples(*o, params, warnings);
+      eval_samples(*o, model, warnings);
     } else {
       if (!o->out.empty()) throw Error("--out needs --samples FILE");
-      eval_point(*o, params, warnings);
+      check_output_format("--json-out", o->json.file, {".json"}, "JSON");
+      check_outputs({{"--json-out", o->json.file}}, {});
+      eval_point(*o, model, warnings);
     }
   });
 }

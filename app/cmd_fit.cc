@@ -4,10 +4,13 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/conventions.h"
 #include "app/options.h"
+#include "app/progress.h"
 #include "app/sample_options.h"
 #include "brdf/family.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "fit/solver.h"
 #include "io/atomic_file.h"
 #include "io/fit_json.h"
@@ -22,16 +25,18 @@ void register_fit(CLI::App& root) {
       "Fit a model (takagi, ohira, takagi-iso, lambert) to a sample file; no initial "
       "guess needed");
   struct Args {
-    std::string data, model = "takagi", gauge, residual = "linear", loss = "none", json;
+    std::string data, model = "takagi", gauge, residual = "linear", loss = "none";
+    JsonRequest json;
     std::vector<std::string> free, init;
     int starts = 4, threads = 0;
-    bool outside_domain = false;
+    bool outside_domain = false, quiet = false;
     SampleOptionArgs read;
   };
   auto args = std::make_shared<Args>();
+  // Required, but checked after parsing: `fit --json s.csv` gives s.csv to --json's old
+  // FILE value (conventions.h settle_json_options).
   cmd->add_option("data", args->data,
-                  "sample file (CSV, UTIA, ALTA, ASTM, MERL, MIT; docs/formats.md)")
-      ->required();
+                  "sample file (CSV, UTIA, ALTA, ASTM, MERL, MIT; docs/formats.md; '-': stdin)");
   add_sample_options(cmd, &args->read);
   cmd->add_option("--model", args->model, "takagi | ohira | takagi-iso | lambert")
       ->capture_default_str();
@@ -59,9 +64,14 @@ void register_fit(CLI::App& root) {
   add_threads_option(cmd, &args->threads);
   cmd->add_flag("--outside-paper-domain", args->outside_domain,
                 "drop the paper's domain bounds (a <= b <= c; p, q < r), keep positivity");
-  cmd->add_option("--json", args->json, "write the result as JSON to this file ('-': stdout)");
+  add_json_options(cmd, &args->json, "the fit", /*legacy_file=*/true);
+  add_quiet_flag(cmd, &args->quiet);
   cmd->callback([args] {
-    check_outputs({{"--json", args->json}}, {args->data});
+    settle_json_options(&args->json, &args->data);
+    if (args->data.empty()) throw CLI::RequiredError("data");
+    check_outputs({{"--json-out", args->json.file}}, {args->data});
+    check_output_format("--json-out", args->json.file, {".json"}, "JSON");
+    StderrProgress say(args->quiet);
     FitOptions options;
     try {  // a malformed or refused option value is a usage error: status 2
       options.model = member_from_name(args->model);
@@ -83,24 +93,23 @@ void register_fit(CLI::App& root) {
     const Dataset data = read_dataset(args->data, read, &report);
     const double load_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    for (const std::string& w : report.warnings) std::cerr << "warning: " << w << "\n";
+    for (const std::string& w : report.warnings) warn(w);
     const std::string mismatch = manifest_mismatch(args->data);
-    if (!mismatch.empty()) std::cerr << "warning: " << mismatch << "\n";
-    if (report.format != "csv" || report.kept != report.records) {
-      std::cerr << report.domain << "\n";
-    }
+    if (!mismatch.empty()) warn(mismatch);
+    if (report.format != "csv" || report.kept != report.records) say.line(report.domain);
 
     const FitResult result = fit(data, options);
+    for (const Warning& w : result.warnings) warn(warning_message(w));
     const nlohmann::json j = fit_file_json(result, args->data, load_seconds);
-    if (args->json == "-") {
-      std::cout << j.dump(2) << "\n";
-      return;
+    if (!args->json.file.empty()) {
+      write_file_atomically(args->json.file, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+      say.line("wrote " + args->json.file);
     }
-    std::cout << "data " << args->data << " (loaded in " << load_seconds << " s)\n"
-              << fit_result_summary(result);
-    if (!args->json.empty()) {
-      write_file_atomically(args->json, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
-      std::cout << "wrote " << args->json << "\n";
+    if (args->json.print) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << "data " << args->data << " (loaded in " << format_sig(load_seconds) << " s)\n"
+                << fit_result_summary(result, SummaryWarnings::kOmit);
     }
   });
 }

@@ -13,11 +13,16 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/conventions.h"
+#include "app/model_choice.h"
 #include "app/options.h"
+#include "app/progress.h"
+#include "brdf/family.h"
 #include "brdf/params.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/parse.h"
+#include "io/atomic_file.h"
 #include "render/highlight.h"
 #include "render/image_io.h"
 #include "render/render.h"
@@ -43,8 +48,9 @@ struct RenderArgs {
   std::optional<double> specular_peak;
   bool captions = false;
   bool mark_alpha = false;
-  bool json = false;
+  JsonRequest json;
   bool force = false;
+  bool quiet = false;
 };
 
 std::vector<std::string> split(const std::string& text, char separator) {
@@ -83,7 +89,7 @@ std::string short_number(double v) {
 
 // "MODEL:NAME=VALUE" applies to one model only; "NAME=VALUE" to every model that has NAME.
 struct Assignment {
-  std::optional<Lobe> lobe;
+  std::string model;  // empty: every selected member that has the parameter
   std::string name;
   std::string text;  // "NAME=VALUE", as params_from_assignments takes it
 };
@@ -94,7 +100,7 @@ Assignment parse_assignment(const std::string& item) {
   const auto eq = item.find('=');
   const auto colon = item.find(':');
   if (colon != std::string::npos && (eq == std::string::npos || colon < eq)) {
-    a.lobe = lobe_from_name(item.substr(0, colon));
+    a.model = item.substr(0, colon);
     a.text = item.substr(colon + 1);
   }
   a.name = a.text.substr(0, a.text.find('='));
@@ -103,39 +109,50 @@ Assignment parse_assignment(const std::string& item) {
 
 // One rendered cell: a model with its parameters and a caption.
 struct Cell {
+  FamilyMember member = FamilyMember::kTakagi;
   ModelParams params;
   std::string caption;
   std::string varied;  // "name=value" or empty
 };
 
-std::vector<Lobe> parse_models(const std::string& text) {
-  std::vector<Lobe> lobes;
+bool member_has_param(FamilyMember m, const std::string& name) {
+  const std::vector<std::string_view> names = member_param_names(m);
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// The models of --model, each a member of the family or a fit file.
+std::vector<std::string> parse_models(const std::string& text) {
+  std::vector<std::string> models;
   for (const std::string& name : split(text, ',')) {
-    const Lobe lobe = lobe_from_name(name);
-    if (std::find(lobes.begin(), lobes.end(), lobe) != lobes.end()) {
+    if (std::find(models.begin(), models.end(), name) != models.end()) {
       throw Error("--model: '" + name + "' given twice");
     }
-    lobes.push_back(lobe);
+    models.push_back(name);
   }
-  return lobes;
+  return models;
 }
 
 std::vector<Cell> make_cells(const RenderArgs& args) {
-  const std::vector<Lobe> lobes = parse_models(args.model);
-  // Each assignment goes to every selected model that has a parameter of that name, or to
-  // the one model it names.
+  const std::vector<std::string> models = parse_models(args.model);
+  // A fit file's parameters are the fit's: assignments go to the members named by name, each
+  // to every selected member that has a parameter of that name, or to the one it names.
   std::vector<Assignment> assignments;
   for (const std::string& item : args.params) {
     const Assignment a = parse_assignment(item);
-    if (a.lobe && std::find(lobes.begin(), lobes.end(), *a.lobe) == lobes.end()) {
-      throw Error("--param '" + item + "': model " + std::string(lobe_name(*a.lobe)) +
-                  " is not selected by --model " + args.model);
+    if (!a.model.empty() && std::find(models.begin(), models.end(), a.model) == models.end()) {
+      throw Error("--param '" + item + "': model " + a.model + " is not selected by --model " +
+                  args.model);
     }
-    if (std::none_of(lobes.begin(), lobes.end(), [&](Lobe l) {
-          return (!a.lobe || *a.lobe == l) && find_param(l, a.name) != nullptr;
+    if (!a.model.empty() && names_fit_file(a.model)) {
+      throw Error("--param '" + item + "': " + a.model +
+                  " is a fit file, whose parameters are the fit's");
+    }
+    if (std::none_of(models.begin(), models.end(), [&](const std::string& m) {
+          return (a.model.empty() || a.model == m) && !names_fit_file(m) &&
+                 member_has_param(choose_model(m, {}).member, a.name);
         })) {
       throw Error("--param '" + item + "': no parameter '" + a.name + "' in model " +
-                  (a.lobe ? std::string(lobe_name(*a.lobe)) : args.model));
+                  (a.model.empty() ? args.model : a.model));
     }
     assignments.push_back(a);
   }
@@ -153,33 +170,43 @@ std::vector<Cell> make_cells(const RenderArgs& args) {
     }
   }
   std::vector<Cell> cells;
-  for (const Lobe lobe : lobes) {
+  for (const std::string& model : models) {
     std::vector<std::string> own;
-    for (const Assignment& a : assignments) {
-      if ((!a.lobe || *a.lobe == lobe) && find_param(lobe, a.name) != nullptr) {
-        own.push_back(a.text);
+    if (!names_fit_file(model)) {
+      const FamilyMember member = choose_model(model, {}).member;
+      for (const Assignment& a : assignments) {
+        if ((a.model.empty() || a.model == model) && member_has_param(member, a.name)) {
+          own.push_back(a.text);
+        }
       }
     }
-    const ModelParams base = params_from_assignments(lobe, own);
-    if (!vary_name.empty() && find_param(lobe, vary_name) == nullptr) {
-      throw Error("--vary: model " + std::string(lobe_name(lobe)) + " has no parameter '" +
-                  vary_name + "'");
+    const ModelChoice base = choose_model(model, own);
+    if (!vary_name.empty() && !member_has_param(base.member, vary_name)) {
+      throw Error("--vary: model " + model + " has no parameter '" + vary_name + "'");
     }
     const std::vector<double> values = vary_name.empty() ? std::vector<double>{0.0} : vary_values;
     for (const double value : values) {
       Cell cell;
-      cell.params = base;
+      cell.member = base.member;
+      cell.params = base.params;
       if (!vary_name.empty()) {
         for (int ch = 0; ch < kMaxChannels; ++ch) cell.params.set(vary_name, ch, value);
+        cell.params = tie_member_params(base.member, cell.params);
         cell.varied = vary_name + "=" + short_number(value);
       }
       if (args.specular_peak) cell.params = with_specular_peak(cell.params, *args.specular_peak);
       validate(cell.params);
-      const std::vector<ParamSpec>& table = param_table(lobe);
-      std::string caption = lobes.size() > 1 ? std::string(lobe_name(lobe)) + ": " : "";
-      for (int k = 0; k < 3; ++k) {
-        caption += (k ? " " : "") + std::string(table[k].name) + "=" +
-                   short_number(cell.params.get(table[k].name));
+      const Lobe lobe = cell.params.lobe;
+      std::string caption = models.size() > 1 ? model + ": " : "";
+      if (member_has_lobe(base.member)) {
+        for (int k = 0; k < 3; ++k) {
+          const std::string_view name = shape_param_name(lobe, k);
+          if (!member_has_param(base.member, std::string(name))) continue;
+          caption += (caption.empty() || caption.back() == ' ' ? "" : " ") + std::string(name) +
+                     "=" + short_number(cell.params.get(name));
+        }
+      } else {
+        caption += "kd=" + short_number(cell.params.get("kd"));
       }
       if (!vary_name.empty() && find_param(lobe, vary_name)->full_index > kIndexS3) {
         caption += " " + cell.varied;
@@ -218,12 +245,21 @@ void run_render(const RenderArgs& args) {
   Scene scene;
   scene.kind = scene_from_name(args.scene);
   scene.height = args.height;
-  if (!has_extension(args.out, ".exr"))
-    throw Error("--out must name an .exr file, got '" + args.out + "'");
-  if (!args.png.empty() && !has_extension(args.png, ".png")) {
-    throw Error("--png must name a .png file, got '" + args.png + "'");
+  if (!is_stream_output(args.out) && !has_extension(args.out, ".exr"))
+    throw Error("--out must name an .exr file (or '-': stdout), got '" + args.out + "'");
+  if (!args.png.empty() && !is_stream_output(args.png) && !has_extension(args.png, ".png")) {
+    throw Error("--png must name a .png file (or '-': stdout), got '" + args.png + "'");
   }
-  check_outputs({{"--out", args.out}, {"--png", args.png}}, {});
+  check_output_format("--json-out", args.json.file, {".json"}, "JSON");
+  // An image on standard output leaves it no room for the result: that goes to stderr, and
+  // --json (the JSON on stdout) is refused.
+  const bool image_on_stdout = args.out == "-" || args.png == "-";
+  if (image_on_stdout && args.json.print) {
+    throw Error(
+        "--json prints on standard output, where --out - or --png - writes the image: "
+        "give --json-out FILE");
+  }
+  check_outputs({{"--out", args.out}, {"--png", args.png}, {"--json-out", args.json.file}}, {});
   const std::vector<Cell> cells = make_cells(args);
   if (cells.size() > 64 || cells.size() * static_cast<size_t>(options.width) > 65536) {
     throw Error("too many images side by side (" + std::to_string(cells.size()) + " of width " +
@@ -238,7 +274,7 @@ void run_render(const RenderArgs& args) {
   }
   for (const Cell& cell : cells) {
     for (const std::string& w : domain_warnings(cell.params)) {
-      std::cerr << "anisofit: warning: " << lobe_name(cell.params.lobe) << ": " << w << "\n";
+      warn(std::string(member_name(cell.member)) + ": " + w);
     }
   }
 
@@ -255,7 +291,7 @@ void run_render(const RenderArgs& args) {
   std::vector<std::vector<RimMark>> marks;
   for (const Cell& cell : cells) {
     const Render r = render(cell.params, scene, light, view, options);
-    nlohmann::json cj = {{"model", std::string(lobe_name(cell.params.lobe))},
+    nlohmann::json cj = {{"model", std::string(member_name(cell.member))},
                          {"caption", cell.caption},
                          {"params", params_json(cell.params)}};
     if (measure) {
@@ -286,10 +322,12 @@ void run_render(const RenderArgs& args) {
   }
   exr_out.commit();
   if (png_out) png_out->commit();
-  std::cerr << "anisofit: wrote " << args.out << " (" << image.width << "x" << image.height
-            << ", linear RGB)" << (args.png.empty() ? "" : " and " + args.png) << "\n";
+  StderrProgress(args.quiet)
+      .line("wrote " + shown_path(args.out) + " (" + std::to_string(image.width) + "x" +
+            std::to_string(image.height) + ", linear RGB)" +
+            (args.png.empty() ? "" : " and " + shown_path(args.png)));
 
-  if (args.json) {
+  if (args.json.wanted()) {
     nlohmann::json j = {{"scene", args.scene},
                         {"light",
                          {{"theta_deg", light_theta},
@@ -304,10 +342,15 @@ void run_render(const RenderArgs& args) {
                         {"exr", args.out},
                         {"png", args.png.empty() ? nlohmann::json() : nlohmann::json(args.png)},
                         {"cells", cells_json}};
-    std::cout << j.dump(2) << "\n";
-  } else {
-    std::cout << text.str();
+    if (!args.json.file.empty()) {
+      write_file_atomically(args.json.file, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
+    }
+    if (args.json.print) {
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
   }
+  (image_on_stdout ? std::cerr : std::cout) << text.str();
 }
 
 }  // namespace
@@ -320,7 +363,9 @@ void register_render(CLI::App& root) {
       "World frame: y up; directions THETA,PHI in degrees, THETA from +y, PHI from +x towards "
       "+z. For the cylinder and disk, prints where the highlights are against docs/models.md claim "
       "1.");
-  cmd->add_option("--model", args->model, "takagi, ohira, or takagi,ohira (side by side)")
+  cmd->add_option("--model", args->model,
+                  "a model (" + model_option_help() +
+                      "), or several side by side: takagi,ohira or fit.json,takagi")
       ->required();
   cmd->add_option("--param", args->params,
                   "NAME=VALUE (repeatable); ks, kd, ka take 1 or 3 (r,g,b) values; a name "
@@ -371,10 +416,14 @@ void register_render(CLI::App& root) {
   cmd->add_flag("--captions", args->captions, "PNG: caption each image with its parameters");
   cmd->add_flag("--mark-alpha", args->mark_alpha,
                 "PNG: mark the rim points at theta = alpha and alpha + 180 (claim 1)");
-  cmd->add_flag("--json", args->json, "print the result as JSON on stdout");
+  add_json_options(cmd, &args->json, "the result");
+  add_quiet_flag(cmd, &args->quiet);
   cmd->add_flag("--force", args->force,
                 "render even past the work limits (2e9 ray samples, 4 GiB of images)");
-  cmd->callback([args] { run_render(*args); });
+  cmd->callback([args] {
+    settle_json_options(&args->json);
+    run_render(*args);
+  });
 }
 
 }  // namespace anisofit::app

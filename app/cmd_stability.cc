@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "app/commands.h"
+#include "app/conventions.h"
 #include "app/options.h"
 #include "study/stability.h"
 
@@ -17,7 +18,13 @@ void register_stability(CLI::App& root) {
       "stability",
       "Sweep hard conditions x fitting methods over many seeds and map where fits fail "
       "(docs/stability.md)");
-  auto args = std::make_shared<study::StabilityOptions>();
+  struct Args {
+    study::StabilityOptions study;
+    JsonRequest json;
+    bool quiet = false;
+  };
+  auto all = std::make_shared<Args>();
+  study::StabilityOptions* args = &all->study;
   cmd->add_option("--seeds", args->seeds, "seeds per cell (1 .. N)")
       ->check(kPositiveWholeNumber)
       ->capture_default_str();
@@ -30,10 +37,17 @@ void register_stability(CLI::App& root) {
   cmd->add_option("--methods", args->only_methods, "only these methods (by name)")->delimiter(';');
   cmd->add_option("--doc", args->doc, "write the map as Markdown to this file");
   cmd->add_option("--chart", args->chart, "write the map's chart (SVG) to this file");
-  cmd->add_option("--json", args->json, "write the counts as JSON to this file ('-': stdout)");
+  add_json_options(cmd, &all->json, "the counts", /*legacy_file=*/true);
   cmd->add_flag("--verbose", args->verbose, "describe every fit on stderr");
-  cmd->callback([args] {
-    check_outputs({{"--doc", args->doc}, {"--chart", args->chart}, {"--json", args->json}}, {});
+  add_quiet_flag(cmd, &all->quiet)->excludes("--verbose");
+  cmd->callback([all, args] {
+    settle_json_options(&all->json);
+    args->json = all->json.file;
+    args->print_json = all->json.print;
+    check_output_format("--doc", args->doc, {".md"}, "Markdown");
+    check_output_format("--chart", args->chart, {".svg"}, "SVG");
+    check_output_format("--json-out", args->json, {".json"}, "JSON");
+    check_outputs({{"--doc", args->doc}, {"--chart", args->chart}, {"--json-out", args->json}}, {});
     study::run_stability(*args);
   });
 }

@@ -17,7 +17,10 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/conventions.h"
+#include "app/model_choice.h"
 #include "app/options.h"
+#include "app/progress.h"
 #include "brdf/params.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -40,10 +43,9 @@ struct SynthOptions {
   std::string outlier_mode = "multiply";
   std::uint64_t seed = 0;
   std::string out;
-  bool json = false;
+  JsonRequest json;
+  bool quiet = false;
 };
-
-void warn(const std::string& message) { std::cerr << "anisofit: warning: " << message << "\n"; }
 
 // A word as a POSIX shell reads it back.
 std::string shell_quote(const std::string& word) {
@@ -93,15 +95,19 @@ std::string manifest_path(const std::string& out) {
 void run(const CLI::App& cmd, SynthOptions& o) {
   // Samples to standard output, a device or a FIFO come without a manifest file.
   const bool stream = is_stream_output(o.out);
-  if (stream && o.json && o.out == "-") {
-    throw Error("--json prints a summary on standard output, where --out - writes the samples");
+  if (o.json.print && o.out == "-") {
+    throw Error(
+        "--json prints a summary on standard output, where --out - writes the samples: give "
+        "--json-out FILE");
   }
+  check_output_format("--out", o.out, {".csv"}, "CSV samples");
+  check_output_format("--json-out", o.json.file, {".json"}, "JSON");
   const std::string manifest_file = stream ? std::string() : manifest_path(o.out);
-  check_outputs({{"--out", o.out}, {"the manifest", manifest_file}}, {});
+  check_outputs({{"--out", o.out}, {"the manifest", manifest_file}, {"--json-out", o.json.file}},
+                {});
   // A JSON beside the samples that synth did not write is kept, and the run refused.
   if (!stream) refuse_foreign_manifest(manifest_file, o.out, "--out");
-  const Lobe lobe = lobe_from_name(o.model);
-  const ModelParams params = params_from_assignments(lobe, o.params);
+  const ModelParams params = choose_model(o.model, o.params).params;
   for (const std::string& w : domain_warnings(params)) warn(w);
 
   o.d.kind = design_kind_from_name(o.design);
@@ -175,18 +181,20 @@ void run(const CLI::App& cmd, SynthOptions& o) {
     warn(std::to_string(log.negative_values) +
          " BRDF values are negative after noise (kept, as a measurement would)");
   }
-  if (o.json) {
+  if (o.json.wanted()) {
     Json out = Json::object();
     out["samples"] = o.out;
     out["manifest"] = stream ? Json(nullptr) : Json(manifest_file);
     out["sample_count"] = data.size();
-    std::cout << out.dump() << "\n";
-  } else {
-    std::ostream& log_out = o.out == "-" ? std::cerr : std::cout;
-    log_out << "wrote " << data.size() << " samples to " << o.out
-            << (stream ? std::string(" (no manifest for a stream)")
-                       : " and the manifest to " + manifest_file)
-            << "\n";
+    if (!o.json.file.empty()) {
+      write_file_atomically(o.json.file, [&](std::ostream& os) { os << out.dump(2) << "\n"; });
+    }
+    if (o.json.print) std::cout << out.dump() << "\n";
+  }
+  if (!o.json.print) {
+    StderrProgress(o.quiet).line("wrote " + std::to_string(data.size()) + " samples to " + o.out +
+                                 (stream ? std::string(" (no manifest for a stream)")
+                                         : " and the manifest to " + manifest_file));
   }
 }
 
@@ -198,10 +206,11 @@ void register_synth(CLI::App& root) {
       "synth",
       "Synthetic samples of a model under a measurement design and noise, with a "
       "manifest (FILE.json) of the truth");
-  cmd->add_option("--model", o->model, "takagi or ohira")->required();
+  cmd->add_option("--model", o->model, model_option_help())->required();
   cmd->add_option("--param", o->params,
                   "name=value (repeatable); takagi: a b c ks kd ka psi, ohira: p q r ks kd ka "
-                  "psi; psi in degrees; ks, kd, ka take 1 or 3 (r,g,b) values")
+                  "psi, takagi-iso: a c ks kd ka, lambert: kd ka; psi in degrees; ks, kd, ka "
+                  "take 1 or 3 (r,g,b) values")
       ->expected(1)
       ->take_all();
   cmd->add_option("--design", o->design, "grid, planes, utia, random or halfdiff")->required();
@@ -253,8 +262,12 @@ void register_synth(CLI::App& root) {
   add_seed_option(cmd, &o->seed, "seed of the random streams (design and noise)")->required();
   cmd->add_option("--out", o->out, "samples file to write (the manifest goes beside it, .json)")
       ->required();
-  cmd->add_flag("--json", o->json, "print a JSON summary on stdout");
-  cmd->callback([cmd, o] { run(*cmd, *o); });
+  add_json_options(cmd, &o->json, "a summary");
+  add_quiet_flag(cmd, &o->quiet);
+  cmd->callback([cmd, o] {
+    settle_json_options(&o->json);
+    run(*cmd, *o);
+  });
 }
 
 }  // namespace anisofit::app

@@ -4,9 +4,12 @@
 #include <memory>
 
 #include "app/commands.h"
+#include "app/conventions.h"
+#include "app/model_choice.h"
+#include "app/options.h"
+#include "app/progress.h"
 #include "brdf/params.h"
 #include "core/error.h"
-#include "export/fitted_model.h"
 #include "export/tabulate.h"
 
 namespace anisofit::app {
@@ -21,10 +24,11 @@ void register_tabulate(CLI::App& root) {
     std::string fit, model, merl;
     std::vector<std::string> utia;
     std::vector<std::string> params;
+    bool quiet = false;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("fit", a->fit, "fit file (anisofit fit --json, or a compare report.json)");
-  cmd->add_option("--model", a->model, "instead of a fit file: takagi or ohira");
+  cmd->add_option("--model", a->model, "instead of the fit file: " + model_option_help());
   cmd->add_option("--param", a->params, "with --model: name=value (repeatable, as eval takes)")
       ->expected(1)
       ->take_all();
@@ -34,34 +38,37 @@ void register_tabulate(CLI::App& root) {
       ->expected(1)
       ->take_all();
   cmd->add_option("--merl", a->merl, "write the MERL binary (90 x 90 x 180, RGB float64)");
+  add_quiet_flag(cmd, &a->quiet);
   cmd->callback([a] {
     if (a->fit.empty() == a->model.empty()) {
       throw Error("give either a fit file or --model with --param, not both or neither");
     }
     if (!a->fit.empty() && !a->params.empty()) throw Error("--param needs --model");
     if (a->utia.empty() && a->merl.empty()) throw Error("give --utia FILE and/or --merl FILE");
-    ModelParams params;
-    std::string source;
-    if (!a->fit.empty()) {
-      const FittedModel m = read_fitted_model(a->fit);
-      params = m.params;
-      source = m.source + " (" + std::string(member_name(m.member)) + ")";
-    } else {
-      params = params_from_assignments(lobe_from_name(a->model), a->params);
-      source = a->model;
+    std::vector<std::pair<std::string, std::string>> outputs;
+    for (const std::string& path : a->utia) {
+      check_output_format("--utia", path, {".bin", ".exr"}, "a UTIA table");
+      outputs.emplace_back("--utia", path);
     }
-    for (const std::string& w : domain_warnings(params)) std::cerr << "warning: " << w << "\n";
+    check_output_format("--merl", a->merl, {".binary", ".merl"}, "a MERL binary");
+    outputs.emplace_back("--merl", a->merl);
+    check_outputs(outputs, {a->fit});
+    const ModelChoice m = choose_model(a->fit.empty() ? a->model : a->fit, a->params,
+                                       a->fit.empty() ? "--model" : "the fit file");
+    const ModelParams& params = m.params;
+    const std::string& source = m.source;
+    StderrProgress say(a->quiet);
+    for (const std::string& w : domain_warnings(params)) warn(w);
     for (const std::string& path : a->utia) {
       tabulate_utia(path, params);
-      std::cout << "wrote " << path << " (UTIA table of " << source
-                << (is_exr_path(path) ? ", OpenEXR image" : "") << ")\n";
+      say.line("wrote " + shown_path(path) + " (UTIA table of " + source +
+               (is_exr_path(path) ? ", OpenEXR image" : "") + ")");
     }
     if (!a->merl.empty()) {
       tabulate_merl(a->merl, params);
-      std::cout << "wrote " << a->merl << " (MERL binary of " << source
-                << "; MERL is isotropic: it holds the model with the half vector in the plane "
-                   "of the scratch direction, phi_h = 0, and a renderer shows that at every "
-                   "azimuth)\n";
+      say.line("wrote " + shown_path(a->merl) + " (MERL binary of " + source +
+               "; MERL is isotropic: it holds the model with the half vector in the plane of "
+               "the scratch direction, phi_h = 0, and a renderer shows that at every azimuth)");
     }
   });
 }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/conventions.h"
 #include "core/error.h"
 #include "io/cleanup.h"
 
@@ -140,6 +141,7 @@ int main(int argc, char** argv) {
       "ellipsoid, Ohira's intensity ellipsoid) to gonioreflectometer samples"};
   root.set_version_flag("--version", std::string("anisofit ") + ANISOFIT_VERSION);
   root.require_subcommand(1);
+  root.footer(anisofit::app::kGrammar);
   anisofit::app::register_eval(root);
   anisofit::app::register_synth(root);
   anisofit::app::register_fit(root);

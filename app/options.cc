@@ -58,8 +58,8 @@ CLI::Option* add_folds_option(CLI::App* cmd, int* folds) {
 
 CLI::Option* add_quiet_flag(CLI::App* cmd, bool* quiet) {
   return cmd->add_flag("--quiet,-q", *quiet,
-                       "no progress on stderr (no stage or candidate lines, no status line); "
-                       "warnings, errors and the summary on stdout stay");
+                       "no progress or notes on stderr (stage and candidate lines, a status "
+                       "line, 'wrote FILE'); warnings, errors and the results on stdout stay");
 }
 
 CLI::Option* add_seed_option(CLI::App* cmd, std::uint64_t* seed, const std::string& what) {

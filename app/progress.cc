@@ -5,6 +5,9 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <iostream>
+
+#include "io/atomic_file.h"
 
 namespace anisofit::app {
 namespace {
@@ -84,6 +87,21 @@ void StderrProgress::status(const std::string& text) {
   }
   write("\r" + fitted_status() + "\x1b[K");
   shown_ = true;
+}
+
+void say_report(const ComparisonOutcome& outcome, const JsonRequest& json, StderrProgress& say) {
+  if (!json.file.empty()) {
+    write_file_atomically(json.file,
+                          [&](std::ostream& os) { os << outcome.report.json.dump(2) << "\n"; });
+    say.line("wrote " + json.file);
+  }
+  if (json.print) {
+    say.line("wrote " + outcome.report.html);
+    std::cout << outcome.report.json.dump(2) << "\n";
+    return;
+  }
+  std::cout << outcome.report.html << "\n";
+  for (const std::string& line : outcome.summary) std::cout << line << "\n";
 }
 
 }  // namespace anisofit::app

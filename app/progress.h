@@ -8,6 +8,7 @@
 #include <string>
 
 #include "app/comparison.h"
+#include "app/conventions.h"
 
 namespace anisofit::app {
 
@@ -40,5 +41,9 @@ class StderrProgress {
   std::string status_;
   std::mutex mutex_;
 };
+
+// What compare and demo say once the report is written: with --json-out the report's JSON to
+// that file; on stdout the report's JSON (--json) or the report's path and the summary.
+void say_report(const ComparisonOutcome& outcome, const JsonRequest& json, StderrProgress& say);
 
 }  // namespace anisofit::app

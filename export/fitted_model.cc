@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <ios>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <system_error>
 
@@ -48,8 +49,13 @@ nlohmann::json parse_file(const std::string& path) {
   if (std::filesystem::is_directory(path, ec)) {
     throw Error("'" + path + "' is a directory, not a fit file");
   }
-  std::ifstream in(path);
-  if (!in) throw Error("cannot read '" + path + "'");
+  // "-" is standard input (README "One grammar").
+  std::ifstream file;
+  if (path != "-") {
+    file.open(path);
+    if (!file) throw Error("cannot read '" + path + "'");
+  }
+  std::istream& in = path == "-" ? std::cin : file;
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {

@@ -132,7 +132,7 @@ nlohmann::json fit_file_json(const FitResult& result, const std::string& data,
   return j;
 }
 
-std::string fit_result_summary(const FitResult& r) {
+std::string fit_result_summary(const FitResult& r, SummaryWarnings warnings) {
   std::ostringstream os;
   os << "model " << member_name(r.model) << " (gauge " << r.gauge << ", residual " << r.residual
      << ", loss " << r.loss << ")\n";
@@ -187,7 +187,9 @@ std::string fit_result_summary(const FitResult& r) {
     }
   }
   os << "\ncost " << num(r.cost) << ", AIC " << num(r.aic) << ", BIC " << num(r.bic) << "\n";
-  for (const Warning& w : r.warnings) os << "warning: " << warning_message(w) << "\n";
+  if (warnings == SummaryWarnings::kInclude) {
+    for (const Warning& w : r.warnings) os << "warning: " << warning_message(w) << "\n";
+  }
   return os.str();
 }
 

@@ -26,7 +26,10 @@ nlohmann::json fit_file_json(const FitResult& result, const std::string& data, d
 nlohmann::json warning_json(const Warning& warning);
 nlohmann::json warnings_json(const std::vector<Warning>& warnings);
 
-// The readable summary printed by `anisofit fit`.
-std::string fit_result_summary(const FitResult& result);
+// The readable summary printed by `anisofit fit` (which says the warnings on standard error,
+// kOmit) and by Python's FitResult.summary (kInclude: one "warning: ..." line each).
+enum class SummaryWarnings { kInclude, kOmit };
+std::string fit_result_summary(const FitResult& result,
+                               SummaryWarnings warnings = SummaryWarnings::kInclude);
 
 }  // namespace anisofit

@@ -94,18 +94,20 @@ void run_stability(const StabilityOptions& options) {
   }
   if (!options.doc.empty()) write_doc(options, conds, meths, cells);
   const Json json = to_json(conds, meths, cells, options.seeds);
-  if (options.json == "-") {
-    std::cout << json.dump(2) << "\n";
-  } else if (!options.json.empty()) {
+  if (!options.json.empty()) {
     write_file_atomically(options.json, [&](std::ostream& out) { out << json.dump(2) << "\n"; });
   }
-  // A one-line summary per condition on stderr.
+  if (options.print_json) {
+    std::cout << json.dump(2) << "\n";
+    return;
+  }
+  // A one-line summary per condition.
   for (std::size_t ci = 0; ci < conds.size(); ++ci) {
-    std::cerr << conds[ci].name << ":";
+    std::cout << conds[ci].name << ":";
     for (std::size_t mi = 0; mi < meths.size(); ++mi) {
-      std::cerr << "  " << meths[mi].name << " " << cell_text(cells[ci][mi]);
+      std::cout << "  " << meths[mi].name << " " << cell_text(cells[ci][mi]);
     }
-    std::cerr << "\n";
+    std::cout << "\n";
   }
 }
 

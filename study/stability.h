@@ -26,11 +26,14 @@ struct StabilityOptions {
   // The outputs, each written atomically; empty: not written.
   std::string doc;    // the map as Markdown
   std::string chart;  // the map's chart (SVG), linked by the doc
-  std::string json;   // the counts as JSON; "-": stdout
+  std::string json;   // the counts as JSON
+  // The counts as JSON on standard output instead of the summary.
+  bool print_json = false;
 };
 
 // Runs every (condition, method, seed) of the selection, writes the outputs asked for
-// (each file atomically) and a one-line summary per condition on stderr. Throws Error for a
+// (each file atomically) and a one-line summary per condition on stdout (or, with print_json,
+// the JSON). Throws Error for a
 // count below 1 or an unknown name (the message lists the known ones), before any fit.
 void run_stability(const StabilityOptions& options);
 

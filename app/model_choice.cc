@@ -1,0 +1,87 @@
+#include "app/model_choice.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <filesystem>
+
+#include "core/error.h"
+#include "export/fitted_model.h"
+
+namespace anisofit::app {
+namespace {
+
+std::string member_list() {
+  std::string names;
+  for (const FamilyMember m : kFamily) {
+    names += std::string(names.empty() ? "" : ", ") + std::string(member_name(m));
+  }
+  return names;
+}
+
+bool is_member_name(const std::string& text) {
+  return std::any_of(kFamily.begin(), kFamily.end(),
+                     [&](FamilyMember m) { return member_name(m) == text; });
+}
+
+}  // namespace
+
+std::string model_option_help() { return member_list() + ", or a fit file FIT.json"; }
+
+bool names_fit_file(const std::string& model) {
+  if (is_member_name(model)) return false;
+  const std::filesystem::path p(model);
+  if (p.extension() == ".json") return true;
+  std::error_code ec;
+  return model == "-" || std::filesystem::exists(p, ec);
+}
+
+ModelParams tie_member_params(FamilyMember member, ModelParams params) {
+  if (member == FamilyMember::kTakagiIso) params.s2 = params.s1;
+  return member_params(member, params);
+}
+
+ModelParams member_params_from_assignments(FamilyMember member,
+                                           const std::vector<std::string>& assignments) {
+  const std::vector<std::string_view> own = member_param_names(member);
+  for (const std::string& a : assignments) {
+    const std::string name = a.substr(0, a.find('='));
+    if (std::find(own.begin(), own.end(), name) != own.end()) continue;
+    const Lobe lobe = member_lobe(member);
+    if (find_param(lobe, name) == nullptr) continue;  // params_from_assignments names it
+    std::string names;
+    for (std::string_view n : own) names += std::string(names.empty() ? "" : " ") + std::string(n);
+    throw Error("--param " + a + ": " + std::string(member_name(member)) + " has no parameter '" +
+                name + "' (" + std::string(member_params_note(member)) + "; its parameters are " +
+                names + ")");
+  }
+  return tie_member_params(member, params_from_assignments(member_lobe(member), assignments));
+}
+
+ModelChoice choose_model(const std::string& model, const std::vector<std::string>& params,
+                         const std::string& option) {
+  ModelChoice c;
+  c.name = model;
+  if (names_fit_file(model)) {
+    if (!params.empty()) {
+      throw Error("--param with " + option + " " + model +
+                  ": a fit file gives every parameter (name a member of the family, such as "
+                  "--model takagi, to give them)");
+    }
+    const FittedModel f = read_fitted_model(model);
+    c.member = f.member;
+    c.params = f.params;
+    c.source = f.source + " (" + std::string(member_name(f.member)) + ")";
+    c.fitted = true;
+    return c;
+  }
+  if (!is_member_name(model)) {
+    throw CLI::ValidationError(option,
+                               "unknown model '" + model + "': give " + model_option_help());
+  }
+  c.member = member_from_name(model);
+  c.params = member_params_from_assignments(c.member, params);
+  c.source = model;
+  return c;
+}
+
+}  // namespace anisofit::app
