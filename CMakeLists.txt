@@ -301,6 +301,7 @@ if(ANISOFIT_BUILD_TESTS)
   # and `slow` for it and the suites below: run by the plain pass, left out of the sanitized
   # one (scripts/test.sh).
   set(ANISOFIT_CLI_TESTS cli_compare_batch_test cli_compare_progress_test cli_degenerate_test cli_eval_test
+      cli_grammar_test
       cli_export_test cli_memory_test cli_report_swap_test cli_safety_test fit_stability_test render_test
       report_test synthetic_test)
   set(ANISOFIT_STUDY_TESTS fit_stability_test)

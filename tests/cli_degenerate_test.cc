@@ -105,11 +105,11 @@ class Degenerate : public Cli {
         "one.csv", [](int, double) { return 0.3; }, 1);
   }
 
-  // `fit FILE --model M --json out.json`: status 0, or 1 with one sentence; no NaN or
+  // `fit FILE --model M --json-out out.json`: status 0, or 1 with one sentence; no NaN or
   // infinity in the summary, the messages or the JSON.
   nlohmann::json fit(const std::string& file, const std::string& model, bool may_refuse) {
     const std::string json = file + "-" + model + ".json";
-    const CommandResult r = run({"fit", file, "--model", model, "--json", json});
+    const CommandResult r = run({"fit", file, "--model", model, "--json-out", json});
     const std::string what = "fit " + file + " --model " + model;
     if (may_refuse && r.exit_code == 1) {
       EXPECT_NE(r.err.find("anisofit: error: "), std::string::npos) << what << ": " << r.err;

@@ -146,7 +146,6 @@ TEST_F(Cli, EvalBadOptionsFail) {
                  "parameter 'c' must be > 0");
   expect_failure(concat({"eval", "--model", "ohira", "--param", "a=1"}, point),
                  "unknown parameter 'a' for model ohira");
-  expect_failure(concat({"eval", "--model", "phong"}, point), "unknown model 'phong'");
   expect_failure({"eval", "--model", "takagi", "--theta-i", "95", "--phi-i", "0", "--theta-o", "30",
                   "--phi-o", "0"},
                  "--theta-i must be in [0, 90] degrees");

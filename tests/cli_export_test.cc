@@ -14,7 +14,7 @@ namespace {
 // renderer is a usage error (status 2) and writes nothing.
 TEST_F(Cli, ExportWritesRendererMaterialsWithTheirErrors) {
   make_samples("s.csv");
-  ASSERT_EQ(run({"fit", "s.csv", "--model", "takagi", "--json", "fit.json"}).exit_code, 0);
+  ASSERT_EQ(run({"fit", "s.csv", "--model", "takagi", "--json-out", "fit.json"}).exit_code, 0);
   for (const std::string to : {"mitsuba", "pbrt"}) {
     const CommandResult r = run({"export", "fit.json", "--to", to, "--out", "m." + to});
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -32,7 +32,7 @@ TEST_F(Cli, TabulateWritesTheUtiaImageAndBin) {
   const CommandResult r = run(
       {"tabulate", "--model", "takagi", "--param", "a=0.1", "--utia", "t.exr", "--utia", "t.bin"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("OpenEXR image"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("OpenEXR image"), std::string::npos) << r.err;
   EXPECT_EQ(fs::file_size(work() / "t.bin"), 248832u * 8u);
   const CommandResult f = run({"fit", "t.exr", "--model", "takagi", "--json", "-"});
   EXPECT_EQ(f.exit_code, 0) << f.err;

@@ -194,7 +194,7 @@ TEST_F(Cli, SymlinkOutputReplacesItsTarget) {
   fs::create_directories(work() / "real");
   std::ofstream(work() / "real" / "fit.json") << "old\n";
   fs::create_symlink("real/fit.json", work() / "link.json");
-  const CommandResult r = run({"fit", "s.csv", "--model", "lambert", "--json", "link.json"});
+  const CommandResult r = run({"fit", "s.csv", "--model", "lambert", "--json-out", "link.json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::is_symlink(work() / "link.json"));
   const std::string target = read_all(work() / "real" / "fit.json");
@@ -216,7 +216,7 @@ TEST_F(Cli, OutputOverInputIsRefused) {
   fs::create_hard_link(work() / "in.csv", work() / "hard.csv");
   fs::create_symlink("in.csv", work() / "soft.csv");
   for (const std::string out : {"in.csv", "./in.csv", "hard.csv", "soft.csv"}) {
-    const CommandResult r = run({"fit", "in.csv", "--model", "lambert", "--json", out});
+    const CommandResult r = run({"fit", "in.csv", "--model", "lambert", "--json-out", out});
     EXPECT_EQ(r.exit_code, 1) << out;
     EXPECT_NE(r.err.find("is the input file"), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
@@ -233,7 +233,7 @@ TEST_F(Cli, OutputOverInputIsRefused) {
 // being printed first.
 TEST_F(Cli, UnwritableOutputFailsBeforeTheWork) {
   make_samples("s.csv");
-  const CommandResult r = run({"fit", "s.csv", "--model", "takagi", "--json", "nodir/x.json"});
+  const CommandResult r = run({"fit", "s.csv", "--model", "takagi", "--json-out", "nodir/x.json"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
@@ -241,7 +241,7 @@ TEST_F(Cli, UnwritableOutputFailsBeforeTheWork) {
   EXPECT_EQ(c.exit_code, 1);
   EXPECT_NE(c.err.find("not a directory"), std::string::npos) << c.err;
   EXPECT_EQ(c.err.find("fitting"), std::string::npos) << c.err;
-  const CommandResult d = run({"fit", "s.csv", "--model", "lambert", "--json", "."});
+  const CommandResult d = run({"fit", "s.csv", "--model", "lambert", "--json-out", "."});
   EXPECT_EQ(d.exit_code, 1);
   EXPECT_NE(d.err.find("is a directory"), std::string::npos) << d.err;
 }

@@ -72,7 +72,7 @@ nlohmann::json run_map(const std::vector<std::string>& conditions, const std::st
   for (const std::string& c : conditions) names += (names.empty() ? "" : ";") + c;
   const std::string cmd = shell_quoted(ANISOFIT_BINARY) + " stability --seeds " +
                           std::to_string(seeds) + " --jobs 2 --methods " + shell_quoted(method) +
-                          " --conditions " + shell_quoted(names) + " --json " +
+                          " --conditions " + shell_quoted(names) + " --json-out " +
                           shell_quoted((dir / "map.json").string()) + " 2> " +
                           shell_quoted((dir / "stderr").string());
   const int status = std::system(cmd.c_str());
@@ -112,13 +112,13 @@ TEST(StabilityMap, DefaultFitIsNeverSilentlyWrong) { expect_never_silent("defaul
 // So is the model that compare selects.
 TEST(StabilityMap, CompareIsNeverSilentlyWrong) { expect_never_silent("compare", kCompareSeeds); }
 
-// Runs `anisofit fit FILE --model MODEL --json OUT` and returns the result's JSON.
+// Runs `anisofit fit FILE --model MODEL --json-out OUT` and returns the result's JSON.
 nlohmann::json run_fit(const fs::path& file, const std::string& model) {
   std::string pattern = (fs::temp_directory_path() / "anisofit-stability-XXXXXX").string();
   EXPECT_NE(mkdtemp(pattern.data()), nullptr);
   const fs::path dir = pattern;
   const std::string cmd = shell_quoted(ANISOFIT_BINARY) + " fit " + shell_quoted(file.string()) +
-                          " --model " + shell_quoted(model) + " --json " +
+                          " --model " + shell_quoted(model) + " --json-out " +
                           shell_quoted((dir / "fit.json").string()) + " > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;

@@ -33,7 +33,7 @@ def test_fit_from_numpy_arrays_writes_the_json_of_the_command_line(tmp_path, syn
     data = anisofit.Dataset(*arrays, np.array(synthetic.brdf), source=str(path))
     result = anisofit.fit(data, "takagi", free=("psi",))
     out = tmp_path / "fit.json"
-    run_cli("fit", path, "--model", "takagi", "--free", "psi", "--json", out)
+    run_cli("fit", path, "--model", "takagi", "--free", "psi", "--json-out", out)
     cli = json.loads(out.read_text())
     mine = json.loads(result.to_json())
     assert without_timing(mine) == without_timing(cli)
