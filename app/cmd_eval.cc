@@ -24,6 +24,7 @@
 #include "core/error.h"
 #include "io/csv.h"
 #include "io/formats.h"
+#include "io/json_schema.h"
 #include "io/json_util.h"
 
 namespace anisofit::app {
@@ -114,7 +115,7 @@ void eval_point(const EvalOptions& o, const ModelParams& params,
     out["brdf"] = brdf_defined ? channel_values_to_json(brdf, params.channels) : Json(nullptr);
     out["lobe"] = lobe;
     out["warnings"] = warnings;
-    std::cout << out.dump() << "\n";
+    std::cout << with_schema(kEvalSchema, out).dump() << "\n";
     return;
   }
   std::cout << "model      " << lobe_name(params.lobe) << ": " << params_text(params) << "\n"
@@ -168,7 +169,7 @@ void eval_samples(const EvalOptions& o, const ModelParams& params,
     std::vector<std::string> all = warnings;
     all.insert(all.end(), rep.warnings.begin(), rep.warnings.end());
     out["warnings"] = all;
-    std::cout << out.dump() << "\n";
+    std::cout << with_schema(kEvalSamplesSchema, out).dump() << "\n";
   } else {
     std::cout << "wrote " << rep.data_rows << " rows of " << o.samples << " with the "
               << lobe_name(params.lobe) << " model's values to " << o.out << "\n";

@@ -91,7 +91,7 @@ void register_fit(CLI::App& root) {
     }
 
     const FitResult result = fit(data, options);
-    const nlohmann::json j = fit_file_json(result, args->data, load_seconds);
+    const nlohmann::ordered_json j = fit_file_json(result, args->data, load_seconds);
     if (args->json == "-") {
       std::cout << j.dump(2) << "\n";
       return;

@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "core/parse.h"
+#include "io/json_schema.h"
 #include "render/highlight.h"
 #include "render/image_io.h"
 #include "render/render.h"
@@ -304,7 +305,7 @@ void run_render(const RenderArgs& args) {
                         {"exr", args.out},
                         {"png", args.png.empty() ? nlohmann::json() : nlohmann::json(args.png)},
                         {"cells", cells_json}};
-    std::cout << j.dump(2) << "\n";
+    std::cout << with_schema(kRenderSchema, j).dump(2) << "\n";
   } else {
     std::cout << text.str();
   }

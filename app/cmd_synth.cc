@@ -23,6 +23,7 @@
 #include "io/atomic_file.h"
 #include "io/cleanup.h"
 #include "io/csv.h"
+#include "io/json_schema.h"
 #include "io/json_util.h"
 #include "io/manifest.h"
 #include "io/sha256.h"
@@ -135,7 +136,7 @@ void run(const CLI::App& cmd, SynthOptions& o) {
   if (stream) {
     write_samples_csv(o.out, data, comments);
   } else {
-    Json manifest = Json::object();
+    Json manifest = with_schema(kSynthManifestSchema, Json::object());
     manifest["format"] = kManifestFormat;
     manifest["samples_file"] = std::filesystem::path(o.out).filename().string();
     manifest["sample_count"] = data.size();
@@ -180,7 +181,7 @@ void run(const CLI::App& cmd, SynthOptions& o) {
     out["samples"] = o.out;
     out["manifest"] = stream ? Json(nullptr) : Json(manifest_file);
     out["sample_count"] = data.size();
-    std::cout << out.dump() << "\n";
+    std::cout << with_schema(kSynthSummarySchema, out).dump() << "\n";
   } else {
     std::ostream& log_out = o.out == "-" ? std::cerr : std::cout;
     log_out << "wrote " << data.size() << " samples to " << o.out

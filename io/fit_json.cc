@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "io/json_schema.h"
+
 namespace anisofit {
 namespace {
 
@@ -124,12 +126,12 @@ nlohmann::json fit_result_json(const FitResult& r) {
   return j;
 }
 
-nlohmann::json fit_file_json(const FitResult& result, const std::string& data,
-                             double load_seconds) {
+nlohmann::ordered_json fit_file_json(const FitResult& result, const std::string& data,
+                                     double load_seconds) {
   nlohmann::json j = fit_result_json(result);
   j["data"] = data;
   j["load_seconds"] = load_seconds;
-  return j;
+  return with_schema(kFitSchema, j);
 }
 
 std::string fit_result_summary(const FitResult& r) {

@@ -18,9 +18,11 @@ namespace anisofit {
 
 nlohmann::json fit_result_json(const FitResult& result);
 
-// The file `anisofit fit --json` writes: fit_result_json plus "data" (the sample file as
-// given) and "load_seconds" (the time taken to read it).
-nlohmann::json fit_file_json(const FitResult& result, const std::string& data, double load_seconds);
+// The file `anisofit fit --json` writes: "schema": "anisofit-fit" and "schema_version" first
+// (docs/schemas/fit.schema.json), then fit_result_json plus "data" (the sample file as given)
+// and "load_seconds" (the time taken to read it).
+nlohmann::ordered_json fit_file_json(const FitResult& result, const std::string& data,
+                                     double load_seconds);
 
 // One warning, and a list of them, in that form.
 nlohmann::json warning_json(const Warning& warning);

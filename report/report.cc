@@ -14,6 +14,7 @@
 #include "core/interrupt.h"
 #include "core/parallel.h"
 #include "io/atomic_file.h"
+#include "io/json_schema.h"
 #include "io/staged_dir.h"
 #include "render/image_io.h"
 #include "report/context.h"
@@ -44,6 +45,8 @@ std::vector<std::string> previous_images(const std::string& dir) {
   if (!in) return names;
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
+    // Another kind of document, or a newer report whose list may mean something else.
+    if (!schema_refusal(j, {kCompareReportSchema}, "report.json").empty()) return names;
     if (!j.contains("images") || !j["images"].is_array()) return names;
     for (const auto& v : j["images"]) {
       if (!v.is_string()) continue;
@@ -164,8 +167,9 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   const std::vector<std::string> verdict = report::verdict_sentences(*in.selection);
   nlohmann::json j = report::report_json(ctx, options, summary, verdict, renders, images);
   j["renderer"] = report::renderer_json(renderer ? &*renderer : nullptr, renderer_error);
+  const nlohmann::ordered_json doc = with_schema(kCompareReportSchema, j);
   write_file_atomically(staging.file("report.json"),
-                        [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+                        [&](std::ostream& out) { out << doc.dump(2) << "\n"; });
   files.push_back("report.json");
 
   page.ctx = &ctx;
@@ -191,7 +195,7 @@ ReportFiles write_report(const ReportInput& in, const std::string& dir,
   out.dir = strip_trailing_separators(dir);
   out.html = (fs::path(out.dir) / "report.html").string();
   out.json_path = (fs::path(out.dir) / "report.json").string();
-  out.json = std::move(j);
+  out.json = doc;
   out.files = files;
   return out;
 }

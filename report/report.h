@@ -74,7 +74,7 @@ struct ReportFiles {
   std::string dir;
   std::string html;  // DIR/report.html
   std::string json_path;
-  nlohmann::json json;             // the content of report.json
+  nlohmann::ordered_json json;     // the content of report.json
   std::vector<std::string> files;  // every file written, names relative to DIR
 };
 

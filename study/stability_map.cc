@@ -7,6 +7,7 @@
 
 #include "core/format.h"
 #include "io/atomic_file.h"
+#include "io/json_schema.h"
 #include "report/charts.h"
 
 namespace anisofit::study {
@@ -57,7 +58,7 @@ std::string cell_text(const Cell& cell) {
 
 Json to_json(const std::vector<Condition>& conds, const std::vector<Method>& meths,
              const CellGrid& cells, int seeds) {
-  Json out = Json::object();
+  Json out = with_schema(kStabilitySchema, Json::object());
   out["seeds"] = seeds;
   Json cs = Json::array();
   for (std::size_t ci = 0; ci < conds.size(); ++ci) {
