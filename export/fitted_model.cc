@@ -9,6 +9,7 @@
 #include "core/angles.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "io/json_schema.h"
 
 namespace anisofit {
 namespace {
@@ -71,6 +72,7 @@ nlohmann::json parse_file(const std::string& path) {
 
 FittedModel read_model(const std::string& path) {
   nlohmann::json j = parse_file(path);
+  check_schema(j, {kFitSchema, kCompareReportSchema}, path);
   FittedModel out;
   out.source = path;
   if (j.is_object() && j.contains("models") && j.contains("selected_model") &&

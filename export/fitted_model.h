@@ -18,11 +18,13 @@ struct FittedModel {
   std::string source;  // the file, and "selected candidate <label>" for a report
 };
 
-// Throws Error naming the file and the key for a file that is a directory or is not JSON (a
-// number beyond a double included), lacks model or params, names an unknown model, lacks a
-// parameter its model needs (all of its params but ka, which a fit holds at 0 unless freed;
-// b of takagi-iso, which is a), or gives a parameter that is not a number (null: not
-// identifiable, is refused too: the model is then not known).
+// Throws Error naming the file for a document of another kind or of a newer version than this
+// anisofit reads (its "schema" and "schema_version", io/json_schema.h; a file without them,
+// from an earlier anisofit, is read), and naming the file and the key for a file that is a
+// directory or is not JSON (a number beyond a double included), lacks model or params, names
+// an unknown model, lacks a parameter its model needs (all of its params but ka, which a fit
+// holds at 0 unless freed; b of takagi-iso, which is a), or gives a parameter that is not a
+// number (null: not identifiable, is refused too: the model is then not known).
 FittedModel read_fitted_model(const std::string& path);
 
 }  // namespace anisofit

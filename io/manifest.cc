@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "io/json_schema.h"
 #include "io/sha256.h"
 
 namespace anisofit {
@@ -24,7 +25,14 @@ std::string manifest_mismatch(const std::string& samples_path) {
   if (!fs::is_regular_file(manifest, ec) || !fs::is_regular_file(samples_path, ec)) return "";
   std::ifstream in(manifest);
   const nlohmann::json m = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (!m.is_object() || m.value("format", "") != kManifestFormat) return "";
+  if (!m.is_object()) return "";
+  // Another kind of document named like the manifest (a fit's JSON beside its samples) is no
+  // manifest; a newer manifest is not read as if its keys meant what they mean here.
+  if (m.contains("schema") && m["schema"] != kSynthManifestSchema.name) return "";
+  const std::string newer = schema_refusal(m, {kSynthManifestSchema}, manifest.string());
+  if (!newer.empty())
+    return "whether the samples are the ones their manifest describes is not checked: " + newer;
+  if (m.value("format", "") != kManifestFormat) return "";
   if (m.value("samples_file", "") != fs::path(samples_path).filename().string()) return "";
   if (!m.contains("samples_sha256") || !m["samples_sha256"].is_string()) return "";
   if (m["samples_sha256"].get<std::string>() == sha256_file_hex(samples_path)) return "";
@@ -51,6 +59,8 @@ void refuse_foreign_manifest(const std::string& manifest_path, const std::string
       reason = "cannot be read";
     } else if (m.is_discarded()) {
       reason = "is not JSON";
+    } else if (const std::string why = schema_mismatch(m, {kSynthManifestSchema}); !why.empty()) {
+      reason = why;
     } else if (!m.is_object() || !m.contains("format") || m["format"] != kManifestFormat) {
       reason = std::string("is not a manifest of anisofit synth (no \"format\": \"") +
                kManifestFormat + "\")";
