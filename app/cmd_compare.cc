@@ -61,7 +61,8 @@ void register_compare(CLI::App& root) {
                   "batch: the number of tasks; task i compares materials i, i + n, ...")
       ->check(kPositiveWholeNumber);
   cmd->add_flag("--merge", args->merge,
-                "batch: compare nothing, write DIR/index.html and summary.csv from the reports");
+                "batch: compare nothing, write DIR/index.html, summary.csv and summary.json from "
+                "the reports");
   cmd->add_option("--scene", args->scene,
                   "scene whose renders say which model it needs: cylinder (the paper's figure "
                   "10), disk or sphere")
@@ -111,7 +112,9 @@ void register_compare(CLI::App& root) {
                        std::filesystem::path(data).extension() == ".list" || args->merge ||
                        args->task_count > 1 || args->jobs > 1;
     if (batch) {
-      if (args->json) throw Error("--json prints one report; a batch writes DIR/summary.csv");
+      if (args->json)
+        throw Error(
+            "--json prints one report; a batch writes DIR/summary.csv and DIR/summary.json");
       BatchRequest b;
       b.inputs = args->data;
       b.out_dir = args->out;

@@ -16,6 +16,7 @@
 #include "io/atomic_file.h"
 #include "io/batch_list.h"
 #include "io/formats.h"
+#include "io/json_schema.h"
 #include "io/sha256.h"
 #include "render/image_io.h"
 #include "report/report.h"
@@ -38,14 +39,23 @@ bool has_sample_extension(const fs::path& p) {
 
 // The report of a material is current when its report.json records the same command line
 // and the same content of the sample file (its size and SHA-256): a file replaced by another
-// with an older modification time is compared again.
+// with an older modification time is compared again. Throws Error, naming the file, for a
+// report.json that names another kind of document or a newer version (io/json_schema.h): a
+// comparison would replace it.
 bool report_current(const fs::path& dir, const Material& m, const std::string& command_line) {
   std::error_code ec;
   const fs::path json = dir / "report.json";
   if (!fs::exists(dir / "report.html", ec) || !fs::exists(json, ec)) return false;
   std::ifstream in(json);
+  nlohmann::json j;
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+  const std::string refusal = schema_refusal(j, {kCompareReportSchema}, json.string());
+  if (!refusal.empty()) throw Error(refusal + ": it is kept, and this material not compared");
+  try {
     if (j.value("command_line", "") != command_line || !j.contains("dataset")) return false;
     const nlohmann::json& d = j["dataset"];
     const std::uintmax_t bytes = fs::file_size(m.path, ec);
@@ -96,6 +106,7 @@ void refuse_outputs_over_inputs(const std::vector<Material>& materials,
   };
   check(out_dir / "index.html");
   check(out_dir / "summary.csv");
+  check(out_dir / "summary.json");
   for (const Material& m : materials) {
     for (const std::string& name : report_owned_names((out_dir / m.name).string())) {
       check(out_dir / m.name / name);
@@ -112,6 +123,7 @@ std::string csv_cell(const std::string& s) {
 
 struct Row {
   Material material;
+  bool reported = false;  // its report.json was read
   std::string selected, reason, params, parting, error;
   std::size_t samples = 0;
   std::string thumbnail;  // a data: URI, or empty
@@ -161,6 +173,13 @@ Row read_row(const fs::path& out_dir, const Material& m, const std::string& erro
   }
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
+    const std::string refusal =
+        schema_refusal(j, {kCompareReportSchema}, (dir / "report.json").string());
+    if (!refusal.empty()) {
+      if (r.error.empty()) r.error = refusal;
+      return r;
+    }
+    r.reported = true;
     r.selected = j.value("selected_label", "");
     r.reason = j.value("reason", "");
     const auto summary = j.value("summary", std::vector<std::string>{});
@@ -169,9 +188,33 @@ Row read_row(const fs::path& out_dir, const Material& m, const std::string& erro
     if (j.contains("dataset")) r.samples = j["dataset"].value("n_samples", std::size_t{0});
     r.thumbnail = thumbnail_uri(dir, j);
   } catch (const nlohmann::json::exception& e) {
+    r.reported = false;
     r.error = std::string("unreadable report.json: ") + e.what();
   }
   return r;
+}
+
+// summary.json: the rows of summary.csv, with null for what a material's report does not
+// give (docs/schemas/batch-summary.schema.json).
+nlohmann::ordered_json summary_json(const std::vector<Row>& rows) {
+  auto text = [](const std::string& s) {
+    return s.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s);
+  };
+  nlohmann::ordered_json materials = nlohmann::ordered_json::array();
+  for (const Row& r : rows) {
+    nlohmann::ordered_json m = nlohmann::ordered_json::object();
+    m["name"] = r.material.name;
+    m["file"] = r.material.path;
+    m["selected"] = r.reported ? text(r.selected) : nullptr;
+    m["samples"] = r.reported ? nlohmann::ordered_json(r.samples) : nullptr;
+    m["key_parameters"] = r.reported ? text(r.params) : nullptr;
+    m["where_models_part"] = r.reported ? text(r.parting) : nullptr;
+    m["error"] = text(r.error);
+    materials.push_back(m);
+  }
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  j["materials"] = materials;
+  return with_schema(kBatchSummarySchema, j);
 }
 
 void write_index(const fs::path& out_dir, const std::vector<Row>& rows) {
@@ -183,6 +226,9 @@ void write_index(const fs::path& out_dir, const std::vector<Row>& rows) {
          << csv_cell(r.parting) << "," << csv_cell(r.error) << "\n";
     }
   });
+  const std::string summary = summary_json(rows).dump(2) + "\n";
+  write_file_atomically((out_dir / "summary.json").string(),
+                        [&](std::ostream& os) { os << summary; });
   write_file_atomically((out_dir / "index.html").string(), [&](std::ostream& h) {
     h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>anisofit: " << rows.size()
       << " materials</title>\n<style>body{font-family:sans-serif}"
@@ -235,7 +281,7 @@ std::vector<Material> batch_materials(const std::vector<std::string>& inputs,
   if (files.empty()) throw Error("no sample files in " + inputs.front());
   std::vector<Material> out;
   // The batch's own files in --out are not material names.
-  std::set<std::string> taken = {"index.html", "summary.csv"};
+  std::set<std::string> taken = {"index.html", "summary.csv", "summary.json"};
   for (const fs::path& f : files) {
     std::error_code ec;
     if (!fs::is_regular_file(f, ec)) throw Error("cannot read '" + f.string() + "'");
@@ -294,12 +340,12 @@ int run_batch(const BatchRequest& request, const ComparisonProgress& progress) {
       r.out_dir = (out_dir / m.name).string();
       r.report.command_line =
           "anisofit compare " + m.path + " --out " + r.out_dir + request.options_text;
-      if (report_current(r.out_dir, m, r.report.command_line)) {
-        say(m.name + ": skipped, its report is complete and current");
-        return;
-      }
-      say(m.name + ": comparing " + m.path + "...");
       try {
+        if (report_current(r.out_dir, m, r.report.command_line)) {
+          say(m.name + ": skipped, its report is complete and current");
+          return;
+        }
+        say(m.name + ": comparing " + m.path + "...");
         // Several materials at once share standard error: lines only, each with its name.
         ComparisonProgress p;
         if (progress.line) p.line = [&](const std::string& line) { say(m.name + ": " + line); };
@@ -328,7 +374,7 @@ int run_batch(const BatchRequest& request, const ComparisonProgress& progress) {
     if (request.merge_only && !rows.back().error.empty()) ++failed;
   }
   write_index(out_dir, rows);
-  say("wrote " + (out_dir / "index.html").string() + " and summary.csv (" +
+  say("wrote " + (out_dir / "index.html").string() + ", summary.csv and summary.json (" +
       std::to_string(materials.size()) + " materials, " + std::to_string(failed) + " failed)");
   return failed;
 }

@@ -8,8 +8,8 @@
 # Task i compares the materials i, i + N, i + 2N, ... of the list (N = the array's task count;
 # with --array=0-(n-1) that is one material each) into out/<name>/. Materials whose report is
 # complete and current are skipped, so a resubmitted array redoes only what failed or changed.
-# The merge (`--merge`) compares nothing: it writes out/index.html and out/summary.csv from the
-# reports, naming the materials that have none. docs/batch.md describes the whole procedure.
+# The merge (`--merge`) compares nothing: it writes out/index.html, out/summary.csv and
+# out/summary.json from the reports, naming the materials that have none. docs/batch.md describes the whole procedure.
 # Extra arguments after LIST and OUT go to `anisofit compare` (e.g. --folds 0 --subsample 4).
 #SBATCH --job-name=anisofit-compare
 #SBATCH --cpus-per-task=4

@@ -158,12 +158,13 @@ TEST_F(Batch, NamesStayInsideOut) {
   for (const auto& e : fs::directory_iterator(dir_ / "out")) {
     made.insert(e.path().filename().string());
   }
-  EXPECT_EQ(made, (std::set<std::string>{"__", "_hidden", "index.html", "summary.csv"}));
+  EXPECT_EQ(made,
+            (std::set<std::string>{"__", "_hidden", "index.html", "summary.csv", "summary.json"}));
 }
 
 // An output over an input is refused before any work, with the input named: the batch's
-// summary.csv, and a render a report writes into its own folder (the input a table named
-// cylinder.exr in --out).
+// summary.csv and summary.json, and a render a report writes into its own folder (the input a
+// table named cylinder.exr in --out).
 TEST_F(Batch, OutputsNeverReplaceInputs) {
   fs::copy_file(dir_ / "in" / "m0.csv", dir_ / "summary.csv");
   const std::string before = slurp(dir_ / "summary.csv");
@@ -173,6 +174,16 @@ TEST_F(Batch, OutputsNeverReplaceInputs) {
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("refusing to overwrite an input"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(dir_ / "summary.csv"), before);
+  EXPECT_FALSE(fs::exists(dir_ / "m1"));
+  fs::copy_file(dir_ / "in" / "m0.csv", dir_ / "summary.json");
+  r = run({"compare", (dir_ / "in" / "m1.csv").string(), (dir_ / "summary.json").string(),
+           "--format", "csv", "--out", dir_.string(), "--folds", "0"},
+          dir_);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("'" + (dir_ / "summary.json").string() + "', which the batch writes"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(slurp(dir_ / "summary.json"), before);
   EXPECT_FALSE(fs::exists(dir_ / "m1"));
 
   fs::create_directories(dir_ / "rep");
