@@ -10,7 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libssl-dev
   clang-format
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy python3-jsonschema
   clang libfuzzer-14-dev
   glslang-tools
   chromium-headless-shell
