@@ -99,6 +99,8 @@ def outputs(tmp_path_factory):
     rgb = d / "rgb.csv"
     synth(rgb, "--outliers", "0.01", "--outlier-mode", "multiply", seed=2, ks="0.9,0.8,0.6")
     add("synth-manifest", "synth's manifest, RGB, outliers", json.loads((d / "rgb.json").read_text()))
+    for bundled in sorted((SOURCE_DIR / "data" / "synthetic").glob("*.json")):  # the other designs
+        add("synth-manifest", f"data/synthetic/{bundled.name}", json.loads(bundled.read_text()))
 
     model = ["--model", "takagi", "--param", "a=1", "--param", "b=5", "--param", "c=40",
              "--param", "ks=1"]
