@@ -29,6 +29,7 @@
 #include "io/atomic_file.h"
 #include "io/csv.h"
 #include "io/formats.h"
+#include "io/json_schema.h"
 #include "io/json_util.h"
 
 namespace anisofit::app {
@@ -82,7 +83,8 @@ std::string channels_text(const std::array<double, kMaxChannels>& v, int channel
   return channels == 3 ? text + " (r g b)" : text;
 }
 
-void emit_json(const EvalOptions& o, const Json& out) {
+void emit_json(const EvalOptions& o, const JsonSchema& schema, const Json& body) {
+  const nlohmann::ordered_json out = with_schema(schema, body);
   if (!o.json.file.empty()) {
     write_file_atomically(o.json.file, [&](std::ostream& os) { os << out.dump(2) << "\n"; });
   }
@@ -130,7 +132,7 @@ void eval_point(const EvalOptions& o, const ModelChoice& model,
     out["brdf"] = brdf_defined ? channel_values_to_json(brdf, params.channels) : Json(nullptr);
     out["lobe"] = member_has_lobe(model.member) ? Json(lobe) : Json(nullptr);
     out["warnings"] = warnings;
-    emit_json(o, out);
+    emit_json(o, kEvalSchema, out);
     if (o.json.print) return;
   }
   std::cout << "model      " << model.source << ": " << params_text(params, model.member) << "\n"
@@ -197,7 +199,7 @@ void eval_samples(const EvalOptions& o, const ModelChoice& model,
     std::vector<std::string> all = warnings;
     all.insert(all.end(), rep.warnings.begin(), rep.warnings.end());
     out["warnings"] = all;
-    emit_json(o, out);
+    emit_json(o, kEvalSamplesSchema, out);
   }
   if (!o.json.print) {
     StderrProgress(o.quiet).line("wrote " + std::to_string(rep.data_rows) + " rows of " +

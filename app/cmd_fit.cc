@@ -100,7 +100,7 @@ void register_fit(CLI::App& root) {
 
     const FitResult result = fit(data, options);
     for (const Warning& w : result.warnings) warn(warning_message(w));
-    const nlohmann::json j = fit_file_json(result, args->data, load_seconds);
+    const nlohmann::ordered_json j = fit_file_json(result, args->data, load_seconds);
     if (!args->json.file.empty()) {
       write_file_atomically(args->json.file, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
       say.line("wrote " + args->json.file);

@@ -23,6 +23,7 @@
 #include "core/format.h"
 #include "core/parse.h"
 #include "io/atomic_file.h"
+#include "io/json_schema.h"
 #include "render/highlight.h"
 #include "render/image_io.h"
 #include "render/render.h"
@@ -342,11 +343,12 @@ void run_render(const RenderArgs& args) {
                         {"exr", args.out},
                         {"png", args.png.empty() ? nlohmann::json() : nlohmann::json(args.png)},
                         {"cells", cells_json}};
+    const nlohmann::ordered_json doc = with_schema(kRenderSchema, j);
     if (!args.json.file.empty()) {
-      write_file_atomically(args.json.file, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
+      write_file_atomically(args.json.file, [&](std::ostream& os) { os << doc.dump(2) << "\n"; });
     }
     if (args.json.print) {
-      std::cout << j.dump(2) << "\n";
+      std::cout << doc.dump(2) << "\n";
       return;
     }
   }

@@ -26,6 +26,7 @@
 #include "io/atomic_file.h"
 #include "io/cleanup.h"
 #include "io/csv.h"
+#include "io/json_schema.h"
 #include "io/json_util.h"
 #include "io/manifest.h"
 #include "io/sha256.h"
@@ -141,7 +142,7 @@ void run(const CLI::App& cmd, SynthOptions& o) {
   if (stream) {
     write_samples_csv(o.out, data, comments);
   } else {
-    Json manifest = Json::object();
+    Json manifest = with_schema(kSynthManifestSchema, Json::object());
     manifest["format"] = kManifestFormat;
     manifest["samples_file"] = std::filesystem::path(o.out).filename().string();
     manifest["sample_count"] = data.size();
@@ -186,10 +187,11 @@ void run(const CLI::App& cmd, SynthOptions& o) {
     out["samples"] = o.out;
     out["manifest"] = stream ? Json(nullptr) : Json(manifest_file);
     out["sample_count"] = data.size();
+    const nlohmann::ordered_json doc = with_schema(kSynthSummarySchema, out);
     if (!o.json.file.empty()) {
-      write_file_atomically(o.json.file, [&](std::ostream& os) { os << out.dump(2) << "\n"; });
+      write_file_atomically(o.json.file, [&](std::ostream& os) { os << doc.dump(2) << "\n"; });
     }
-    if (o.json.print) std::cout << out.dump() << "\n";
+    if (o.json.print) std::cout << doc.dump() << "\n";
   }
   if (!o.json.print) {
     StderrProgress(o.quiet).line("wrote " + std::to_string(data.size()) + " samples to " + o.out +
