@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 
+#include "brdf/member_params.h"
 #include "brdf/params.h"
 #include "core/error.h"
 #include "core/format.h"
@@ -142,12 +143,7 @@ void set_initial_value(std::string_view name, const std::vector<double>& values,
                        FitOptions* options) {
   const std::vector<std::string_view> names = member_param_names(model);
   if (std::find(names.begin(), names.end(), name) == names.end()) {
-    std::string list;
-    for (std::string_view n : names) list += (list.empty() ? "" : " ") + std::string(n);
-    const std::string_view note = member_params_note(model);
-    throw Error("model " + std::string(member_name(model)) + " has no parameter '" +
-                std::string(name) + "' (its parameters: " + list +
-                (note.empty() ? "" : "; " + std::string(note)) + ")");
+    throw Error(member_lacks_param(model, name));
   }
   const ParamSpec* spec = find_param(member_lobe(model), name);
   if (values.size() != 1 && !(spec->per_channel && values.size() == 3)) {
