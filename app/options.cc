@@ -140,23 +140,4 @@ void apply_init_option(const std::string& assignment, FamilyMember model, FitOpt
   }
 }
 
-void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
-                   const std::vector<std::string>& inputs) {
-  for (const auto& [option, path] : outputs) {
-    if (path.empty()) continue;
-    check_output_path(path, option);
-    for (const std::string& input : inputs) refuse_output_over_input(path, input, option);
-  }
-  for (std::size_t a = 0; a < outputs.size(); ++a) {
-    for (std::size_t b = a + 1; b < outputs.size(); ++b) {
-      if (outputs[a].second.empty() || outputs[b].second.empty()) continue;
-      if ((outputs[a].second == "-" && outputs[b].second == "-") ||
-          same_file(outputs[a].second, outputs[b].second)) {
-        throw Error(outputs[a].first + " and " + outputs[b].first + " name the same file '" +
-                    outputs[b].second + "'");
-      }
-    }
-  }
-}
-
 }  // namespace anisofit::app

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fit/options.h"
+#include "io/atomic_file.h"  // check_outputs
 
 namespace anisofit::app {
 
@@ -38,10 +39,5 @@ LossSpec parse_loss_option(const std::string& text);
 Gauge parse_gauge_option(const std::string& text, FamilyMember model);
 void apply_free_option(const std::string& name, FamilyMember model, FitOptions* options);
 void apply_init_option(const std::string& assignment, FamilyMember model, FitOptions* options);
-
-// Checks before any work that every output can be written (io/atomic_file.h rules) and that
-// none of them is one of the inputs. outputs: (option, path) pairs; empty paths are skipped.
-void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
-                   const std::vector<std::string>& inputs);
 
 }  // namespace anisofit::app

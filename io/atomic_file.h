@@ -21,6 +21,8 @@
 #include <functional>
 #include <ostream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace anisofit {
 
@@ -40,6 +42,13 @@ bool same_file(const std::string& a, const std::string& b);
 
 void refuse_output_over_input(const std::string& output, const std::string& input,
                               const std::string& what);
+
+// Checks before any work that every output can be written (check_output_path), that none of
+// them is one of the inputs (refuse_output_over_input), and that no two name the same file.
+// outputs: (what, path) pairs, `what` naming the output in a refusal ("--json", "out"); empty
+// paths are skipped.
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs);
 
 class AtomicPath {
  public:
