@@ -1,0 +1,135 @@
+#include "export/outputs.h"
+
+#include "core/error.h"
+#include "core/interrupt.h"
+#include "export/explorer.h"
+#include "export/tabulate.h"
+#include "io/atomic_file.h"
+
+namespace anisofit {
+namespace {
+
+// Says `text` to the sink and keeps it.
+struct Warnings {
+  const WarningSink& sink;
+  std::vector<std::string>& kept;
+  void operator()(const std::string& text) const {
+    kept.push_back(text);
+    if (sink) sink(text);
+  }
+};
+
+// The comment and the warning for a model with an ambient term, which no BRDF has.
+bool has_ambient(const ModelParams& p) {
+  for (int c = 0; c < p.channels; ++c) {
+    if (p.ka[c] != 0.0) return true;
+  }
+  return false;
+}
+constexpr const char* kAmbientComment =
+    "ka (the ambient term) is not part of a BRDF and is not exported";
+constexpr const char* kAmbientWarning =
+    "ka is not exported (an ambient term is not part of a BRDF)";
+
+}  // namespace
+
+std::string_view export_target_name(ExportTarget target) {
+  switch (target) {
+    case ExportTarget::kExplorer:
+      return "explorer";
+    case ExportTarget::kMitsuba:
+      return "mitsuba";
+    case ExportTarget::kPbrt:
+      return "pbrt";
+  }
+  return "?";
+}
+
+std::string_view export_target_title(ExportTarget target) {
+  switch (target) {
+    case ExportTarget::kExplorer:
+      return "BRDF Explorer";
+    case ExportTarget::kMitsuba:
+      return "Mitsuba 3";
+    case ExportTarget::kPbrt:
+      return "pbrt-v4";
+  }
+  return "?";
+}
+
+ExportTarget export_target_from_name(std::string_view name) {
+  for (ExportTarget t : kExportTargets) {
+    if (export_target_name(t) == name) return t;
+  }
+  throw Error("unknown export target " + quoted_excerpt(name) +
+              " (expected one of: explorer, mitsuba, pbrt)");
+}
+
+ExportOutcome export_fitted_model(const FittedModel& m, ExportTarget target, const std::string& out,
+                                  const std::string& what, const std::vector<std::string>& inputs,
+                                  const WarningSink& warn,
+                                  const std::function<bool()>& interrupted) {
+  check_outputs({{what, out}}, inputs);
+  stop_if_asked(interrupted);
+  ExportOutcome outcome;
+  outcome.target = target;
+  outcome.path = out;
+  const Warnings say{warn, outcome.warnings};
+  const std::string model(member_name(m.member));
+  std::vector<std::string> comments = {"anisofit " + model + " model from " + m.source};
+  std::string text;
+  if (target == ExportTarget::kExplorer) {
+    if (!member_has_lobe(m.member)) {
+      say(model + " has no lobe: the shader is the diffuse term alone");
+    }
+    comments.push_back(
+        "BRDF = kd + ks lobe / (N.L) (docs/models.md); psi in degrees turns the scratch "
+        "direction from X towards Y");
+    if (has_ambient(m.params)) {
+      comments.push_back(kAmbientComment);
+      say(kAmbientWarning);
+    }
+    text = explorer_brdf_file(m.params, comments);
+  } else {
+    if (has_ambient(m.params)) {
+      comments.push_back(kAmbientComment);
+      say(kAmbientWarning);
+    }
+    outcome.renderer = export_for_renderer(
+        m.params, target == ExportTarget::kMitsuba ? Renderer::kMitsuba : Renderer::kPbrt,
+        comments);
+    text = outcome.renderer->text;
+  }
+  stop_if_asked(interrupted);
+  write_file_atomically(out, [&](std::ostream& o) { o << text; });
+  if (outcome.renderer) {
+    for (const std::string& n : outcome.renderer->notes) say(n);
+  }
+  return outcome;
+}
+
+std::vector<std::string> tabulate_model(
+    const ModelParams& params, const TableOutputs& outputs, const std::vector<std::string>& inputs,
+    const WarningSink& warn, const std::function<void(const std::string&, TableKind)>& written,
+    const std::function<bool()>& interrupted) {
+  std::vector<std::pair<std::string, std::string>> named;
+  for (const std::string& path : outputs.utia) named.emplace_back(outputs.utia_what, path);
+  named.emplace_back(outputs.merl_what, outputs.merl);
+  check_outputs(named, inputs);
+  std::vector<std::string> warnings;
+  const Warnings say{warn, warnings};
+  for (const std::string& w : domain_warnings(params)) say(w);
+  for (const std::string& path : outputs.utia) {
+    stop_if_asked(interrupted);
+    tabulate_utia(path, params);
+    if (written) written(path, TableKind::kUtia);
+  }
+  if (!outputs.merl.empty()) {
+    stop_if_asked(interrupted);
+    tabulate_merl(outputs.merl, params);
+    if (written) written(outputs.merl, TableKind::kMerl);
+  }
+  return warnings;
+}
+
+}  // namespace anisofit
