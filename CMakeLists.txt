@@ -265,7 +265,7 @@ install(FILES ${ANISOFIT_BUNDLED_DATA} DESTINATION ${CMAKE_INSTALL_DATADIR}/anis
 if(ANISOFIT_PYTHON_ENABLED)
   file(GLOB ANISOFIT_PYTHON_SOURCES CONFIGURE_DEPENDS python/*.cc)
   pybind11_add_module(anisofit_python MODULE NO_EXTRAS ${ANISOFIT_PYTHON_SOURCES})
-  target_link_libraries(anisofit_python PRIVATE anisofit_report anisofit_warnings)
+  target_link_libraries(anisofit_python PRIVATE anisofit_report anisofit_export anisofit_warnings)
   target_compile_definitions(anisofit_python PRIVATE ANISOFIT_VERSION="${PROJECT_VERSION}")
   set_target_properties(anisofit_python PROPERTIES OUTPUT_NAME _anisofit
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/anisofit)

@@ -9,9 +9,11 @@
 #include <pybind11/pybind11.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "brdf/member_params.h"
 #include "brdf/params.h"
 #include "core/error.h"
 #include "fit/result.h"
@@ -37,6 +39,26 @@ struct FitHandle {
   double load_seconds = 0.0;
 };
 
+// A candidate of a comparison and the comparison, as Python holds them (anisofit.Candidate,
+// anisofit.Comparison).
+struct CandidateView {
+  std::string label;
+  FitHandle fit;
+  double heldout_rmse = 0.0, heldout_stderr = 0.0, delta_bic = 0.0;
+};
+
+struct Comparison {
+  std::vector<CandidateView> candidates;
+  int selected = 0;
+  std::optional<std::string> model;  // None when nothing is selected (reason says why)
+  std::string reason, noise_model;
+  std::vector<std::string> notes;
+  double noise_floor = 0.0, noise_relative = 0.0, seconds = 0.0;
+  std::vector<std::string> summary;
+  std::optional<std::string> report_dir, report_html;
+  std::vector<std::string> report_files;
+};
+
 // An error about a file or directory, raised as OSError (FileNotFoundError, NotADirectoryError,
 // ... when errno_value says so) with the same message the command line prints.
 struct FileError {
@@ -45,9 +67,18 @@ struct FileError {
   std::string filename;
 };
 
-// Model parameters from a mapping name -> number or three numbers (RGB), applied to the table
-// defaults exactly as the command line's --param name=value (params_from_assignments).
-ModelParams params_from_mapping(Lobe lobe, const py::handle& params);
+// os.fspath(path): a str or an os.PathLike as the path the library takes.
+std::string fspath(const py::object& path);
+
+// Opening the file first tells a missing or unreadable file (OSError, with errno: "cannot read
+// sample file 'x': No such file or directory") from one whose content the reader refuses
+// (ValueError, located). `what` names the kind of file.
+void require_readable(const std::string& path, const std::string& what);
+
+// Model parameters of a family member from a mapping name -> number or three numbers (RGB),
+// applied to the table defaults exactly as the command line's --param name=value, with the
+// member's rules (member_params_from_assignments).
+ModelParams params_from_mapping(FamilyMember member, const py::handle& params);
 
 // The number, or the three numbers (RGB), a mapping gives parameter `name`.
 std::vector<double> parameter_values(const std::string& name, const py::handle& value);
@@ -88,10 +119,17 @@ py::tuple eval_model(const ModelParams& params, const py::object& theta_i, const
                      const py::object& theta_o, const py::object& phi_o, bool degrees,
                      bool jacobian);
 
+// Pickling (python/pickle.cc): each class's state is its every field.
+void def_pickle(py::class_<DatasetHandle, DatasetPtr>& cls);
+void def_pickle(py::class_<FitHandle>& cls);
+void def_pickle(py::class_<CandidateView>& cls);
+void def_pickle(py::class_<Comparison>& cls);
+
 void bind_eval(py::module_& m);
 void bind_dataset(py::module_& m);
 void bind_fit(py::module_& m);
 void bind_compare(py::module_& m);
 void bind_render(py::module_& m);
+void bind_export(py::module_& m);
 
 }  // namespace anisofit::python

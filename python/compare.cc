@@ -18,24 +18,6 @@ namespace {
 
 using namespace pybind11::literals;
 
-struct CandidateView {
-  std::string label;
-  FitHandle fit;
-  double heldout_rmse = 0.0, heldout_stderr = 0.0, delta_bic = 0.0;
-};
-
-struct Comparison {
-  std::vector<CandidateView> candidates;
-  int selected = 0;
-  std::optional<std::string> model;  // None when nothing is selected (reason says why)
-  std::string reason, noise_model;
-  std::vector<std::string> notes;
-  double noise_floor = 0.0, noise_relative = 0.0, seconds = 0.0;
-  std::vector<std::string> summary;
-  std::optional<std::string> report_dir, report_html;
-  std::vector<std::string> report_files;
-};
-
 CompareOptions compare_options(int folds, std::uint64_t seed, const std::string& residual,
                                const py::object& loss, int threads, bool psi_free,
                                const py::object& models) {
@@ -143,8 +125,9 @@ py::list table(const Comparison& c) {
 }  // namespace
 
 void bind_compare(py::module_& m) {
-  py::class_<CandidateView>(m, "Candidate", "One model of a comparison and its fit.")
-      .def_readonly("label", &CandidateView::label, "e.g. 'takagi (psi free)'")
+  py::class_<CandidateView> candidate(m, "Candidate", "One model of a comparison and its fit.");
+  def_pickle(candidate);
+  candidate.def_readonly("label", &CandidateView::label, "e.g. 'takagi (psi free)'")
       .def_readonly("fit", &CandidateView::fit, "its FitResult")
       .def_readonly("heldout_rmse", &CandidateView::heldout_rmse,
                     "k-fold held-out rmse, intensity units (NaN without folds)")
@@ -155,7 +138,9 @@ void bind_compare(py::module_& m) {
         return "<anisofit.Candidate " + k.label + ", delta BIC " + std::to_string(k.delta_bic) +
                ">";
       });
-  py::class_<Comparison>(m, "Comparison", R"(What compare() selected and why.)")
+  py::class_<Comparison> comparison(m, "Comparison", R"(What compare() selected and why.)");
+  def_pickle(comparison);
+  comparison
       .def_readonly("model", &Comparison::model,
                     "member name of the selected candidate; None when none is selected (the "
                     "data hold no signal, or no candidate is identifiable: reason says why)")

@@ -114,21 +114,6 @@ DatasetPtr dataset_from_arrays(const py::object& theta_i, const py::object& phi_
   return handle;
 }
 
-// Opening the file first tells a missing or unreadable file (OSError, with errno) from one
-// whose content the reader refuses (ValueError, located).
-void require_readable(const std::string& path) {
-  errno = 0;
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) {
-    const int e = errno != 0 ? errno : ENOENT;
-    throw FileError{"cannot read sample file '" + path + "': " + std::strerror(e), e, path};
-  }
-}
-
-std::string fspath(const py::object& path) {
-  return py::cast<std::string>(py::module_::import("os").attr("fspath")(path));
-}
-
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -161,7 +146,7 @@ DatasetPtr load(const py::object& path_object, const py::object& format,
     }
   }
   validate(read.domain);
-  require_readable(path);
+  require_readable(path, "sample file");
   auto handle = std::make_shared<DatasetHandle>();
   without_gil([&] {
     ReadReport report;
@@ -186,8 +171,7 @@ const std::map<std::string, DesignOption>& design_keywords() {
 
 DatasetPtr synth(const std::string& model, const py::object& params, const std::string& design,
                  std::uint64_t seed, const py::kwargs& options) {
-  const Lobe lobe = lobe_from_name(model);
-  const ModelParams p = params_from_mapping(lobe, params);
+  const ModelParams p = params_from_mapping(member_from_name(model), params);
   Design d;
   d.kind = design_kind_from_name(design);
   Noise noise;
@@ -246,8 +230,8 @@ DatasetPtr synth(const std::string& model, const py::object& params, const std::
   InterruptWatch watch;
   const std::function<bool()> interrupted = watch.hook();
   handle->data = watch.run([&] { return synthesize(p, d, noise, seed, nullptr, interrupted); });
-  handle->data.source = "synthetic " + std::string(lobe_name(lobe)) + " samples, design " + design +
-                        ", seed " + std::to_string(seed);
+  handle->data.source =
+      "synthetic " + model + " samples, design " + design + ", seed " + std::to_string(seed);
   return handle;
 }
 
@@ -277,6 +261,7 @@ them: ValueError names the array and the index of the first bad value.
 load(path) and synth(...) make one from a file or a model. The arrays (theta_i, phi_i, theta_o,
 phi_o, cos_theta_i, and brdf and sigma for one channel) are read-only views of the samples,
 not copies.)");
+  def_pickle(cls);
   cls.def(py::init(&dataset_from_arrays), "theta_i"_a, "phi_i"_a, "theta_o"_a, "phi_o"_a, "brdf"_a,
           "sigma"_a = py::none(), py::kw_only(), "source"_a = "arrays");
   const auto angle = [](std::vector<double> Dataset::*member) {
@@ -364,7 +349,8 @@ naming FILE:LINE:COLUMN, for content the reader refuses.)");
         "seed"_a = 0,
         R"(Synthetic samples of a model under a measurement design and noise, as `anisofit synth`.
 
-model, params   as eval(): "takagi" or "ohira" and a dict of parameters (psi in degrees).
+model, params   as eval(): a member of the family ("takagi", "ohira", "takagi-iso",
+                "lambert") and a dict of its parameters (psi in degrees).
 design          "grid", "planes", "utia", "random" or "halfdiff".
 seed            the seed of the design's and the noise's random streams (same seed, same bits).
 Options (keywords, as the command's flags with '_' for '-'): count, theta_step, phi_step,

@@ -163,7 +163,7 @@ namespace {
 py::tuple eval(const std::string& model, const py::object& params, const py::object& theta_i,
                const py::object& phi_i, const py::object& theta_o, const py::object& phi_o,
                bool degrees, bool jacobian) {
-  const ModelParams p = params_from_mapping(lobe_from_name(model), params);
+  const ModelParams p = params_from_mapping(member_from_name(model), params);
   return eval_model(p, theta_i, phi_i, theta_o, phi_o, degrees, jacobian);
 }
 
@@ -174,10 +174,13 @@ void bind_eval(py::module_& m) {
         py::kw_only(), "degrees"_a = true, "jacobian"_a = false,
         R"(The model at every geometry of the broadcast angle arrays.
 
-model     "takagi" or "ohira".
+model     a member of the family: "takagi", "ohira", "takagi-iso" (model T with b = a) or
+          "lambert" (no lobe); FitResult.model of any fit.
 params    dict of docs/models.md names -> value: a b c ks kd ka psi (takagi), p q r ks kd ka
-          psi (ohira); psi in degrees; ks, kd, ka one value or three (r, g, b). Missing
-          names take the table defaults, as the command line's --param does.
+          psi (ohira), a c ks kd ka (takagi-iso), kd ka (lambert), as param_names(model)
+          lists them (FitResult.params of a fit of that member is one); psi in degrees;
+          ks, kd, ka one value or three (r, g, b). Missing names take the table defaults, as
+          the command line's --param does.
 theta_i, phi_i, theta_o, phi_o
           light and view angles, numbers or arrays broadcast against each other as numpy
           does; degrees (radians with degrees=False, converted to degrees first). phi = 0
@@ -192,7 +195,8 @@ With jacobian=True also the derivatives of the intensity with respect to the par
 array of shape (..., P) (or (..., 3, P) for RGB) whose columns are jacobian_columns(model,
 channels): the hand-written gradients the fitter uses, psi per degree.
 
-Raises ValueError for an unknown model or parameter, impossible parameters or parameters
+Raises ValueError for an unknown model (the message lists the members) or parameter (one
+the member lacks included), impossible parameters or parameters
 outside the range of docs/models.md ("Parameter ranges"), angles out of range or NaN, shapes
 that do not broadcast, or a BRDF that overflows a hair from grazing.)");
   m.def(
@@ -201,7 +205,7 @@ that do not broadcast, or a BRDF that overflows a hair from grazing.)");
         if (channels != 1 && channels != 3) {
           throw Error("channels must be 1 or 3, got " + std::to_string(channels));
         }
-        return jacobian_columns(lobe_from_name(model), channels);
+        return jacobian_columns(member_lobe(member_from_name(model)), channels);
       },
       "model"_a, "channels"_a = 1,
       R"(Names of the columns of eval(..., jacobian=True): the parameter vector of the model
@@ -210,23 +214,28 @@ that do not broadcast, or a BRDF that overflows a hair from grazing.)");
       "param_names",
       [](const std::string& model) {
         std::vector<std::string> names;
-        for (const ParamSpec& spec : param_table(lobe_from_name(model))) {
-          names.emplace_back(spec.name);
+        for (std::string_view name : member_param_names(member_from_name(model))) {
+          names.emplace_back(name);
         }
         return names;
       },
-      "model"_a, R"(The parameter names of "takagi" or "ohira", in the table's order.)");
+      "model"_a,
+      R"(The parameters of a member of the family, in the table's order: a b c ks kd ka psi
+(takagi), p q r ks kd ka psi (ohira), a c ks kd ka (takagi-iso: b is a, no psi), kd ka
+(lambert).)");
   m.def(
       "param_defaults",
       [](const std::string& model) {
+        const FamilyMember member = member_from_name(model);
         py::dict out;
-        for (const ParamSpec& spec : param_table(lobe_from_name(model))) {
-          out[py::str(std::string(spec.name))] = spec.default_value;
+        for (std::string_view name : member_param_names(member)) {
+          out[py::str(std::string(name))] = find_param(member_lobe(member), name)->default_value;
         }
         return out;
       },
       "model"_a,
-      R"(The table default of every parameter of "takagi" or "ohira" (psi in degrees).)");
+      R"(The table default of every parameter of a member of the family (psi in degrees): the
+values eval() takes for the names its params leave out.)");
 }
 
 }  // namespace anisofit::python

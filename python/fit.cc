@@ -341,6 +341,13 @@ values    the numbers and names the sentence is made from (dict))")
       .def_readonly("message", &FitWarning::message)
       .def_readonly("values", &FitWarning::values)
       .def("__str__", [](const FitWarning& w) { return w.message; })
+      .def(py::pickle(
+          [](const FitWarning& w) { return py::make_tuple(w.code, w.message, w.values); },
+          [](const py::tuple& t) {
+            if (t.size() != 3) throw Error("not the pickled state of an anisofit.FitWarning");
+            return FitWarning{t[0].cast<std::string>(), t[1].cast<std::string>(),
+                              t[2].cast<py::dict>()};
+          }))
       .def("__repr__", [](const FitWarning& w) {
         return "<anisofit.FitWarning " + w.code + ": " + w.message + ">";
       });
@@ -351,6 +358,7 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
   def_errors(cls);
   def_solver(cls);
   def_methods(cls);
+  def_pickle(cls);
 
   m.def("fit", &run_fit, "dataset"_a, "model"_a = "takagi", py::kw_only(), "free"_a = py::none(),
         "gauge"_a = py::none(), "residual"_a = "linear", "loss"_a = py::none(),

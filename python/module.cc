@@ -3,11 +3,32 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include "core/format.h"
 #include "python/common.h"
 
 namespace anisofit::python {
+
+std::string fspath(const py::object& path) {
+  return py::cast<std::string>(py::module_::import("os").attr("fspath")(path));
+}
+
+void require_readable(const std::string& path, const std::string& what) {
+  errno = 0;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw FileError{"cannot read " + what + " '" + path + "': " + std::strerror(EISDIR), EISDIR,
+                    path};
+  }
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe) {
+    const int e = errno != 0 ? errno : ENOENT;
+    throw FileError{"cannot read " + what + " '" + path + "': " + std::strerror(e), e, path};
+  }
+}
 
 std::vector<double> parameter_values(const std::string& name, const py::handle& value) {
   std::vector<double> values;
@@ -32,7 +53,7 @@ std::string assignment_text(const std::string& name, const py::handle& value) {
   return text;
 }
 
-ModelParams params_from_mapping(Lobe lobe, const py::handle& params) {
+ModelParams params_from_mapping(FamilyMember member, const py::handle& params) {
   std::vector<std::string> assignments;
   if (!params.is_none()) {
     if (!py::isinstance<py::dict>(params)) {
@@ -46,7 +67,7 @@ ModelParams params_from_mapping(Lobe lobe, const py::handle& params) {
       assignments.push_back(assignment_text(py::cast<std::string>(key), value));
     }
   }
-  return params_from_assignments(lobe, assignments);
+  return member_params_from_assignments(member, assignments);
 }
 
 py::array float64_array(const py::handle& value, const std::string& name, const char* what) {
@@ -112,4 +133,5 @@ PYBIND11_MODULE(_anisofit, m) {
   bind_fit(m);
   bind_compare(m);
   bind_render(m);
+  bind_export(m);
 }

@@ -39,7 +39,7 @@ py::array_t<float> render_image(const std::string& model, const py::object& para
                                 const std::string& scene, const py::object& light,
                                 const py::object& view, const py::object& size, int samples,
                                 double height, const py::object& background, bool force) {
-  const ModelParams p = params_from_mapping(lobe_from_name(model), params);
+  const ModelParams p = params_from_mapping(member_from_name(model), params);
   Scene s;
   s.kind = scene_from_name(scene);
   s.height = height;
@@ -82,7 +82,7 @@ void bind_render(py::module_& m) {
         "height"_a = 1.0, "background"_a = 0.0, "force"_a = false,
         R"(Renders a brushed object under a model, as `anisofit render` does.
 
-model, params  as eval(): "takagi" or "ohira" and a dict of parameters.
+model, params  as eval(): a member of the family and a dict of its parameters.
 scene          "cylinder" (top brushed in circles, side around the circumference), "disk" or
                "sphere" (straight brushing).
 light, view    distant directions (theta, phi) in degrees in the world frame of

@@ -10,6 +10,8 @@ and report, and renders. docs/python.md walks through it.
     >>> result.invariants["a/c"]
 """
 
+# `eval` is anisofit.eval, the model at many geometries; it is left out of __all__ so that
+# `from anisofit import *` shadows no builtin (tests/python/test_api.py checks every name).
 from ._anisofit import (
     Candidate,
     Comparison,
@@ -19,6 +21,7 @@ from ._anisofit import (
     __version__,
     compare,
     eval,
+    export,
     fit,
     jacobian_columns,
     load,
@@ -26,6 +29,7 @@ from ._anisofit import (
     param_names,
     render,
     synth,
+    tabulate,
 )
 
 __all__ = [
@@ -36,7 +40,7 @@ __all__ = [
     "FitWarning",
     "__version__",
     "compare",
-    "eval",
+    "export",
     "fit",
     "jacobian_columns",
     "load",
@@ -44,4 +48,5 @@ __all__ = [
     "param_names",
     "render",
     "synth",
+    "tabulate",
 ]

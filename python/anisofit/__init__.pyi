@@ -1,5 +1,6 @@
 # Type stubs of the anisofit package (the extension module anisofit._anisofit). The names,
-# parameters and defaults are checked against the module by tests/python/test_api.py.
+# parameters and defaults are checked against the module by tests/python/test_api.py. `eval`
+# is public but not in __all__ (it would shadow the builtin under `from anisofit import *`).
 import os
 from typing import Mapping, Optional, Sequence, Tuple, Union
 
@@ -12,6 +13,7 @@ Number = Union[float, int]
 ParamValue = Union[Number, Sequence[Number]]
 Params = Optional[Mapping[str, ParamValue]]
 Angles = npt.ArrayLike
+PathLike = Union[str, os.PathLike[str]]
 
 class Dataset:
     def __init__(
@@ -234,3 +236,20 @@ def render(
     background: Union[float, Tuple[float, float, float]] = 0.0,
     force: bool = False,
 ) -> npt.NDArray[np.float32]: ...
+FitLike = Union[FitResult, Candidate, Comparison, str, os.PathLike[str]]
+def export(
+    fit: Optional[FitLike] = None,
+    *,
+    to: str,
+    out: PathLike,
+    model: Optional[str] = None,
+    params: Params = None,
+) -> dict[str, object]: ...
+def tabulate(
+    fit: Optional[FitLike] = None,
+    *,
+    model: Optional[str] = None,
+    params: Params = None,
+    utia: Union[None, PathLike, Sequence[PathLike]] = None,
+    merl: Optional[PathLike] = None,
+) -> dict[str, object]: ...

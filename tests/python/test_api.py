@@ -1,6 +1,7 @@
 # The type stubs and docstrings describe the module as it is: every public name of the module
 # is in the stubs with the same parameters, and help() shows each function's parameters.
 import ast
+import builtins
 import pathlib
 import re
 
@@ -34,12 +35,29 @@ def signature_params(doc_first_line):
     return [n for n in names if n != "self"]
 
 
+def public_names():
+    """The package's public functions and classes: __all__ and eval, which __all__ leaves out."""
+    return (set(anisofit.__all__) | {"eval"}) - {"__version__"}
+
+
 def test_stubs_name_every_public_function_and_class():
-    # Property: the stubs and the module export the same names.
+    # Property: the stubs and the module export the same names, and those are every public
+    # name of the package.
     tree = stub_tree()
     stubbed = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
-    exported = set(anisofit.__all__) - {"__version__"}
-    assert stubbed == exported
+    assert stubbed == public_names()
+    assert {n for n in vars(anisofit) if not n.startswith("_")} == public_names()
+
+
+def test_star_import_shadows_no_builtin():
+    # Property: `from anisofit import *` binds no name that is a builtin's, so a notebook's
+    # eval(), open() or compile() stay Python's; anisofit.eval is still the model's eval.
+    namespace = {}
+    exec("from anisofit import *", namespace)
+    bound = set(namespace) - {"__builtins__"}
+    assert bound == set(anisofit.__all__)
+    assert not bound & set(dir(builtins)), bound & set(dir(builtins))
+    assert "eval" not in anisofit.__all__ and anisofit.eval is anisofit._anisofit.eval
 
 
 def test_stub_parameters_match_the_module():
@@ -69,6 +87,5 @@ def test_help_shows_parameters_and_their_meaning():
     for word in ("dataset", "model", "free", "gauge", "residual", "loss", "init", "threads"):
         assert re.search(r"\b" + word + r"\b", doc), word
     assert "psi" in doc and "GIL" in doc
-    for name in anisofit.__all__:
-        if name != "__version__":
-            assert getattr(anisofit, name).__doc__, name
+    for name in public_names():
+        assert getattr(anisofit, name).__doc__, name
