@@ -374,15 +374,23 @@ if(ANISOFIT_BUILD_TESTS)
     endif()
   endforeach()
   # tests/python/: one CTest test per pytest file, run against the module in the build tree.
+  # test_pip_install (`python slow`) pip-installs the clone into a fresh venv, building the
+  # module again in build-pip/ with this build's compiler and flags (ANISOFIT_PIP_CMAKE_ARGS),
+  # so that ccache makes most of it hits.
   if(ANISOFIT_PYTHON_ENABLED)
     file(GLOB ANISOFIT_PYTHON_TESTS CONFIGURE_DEPENDS tests/python/test_*.py)
+    set(ANISOFIT_SLOW_PYTHON_TESTS test_pip_install)
+    set(ANISOFIT_PIP_CMAKE_ARGS "-DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DANISOFIT_WERROR=${ANISOFIT_WERROR}")
     foreach(test_file ${ANISOFIT_PYTHON_TESTS})
       get_filename_component(test_name ${test_file} NAME_WE)
       add_test(NAME python_${test_name}
                COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
       set_tests_properties(python_${test_name} PROPERTIES TIMEOUT 300 LABELS python ENVIRONMENT
-        "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+        "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;ANISOFIT_PIP_CMAKE_ARGS=${ANISOFIT_PIP_CMAKE_ARGS}")
+      if(test_name IN_LIST ANISOFIT_SLOW_PYTHON_TESTS)
+        set_tests_properties(python_${test_name} PROPERTIES TIMEOUT 1800 LABELS "python;slow")
+      endif()
     endforeach()
   endif()
   # tests/consumer/: the installed package used by a project of its own (find_package, link,
