@@ -130,7 +130,7 @@ anisofit_link(anisofit_core fmt::fmt Threads::Threads)
 # brdf/: frames, chord, models T and O (their one branch-free body in lobe_kernel.h), parameter
 # tables. Eigen only.
 anisofit_library(anisofit_brdf brdf PUBLIC_HEADERS chord.h family.h frame.h ggx.h lobe_kernel.h
-                 model.h ohira.h params.h takagi.h units.h)
+                 member_params.h model.h ohira.h params.h takagi.h units.h)
 anisofit_link(anisofit_brdf anisofit_core Eigen3::Eigen)
 
 # samples/: the Dataset, angular regions, synthetic designs and noise. No Ceres.
