@@ -130,7 +130,7 @@ anisofit_link(anisofit_core fmt::fmt Threads::Threads)
 # brdf/: frames, chord, models T and O (their one branch-free body in lobe_kernel.h), parameter
 # tables. Eigen only.
 anisofit_library(anisofit_brdf brdf PUBLIC_HEADERS chord.h family.h frame.h ggx.h lobe_kernel.h
-                 model.h ohira.h params.h takagi.h units.h)
+                 member_params.h model.h ohira.h params.h takagi.h units.h)
 anisofit_link(anisofit_brdf anisofit_core Eigen3::Eigen)
 
 # samples/: the Dataset, angular regions, synthetic designs and noise. No Ceres.
@@ -265,7 +265,7 @@ install(FILES ${ANISOFIT_BUNDLED_DATA} DESTINATION ${CMAKE_INSTALL_DATADIR}/anis
 if(ANISOFIT_PYTHON_ENABLED)
   file(GLOB ANISOFIT_PYTHON_SOURCES CONFIGURE_DEPENDS python/*.cc)
   pybind11_add_module(anisofit_python MODULE NO_EXTRAS ${ANISOFIT_PYTHON_SOURCES})
-  target_link_libraries(anisofit_python PRIVATE anisofit_report anisofit_warnings)
+  target_link_libraries(anisofit_python PRIVATE anisofit_report anisofit_export anisofit_warnings)
   target_compile_definitions(anisofit_python PRIVATE ANISOFIT_VERSION="${PROJECT_VERSION}")
   set_target_properties(anisofit_python PROPERTIES OUTPUT_NAME _anisofit
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/anisofit)
@@ -375,15 +375,23 @@ if(ANISOFIT_BUILD_TESTS)
     endif()
   endforeach()
   # tests/python/: one CTest test per pytest file, run against the module in the build tree.
+  # test_pip_install (`python slow`) pip-installs the clone into a fresh venv, building the
+  # module again in build-pip/ with this build's compiler and flags (ANISOFIT_PIP_CMAKE_ARGS),
+  # so that ccache makes most of it hits.
   if(ANISOFIT_PYTHON_ENABLED)
     file(GLOB ANISOFIT_PYTHON_TESTS CONFIGURE_DEPENDS tests/python/test_*.py)
+    set(ANISOFIT_SLOW_PYTHON_TESTS test_pip_install)
+    set(ANISOFIT_PIP_CMAKE_ARGS "-DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DANISOFIT_WERROR=${ANISOFIT_WERROR}")
     foreach(test_file ${ANISOFIT_PYTHON_TESTS})
       get_filename_component(test_name ${test_file} NAME_WE)
       add_test(NAME python_${test_name}
                COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
       set_tests_properties(python_${test_name} PROPERTIES TIMEOUT 300 LABELS python ENVIRONMENT
-        "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+        "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;ANISOFIT_PIP_CMAKE_ARGS=${ANISOFIT_PIP_CMAKE_ARGS}")
+      if(test_name IN_LIST ANISOFIT_SLOW_PYTHON_TESTS)
+        set_tests_properties(python_${test_name} PROPERTIES TIMEOUT 1800 LABELS "python;slow")
+      endif()
     endforeach()
   endif()
   # tests/python/test_json_schemas.py validates every JSON output of the binary against

@@ -36,25 +36,11 @@ bool names_fit_file(const std::string& model) {
 }
 
 ModelParams tie_member_params(FamilyMember member, ModelParams params) {
-  if (member == FamilyMember::kTakagiIso) params.s2 = params.s1;
-  return member_params(member, params);
-}
-
-ModelParams member_params_from_assignments(FamilyMember member,
-                                           const std::vector<std::string>& assignments) {
-  const std::vector<std::string_view> own = member_param_names(member);
-  for (const std::string& a : assignments) {
-    const std::string name = a.substr(0, a.find('='));
-    if (std::find(own.begin(), own.end(), name) != own.end()) continue;
-    const Lobe lobe = member_lobe(member);
-    if (find_param(lobe, name) == nullptr) continue;  // params_from_assignments names it
-    std::string names;
-    for (std::string_view n : own) names += std::string(names.empty() ? "" : " ") + std::string(n);
-    throw Error("--param " + a + ": " + std::string(member_name(member)) + " has no parameter '" +
-                name + "' (" + std::string(member_params_note(member)) + "; its parameters are " +
-                names + ")");
+  if (member == FamilyMember::kTakagiIso) {
+    params.s2 = params.s1;
+    params.psi = 0.0;
   }
-  return tie_member_params(member, params_from_assignments(member_lobe(member), assignments));
+  return member_params(member, params);
 }
 
 ModelChoice choose_model(const std::string& model, const std::vector<std::string>& params,

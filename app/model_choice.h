@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "brdf/family.h"
+#include "brdf/member_params.h"
 #include "brdf/params.h"
 
 namespace anisofit::app {
@@ -27,14 +28,8 @@ std::string model_option_help();
 // member's name and a file of that name exists.
 bool names_fit_file(const std::string& model);
 
-// A member's parameters from NAME=VALUE assignments (brdf/params.h params_from_assignments):
-// only the member's own names are taken (takagi-iso has no b, which is a, and no psi;
-// lambert no lobe), each refused with the reason otherwise; takagi-iso gets b = a and
-// lambert ks = 0 (member_params).
-ModelParams member_params_from_assignments(FamilyMember member,
-                                           const std::vector<std::string>& assignments);
-
-// Keeps a member's tied parameters tied after one was set (takagi-iso: b follows a).
+// Keeps a member's tied parameters tied after one was set (takagi-iso: b follows a, psi 0;
+// brdf/member_params.h gives a member's parameters from assignments with the same rules).
 ModelParams tie_member_params(FamilyMember member, ModelParams params);
 
 // The model --model and --param name. An unknown model is a usage error (CLI::ValidationError,
