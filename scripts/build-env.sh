@@ -4,7 +4,7 @@
 #     folder configured before keeps the generator it has;
 #   ccache as the compiler launcher when it is installed (a rebuild of unchanged sources is a
 #     cache hit, even from another clone beside this one: CCACHE_BASEDIR is the clone's parent);
-#   mold as the linker when it is installed.
+#   mold as the linker when it is installed (without RELRO: see below).
 # shellcheck shell=bash
 ANISOFIT_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 ANISOFIT_TOOL_ARGS=()
@@ -13,9 +13,14 @@ if command -v ccache > /dev/null; then
   export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$(dirname "$ANISOFIT_ROOT")}"
   export CCACHE_NOHASHDIR=1
 fi
+# Debian 12's mold (1.10) can lay out the read-only-after-relocation segment of a large
+# static link so that it starts at an unmapped address, and the loader then refuses the
+# binary ("cannot apply additional memory protection after relocation"): seen on a test
+# binary whose size happened to fall that way. -z norelro leaves that segment out of the
+# build trees' binaries (an installed build, configured without this script, keeps it).
 if command -v mold > /dev/null; then
-  ANISOFIT_TOOL_ARGS+=(-DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=mold
-                       -DCMAKE_SHARED_LINKER_FLAGS=-fuse-ld=mold)
+  ANISOFIT_TOOL_ARGS+=("-DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=mold -Wl,-z,norelro"
+                       "-DCMAKE_SHARED_LINKER_FLAGS=-fuse-ld=mold -Wl,-z,norelro")
 fi
 
 # configure_build DIR [CMAKE_ARGS...]: configures DIR (a folder of the clone) from the clone.
