@@ -17,6 +17,12 @@ namespace {
 
 std::string esc(std::string_view s) { return html_escape(s); }
 
+// The sample file's own name, without its folders ("-" for standard input as it is).
+std::string data_file_name(const std::string& path) {
+  const std::string name = std::filesystem::path(path).filename().string();
+  return name.empty() ? path : name;
+}
+
 std::string png_uri(const cv::Mat& bgr8) {
   std::vector<unsigned char> bytes;
   if (!cv::imencode(".png", bgr8, bytes)) throw Error("cannot encode a render as PNG");
@@ -167,8 +173,11 @@ void dataset_section(std::ostringstream& h, const PageInput& in) {
   const Context& ctx = *in.ctx;
   const Dataset& d = ctx.data;
   h << "<h2 id=\"data\">The dataset</h2>\n<div class=\"scroll\"><table>\n"
-    << "<tr><th>file</th><td><code>" << esc(ctx.in.data_path) << "</code></td></tr>\n"
-    << "<tr><th>samples</th><td class=\"num\">" << d.size() << "</td></tr>\n"
+    << "<tr><th>file</th><td><code>" << esc(ctx.in.data_path) << "</code></td></tr>\n";
+  if (!in.options->command_line.empty()) {
+    h << "<tr><th>made by</th><td><code>" << esc(in.options->command_line) << "</code></td></tr>\n";
+  }
+  h << "<tr><th>samples</th><td class=\"num\">" << d.size() << "</td></tr>\n"
     << "<tr><th>channels</th><td>" << d.channels << (d.channels == 3 ? " (R, G, B)" : "")
     << "</td></tr>\n"
     << "<tr><th>sigma in the file</th><td>" << (d.has_sigma ? "yes" : "no") << "</td></tr>\n";
@@ -482,13 +491,13 @@ std::string make_page(const PageInput& in) {
   const Selection& sel = ctx.sel;
   const ReportOptions& options = *in.options;
   std::ostringstream h;
-  // The heading names the file; the line under the verdict gives its path as it was given.
-  const std::string file_name = std::filesystem::path(ctx.in.data_path).filename().string();
-  h << "<h1>Model comparison: <code>" << esc(file_name.empty() ? ctx.in.data_path : file_name)
-    << "</code></h1>\n";
+  // The heading, the title and the line under the verdict name the file; its path as it was
+  // given, and the command line, are in the dataset's table only.
+  const std::string file_name = data_file_name(ctx.in.data_path);
+  h << "<h1>Model comparison: <code>" << esc(file_name) << "</code></h1>\n";
   verdict_box(h, in);
-  h << "<p class=\"meta\"><code>" << esc(ctx.in.data_path) << "</code>: " << d.size()
-    << " samples, " << d.channels << (d.channels == 1 ? " channel" : " channels (R, G, B)") << ", "
+  h << "<p class=\"meta\"><code>" << esc(file_name) << "</code>: " << d.size() << " samples, "
+    << d.channels << (d.channels == 1 ? " channel" : " channels (R, G, B)") << ", "
     << (d.has_sigma ? "with sigma" : "without sigma") << "; " << sel.candidates.size()
     << " candidate models, "
     << (ctx.in.compare.folds >= 2 ? std::to_string(ctx.in.compare.folds) + "-fold held-out error"
@@ -496,10 +505,7 @@ std::string make_page(const PageInput& in) {
     << ", residual " << esc(residual_space_name(ctx.in.compare.residual)) << "; fitted in "
     << format_fixed(sel.seconds, 1) << " s";
   if (!options.generator.empty()) h << "; " << esc(options.generator);
-  h << ".";
-  if (!options.command_line.empty())
-    h << " Made by <code>" << esc(options.command_line) << "</code>.";
-  h << "</p>\n";
+  h << ".</p>\n";
   h << "<nav><a href=\"#evidence\">Evidence</a><a href=\"#data\">Dataset</a>"
     << "<a href=\"#models\">Models</a><a href=\"#part\">Where the models part</a>"
     << "<a href=\"#slices\">Slices</a><a href=\"#scene\">The scene</a>"
@@ -524,8 +530,7 @@ std::string make_page(const PageInput& in) {
   // The body first: it follows the title in the template, so text inserted there cannot be
   // mistaken for the title's placeholder.
   fill("{{body}}", h.str());
-  fill("{{title}}", "anisofit model comparison: " +
-                        esc(std::filesystem::path(ctx.in.data_path).filename().string()));
+  fill("{{title}}", "anisofit model comparison: " + esc(file_name));
   return page;
 }
 

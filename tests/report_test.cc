@@ -296,6 +296,37 @@ TEST_F(CompareReport, HtmlIsSelfContainedEscapedAndEmbedsTheImages) {
   EXPECT_NE(html.find("Content-Security-Policy"), std::string::npos);
 }
 
+// The heading, the title and the line under the verdict name the data file by its base name;
+// its path as given on the command line is in the dataset's table (the inputs) only, and in
+// report.json's dataset.file.
+TEST_F(CompareReport, NamesTheFileByItsNameAndItsPathOnlyAmongTheInputs) {
+  const std::string html = read_all(*report_dir_ / "report.html");
+  const std::string name = html_escape(data_file_->filename().string());
+  const std::string path = html_escape(data_file_->string());
+  const std::string folder = html_escape(data_file_->parent_path().string());
+  ASSERT_NE(name, path);
+  const std::size_t h1 = html.find("<h1>"), h1_end = html.find("</h1>");
+  ASSERT_NE(h1, std::string::npos);
+  const std::string heading = html.substr(h1, h1_end - h1);
+  EXPECT_NE(heading.find(name), std::string::npos) << heading;
+  EXPECT_EQ(heading.find(folder), std::string::npos) << heading;
+  const std::size_t title = html.find("<title>"), title_end = html.find("</title>");
+  const std::string page_title = html.substr(title, title_end - title);
+  EXPECT_NE(page_title.find(name), std::string::npos) << page_title;
+  EXPECT_EQ(page_title.find(folder), std::string::npos) << page_title;
+  // Every occurrence of the path lies in the dataset section's table.
+  const std::size_t table = html.find("<h2 id=\"data\">");
+  ASSERT_NE(table, std::string::npos);
+  const std::size_t table_end = html.find("</table>", table);
+  std::size_t inside = 0;
+  for (std::size_t at = html.find(path); at != std::string::npos; at = html.find(path, at + 1)) {
+    EXPECT_TRUE(at > table && at < table_end) << "the path at " << at << ", outside the inputs";
+    ++inside;
+  }
+  EXPECT_GE(inside, 1u) << "the inputs name the file as given";
+  EXPECT_EQ(report_json()["dataset"]["file"], data_file_->string());
+}
+
 TEST_F(CompareReport, SvgsStandAloneExrsReadBack) {
   const nlohmann::json j = report_json();
   int exrs = 0;
