@@ -353,12 +353,26 @@ Canvas draw(const Plot& plot) {
              svg::kNone, 1, s.name);
   }
   if (plot.frame) frame_and_ticks(c, t, plot.grid);
+  for (const Raster& r : plot.rasters) {
+    const double x0 = t.px(r.x0), x1 = t.px(r.x1), y0 = t.py(r.y0), y1 = t.py(r.y1);
+    c.image(std::min(x0, x1), std::min(y0, y1), std::abs(x1 - x0), std::abs(y1 - y0), r.href,
+            r.pixelated);
+  }
 
   for (const Series& s : plot.series) {
     const std::size_t n = std::min(s.x.size(), s.y.size());
     auto title_of = [&](std::size_t i) -> std::string {
       return i < s.point_titles.size() ? s.point_titles[i] : std::string();
     };
+    if (s.y_low.size() == s.x.size() && s.y_high.size() == s.x.size()) {
+      std::vector<std::pair<Point, Point>> bars;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(s.x[i]) || !t.x_inside(s.x[i])) continue;
+        const double x = t.px(s.x[i]);
+        bars.push_back({{x, t.py_clamped(s.y_low[i])}, {x, t.py_clamped(s.y_high[i])}});
+      }
+      c.segments(bars, s.colour, 1.2);
+    }
     if (s.line) {
       std::vector<Point> run;
       const std::string dash = dash_of(s.stroke, s.thickness);
@@ -482,6 +496,53 @@ Canvas draw(const BarChart& chart) {
     entries.push_back(e);
   }
   legend_box(c, entries, area, chart.legend);
+  return c;
+}
+
+Canvas draw_rows(const BarChart& chart, double width) {
+  check_axis(chart.y, "y");
+  constexpr double kBar = 12.0, kGap = 3.0, kCategory = 20.0, kValueRoom = 56.0;
+  const std::size_t n_groups = chart.groups.size();
+  const double top = heading(nullptr, chart.title, chart.notes, 0);
+  const double axis_y = top + kTickSize + 10;  // the ticks' line, labels above it
+  const double block = kCategory + n_groups * (kBar + kGap) + 8;
+  const double height = axis_y + 4 + block * chart.categories.size() + 26;
+  Canvas c(width, height);
+  heading(&c, chart.title, chart.notes, width / 2);
+  const Area area{8, axis_y, width - 8 - kValueRoom, height - axis_y - 26};
+  if (area.w < 60) throw Error("chart: bar rows too narrow");
+  Axis y;  // any: the transform reads x only
+  const Transform t{area, chart.y, y};
+  const std::vector<double> ticks = axis_ticks(chart.y);
+  const std::vector<std::string> labels = axis_tick_labels(chart.y, ticks);
+  for (std::size_t i = 0; i < ticks.size(); ++i) {
+    if (!t.x_inside(ticks[i])) continue;
+    const double x = t.px(ticks[i]);
+    c.line({x, area.y}, {x, area.y + area.h}, kGrid, 1);
+    c.line({x, area.y - 4}, {x, area.y}, kBlack, 1);
+    if (i < labels.size()) c.text({x, area.y - 6}, labels[i], {kTickSize, kText, Anchor::kMiddle});
+  }
+  c.line({area.x, area.y}, {area.x + area.w, area.y}, kBlack, 1);
+  double y0 = area.y + 4;
+  for (std::size_t k = 0; k < chart.categories.size(); ++k, y0 += block) {
+    std::string name = chart.categories[k];
+    if (k < chart.category_notes.size() && !chart.category_notes[k].empty())
+      name += " · " + chart.category_notes[k];
+    c.text({area.x, y0 + kCategory - 6}, name, {kLegendSize, kText, Anchor::kStart, true});
+    for (std::size_t g = 0; g < n_groups; ++g) {
+      const BarGroup& group = chart.groups[g];
+      const double yb = y0 + kCategory + g * (kBar + kGap);
+      if (k >= group.values.size() || !std::isfinite(group.values[k])) continue;
+      const double v = group.values[k];
+      const double x1 = std::clamp(t.px(chart.y.scale == Scale::kLog && !(v > 0) ? chart.y.min : v),
+                                   area.x, area.x + area.w);
+      const std::string text = chart.value_label ? chart.value_label(v) : std::string();
+      c.rect(area.x, yb, std::max(x1 - area.x, 1.0), kBar, group.colour, rgb(80, 80, 80), 1,
+             group.name + ", " + chart.categories[k] + (text.empty() ? "" : ": " + text));
+      if (!text.empty()) c.text({x1 + 4, yb + kBar - 2}, text, {kTickSize, kText});
+    }
+  }
+  c.text({area.x + area.w / 2, height - 8}, chart.y.label, {kLabelSize, kText, Anchor::kMiddle});
   return c;
 }
 

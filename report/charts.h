@@ -65,6 +65,17 @@ struct Series {
   // Hover text per point ("" for none): the marker's title, or for a line without markers
   // an invisible spot at the point that shows it.
   std::vector<std::string> point_titles;
+  // A spread per point (binned data: the range of the bin's values): when both are as long as
+  // x, a vertical bar from y_low to y_high under each marker, in the series' colour.
+  std::vector<double> y_low, y_high;
+};
+
+// A raster image (a data: URI) stretched over [x0, x1] x [y0, y1] in data coordinates, drawn
+// above the grid and under the series: a density or a map binned from many samples.
+struct Raster {
+  double x0 = 0.0, x1 = 1.0, y0 = 0.0, y1 = 1.0;
+  std::string href;
+  bool pixelated = true;  // one block per cell, not smoothed
 };
 
 // A shaded area: the rectangle [x0, x1] x [y0, y1] in data coordinates (infinite bounds reach
@@ -102,6 +113,7 @@ struct Plot {
   bool grid = true;           // light grid lines at the ticks
   LegendPlace legend = LegendPlace::kTopRight;
   std::vector<Shade> shades;
+  std::vector<Raster> rasters;
   std::vector<Series> series;  // drawn in order, later on top
   std::vector<Label> labels;
 };
@@ -129,6 +141,10 @@ struct BarChart {
 };
 
 svg::Canvas draw(const BarChart& chart);
+// The same bars laid out for a narrow screen, `width` wide: one block per category (its name
+// and note on a line), under it one horizontal bar per group on the log or linear scale of
+// chart.y (drawn along x, its ticks on top), the value to the right of each bar.
+svg::Canvas draw_rows(const BarChart& chart, double width);
 
 // Diverging colour map: t in [-1, 1] (clamped) from dark blue (-1) through white (0) to dark
 // red (+1), perceptually ordered on each side, symmetric in lightness.
@@ -184,6 +200,9 @@ struct Figure {
   std::string title;
   std::string subtitle;
   std::vector<svg::Canvas> panels;
+  // Drawn instead of `panels` on a narrow screen (the page's stylesheet chooses; empty: the
+  // panels everywhere). The composed drawing uses `panels`.
+  std::vector<svg::Canvas> narrow_panels;
   int columns = 3;  // of the composed drawing
   std::vector<LegendEntry> legend;
   svg::Canvas colour_bar;  // width 0: none

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <unordered_set>
 
 #include "brdf/frame.h"
@@ -13,6 +15,7 @@
 #include "core/format.h"
 #include "core/interrupt.h"
 #include "fit/problem.h"
+#include "report/density.h"
 
 namespace anisofit::report {
 namespace {
@@ -78,11 +81,30 @@ double model_brdf_mean(const ModelParams& p, double ti, double pi, double to, do
 
 std::string brdf_text(double f) { return format_sig(f, 3, "n/a") + " sr⁻¹"; }
 
+constexpr double kSliceBin = 2.0;  // deg of signed theta_o, a bin of a slice's measured points
+
+// The measured points of a slice of a file beyond kAggregateAbove samples: per 2° of signed
+// θo the mean of the points (a marker at their mean θo) and a bar from the 10th to the 90th
+// percentile, the bin's count and values on hover.
+ch::Series binned_dots(const ch::Series& dots) {
+  ch::Series out = dots;
+  out.x.clear(), out.y.clear(), out.point_titles.clear();
+  constexpr int kBins = static_cast<int>(180.0 / kSliceBin);
+  for (const Bin& b : bin_along_x(dots.x, dots.y, -90.0, 90.0, kBins)) {
+    out.x.push_back(b.x), out.y.push_back(b.mean);
+    out.y_low.push_back(b.low), out.y_high.push_back(b.high);
+    out.point_titles.push_back(
+        std::to_string(b.count) + " measured at θo ≈ " + deg(b.x) + ": mean " + brdf_text(b.mean) +
+        ", 10–90 %: " + format_sig(b.low, 3) + " to " + format_sig(b.high, 3));
+  }
+  return out;
+}
+
 svg::Canvas slice_panel(const Context& ctx, double target, double phi_i, bool in_plane) {
   const Dataset& d = ctx.data;
   const double theta_i = slice_theta_i(d, target, phi_i);
   ch::Plot plot;
-  plot.width = 460, plot.height = 370;
+  plot.width = 400, plot.height = 340;
   plot.title = std::string(in_plane ? "in plane" : "cross plane") + ", θi = " + deg(theta_i);
   plot.legend = ch::LegendPlace::kNone;
   plot.x = {
@@ -133,6 +155,7 @@ svg::Canvas slice_panel(const Context& ctx, double target, double phi_i, bool in
   dots.marker_radius = 3;
   dots.colour = kMeasured;
   std::vector<double> dot_values;
+  const bool binned = aggregated(d.size());
   for (std::size_t i = 0; i < d.size(); ++i) {
     if (std::abs(d.theta_i[i] - theta_i) > kSliceThetaTolerance) continue;
     if (d.theta_i[i] > 0.5 && azimuth_difference_deg(d.phi_i[i], phi_i) > kSlicePlaneTolerance)
@@ -153,10 +176,18 @@ svg::Canvas slice_panel(const Context& ctx, double target, double phi_i, bool in
     for (int c = 0; c < d.channels; ++c) f += d.brdf[c][i];
     f /= d.channels;
     dots.x.push_back(x), dots.y.push_back(f);
-    dots.point_titles.push_back("measured: θi = " + deg(d.theta_i[i]) +
-                                ", θo = " + deg(d.theta_o[i]) + ", φo − φi = " + deg(rel) +
-                                ", f = " + brdf_text(f));
-    if (f > 0.0) dot_values.push_back(f);
+    if (!binned) {
+      dots.point_titles.push_back("measured: θi = " + deg(d.theta_i[i]) +
+                                  ", θo = " + deg(d.theta_o[i]) + ", φo − φi = " + deg(rel) +
+                                  ", f = " + brdf_text(f));
+    }
+  }
+  const std::size_t measured = dots.x.size();
+  if (binned) dots = binned_dots(dots);
+  for (std::size_t i = 0; i < dots.y.size(); ++i) {
+    for (double v : {dots.y[i], binned ? dots.y_low[i] : dots.y[i]}) {
+      if (v > 0.0) dot_values.push_back(v);
+    }
   }
   all_values.insert(all_values.end(), dot_values.begin(), dot_values.end());
 
@@ -181,7 +212,7 @@ svg::Canvas slice_panel(const Context& ctx, double target, double phi_i, bool in
     for (const ch::Series& s : curves) {
       for (double y : s.y) lo = std::min(lo, y);
     }
-    for (double y : dots.y) lo = std::min(lo, y);
+    for (double y : binned ? dots.y_low : dots.y) lo = std::min(lo, y);
     plot.y = {y_label, lo, std::max(top * 1.1, lo + 1e-12), ch::Scale::kLinear, {}, {}};
   }
   if (in_plane && theta_i >= kGrazingThetaDeg) {
@@ -206,10 +237,183 @@ svg::Canvas slice_panel(const Context& ctx, double target, double phi_i, bool in
   }
   for (ch::Series& s : curves) plot.series.push_back(std::move(s));
   plot.series.push_back(dots);
-  plot.notes.push_back(dots.x.empty()
-                           ? "no measured sample near this slice"
-                           : std::to_string(dots.x.size()) + " measured samples near the slice");
+  plot.notes.push_back(measured == 0 ? "no measured sample near this slice"
+                       : binned ? std::to_string(measured) + " samples near the slice, mean per " +
+                                      deg(kSliceBin) + " of θo"
+                                : std::to_string(measured) + " measured samples near the slice");
   return ch::draw(plot);
+}
+
+// The polar panel of the coverage figure: radius theta_o, angle phi_o - phi_i, the mirror side
+// (phi_o = phi_i + 180) to the right.
+svg::Point polar(double theta, double dphi_deg) {
+  const double r = dphi_deg * kDegToRad;
+  return svg::Point{-theta * std::cos(r), theta * std::sin(r)};
+}
+
+// Regions drawn from the most common to the rarest, so rare ones stay visible.
+constexpr std::array<Region, kNumRegions> kRegionDrawOrder = {
+    Region::kOther, Region::kRetro, Region::kSpecular, Region::kGrazingSameSide};
+
+// One dot per sample of the coverage panels, each region a series. Samples of one region that
+// fall on the same cell of a grid finer than a pixel of either panel (0.2° of theta, 0.4 units
+// of the polar panel's 200) draw one dot: the figure looks the same with fewer marks.
+void coverage_dots(const Context& ctx, ch::Plot& a, ch::Plot& b) {
+  const Dataset& d = ctx.data;
+  constexpr double kThetaCell = 0.2, kPolarCell = 0.4;
+  auto cell = [](double x, double y, double size) {
+    const auto ix = static_cast<std::uint64_t>(std::llround(x / size) + (1 << 20));
+    const auto iy = static_cast<std::uint64_t>(std::llround(y / size) + (1 << 20));
+    return (ix << 32) | iy;
+  };
+  InterruptPoll poll(ctx.in.compare.interrupted, 1 << 16);
+  // One pass over the samples, each into its region's series.
+  std::array<ch::Series, kNumRegions> sa, sb;
+  std::array<std::unordered_set<std::uint64_t>, kNumRegions> seen_a, seen_b;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    poll.done();
+    const Region r = ctx.region[i];
+    const int k = static_cast<int>(r);
+    const double dphi = wrap_degrees_180(d.phi_o[i] - d.phi_i[i]);
+    const svg::Point p = polar(d.theta_o[i], dphi);
+    const bool new_a = seen_a[k].insert(cell(d.theta_i[i], d.theta_o[i], kThetaCell)).second;
+    const bool new_b = seen_b[k].insert(cell(p.x, p.y, kPolarCell)).second;
+    if (new_a) sa[k].x.push_back(d.theta_i[i]), sa[k].y.push_back(d.theta_o[i]);
+    if (new_b) sb[k].x.push_back(p.x), sb[k].y.push_back(p.y);
+    // Hover text on the rare grazing samples only: thousands of titles weigh on the page.
+    if (r == Region::kGrazingSameSide && (new_a || new_b)) {
+      const std::string title = std::string(region_name(r)) + ": θi = " + deg(d.theta_i[i]) +
+                                ", θo = " + deg(d.theta_o[i]) + ", φo − φi = " + deg(dphi);
+      if (new_a) sa[k].point_titles.push_back(title);
+      if (new_b) sb[k].point_titles.push_back(title);
+    }
+  }
+  for (Region r : kRegionDrawOrder) {
+    const int k = static_cast<int>(r);
+    for (ch::Series* s : {&sa[k], &sb[k]}) {
+      s->line = false;
+      s->marker = ch::Marker::kCircle;
+      s->marker_radius = r == Region::kGrazingSameSide ? 3 : 2;
+      s->colour = kRegionColour[k];
+    }
+    a.series.push_back(std::move(sa[k]));
+    b.series.push_back(std::move(sb[k]));
+  }
+}
+
+// The coverage panels of a file beyond kAggregateAbove samples: each panel one image of cells
+// (0.5° of theta; 1 unit of the polar panel's 200), a cell coloured as its rarest region (the
+// one a dot would show on top), paler for fewer samples (the logarithm of the count).
+void coverage_cells(const Context& ctx, ch::Plot& a, ch::Plot& b) {
+  const Dataset& d = ctx.data;
+  const Grid ga{0.0, 90.0, 0.0, 90.0, 180, 180}, gb{-100.0, 100.0, -100.0, 100.0, 200, 200};
+  struct Cell {
+    std::uint32_t count = 0;
+    int region = -1;  // the rarest region among the cell's samples (-1: empty)
+  };
+  std::vector<Cell> ca(ga.cells()), cb(gb.cells());
+  auto rarity = [](int region) {
+    const auto at =
+        std::find(kRegionDrawOrder.begin(), kRegionDrawOrder.end(), static_cast<Region>(region));
+    return at - kRegionDrawOrder.begin();
+  };
+  auto add = [&](std::vector<Cell>& cells, int k, int region) {
+    if (k < 0) return;
+    Cell& c = cells[k];
+    ++c.count;
+    if (c.region < 0 || rarity(region) > rarity(c.region)) c.region = region;
+  };
+  InterruptPoll poll(ctx.in.compare.interrupted, 1 << 16);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    poll.done();
+    const int r = static_cast<int>(ctx.region[i]);
+    add(ca, ga.cell(d.theta_i[i], d.theta_o[i]), r);
+    const svg::Point p = polar(d.theta_o[i], wrap_degrees_180(d.phi_o[i] - d.phi_i[i]));
+    add(cb, gb.cell(p.x, p.y), r);
+  }
+  auto raster = [](const Grid& g, const std::vector<Cell>& cells) {
+    std::uint32_t most = 1;
+    for (const Cell& c : cells) most = std::max(most, c.count);
+    return ch::Raster{g.x0, g.x1, g.y0, g.y1, grid_png(g, [&](int k) -> std::optional<ch::Colour> {
+                        const Cell& c = cells[k];
+                        if (c.count == 0) return std::nullopt;
+                        // Four depths, by the logarithm of the count.
+                        const double t = std::log1p(c.count) / std::log1p(most);
+                        const double w = 0.3 + 0.7 * std::ceil(t * 4.0 - 1e-9) / 4.0;
+                        const ch::Colour& full = kRegionColour[c.region];
+                        auto mix = [&](int v) {
+                          return static_cast<int>(std::lround(255 + w * (v - 255)));
+                        };
+                        return rgb(mix(full.r), mix(full.g), mix(full.b));
+                      })};
+  };
+  a.rasters.push_back(raster(ga, ca));
+  b.rasters.push_back(raster(gb, cb));
+  a.notes = {"a pixel per 0.5° cell: the colour of its rarest region,",
+             "in four depths by the log of its count"};
+  b.notes.push_back("a pixel per cell, coloured as on the left");
+}
+
+constexpr double kResidualCell = 0.02;         // of (hx, hy), a pixel of a binned residual map
+constexpr double kResidualGrazingCell = 0.07;  // a square of grazing samples
+
+// A residual map of a file beyond kAggregateAbove samples: one image of cells of (hx, hy), each
+// coloured by the mean relative residual of its samples, and over it an outlined square per
+// coarser cell holding grazing_same_side samples, at their mean (hx, hy), coloured by their mean
+// residual, their count and range on hover.
+void residual_cells(const Context& ctx, const std::function<double(std::size_t)>& residual,
+                    ch::Plot& plot) {
+  const Dataset& d = ctx.data;
+  const int n = static_cast<int>(std::lround(2.1 / kResidualCell));
+  const int ng = static_cast<int>(std::lround(2.1 / kResidualGrazingCell));
+  const Grid grid{-1.05, 1.05, -1.05, 1.05, n, n}, coarse{-1.05, 1.05, -1.05, 1.05, ng, ng};
+  std::vector<double> sum(grid.cells(), 0.0);
+  std::vector<std::uint32_t> count(grid.cells(), 0);
+  struct Grazing {
+    double hx = 0.0, hy = 0.0, sum = 0.0, lo = 0.0, hi = 0.0;
+    std::size_t count = 0;
+  };
+  std::vector<Grazing> grazing(coarse.cells());
+  InterruptPoll poll(ctx.in.compare.interrupted, 1 << 16);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    poll.done();
+    if (!(d.cos_theta_i(i) > 1e-12)) continue;
+    const double r = residual(i);
+    if (!std::isfinite(r)) continue;
+    const int k = grid.cell(d.hx[i], d.hy[i]);
+    if (k >= 0) sum[k] += r, ++count[k];
+    if (ctx.region[i] != Region::kGrazingSameSide) continue;
+    const int g = coarse.cell(d.hx[i], d.hy[i]);
+    if (g < 0) continue;
+    Grazing& c = grazing[g];
+    c.lo = c.count ? std::min(c.lo, r) : r, c.hi = c.count ? std::max(c.hi, r) : r;
+    c.hx += d.hx[i], c.hy += d.hy[i], c.sum += r, ++c.count;
+  }
+  auto colour_of = [](double r) {
+    return ch::diverging_colour(std::round(residual_position(r) * 50.0) / 50.0);
+  };
+  plot.rasters.push_back(
+      {grid.x0, grid.x1, grid.y0, grid.y1, grid_png(grid, [&](int k) -> std::optional<ch::Colour> {
+         if (count[k] == 0) return std::nullopt;
+         return colour_of(sum[k] / count[k]);
+       })});
+  ch::Series squares;
+  for (const Grazing& c : grazing) {
+    if (c.count == 0) continue;
+    const double mean = c.sum / c.count;
+    squares.x.push_back(c.hx / c.count), squares.y.push_back(c.hy / c.count);
+    squares.point_colours.push_back(colour_of(mean));
+    auto pct = [](double v) { return std::string(v > 0 ? "+" : "") + format_percent(v, "n/a"); };
+    squares.point_titles.push_back("grazing_same_side, " + std::to_string(c.count) +
+                                   " samples: mean residual " + pct(mean) + " (" + pct(c.lo) +
+                                   " to " + pct(c.hi) + ")");
+  }
+  squares.line = false;
+  squares.marker = ch::Marker::kSquare;
+  squares.marker_radius = 3.6;
+  squares.outline = rgb(0, 0, 0);
+  squares.outline_thickness = 1;
+  plot.series.push_back(std::move(squares));
 }
 
 }  // namespace
@@ -224,7 +428,7 @@ ch::Figure coverage_figure(const Context& ctx) {
   const Dataset& d = ctx.data;
   // (theta_i, theta_o), coloured by region.
   ch::Plot a;
-  a.width = 460, a.height = 470;
+  a.width = 400, a.height = 420;
   a.title = "incidence and view polar angles";
   a.notes = {"one dot per sample (samples closer than a pixel share one)"};
   a.x = {"θi (°)", 0.0, 90.0, ch::Scale::kLinear, {0, 15, 30, 45, 60, 75, 90}, {}};
@@ -240,7 +444,7 @@ ch::Figure coverage_figure(const Context& ctx) {
   // View directions about the light's azimuth: radius theta_o, angle phi_o - phi_i, the
   // mirror side (phi_o = phi_i + 180) to the right.
   ch::Plot b;
-  b.width = 460, b.height = 470;
+  b.width = 400, b.height = 420;
   b.title = "view directions about the light's azimuth";
   b.notes = {"radius θo, angle φo − φi; mirror side to the right"};
   b.x = {"", -100.0, 100.0, ch::Scale::kLinear, {}, {}};
@@ -248,10 +452,6 @@ ch::Figure coverage_figure(const Context& ctx) {
   b.frame = false;
   b.equal_aspect = true;
   b.legend = ch::LegendPlace::kNone;
-  auto polar = [](double theta, double dphi_deg) {
-    const double r = dphi_deg * kDegToRad;
-    return svg::Point{-theta * std::cos(r), theta * std::sin(r)};
-  };
   ch::Shade sector;
   for (double p = -kGrazingDeltaPhiDeg; p <= kGrazingDeltaPhiDeg + 1e-9; p += 2.0) {
     sector.polygon.push_back(polar(90.0, p));
@@ -288,52 +488,12 @@ ch::Figure coverage_figure(const Context& ctx) {
   b.labels.push_back({99.0, -90.0, "mirror side", rgb(90, 90, 90), 12, ch::Align::kRight});
   b.labels.push_back({99.0, -98.0, "(φo = φi + 180°)", rgb(90, 90, 90), 11, ch::Align::kRight});
 
-  // Regions drawn from the most common to the rarest, so rare ones stay visible. Samples of
-  // one region that fall on the same cell of a grid finer than a pixel of either panel (0.2°
-  // of theta, 0.4 units of the polar panel's 200) draw one dot: the figure looks the same, and
-  // its size and drawing time stay bounded however many samples the file holds.
-  const std::array<Region, kNumRegions> order = {Region::kOther, Region::kRetro, Region::kSpecular,
-                                                 Region::kGrazingSameSide};
-  constexpr double kThetaCell = 0.2, kPolarCell = 0.4;
-  auto cell = [](double x, double y, double size) {
-    const auto ix = static_cast<std::uint64_t>(std::llround(x / size) + (1 << 20));
-    const auto iy = static_cast<std::uint64_t>(std::llround(y / size) + (1 << 20));
-    return (ix << 32) | iy;
-  };
-  InterruptPoll poll(ctx.in.compare.interrupted, 1 << 16);
   ch::Figure f;
   f.legend.push_back(grazing_shade_legend("grazing_same_side: θi, θo ≥ 70°, |φo − φi| ≤ 60°"));
-  // One pass over the samples, each into its region's series.
-  std::array<ch::Series, kNumRegions> sa, sb;
-  std::array<std::unordered_set<std::uint64_t>, kNumRegions> seen_a, seen_b;
-  for (std::size_t i = 0; i < d.size(); ++i) {
-    poll.done();
-    const Region r = ctx.region[i];
-    const int k = static_cast<int>(r);
-    const double dphi = wrap_degrees_180(d.phi_o[i] - d.phi_i[i]);
-    const svg::Point p = polar(d.theta_o[i], dphi);
-    const bool new_a = seen_a[k].insert(cell(d.theta_i[i], d.theta_o[i], kThetaCell)).second;
-    const bool new_b = seen_b[k].insert(cell(p.x, p.y, kPolarCell)).second;
-    if (new_a) sa[k].x.push_back(d.theta_i[i]), sa[k].y.push_back(d.theta_o[i]);
-    if (new_b) sb[k].x.push_back(p.x), sb[k].y.push_back(p.y);
-    // Hover text on the rare grazing samples only: thousands of titles weigh on the page.
-    if (r == Region::kGrazingSameSide && (new_a || new_b)) {
-      const std::string title = std::string(region_name(r)) + ": θi = " + deg(d.theta_i[i]) +
-                                ", θo = " + deg(d.theta_o[i]) + ", φo − φi = " + deg(dphi);
-      if (new_a) sa[k].point_titles.push_back(title);
-      if (new_b) sb[k].point_titles.push_back(title);
-    }
-  }
-  for (Region r : order) {
-    const int k = static_cast<int>(r);
-    for (ch::Series* s : {&sa[k], &sb[k]}) {
-      s->line = false;
-      s->marker = ch::Marker::kCircle;
-      s->marker_radius = r == Region::kGrazingSameSide ? 3 : 2;
-      s->colour = kRegionColour[k];
-    }
-    a.series.push_back(std::move(sa[k]));
-    b.series.push_back(std::move(sb[k]));
+  if (aggregated(d.size())) {
+    coverage_cells(ctx, a, b);
+  } else {
+    coverage_dots(ctx, a, b);
   }
   for (Region r : kRegions) {
     ch::LegendEntry e;
@@ -359,7 +519,8 @@ ch::Figure slice_figure(const Context& ctx, double phi_i) {
   f.columns = 3;
   for (int k : ctx.order) f.legend.push_back(candidate_legend(ctx, k));
   ch::LegendEntry dots;
-  dots.name = "measured";
+  const bool binned = aggregated(ctx.data.size());
+  dots.name = binned ? "measured: mean per " + deg(kSliceBin) + " of θo, bar 10–90 %" : "measured";
   dots.colour = kMeasured;
   dots.line = false;
   dots.marker = ch::Marker::kCircle;
@@ -368,16 +529,22 @@ ch::Figure slice_figure(const Context& ctx, double phi_i) {
   f.title = "BRDF along slices, light at φi = " + deg(phi_i) + " (" +
             (phi_i == 0.0 ? "along" : "across") + " the scratches)" +
             (ctx.data.channels == 3 ? ", mean of R, G, B" : "");
-  f.subtitle = "curves: fitted models; dots: measured samples within " + deg(kSliceThetaTolerance) +
-               " of the slice's θi, light and view azimuths within " + deg(kSlicePlaneTolerance) +
-               " of the slice; dotted line: mirror direction";
+  f.subtitle =
+      "curves: fitted models; dots: measured samples within " + deg(kSliceThetaTolerance) +
+      " of the slice's θi, light and view azimuths within " + deg(kSlicePlaneTolerance) +
+      " of the slice" +
+      (binned ? " (binned: the file has over " + std::to_string(kAggregateAbove) + " samples)"
+              : std::string()) +
+      "; dotted line: mirror direction";
   return f;
 }
 
 ch::Figure residual_figure(const Context& ctx) {
   const Dataset& d = ctx.data;
   ch::Figure f;
-  // At most about 4000 samples drawn per panel (a regular stride beyond).
+  // At most about 4000 samples drawn per panel (a regular stride beyond); beyond
+  // kAggregateAbove samples, cells of samples instead.
+  const bool binned = aggregated(d.size());
   const std::size_t stride = std::max<std::size_t>(1, (d.size() + 3999) / 4000);
   for (int k : ctx.order) {
     const Candidate& c = ctx.sel.candidates[k];
@@ -408,21 +575,29 @@ ch::Figure residual_figure(const Context& ctx) {
       plot.series.push_back(ring);
       plot.labels.push_back({r * std::cos(225 * kDegToRad) - 0.02,
                              r * std::sin(225 * kDegToRad) - 0.02, deg(theta_h), rgb(140, 140, 140),
-                             10.5, ch::Align::kRight});
+                             11, ch::Align::kRight});
     }
     struct Point {
       double x, y, r;
       bool grazing;
     };
     const auto predicted = predict(d, c.options.model, evaluable(c));
-    std::vector<Point> pts;
-    for (std::size_t i = 0; i < d.size(); i += stride) {
-      if (!(d.cos_theta_i(i) > 1e-12)) continue;
+    auto relative_residual = [&](std::size_t i) {
       double m = 0.0;
       for (int channel = 0; channel < d.channels; ++channel) m += predicted[channel][i];
       m /= d.channels;
       const double y = ctx.measured_mean(i);
-      const double r = (m - y) / std::max(y, ctx.residual_floor);
+      return (m - y) / std::max(y, ctx.residual_floor);
+    };
+    if (binned) {
+      residual_cells(ctx, relative_residual, plot);
+      f.panels.push_back(ch::draw(plot));
+      continue;
+    }
+    std::vector<Point> pts;
+    for (std::size_t i = 0; i < d.size(); i += stride) {
+      if (!(d.cos_theta_i(i) > 1e-12)) continue;
+      const double r = relative_residual(i);
       pts.push_back({d.hx[i], d.hy[i], r, ctx.region[i] == Region::kGrazingSameSide});
     }
     // Small residuals first, so that large ones stay visible; grazing samples last.
@@ -465,14 +640,15 @@ ch::Figure residual_figure(const Context& ctx) {
   }
   f.colour_bar = ch::draw_colour_bar(bar);
   ch::LegendEntry plain;
-  plain.name = "sample (colour = residual)";
+  plain.name = binned ? "cell of samples (colour = mean residual)" : "sample (colour = residual)";
   plain.colour = ch::diverging_colour(0.3);
   plain.line = false;
   plain.marker = ch::Marker::kCircle;
   plain.outline = rgb(150, 150, 150);
   f.legend.push_back(plain);
   ch::LegendEntry graz = plain;
-  graz.name = "grazing_same_side sample (outlined square)";
+  graz.name = binned ? "grazing_same_side samples, mean per cell (outlined square)"
+                     : "grazing_same_side sample (outlined square)";
   graz.marker = ch::Marker::kSquare;
   graz.outline = rgb(0, 0, 0);
   f.legend.push_back(graz);
@@ -484,8 +660,13 @@ ch::Figure residual_figure(const Context& ctx) {
   f.title = "Signed relative residual over the half vector (floor " +
             format_sig(ctx.residual_floor, 2) + " in intensity units" +
             (d.channels == 3 ? ", mean of R, G, B)" : ")") + "; blue: model too low, red: too high";
-  if (stride > 1)
+  if (binned) {
+    f.subtitle = "all " + std::to_string(d.size()) + " samples in cells of " +
+                 format_sig(kResidualCell, 2) +
+                 " of (hx, hy), each the mean residual of its samples";
+  } else if (stride > 1) {
     f.subtitle = "every " + std::to_string(stride) + "th sample of " + std::to_string(d.size());
+  }
   return f;
 }
 
@@ -529,6 +710,11 @@ ch::Figure region_figure(const Context& ctx) {
     f.legend.push_back(e);
   }
   f.panels = {ch::draw(chart)};
+  // On a phone the same bars in rows, drawn at about the screen's width so that its text is
+  // read at its own size.
+  ch::BarChart rows = chart;
+  rows.notes = {"‖model − data‖ / ‖data‖ over the region's samples", "(all channels); log scale"};
+  f.narrow_panels = {ch::draw_rows(rows, 360)};
   f.columns = 1;
   return f;
 }

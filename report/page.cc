@@ -1,12 +1,12 @@
 #include "report/page.h"
 
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "core/error.h"
 #include "core/format.h"
 #include "core/parallel.h"
+#include "report/density.h"
 #include "report/page_template.h"
 #include "report/verdict.h"
 
@@ -21,12 +21,6 @@ std::string esc(std::string_view s) { return html_escape(s); }
 std::string data_file_name(const std::string& path) {
   const std::string name = std::filesystem::path(path).filename().string();
   return name.empty() ? path : name;
-}
-
-std::string png_uri(const cv::Mat& bgr8) {
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", bgr8, bytes)) throw Error("cannot encode a render as PNG");
-  return "data:image/png;base64," + base64_encode(bytes);
 }
 
 std::string sig(double v, int digits = 2) { return format_sig(v, digits, "n/a"); }
@@ -49,9 +43,13 @@ std::string figure_html(const PageFigure& f, const std::string& caption_html) {
   if (!fig.subtitle.empty()) h += "<p class=\"figsub\">" + esc(fig.subtitle) + "</p>\n";
   h += "<a class=\"open\" href=\"" + esc(f.file) + "\" title=\"open " + esc(f.file) +
        " at full size\"><div class=\"panels" + (fig.panels.size() == 1 ? " one" : "") + "\">";
-  for (std::size_t i = 0; i < fig.panels.size(); ++i) {
-    h += fig.panels[i].element(fig.title.empty() ? f.file : fig.title);
-  }
+  // With panels of its own for a narrow screen, the figure holds both sets; the stylesheet
+  // shows one.
+  const bool two = !fig.narrow_panels.empty();
+  for (const svg::Canvas& panel : fig.panels)
+    h += panel.element(fig.title.empty() ? f.file : fig.title, two ? "chart wide" : "chart");
+  for (const svg::Canvas& panel : fig.narrow_panels)
+    h += panel.element(fig.title.empty() ? f.file : fig.title, "chart narrow");
   if (fig.colour_bar.width() > 0) h += fig.colour_bar.element("colour scale", "chart bar");
   h += "</div></a>\n" + legend_html(fig.legend);
   h += "<figcaption>" + caption_html + " <span class=\"open-hint meta\">(<a href=\"" + esc(f.file) +
@@ -69,7 +67,7 @@ std::string cells_html(const Context& ctx, const std::vector<int>& cells,
   const std::size_t n = std::min(cells.size(), images.size());
   std::vector<std::string> uris(n);
   parallel_for(static_cast<int>(n), ctx.in.compare.threads,
-               [&](int i) { uris[i] = png_uri(images[i]); });
+               [&](int i) { uris[i] = png_data_uri(images[i]); });
   std::string h = "<div class=\"cells\">";
   for (std::size_t i = 0; i < n; ++i) {
     const std::string label = ctx.display(cells[i]);
@@ -202,12 +200,17 @@ void dataset_section(std::ostringstream& h, const PageInput& in) {
        "10&deg; of the mirror direction; <b>retro</b> eye within 10&deg; of the light; "
        "<b>other</b> the rest. &phi; = 0 is the nominal scratch direction.</p>\n";
   for (const std::string& w : ctx.data_notes()) h << "<p class=\"warn\">" << esc(w) << "</p>\n";
-  h << figure_html(figure_by_id(in, "coverage"),
-                   "Where the samples are. Left: incidence against view polar angle. Right: view "
-                   "directions about the light&rsquo;s azimuth (radius &theta;<sub>o</sub>, angle "
-                   "&phi;<sub>o</sub> &minus; &phi;<sub>i</sub>). Shaded: the grazing_same_side "
-                   "region (on the left only the polar part of the condition; a dot&rsquo;s colour "
-                   "gives its region). Hover a grazing sample for its angles.");
+  h << figure_html(
+      figure_by_id(in, "coverage"),
+      "Where the samples are. Left: incidence against view polar angle. Right: view "
+      "directions about the light&rsquo;s azimuth (radius &theta;<sub>o</sub>, angle "
+      "&phi;<sub>o</sub> &minus; &phi;<sub>i</sub>). Shaded: the grazing_same_side "
+      "region (on the left only the polar part of the condition; a dot&rsquo;s colour "
+      "gives its region). " +
+          std::string(aggregated(d.size()) ? "Over " + std::to_string(kAggregateAbove) +
+                                                 " samples, binned: each pixel a cell of samples, "
+                                                 "coloured as its rarest region, deeper for more."
+                                           : "Hover a grazing sample for its angles."));
 }
 
 void models_section(std::ostringstream& h, const PageInput& in) {
@@ -290,6 +293,7 @@ void models_section(std::ostringstream& h, const PageInput& in) {
 }
 
 void parting_section(std::ostringstream& h, const PageInput& in) {
+  const bool binned = aggregated(in.ctx->data.size());
   h << "<h2 id=\"part\">Where the models part</h2>\n";
   h << figure_html(
       figure_by_id(in, "region_errors"),
@@ -298,11 +302,16 @@ void parting_section(std::ostringstream& h, const PageInput& in) {
       "diffuse term to offer.");
   h << figure_html(
       figure_by_id(in, "residuals"),
-      "Signed relative residual (model &minus; data) / max(data, floor) of every sample, placed "
-      "at the projection (h<sub>x</sub>, h<sub>y</sub>) of its half vector in the surface frame "
-      "(x along the scratches; the rings are &theta;<sub>h</sub> = 30&deg;, 60&deg;, 90&deg;). "
-      "Symmetric-log colours: linear within &plusmn;1%, saturated at &plusmn;100%. Outlined "
-      "squares are grazing_same_side samples, near the rim; hover one for its residual.");
+      std::string(binned ? "Mean signed relative residual (model &minus; data) / max(data, "
+                           "floor) of the samples in each cell of "
+                         : "Signed relative residual (model &minus; data) / max(data, floor) of "
+                           "every sample, placed at ") +
+          "the projection (h<sub>x</sub>, h<sub>y</sub>) of the half vector in the surface frame "
+          "(x along the scratches; the rings are &theta;<sub>h</sub> = 30&deg;, 60&deg;, 90&deg;). "
+          "Symmetric-log colours: linear within &plusmn;1%, saturated at &plusmn;100%. Outlined "
+          "squares are grazing_same_side samples, near the rim" +
+          (binned ? " (each the mean of a cell of them); hover one for its count and residuals."
+                  : "; hover one for its residual."));
 }
 
 void renderer_section(std::ostringstream& h, const PageInput& in) {

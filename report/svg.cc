@@ -188,6 +188,17 @@ void Canvas::circles(const std::vector<Point>& centres, double radius, Colour fi
            attr("stroke-width", num(2.0 * radius)) + attr("stroke-linecap", "round") + "/>";
 }
 
+void Canvas::segments(const std::vector<std::pair<Point, Point>>& ends, Colour stroke,
+                      double width) {
+  if (ends.empty()) return;
+  std::string path;
+  for (const auto& [a, b] : ends) {
+    path += "M" + num(a.x) + " " + num(a.y) + "L" + num(b.x) + " " + num(b.y);
+  }
+  body_ += "<path" + attr("d", path) + attr("fill", "none") + attr("stroke", stroke.css()) +
+           attr("stroke-width", num(width)) + "/>";
+}
+
 void Canvas::hover_spot(Point centre, double radius, std::string_view title) {
   body_ += "<circle" + attr("cx", num(centre.x)) + attr("cy", num(centre.y)) +
            attr("r", num(radius)) + attr("fill", "transparent") + close("circle", title);

@@ -14,6 +14,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace anisofit {
@@ -73,6 +74,8 @@ class Canvas {
               double stroke_width = 1.0, std::string_view title = {});
   // Filled discs of one radius and colour as one path (dense scatter: a few bytes a point).
   void circles(const std::vector<Point>& centres, double radius, Colour fill);
+  // Straight segments of one colour and width as one path (error bars).
+  void segments(const std::vector<std::pair<Point, Point>>& ends, Colour stroke, double width);
   // A transparent disc that shows `title` on hover (a value along a curve).
   void hover_spot(Point centre, double radius, std::string_view title);
   void text(Point at, std::string_view text, const TextStyle& style = {});
