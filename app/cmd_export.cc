@@ -9,49 +9,36 @@
 #include "app/model_choice.h"
 #include "app/options.h"
 #include "app/progress.h"
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/format.h"
-#include "export/explorer.h"
-#include "export/fitted_model.h"
-#include "export/renderer.h"
+#include "export/outputs.h"
 #include "io/atomic_file.h"
 
 namespace anisofit::app {
 
 namespace {
 
-bool has_ambient(const ModelParams& p) {
-  for (int c = 0; c < p.channels; ++c) {
-    if (p.ka[c] != 0.0) return true;
-  }
-  return false;
-}
-
-void export_renderer(const ModelChoice& m, Renderer renderer, const std::string& out_path,
-                     StderrProgress& say) {
-  const std::string name = renderer == Renderer::kMitsuba ? "Mitsuba 3" : "pbrt-v4";
-  std::vector<std::string> comments = {"anisofit " + std::string(member_name(m.member)) +
-                                       " model from " + m.source};
-  if (has_ambient(m.params)) {
-    comments.push_back("ka (the ambient term) is not part of a BRDF and is not exported");
-    warn("ka is not exported (an ambient term is not part of a BRDF)");
-  }
-  const RendererExport e = export_for_renderer(m.params, renderer, comments);
-  write_file_atomically(out_path, [&](std::ostream& out) { out << e.text; });
-  say.line("wrote " + shown_path(out_path) + " (" + name + " material for " +
+// What export prints once the file is written: the renderer's material and what it loses
+// against the model (on stderr when the file itself went to standard output).
+void say_export(const ModelChoice& m, const ExportOutcome& e, StderrProgress& say) {
+  const std::string title(export_target_title(e.target));
+  say.line("wrote " + shown_path(e.path) + " (" + title + (e.renderer ? " material for " : ", ") +
            std::string(member_name(m.member)) + ")");
-  // The file itself on standard output (--out -): what it loses goes to standard error.
-  std::ostream& result = out_path == "-" ? std::cerr : std::cout;
-  if (!e.exact) {
-    result << "GGX alpha_u " << format_sig(e.written.alpha_u) << ", alpha_v "
-           << format_sig(e.written.alpha_v) << " (along and across the scratch direction, psi "
-           << format_sig(m.params.psi * kRadToDeg) << " deg); what " << name
+  if (!e.renderer) return;
+  std::ostream& result = e.path == "-" ? std::cerr : std::cout;
+  if (!e.renderer->exact) {
+    result << "GGX alpha_u " << format_sig(e.renderer->written.alpha_u) << ", alpha_v "
+           << format_sig(e.renderer->written.alpha_v)
+           << " (along and across the scratch direction, psi "
+           << format_sig(m.params.psi * kRadToDeg) << " deg); what " << title
            << " loses against the model:\n";
-    for (const std::string& line : approximation_table(e.errors)) result << "  " << line << "\n";
+    for (const std::string& line : approximation_table(e.renderer->errors)) {
+      result << "  " << line << "\n";
+    }
   } else {
     result << "the model has no lobe: the diffuse material is exact\n";
   }
-  for (const std::string& n : e.notes) warn(n);
 }
 
 }  // namespace
@@ -88,30 +75,15 @@ void register_export(CLI::App& root) {
                                  : a->to == "mitsuba" ? ".xml"
                                                       : ".pbrt";
     check_output_format("--out", a->out, {ext}, "a " + a->to + " file");
-    check_outputs({{"--out", a->out}}, {a->fit});
+    const std::vector<std::string> inputs =
+        a->fit.empty() ? std::vector<std::string>{} : std::vector<std::string>{a->fit};
+    check_outputs({{"--out", a->out}}, inputs);
     const ModelChoice m = choose_model(a->fit.empty() ? a->model : a->fit, a->params,
                                        a->fit.empty() ? "--model" : "the fit file");
     StderrProgress say(a->quiet);
-    if (a->to != "explorer") {
-      export_renderer(m, a->to == "mitsuba" ? Renderer::kMitsuba : Renderer::kPbrt, a->out, say);
-      return;
-    }
-    if (!member_has_lobe(m.member)) {
-      warn(std::string(member_name(m.member)) +
-           " has no lobe: the shader is the diffuse term alone");
-    }
-    std::vector<std::string> comments = {
-        "anisofit " + std::string(member_name(m.member)) + " model from " + m.source,
-        "BRDF = kd + ks lobe / (N.L) (docs/models.md); psi in degrees turns the scratch "
-        "direction from X towards Y"};
-    if (has_ambient(m.params)) {
-      comments.push_back("ka (the ambient term) is not part of a BRDF and is not exported");
-      warn("ka is not exported (an ambient term is not part of a BRDF)");
-    }
-    const std::string text = explorer_brdf_file(m.params, comments);
-    write_file_atomically(a->out, [&](std::ostream& out) { out << text; });
-    say.line("wrote " + shown_path(a->out) + " (BRDF Explorer, " +
-             std::string(member_name(m.member)) + ")");
+    const ExportOutcome e = export_fitted_model(m.as_fitted(), export_target_from_name(a->to),
+                                                a->out, "--out", inputs, warn);
+    say_export(m, e, say);
   });
 }
 

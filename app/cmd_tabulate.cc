@@ -10,6 +10,7 @@
 #include "app/progress.h"
 #include "brdf/params.h"
 #include "core/error.h"
+#include "export/outputs.h"
 #include "export/tabulate.h"
 
 namespace anisofit::app {
@@ -45,31 +46,28 @@ void register_tabulate(CLI::App& root) {
     }
     if (!a->fit.empty() && !a->params.empty()) throw Error("--param needs --model");
     if (a->utia.empty() && a->merl.empty()) throw Error("give --utia FILE and/or --merl FILE");
-    std::vector<std::pair<std::string, std::string>> outputs;
+    const std::vector<std::string> inputs =
+        a->fit.empty() ? std::vector<std::string>{} : std::vector<std::string>{a->fit};
+    TableOutputs outputs;
     for (const std::string& path : a->utia) {
       check_output_format("--utia", path, {".bin", ".exr"}, "a UTIA table");
-      outputs.emplace_back("--utia", path);
+      outputs.utia.push_back(path);
     }
     check_output_format("--merl", a->merl, {".binary", ".merl"}, "a MERL binary");
-    outputs.emplace_back("--merl", a->merl);
-    check_outputs(outputs, {a->fit});
+    outputs.merl = a->merl;
     const ModelChoice m = choose_model(a->fit.empty() ? a->model : a->fit, a->params,
                                        a->fit.empty() ? "--model" : "the fit file");
-    const ModelParams& params = m.params;
-    const std::string& source = m.source;
     StderrProgress say(a->quiet);
-    for (const std::string& w : domain_warnings(params)) warn(w);
-    for (const std::string& path : a->utia) {
-      tabulate_utia(path, params);
-      say.line("wrote " + shown_path(path) + " (UTIA table of " + source +
-               (is_exr_path(path) ? ", OpenEXR image" : "") + ")");
-    }
-    if (!a->merl.empty()) {
-      tabulate_merl(a->merl, params);
-      say.line("wrote " + shown_path(a->merl) + " (MERL binary of " + source +
-               "; MERL is isotropic: it holds the model with the half vector in the plane of "
-               "the scratch direction, phi_h = 0, and a renderer shows that at every azimuth)");
-    }
+    tabulate_model(m.params, outputs, inputs, warn, [&](const std::string& path, TableKind kind) {
+      if (kind == TableKind::kUtia) {
+        say.line("wrote " + shown_path(path) + " (UTIA table of " + m.source +
+                 (is_exr_path(path) ? ", OpenEXR image" : "") + ")");
+      } else {
+        say.line("wrote " + shown_path(path) + " (MERL binary of " + m.source +
+                 "; MERL is isotropic: it holds the model with the half vector in the plane of "
+                 "the scratch direction, phi_h = 0, and a renderer shows that at every azimuth)");
+      }
+    });
   });
 }
 

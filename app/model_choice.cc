@@ -5,7 +5,6 @@
 #include <filesystem>
 
 #include "core/error.h"
-#include "export/fitted_model.h"
 
 namespace anisofit::app {
 namespace {
@@ -57,6 +56,7 @@ ModelChoice choose_model(const std::string& model, const std::vector<std::string
     c.member = f.member;
     c.params = f.params;
     c.source = f.source + " (" + std::string(member_name(f.member)) + ")";
+    c.origin = f.source;
     c.fitted = true;
     return c;
   }
@@ -67,6 +67,8 @@ ModelChoice choose_model(const std::string& model, const std::vector<std::string
   c.member = member_from_name(model);
   c.params = member_params_from_assignments(c.member, params);
   c.source = model;
+  c.origin = option + " " + model;
+  for (const std::string& p : params) c.origin += " --param " + p;
   return c;
 }
 

@@ -10,6 +10,7 @@
 #include "brdf/family.h"
 #include "brdf/member_params.h"
 #include "brdf/params.h"
+#include "export/fitted_model.h"
 
 namespace anisofit::app {
 
@@ -18,7 +19,12 @@ struct ModelChoice {
   ModelParams params;
   std::string name;    // as given: the member's name or the fit file
   std::string source;  // for messages: "takagi", or "fit.json (takagi)"
+  std::string origin;  // where the parameters come from: the fit file ("fit.json", "r.json,
+                       // selected candidate takagi"), or "--model takagi --param ..."
   bool fitted = false;
+
+  // The model as export/ takes it.
+  FittedModel as_fitted() const { return {member, params, origin}; }
 };
 
 // What --model accepts, for help texts.
