@@ -105,6 +105,9 @@ def outputs(tmp_path_factory):
     add("eval", "eval --json, RGB at theta_i 90 (no BRDF)", printed_json(
         "eval", *model[:-1], "ks=0.9,0.8,0.6", "--theta-i", "90", "--phi-i", "0",
         "--theta-o", "30", "--phi-o", "180"))
+    add("eval", "eval --json, lambert (no lobe)", printed_json(
+        "eval", "--model", "lambert", "--param", "kd=0.3", "--theta-i", "30", "--phi-i", "0",
+        "--theta-o", "30", "--phi-o", "180"))
     add("eval-samples", "eval --samples --json",
         printed_json("eval", *model, "--samples", samples, "--out", d / "e.csv"))
 
@@ -113,6 +116,9 @@ def outputs(tmp_path_factory):
                                                              "--free", "psi"))
     add("fit", "fit of RGB samples, ohira", printed_json("fit", rgb, "--model", "ohira"))
     add("fit", "fit, lambert", printed_json("fit", samples, "--model", "lambert"))
+    add("eval", "eval --json-out, a fit file as --model", written_json(
+        d / "eval.json", "eval", "--model", d / "fit.json", "--theta-i", "30", "--phi-i", "0",
+        "--theta-o", "30", "--phi-o", "180"))
 
     report = printed_json("compare", samples, "--out", d / "rep", "--folds", "2")
     add("compare-report", "compare --json", report)
@@ -125,6 +131,9 @@ def outputs(tmp_path_factory):
         "render", "--model", "takagi,ohira", "--scene", "sphere", "--light", "60,0", "--view",
         "50,90", "--size", "16x16",
         "--out", d / "sphere.exr"))
+    add("render", "render --json, every member side by side", printed_json(
+        "render", "--model", "lambert,takagi-iso,takagi,ohira", "--scene", "sphere", "--light",
+        "60,0", "--view", "50,90", "--size", "8x8", "--out", d / "members.exr"))
 
     add("stability", "stability --json FILE", written_json(
         d / "stability.json", "stability", "--conditions", "clean", "--methods", "default",
