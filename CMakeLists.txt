@@ -395,26 +395,33 @@ if(ANISOFIT_BUILD_TESTS)
     endforeach()
   endif()
   # tests/python/test_json_schemas.py validates every JSON output of the binary against
-  # docs/schemas/: it needs python3 (pytest, jsonschema) and the binary only, so it is
-  # registered without the module too (its check of the module's to_json() is skipped then).
-  # `cli slow` besides `python`: it runs whole comparisons and a batch, as the batch suite does.
-  set(schema_test ${CMAKE_CURRENT_SOURCE_DIR}/tests/python/test_json_schemas.py)
+  # docs/schemas/, and test_doc_commands.py runs the command examples of README.md and docs/:
+  # they need python3 (pytest, jsonschema) and the binary only, so they are registered
+  # without the module too (the schema check of the module's to_json() is skipped then).
+  # `cli slow` besides `python`: they run whole comparisons and batches, as the batch suite
+  # does.
+  set(ANISOFIT_CLI_PYTHON_TESTS test_json_schemas test_doc_commands)
   if(NOT ANISOFIT_PYTHON_ENABLED)
     if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
       set(Python3_EXECUTABLE /usr/bin/python3)
     endif()
     find_package(Python3 COMPONENTS Interpreter)
     if(Python3_Interpreter_FOUND)
-      add_test(NAME python_test_json_schemas
-               COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${schema_test}
-               WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-      set_tests_properties(python_test_json_schemas PROPERTIES TIMEOUT 300 ENVIRONMENT
-        "ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+      foreach(test_name ${ANISOFIT_CLI_PYTHON_TESTS})
+        add_test(NAME python_${test_name}
+                 COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                         ${CMAKE_CURRENT_SOURCE_DIR}/tests/python/${test_name}.py
+                 WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+        set_tests_properties(python_${test_name} PROPERTIES ENVIRONMENT
+          "ANISOFIT_BINARY=$<TARGET_FILE:anisofit>;ANISOFIT_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+      endforeach()
     endif()
   endif()
-  if(TEST python_test_json_schemas)
-    set_tests_properties(python_test_json_schemas PROPERTIES LABELS "python;cli;slow")
-  endif()
+  foreach(test_name ${ANISOFIT_CLI_PYTHON_TESTS})
+    if(TEST python_${test_name})
+      set_tests_properties(python_${test_name} PROPERTIES TIMEOUT 900 LABELS "python;cli;slow")
+    endif()
+  endforeach()
   # tests/consumer/: the installed package used by a project of its own (find_package, link,
   # run), against an install of the whole build into build/consumer/prefix, so it needs a full
   # build first. `cli slow`: half a minute of configuring and compiling, run by the plain pass.
