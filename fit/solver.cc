@@ -10,6 +10,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/test_hooks.h"
 #include "core/warning.h"
 #include "fit/diagnostics.h"
 #include "fit/polish.h"
@@ -96,6 +97,8 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
                                       std::chrono::duration<double>(now - stage_start).count());
     stage_start = now;
     stop_if_asked(options.interrupted);
+    // The outer fit only: a refit's stages are not the steps a test names.
+    if (shared == nullptr) test_signal_point((std::string("fit: after ") + name).c_str());
   };
   validate(data, options);
   result.model = options.model;
