@@ -23,6 +23,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(fmt REQUIRED)
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+find_package(FastFloat REQUIRED CONFIG)  # header-only: core/parse.cc, not the installed headers
 
 # The Python module (python/): AUTO builds it when pybind11, the Python headers and numpy are
 # found. Never under sanitizers: an instrumented extension cannot load into a plain python3.
@@ -126,6 +127,7 @@ endfunction()
 anisofit_library(anisofit_core core PUBLIC_HEADERS angles.h check.h error.h format.h interrupt.h
                  warning.h)
 anisofit_link(anisofit_core fmt::fmt Threads::Threads)
+target_link_libraries(anisofit_core PRIVATE $<BUILD_INTERFACE:FastFloat::fast_float>)
 
 # brdf/: frames, chord, models T and O (their one branch-free body in lobe_kernel.h), parameter
 # tables. Eigen only.

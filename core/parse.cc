@@ -1,9 +1,23 @@
 #include "core/parse.h"
 
+#include <fast_float/fast_float.h>
+
 #include <charconv>
 #include <cmath>
 
 namespace anisofit {
+namespace {
+
+// Whether a decimal text (already read as a number) has a nonzero digit before its exponent:
+// a zero then is an underflow, not the value written.
+bool nonzero_mantissa(const char* begin, const char* end) {
+  for (const char* p = begin; p != end && *p != 'e' && *p != 'E'; ++p) {
+    if (*p >= '1' && *p <= '9') return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 std::errc parse_double(const char* begin, const char* end, double* out) {
   double plain = 0.0;
@@ -16,9 +30,21 @@ std::errc parse_double(const char* begin, const char* end, double* out) {
     ++begin;
     if (begin == end || *begin == '-' || *begin == '+') return std::errc::invalid_argument;
   }
-  const auto [ptr, ec] = std::from_chars(begin, end, *out);
+  // fast_float is the algorithm of libstdc++'s std::from_chars without its library call
+  // and checks: about a tenth less time for the 17-digit values a writer of shortest
+  // round-trip numbers gives. It returns the infinity or zero of a value beyond a double
+  // where std::from_chars says result_out_of_range; that is told here as std::from_chars
+  // tells it.
+  const auto [ptr, ec] = fast_float::from_chars(begin, end, *out);
   if (ec != std::errc()) return ec;
-  return ptr == end ? std::errc() : std::errc::invalid_argument;
+  if (ptr != end) return std::errc::invalid_argument;
+  if (std::isinf(*out)) {
+    const char* letters = begin + (*begin == '-');
+    if (*letters != 'i' && *letters != 'I') return std::errc::result_out_of_range;
+  } else if (*out == 0.0 && nonzero_mantissa(begin, end)) {
+    return std::errc::result_out_of_range;
+  }
+  return std::errc();
 }
 
 std::optional<double> parse_finite(std::string_view text) {

@@ -10,7 +10,8 @@
 
 namespace anisofit {
 
-// std::from_chars for a double over [begin, end) plus an optional leading '+'. Returns
+// std::from_chars for a double over [begin, end) plus an optional leading '+' (the same
+// doubles and errors; fast_float's from_chars does the work). Returns
 // std::errc() on success, result_out_of_range for a value beyond a double, and
 // invalid_argument when the text is not entirely a number. Plain decimals are read by
 // parse_plain_decimal, which gives the same double.
