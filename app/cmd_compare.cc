@@ -97,6 +97,7 @@ void register_compare(CLI::App& root) {
     const std::string data = args->data.front();
     request.data_path = data;
     request.read = to_read_options(args->read);
+    request.read.threads = args->threads;
     SceneSpec& scene = request.report.scene;
     scene.kind = scene_from_name(args->scene);
     parse_direction("--light", args->light, &scene.light_theta, &scene.light_phi);

@@ -73,6 +73,7 @@ void register_demo(CLI::App& root) {
     request.out_dir = args->out;
     request.compare.folds = args->folds;
     request.compare.threads = args->threads;
+    request.read.threads = args->threads;
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
     request.report.command_line = "anisofit demo" +
                                   (bundled ? std::string() : " --data " + args->data) + " --out " +

@@ -87,7 +87,8 @@ void register_fit(CLI::App& root) {
     options.threads = args->threads;
     options.paper_domain = !args->outside_domain;
 
-    const ReadOptions read = to_read_options(args->read);
+    ReadOptions read = to_read_options(args->read);
+    read.threads = args->threads;
     const auto t0 = std::chrono::steady_clock::now();
     ReadReport report;
     const Dataset data = read_dataset(args->data, read, &report);

@@ -23,9 +23,12 @@ void throw_out_of_memory(double bytes, std::string_view what) {
 }
 
 void advise_huge_pages(void* p, std::size_t bytes) {
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  constexpr std::uintptr_t kPage = 4096;
+  // The pages the range touches: a huge page may then start at the block's own first page,
+  // whose first bytes are malloc's header (huge_allocation_bytes).
+  const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(p) & ~(kPage - 1);
+  const std::uintptr_t end =
+      (reinterpret_cast<std::uintptr_t>(p) + bytes + kPage - 1) & ~(kPage - 1);
   // Advice only: a kernel without transparent huge pages refuses it, and nothing changes.
   if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }

@@ -38,17 +38,32 @@ void allocate_or_explain(double bytes, std::string_view what, F&& allocate) {
   }
 }
 
-// Advises [p, p + bytes) (its 2 MiB-aligned interior) for huge pages, before it is touched.
+// Advises the pages of [p, p + bytes) for huge pages, before they are touched (the kernel
+// uses them for the 2 MiB-aligned extents inside).
 void advise_huge_pages(void* p, std::size_t bytes);
 
-// Reserves room for n elements and advises it for huge pages (arrays of 1 MiB or more); then
-// fill it by resize() or push_back() as usual. `what` says what the array is for when the
-// memory runs out ("the table of FILE"): throws OutOfMemory.
+// The byte count to ask for, at least `bytes`, whose allocation fills whole huge pages:
+// glibc's malloc maps a large block with a header of 16 bytes, so a request 32 bytes short
+// of a multiple of 2 MiB is mapped as exactly that multiple, which the kernel places on a
+// 2 MiB boundary. Every extent of the array can then be a huge page, where a block placed
+// anywhere has up to 2 MiB at either end in small pages (a fault each 4 KiB).
+inline std::size_t huge_allocation_bytes(std::size_t bytes) {
+  constexpr std::size_t kHuge = std::size_t{2} << 20, kHeader = 32;
+  return (bytes + kHeader + kHuge - 1) / kHuge * kHuge - kHeader;
+}
+
+// Reserves room for n elements (arrays of 1 MiB or more: rounded up to whole huge pages, as
+// above) and advises it for huge pages; then fill it by resize() or push_back() as usual.
+// `what` says what the array is for when the memory runs out ("the table of FILE"): throws
+// OutOfMemory.
 template <typename T>
 void reserve_huge(std::vector<T>& v, std::size_t n, std::string_view what) {
   if (n <= v.capacity()) return;
-  allocate_or_explain(static_cast<double>(n) * sizeof(T), what, [&] { v.reserve(n); });
-  if (n * sizeof(T) >= (std::size_t{1} << 20)) advise_huge_pages(v.data(), n * sizeof(T));
+  const double asked = static_cast<double>(n) * sizeof(T);  // what a refusal names
+  const bool large = n * sizeof(T) >= (std::size_t{1} << 20);
+  if (large) n = huge_allocation_bytes(n * sizeof(T)) / sizeof(T);
+  allocate_or_explain(asked, what, [&] { v.reserve(n); });
+  if (large) advise_huge_pages(v.data(), n * sizeof(T));
 }
 
 // A vector of n value-initialised elements, reserved as above.

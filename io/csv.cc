@@ -385,8 +385,11 @@ void append_number(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
+// Gives back room reserved for rows that did not come, beyond the rounding to whole huge
+// pages (core/memory.h).
 void shrink_if_loose(std::vector<double>& v) {
-  if (v.capacity() > v.size() + v.size() / 4 + 1024) v.shrink_to_fit();
+  constexpr std::size_t kHugePage = (std::size_t{2} << 20) / sizeof(double);
+  if (v.capacity() > v.size() + v.size() / 4 + kHugePage) v.shrink_to_fit();
 }
 
 // Every array of a Dataset that holds one number per sample, in a fixed order.
@@ -414,9 +417,33 @@ struct Run {
   std::exception_ptr error;  // what parsing it threw
 };
 
+// Whether a line starting with c is a data row without looking further: a digit, a sign or
+// a point (a blank, '#', a line end or anything else needs the line's classify()).
+bool starts_row(unsigned char c) {
+  return static_cast<unsigned char>(c - '0') < 10 || c == '-' || c == '+' || c == '.';
+}
+
+// Counts the run's lines and data rows. One pass from line end to line end (memchr) counts
+// the lines and those that do not start as a row; only when there are such lines (comments,
+// blank lines, an indented or bad row) are the lines walked and classified one by one.
 void count_rows(Run* run) {
+  const char* p = run->text.data();
+  const char* const end = p + run->text.size();
   run->lines = 0;
   run->rows = 0;
+  if (p == end) return;
+  std::size_t ends = 0, others = starts_row(*p) ? 0 : 1;
+  while (const char* nl = static_cast<const char*>(std::memchr(p, '\n', end - p))) {
+    p = nl + 1;
+    if (p == end) break;
+    ++ends;
+    others += starts_row(*p) ? 0 : 1;
+  }
+  if (others == 0) {
+    run->lines = ends + 1;  // a line starts after every line end but one at the end
+    run->rows = run->lines;
+    return;
+  }
   for_each_line(run->text, [&](std::string_view line, bool) {
     ++run->lines;
     if (classify(line) == LineKind::kContent) ++run->rows;
@@ -463,24 +490,22 @@ void reserve_for_file(const LineSource& src, std::string_view block, std::size_t
 
 // Reads the data rows after the header into *data (its channels and sigma set from the
 // layout), adding their negative values and comments to *rep. The rows come in blocks of
-// whole lines (a read chunk, 8 MiB). A block of a regular file is split into runs; their rows
-// are counted, the Dataset grown by that many, and the runs parsed at the same time, each
-// into its own rows. A pipe or a device is read the same way as one run per block, in this
-// thread. Throws the first error in file order.
-void read_rows(LineSource& src, const std::string& path, const Layout& layout, Dataset* data,
-               CsvReadReport* rep) {
+// whole lines: the rest of a mapped file in one, or a read chunk (8 MiB) of a stream. A block
+// of a regular file is split into runs (io/chunked_input.h run_count); their rows are counted,
+// the Dataset grown by that many (for a mapped file, once to its final size), and the runs
+// parsed at the same time on `threads` threads, each into its own rows. A pipe or a device is
+// read the same way as one run per block, in this thread. Throws the first error in file
+// order.
+void read_rows(LineSource& src, const std::string& path, const Layout& layout, int threads,
+               Dataset* data, CsvReadReport* rep) {
   const std::vector<std::vector<double>*> arrays = sample_arrays(*data);
-  const int threads = src.is_regular_file() ? hardware_threads() : 1;
-  // Runs of about 512 KiB: enough of them that the threads finish a block together.
-  constexpr std::size_t kRunBytes = std::size_t{512} << 10;
+  if (!src.is_regular_file()) threads = 1;
   std::vector<Run> runs;
   bool reserved = false;
   std::string_view block;
   while (src.next_block(&block)) {
-    const std::size_t wanted =
-        threads == 1 ? 1 : std::max<std::size_t>(1, block.size() / kRunBytes);
     runs.clear();
-    for (std::string_view text : split_at_lines(block, static_cast<int>(wanted))) {
+    for (std::string_view text : split_at_lines(block, run_count(block.size(), threads))) {
       runs.emplace_back().text = text;
     }
     const int n_runs = static_cast<int>(runs.size());
@@ -552,7 +577,7 @@ void warn_if_radians(const std::string& path, const Dataset& data, CsvReadReport
 
 // -----------------------------------------------------------------------------------------
 
-Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
+Dataset read_samples_csv(const std::string& path, CsvReadReport* report, int threads) {
   CsvReadReport local;
   CsvReadReport& rep = report != nullptr ? *report : local;
   rep = CsvReadReport{};
@@ -572,7 +597,7 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
   data.channels = layout.channels;
   data.has_sigma = layout.has_sigma;
   data.source = path;
-  read_rows(src, path, layout, &data, &rep);
+  read_rows(src, path, layout, threads > 0 ? threads : hardware_threads(), &data, &rep);
   if (data.empty()) fail(path, header_line, 1, "no data rows after the header");
   rep.data_rows = data.size();
   if (rep.negative_values > 0) {

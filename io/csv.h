@@ -40,11 +40,14 @@ struct CsvReadReport {
 };
 
 // Reads a sample file into a Dataset (directions converted once, as Dataset::add_sample
-// does). Reads in large chunks and parses in place, the chunks of a regular file on every
-// core (parallel_for), of a pipe or device in the calling thread; the result and the error
-// (the first in the file) are the same either way; memory is that of the Dataset. report
-// may be null. Throws Error as described above, or when the file cannot be read.
-Dataset read_samples_csv(const std::string& path, CsvReadReport* report = nullptr);
+// does). A regular file (standard input redirected from one included) is mapped into memory
+// and parsed in place on `threads` threads (<= 0: every core), split at line ends, each
+// part into its own rows of arrays allocated once at their final size; a pipe or a device is
+// read in large chunks and parsed in the calling thread. The result and the error (the first
+// in the file) are the same whatever the thread count and the kind of file; memory is that
+// of the Dataset. report may be null. Throws Error as described above, or when the file
+// cannot be read.
+Dataset read_samples_csv(const std::string& path, CsvReadReport* report = nullptr, int threads = 0);
 
 // Writes a Dataset as a sample file, atomically (io/atomic_file.h): comment lines first (each
 // prefixed "# "; embedded line breaks start new comment lines), then the header

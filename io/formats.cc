@@ -371,7 +371,7 @@ Dataset read_dataset(const std::string& path, const ReadOptions& options, ReadRe
   switch (format) {
     case SampleFormat::kCsv: {
       CsvReadReport csv;
-      Dataset all = read_samples_csv(path, &csv);
+      Dataset all = read_samples_csv(path, &csv, options.threads);
       rep.records = all.size();
       rep.warnings = csv.warnings;
       rep.comments = csv.comments;

@@ -82,6 +82,7 @@ struct ReadOptions {
   ValueEncoding encoding = ValueEncoding::kLinear;
   AngleUnit angles = AngleUnit::kRadians;  // ALTA and ASTM only
   DomainOptions domain;
+  int threads = 0;  // threads that parse a CSV file (<= 0: every core)
 };
 
 struct ReadReport {
