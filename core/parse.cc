@@ -47,6 +47,21 @@ std::errc parse_double(const char* begin, const char* end, double* out) {
   return std::errc();
 }
 
+const char* parse_finite_prefix(const char* begin, const char* end, double* out) {
+  if (const char* plain = parse_plain_decimal(begin, end, out)) {
+    if (plain == end || (*plain != 'e' && *plain != 'E' && *plain != '.')) return plain;
+  }
+  if (begin != end && *begin == '+') {
+    ++begin;
+    if (begin != end && (*begin == '-' || *begin == '+')) return nullptr;
+  }
+  if (begin == end) return nullptr;
+  const auto [ptr, ec] = fast_float::from_chars(begin, end, *out);
+  if (ec != std::errc() || !std::isfinite(*out)) return nullptr;
+  if (*out == 0.0 && nonzero_mantissa(begin, ptr)) return nullptr;  // an underflow
+  return ptr;
+}
+
 std::optional<double> parse_finite(std::string_view text) {
   double v = 0.0;
   if (parse_double(text.data(), text.data() + text.size(), &v) != std::errc()) return {};

@@ -61,6 +61,13 @@ inline const char* parse_plain_decimal(const char* begin, const char* end, doubl
   return p;
 }
 
+// The finite number at the start of [begin, end), as parse_double would read it if the text
+// ended there: returns the end of the number, having set *out, or nullptr where
+// parse_double would refuse the text or give something other than a finite double (no
+// number, a leading blank, an infinity or NaN, a value beyond a double). For a
+// reader that finds the number's end by reading it, and only then looks for what follows.
+const char* parse_finite_prefix(const char* begin, const char* end, double* out);
+
 // The whole of `text` as a finite double, or nothing.
 std::optional<double> parse_finite(std::string_view text);
 

@@ -327,11 +327,12 @@ void parse_row(std::string_view line, bool ended_by_newline, const RowContext& c
       const char* comma = static_cast<const char*>(std::memchr(p, ',', line_end - p));
       cell_end = comma == nullptr ? line_end : comma;
     } else {
-      // The common cell, a plain decimal up to the comma or the line end, is read in one
-      // pass; anything else (blanks, an exponent, many digits, an error) as a trimmed cell.
+      // The common cell, a finite number up to the comma or the line end, is read in one
+      // pass (core/parse.h parse_finite_prefix); anything else (blanks, an error) as a
+      // trimmed cell.
       double v = 0.0;
       const char* b = p;
-      const char* e = parse_plain_decimal(p, line_end, &v);
+      const char* e = parse_finite_prefix(p, line_end, &v);
       if (e != nullptr && (e == line_end || *e == ',')) {
         cell_end = e;
       } else {

@@ -102,6 +102,17 @@ TEST(CoreParse, SameDoublesAsFromChars) {
     if (want_ec == std::errc()) {
       EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0) << "'" << s << "'";
     }
+    // The prefix reader takes the whole text exactly when parse_double gives a finite
+    // double, with the same bits; followed by a comma, it stops there.
+    const bool wanted = want_ec == std::errc() && std::isfinite(want);
+    for (const std::string& text : {s, s + ",7"}) {
+      double prefix = 0.0;
+      const char* end = parse_finite_prefix(text.data(), text.data() + text.size(), &prefix);
+      EXPECT_EQ(end == text.data() + s.size(), wanted) << "'" << text << "'";
+      if (wanted && end == text.data() + s.size()) {
+        EXPECT_EQ(std::memcmp(&prefix, &want, sizeof want), 0) << "'" << s << "'";
+      }
+    }
   };
   // Texts separated by '|', the empty text included (the final one).
   const std::string texts =
