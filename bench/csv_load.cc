@@ -1,17 +1,26 @@
 // Load speed and memory of the CSV sample reader.
 //
-// Writes a sample file of N rows (default 10 million; angles to 0.01 degree, BRDF values
-// with full double precision, like an instrument export) to a temporary directory, times
-// read_samples_csv on it (wall and CPU time, warm page cache: the file was just written)
-// and reports the peak resident set size (getrusage) and the bytes per sample it implies.
-// CPU time is split into user and system time: system time is mostly the kernel handing
-// the Dataset its new memory. For scale, it then times touching as much new memory on as
-// many threads as the reader uses (after the peak RSS is taken): no reader can go below.
+// For each size (default 10^6 and 10^7 rows) writes a sample file (angles to 0.01 degree,
+// BRDF values with full double precision, like an instrument export) to a temporary
+// directory, or takes the file given with --file, and times, in the same run (the machine
+// may be shared: compare lines of one run, not of two):
+//   memcpy        a plain copy of the file's bytes into memory already touched: the floor
+//                 of any pass over the text, and the baseline the reader's ratio is to
+//   mapped        read_samples_csv on the file (mapped, parsed on every core): wall and
+//                 CPU time (user, system), MB/s of the file, peak resident set size
+//                 (getrusage) and the bytes per sample it implies
+//   1 thread      the same on one thread
+//   stream        the same file through a FIFO: the chunked stream read in one thread,
+//                 the path of pipes and of standard input from a pipe
+// with warm page cache (the file was just written). For scale, it then times touching as
+// much new memory as the Dataset on as many threads as the reader uses (after the peak RSS
+// is taken): no reader that fills a new Dataset can go below that.
 //
-//   csv_load [ROWS] [--keep]     --keep leaves the file in place and prints its path
+//   csv_load [ROWS ...] [--file PATH] [--keep]   --keep leaves the written files in place
 #include <stdlib.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 
 #include <charconv>
 #include <chrono>
@@ -109,78 +118,147 @@ void write_rows(const std::string& path, long rows) {
   }
 }
 
-}  // namespace
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
-int main(int argc, char** argv) {
-  long rows = 10'000'000;
-  bool keep = false;
-  for (int k = 1; k < argc; ++k) {
-    if (std::strcmp(argv[k], "--keep") == 0) {
-      keep = true;
-    } else {
-      rows = std::atol(argv[k]);
-    }
+// The least time of three copies of `text` into a buffer touched before.
+double memcpy_seconds(const std::string& text) {
+  std::vector<char> to(text.size(), 1);
+  double best = 1e30;
+  for (int k = 0; k < 3; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    std::memcpy(to.data(), text.data(), text.size());
+    asm volatile("" : : "r"(to.data()) : "memory");
+    best = std::min(best, seconds_since(start));
   }
-  if (rows <= 0) {
-    std::cerr << "usage: csv_load [ROWS] [--keep]\n";
-    return 2;
-  }
-  std::string dir = (std::filesystem::temp_directory_path() / "anisofit-csv-load-XXXXXX").string();
-  if (mkdtemp(dir.data()) == nullptr) {
-    std::perror("mkdtemp");
-    return 1;
-  }
-  const std::string path = dir + "/samples.csv";
-  write_rows(path, rows);
-  const double file_mib = static_cast<double>(std::filesystem::file_size(path)) / (1 << 20);
-  const double rss_before = peak_rss_mib();
+  return best;
+}
 
+struct Timed {
+  double wall = 0.0, user = 0.0, system = 0.0;
+  std::size_t rows = 0;
+  int channels = 1;
+};
+
+Timed timed_read(const std::string& path, int threads) {
+  Timed t;
   const CpuTimes cpu_start = cpu_seconds();
   const auto start = std::chrono::steady_clock::now();
-  anisofit::CsvReadReport report;
-  const anisofit::Dataset data = anisofit::read_samples_csv(path, &report);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const anisofit::Dataset data = anisofit::read_samples_csv(path, nullptr, threads);
+  t.wall = seconds_since(start);
   const CpuTimes cpu_end = cpu_seconds();
-  const double user = cpu_end.user - cpu_start.user, system = cpu_end.system - cpu_start.system;
-  const double cpu = user + system;
-  const double rss_peak = peak_rss_mib();
-  const int threads = anisofit::hardware_threads();
+  t.user = cpu_end.user - cpu_start.user;
+  t.system = cpu_end.system - cpu_start.system;
+  t.rows = data.size();
+  t.channels = data.channels;
+  return t;
+}
 
-  const double n = static_cast<double>(data.size());
-  const double payload = (13.0 + data.channels) * sizeof(double);  // angles, L, V, H, brdf
+// The file read as a stream: through a FIFO that a thread of this process writes it to.
+Timed timed_stream_read(const std::string& path, const std::string& text) {
+  const std::string fifo = path + ".fifo";
+  if (::mkfifo(fifo.c_str(), 0600) != 0) {
+    std::perror("mkfifo");
+    std::exit(1);
+  }
+  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << text; });
+  const Timed t = timed_read(fifo, 0);
+  writer.join();
+  std::filesystem::remove(fifo);
+  return t;
+}
+
+void print_read(const char* what, const Timed& t, double mb, double copy) {
+  std::printf(
+      "%-20s %.3f s wall, %.2f s CPU (%.2f user, %.2f system): %.0f MB/s, %.1f times a "
+      "memcpy\n",
+      what, t.wall, t.user + t.system, t.user, t.system, mb / t.wall, t.wall / copy);
+}
+
+// Times the reader on `path` (whose bytes are `text`) as the header says.
+void measure(const std::string& path) {
+  std::string text;
+  {
+    std::ifstream in(path, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const double mb = static_cast<double>(text.size()) / 1e6;
+  const double copy = memcpy_seconds(text);
+  const double rss_before = peak_rss_mib();
+  const Timed mapped = timed_read(path, 0);
+  const double rss_peak = peak_rss_mib();
+  const Timed one = timed_read(path, 1);
+  const Timed stream = timed_stream_read(path, text);
+  const int threads = anisofit::hardware_threads();
+  const double n = static_cast<double>(mapped.rows);
+  const double payload = (13.0 + mapped.channels) * sizeof(double);  // angles, L, V, H, brdf
   double load[1] = {0.0};
   const bool have_load = getloadavg(load, 1) == 1;
-  std::printf("rows                 %zu\n", data.size());
-  std::printf("file                 %.1f MiB (%.1f bytes per row)\n", file_mib,
-              file_mib * (1 << 20) / n);
+  std::printf("file                 %s: %zu rows, %.1f MB (%.1f bytes per row)\n", path.c_str(),
+              mapped.rows, mb, static_cast<double>(text.size()) / n);
+  std::printf("memcpy               %.3f s: %.0f MB/s\n", copy, mb / copy);
+  print_read("mapped, all threads", mapped, mb, copy);
+  print_read("mapped, 1 thread", one, mb, copy);
+  print_read("stream (FIFO)", stream, mb, copy);
+  std::printf("peak RSS             %.1f MiB (before reading: %.1f MiB, with the file's text)\n",
+              rss_peak, rss_before);
   std::printf(
-      "read_samples_csv     %.2f s wall, %.2f s CPU (%.1f MiB/s, %.2f M rows/s of wall "
-      "time)\n",
-      seconds, cpu, file_mib / seconds, n / seconds / 1e6);
-  std::printf(
-      "CPU time             %.2f s user, %.2f s system; %.2f CPU s per wall s on %d "
-      "threads\n",
-      user, system, cpu / seconds, threads);
-  std::printf("peak RSS             %.1f MiB (before reading: %.1f MiB)\n", rss_peak, rss_before);
-  std::printf(
-      "bytes per sample     %.1f peak RSS / rows; %.1f added by reading; Dataset "
-      "payload %.0f\n",
+      "bytes per sample     %.1f peak RSS / rows; %.1f added by reading; Dataset payload "
+      "%.0f\n",
       rss_peak * (1 << 20) / n, (rss_peak - rss_before) * (1 << 20) / n, payload);
   const double payload_bytes = payload * n;
   const double touch = first_touch_seconds(static_cast<std::size_t>(payload_bytes), threads);
   if (touch > 0.0) {
     std::printf(
-        "new memory           %.2f s to touch %.0f MiB (the Dataset's size) on %d threads: "
-        "%.0f%% of the reading's wall time\n",
-        touch, payload_bytes / (1 << 20), threads, 100.0 * touch / seconds);
+        "new memory           %.3f s to touch %.0f MB (the Dataset's size) on %d threads: "
+        "%.0f%% of the mapped read's wall time\n",
+        touch, payload_bytes / 1e6, threads, 100.0 * touch / mapped.wall);
   }
   if (have_load) {
     std::printf("load average         %.2f (1 min; on a shared machine wall time depends on it)\n",
                 load[0]);
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<long> sizes;
+  std::string file;
+  bool keep = false;
+  for (int k = 1; k < argc; ++k) {
+    if (std::strcmp(argv[k], "--keep") == 0) {
+      keep = true;
+    } else if (std::strcmp(argv[k], "--file") == 0 && k + 1 < argc) {
+      file = argv[++k];
+    } else if (std::atol(argv[k]) > 0) {
+      sizes.push_back(std::atol(argv[k]));
+    } else {
+      std::cerr << "usage: csv_load [ROWS ...] [--file PATH] [--keep]\n";
+      return 2;
+    }
+  }
+  if (!file.empty()) {
+    measure(file);
+    if (sizes.empty()) return 0;
+    std::printf("\n");
+  }
+  if (sizes.empty()) sizes = {1'000'000, 10'000'000};
+  std::string dir = (std::filesystem::temp_directory_path() / "anisofit-csv-load-XXXXXX").string();
+  if (mkdtemp(dir.data()) == nullptr) {
+    std::perror("mkdtemp");
+    return 1;
+  }
+  for (std::size_t k = 0; k < sizes.size(); ++k) {
+    const std::string path = dir + "/samples-" + std::to_string(sizes[k]) + ".csv";
+    write_rows(path, sizes[k]);
+    if (k > 0) std::printf("\n");
+    measure(path);
+    if (!keep) std::filesystem::remove(path);
+  }
   if (keep) {
-    std::printf("file kept            %s\n", path.c_str());
+    std::printf("files kept in        %s\n", dir.c_str());
   } else {
     std::filesystem::remove_all(dir);
   }
