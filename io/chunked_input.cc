@@ -73,10 +73,6 @@ LineSource::LineSource(const std::string& path) : path_(path) {
   std::setvbuf(file_, nullptr, _IONBF, 0);  // we buffer ourselves
   struct stat st {};
   regular_ = ::fstat(fileno(file_), &st) == 0 && S_ISREG(st.st_mode);
-  if (regular_ && first.empty() && st.st_size > 0 &&
-      map_file(static_cast<std::uint64_t>(st.st_size))) {
-    return;
-  }
   const auto size = path == "-" ? 0 : std::filesystem::file_size(path, ec);
   file_size_ = ec ? 0 : static_cast<std::uint64_t>(size);
   // A small file gets a small buffer (fill() grows it for a longer line).
@@ -84,30 +80,10 @@ LineSource::LineSource(const std::string& path) : path_(path) {
                      ? std::max<std::size_t>(4096, static_cast<std::size_t>(file_size_) + 1)
                      : kChunkBytes);
   std::copy(first.begin(), first.end(), buffer_.begin());
-  base_ = buffer_.data();
   end_ = first.size();
 }
 
-bool LineSource::map_file(std::uint64_t size) {
-  const int fd = fileno(file_);
-  const off_t offset = ::lseek(fd, 0, SEEK_CUR);  // standard input may be part read
-  if (offset < 0 || static_cast<std::uint64_t>(offset) >= size) return false;
-  void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-  if (p == MAP_FAILED) return false;
-  ::madvise(p, size, MADV_SEQUENTIAL);
-  mapping_ = p;
-  mapped_bytes_ = size;
-  base_ = static_cast<const char*>(p) + offset;
-  begin_ = 0;
-  end_ = size - static_cast<std::uint64_t>(offset);
-  eof_ = true;
-  file_size_ = end_;
-  ::lseek(fd, static_cast<off_t>(size), SEEK_SET);  // read, as a stream would have been
-  return true;
-}
-
 LineSource::~LineSource() {
-  if (mapping_ != nullptr) ::munmap(mapping_, mapped_bytes_);
   if (file_ != stdin) std::fclose(file_);
 }
 
@@ -123,7 +99,6 @@ void LineSource::fill() {
                   ":1: line longer than 64 MiB (not a sample file?)");
     }
     buffer_.resize(buffer_.size() * 2);
-    base_ = buffer_.data();
   }
   const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
   if (got == 0) {

@@ -1,9 +1,8 @@
 // A text file read in large chunks and parsed in place, on many threads where it can be: the
 // operating-system side of the CSV reader (io/csv.cc), apart from the format.
 //
-//   LineSource       the file (a regular file, a FIFO, standard input): a regular file mapped
-//                    into memory, anything else read 8 MiB at a time; handed out as lines or
-//                    as blocks of whole lines
+//   LineSource       the file (a regular file, a FIFO, standard input) read 8 MiB at a time,
+//                    handed out as lines or as blocks of whole lines
 //   split_at_lines   a block cut at line ends into runs, one per piece of work for the threads
 //   populate_ahead   the pages of an array's reserved room provided before they are written
 #pragma once
@@ -23,10 +22,7 @@ namespace anisofit {
 class LineSource {
  public:
   // "-" reads standard input; a FIFO without a writer is waited for, saying so on standard
-  // error. A regular file (standard input redirected from one too) is mapped into memory
-  // whole, its pages provided at once (MAP_POPULATE), and then held as one buffered block;
-  // where it cannot be mapped (an empty or a special file) it is read as a stream. Throws
-  // Error for a directory or a file that cannot be opened.
+  // error. Throws Error for a directory or a file that cannot be opened.
   explicit LineSource(const std::string& path);
   ~LineSource();
   LineSource(const LineSource&) = delete;
@@ -37,7 +33,7 @@ class LineSource {
   // a read that fails.
   bool next(std::string_view* line, bool* ended_by_newline) {
     while (true) {
-      const char* start = base_ + begin_;
+      const char* start = buffer_.data() + begin_;
       const void* nl = std::memchr(start, '\n', end_ - begin_);
       if (nl != nullptr) {
         const std::size_t len = static_cast<const char*>(nl) - start;
@@ -54,21 +50,21 @@ class LineSource {
   }
 
   // All the complete lines now buffered, reading more when there is none, with their line
-  // ends; at the end of the file, all that is left, the last line even without its line end
-  // (a mapped file: the whole of it after the lines taken by next()). The caller
+  // ends; at the end of the file, the last line even without its line end. The caller
   // splits the lines and strips their "\r" itself (a byte order mark is only looked for by
   // next(), on the first line), and reports how many there were with add_lines() before
   // the next call, so that a "line too long" error names the right line. The view is valid
   // until the next call.
   bool next_block(std::string_view* block) {
     while (true) {
-      const char* start = base_ + begin_;
+      const char* start = buffer_.data() + begin_;
+      const void* last_nl = memrchr(start, '\n', end_ - begin_);
       std::size_t len = 0;
-      if (eof_) {
+      if (last_nl != nullptr) {
+        len = static_cast<const char*>(last_nl) - start + 1;
+      } else if (eof_) {
         if (begin_ == end_) return false;
         len = end_ - begin_;
-      } else if (const void* last_nl = memrchr(start, '\n', end_ - begin_)) {
-        len = static_cast<const char*>(last_nl) - start + 1;
       } else {
         fill();
         continue;
@@ -86,8 +82,6 @@ class LineSource {
   std::uint64_t file_size() const { return file_size_; }  // 0 when unknown
   // A regular file (not a pipe, terminal or device), standard input included.
   bool is_regular_file() const { return regular_; }
-  // Whether the file is mapped into memory (and so held whole).
-  bool is_mapped() const { return mapping_ != nullptr; }
 
  private:
   void emit(const char* start, std::size_t len, std::size_t advance, bool newline,
@@ -106,16 +100,10 @@ class LineSource {
   // Moves the unread bytes to the front, grows the buffer when they fill it (up to the
   // longest line allowed), and reads as much as fits; sets eof_ at the end of the file.
   void fill();
-  // Maps the regular file open as file_ (its bytes from the current offset) and holds them
-  // as the buffer; false, and nothing changed, when it cannot be mapped.
-  bool map_file(std::uint64_t size);
 
   std::string path_;
   std::FILE* file_ = nullptr;
   std::vector<char> buffer_;
-  const char* base_ = nullptr;  // buffer_.data(), or the mapped file
-  void* mapping_ = nullptr;
-  std::size_t mapped_bytes_ = 0;
   std::size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
   std::size_t line_number_ = 0;
@@ -135,7 +123,7 @@ inline std::size_t cut_target(std::size_t size, int count, int k) {
 
 // How many runs a block of `bytes` is split into for `threads` threads: one for one thread,
 // else one per thread, or one per 512 KiB when that is more (enough runs that the threads
-// finish together).
+// finish a block together).
 inline int run_count(std::size_t bytes, int threads) {
   constexpr std::size_t kRunBytes = std::size_t{512} << 10;
   if (threads <= 1) return 1;

@@ -491,12 +491,11 @@ void reserve_for_file(const LineSource& src, std::string_view block, std::size_t
 
 // Reads the data rows after the header into *data (its channels and sigma set from the
 // layout), adding their negative values and comments to *rep. The rows come in blocks of
-// whole lines: the rest of a mapped file in one, or a read chunk (8 MiB) of a stream. A block
-// of a regular file is split into runs (io/chunked_input.h run_count); their rows are counted,
-// the Dataset grown by that many (for a mapped file, once to its final size), and the runs
-// parsed at the same time on `threads` threads, each into its own rows. A pipe or a device is
-// read the same way as one run per block, in this thread. Throws the first error in file
-// order.
+// whole lines (a read chunk, 8 MiB). A block of a regular file is split into runs
+// (io/chunked_input.h run_count); their rows are counted, the Dataset grown by that many, and
+// the runs parsed at the same time on `threads` threads, each into its own rows. A pipe or a
+// device is read the same way as one run per block, in this thread. Throws the first error in
+// file order.
 void read_rows(LineSource& src, const std::string& path, const Layout& layout, int threads,
                Dataset* data, CsvReadReport* rep) {
   const std::vector<std::vector<double>*> arrays = sample_arrays(*data);

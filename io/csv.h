@@ -40,12 +40,12 @@ struct CsvReadReport {
 };
 
 // Reads a sample file into a Dataset (directions converted once, as Dataset::add_sample
-// does). A regular file (standard input redirected from one included) is mapped into memory
-// and parsed in place on `threads` threads (<= 0: every core), split at line ends, each
-// part into its own rows of arrays allocated once at their final size; a pipe or a device is
-// read in large chunks and parsed in the calling thread. The result and the error (the first
-// in the file) are the same whatever the thread count and the kind of file; memory is that
-// of the Dataset. report may be null. Throws Error as described above, or when the file
+// does). Reads in large blocks of whole lines and parses them in place: a block of a regular
+// file (standard input redirected from one included) on `threads` threads (<= 0: every
+// core), split at line ends, each part into its own rows of arrays reserved once for the
+// whole file; of a pipe or a device in the calling thread. The result and the error (the
+// first in the file) are the same whatever the thread count and the kind of file; memory is
+// that of the Dataset. report may be null. Throws Error as described above, or when the file
 // cannot be read.
 Dataset read_samples_csv(const std::string& path, CsvReadReport* report = nullptr, int threads = 0);
 

@@ -1,6 +1,6 @@
 // The CSV reader parses a regular file on any number of threads, cut at line ends: the
 // Dataset, the report and the first error are the same for 1, 2 and 7 threads, wherever the
-// cuts fall (in a comment, at the "\r" of a CRLF line end, in the last line without a line
+// cuts fall (in a comment, at the "\r" of a CRLF line end, before a last line without a line
 // end).
 #include <gtest/gtest.h>
 #include <stdlib.h>
@@ -92,7 +92,9 @@ void expect_same_for_every_thread_count(const std::string& path, std::size_t row
 }
 
 // Where the reader cuts the rows after the header for `threads` threads: the bytes
-// (offsets into `body`) the pieces are cut after, as io/chunked_input.h says.
+// (offsets into `body`) the pieces are cut after, as io/chunked_input.h says. `body` is a
+// block as LineSource hands it out: whole lines (a last line without a line end comes after
+// them, in a block of its own).
 std::vector<std::size_t> cut_targets(const std::string& body, int threads) {
   const int count = run_count(body.size(), threads);
   std::vector<std::size_t> targets;
@@ -109,8 +111,8 @@ std::string line_at(const std::string& body, std::size_t at) {
 constexpr const char* kHeader = "theta_i,phi_i,theta_o,phi_o,brdf,sigma\r\n";
 
 // A small file whose rows follow the header: comments of `pad` and more bytes, CRLF and LF
-// line ends, blank lines, negative values, and a last line without a line end, padded with
-// blanks so that it holds the last cut for 7 threads.
+// line ends, blank lines, negative values, and a last line without a line end whose last
+// cell is padded with blanks.
 std::string small_body(std::size_t pad, int rows) {
   std::string body;
   for (int i = 0; i < rows; ++i) {
@@ -128,21 +130,20 @@ std::string small_body(std::size_t pad, int rows) {
 TEST(CsvThreads, SameDatasetWhereverTheCutsFall) {
   TempDir dir;
   // The first layout (over the lengths of the comments) that puts a cut in a comment and a
-  // cut at the "\r" of a CRLF line end, for 2 or for 7 threads; the last line holds the
-  // last cut for 7 threads by its length.
+  // cut at the "\r" of a CRLF line end, for 2 or for 7 threads.
   bool found = false;
   for (std::size_t pad = 0; pad < 400 && !found; ++pad) {
     const std::string body = small_body(pad, 40);
-    bool in_comment = false, at_cr = false, in_last_line = false;
+    const std::string lines = body.substr(0, body.rfind('\n') + 1);
+    bool in_comment = false, at_cr = false;
     for (const int threads : {2, 7}) {
-      for (const std::size_t at : cut_targets(body, threads)) {
-        const std::string line = line_at(body, at);
+      for (const std::size_t at : cut_targets(lines, threads)) {
+        const std::string line = line_at(lines, at);
         in_comment = in_comment || line.rfind("# note", 0) == 0;
-        at_cr = at_cr || (body[at] == '\r' && line.size() > 6);
-        in_last_line = in_last_line || body.find('\n', at) == std::string::npos;
+        at_cr = at_cr || (lines[at] == '\r' && line.size() > 6);
       }
     }
-    if (!(in_comment && at_cr && in_last_line)) continue;
+    if (!(in_comment && at_cr)) continue;
     found = true;
     const std::string path = dir.write("cuts.csv", "# cut file\n" + std::string(kHeader) + body);
     expect_same_for_every_thread_count(path, 41);
