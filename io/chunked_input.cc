@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <iostream>
 #include <system_error>
+#include <utility>
 
 #include "core/error.h"
 
@@ -108,6 +109,33 @@ void LineSource::fill() {
     eof_ = true;
   }
   end_ += got;
+}
+
+void LineSource::read_ahead() {
+  if (eof_ || ahead_ready_) return;
+  ahead_ready_ = true;
+  try {
+    const std::size_t rest = end_ - begin_;  // a partial line, shorter than the buffer
+    ahead_.resize(buffer_.size());
+    std::memcpy(ahead_.data(), buffer_.data() + begin_, rest);
+    const std::size_t got = std::fread(ahead_.data() + rest, 1, ahead_.size() - rest, file_);
+    if (got == 0 && std::ferror(file_)) {
+      throw Error("cannot read '" + path_ + "': " + std::generic_category().message(errno));
+    }
+    ahead_eof_ = got == 0;
+    ahead_end_ = rest + got;
+  } catch (...) {
+    ahead_error_ = std::current_exception();
+  }
+}
+
+void LineSource::take_ahead() {
+  ahead_ready_ = false;
+  if (ahead_error_) std::rethrow_exception(std::exchange(ahead_error_, nullptr));
+  buffer_.swap(ahead_);
+  begin_ = 0;
+  end_ = ahead_end_;
+  eof_ = ahead_eof_;
 }
 
 std::vector<std::string_view> split_at_lines(std::string_view block, int count) {

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -56,6 +57,7 @@ class LineSource {
   // the next call, so that a "line too long" error names the right line. The view is valid
   // until the next call.
   bool next_block(std::string_view* block) {
+    if (ahead_ready_) take_ahead();
     while (true) {
       const char* start = buffer_.data() + begin_;
       const void* last_nl = memrchr(start, '\n', end_ - begin_);
@@ -76,6 +78,11 @@ class LineSource {
     }
   }
   void add_lines(std::size_t n) { line_number_ += n; }
+
+  // Reads the next chunk now, into a second buffer, so that another thread can read while
+  // the block last handed out is parsed (it stays valid); the next next_block() starts from
+  // it, and throws there what reading threw. No other call may run meanwhile.
+  void read_ahead();
 
   std::size_t line_number() const { return line_number_; }
   std::uint64_t bytes_consumed() const { return consumed_; }
@@ -100,10 +107,16 @@ class LineSource {
   // Moves the unread bytes to the front, grows the buffer when they fill it (up to the
   // longest line allowed), and reads as much as fits; sets eof_ at the end of the file.
   void fill();
+  // Makes the chunk read by read_ahead() the buffer (the unread bytes first).
+  void take_ahead();
 
   std::string path_;
   std::FILE* file_ = nullptr;
   std::vector<char> buffer_;
+  std::vector<char> ahead_;  // read_ahead()'s buffer: the unread bytes, then the chunk
+  std::size_t ahead_end_ = 0;
+  bool ahead_ready_ = false, ahead_eof_ = false;
+  std::exception_ptr ahead_error_;
   std::size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
   std::size_t line_number_ = 0;

@@ -418,33 +418,16 @@ struct Run {
   std::exception_ptr error;  // what parsing it threw
 };
 
-// Whether a line starting with c is a data row without looking further: a digit, a sign or
-// a point (a blank, '#', a line end or anything else needs the line's classify()).
-bool starts_row(unsigned char c) {
-  return static_cast<unsigned char>(c - '0') < 10 || c == '-' || c == '+' || c == '.';
-}
-
-// Counts the run's lines and data rows. One pass from line end to line end (memchr) counts
-// the lines and those that do not start as a row; only when there are such lines (comments,
-// blank lines, an indented or bad row) are the lines walked and classified one by one.
+// Counts the run's lines and data rows: at the speed of memchr when every line starts as a
+// number (io/lines.h count_lines), else (comments, blank lines, an indented or bad row) line
+// by line.
 void count_rows(Run* run) {
-  const char* p = run->text.data();
-  const char* const end = p + run->text.size();
+  const LineCount count = count_lines(run->text);
+  run->lines = count.lines;
+  run->rows = count.lines;
+  if (count.not_numbers == 0) return;
   run->lines = 0;
   run->rows = 0;
-  if (p == end) return;
-  std::size_t ends = 0, others = starts_row(*p) ? 0 : 1;
-  while (const char* nl = static_cast<const char*>(std::memchr(p, '\n', end - p))) {
-    p = nl + 1;
-    if (p == end) break;
-    ++ends;
-    others += starts_row(*p) ? 0 : 1;
-  }
-  if (others == 0) {
-    run->lines = ends + 1;  // a line starts after every line end but one at the end
-    run->rows = run->lines;
-    return;
-  }
   for_each_line(run->text, [&](std::string_view line, bool) {
     ++run->lines;
     if (classify(line) == LineKind::kContent) ++run->rows;
@@ -532,14 +515,21 @@ void read_rows(LineSource& src, const std::string& path, const Layout& layout, i
         [&] { parallel_for(n_arrays, run_threads, [&](int a) { arrays[a]->resize(new_size); }); });
     // Parse the runs, then have the kernel provide the pages for the next block's rows
     // (as many as this block's, or fewer at the end of the file), so that its page faults
-    // share the threads with the parsing.
+    // share the threads with the parsing; and read the next chunk while they run.
     std::size_t ahead = 0;
     if (n_runs > 1 && src.file_size() > src.bytes_consumed()) {
       const double rest_rows = static_cast<double>(src.file_size() - src.bytes_consumed()) *
                                static_cast<double>(rows) / static_cast<double>(block.size());
       ahead = std::min(rows, static_cast<std::size_t>(rest_rows) + 1);
     }
-    parallel_for(n_runs + (ahead > 0 ? n_arrays : 0), run_threads, [&](int k) {
+    // The first part reads the next chunk meanwhile (the block's text stays where it is).
+    const int reader = run_threads > 1 ? 1 : 0;
+    parallel_for(reader + n_runs + (ahead > 0 ? n_arrays : 0), run_threads, [&](int part) {
+      if (part < reader) {
+        src.read_ahead();
+        return;
+      }
+      const int k = part - reader;
       if (k >= n_runs) {
         populate_ahead(*arrays[k - n_runs], new_size, new_size + ahead);
         return;
