@@ -6,9 +6,9 @@
 // may be shared: compare lines of one run, not of two):
 //   memcpy        a plain copy of the file's bytes into memory already touched: the floor
 //                 of any pass over the text, and the baseline the reader's ratio is to
-//   mapped        read_samples_csv on the file (mapped, parsed on every core): wall and
-//                 CPU time (user, system), MB/s of the file, peak resident set size
-//                 (getrusage) and the bytes per sample it implies
+//   file          read_samples_csv on the file (parsed on every core): wall and CPU time
+//                 (user, system), MB/s of the file, peak resident set size (getrusage) and
+//                 the bytes per sample it implies
 //   1 thread      the same on one thread
 //   stream        the same file through a FIFO: the chunked stream read in one thread,
 //                 the path of pipes and of standard input from a pipe
@@ -55,7 +55,7 @@ CpuTimes cpu_seconds() {
 
 // Seconds to touch `bytes` of new memory (advised for huge pages, as the reader's arrays
 // are) on `threads` threads; the memory is returned at once. Negative when it cannot be
-// mapped.
+// all.
 double first_touch_seconds(std::size_t bytes, int threads) {
   void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (p == MAP_FAILED) return -1.0;
@@ -186,20 +186,20 @@ void measure(const std::string& path) {
   const double mb = static_cast<double>(text.size()) / 1e6;
   const double copy = memcpy_seconds(text);
   const double rss_before = peak_rss_mib();
-  const Timed mapped = timed_read(path, 0);
+  const Timed all = timed_read(path, 0);
   const double rss_peak = peak_rss_mib();
   const Timed one = timed_read(path, 1);
   const Timed stream = timed_stream_read(path, text);
   const int threads = anisofit::hardware_threads();
-  const double n = static_cast<double>(mapped.rows);
-  const double payload = (13.0 + mapped.channels) * sizeof(double);  // angles, L, V, H, brdf
+  const double n = static_cast<double>(all.rows);
+  const double payload = (13.0 + all.channels) * sizeof(double);  // angles, L, V, H, brdf
   double load[1] = {0.0};
   const bool have_load = getloadavg(load, 1) == 1;
   std::printf("file                 %s: %zu rows, %.1f MB (%.1f bytes per row)\n", path.c_str(),
-              mapped.rows, mb, static_cast<double>(text.size()) / n);
+              all.rows, mb, static_cast<double>(text.size()) / n);
   std::printf("memcpy               %.3f s: %.0f MB/s\n", copy, mb / copy);
-  print_read("mapped, all threads", mapped, mb, copy);
-  print_read("mapped, 1 thread", one, mb, copy);
+  print_read("file, all threads", all, mb, copy);
+  print_read("file, 1 thread", one, mb, copy);
   print_read("stream (FIFO)", stream, mb, copy);
   std::printf("peak RSS             %.1f MiB (before reading: %.1f MiB, with the file's text)\n",
               rss_peak, rss_before);
@@ -212,8 +212,8 @@ void measure(const std::string& path) {
   if (touch > 0.0) {
     std::printf(
         "new memory           %.3f s to touch %.0f MB (the Dataset's size) on %d threads: "
-        "%.0f%% of the mapped read's wall time\n",
-        touch, payload_bytes / 1e6, threads, 100.0 * touch / mapped.wall);
+        "%.0f%% of the file read's wall time\n",
+        touch, payload_bytes / 1e6, threads, 100.0 * touch / all.wall);
   }
   if (have_load) {
     std::printf("load average         %.2f (1 min; on a shared machine wall time depends on it)\n",
