@@ -178,6 +178,11 @@ void print_read(const char* what, const Timed& t, double mb, double copy) {
 
 // Times the reader on `path` (whose bytes are `text`) as the header says.
 void measure(const std::string& path) {
+  // The read on every thread first, so that the peak RSS is its own (the text and the copy
+  // below come after it).
+  const double rss_before = peak_rss_mib();
+  const Timed all = timed_read(path, 0);
+  const double rss_peak = peak_rss_mib();
   std::string text;
   {
     std::ifstream in(path, std::ios::binary);
@@ -185,9 +190,6 @@ void measure(const std::string& path) {
   }
   const double mb = static_cast<double>(text.size()) / 1e6;
   const double copy = memcpy_seconds(text);
-  const double rss_before = peak_rss_mib();
-  const Timed all = timed_read(path, 0);
-  const double rss_peak = peak_rss_mib();
   const Timed one = timed_read(path, 1);
   const Timed stream = timed_stream_read(path, text);
   const int threads = anisofit::hardware_threads();
@@ -201,8 +203,7 @@ void measure(const std::string& path) {
   print_read("file, all threads", all, mb, copy);
   print_read("file, 1 thread", one, mb, copy);
   print_read("stream (FIFO)", stream, mb, copy);
-  std::printf("peak RSS             %.1f MiB (before reading: %.1f MiB, with the file's text)\n",
-              rss_peak, rss_before);
+  std::printf("peak RSS             %.1f MiB (before reading: %.1f MiB)\n", rss_peak, rss_before);
   std::printf(
       "bytes per sample     %.1f peak RSS / rows; %.1f added by reading; Dataset payload "
       "%.0f\n",
