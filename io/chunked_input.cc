@@ -74,8 +74,10 @@ LineSource::LineSource(const std::string& path) : path_(path) {
   std::setvbuf(file_, nullptr, _IONBF, 0);  // we buffer ourselves
   struct stat st {};
   regular_ = ::fstat(fileno(file_), &st) == 0 && S_ISREG(st.st_mode);
-  const auto size = path == "-" ? 0 : std::filesystem::file_size(path, ec);
-  file_size_ = ec ? 0 : static_cast<std::uint64_t>(size);
+  // What is left to read of a regular file (standard input may be part read), from which
+  // the reader reserves the Dataset once.
+  const off_t at = regular_ ? ::lseek(fileno(file_), 0, SEEK_CUR) : -1;
+  file_size_ = at >= 0 && st.st_size > at ? static_cast<std::uint64_t>(st.st_size - at) : 0;
   // A small file gets a small buffer (fill() grows it for a longer line).
   buffer_.resize(file_size_ > 0 && file_size_ < kChunkBytes
                      ? std::max<std::size_t>(4096, static_cast<std::size_t>(file_size_) + 1)
