@@ -10,7 +10,8 @@
 
 namespace anisofit {
 
-// std::from_chars for a double over [begin, end) plus an optional leading '+'. Returns
+// std::from_chars for a double over [begin, end) plus an optional leading '+' (the same
+// doubles and errors; fast_float's from_chars does the work). Returns
 // std::errc() on success, result_out_of_range for a value beyond a double, and
 // invalid_argument when the text is not entirely a number. Plain decimals are read by
 // parse_plain_decimal, which gives the same double.
@@ -59,6 +60,13 @@ inline const char* parse_plain_decimal(const char* begin, const char* end, doubl
   *out = negative ? -v : v;
   return p;
 }
+
+// The finite number at the start of [begin, end), as parse_double would read it if the text
+// ended there: returns the end of the number, having set *out, or nullptr where
+// parse_double would refuse the text or give something other than a finite double (no
+// number, a leading blank, an infinity or NaN, a value beyond a double). For a
+// reader that finds the number's end by reading it, and only then looks for what follows.
+const char* parse_finite_prefix(const char* begin, const char* end, double* out);
 
 // The whole of `text` as a finite double, or nothing.
 std::optional<double> parse_finite(std::string_view text);

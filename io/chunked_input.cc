@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <iostream>
 #include <system_error>
+#include <utility>
 
 #include "core/error.h"
 
@@ -73,8 +74,10 @@ LineSource::LineSource(const std::string& path) : path_(path) {
   std::setvbuf(file_, nullptr, _IONBF, 0);  // we buffer ourselves
   struct stat st {};
   regular_ = ::fstat(fileno(file_), &st) == 0 && S_ISREG(st.st_mode);
-  const auto size = path == "-" ? 0 : std::filesystem::file_size(path, ec);
-  file_size_ = ec ? 0 : static_cast<std::uint64_t>(size);
+  // What is left to read of a regular file (standard input may be part read), from which
+  // the reader reserves the Dataset once.
+  const off_t at = regular_ ? ::lseek(fileno(file_), 0, SEEK_CUR) : -1;
+  file_size_ = at >= 0 && st.st_size > at ? static_cast<std::uint64_t>(st.st_size - at) : 0;
   // A small file gets a small buffer (fill() grows it for a longer line).
   buffer_.resize(file_size_ > 0 && file_size_ < kChunkBytes
                      ? std::max<std::size_t>(4096, static_cast<std::size_t>(file_size_) + 1)
@@ -110,13 +113,40 @@ void LineSource::fill() {
   end_ += got;
 }
 
+void LineSource::read_ahead() {
+  if (eof_ || ahead_ready_) return;
+  ahead_ready_ = true;
+  try {
+    const std::size_t rest = end_ - begin_;  // a partial line, shorter than the buffer
+    ahead_.resize(buffer_.size());
+    std::memcpy(ahead_.data(), buffer_.data() + begin_, rest);
+    const std::size_t got = std::fread(ahead_.data() + rest, 1, ahead_.size() - rest, file_);
+    if (got == 0 && std::ferror(file_)) {
+      throw Error("cannot read '" + path_ + "': " + std::generic_category().message(errno));
+    }
+    ahead_eof_ = got == 0;
+    ahead_end_ = rest + got;
+  } catch (...) {
+    ahead_error_ = std::current_exception();
+  }
+}
+
+void LineSource::take_ahead() {
+  ahead_ready_ = false;
+  if (ahead_error_) std::rethrow_exception(std::exchange(ahead_error_, nullptr));
+  buffer_.swap(ahead_);
+  begin_ = 0;
+  end_ = ahead_end_;
+  eof_ = ahead_eof_;
+}
+
 std::vector<std::string_view> split_at_lines(std::string_view block, int count) {
   std::vector<std::string_view> pieces;
   std::size_t from = 0;
   for (int k = 1; k <= count && from < block.size(); ++k) {
     std::size_t to = block.size();
     if (k < count) {
-      const std::size_t nl = block.find('\n', std::max(from, block.size() / count * k));
+      const std::size_t nl = block.find('\n', std::max(from, cut_target(block.size(), count, k)));
       if (nl != std::string_view::npos) to = nl + 1;
     }
     pieces.push_back(block.substr(from, to - from));

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -56,6 +57,7 @@ class LineSource {
   // the next call, so that a "line too long" error names the right line. The view is valid
   // until the next call.
   bool next_block(std::string_view* block) {
+    if (ahead_ready_) take_ahead();
     while (true) {
       const char* start = buffer_.data() + begin_;
       const void* last_nl = memrchr(start, '\n', end_ - begin_);
@@ -76,6 +78,11 @@ class LineSource {
     }
   }
   void add_lines(std::size_t n) { line_number_ += n; }
+
+  // Reads the next chunk now, into a second buffer, so that another thread can read while
+  // the block last handed out is parsed (it stays valid); the next next_block() starts from
+  // it, and throws there what reading threw. No other call may run meanwhile.
+  void read_ahead();
 
   std::size_t line_number() const { return line_number_; }
   std::uint64_t bytes_consumed() const { return consumed_; }
@@ -100,10 +107,16 @@ class LineSource {
   // Moves the unread bytes to the front, grows the buffer when they fill it (up to the
   // longest line allowed), and reads as much as fits; sets eof_ at the end of the file.
   void fill();
+  // Makes the chunk read by read_ahead() the buffer (the unread bytes first).
+  void take_ahead();
 
   std::string path_;
   std::FILE* file_ = nullptr;
   std::vector<char> buffer_;
+  std::vector<char> ahead_;  // read_ahead()'s buffer: the unread bytes, then the chunk
+  std::size_t ahead_end_ = 0;
+  bool ahead_ready_ = false, ahead_eof_ = false;
+  std::exception_ptr ahead_error_;
   std::size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
   std::size_t line_number_ = 0;
@@ -113,8 +126,23 @@ class LineSource {
 };
 
 // Splits `block` (whole lines) into at most `count` pieces of about equal size at line ends,
-// in order; fewer when the block has fewer lines, none for an empty block.
+// in order; fewer when the block has fewer lines, none for an empty block. Piece k (from 1)
+// ends after the first line end at or after byte cut_target(block.size(), count, k), the
+// last piece at the end of the block.
 std::vector<std::string_view> split_at_lines(std::string_view block, int count);
+inline std::size_t cut_target(std::size_t size, int count, int k) {
+  return size / static_cast<std::size_t>(count) * static_cast<std::size_t>(k);
+}
+
+// How many runs a block of `bytes` is split into for `threads` threads: one for one thread,
+// else one per thread, or one per 512 KiB when that is more (enough runs that the threads
+// finish a block together).
+inline int run_count(std::size_t bytes, int threads) {
+  constexpr std::size_t kRunBytes = std::size_t{512} << 10;
+  if (threads <= 1) return 1;
+  const std::size_t by_size = bytes / kRunBytes;
+  return by_size > static_cast<std::size_t>(threads) ? static_cast<int>(by_size) : threads;
+}
 
 // Asks the kernel to provide now the pages of elements [from, to) of v's reserved capacity
 // (beyond its size), so that growing v later writes to memory that is already there. Only

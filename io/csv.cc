@@ -327,11 +327,12 @@ void parse_row(std::string_view line, bool ended_by_newline, const RowContext& c
       const char* comma = static_cast<const char*>(std::memchr(p, ',', line_end - p));
       cell_end = comma == nullptr ? line_end : comma;
     } else {
-      // The common cell, a plain decimal up to the comma or the line end, is read in one
-      // pass; anything else (blanks, an exponent, many digits, an error) as a trimmed cell.
+      // The common cell, a finite number up to the comma or the line end, is read in one
+      // pass (core/parse.h parse_finite_prefix); anything else (blanks, an error) as a
+      // trimmed cell.
       double v = 0.0;
       const char* b = p;
-      const char* e = parse_plain_decimal(p, line_end, &v);
+      const char* e = parse_finite_prefix(p, line_end, &v);
       if (e != nullptr && (e == line_end || *e == ',')) {
         cell_end = e;
       } else {
@@ -385,8 +386,11 @@ void append_number(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
+// Gives back room reserved for rows that did not come, beyond the rounding to whole huge
+// pages (core/memory.h).
 void shrink_if_loose(std::vector<double>& v) {
-  if (v.capacity() > v.size() + v.size() / 4 + 1024) v.shrink_to_fit();
+  constexpr std::size_t kHugePage = (std::size_t{2} << 20) / sizeof(double);
+  if (v.capacity() > v.size() + v.size() / 4 + kHugePage) v.shrink_to_fit();
 }
 
 // Every array of a Dataset that holds one number per sample, in a fixed order.
@@ -414,7 +418,14 @@ struct Run {
   std::exception_ptr error;  // what parsing it threw
 };
 
+// Counts the run's lines and data rows: at the speed of memchr when every line starts as a
+// number (io/lines.h count_lines), else (comments, blank lines, an indented or bad row) line
+// by line.
 void count_rows(Run* run) {
+  const LineCount count = count_lines(run->text);
+  run->lines = count.lines;
+  run->rows = count.lines;
+  if (count.not_numbers == 0) return;
   run->lines = 0;
   run->rows = 0;
   for_each_line(run->text, [&](std::string_view line, bool) {
@@ -463,24 +474,21 @@ void reserve_for_file(const LineSource& src, std::string_view block, std::size_t
 
 // Reads the data rows after the header into *data (its channels and sigma set from the
 // layout), adding their negative values and comments to *rep. The rows come in blocks of
-// whole lines (a read chunk, 8 MiB). A block of a regular file is split into runs; their rows
-// are counted, the Dataset grown by that many, and the runs parsed at the same time, each
-// into its own rows. A pipe or a device is read the same way as one run per block, in this
-// thread. Throws the first error in file order.
-void read_rows(LineSource& src, const std::string& path, const Layout& layout, Dataset* data,
-               CsvReadReport* rep) {
+// whole lines (a read chunk, 8 MiB). A block of a regular file is split into runs
+// (io/chunked_input.h run_count); their rows are counted, the Dataset grown by that many, and
+// the runs parsed at the same time on `threads` threads, each into its own rows. A pipe or a
+// device is read the same way as one run per block, in this thread. Throws the first error in
+// file order.
+void read_rows(LineSource& src, const std::string& path, const Layout& layout, int threads,
+               Dataset* data, CsvReadReport* rep) {
   const std::vector<std::vector<double>*> arrays = sample_arrays(*data);
-  const int threads = src.is_regular_file() ? hardware_threads() : 1;
-  // Runs of about 512 KiB: enough of them that the threads finish a block together.
-  constexpr std::size_t kRunBytes = std::size_t{512} << 10;
+  if (!src.is_regular_file()) threads = 1;
   std::vector<Run> runs;
   bool reserved = false;
   std::string_view block;
   while (src.next_block(&block)) {
-    const std::size_t wanted =
-        threads == 1 ? 1 : std::max<std::size_t>(1, block.size() / kRunBytes);
     runs.clear();
-    for (std::string_view text : split_at_lines(block, static_cast<int>(wanted))) {
+    for (std::string_view text : split_at_lines(block, run_count(block.size(), threads))) {
       runs.emplace_back().text = text;
     }
     const int n_runs = static_cast<int>(runs.size());
@@ -507,14 +515,21 @@ void read_rows(LineSource& src, const std::string& path, const Layout& layout, D
         [&] { parallel_for(n_arrays, run_threads, [&](int a) { arrays[a]->resize(new_size); }); });
     // Parse the runs, then have the kernel provide the pages for the next block's rows
     // (as many as this block's, or fewer at the end of the file), so that its page faults
-    // share the threads with the parsing.
+    // share the threads with the parsing; and read the next chunk while they run.
     std::size_t ahead = 0;
     if (n_runs > 1 && src.file_size() > src.bytes_consumed()) {
       const double rest_rows = static_cast<double>(src.file_size() - src.bytes_consumed()) *
                                static_cast<double>(rows) / static_cast<double>(block.size());
       ahead = std::min(rows, static_cast<std::size_t>(rest_rows) + 1);
     }
-    parallel_for(n_runs + (ahead > 0 ? n_arrays : 0), run_threads, [&](int k) {
+    // The first part reads the next chunk meanwhile (the block's text stays where it is).
+    const int reader = run_threads > 1 ? 1 : 0;
+    parallel_for(reader + n_runs + (ahead > 0 ? n_arrays : 0), run_threads, [&](int part) {
+      if (part < reader) {
+        src.read_ahead();
+        return;
+      }
+      const int k = part - reader;
       if (k >= n_runs) {
         populate_ahead(*arrays[k - n_runs], new_size, new_size + ahead);
         return;
@@ -552,7 +567,7 @@ void warn_if_radians(const std::string& path, const Dataset& data, CsvReadReport
 
 // -----------------------------------------------------------------------------------------
 
-Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
+Dataset read_samples_csv(const std::string& path, CsvReadReport* report, int threads) {
   CsvReadReport local;
   CsvReadReport& rep = report != nullptr ? *report : local;
   rep = CsvReadReport{};
@@ -572,7 +587,7 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report) {
   data.channels = layout.channels;
   data.has_sigma = layout.has_sigma;
   data.source = path;
-  read_rows(src, path, layout, &data, &rep);
+  read_rows(src, path, layout, threads > 0 ? threads : hardware_threads(), &data, &rep);
   if (data.empty()) fail(path, header_line, 1, "no data rows after the header");
   rep.data_rows = data.size();
   if (rep.negative_values > 0) {

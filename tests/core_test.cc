@@ -102,6 +102,17 @@ TEST(CoreParse, SameDoublesAsFromChars) {
     if (want_ec == std::errc()) {
       EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0) << "'" << s << "'";
     }
+    // The prefix reader takes the whole text exactly when parse_double gives a finite
+    // double, with the same bits; followed by a comma, it stops there.
+    const bool wanted = want_ec == std::errc() && std::isfinite(want);
+    for (const std::string& text : {s, s + ",7"}) {
+      double prefix = 0.0;
+      const char* end = parse_finite_prefix(text.data(), text.data() + text.size(), &prefix);
+      EXPECT_EQ(end == text.data() + s.size(), wanted) << "'" << text << "'";
+      if (wanted && end == text.data() + s.size()) {
+        EXPECT_EQ(std::memcmp(&prefix, &want, sizeof want), 0) << "'" << s << "'";
+      }
+    }
   };
   // Texts separated by '|', the empty text included (the final one).
   const std::string texts =
@@ -109,7 +120,8 @@ TEST(CoreParse, SameDoublesAsFromChars) {
       "0.30000000000000004|9007199254740992|9007199254740993|4503599627370497.5|"
       "1234567890123456789|12345678901234567890|0.000000000000000000001|"
       "0.0000000000000000000001|1.0000000000000000000001|0.002605444217303537|"
-      "1.0252975946044656|1e-400|2e-324|3e-324|1e999|1e5|1E5|nan|-inf|infinity|0x10|"
+      "1.0252975946044656|1e-400|-1e-400|2e-324|3e-324|1e-320|0e999|0.0e-999|"
+      "1.7976931348623157e308|1.8e308|-1.8e308|1e999|1e5|1E5|nan|-inf|infinity|0x10|"
       "1_0|1.5x|+|-|.|1..2| 1|1 |";
   for (std::size_t from = 0; from <= texts.size();) {
     const std::size_t bar = std::min(texts.find('|', from), texts.size());
