@@ -117,7 +117,8 @@ void register_help(CLI::App& root) {
   cmd->add_option("command", *name, "the command");
   cmd->callback([&root, cmd, name] {
     if (name->empty()) {
-      std::cout << root.help();
+      // root.help() would show the help of the selected subcommand, this one.
+      std::cout << root.get_formatter()->make_help(&root, "anisofit", CLI::AppFormatMode::Normal);
       return;
     }
     for (const CLI::App* sub : root.get_subcommands([](const CLI::App*) { return true; })) {

@@ -130,6 +130,7 @@ TEST_F(Grammar, EveryCommandTakesQuiet) {
   }
   const CommandResult help = run({"help"});
   EXPECT_NE(help.out.find("--json-out FILE writes it to FILE"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("Subcommands:"), std::string::npos) << "the root's help:\n" << help.out;
 }
 
 // '-' is standard output for an output a stream can carry, standard input for an input; a
