@@ -203,8 +203,8 @@ void eval_samples(const EvalOptions& o, const ModelChoice& model,
   }
   if (!o.json.print) {
     StderrProgress(o.quiet).line("wrote " + std::to_string(rep.data_rows) + " rows of " +
-                                 o.samples + " with the " + model.source + " model's values to " +
-                                 shown_path(o.out));
+                                 (o.samples == "-" ? "standard input" : o.samples) + " with the " +
+                                 model.source + " model's values to " + shown_path(o.out));
   }
 }
 

@@ -55,7 +55,8 @@ ModelChoice choose_model(const std::string& model, const std::vector<std::string
     const FittedModel f = read_fitted_model(model);
     c.member = f.member;
     c.params = f.params;
-    c.source = f.source + " (" + std::string(member_name(f.member)) + ")";
+    c.source = (model == "-" ? "standard input" : f.source) + " (" +
+               std::string(member_name(f.member)) + ")";
     c.origin = f.source;
     c.fitted = true;
     return c;
