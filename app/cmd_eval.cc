@@ -22,6 +22,7 @@
 #include "app/progress.h"
 #include "app/sample_options.h"
 #include "brdf/frame.h"
+#include "brdf/member_params.h"
 #include "brdf/model.h"
 #include "brdf/params.h"
 #include "brdf/units.h"
@@ -65,10 +66,9 @@ double require_angle(const std::optional<double>& value, const char* flag, bool 
 
 // The parameters the member has (brdf/family.h member_param_names), in table order.
 std::string params_text(const ModelParams& p, FamilyMember member) {
-  const std::vector<std::string_view> own = member_param_names(member);
   std::string text;
   for (const ParamSpec& spec : param_table(p.lobe)) {
-    if (std::find(own.begin(), own.end(), spec.name) == own.end()) continue;
+    if (!member_has_param(member, spec.name)) continue;
     text += (text.empty() ? "" : " ") + std::string(spec.name) + "=";
     const int n = spec.per_channel ? p.channels : 1;
     for (int ch = 0; ch < n; ++ch) text += (ch ? "," : "") + number(p.get(spec.name, ch));

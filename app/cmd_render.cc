@@ -18,6 +18,7 @@
 #include "app/options.h"
 #include "app/progress.h"
 #include "brdf/family.h"
+#include "brdf/member_params.h"
 #include "brdf/params.h"
 #include "core/error.h"
 #include "core/format.h"
@@ -116,11 +117,6 @@ struct Cell {
   std::string varied;  // "name=value" or empty
 };
 
-bool member_has_param(FamilyMember m, const std::string& name) {
-  const std::vector<std::string_view> names = member_param_names(m);
-  return std::find(names.begin(), names.end(), name) != names.end();
-}
-
 // The models of --model, each a member of the family or a fit file.
 std::vector<std::string> parse_models(const std::string& text) {
   std::vector<std::string> models;
@@ -202,7 +198,7 @@ std::vector<Cell> make_cells(const RenderArgs& args) {
       if (member_has_lobe(base.member)) {
         for (int k = 0; k < 3; ++k) {
           const std::string_view name = shape_param_name(lobe, k);
-          if (!member_has_param(base.member, std::string(name))) continue;
+          if (!member_has_param(base.member, name)) continue;
           caption += (caption.empty() || caption.back() == ' ' ? "" : " ") + std::string(name) +
                      "=" + short_number(cell.params.get(name));
         }

@@ -34,14 +34,6 @@ bool names_fit_file(const std::string& model) {
   return model == "-" || std::filesystem::exists(p, ec);
 }
 
-ModelParams tie_member_params(FamilyMember member, ModelParams params) {
-  if (member == FamilyMember::kTakagiIso) {
-    params.s2 = params.s1;
-    params.psi = 0.0;
-  }
-  return member_params(member, params);
-}
-
 ModelChoice choose_model(const std::string& model, const std::vector<std::string>& params,
                          const std::string& option) {
   ModelChoice c;

@@ -34,10 +34,6 @@ std::string model_option_help();
 // member's name and a file of that name exists.
 bool names_fit_file(const std::string& model);
 
-// Keeps a member's tied parameters tied after one was set (takagi-iso: b follows a, psi 0;
-// brdf/member_params.h gives a member's parameters from assignments with the same rules).
-ModelParams tie_member_params(FamilyMember member, ModelParams params);
-
 // The model --model and --param name. An unknown model is a usage error (CLI::ValidationError,
 // status 2) listing the accepted names; a fit file with --param is refused (Error): its
 // parameters are the fit's.

@@ -1,28 +1,27 @@
 #include "brdf/member_params.h"
 
-#include <algorithm>
-
 namespace anisofit {
 
 ModelParams member_params_from_assignments(FamilyMember m,
                                            const std::vector<std::string>& assignments) {
   const Lobe lobe = member_lobe(m);
-  const std::vector<std::string_view> names = member_param_names(m);
   for (const std::string& item : assignments) {
     const std::string name = item.substr(0, item.find('='));
-    if (find_param(lobe, name) != nullptr &&
-        std::find(names.begin(), names.end(), name) == names.end()) {
+    if (find_param(lobe, name) != nullptr && !member_has_param(m, name)) {
       throw Error(member_lacks_param(m, name));
     }
   }
-  ModelParams p = params_from_assignments(lobe, assignments);
-  if (m == FamilyMember::kTakagiIso) {
-    p.s2 = p.s1;
-    p.psi = 0.0;
-  }
-  p = member_params(m, p);
+  const ModelParams p = tie_member_params(m, params_from_assignments(lobe, assignments));
   validate(p);
   return p;
+}
+
+ModelParams tie_member_params(FamilyMember m, ModelParams params) {
+  if (m == FamilyMember::kTakagiIso) {
+    params.s2 = params.s1;
+    params.psi = 0.0;
+  }
+  return member_params(m, params);
 }
 
 }  // namespace anisofit

@@ -12,6 +12,14 @@
 
 namespace anisofit {
 
+// Whether member m has a parameter of that name (member_param_names).
+inline bool member_has_param(FamilyMember m, std::string_view name) {
+  for (std::string_view n : member_param_names(m)) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
 // The sentence refusing a parameter `name` that member m lacks: "model takagi-iso has no
 // parameter 'b' (its parameters: a c ks kd ka; takagi-iso has b = a and a round lobe, without
 // psi)". Every front end that takes a member's parameters by name refuses with it.
@@ -31,5 +39,9 @@ inline std::string member_lacks_param(FamilyMember m, std::string_view name) {
 // is 0 (member_params). What eval, render and synth of a member evaluate. Throws Error.
 ModelParams member_params_from_assignments(FamilyMember m,
                                            const std::vector<std::string>& assignments);
+
+// A member's rules applied to parameters set one by one (a render's --vary): takagi-iso's b
+// is its a and its psi 0, lambert's ks 0.
+ModelParams tie_member_params(FamilyMember m, ModelParams params);
 
 }  // namespace anisofit

@@ -141,8 +141,7 @@ void free_parameter(std::string_view name, FamilyMember model, FitOptions* optio
 
 void set_initial_value(std::string_view name, const std::vector<double>& values, FamilyMember model,
                        FitOptions* options) {
-  const std::vector<std::string_view> names = member_param_names(model);
-  if (std::find(names.begin(), names.end(), name) == names.end()) {
+  if (!member_has_param(model, name)) {
     throw Error(member_lacks_param(model, name));
   }
   const ParamSpec* spec = find_param(member_lobe(model), name);
