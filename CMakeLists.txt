@@ -17,7 +17,9 @@ option(ANISOFIT_FUZZ "Build the libFuzzer targets of fuzz/ (clang; ASan + UBSan)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 find_package(OpenEXR 3 REQUIRED CONFIG)
+# imgcodecs only for the tests that decode the PNGs written (render/ writes them with libpng).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(PNG 1.6 REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
@@ -157,9 +159,11 @@ anisofit_library(anisofit_io io PUBLIC_HEADERS alta.h astm.h csv.h fit_json.h fo
 anisofit_link(anisofit_io anisofit_samples nlohmann_json::nlohmann_json OpenEXR::OpenEXR
               OpenSSL::Crypto)
 
-# render/: scenes, the ray caster, highlight measurement, EXR and PNG images.
+# render/: scenes, the ray caster, highlight measurement, EXR and PNG images. OpenCV's core
+# and imgproc, not imgcodecs: that one library brings in some 110 more (GDAL, DICOM, video
+# codecs) whose loading took about 0.1 s of every command's start; PNGs are libpng's.
 anisofit_library(anisofit_render render)
-anisofit_link(anisofit_render anisofit_io ${OpenCV_LIBS})
+anisofit_link(anisofit_render anisofit_io opencv_core opencv_imgproc PNG::PNG)
 target_include_directories(anisofit_render SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
 
 # export/: tabulation, BRDF Explorer shaders, renderer materials fitted to a model (and judged
@@ -346,6 +350,10 @@ if(ANISOFIT_BUILD_TESTS)
   # The scene tests read Mitsuba's XML with the parser Mitsuba itself uses.
   find_package(pugixml REQUIRED CONFIG)
   set(ANISOFIT_TEST_EXTRA_export_scene_test pugixml::pugixml)
+  # The tests that read back the PNGs written decode them with an independent decoder.
+  foreach(t cli_compare_batch_test render_test report_density_test report_test)
+    set(ANISOFIT_TEST_EXTRA_${t} opencv_imgcodecs)
+  endforeach()
   foreach(test_source ${ANISOFIT_TEST_SOURCES})
     get_filename_component(test_name ${test_source} NAME_WE)
     string(REGEX REPLACE "_.*" "" test_layer ${test_name})

@@ -8,7 +8,6 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 #include "core/error.h"
@@ -152,10 +151,8 @@ std::string thumbnail_uri(const fs::path& dir, const nlohmann::json& j) {
     if (side <= 0 || (cell + 1) * side > all.width) return "";
     RgbImage one(side, side);
     for (int y = 0; y < side; ++y) std::copy_n(all.at(cell * side, y), 3 * side, one.at(0, y));
-    std::vector<unsigned char> png;
-    if (!cv::imencode(".png", tone_map(one, ToneMap{1.0 / white, ToneCurve::kClamp}), png))
-      return "";
-    return "data:image/png;base64," + base64_encode(png);
+    return "data:image/png;base64," +
+           base64_encode(encode_png(tone_map(one, ToneMap{1.0 / white, ToneCurve::kClamp})));
   } catch (const Error&) {
     return "";  // a damaged render costs the thumbnail, not the index
   }

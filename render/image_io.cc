@@ -1,11 +1,12 @@
 #include "render/image_io.h"
 
+#include <png.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
@@ -115,14 +116,53 @@ cv::Mat add_captions(const cv::Mat& bgr8, int cell_width,
   return out;
 }
 
+std::vector<unsigned char> encode_png(const cv::Mat& image) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  switch (image.type()) {
+    case CV_8UC1:
+      png.format = PNG_FORMAT_GRAY;
+      break;
+    case CV_8UC3:
+      png.format = PNG_FORMAT_BGR;
+      break;
+    case CV_8UC4:
+      png.format = PNG_FORMAT_BGRA;
+      break;
+    default:
+      throw Error("cannot encode an image as PNG: not an 8-bit grey, BGR or BGRA image");
+  }
+  if (image.empty()) throw Error("cannot encode an image as PNG: the image is empty");
+  png.width = static_cast<png_uint_32>(image.cols);
+  png.height = static_cast<png_uint_32>(image.rows);
+  png.flags = PNG_IMAGE_FLAG_FAST;  // the reports' images: speed before the last bytes
+  // The stride in components; rows of a view into a larger Mat are not contiguous.
+  const auto stride = static_cast<png_int_32>(image.step[0] / image.elemSize1());
+  png_alloc_size_t size = 0;
+  std::vector<unsigned char> bytes;
+  // First call sizes the buffer, second one fills it.
+  if (png_image_write_to_memory(&png, nullptr, &size, 0, image.data, stride, nullptr) != 0) {
+    bytes.resize(size);
+    if (png_image_write_to_memory(&png, bytes.data(), &size, 0, image.data, stride, nullptr) != 0) {
+      bytes.resize(size);
+      return bytes;
+    }
+  }
+  const std::string why = png.message;
+  png_image_free(&png);
+  throw Error("cannot encode an image as PNG: " + why);
+}
+
 void write_png_uncommitted(AtomicPath& out, const cv::Mat& bgr8) {
   if (bgr8.empty() || bgr8.type() != CV_8UC3) {
     throw Error("cannot write '" + out.destination() + "': not an 8-bit colour image");
   }
   // The temporary name has no .png extension, so encode in memory rather than imwrite.
   std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", bgr8, bytes)) {
-    throw Error("cannot write '" + out.destination() + "': PNG encoding failed");
+  try {
+    bytes = encode_png(bgr8);
+  } catch (const Error& e) {
+    throw Error("cannot write '" + out.destination() + "': " + e.what());
   }
   FILE* f = std::fopen(out.temp_path().c_str(), "wb");
   if (f == nullptr)

@@ -60,6 +60,12 @@ cv::Mat tone_map(const RgbImage& image, const ToneMap& tone = {});
 // captions[i] is centred under cell i in white on dark grey (cv::putText, Hershey simplex).
 cv::Mat add_captions(const cv::Mat& bgr8, int cell_width, const std::vector<std::string>& captions);
 
+// An 8-bit image as the bytes of a PNG file: grey (CV_8UC1), BGR (CV_8UC3) or BGRA (CV_8UC4),
+// written by libpng (its simplified API) rather than OpenCV's imgcodecs, whose hundred and
+// more shared libraries (GDAL, DICOM, video codecs) every command would otherwise load at
+// start. Throws Error for another type or when libpng fails.
+std::vector<unsigned char> encode_png(const cv::Mat& image);
+
 // Writes an 8-bit BGR image as PNG, atomically (encoded in memory, then written).
 void write_png(const std::string& path, const cv::Mat& bgr8);
 void write_png_uncommitted(AtomicPath& out, const cv::Mat& bgr8);

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "render/image_io.h"
 
 namespace anisofit::report {
 
@@ -18,9 +18,7 @@ int Grid::cell(double x, double y) const {
 }
 
 std::string png_data_uri(const cv::Mat& image) {
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", image, bytes)) throw Error("cannot encode an image as PNG");
-  return "data:image/png;base64," + base64_encode(bytes);
+  return "data:image/png;base64," + base64_encode(encode_png(image));
 }
 
 std::string grid_png(const Grid& grid,

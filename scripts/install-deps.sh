@@ -6,7 +6,7 @@ PACKAGES=(
   g++ cmake make pkg-config
   ninja-build ccache mold
   libceres-dev libeigen3-dev
-  libopenexr-dev libopencv-dev
+  libopenexr-dev libopencv-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libssl-dev libfast-float-dev
   libpugixml-dev
