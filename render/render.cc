@@ -363,12 +363,10 @@ Camera make_camera(const Scene& scene, const Vec3<double>& view, int width, int 
 
 namespace {
 
-// The image of `scene` under a shader (local L, V -> PointShade); `too_large` explains a pixel
-// beyond a 32-bit float and throws.
-template <typename Shader, typename TooLarge>
-Render render_with(const Shader& shade, const TooLarge& too_large, const Scene& scene,
-                   const Vec3<double>& light, const Vec3<double>& view,
-                   const RenderOptions& options) {
+// A render's image and buffers, sized and cleared, and its scene, directions and camera; the
+// checks render() makes of the scene, the size and the sample count.
+Render blank_render(const Scene& scene, const Vec3<double>& light, const Vec3<double>& view,
+                    const RenderOptions& options) {
   check_scene_and_size(scene, options.width, options.height);
   if (options.samples < 1 || options.samples > 64) {
     throw Error("samples per pixel axis must be between 1 and 64, got " +
@@ -400,15 +398,63 @@ Render render_with(const Shader& shade, const TooLarge& too_large, const Scene& 
         fill(out.theta, n, std::numeric_limits<double>::quiet_NaN());
         fill(out.lobe, n, 0.0);
       });
+  return out;
+}
 
-  const Vec3<double> direction = out.camera.ray_direction();
+// The rays of a render traced as they are asked for: the ray through a pixel's centre, and
+// sample (sx, sy) of the pixel's regular s x s grid.
+class LiveRays {
+ public:
+  LiveRays(const Render& r, int samples)
+      : scene_(r.scene), camera_(r.camera), light_(r.light), view_(r.view), s_(samples) {}
+  RayHit centre(int px, int py) const { return trace(px + 0.5, py + 0.5); }
+  RayHit sample(int px, int py, int sx, int sy) const {
+    return trace(px + (sx + 0.5) / s_, py + (sy + 0.5) / s_);
+  }
+
+ private:
+  RayHit trace(double x, double y) const {
+    RayHit out;
+    SurfaceHit hit;
+    if (intersect(scene_, camera_.ray_origin(x, y), camera_.ray_direction(), &hit)) {
+      out.hit = true;
+      out.face = hit.face;
+      out.theta = hit.theta;
+      local_directions(hit, light_, view_, &out.l, &out.v);
+    }
+    return out;
+  }
+  const Scene& scene_;
+  const Camera& camera_;
+  const Vec3<double>&light_, &view_;
+  int s_;
+};
+
+// The rays of a TracedView, looked up.
+class StoredRays {
+ public:
+  explicit StoredRays(const TracedView& t) : t_(t) {}
+  RayHit centre(int px, int py) const { return t_.rays[first(px, py)]; }
+  RayHit sample(int px, int py, int sx, int sy) const {
+    return t_.rays[first(px, py) + 1 + static_cast<size_t>(sy) * t_.samples + sx];
+  }
+
+ private:
+  size_t first(int px, int py) const {
+    return (static_cast<size_t>(py) * t_.width + px) * t_.rays_per_pixel();
+  }
+  const TracedView& t_;
+};
+
+// The image under a shader (local L, V -> PointShade) of the rays `rays` gives, into `out`
+// (from blank_render); `too_large` explains a pixel beyond a 32-bit float and throws. One
+// template for traced and stored rays: a model renders the same either way, bit for bit.
+template <typename Shader, typename TooLarge, typename Rays>
+void shade_rays(const Shader& shade, const TooLarge& too_large, const Rays& rays,
+                const RenderOptions& options, Render* render) {
+  Render& out = *render;
   const int s = options.samples;
   InterruptPoll poll(options.interrupted, kRaySamplesPerAsk);
-  const auto shade_hit = [&](const SurfaceHit& hit) {
-    Vec3<double> l, v;
-    local_directions(hit, out.light, out.view, &l, &v);
-    return shade(l, v);
-  };
   // A pixel is a 32-bit float: a value beyond one is refused, naming the model's term that
   // makes it so, rather than stored as infinity.
   const auto pixel = [&](double value, int px, int py) {
@@ -419,9 +465,9 @@ Render render_with(const Shader& shade, const TooLarge& too_large, const Scene& 
     for (int px = 0; px < options.width; ++px) {
       poll.done(static_cast<std::uint64_t>(s) * s);
       const size_t i = out.index(px, py);
-      SurfaceHit hit;
-      if (intersect(scene, out.camera.ray_origin(px + 0.5, py + 0.5), direction, &hit)) {
-        const PointShade centre = shade_hit(hit);
+      const RayHit hit = rays.centre(px, py);
+      if (hit.hit) {
+        const PointShade centre = shade(hit.l, hit.v);
         out.face[i] = hit.face;
         out.theta[i] = hit.theta;
         out.lobe[i] = centre.lobe;
@@ -437,11 +483,9 @@ Render render_with(const Shader& shade, const TooLarge& too_large, const Scene& 
       std::array<double, 3> sum{0.0, 0.0, 0.0};
       for (int sy = 0; sy < s; ++sy) {
         for (int sx = 0; sx < s; ++sx) {
-          const Vec3<double> origin =
-              out.camera.ray_origin(px + (sx + 0.5) / s, py + (sy + 0.5) / s);
-          SurfaceHit sample;
-          if (intersect(scene, origin, direction, &sample)) {
-            const PointShade p = shade_hit(sample);
+          const RayHit sample = rays.sample(px, py, sx, sy);
+          if (sample.hit) {
+            const PointShade p = shade(sample.l, sample.v);
             for (int ch = 0; ch < 3; ++ch) sum[ch] += p.rgb[ch];
           } else {
             for (int ch = 0; ch < 3; ++ch) sum[ch] += options.background[ch];
@@ -453,27 +497,45 @@ Render render_with(const Shader& shade, const TooLarge& too_large, const Scene& 
       }
     }
   }
+}
+
+// The image of `scene` under a shader, each ray traced as it is shaded.
+template <typename Shader, typename TooLarge>
+Render render_with(const Shader& shade, const TooLarge& too_large, const Scene& scene,
+                   const Vec3<double>& light, const Vec3<double>& view,
+                   const RenderOptions& options) {
+  Render out = blank_render(scene, light, view, options);
+  shade_rays(shade, too_large, LiveRays(out, options.samples), options, &out);
   return out;
 }
 
-}  // namespace
+// The same of a view traced before.
+template <typename Shader, typename TooLarge>
+Render render_with(const Shader& shade, const TooLarge& too_large, const TracedView& traced,
+                   const RenderOptions& options) {
+  if (options.width != traced.width || options.height != traced.height ||
+      options.samples != traced.samples) {
+    throw Error("a traced view of " + std::to_string(traced.width) + "x" +
+                std::to_string(traced.height) + " pixels, " + std::to_string(traced.samples) +
+                " samples a side, cannot be rendered at " + std::to_string(options.width) + "x" +
+                std::to_string(options.height) + ", " + std::to_string(options.samples));
+  }
+  Render out = blank_render(traced.scene, traced.light, traced.view, options);
+  shade_rays(shade, too_large, StoredRays(traced), options, &out);
+  return out;
+}
 
-Render render(const ModelParams& params, const Scene& scene, const Vec3<double>& light,
-              const Vec3<double>& view, const RenderOptions& options) {
-  validate(params);
-  const auto too_large = [&](double value, int px, int py) {
+// Why a model's pixel is refused: require_representable names the model's largest term.
+auto model_too_large(const ModelParams& params) {
+  return [&params](double value, int px, int py) {
     require_representable(
         params, value,
         "the render's pixel (" + std::to_string(px) + ", " + std::to_string(py) + ")", "",
         std::numeric_limits<float>::max(), "a 32-bit float");
   };
-  Render out = render_with(ModelShader{params}, too_large, scene, light, view, options);
-  out.params = params;
-  return out;
 }
 
-Render render(const MicrofacetMaterial& material, const Scene& scene, const Vec3<double>& light,
-              const Vec3<double>& view, const RenderOptions& options) {
+void check_material(const MicrofacetMaterial& material) {
   const auto finite_positive = [](double x) { return x > 0.0 && std::isfinite(x); };
   if (!finite_positive(material.alpha_u) || !finite_positive(material.alpha_v) ||
       !std::isfinite(material.psi) || (material.channels != 1 && material.channels != 3)) {
@@ -485,12 +547,88 @@ Render render(const MicrofacetMaterial& material, const Scene& scene, const Vec3
       throw Error("a renderer's material needs ks and kd >= 0 and finite");
     }
   }
-  const auto too_large = [](double value, int px, int py) {
-    throw Error("the material's pixel (" + std::to_string(px) + ", " + std::to_string(py) +
-                ") is " + format_sig(value) + ", more than a 32-bit float holds");
-  };
-  Render out = render_with(MaterialShader{material}, too_large, scene, light, view, options);
+}
+
+void material_too_large(double value, int px, int py) {
+  throw Error("the material's pixel (" + std::to_string(px) + ", " + std::to_string(py) + ") is " +
+              format_sig(value) + ", more than a 32-bit float holds");
+}
+
+}  // namespace
+
+Render render(const ModelParams& params, const Scene& scene, const Vec3<double>& light,
+              const Vec3<double>& view, const RenderOptions& options) {
+  validate(params);
+  Render out =
+      render_with(ModelShader{params}, model_too_large(params), scene, light, view, options);
+  out.params = params;
+  return out;
+}
+
+Render render(const ModelParams& params, const TracedView& traced, const RenderOptions& options) {
+  validate(params);
+  Render out = render_with(ModelShader{params}, model_too_large(params), traced, options);
+  out.params = params;
+  return out;
+}
+
+Render render(const MicrofacetMaterial& material, const Scene& scene, const Vec3<double>& light,
+              const Vec3<double>& view, const RenderOptions& options) {
+  check_material(material);
+  Render out =
+      render_with(MaterialShader{material}, material_too_large, scene, light, view, options);
   out.material = material;
+  return out;
+}
+
+Render render(const MicrofacetMaterial& material, const TracedView& traced,
+              const RenderOptions& options) {
+  check_material(material);
+  Render out = render_with(MaterialShader{material}, material_too_large, traced, options);
+  out.material = material;
+  return out;
+}
+
+TracedView trace_view(const Scene& scene, const Vec3<double>& light, const Vec3<double>& view,
+                      const RenderOptions& options) {
+  check_scene_and_size(scene, options.width, options.height);
+  if (options.samples < 1 || options.samples > 64) {
+    throw Error("samples per pixel axis must be between 1 and 64, got " +
+                std::to_string(options.samples));
+  }
+  TracedView out;
+  out.scene = scene;
+  out.light = unit_or_throw(light, "light");
+  out.view = unit_or_throw(view, "view");
+  out.camera = make_camera(scene, out.view, options.width, options.height);
+  out.width = options.width;
+  out.height = options.height;
+  out.samples = options.samples;
+  const size_t per_pixel = out.rays_per_pixel();
+  const size_t n = static_cast<size_t>(out.width) * out.height * per_pixel;
+  allocate_or_explain(
+      static_cast<double>(n) * sizeof(RayHit),
+      "the rays of a " + std::to_string(out.width) + "x" + std::to_string(out.height) + " view",
+      [&] { resize_huge(out.rays, n, "the rays of a view"); });
+  Render frame;  // the scene, camera and directions LiveRays reads
+  frame.scene = out.scene;
+  frame.camera = out.camera;
+  frame.light = out.light;
+  frame.view = out.view;
+  const LiveRays rays(frame, out.samples);
+  InterruptPoll poll(options.interrupted, kRaySamplesPerAsk);
+  const int s = out.samples;
+  for (int py = 0; py < out.height; ++py) {
+    for (int px = 0; px < out.width; ++px) {
+      poll.done(per_pixel);
+      RayHit* at = &out.rays[(static_cast<size_t>(py) * out.width + px) * per_pixel];
+      at[0] = rays.centre(px, py);
+      if (s == 1) continue;
+      for (int sy = 0; sy < s; ++sy) {
+        for (int sx = 0; sx < s; ++sx) at[1 + sy * s + sx] = rays.sample(px, py, sx, sy);
+      }
+    }
+  }
   return out;
 }
 

@@ -167,6 +167,41 @@ Render render(const ModelParams& params, const Scene& scene, const Vec3<double>&
 Render render(const MicrofacetMaterial& material, const Scene& scene, const Vec3<double>& light,
               const Vec3<double>& view, const RenderOptions& options);
 
+// One ray of a view: whether it hit the object, the face and surface angle of the hit, and
+// the light and view directions in the hit's brushing frame.
+struct RayHit {
+  bool hit = false;
+  Face face = Face::kBackground;
+  double theta = 0.0;
+  Vec3<double> l = Vec3<double>::Zero(), v = Vec3<double>::Zero();
+};
+
+// The rays of a view of a scene, traced once, for a view rendered under several models: per
+// pixel (row-major from the top) the ray through its centre, then, with samples > 1, those of
+// its samples x samples grid. About 64 bytes a ray (16 MB for 256 x 256 pixels at 2 x 2).
+struct TracedView {
+  Scene scene;
+  Camera camera;
+  Vec3<double> light, view;  // unit, world
+  int width = 0, height = 0, samples = 1;
+  std::vector<RayHit> rays;
+  std::size_t rays_per_pixel() const {
+    return samples == 1 ? 1 : 1 + static_cast<std::size_t>(samples) * samples;
+  }
+};
+
+// Traces the rays of a view as render() would: throws what render() throws of the scene, the
+// size, the samples and the directions, OutOfMemory when the rays do not fit, Interrupted
+// when options.interrupted asks it to stop.
+TracedView trace_view(const Scene& scene, const Vec3<double>& light, const Vec3<double>& view,
+                      const RenderOptions& options);
+// render() of a traced view: the same image and buffers, bit for bit, as render() of its
+// scene and directions, without tracing the rays again. options.width, height and samples
+// must be the view's (Error otherwise); background and interrupted are taken from options.
+Render render(const ModelParams& params, const TracedView& traced, const RenderOptions& options);
+Render render(const MicrofacetMaterial& material, const TracedView& traced,
+              const RenderOptions& options);
+
 // The pairs of local light and view directions (each hit's brushing frame) that the pixel
 // centres of a width x height view of `scene` see where both are above the surface, one per
 // pixel, weight 1: what a render of the scene asks of a model.

@@ -1,6 +1,7 @@
 #include "report/renders.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -186,13 +187,19 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
       }
     }
   }
+  // Each view's rays traced once, then shaded under every candidate (render/render.h
+  // TracedView: the same pixels as tracing them for each).
+  std::array<TracedView, 2> traced;
+  parallel_for(set.has_sphere ? 2 : 1, threads, [&](int k) {
+    traced[k] = trace_view(k == 0 ? scene : sphere, set.light, set.view, ro);
+  });
   std::vector<Render> renders(n), spheres(set.has_sphere ? n : 0);
   std::mutex say;
   parallel_for(n + static_cast<int>(spheres.size()), threads, [&](int part) {
     const int i = part % n;
     const Candidate& c = ctx.sel.candidates[set.cells[i]];
     if (part >= n) {
-      spheres[i] = render(shown[i], sphere, set.light, set.view, ro);
+      spheres[i] = render(shown[i], traced[1], ro);
       return;
     }
     if (progress) {
@@ -200,8 +207,9 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
       progress("rendering the " + std::string(scene_name(scene.kind)) + " under " + c.label +
                "...");
     }
-    renders[i] = render(shown[i], scene, set.light, set.view, ro);
+    renders[i] = render(shown[i], traced[0], ro);
   });
+  set.traced = std::make_shared<const TracedView>(std::move(traced[0]));
   std::vector<float> lit, lit_sphere;
   for (const Render& r : renders) collect_lit(r, &lit);
   for (const Render& r : spheres) collect_lit(r, &lit_sphere);
@@ -265,8 +273,10 @@ RendererCells make_renderer_cells(const Context& ctx, const ReportOptions& optio
     model.ks[c] *= set.radiance_scale, model.kd[c] *= set.radiance_scale;
     shown.ks[c] *= set.radiance_scale, shown.kd[c] *= set.radiance_scale;
   }
-  const Render a = render(model, scene, set.light, set.view, ro);
-  const Render b = render(shown, scene, set.light, set.view, ro);
+  const Render a =
+      set.traced ? render(model, *set.traced, ro) : render(model, scene, set.light, set.view, ro);
+  const Render b =
+      set.traced ? render(shown, *set.traced, ro) : render(shown, scene, set.light, set.view, ro);
   RendererCells out;
   out.model = display(a, set.white_point);
   out.material = display(b, set.white_point);

@@ -16,6 +16,7 @@
 // parameters; the selected one itself when no simpler one is).
 #pragma once
 
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -67,6 +68,8 @@ struct RenderSet {
   // the normal's angle to H alone), so the "highlights" measured there mean nothing.
   std::vector<bool> top_uniform;
   SceneChoice choice;
+  // The scene's rays, traced once for every candidate and the renderer's material.
+  std::shared_ptr<const TracedView> traced;
 };
 
 inline constexpr double kRenderRange = 1e30;

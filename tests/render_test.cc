@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -295,6 +296,29 @@ TEST_F(RenderFiles, PngIsWrittenAndToneMapped) {
   EXPECT_EQ(listing(), std::vector<std::string>{"out.png"});
 }
 
+// encode_png keeps every pixel of a grey, a BGR and a BGRA image, including rows of a view
+// into a wider image (a stride that is not the width), as an independent decoder (OpenCV's
+// imgcodecs) reads them back; a type it cannot write is refused with a sentence.
+TEST(Png, EncodedImagesDecodeToTheSamePixels) {
+  std::mt19937 random(7);
+  std::uniform_int_distribution<int> byte(0, 255);
+  for (const int type : {CV_8UC1, CV_8UC3, CV_8UC4}) {
+    cv::Mat wide(5, 9, type);
+    for (int y = 0; y < wide.rows; ++y) {
+      for (int x = 0; x < wide.cols * wide.channels(); ++x)
+        wide.ptr<unsigned char>(y)[x] = byte(random);
+    }
+    const cv::Mat view = wide(cv::Rect(2, 1, 6, 3));  // rows 9 pixels apart
+    const std::vector<unsigned char> bytes = encode_png(view);
+    const cv::Mat read = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(read.type(), type);
+    ASSERT_EQ(read.size(), view.size());
+    EXPECT_EQ(cv::norm(read, view, cv::NORM_INF), 0.0) << "type " << type;
+  }
+  EXPECT_THROW(encode_png(cv::Mat(2, 2, CV_32FC3)), Error);
+  EXPECT_THROW(encode_png(cv::Mat()), Error);
+}
+
 // Writing into a missing directory throws Error and creates nothing; a failed write never
 // replaces or damages an existing file and leaves no temporary file.
 TEST_F(RenderFiles, FailedWritesLeaveNothing) {
@@ -553,6 +577,46 @@ TEST(MaterialRender, EachPixelIsTheMaterialsBrdfTimesCosine) {
     }
     EXPECT_GT(lit, 100) << scene_name(kind);
   }
+}
+
+// A view traced once and rendered under a model or a material gives the same image and
+// buffers, bit for bit, as render() tracing its own rays: for every scene, 1 to 3 samples a
+// side, a background and an ambient term; and a traced view is not rendered at another size.
+TEST(TracedView, RendersBitForBitAsTracingEachTime) {
+  ModelParams model = takagi(0.1, 0.35, 1.0);
+  model.psi = 0.3;
+  model.ka = {0.01, 0.01, 0.01};
+  MicrofacetMaterial m;
+  m.alpha_u = 0.12, m.alpha_v = 0.35, m.psi = 0.4, m.channels = 3;
+  m.ks = {0.9, 0.6, 0.3}, m.kd = {0.05, 0.1, 0.02};
+  const auto same = [](const Render& a, const Render& b) {
+    ASSERT_EQ(a.image.pixels.size(), b.image.pixels.size());
+    EXPECT_EQ(0, std::memcmp(a.image.pixels.data(), b.image.pixels.data(),
+                             a.image.pixels.size() * sizeof(float)));
+    EXPECT_EQ(a.face, b.face);
+    EXPECT_EQ(0, std::memcmp(a.theta.data(), b.theta.data(), a.theta.size() * sizeof(double)));
+    EXPECT_EQ(a.lobe, b.lobe);
+    EXPECT_EQ(a.camera.centre, b.camera.centre);
+  };
+  for (const SceneKind kind : {SceneKind::kSphere, SceneKind::kCylinder, SceneKind::kDisk}) {
+    for (int samples = 1; samples <= 3; ++samples) {
+      SCOPED_TRACE(std::string(scene_name(kind)) + ", " + std::to_string(samples) + " samples");
+      RenderOptions options;
+      options.width = 40, options.height = 32, options.samples = samples;
+      options.background = {0.2f, 0.1f, 0.05f};
+      const Scene scene{kind, 0.7};
+      const Vec3<double> light = world_direction(50, 20), view = world_direction(35, 200);
+      const TracedView traced = trace_view(scene, light, view, options);
+      same(render(model, traced, options), render(model, scene, light, view, options));
+      same(render(m, traced, options), render(m, scene, light, view, options));
+    }
+  }
+  RenderOptions options;
+  options.width = options.height = 16;
+  const TracedView traced = trace_view(Scene{SceneKind::kSphere, 1.0}, world_direction(30, 0),
+                                       world_direction(10, 0), options);
+  options.width = 17;
+  EXPECT_THROW(render(model, traced, options), Error);
 }
 
 // With no specular term the material is Lambert's: its render equals the model lambert's
