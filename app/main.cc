@@ -18,6 +18,7 @@
 #include "app/commands.h"
 #include "app/conventions.h"
 #include "core/error.h"
+#include "core/memory.h"
 #include "io/cleanup.h"
 
 namespace {
@@ -136,6 +137,7 @@ void register_help(CLI::App& root) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  anisofit::keep_freed_memory();  // before any thread starts
   anisofit::install_cleanup_handlers();
   CLI::App root{
       "anisofit: fit anisotropic reflection models (Takagi et al.'s microfacet "

@@ -74,3 +74,20 @@ void resize_huge(std::vector<T>& v, std::size_t n, std::string_view what) {
 }
 
 }  // namespace anisofit
+
+namespace anisofit {
+
+// Sets glibc's malloc so that the memory a command takes comes in huge pages and is used
+// again once freed, instead of fresh pages faulted in one by one. On this kind of virtual
+// machine a fresh 4 KiB page costs several microseconds to fault in, and a comparison of 10^5
+// samples (its folds' copies, the renders' buffers, the fits' work arrays) took some 26000
+// such faults, about a sixth of its CPU time. Blocks below 32 MiB come from the heap rather
+// than a mapping of their own (M_MMAP_THRESHOLD); up to 1 GiB free at the heap's top stays
+// (M_TRIM_THRESHOLD); every thread shares the one heap (M_ARENA_MAX 1; the threads' work is
+// in large arrays, not in many small allocations); and that heap is grown at once by
+// 256 MiB of address space advised for huge pages (memory is used only as it is touched).
+// Call it first thing in main(), before any thread starts; a no-op under sanitizers (their
+// malloc is not glibc's).
+void keep_freed_memory();
+
+}  // namespace anisofit
