@@ -61,8 +61,14 @@ Dataset Dataset::subset(const std::vector<std::size_t>& indices) const {
   out.source = source;
   out.isotropic = isotropic;
   out.reserve(indices.size());
+  // A gather into arrays sized once: no capacity check per element, as push_back has.
+  const std::size_t n = indices.size();
+  const std::size_t* const index = indices.data();
   auto copy = [&](const std::vector<double>& from, std::vector<double>& to) {
-    for (std::size_t i : indices) to.push_back(from[i]);
+    to.resize(n);
+    const double* const values = from.data();
+    double* const target = to.data();
+    for (std::size_t k = 0; k < n; ++k) target[k] = values[index[k]];
   };
   copy(theta_i, out.theta_i), copy(phi_i, out.phi_i), copy(theta_o, out.theta_o);
   copy(phi_o, out.phi_o);
