@@ -19,6 +19,21 @@ bool nonzero_mantissa(const char* begin, const char* end) {
 
 }  // namespace
 
+namespace parse_detail {
+
+bool decimal_to_double(bool negative, std::int64_t q, std::uint64_t w, double* out) {
+  using Format = fast_float::binary_format<double>;
+  const fast_float::adjusted_mantissa am = fast_float::compute_float<Format>(q, w);
+  if (am.power2 < 0) return false;  // fast_float's own digit comparison decides
+  double v = 0.0;
+  fast_float::to_float(negative, am, v);
+  if (v == 0.0 && w != 0) return false;  // an underflow: parse_double says so
+  *out = v;
+  return true;
+}
+
+}  // namespace parse_detail
+
 std::errc parse_double(const char* begin, const char* end, double* out) {
   double plain = 0.0;
   const char* const plain_end = parse_plain_decimal(begin, end, &plain);

@@ -24,41 +24,56 @@ inline constexpr double kExactPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6
                                          1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 }  // namespace parse_detail
 
+namespace parse_detail {
+// w * 10^q as the nearest double (fast_float's Eisel-Lemire step, the one std::from_chars
+// takes after reading the digits), for w of at most 19 digits; false, *out untouched, in the
+// rare case that needs the digits themselves, and for a nonzero w that underflows to 0.
+bool decimal_to_double(bool negative, std::int64_t q, std::uint64_t w, double* out);
+}  // namespace parse_detail
+
 // The common plain decimal at the start of [begin, end) ("45.25", "-0.0026054442173035",
-// "180"): an optional sign, digits, and optionally '.' and more digits, at most 19 digits in
-// all. When the digits as an integer w fit a double exactly (w <= 2^53) and at most 22 follow
-// the point, w / 10^k is one correctly rounded IEEE division of two exact doubles (Clinger's
-// fast path): the correctly rounded value of the text, which is what std::from_chars gives.
-// Returns the end of the number, having set *out, or nullptr for anything else (more
-// digits, an exponent, "1.", ".5", "inf", no number at all): parse_double decides those.
-// Inline for the CSV reader's hot loop, which then needs no separate search for the comma.
+// "180"): an optional sign, digits, and optionally '.' and more digits, at most 19 of them
+// from the first nonzero one. The digits as an integer w and the count k after the point
+// give the value w / 10^k: when w fits a double exactly (w <= 2^53) and k <= 22, by one
+// correctly rounded IEEE division of two exact doubles (Clinger's fast path); otherwise (the
+// 17 digits of a shortest round-trip writer) by fast_float's Eisel-Lemire step. Both give the
+// correctly rounded value, which is what std::from_chars gives. Returns the end of the
+// number, having set *out, or nullptr for anything else (more digits, an exponent, "1.",
+// ".5", "inf", no number at all): parse_double decides those. Inline for the CSV reader's
+// hot loop, which then needs no separate search for the comma, nor a second reading.
 inline const char* parse_plain_decimal(const char* begin, const char* end, double* out) {
   const char* p = begin;
   const bool negative = p != end && *p == '-';
   if (p != end && (*p == '-' || *p == '+')) ++p;
   const char* const digits = p;
   std::uint64_t w = 0;
+  int significant = 0;  // digits from the first nonzero one: at most 19 fit w
   while (p != end && static_cast<unsigned char>(*p - '0') < 10) {
     w = w * 10 + static_cast<unsigned char>(*p - '0');
+    significant += w != 0;
     ++p;
   }
-  const auto int_digits = p - digits;
-  if (int_digits == 0) return nullptr;
+  if (p == digits) return nullptr;
   std::ptrdiff_t fraction = 0;
   if (p != end && *p == '.') {
     const char* const point = ++p;
     while (p != end && static_cast<unsigned char>(*p - '0') < 10) {
       w = w * 10 + static_cast<unsigned char>(*p - '0');
+      significant += w != 0;
       ++p;
     }
     fraction = p - point;
     if (fraction == 0) return nullptr;
   }
-  // More than 19 digits may have overflowed w.
-  if (int_digits + fraction > 19 || w > (std::uint64_t{1} << 53) || fraction > 22) return nullptr;
-  const double v = static_cast<double>(w) / parse_detail::kExactPow10[fraction];
-  *out = negative ? -v : v;
-  return p;
+  if (significant > 19) return nullptr;  // w may have overflowed
+  if (w <= (std::uint64_t{1} << 53) && fraction <= 22) {
+    const double v = static_cast<double>(w) / parse_detail::kExactPow10[fraction];
+    *out = negative ? -v : v;
+    return p;
+  }
+  return parse_detail::decimal_to_double(negative, -static_cast<std::int64_t>(fraction), w, out)
+             ? p
+             : nullptr;
 }
 
 // The finite number at the start of [begin, end), as parse_double would read it if the text

@@ -141,6 +141,21 @@ TEST(CoreParse, SameDoublesAsFromChars) {
     const double angle = static_cast<double>(random() % 36001) / 100.0;
     expect_same(std::string(buf, std::to_chars(buf, buf + sizeof buf, angle).ptr));
   }
+  // What a writer of shortest round-trip numbers gives, in plain notation: 15 to 17
+  // significant digits, from 1e-30 (leading zeros past the 22 digits of Clinger's fast path)
+  // to 1e18, and the halfway and near-halfway values next to them.
+  std::uniform_real_distribution<double> exponent(-30.0, 18.0);
+  for (int k = 0; k < 20000; ++k) {
+    const double x = std::pow(10.0, exponent(random));
+    for (const double v : {x, std::nextafter(x, 0.0), std::nextafter(x, 1e300)}) {
+      char buf[400];
+      const auto done = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed);
+      ASSERT_EQ(done.ec, std::errc());
+      const std::string text(buf, done.ptr);
+      expect_same(text);
+      expect_same("-" + text);
+    }
+  }
 }
 
 TEST(CoreParse, CountsAreNonNegativeIntegers) {
