@@ -457,6 +457,14 @@ if(ANISOFIT_BUILD_BENCH)
   foreach(bench_source ${ANISOFIT_BENCH_SOURCES})
     get_filename_component(bench_name ${bench_source} NAME_WE)
     add_executable(${bench_name} ${bench_source})
+    if(bench_name STREQUAL "textbook_fit")
+      # The program a Ceres user writes: Ceres, Eigen, nlohmann-json and the header-only
+      # brdf/takagi.h, none of anisofit's libraries (whose shared dependencies it would load).
+      target_include_directories(${bench_name} PRIVATE ${PROJECT_SOURCE_DIR})
+      target_link_libraries(${bench_name} PRIVATE Ceres::ceres Eigen3::Eigen
+                            nlohmann_json::nlohmann_json anisofit_warnings)
+      continue()
+    endif()
     target_link_libraries(${bench_name} PRIVATE ${ANISOFIT_ALL_LIBRARIES} benchmark::benchmark
                           anisofit_warnings)
     target_compile_definitions(${bench_name} PRIVATE
