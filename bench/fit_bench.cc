@@ -21,10 +21,11 @@
 //                      batched blocks (fit/batch_cost.h), ceres::Jet on blocks of 64 samples,
 //                      central differences on blocks of 64 samples; linear solver DENSE_QR or
 //                      DENSE_NORMAL_CHOLESKY.
-//   textbook ...       one ceres::AutoDiffCostFunction<.., 1, 4> per sample on brdf/takagi.h,
-//                      parameters (a, b, ks, kd), c = 1 held, bounds a, b in [1e-4, 1], ks,
-//                      kd >= 0, the shared start, Ceres' default tolerances; its time includes
-//                      building the problem (a million cost functions is part of the method).
+//   textbook ...       one ceres::AutoDiffCostFunction<.., 1, 4> per sample on brdf/takagi.h
+//                      (bench/textbook.h, shared with textbook_fit), parameters (a, b, ks, kd),
+//                      c = 1 held, bounds a, b in [1e-4, 1], ks, kd >= 0, the shared start,
+//                      Ceres' default tolerances; its time includes building the problem (a
+//                      million cost functions is part of the method).
 //   GN float / double  Gauss-Newton from the shared start with a kernel specialised to this
 //                      case (4 parameters, one channel), the sample arrays stored in float or
 //                      in double (sums in double): what float storage costs in accuracy.
@@ -34,18 +35,21 @@
 // Usage: fit_bench [--sizes 1000,10000,100000,1000000] [--repeats 3] [--seed 1]
 //                  [--csv FILE] [--chart FILE.svg] [--markdown FILE] [--profile]
 //                  [--write-data FILE.csv] [--external FILE.json] [--methods a,b,...]
-//                  [--memory]
+//                  [--memory [--json FILE]]
 //   --write-data  writes the largest size's samples as CSV and exits (for bench/scipy_fit.py)
 //   --profile     the default fit's stages at the largest size (fit()'s own stage_seconds)
 //                 against the time of one pass over the arrays a pass of the fit reads
 //   --memory      only the default fit at the largest size: its time and the memory it holds
-//                 beyond the dataset (run it in a process of its own)
+//                 beyond the dataset (run it in a process of its own); --json FILE also
+//                 writes them as JSON (wall_s, cpu_s, held_bytes_per_sample and the
+//                 largest relative error of a/c, b/c, ks*c)
 // Numbers are printed, never asserted.
 #include <ceres/ceres.h>
 #include <sys/resource.h>
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -61,6 +65,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/textbook.h"
 #include "brdf/params.h"
 #include "brdf/takagi.h"
 #include "core/error.h"
@@ -149,19 +154,12 @@ struct Problem {
 };
 
 std::vector<double> shared_start(const Dataset& d) {
-  // a = b = 0.2, then ks, kd by linear least squares (unit weights), ks, kd >= 0.
-  double ll = 0, lc = 0, cc = 0, lt = 0, ct = 0;
+  textbook::Start sums;
   for (std::size_t i = 0; i < d.size(); ++i) {
-    if (!d.usable(i)) continue;
-    const double lobe = takagi_lobe(d.half(i), 0.2, 0.2, 1.0, 1.0, 0.0);
-    const double c = d.lz[i], t = d.intensity(i, 0);
-    ll += lobe * lobe, lc += lobe * c, cc += c * c, lt += lobe * t, ct += c * t;
+    if (d.usable(i)) sums.add(d.hx[i], d.hy[i], d.hz[i], d.lz[i], d.intensity(i, 0));
   }
-  const double det = ll * cc - lc * lc;
-  double ks = (lt * cc - ct * lc) / det, kd = (ct * ll - lt * lc) / det;
-  if (kd < 0) kd = 0, ks = lt / ll;
-  if (ks < 0) ks = 0, kd = ct / cc;
-  return {0.2, 0.2, ks, kd};
+  const std::array<double, 4> x = sums.start();
+  return {x.begin(), x.end()};
 }
 
 Outcome outcome_of(const std::vector<double>& x, double cost, bool converged, int iterations) {
@@ -173,14 +171,7 @@ Outcome outcome_of(const std::vector<double>& x, double cost, bool converged, in
   return o;
 }
 
-void set_bounds(ceres::Problem* problem, double* x) {
-  for (int j = 0; j < 2; ++j) {
-    problem->SetParameterLowerBound(x, j, 1e-4);
-    problem->SetParameterUpperBound(x, j, 1.0);
-  }
-  problem->SetParameterLowerBound(x, 2, 0.0);
-  problem->SetParameterLowerBound(x, 3, 0.0);
-}
+using textbook::set_bounds;
 
 Outcome solve(ceres::Problem* problem, std::vector<double>& x, ceres::LinearSolverType solver,
               int threads, bool tight) {
@@ -200,18 +191,6 @@ Outcome solve(ceres::Problem* problem, std::vector<double>& x, ceres::LinearSolv
                     static_cast<int>(summary.iterations.size()) - 1);
 }
 
-// The textbook residual of one sample, templated for Jets.
-struct SampleResidual {
-  double hx, hy, hz, cos_i, target;
-  template <typename T>
-  bool operator()(const T* const x, T* r) const {
-    const Vec3<T> h{T(hx), T(hy), T(hz)};
-    const T lobe = takagi_lobe(h, x[0], x[1], T(1.0), T(1.0), T(0.0));
-    r[0] = x[3] * cos_i + x[2] * lobe - target;
-    return true;
-  }
-};
-
 Outcome textbook(const Problem& pr, ceres::LinearSolverType solver) {
   const Dataset& d = *pr.data;
   std::vector<double> x = pr.start;
@@ -219,8 +198,8 @@ Outcome textbook(const Problem& pr, ceres::LinearSolverType solver) {
   for (std::size_t i = 0; i < d.size(); ++i) {
     if (!d.usable(i)) continue;
     problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<SampleResidual, 1, 4>(
-            new SampleResidual{d.hx[i], d.hy[i], d.hz[i], d.lz[i], d.intensity(i, 0)}),
+        new ceres::AutoDiffCostFunction<textbook::SampleResidual, 1, 4>(
+            new textbook::SampleResidual{d.hx[i], d.hy[i], d.hz[i], d.lz[i], d.intensity(i, 0)}),
         nullptr, x.data());
   }
   set_bounds(&problem, x.data());
@@ -765,23 +744,38 @@ std::string profile(std::size_t n, std::uint64_t seed, int threads, int repeats)
 
 // The memory the default fit holds beyond its dataset, in a fresh process: the peak resident
 // memory during the fit above the resident memory before it, per sample.
-std::string memory(std::size_t n, std::uint64_t seed, int threads) {
+// With a json path, also writes {samples, wall_s, cpu_s, held_bytes_per_sample,
+// max_invariant_error} there (for bench/whole_command.cc).
+std::string memory(std::size_t n, std::uint64_t seed, int threads, const std::string& json) {
   const Dataset data = make_data(n, seed);
   FitOptions o;
   o.threads = threads;
   const std::size_t before = read_status_kb("VmRSS:");
   reset_peak_memory();
+  const double c0 = process_cpu_seconds();
   const auto t0 = Clock::now();
   const FitResult r = fit(data, o);
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double cpu = process_cpu_seconds() - c0;
   const std::size_t peak = read_status_kb("VmHWM:");
   const double extra = peak > before ? static_cast<double>(peak - before) : 0.0;
+  const double a_error = std::fabs(r.params.s1 / r.params.s3 / kTrueA - 1);
+  const double max_error = truth_error(
+      {r.params.s1 / r.params.s3, r.params.s2 / r.params.s3, r.params.ks[0] * r.params.s3});
+  if (!json.empty()) {
+    const nlohmann::json j = {{"samples", n},
+                              {"wall_s", wall},
+                              {"cpu_s", cpu},
+                              {"held_bytes_per_sample", extra / static_cast<double>(n)},
+                              {"max_invariant_error", max_error}};
+    write_file_atomically(json, [&](std::ostream& out) { out << j.dump(1) << "\n"; });
+  }
   std::ostringstream h;
   h << "Default fit of " << n << " samples: " << format_sig(1e3 * wall, 3) << " ms wall, "
     << format_sig(extra / static_cast<double>(n), 3) << " bytes a sample held by the fitter "
     << "beyond the dataset's " << format_sig(static_cast<double>(before) / n, 3)
     << " (peak resident memory during the fit above that before it), a/c error "
-    << format_sig(std::fabs(r.params.s1 / r.params.s3 / kTrueA - 1), 2) << ".\n";
+    << format_sig(a_error, 2) << ".\n";
   return h.str();
 }
 
@@ -789,7 +783,7 @@ int run(int argc, char** argv) {
   std::vector<std::size_t> sizes = {1000, 10000, 100000, 1000000};
   int repeats = 3, threads = hardware_threads();
   std::uint64_t seed = 1;
-  std::string csv, chart, markdown, write_data, external, only;
+  std::string csv, chart, markdown, write_data, external, only, json;
   bool with_profile = false, with_memory = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -817,6 +811,8 @@ int run(int argc, char** argv) {
       write_data = value();
     } else if (a == "--external") {
       external = value();
+    } else if (a == "--json") {
+      json = value();
     } else if (a == "--methods") {
       only = value();
     } else if (a == "--profile") {
@@ -830,7 +826,7 @@ int run(int argc, char** argv) {
   if (sizes.empty() || repeats < 1) throw Error("--sizes and --repeats need positive values");
   std::sort(sizes.begin(), sizes.end());
   if (with_memory) {
-    const std::string line = memory(sizes.back(), seed, threads);
+    const std::string line = memory(sizes.back(), seed, threads, json);
     std::printf("%s", line.c_str());
     if (!markdown.empty()) write_file_atomically(markdown, [&](std::ostream& out) { out << line; });
     return 0;
