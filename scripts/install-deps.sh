@@ -11,7 +11,7 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libfmt-dev libssl-dev libfast-float-dev
   libpugixml-dev
   clang-format
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy python3-jsonschema
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-scipy python3-pandas python3-jsonschema
   python3-setuptools python3-wheel python3-pip python3-venv
   clang libfuzzer-14-dev
   glslang-tools
