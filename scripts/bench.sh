@@ -10,6 +10,11 @@
 #      memory the fitter holds a sample;
 #   4. times `anisofit compare` on 10^5 samples (every candidate, 5 folds, report) and the CSV
 #      reader on 10^7 rows (bench/csv_load.cc);
+#   5. times the whole command (start, read the CSV, fit, write JSON) of anisofit, the textbook
+#      Ceres program (bench/textbook_fit.cc) and pandas + scipy at 10^4 ... 10^7 samples, each
+#      in a process of its own, interleaved (3 repeats, 1 at 10^7), beside anisofit's fit alone
+#      (bench/whole_command.cc): docs/figures/whole_command.csv and .svg, and the table;
+#   6. times `anisofit compare --jobs 2` of a batch of 20 UTIA materials (bench/batch_bench.py);
 # and writes docs/performance.md from bench/performance.md.in with the results.
 # Usage: bash scripts/bench.sh [extra fit_bench arguments, e.g. --repeats 5]
 set -euo pipefail
@@ -20,7 +25,8 @@ launcher=()
 if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DANISOFIT_WERROR=ON \
   -DANISOFIT_BUILD_TESTS=OFF -DANISOFIT_PYTHON=OFF "${launcher[@]}" > /dev/null
-cmake --build build-bench -j"$(nproc)" --target fit_bench csv_load anisofit
+cmake --build build-bench -j"$(nproc)" --target fit_bench csv_load anisofit textbook_fit \
+  whole_command
 python=/usr/bin/python3  # Debian's, with Debian's numpy and scipy
 [ -x "$python" ] || python=python3
 work="$(mktemp -d)"
@@ -50,6 +56,16 @@ end=$(date +%s.%N)
 compare_s=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.2f", b - a }')
 build-bench/csv_load 10000000 > "$work/csv.txt" 2>&1
 
+echo "bench: the whole command at 10^4 ... 10^7 samples..." >&2
+# One run at 10^7 samples: there the textbook program alone takes a minute or more.
+build-bench/whole_command --work "$work/whole" --repeats 3 --largest-repeats 1 \
+  --python "$python" --csv docs/figures/whole_command.csv --chart docs/figures/whole_command.svg \
+  --markdown "$work/whole.md" > /dev/null
+
+echo "bench: a batch of 20 UTIA materials..." >&2
+"$python" bench/batch_bench.py build-bench/anisofit "$work/batch" --materials 20 --jobs 2 \
+  --markdown "$work/batch.md"
+
 {
   echo "Default fit, each in a process of its own:"
   echo
@@ -71,9 +87,12 @@ work = pathlib.Path(sys.argv[1])
 page = pathlib.Path("bench/performance.md.in").read_text()
 page = page.replace("{{MEASURED}}", (work / "measured.md").read_text().rstrip())
 page = page.replace("{{OTHERS}}", (work / "others.md").read_text().rstrip())
+page = page.replace("{{WHOLE}}", (work / "whole.md").read_text().rstrip())
+page = page.replace("{{BATCH}}", (work / "batch.md").read_text().rstrip())
 out = pathlib.Path("docs/performance.md")
 tmp = out.with_suffix(".md.tmp")
 tmp.write_text(page)
 tmp.replace(out)
 PY
-echo "bench: wrote docs/performance.md, docs/figures/speed_accuracy.svg and .csv" >&2
+echo "bench: wrote docs/performance.md, docs/figures/speed_accuracy.svg and .csv," \
+  "docs/figures/whole_command.svg and .csv" >&2
