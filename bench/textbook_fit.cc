@@ -56,6 +56,7 @@ Samples read_csv(const std::string& path) {
   std::vector<std::string> names;
   while (names.empty() && std::getline(in, line)) {
     ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (!line.empty() && line[0] != '#') names = split(line);
   }
   const char* wanted[] = {"theta_i", "phi_i", "theta_o", "phi_o", "brdf"};
@@ -73,12 +74,16 @@ Samples read_csv(const std::string& path) {
   double v[5];
   while (std::getline(in, line)) {
     ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // a file with CRLF line ends
     if (line.empty() || line[0] == '#') continue;
     const std::vector<std::string> cells = split(line);
     for (int k = 0; k < 5; ++k) {
       try {
         if (column[k] >= cells.size()) throw std::invalid_argument("missing");
-        v[k] = std::stod(cells[column[k]]);
+        const std::string& text = cells[column[k]];
+        std::size_t used = 0;
+        v[k] = std::stod(text, &used);
+        if (used != text.size()) throw std::invalid_argument("trailing characters");
       } catch (const std::logic_error&) {
         throw std::runtime_error("'" + path + "' line " + std::to_string(line_no) + ": the " +
                                  wanted[k] + " cell is not a number: fix or remove the line");

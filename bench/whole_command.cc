@@ -240,6 +240,11 @@ std::string power_label(std::size_t n) {
 
 std::string cell(double v, int digits = 3) { return std::isfinite(v) ? format_sig(v, digits) : ""; }
 
+// Seconds for the text: 3 significant digits below 1 s, "1.00" rather than "1" above.
+std::string seconds(double v) {
+  return v >= 10 ? format_fixed(v, 1) : v >= 1 ? format_fixed(v, 2) : format_sig(v, 3);
+}
+
 void write_csv(const std::string& path, const std::vector<Row>& rows) {
   write_file_atomically(path, [&](std::ostream& out) {
     out << "samples,program,runs,wall_s,wall_min_s,wall_max_s,cpu_s,peak_rss_mib,"
@@ -267,13 +272,9 @@ void write_chart(const std::string& path, const std::vector<Row>& rows) {
   plot.notes = {
       "each program in a process of its own: start, read the CSV, fit, write JSON; "
       "median of the repeats, bars their range",
-      "the fit alone: anisofit's default fit of the same samples in memory (fit_bench)"};
-  plot.x = {"samples (log scale)",
-            std::pow(10.0, std::floor(std::log10(xmin) - 0.3)),
-            std::pow(10.0, std::ceil(std::log10(xmax) + 0.3)),
-            charts::Scale::kLog,
-            {},
-            {}};
+      "the fit alone: anisofit's default fit of the same samples in memory (fit_bench); "
+      "labels: wall time over anisofit's whole command"};
+  plot.x = {"samples (log scale)", xmin / 2, xmax * 2, charts::Scale::kLog, {}, {}};
   plot.y = {"wall time (s, log scale)",
             std::pow(10.0, std::floor(std::log10(ymin))),
             std::pow(10.0, std::ceil(std::log10(ymax))),
@@ -321,7 +322,7 @@ void write_chart(const std::string& path, const std::vector<Row>& rows) {
   // The ratio to anisofit's whole command beside each peer's marker.
   for (const Row& r : rows) {
     if (!r.whole || r.program == "anisofit fit" || !std::isfinite(r.ratio)) continue;
-    plot.labels.push_back({static_cast<double>(r.samples) * 1.12, r.wall * 1.08,
+    plot.labels.push_back({static_cast<double>(r.samples) * 1.15, r.wall / 1.25,
                            format_sig(r.ratio, 2) + "×", looks.at(r.program).colour, 12,
                            charts::Align::kLeft});
   }
@@ -353,16 +354,15 @@ std::string markdown(const std::vector<Row>& rows, std::size_t quoted, int repea
   if (a && t && s) {
     h << "anisofit's whole fit of " << power_label(quoted) << " rows is "
       << format_fixed(t->ratio, 1) << "× less wall time than the textbook Ceres program and "
-      << format_fixed(s->ratio, 1) << "× than pandas + scipy (" << format_sig(a->wall, 3)
-      << " s against " << format_sig(t->wall, 3) << " s and " << format_sig(s->wall, 3)
-      << " s).\n\n";
+      << format_fixed(s->ratio, 1) << "× than pandas + scipy (" << seconds(a->wall) << " s against "
+      << seconds(t->wall) << " s and " << seconds(s->wall) << " s).\n\n";
   }
   h << "| samples | program | wall s | CPU s | peak RSS MiB | wall ÷ anisofit's | read s | "
        "fit s | error vs truth |\n|---:|:---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const Row& r : rows) {
-    h << "| " << power_label(r.samples) << " | " << r.program << " | " << format_sig(r.wall, 3)
-      << " | " << format_sig(r.cpu, 3) << " | " << (std::isfinite(r.peak) ? cell(r.peak, 4) : "—")
-      << " | " << (std::isfinite(r.ratio) ? format_sig(r.ratio, 3) + "×" : "—") << " | "
+    h << "| " << power_label(r.samples) << " | " << r.program << " | " << seconds(r.wall) << " | "
+      << seconds(r.cpu) << " | " << (std::isfinite(r.peak) ? format_fixed(r.peak, 0) : "—") << " | "
+      << (std::isfinite(r.ratio) ? format_sig(r.ratio, 3) + "×" : "—") << " | "
       << (std::isfinite(r.read) ? cell(r.read) : "—") << " | " << cell(r.fit) << " | "
       << format_sig(r.error, 2) << " |\n";
   }
