@@ -25,7 +25,8 @@ void register_fit(CLI::App& root) {
       "Fit a model (takagi, ohira, takagi-iso, lambert) to a sample file; no initial "
       "guess needed");
   struct Args {
-    std::string data, model = "takagi", gauge, residual = "linear", loss = "none";
+    std::string data, model = "takagi", gauge, residual = "linear", loss = "none",
+                      ceiling = "auto";
     JsonRequest json;
     std::vector<std::string> free, init;
     int starts = 4, threads = 0;
@@ -48,6 +49,11 @@ void register_fit(CLI::App& root) {
          "--loss", args->loss,
          "none | huber:S | cauchy:S (S in residual units) | huber:auto | cauchy:auto (S from the "
          "data: docs/fitting.md)")
+      ->capture_default_str();
+  cmd->add_option("--ceiling", args->ceiling,
+                  "auto | none | V: samples at the instrument's ceiling V (BRDF, 1/sr, every "
+                  "channel) are fitted as censored (the model only has to reach V there); auto "
+                  "finds a pile-up at the data's largest value (docs/fitting.md)")
       ->capture_default_str();
   cmd->add_option("--starts", args->starts, "grid starts polished by Ceres")
       ->check(kWholeNumber)
@@ -80,6 +86,7 @@ void register_fit(CLI::App& root) {
       if (!args->gauge.empty()) options.gauge = parse_gauge_option(args->gauge, options.model);
       options.residual = parse_residual_option(args->residual);
       options.loss = parse_loss_option(args->loss);
+      options.ceiling = parse_ceiling_option(args->ceiling);
       for (const std::string& i : args->init) apply_init_option(i, options.model, &options);
     } catch (const Error& e) {
       throw CLI::ValidationError(e.what());

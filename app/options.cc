@@ -74,6 +74,14 @@ ResidualSpace parse_residual_option(const std::string& text) {
   }
 }
 
+Ceiling parse_ceiling_option(const std::string& text) {
+  try {
+    return parse_ceiling(text);
+  } catch (const Error& e) {
+    throw Error(std::string("--ceiling: ") + e.what());
+  }
+}
+
 LossSpec parse_loss_option(const std::string& text) {
   try {
     return parse_loss(text);

@@ -36,6 +36,8 @@ CLI::Option* add_seed_option(CLI::App* cmd, std::uint64_t* seed, const std::stri
 // --residual and --loss: fit/options.h's words, a refusal naming the option.
 ResidualSpace parse_residual_option(const std::string& text);
 LossSpec parse_loss_option(const std::string& text);
+// --ceiling auto | none | V: the refusal names the option.
+Ceiling parse_ceiling_option(const std::string& text);
 Gauge parse_gauge_option(const std::string& text, FamilyMember model);
 void apply_free_option(const std::string& name, FamilyMember model, FitOptions* options);
 void apply_init_option(const std::string& assignment, FamilyMember model, FitOptions* options);

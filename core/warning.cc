@@ -86,6 +86,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "sigma_inconsistent";
     case WarningCode::kLobeUnresolved:
       return "lobe_unresolved";
+    case WarningCode::kSaturated:
+      return "saturated";
   }
   return "unknown";
 }
@@ -183,6 +185,19 @@ std::string warning_message(const Warning& w) {
              "--loss huber:auto (its scale is 1.345 times the robust noise level of the "
              "residuals, now " +
              format_sig(w.number("noise"), 2) + ", re-estimated after each robust fit)";
+    case WarningCode::kSaturated: {
+      const std::string channel =
+          w.number("channels") > 1 ? " of channel " + count(w.number("channel")) : "";
+      return count(w.number("count")) + " samples" + channel + " (" +
+             format_sig(100.0 * w.number("share"), 2) + " %) sit at the ceiling " +
+             format_sig(w.number("ceiling")) + " 1/sr" +
+             (w.text("source") == "given" ? " given by --ceiling"
+                                          : ", the data's largest value, shared by far more "
+                                            "samples than a measurement gives its maximum") +
+             ": the instrument saturated there; they are treated as censored (the model is only "
+             "asked to reach the ceiling there, not to equal it); --ceiling none fits them as "
+             "measured";
+    }
   }
   return "unknown warning";
 }

@@ -34,6 +34,9 @@ enum class WarningCode {
                            //   residual over the rest's, in local noise levels)
   kFewSamples,             // residuals, parameters (free), per_parameter (the minimum asked)
   kNoSignal,               // parameters (names, at 0): the fitted model is zero everywhere
+  kSaturated,              // count, share (of the channel's usable samples), ceiling (BRDF,
+                           //   1/sr), channel (0-based), channels, source ("detected"|"given"):
+                           //   samples censored at the instrument's ceiling
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -44,6 +47,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kNothingSelected,    WarningCode::kNotOptimal,
     WarningCode::kHeavyTails,         WarningCode::kResidualsConcentrated,
     WarningCode::kFewSamples,         WarningCode::kNoSignal,
+    WarningCode::kSaturated,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

@@ -60,7 +60,11 @@ void region_errors(const Dataset& data, const ResidualData& rd, FitResult* resul
         for (int c = 0; c < channels; ++c) {
           const double model = channel_intensity(x.data(), channels, c, cos_i, lobe);
           const double measured = data.intensity(i, c);
-          const double e = model - measured;
+          double e = model - measured;
+          if (rd.censored_at(c, i)) {  // below the ceiling only
+            const double ceiling = intensity_from_brdf(rd.censor.ceiling[c], data.lz[i]);
+            e = std::min(model - std::min(measured, ceiling), 0.0);
+          }
           sums.se[region] += e * e, sums.sd[region] += measured * measured, sums.se_all += e * e;
           ++sums.count[region];
           ++sums.used;
@@ -207,7 +211,10 @@ namespace anisofit {
 
 double lambert_bic(const ResidualData& rd, bool has_sigma, bool free_ka, int threads) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  if (rd.space != ResidualSpace::kLinear || rd.loss != nullptr || rd.n_used == 0) return nan;
+  // Censored samples make the lambert fit's cost piecewise (refitted instead).
+  if (rd.space != ResidualSpace::kLinear || rd.loss != nullptr || rd.n_used == 0 ||
+      rd.censor.any())
+    return nan;
   const Dataset& d = *rd.data;
   const int channels = rd.channels;
   const std::size_t n = d.size();

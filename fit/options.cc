@@ -34,6 +34,39 @@ std::string residual_space_name(ResidualSpace s) {
   return s == ResidualSpace::kLinear ? "linear" : "log";
 }
 
+Ceiling parse_ceiling(const std::string& text) {
+  Ceiling ceiling;
+  if (text == "auto") return ceiling;
+  if (text == "none") {
+    ceiling.kind = Ceiling::Kind::kNone;
+    return ceiling;
+  }
+  double v = 0.0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty() || !std::isfinite(v) ||
+      !(v > 0.0)) {
+    throw Error("'" + text +
+                "' is not a ceiling: give the BRDF value (1/sr, a finite positive number) at "
+                "which the instrument saturates, auto (find a pile-up at the data's largest "
+                "value) or none (fit every value as measured)");
+  }
+  ceiling.kind = Ceiling::Kind::kGiven;
+  ceiling.value = v;
+  return ceiling;
+}
+
+std::string ceiling_name(const Ceiling& ceiling) {
+  switch (ceiling.kind) {
+    case Ceiling::Kind::kAuto:
+      return "auto";
+    case Ceiling::Kind::kNone:
+      return "none";
+    case Ceiling::Kind::kGiven:
+      return format_exact(ceiling.value);
+  }
+  return "auto";
+}
+
 LossSpec parse_loss(const std::string& text) {
   LossSpec loss;
   if (text.empty() || text == "none") return loss;

@@ -36,6 +36,17 @@ struct Gauge {
   double value = 1.0;
 };
 
+// The instrument's ceiling (docs/fitting.md "Saturated samples"): values of an instrument that
+// saturated pile up at its largest reading and say only that the true value is at least there.
+// kAuto censors a pile-up of samples at the data's largest value where one is found
+// (fit/saturation.h); kGiven censors every sample at or above `value` (BRDF, 1/sr, the same for
+// every channel); kNone fits every value as measured.
+struct Ceiling {
+  enum class Kind { kAuto, kNone, kGiven };
+  Kind kind = Kind::kAuto;
+  double value = 0.0;  // kGiven: finite and > 0
+};
+
 struct FitOptions {
   FamilyMember model = FamilyMember::kTakagi;
   bool free_psi = false;  // psi stays at its initial value (0 unless --init psi=...) otherwise
@@ -43,6 +54,7 @@ struct FitOptions {
   Gauge gauge;
   ResidualSpace residual = ResidualSpace::kLinear;
   LossSpec loss;
+  Ceiling ceiling;
   int starts = 4;  // grid starts polished by Ceres
   // The starts are polished on an evenly spaced subsample of this many samples when the data
   // has more than twice as many (fit/polish.h); the benchmark varies it.
@@ -73,6 +85,9 @@ std::string residual_space_name(ResidualSpace s);
 // "none", "huber:S", "cauchy:S", "huber:auto", "cauchy:auto"
 LossSpec parse_loss(const std::string& text);
 std::string loss_name(const LossSpec& loss);
+// "auto", "none" or a positive number V (BRDF, 1/sr); throws Error for anything else.
+Ceiling parse_ceiling(const std::string& text);
+std::string ceiling_name(const Ceiling& ceiling);  // "auto", "none", "0.25"
 
 // The parameters a fit holds, frees and starts from, by their docs/models.md names. Each
 // throws Error with a message about the parameter, to which a front end (the command line's

@@ -229,8 +229,9 @@ Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametr
   const std::size_t m = std::max<std::size_t>(options.polish_subsample, 64);
   if (data.size() > 2 * m) {
     const Dataset sub = data.subset(subsample_indices(data.size(), m));
-    const ResidualData rd_sub =
+    ResidualData rd_sub =
         make_residual_data(sub, options.model, options.residual, loss, nullptr, rd.intensity_scale);
+    rd_sub.censor = rd.censor;
     std::vector<double> best_y;
     double best = std::numeric_limits<double>::infinity();
     for (const Start& s : starts) {

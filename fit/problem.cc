@@ -538,15 +538,18 @@ double residual_loop(const ResidualData& rd, const Parametrization& p, const dou
       if (w == 0.0) continue;
       const double ks = x[index_ks(channels, c)];
       const double model = channel_intensity(x, channels, c, cos_i, lobe);
+      const bool censored = rd.censored_at(c, i);
+      const double target = censored ? rd.censored_target(c, i) : rd.target_at(c, i);
       double r, dr_dmodel;
       if (rd.space == ResidualSpace::kLinear) {
-        r = w * (model - rd.target_at(c, i));
+        r = w * (model - target);
         dr_dmodel = w;
       } else {
         const double one_plus = std::max(1.0 + model, 1e-300);
-        r = w * (std::log(one_plus) - rd.target_at(c, i));
+        r = w * (std::log(one_plus) - target);
         dr_dmodel = w / one_plus;
       }
+      if (censored && r > 0.0) r = 0.0, dr_dmodel = 0.0;  // the model reaches the ceiling
       double scale = 1.0;
       if (rd.loss != nullptr) {
         // Robustified residual sign(r) sqrt(rho(r^2)): its square is exactly rho(r^2), so the

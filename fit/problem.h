@@ -11,7 +11,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <memory>
 #include <span>
@@ -21,6 +23,7 @@
 #include "brdf/family.h"
 #include "brdf/params.h"
 #include "fit/options.h"
+#include "fit/result.h"
 #include "samples/dataset.h"
 
 namespace ceres {
@@ -102,6 +105,18 @@ struct ResidualData {
   // (what the solver sees); true, the unrobustified rows times sqrt(psi'(r)), so that J^T J is
   // the M-estimator's curvature (robust_curvature below).
   bool curvature_rows = false;
+  // Samples censored at the instrument's ceiling (fit/saturation.h): residual (c, i) of a
+  // value at or above censor.from[c] has the target of min(value, censor.ceiling[c]) where the
+  // model is below it, and is 0 (no cost, no derivative) where the model reaches it.
+  Censoring censor;
+  bool censored_at(int c, std::size_t i) const { return data->brdf[c][i] >= censor.from[c]; }
+  // The target of a censored residual.
+  double censored_target(int c, std::size_t i) const {
+    const double ceiling = intensity_from_brdf(censor.ceiling[c], data->lz[i]);
+    const double t = space == ResidualSpace::kLinear ? ceiling * inv_intensity_scale
+                                                     : std::log1p(ceiling);
+    return std::min(target_at(c, i), t);
+  }
 };
 
 // linear: target = I_data / F, weight = F/sigma_I (or 1, and then direct: target_at() gives

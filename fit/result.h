@@ -46,6 +46,20 @@ struct BoundAt {
 // conditions (fit/polish.h first_order_check).
 inline constexpr double kOptimalityTolerance = 1e-4;
 
+// Samples censored at the instrument's ceiling (fit/saturation.h), per channel: a value at
+// or above `from` says only that the true BRDF is at least `ceiling` (1/sr); +inf: none.
+struct Censoring {
+  std::array<double, kMaxChannels> from{kNoCeiling, kNoCeiling, kNoCeiling};
+  std::array<double, kMaxChannels> ceiling{kNoCeiling, kNoCeiling, kNoCeiling};
+  static constexpr double kNoCeiling = std::numeric_limits<double>::infinity();
+  bool any() const {
+    for (double f : from) {
+      if (f < kNoCeiling) return true;
+    }
+    return false;
+  }
+};
+
 struct FitResult {
   FamilyMember model = FamilyMember::kTakagi;
   std::string gauge;                   // e.g. "c=1"
@@ -86,6 +100,7 @@ struct FitResult {
   // beyond 5 local noise levels (fit/robust.h); NaN when not computed.
   double noise_level = std::numeric_limits<double>::quiet_NaN();
   double tail_share = std::numeric_limits<double>::quiet_NaN();
+  Censoring censoring;  // the samples fitted as censored at a ceiling
   std::vector<Warning> warnings;  // in the order they arose; words only at output
 };
 

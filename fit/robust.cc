@@ -33,7 +33,7 @@ double mad_sigma(const std::vector<double>& r) {
 std::vector<double> fit_residuals(const Dataset& data, FamilyMember model,
                                   const ModelParams& params_in, ResidualSpace space,
                                   const std::vector<std::size_t>& rows,
-                                  std::vector<double>* levels) {
+                                  std::vector<double>* levels, const Censoring* censoring) {
   ModelParams params = params_in;
   params.channels = data.channels;
   params = member_params(model, params);  // intensity() is in the unit gauge
@@ -46,12 +46,17 @@ std::vector<double> fit_residuals(const Dataset& data, FamilyMember model,
       if (levels != nullptr) levels->push_back(m[c]);
       const double measured = data.intensity(i, c);
       const double sigma = data.has_sigma ? data.sigma_intensity(i, c) : 1.0;
+      const bool censored = censoring != nullptr && data.brdf[c][i] >= censoring->from[c];
+      const double target =
+          censored ? std::min(measured, intensity_from_brdf(censoring->ceiling[c], data.lz[i]))
+                   : measured;
       if (space == ResidualSpace::kLinear) {
-        r.push_back((m[c] - measured) / sigma);
+        r.push_back((m[c] - target) / sigma);
       } else {
         const double w = data.has_sigma ? (1.0 + measured) / sigma : 1.0;
-        r.push_back(w * (std::log1p(std::max(m[c], -1.0 + 1e-300)) - std::log1p(measured)));
+        r.push_back(w * (std::log1p(std::max(m[c], -1.0 + 1e-300)) - std::log1p(target)));
       }
+      if (censored) r.back() = std::min(r.back(), 0.0);  // the model reaches the ceiling
     }
   }
   return r;
@@ -228,7 +233,8 @@ ResidualTails residual_tails(const Dataset& data, const FitResult& fit, Residual
   const std::vector<std::size_t> rows = subsample_indices(data.size(), kTailSubsample);
   // With the model intensity of each residual, to follow a noise that grows with the signal.
   std::vector<double> level;
-  const std::vector<double> r = fit_residuals(data, fit.model, fit.params, space, rows, &level);
+  const std::vector<double> r =
+      fit_residuals(data, fit.model, fit.params, space, rows, &level, &fit.censoring);
   // The region of each residual (fit_residuals: usable rows, every channel).
   std::vector<int> region;
   region.reserve(r.size());
@@ -353,7 +359,8 @@ namespace {
 Dataset with_local_sigma(const Dataset& data, const FitResult& fit, ResidualSpace space) {
   const std::vector<std::size_t> rows = subsample_indices(data.size(), kTailSubsample);
   std::vector<double> level;
-  const std::vector<double> r = fit_residuals(data, fit.model, fit.params, space, rows, &level);
+  const std::vector<double> r =
+      fit_residuals(data, fit.model, fit.params, space, rows, &level, &fit.censoring);
   const std::vector<Bin> bins = intensity_bins(r, level);
   const double overall = mad_sigma(r);
   const auto model = predict(data, fit.model, fit.params);
@@ -404,7 +411,8 @@ FitResult fit_auto_scale(const Dataset& data, const FitOptions& options, const F
     return out;
   }
   auto noise_of = [&](const FitResult& fit) {
-    return mad_sigma(fit_residuals(data, fit.model, fit.params, options.residual, rows));
+    return mad_sigma(
+        fit_residuals(data, fit.model, fit.params, options.residual, rows, nullptr, &fit.censoring));
   };
   double scale = factor * noise_of(r);
   for (int round = 0; round < 4 && scale > 0.0; ++round) {

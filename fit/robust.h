@@ -46,10 +46,13 @@ inline constexpr std::size_t kTailSubsample = 16384;
 
 // The residuals of `params` (member `model`) in the units of residual space `space`, for the
 // usable samples among `rows` (every channel); with `levels`, also the model intensity of each.
+// With `censoring`, a censored value's residual is that of min(value, ceiling), and 0 where the
+// model is above it (as the fit has it).
 std::vector<double> fit_residuals(const Dataset& data, FamilyMember model,
                                   const ModelParams& params, ResidualSpace space,
                                   const std::vector<std::size_t>& rows,
-                                  std::vector<double>* levels = nullptr);
+                                  std::vector<double>* levels = nullptr,
+                                  const Censoring* censoring = nullptr);
 
 // sigma(I) = sqrt(floor^2 + (relative I)^2); a residual r at I is z = r / sigma(I) - centre
 // noise levels from the centre (the median of r / sigma(I)).

@@ -16,6 +16,7 @@
 #include "fit/polish.h"
 #include "fit/problem.h"
 #include "fit/robust.h"
+#include "fit/saturation.h"
 #include "fit/scaling.h"
 #include "fit/starts.h"
 #include "fit/uncertainty.h"
@@ -126,6 +127,13 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
     result.warnings.push_back(
         Warning(WarningCode::kSamplesExcluded, {{"count", static_cast<double>(excluded)}}));
   }
+  if (!shared) {  // a refit shares the fit's censoring with its arrays
+    std::vector<ChannelSaturation> saturation;
+    rd.censor = find_saturation(data, options.ceiling, &saturation);
+    for (Warning& w : saturation_warnings(data, options.ceiling, saturation))
+      result.warnings.push_back(std::move(w));
+  }
+  result.censoring = rd.censor;
   const Parametrization p(options.model, data.channels, internal, held_psi(options));
   require_enough_residuals(rd, p);
   stage("residuals");

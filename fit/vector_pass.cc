@@ -139,6 +139,11 @@ struct PassInput {
   std::size_t begin, end;
   double inv_scale;
   double ks, kd, ka;
+  // Censoring (ResidualData::censor): a sample whose BRDF `brdf` is at least censor_from has
+  // the target of min(brdf, ceiling) and weight 0 where the model is above it.
+  bool censor;
+  const double* brdf;
+  double censor_from, ceiling;
   double shape[kNumShapeParams][kMaxK];
   double e_ks[kMaxK], e_kd[kMaxK], e_ka[kMaxK];
 };
@@ -170,6 +175,14 @@ template <int K, bool kJacobian, bool kMeat, bool kDirect, class LobeLanes>
     load_lanes(w, in.weight, i, n, 0.0);
   }
   const Lanes cos_i = lz > zero ? lz : zero;
+  if (in.censor) {  // a branch the processor predicts: the same for every sample of a pass
+    Lanes brdf, ceiling_target;
+    load_lanes(brdf, in.brdf, i, n, 0.0);
+    ceiling_target = lz * (in.ceiling * in.inv_scale);
+    const auto censored = brdf >= zero + in.censor_from;
+    target = (censored & (target > ceiling_target)) ? ceiling_target : target;
+    w = (censored & (in.ka + in.kd * cos_i + in.ks * phi > target)) ? zero : w;
+  }
   const Lanes r = w * (in.ka + in.kd * cos_i + in.ks * phi - target);
   s.rtr += r * r;
   if constexpr (kJacobian) {
@@ -264,6 +277,9 @@ void vector_accumulate(const ResidualData& rd, const Parametrization& p, const d
   in.inv_scale = rd.inv_intensity_scale;
   in.begin = begin, in.end = end;
   in.ks = x[index_ks(1, 0)], in.kd = x[index_kd(1, 0)], in.ka = x[index_ka(1, 0)];
+  in.censor = rd.censor.any();
+  in.brdf = d.brdf[0].data();
+  in.censor_from = rd.censor.from[0], in.ceiling = rd.censor.ceiling[0];
   if (with_jacobian) {
     double g[kNumShapeParams * kMaxSolverVariables];
     p.shape_jacobian(y, g);

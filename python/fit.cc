@@ -7,6 +7,7 @@
 #include <optional>
 #include <string_view>
 
+#include "core/format.h"
 #include "core/parse.h"
 #include "fit/options.h"
 #include "fit/solver.h"
@@ -121,9 +122,29 @@ Gauge gauge_from_text(const std::string& text, FamilyMember model) {
   }
 }
 
+// ceiling: "auto", "none" or a positive number (BRDF, 1/sr), as --ceiling takes it.
+Ceiling ceiling_from(const py::object& ceiling) {
+  try {
+    if (py::isinstance<py::str>(ceiling)) return parse_ceiling(py::cast<std::string>(ceiling));
+    if (!py::isinstance<py::bool_>(ceiling) &&
+        (py::isinstance<py::float_>(ceiling) || py::isinstance<py::int_>(ceiling))) {
+      const double v = py::cast<double>(ceiling);
+      if (!(std::isfinite(v) && v > 0.0)) return parse_ceiling(format_sig(v));  // refused
+      Ceiling c;
+      c.kind = Ceiling::Kind::kGiven;
+      c.value = v;
+      return c;
+    }
+    return parse_ceiling(py::cast<std::string>(py::str(ceiling)));  // refused, as text
+  } catch (const Error& e) {
+    throw Error(std::string("ceiling: ") + e.what());
+  }
+}
+
 FitOptions fit_options(const std::string& model, const py::object& free, const py::object& gauge,
-                       const std::string& residual, const py::object& loss, const py::object& init,
-                       int threads, int starts, bool outside_paper_domain) {
+                       const std::string& residual, const py::object& loss,
+                       const py::object& ceiling, const py::object& init, int threads, int starts,
+                       bool outside_paper_domain) {
   FitOptions options;
   options.model = member_from_name(model);
   std::vector<std::string> free_names;
@@ -148,6 +169,7 @@ FitOptions fit_options(const std::string& model, const py::object& free, const p
     options.gauge = gauge_from_text(py::cast<std::string>(gauge), options.model);
   options.residual = parse_residual_space(residual);
   options.loss = parse_loss(loss.is_none() ? "none" : py::cast<std::string>(loss));
+  options.ceiling = ceiling_from(ceiling);
   if (!init.is_none()) {
     if (!py::isinstance<py::dict>(init)) {
       throw Error("init: expected a dict of name -> value (e.g. {'a': 0.1, 'psi': 30})");
@@ -171,9 +193,10 @@ FitOptions fit_options(const std::string& model, const py::object& free, const p
 
 FitHandle run_fit(const DatasetHandle& dataset, const std::string& model, const py::object& free,
                   const py::object& gauge, const std::string& residual, const py::object& loss,
-                  const py::object& init, int threads, int starts, bool outside_paper_domain) {
-  const FitOptions options =
-      fit_options(model, free, gauge, residual, loss, init, threads, starts, outside_paper_domain);
+                  const py::object& ceiling, const py::object& init, int threads, int starts,
+                  bool outside_paper_domain) {
+  const FitOptions options = fit_options(model, free, gauge, residual, loss, ceiling, init,
+                                         threads, starts, outside_paper_domain);
   FitOptions watched = options;
   InterruptWatch watch;
   watched.interrupted = watch.hook();
@@ -362,7 +385,7 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
 
   m.def("fit", &run_fit, "dataset"_a, "model"_a = "takagi", py::kw_only(), "free"_a = py::none(),
         "gauge"_a = py::none(), "residual"_a = "linear", "loss"_a = py::none(),
-        "init"_a = py::none(), "threads"_a = 0, "starts"_a = 4, "outside_paper_domain"_a = false,
+        "ceiling"_a = "auto", "init"_a = py::none(), "threads"_a = 0, "starts"_a = 4, "outside_paper_domain"_a = false,
         R"(Fits a member of the model family to a Dataset, as `anisofit fit` does (no initial guess
 needed). Returns a FitResult.
 
@@ -374,6 +397,10 @@ gauge     the parameter held: "c=1" (takagi; "r=1" for ohira; the default) or "k
 residual  "linear" or "log".
 loss      None, "huber:S" or "cauchy:S" (S in residual units), "huber:auto" or
           "cauchy:auto" (S from the data, docs/fitting.md).
+ceiling   "auto" (the default: a pile-up of samples at the data's largest value is fitted as
+          censored, with a `saturated` warning), "none" (every value fitted as measured) or
+          a number V (BRDF, 1/sr): the samples at or above V are censored, the model only
+          asked to reach V there (docs/fitting.md "Saturated samples").
 init      dict name -> value to start from instead of the grid search (psi in degrees);
           only the model's own parameters (lambert: kd ka; takagi-iso: a c ks kd ka), as
           the command line's --init: another name raises ValueError.

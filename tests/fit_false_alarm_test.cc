@@ -1,4 +1,4 @@
-// The warnings that test the residuals (heavy_tails, residuals_concentrated) on clean,
+// The warnings that test the data (heavy_tails, residuals_concentrated, saturated) on clean,
 // correctly specified fits: they must fire on at most 5 % of them at every size, from 30
 // samples up, and on the measurement designs, with noise proportional to the signal (the
 // case where bright samples are far noisier than dark ones, which a noise level of the whole
@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -28,20 +29,30 @@ bool warns(const FitResult& r, WarningCode code) {
 }
 
 struct Rates {
-  int fits = 0, heavy = 0, concentrated = 0;
+  int fits = 0, heavy = 0, concentrated = 0, saturated = 0;
 };
 
-Rates over_seeds(const Design& design, double relative, int seeds) {
+// The values quantised to `levels` steps of the largest (an 8-bit camera whose exposure did
+// not saturate: its top reading is the largest value, ties everywhere, no pile-up).
+void quantise(Dataset* d, int levels) {
+  double top = 0.0;
+  for (double v : d->brdf[0]) top = std::max(top, v);
+  for (double& v : d->brdf[0]) v = std::round(v / top * levels) * top / levels;
+}
+
+Rates over_seeds(const Design& design, double relative, int seeds, int levels = 0) {
   Rates out;
   FitOptions o;  // the default fit: model T, psi held, linear residuals, no robust loss
   for (int seed = 1; seed <= seeds; ++seed) {
     Noise n;
     n.relative = relative;
-    const Dataset d = synthesize(truth(), design, n, static_cast<std::uint64_t>(seed));
+    Dataset d = synthesize(truth(), design, n, static_cast<std::uint64_t>(seed));
+    if (levels > 0) quantise(&d, levels);
     const FitResult r = fit(d, o);
     ++out.fits;
     out.heavy += warns(r, WarningCode::kHeavyTails);
     out.concentrated += warns(r, WarningCode::kResidualsConcentrated);
+    out.saturated += warns(r, WarningCode::kSaturated);
   }
   return out;
 }
@@ -60,6 +71,7 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnCleanFitsOfAnySize) {
           std::to_string(count) + " samples, " + std::to_string(relative) + " relative noise";
       EXPECT_LE(r.heavy, 5) << "heavy_tails at " << cell;
       EXPECT_LE(r.concentrated, 5) << "residuals_concentrated at " << cell;
+      EXPECT_LE(r.saturated, 5) << "saturated at " << cell;
     }
   }
 }
@@ -73,6 +85,27 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnEveryDesign) {
     const Rates r = over_seeds(d, 0.03, 100);
     EXPECT_LE(r.heavy, 5) << "heavy_tails on " << design_kind_name(kind);
     EXPECT_LE(r.concentrated, 5) << "residuals_concentrated on " << design_kind_name(kind);
+    EXPECT_LE(r.saturated, 5) << "saturated on " << design_kind_name(kind);
+  }
+}
+
+// Property: the pile-up test takes quantised values that did not saturate for what they are:
+// 8-bit values (the top reading the largest value, ties at every level) of 300 and 2000
+// random samples and of the grid, planes and half/difference designs give `saturated` on at
+// most 5 of 100 fits (its rate by construction is at most 1e-3 a fit: fit/saturation.h).
+TEST(FalseAlarms, QuantisedValuesAreNotTakenForSaturation) {
+  for (const DesignKind kind :
+       {DesignKind::kRandom, DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kHalfDiff}) {
+    for (const std::size_t count : {300, 2000}) {
+      if (kind != DesignKind::kRandom && count != 300) continue;  // their own sizes
+      Design d;
+      d.kind = kind;
+      d.count = count;
+      d.rings = 8;
+      const Rates r = over_seeds(d, 0.03, 100, 255);
+      EXPECT_LE(r.saturated, 5) << "saturated on 8-bit " << design_kind_name(kind) << ", "
+                                << count << " samples";
+    }
   }
 }
 

@@ -204,6 +204,7 @@ def fit(
     gauge: Optional[str] = None,
     residual: str = "linear",
     loss: Optional[str] = None,
+    ceiling: Union[str, float] = "auto",
     init: Optional[Mapping[str, ParamValue]] = None,
     threads: int = 0,
     starts: int = 4,
