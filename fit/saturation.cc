@@ -5,35 +5,66 @@
 #include <limits>
 #include <string>
 
+#include "core/parallel.h"
+
 namespace anisofit {
 namespace {
 
 // The lower end of the values tied with v > 0.
 double tie_floor(double v) { return v - std::fabs(v) * kTieTolerance; }
 
-// Channel c: the largest usable value, the samples tied with it, and the next distinct value
-// below with its ties (streamed: a value more than the tolerance above the running next value
-// starts a new one; values tied with the new one cannot have been below the old one's band).
-ChannelSaturation channel_counts(const Dataset& data, int c) {
+// The largest value of a range and its ties, the usable samples counted.
+struct TopCount {
+  double top = 0.0;
+  std::size_t at_top = 0, usable = 0;
+};
+
+// Channel c: the largest usable value and the samples tied with it, in one pass over parts of
+// the samples, merged in order (a value more than the tolerance above the running largest
+// starts a new one: values tied with the new one cannot have been counted below it). Only
+// where enough are tied to be tested, a second pass finds the next distinct value below and
+// its ties; clean data never need it.
+ChannelSaturation channel_counts(const Dataset& data, int c, int threads) {
   ChannelSaturation s;
-  const std::vector<double>& v = data.brdf[c];
+  const double* v = data.brdf[c].data();
+  const double* lz = data.lz.data();
   const std::size_t n = data.size();
-  double top = -std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!data.usable(i)) continue;
-    ++s.usable;
-    if (v[i] > top) top = v[i];
+  std::vector<TopCount> parts(range_parts(n));
+  parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+    TopCount t;
+    double above = -std::numeric_limits<double>::infinity(), floor = above;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!(lz[i] > Dataset::kMinUsableCos)) continue;  // Dataset::usable
+      ++t.usable;
+      const double x = v[i];
+      if (x > above) {
+        t.top = x, t.at_top = 1;
+        above = x + std::fabs(x) * kTieTolerance, floor = tie_floor(x);
+      } else if (x >= floor) {
+        ++t.at_top;
+      }
+    }
+    parts[part] = t;
+  });
+  double top = 0.0;
+  for (const TopCount& t : parts) {
+    s.usable += t.usable;
+    if (t.at_top == 0) continue;
+    if (s.at_top == 0 || t.top > top + std::fabs(top) * kTieTolerance) {
+      top = t.top, s.at_top = t.at_top;
+    } else if (t.top >= tie_floor(top)) {
+      s.at_top += t.at_top;
+    }
   }
   s.top = top;
-  if (!(top > 0.0) || !std::isfinite(top)) return s;
+  if (!(top > 0.0) || !std::isfinite(top) || s.at_top < kPileUpMin) return s;
   const double top_floor = tie_floor(top);
   double next = 0.0;  // valid once at_next > 0
   for (std::size_t i = 0; i < n; ++i) {
     if (!data.usable(i)) continue;
     const double x = v[i];
-    if (x >= top_floor) {
-      ++s.at_top;
-    } else if (s.at_next == 0 || x > next + std::fabs(next) * kTieTolerance) {
+    if (x >= top_floor) continue;
+    if (s.at_next == 0 || x > next + std::fabs(next) * kTieTolerance) {
       next = x, s.at_next = 1;
     } else if (x >= tie_floor(next)) {
       ++s.at_next;
@@ -63,7 +94,7 @@ double binomial_upper_tail(std::size_t k, std::size_t n, double p) {
   return std::min(tail, 1.0);
 }
 
-Censoring find_saturation(const Dataset& data, const Ceiling& ceiling,
+Censoring find_saturation(const Dataset& data, const Ceiling& ceiling, int threads,
                           std::vector<ChannelSaturation>* channels) {
   Censoring out;
   if (channels != nullptr) channels->assign(data.channels, ChannelSaturation{});
@@ -79,7 +110,7 @@ Censoring find_saturation(const Dataset& data, const Ceiling& ceiling,
       }
       if (s.censored > 0) out.from[c] = from, out.ceiling[c] = ceiling.value;
     } else {
-      s = channel_counts(data, c);
+      s = channel_counts(data, c, threads);
       if (s.at_top >= kPileUpMin && 2 * s.at_top <= s.usable && s.at_next > 0) {
         s.p_value = binomial_upper_tail(s.at_top, s.at_top + s.at_next, kPileUpNullShare);
         if (s.p_value < kPileUpAlpha) {

@@ -129,7 +129,7 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   }
   if (!shared) {  // a refit shares the fit's censoring with its arrays
     std::vector<ChannelSaturation> saturation;
-    rd.censor = find_saturation(data, options.ceiling, &saturation);
+    rd.censor = find_saturation(data, options.ceiling, thread_count(options), &saturation);
     for (Warning& w : saturation_warnings(data, options.ceiling, saturation))
       result.warnings.push_back(std::move(w));
   }

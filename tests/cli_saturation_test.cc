@@ -22,7 +22,7 @@ using anisofit::testing::read_all;
 
 class CliSaturation : public Cli {
  protected:
-  // Model T, 3000 random samples, 1 % noise, clipped at 30 % of the largest value and
+  // Model T, 3000 random samples, 1 % noise, clipped at 30 % of the lobe's peak and
   // quantised to 8 bits; returns the ceiling (the top reading) and counts the samples at it.
   double make_saturated(const std::string& name, std::size_t* at) {
     anisofit::ModelParams t = anisofit::ModelParams::defaults(anisofit::Lobe::kTakagi);
@@ -33,7 +33,8 @@ class CliSaturation : public Cli {
     anisofit::Noise n;
     n.relative = 0.01;
     anisofit::Dataset data = anisofit::synthesize(t, d, n, 4);
-    const double top = *std::max_element(data.brdf[0].begin(), data.brdf[0].end());
+    // The lobe's peak: the BRDF kd + 2 ks c at normal incidence, in the mirror direction.
+    const double top = t.kd[0] + 2.0 * t.ks[0] * t.s3;
     const double step = 0.3 * top / 255.0, ceiling = 255.0 * step;
     *at = 0;
     for (double& v : data.brdf[0]) {

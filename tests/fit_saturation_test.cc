@@ -216,7 +216,7 @@ TEST(Saturation, TiesThatAreNotAPileUpCensorNothing) {
   for (double v : quantised.brdf[0]) top = std::max(top, v);
   for (double& v : quantised.brdf[0]) v = std::round(v / top * 255.0) * top / 255.0;
   std::vector<ChannelSaturation> s;
-  EXPECT_FALSE(find_saturation(quantised, Ceiling{}, &s).any())
+  EXPECT_FALSE(find_saturation(quantised, Ceiling{}, 1, &s).any())
       << s[0].at_top << " at the top, " << s[0].at_next << " next";
   Dataset constant = clean(11);
   std::fill(constant.brdf[0].begin(), constant.brdf[0].end(), 0.25);
