@@ -125,6 +125,10 @@ void add_weak_data(std::vector<Condition>& out) {
   add(out, "N = 10", "as clean with 10 random samples").design.count = 10;
   add(out, "N = 50", "as clean with 50 random samples").design.count = 50;
   add(out, "N = 200", "as clean with 200 random samples").design.count = 200;
+  add(out, "saturated 30%",
+      "as clean, the values clipped at 30 % of the lobe's peak kd + 2 ks c and quantised to 8 "
+      "bits of that ceiling (an exposure that saturated)")
+      .saturate_at = 0.3;
 }
 
 // Lobes at the edges of what the model and the sampling resolve, and data made by other
@@ -187,6 +191,13 @@ Dataset make_data(const Condition& c, std::uint64_t seed) {
     case TruthKind::kGgx:
       all = synthesize_ggx(c.truth.ggx, c.design, c.noise, seed);
       break;
+  }
+  if (c.saturate_at > 0.0 && c.truth.kind == TruthKind::kModel) {
+    const ModelParams& t = c.truth.model;
+    const double ceiling = c.saturate_at * (t.kd[0] + 2.0 * t.ks[0] * t.s3), step = ceiling / 255;
+    for (int ch = 0; ch < all.channels; ++ch) {
+      for (double& v : all.brdf[ch]) v = std::round(std::min(v, ceiling) / step) * step;
+    }
   }
   if (!c.keep) return all;
   std::vector<std::size_t> rows;

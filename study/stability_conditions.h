@@ -34,6 +34,9 @@ struct Condition {
   Start start = Start::kNearTruth;                        // the start of methods that give one
   bool force_free_psi = false;                            // every method fits psi
   bool free_everything = false;                           // ask for a, b, c and ks all free
+  // > 0: the values clipped at this share of the lobe's peak kd + 2 ks c (model truths), then
+  // quantised to 8 bits of that ceiling: an exposure that saturated.
+  double saturate_at = 0.0;
 };
 
 // Every condition, in the doc's order (the reference "clean" first).

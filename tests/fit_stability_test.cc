@@ -52,6 +52,7 @@ const std::vector<std::string> kAssertedConditions = {
     "psi 5 deg held",
     "outliers 10%",
     "N = 50",
+    "saturated 30%",
 };
 
 constexpr int kSeeds = 5;         // per cell, default fit

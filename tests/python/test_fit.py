@@ -138,3 +138,37 @@ def test_load_reads_the_measurement_formats_of_the_command_line(tmp_path):
     assert abs(a_over_c - 0.2) < 1e-6 and abs(b_over_c - 0.5) < 1e-6
     with pytest.raises(ValueError, match="unknown option"):
         anisofit.load(table, colour="red")
+
+
+def saturated_dataset():
+    # Model T (a/c 0.1, b/c 0.4, ks 0.8, kd 0.1), 3000 random samples, 1 % noise, clipped at
+    # 30 % of the lobe's peak (kd + 2 ks c) and quantised to 8 bits of that ceiling.
+    clean = anisofit.synth(
+        "takagi", {"a": 0.1, "b": 0.4, "c": 1.0, "ks": 0.8, "kd": 0.1}, "random", count=3000, noise_rel=0.01, seed=4
+    )
+    step = 0.3 * 1.7 / 255
+    brdf = np.round(np.minimum(np.array(clean.brdf), 0.3 * 1.7) / step) * step
+    arrays = [np.array(a) for a in (clean.theta_i, clean.phi_i, clean.theta_o, clean.phi_o)]
+    return anisofit.Dataset(*arrays, brdf, source="saturated"), 255 * step, int(np.sum(brdf == 255 * step))
+
+
+def test_ceiling_by_name_as_the_command_line_takes_it():
+    # Property: fit() takes ceiling= as --ceiling does: by default the pile-up is found and
+    # named (count and ceiling in the warning's values), the lobe then near the truth; "none"
+    # fits every value as measured (no warning, a/c more than 50 % too wide); a number censors
+    # the samples at it; anything that is not a positive number, "auto" or "none" raises
+    # ValueError with the sentence.
+    data, ceiling, at = saturated_dataset()
+    auto = anisofit.fit(data, "takagi", free=())
+    found = [w for w in auto.warnings if w.code == "saturated"]
+    assert len(found) == 1
+    assert found[0].values["count"] == at and found[0].values["ceiling"] == pytest.approx(ceiling)
+    assert abs(auto.invariants["a/c"] - 0.1) < 4 * auto.invariants_stderr["a/c"]
+    none = anisofit.fit(data, "takagi", free=(), ceiling="none")
+    assert not [w for w in none.warnings if w.code == "saturated"]
+    assert none.invariants["a/c"] > 1.5 * 0.1
+    given = anisofit.fit(data, "takagi", free=(), ceiling=ceiling)
+    assert [w.values["source"] for w in given.warnings if w.code == "saturated"] == ["given"]
+    for bad in (-1.0, 0, float("nan"), float("inf"), "high", True):
+        with pytest.raises(ValueError, match="ceiling: .* is not a ceiling: give the BRDF value"):
+            anisofit.fit(data, "takagi", ceiling=bad)
