@@ -29,7 +29,7 @@ void register_compare(CLI::App& root) {
       "renders) into a directory");
   struct Args {
     std::vector<std::string> data;
-    std::string out, residual = "linear";
+    std::string out, residual = "linear", ceiling = "auto";
     int jobs = 1, task_index = 0, task_count = 1;
     bool merge = false;
     std::string scene = "cylinder", light = "60,0", view = "50,90";
@@ -51,6 +51,10 @@ void register_compare(CLI::App& root) {
   add_folds_option(cmd, &args->folds);
   add_seed_option(cmd, &args->seed, "seed of the fold assignment");
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
+  cmd->add_option("--ceiling", args->ceiling,
+                  "auto | none | V: samples at the instrument's ceiling V (BRDF, 1/sr) fitted as "
+                  "censored in every candidate, as fit --ceiling (docs/fitting.md)")
+      ->capture_default_str();
   add_threads_option(cmd, &args->threads);
   cmd->add_option("--jobs", args->jobs, "batch: materials compared at once")
       ->check(kPositiveWholeNumber)
@@ -106,10 +110,16 @@ void register_compare(CLI::App& root) {
     request.compare.folds = args->folds;
     request.compare.seed = args->seed;
     request.compare.residual = parse_residual_option(args->residual);
+    try {  // a refused value is a usage error: status 2, as fit's
+      request.compare.ceiling = parse_ceiling_option(args->ceiling);
+    } catch (const Error& e) {
+      throw CLI::ValidationError(e.what());
+    }
     request.compare.threads = args->threads;
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
     const std::string options_text = " --folds " + std::to_string(args->folds) + " --seed " +
                                      std::to_string(args->seed) + " --residual " + args->residual +
+                                     " --ceiling " + args->ceiling +
                                      sample_options_text(args->read) + " --scene " + args->scene +
                                      " --light " + args->light + " --view " + args->view;
     request.report.command_line = "anisofit compare " + data + " --out " + args->out + options_text;

@@ -38,7 +38,8 @@ std::map<std::string, std::vector<double>> init_from(const FitResult& r, const F
 }
 
 // A fold's share of the held-out error: the squared errors of its samples under the refit
-// without them, and their count. !ok when the refit failed.
+// without them (a sample censored by the refit's ceiling only below it), and their count. !ok
+// when the refit failed.
 struct FoldError {
   double se = 0.0;
   std::size_t n = 0;
@@ -69,7 +70,11 @@ FoldError fold_error(const Dataset& data, const std::vector<int>& fold, int f, c
   for (std::size_t i = 0; i < test_set.size(); ++i) {
     if (!test_set.usable(i)) continue;
     for (int ch = 0; ch < data.channels; ++ch) {
-      const double d = pred[ch][i] - test_set.intensity(i, ch);
+      double d = pred[ch][i] - test_set.intensity(i, ch);
+      if (test_set.brdf[ch][i] >= r.censoring.from[ch]) {
+        const double ceiling = intensity_from_brdf(r.censoring.ceiling[ch], test_set.lz[i]);
+        d = std::min(pred[ch][i] - std::min(test_set.intensity(i, ch), ceiling), 0.0);
+      }
       e.se += d * d;
       ++e.n;
     }
@@ -103,17 +108,23 @@ void set_heldout(const std::vector<FoldError>& folds, Candidate* c) {
 
 // sigma_I^2 = s0^2 + (s1 I)^2 by non-negative least squares of e^2 on (1, I^2), with I the
 // model intensity of the best flexible fit and e its residual (the caller corrects for the
-// degrees of freedom the fit took). Returns false when every residual is 0: there is no noise
-// to estimate, and s0 is only the floor that keeps the weights finite.
+// degrees of freedom the fit took; a sample censored at a ceiling has the residual its fit
+// gave it, 0 where the model reaches the ceiling). Returns false when every residual is 0:
+// there is no noise to estimate, and s0 is only the floor that keeps the weights finite.
 using Predictions = std::array<std::vector<double>, kMaxChannels>;
 
-bool estimate_noise(const Dataset& data, const Predictions& pred, double* s0, double* s1) {
+bool estimate_noise(const Dataset& data, const Predictions& pred, const Censoring& censor,
+                    double* s0, double* s1) {
   double s11 = 0, s1x = 0, sxx = 0, sy = 0, sxy = 0;
   for (std::size_t i = 0; i < data.size(); ++i) {
     if (!data.usable(i)) continue;
     for (int c = 0; c < data.channels; ++c) {
       const double x = pred[c][i] * pred[c][i];
-      const double e = pred[c][i] - data.intensity(i, c);
+      double e = pred[c][i] - data.intensity(i, c);
+      if (data.brdf[c][i] >= censor.from[c]) {
+        const double ceiling = intensity_from_brdf(censor.ceiling[c], data.lz[i]);
+        e = std::min(pred[c][i] - std::min(data.intensity(i, c), ceiling), 0.0);
+      }
       s11 += 1, s1x += x, sxx += x * x, sy += e * e, sxy += x * e * e;
     }
   }
@@ -155,7 +166,7 @@ struct NoiseModel {
 NoiseModel noise_model_of(const Dataset& data, const FitResult& best) {
   NoiseModel nm;
   const Predictions pred = predict(data, best.model, best.params);
-  const bool estimated = estimate_noise(data, pred, &nm.floor, &nm.relative);
+  const bool estimated = estimate_noise(data, pred, best.censoring, &nm.floor, &nm.relative);
   // Residuals of a fit are smaller than the noise: on average their squares sum to
   // (n - k)/n of it. Scaled back, the weights do not overstate what a small sample knows.
   const double n = static_cast<double>(best.n_residuals);
@@ -254,6 +265,7 @@ class Schedule {
     o.threads = 1;
     o.test_alternatives = false;  // only the residuals are used
     o.essentials_only = true;
+    o.ceiling = options_.ceiling;
     o.interrupted = options_.interrupted;
     try {
       noise_fits_[k] = fitter_(data_, o);
@@ -344,6 +356,7 @@ class Schedule {
         c.options.free_psi = spec.free_psi;
         c.options.residual = options_.residual;
         c.options.loss = options_.loss;
+        c.options.ceiling = options_.ceiling;
         c.options.threads = 1;  // tasks run side by side instead
         // The comparison itself weighs the lobe against lambert and psi held against free.
         c.options.test_alternatives = false;

@@ -80,6 +80,7 @@ struct CompareOptions {
   std::uint64_t seed = 1;  // fold assignment
   ResidualSpace residual = ResidualSpace::kLinear;
   LossSpec loss;
+  Ceiling ceiling;  // every candidate's (FitOptions::ceiling)
   // Threads of the whole comparison (0: every hardware thread). Tasks run side by side, each
   // fit on one thread, so the numbers are the same whatever the count.
   int threads = 0;

@@ -127,7 +127,10 @@ void add_weak_data(std::vector<Condition>& out) {
   add(out, "N = 200", "as clean with 200 random samples").design.count = 200;
   add(out, "saturated 30%",
       "as clean, the values clipped at 30 % of the lobe's peak kd + 2 ks c and quantised to 8 "
-      "bits of that ceiling (an exposure that saturated)")
+      "bits of that ceiling (an exposure that saturated): the samples at the ceiling share "
+      "one value whatever their geometry, a plateau the lobe fitted as measured would widen "
+      "and lower (--ceiling none); the fit finds the pile-up, warns saturated and fits them as "
+      "censored, the model only asked to reach the ceiling there")
       .saturate_at = 0.3;
 }
 

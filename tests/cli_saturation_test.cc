@@ -108,4 +108,33 @@ TEST_F(CliSaturation, ABadCeilingIsRefusedWithASentence) {
   }
 }
 
+// Property: compare treats the saturated samples as fit does in every candidate: the report
+// names the pile-up, and the held-out error of the true model (T) is that of the noise (within
+// 1.5 times its in-sample rmse) and below lambert's, as censored held-out samples count only
+// below the ceiling; --ceiling is refused there as in fit.
+TEST_F(CliSaturation, CompareCensorsEveryCandidateAndItsHeldOutError) {
+  std::size_t at = 0;
+  make_saturated("sat.csv", &at);
+  const CommandResult r = run({"compare", "sat.csv", "--out", "rep", "--folds", "2", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(read_all(work() / "rep" / "report.json"));
+  bool named = false;
+  for (const nlohmann::json& w : j["warnings"]) {
+    named = named || w["sentence"].get<std::string>().find("sit at the ceiling") != std::string::npos;
+  }
+  EXPECT_TRUE(named) << j["warnings"].dump();
+  double takagi = 0.0, takagi_rmse = 0.0, lambert = 0.0;
+  for (const nlohmann::json& m : j["models"]) {
+    if (m["label"] == "takagi") takagi = m["heldout_rmse"], takagi_rmse = m["rmse"];
+    if (m["label"] == "lambert") lambert = m["heldout_rmse"];
+  }
+  EXPECT_GT(takagi, 0.0);
+  EXPECT_LT(takagi, 1.5 * takagi_rmse);
+  EXPECT_LT(takagi, lambert);
+  const CommandResult bad = run({"compare", "sat.csv", "--out", "rep2", "--ceiling", "nan"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--ceiling: 'nan' is not a ceiling"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(work() / "rep2"));
+}
+
 }  // namespace

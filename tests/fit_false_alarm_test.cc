@@ -8,9 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
+#include <vector>
 
 #include "fit/robust.h"
+#include "fit/saturation.h"
 #include "fit/solver.h"
 #include "samples/synthetic.h"
 
@@ -30,6 +33,7 @@ bool warns(const FitResult& r, WarningCode code) {
 
 struct Rates {
   int fits = 0, heavy = 0, concentrated = 0, saturated = 0;
+  std::size_t most_tied = 0;  // the most samples tied at the largest value in one fit
 };
 
 // The values quantised to `levels` steps of the largest (an 8-bit camera whose exposure did
@@ -48,6 +52,9 @@ Rates over_seeds(const Design& design, double relative, int seeds, int levels = 
     n.relative = relative;
     Dataset d = synthesize(truth(), design, n, static_cast<std::uint64_t>(seed));
     if (levels > 0) quantise(&d, levels);
+    std::vector<ChannelSaturation> tied;
+    find_saturation(d, Ceiling{}, 1, &tied);
+    out.most_tied = std::max(out.most_tied, tied[0].at_top);
     const FitResult r = fit(d, o);
     ++out.fits;
     out.heavy += warns(r, WarningCode::kHeavyTails);
@@ -72,6 +79,7 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnCleanFitsOfAnySize) {
       EXPECT_LE(r.heavy, 5) << "heavy_tails at " << cell;
       EXPECT_LE(r.concentrated, 5) << "residuals_concentrated at " << cell;
       EXPECT_LE(r.saturated, 5) << "saturated at " << cell;
+      std::printf("%s: saturated on %d of %d fits\n", cell.c_str(), r.saturated, r.fits);
     }
   }
 }
@@ -90,21 +98,28 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnEveryDesign) {
 }
 
 // Property: the pile-up test takes quantised values that did not saturate for what they are:
-// 8-bit values (the top reading the largest value, ties at every level) of 300 and 2000
-// random samples and of the grid, planes and half/difference designs give `saturated` on at
-// most 5 of 100 fits (its rate by construction is at most 1e-3 a fit: fit/saturation.h).
+// values quantised to 8 and to 4 bits of the largest (the top reading the largest value, ties
+// at every level, up to 10 at the top at 4 bits) of 300 and 2000 random samples and of
+// the grid, planes and half/difference designs give `saturated` on at most 5 of 100 fits (its
+// rate by construction is at most 1e-3 a fit: fit/saturation.h).
 TEST(FalseAlarms, QuantisedValuesAreNotTakenForSaturation) {
-  for (const DesignKind kind :
-       {DesignKind::kRandom, DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kHalfDiff}) {
-    for (const std::size_t count : {300, 2000}) {
-      if (kind != DesignKind::kRandom && count != 300) continue;  // their own sizes
-      Design d;
-      d.kind = kind;
-      d.count = count;
-      d.rings = 8;
-      const Rates r = over_seeds(d, 0.03, 100, 255);
-      EXPECT_LE(r.saturated, 5) << "saturated on 8-bit " << design_kind_name(kind) << ", "
-                                << count << " samples";
+  for (const int levels : {255, 15}) {
+    for (const DesignKind kind :
+         {DesignKind::kRandom, DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kHalfDiff}) {
+      for (const std::size_t count : {300, 2000}) {
+        if (kind != DesignKind::kRandom && count != 300) continue;  // their own sizes
+        Design d;
+        d.kind = kind;
+        d.count = count;
+        d.rings = 8;
+        const Rates r = over_seeds(d, 0.03, 100, levels);
+        std::printf("%d levels, %s, %zu samples: saturated on %d of %d fits (at most %zu tied "
+                    "at the top)\n",
+                    levels, std::string(design_kind_name(kind)).c_str(), count, r.saturated,
+                    r.fits, r.most_tied);
+        EXPECT_LE(r.saturated, 5) << "saturated on " << levels << " levels, "
+                                  << design_kind_name(kind) << ", " << count << " samples";
+      }
     }
   }
 }

@@ -14,6 +14,7 @@
 #include "fit/problem.h"
 #include "fit/saturation.h"
 #include "fit/solver.h"
+#include "samples/regions.h"
 #include "samples/synthetic.h"
 
 namespace anisofit {
@@ -100,8 +101,9 @@ TEST(Saturation, TheWarningNamesTheSamplesAtTheCeiling) {
 TEST(Saturation, CensoringRemovesTheBiasOfClippedData) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     Dataset d = clean(seed);
-    saturate(&d, 0.3, 255);
-    const Shape censored = shape_of(fit(d, FitOptions{}));
+    const double ceiling = saturate(&d, 0.3, 255);
+    const FitResult censored_fit = fit(d, FitOptions{});
+    const Shape censored = shape_of(censored_fit);
     FitOptions as_measured;
     as_measured.ceiling.kind = Ceiling::Kind::kNone;
     const FitResult biased_fit = fit(d, as_measured);
@@ -114,11 +116,26 @@ TEST(Saturation, CensoringRemovesTheBiasOfClippedData) {
       worst_bias = std::max(worst_bias, std::fabs(biased.value[q] - kTrue[q]) / biased.stderr_[q]);
       worst_relative = std::max(worst_relative, std::fabs(biased.value[q] / kTrue[q] - 1.0));
     }
-    std::printf("seed %d: censored a/c %.4f b/c %.4f ks*c %.4f (se %.2g %.2g %.2g); as measured "
-                "%.4f %.4f %.4f, %.0f standard errors off\n",
+    // What the plateau does to the fit as measured: where its model stands against the
+    // censored samples (above the ceiling where the true lobe is high, below at the edge).
+    const auto model = predict(d, FamilyMember::kTakagi, biased_fit.params);
+    std::size_t above = 0, censored_count = 0;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      if (d.brdf[0][i] != ceiling) continue;
+      ++censored_count;
+      above += model[0][i] > d.intensity(i, 0);
+    }
+    std::printf("seed %d: censored a/c %.4f b/c %.4f ks*c %.4f (se %.2g %.2g %.2g), rmse %.2g; "
+                "as measured %.4f %.4f %.4f kd %.3f, %.0f standard errors off, rmse %.2g, "
+                "specular relative error %.2f (other %.2f), model above %zu of the %zu samples "
+                "at the ceiling\n",
                 static_cast<int>(seed), censored.value[0], censored.value[1], censored.value[2],
-                censored.stderr_[0], censored.stderr_[1], censored.stderr_[2], biased.value[0],
-                biased.value[1], biased.value[2], worst_bias);
+                censored.stderr_[0], censored.stderr_[1], censored.stderr_[2], censored_fit.rmse,
+                biased.value[0], biased.value[1], biased.value[2], biased_fit.params.kd[0],
+                worst_bias, biased_fit.rmse,
+                biased_fit.by_region[static_cast<int>(Region::kSpecular)].relative_error,
+                biased_fit.by_region[static_cast<int>(Region::kOther)].relative_error, above,
+                censored_count);
     EXPECT_GT(worst_bias, 20.0) << "seed " << seed;
     EXPECT_GT(worst_relative, 0.5) << "seed " << seed;
   }
