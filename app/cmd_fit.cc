@@ -25,8 +25,7 @@ void register_fit(CLI::App& root) {
       "Fit a model (takagi, ohira, takagi-iso, lambert) to a sample file; no initial "
       "guess needed");
   struct Args {
-    std::string data, model = "takagi", gauge, residual = "linear", loss = "none",
-                      ceiling = "auto";
+    std::string data, model = "takagi", gauge, residual = "linear", loss = "none", ceiling = "auto";
     JsonRequest json;
     std::vector<std::string> free, init;
     int starts = 4, threads = 0;

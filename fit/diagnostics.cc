@@ -212,8 +212,7 @@ namespace anisofit {
 double lambert_bic(const ResidualData& rd, bool has_sigma, bool free_ka, int threads) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // Censored samples make the lambert fit's cost piecewise (refitted instead).
-  if (rd.space != ResidualSpace::kLinear || rd.loss != nullptr || rd.n_used == 0 ||
-      rd.censor.any())
+  if (rd.space != ResidualSpace::kLinear || rd.loss != nullptr || rd.n_used == 0 || rd.censor.any())
     return nan;
   const Dataset& d = *rd.data;
   const int channels = rd.channels;

@@ -113,8 +113,8 @@ struct ResidualData {
   // The target of a censored residual.
   double censored_target(int c, std::size_t i) const {
     const double ceiling = intensity_from_brdf(censor.ceiling[c], data->lz[i]);
-    const double t = space == ResidualSpace::kLinear ? ceiling * inv_intensity_scale
-                                                     : std::log1p(ceiling);
+    const double t =
+        space == ResidualSpace::kLinear ? ceiling * inv_intensity_scale : std::log1p(ceiling);
     return std::min(target_at(c, i), t);
   }
 };

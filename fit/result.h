@@ -100,7 +100,7 @@ struct FitResult {
   // beyond 5 local noise levels (fit/robust.h); NaN when not computed.
   double noise_level = std::numeric_limits<double>::quiet_NaN();
   double tail_share = std::numeric_limits<double>::quiet_NaN();
-  Censoring censoring;  // the samples fitted as censored at a ceiling
+  Censoring censoring;            // the samples fitted as censored at a ceiling
   std::vector<Warning> warnings;  // in the order they arose; words only at output
 };
 

@@ -32,8 +32,8 @@ double mad_sigma(const std::vector<double>& r) {
 
 std::vector<double> fit_residuals(const Dataset& data, FamilyMember model,
                                   const ModelParams& params_in, ResidualSpace space,
-                                  const std::vector<std::size_t>& rows,
-                                  std::vector<double>* levels, const Censoring* censoring) {
+                                  const std::vector<std::size_t>& rows, std::vector<double>* levels,
+                                  const Censoring* censoring) {
   ModelParams params = params_in;
   params.channels = data.channels;
   params = member_params(model, params);  // intensity() is in the unit gauge
@@ -411,8 +411,8 @@ FitResult fit_auto_scale(const Dataset& data, const FitOptions& options, const F
     return out;
   }
   auto noise_of = [&](const FitResult& fit) {
-    return mad_sigma(
-        fit_residuals(data, fit.model, fit.params, options.residual, rows, nullptr, &fit.censoring));
+    return mad_sigma(fit_residuals(data, fit.model, fit.params, options.residual, rows, nullptr,
+                                   &fit.censoring));
   };
   double scale = factor * noise_of(r);
   for (int round = 0; round < 4 && scale > 0.0; ++round) {

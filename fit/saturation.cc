@@ -131,14 +131,14 @@ std::vector<Warning> saturation_warnings(const Dataset& data, const Ceiling& cei
     const ChannelSaturation& s = channels[c];
     if (s.censored == 0) continue;
     const bool given = ceiling.kind == Ceiling::Kind::kGiven;
-    out.push_back(Warning(
-        WarningCode::kSaturated,
-        {{"count", static_cast<double>(s.censored)},
-         {"share", static_cast<double>(s.censored) / static_cast<double>(s.usable)},
-         {"ceiling", given ? ceiling.value : s.top},
-         {"channel", static_cast<double>(c)},
-         {"channels", static_cast<double>(data.channels)},
-         {"source", std::string(given ? "given" : "detected")}}));
+    out.push_back(
+        Warning(WarningCode::kSaturated,
+                {{"count", static_cast<double>(s.censored)},
+                 {"share", static_cast<double>(s.censored) / static_cast<double>(s.usable)},
+                 {"ceiling", given ? ceiling.value : s.top},
+                 {"channel", static_cast<double>(c)},
+                 {"channels", static_cast<double>(data.channels)},
+                 {"source", std::string(given ? "given" : "detected")}}));
   }
   return out;
 }

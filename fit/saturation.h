@@ -56,8 +56,8 @@ struct ChannelSaturation {
 // The censoring `ceiling` asks for on `data`: kAuto, the pile-up test above on every channel
 // (a channel that has one is censored at its largest value); kGiven, every sample at or above
 // ceiling.value (within kTieTolerance); kNone, nothing; over `threads` threads (the same result
-// whatever their number). With `channels`, what each channel showed. One pass over the values finds the largest and its ties; a second, only where they are
-// enough to test, the next value below.
+// whatever their number). With `channels`, what each channel showed. One pass over the values finds
+// the largest and its ties; a second, only where they are enough to test, the next value below.
 Censoring find_saturation(const Dataset& data, const Ceiling& ceiling, int threads = 1,
                           std::vector<ChannelSaturation>* channels = nullptr);
 

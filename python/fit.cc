@@ -195,8 +195,8 @@ FitHandle run_fit(const DatasetHandle& dataset, const std::string& model, const 
                   const py::object& gauge, const std::string& residual, const py::object& loss,
                   const py::object& ceiling, const py::object& init, int threads, int starts,
                   bool outside_paper_domain) {
-  const FitOptions options = fit_options(model, free, gauge, residual, loss, ceiling, init,
-                                         threads, starts, outside_paper_domain);
+  const FitOptions options = fit_options(model, free, gauge, residual, loss, ceiling, init, threads,
+                                         starts, outside_paper_domain);
   FitOptions watched = options;
   InterruptWatch watch;
   watched.interrupted = watch.hook();
@@ -385,7 +385,8 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
 
   m.def("fit", &run_fit, "dataset"_a, "model"_a = "takagi", py::kw_only(), "free"_a = py::none(),
         "gauge"_a = py::none(), "residual"_a = "linear", "loss"_a = py::none(),
-        "ceiling"_a = "auto", "init"_a = py::none(), "threads"_a = 0, "starts"_a = 4, "outside_paper_domain"_a = false,
+        "ceiling"_a = "auto", "init"_a = py::none(), "threads"_a = 0, "starts"_a = 4,
+        "outside_paper_domain"_a = false,
         R"(Fits a member of the model family to a Dataset, as `anisofit fit` does (no initial guess
 needed). Returns a FitResult.
 

@@ -120,7 +120,8 @@ TEST_F(CliSaturation, CompareCensorsEveryCandidateAndItsHeldOutError) {
   const nlohmann::json j = nlohmann::json::parse(read_all(work() / "rep" / "report.json"));
   bool named = false;
   for (const nlohmann::json& w : j["warnings"]) {
-    named = named || w["sentence"].get<std::string>().find("sit at the ceiling") != std::string::npos;
+    named =
+        named || w["sentence"].get<std::string>().find("sit at the ceiling") != std::string::npos;
   }
   EXPECT_TRUE(named) << j["warnings"].dump();
   double takagi = 0.0, takagi_rmse = 0.0, lambert = 0.0;

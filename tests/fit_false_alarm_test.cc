@@ -113,10 +113,11 @@ TEST(FalseAlarms, QuantisedValuesAreNotTakenForSaturation) {
         d.count = count;
         d.rings = 8;
         const Rates r = over_seeds(d, 0.03, 100, levels);
-        std::printf("%d levels, %s, %zu samples: saturated on %d of %d fits (at most %zu tied "
-                    "at the top)\n",
-                    levels, std::string(design_kind_name(kind)).c_str(), count, r.saturated,
-                    r.fits, r.most_tied);
+        std::printf(
+            "%d levels, %s, %zu samples: saturated on %d of %d fits (at most %zu tied "
+            "at the top)\n",
+            levels, std::string(design_kind_name(kind)).c_str(), count, r.saturated, r.fits,
+            r.most_tied);
         EXPECT_LE(r.saturated, 5) << "saturated on " << levels << " levels, "
                                   << design_kind_name(kind) << ", " << count << " samples";
       }

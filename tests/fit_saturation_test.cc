@@ -125,17 +125,17 @@ TEST(Saturation, CensoringRemovesTheBiasOfClippedData) {
       ++censored_count;
       above += model[0][i] > d.intensity(i, 0);
     }
-    std::printf("seed %d: censored a/c %.4f b/c %.4f ks*c %.4f (se %.2g %.2g %.2g), rmse %.2g; "
-                "as measured %.4f %.4f %.4f kd %.3f, %.0f standard errors off, rmse %.2g, "
-                "specular relative error %.2f (other %.2f), model above %zu of the %zu samples "
-                "at the ceiling\n",
-                static_cast<int>(seed), censored.value[0], censored.value[1], censored.value[2],
-                censored.stderr_[0], censored.stderr_[1], censored.stderr_[2], censored_fit.rmse,
-                biased.value[0], biased.value[1], biased.value[2], biased_fit.params.kd[0],
-                worst_bias, biased_fit.rmse,
-                biased_fit.by_region[static_cast<int>(Region::kSpecular)].relative_error,
-                biased_fit.by_region[static_cast<int>(Region::kOther)].relative_error, above,
-                censored_count);
+    std::printf(
+        "seed %d: censored a/c %.4f b/c %.4f ks*c %.4f (se %.2g %.2g %.2g), rmse %.2g; "
+        "as measured %.4f %.4f %.4f kd %.3f, %.0f standard errors off, rmse %.2g, "
+        "specular relative error %.2f (other %.2f), model above %zu of the %zu samples "
+        "at the ceiling\n",
+        static_cast<int>(seed), censored.value[0], censored.value[1], censored.value[2],
+        censored.stderr_[0], censored.stderr_[1], censored.stderr_[2], censored_fit.rmse,
+        biased.value[0], biased.value[1], biased.value[2], biased_fit.params.kd[0], worst_bias,
+        biased_fit.rmse, biased_fit.by_region[static_cast<int>(Region::kSpecular)].relative_error,
+        biased_fit.by_region[static_cast<int>(Region::kOther)].relative_error, above,
+        censored_count);
     EXPECT_GT(worst_bias, 20.0) << "seed " << seed;
     EXPECT_GT(worst_relative, 0.5) << "seed " << seed;
   }
@@ -179,8 +179,8 @@ TEST(Saturation, CensoredResidualsHaveTheirDerivatives) {
     const bool general = variant == 2;
     FitOptions o;
     const Parametrization p(FamilyMember::kTakagi, 1, o, 0.0);
-    ResidualData rd = make_residual_data(d, FamilyMember::kTakagi, ResidualSpace::kLinear,
-                                         nullptr, nullptr, 1.0);
+    ResidualData rd =
+        make_residual_data(d, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr, 1.0);
     ASSERT_EQ(rd.direct, variant != 1);
     rd.censor.from[0] = ceiling * (1.0 - kTieTolerance);
     rd.censor.ceiling[0] = ceiling;
