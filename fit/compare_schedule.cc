@@ -108,9 +108,10 @@ void set_heldout(const std::vector<FoldError>& folds, Candidate* c) {
 
 // sigma_I^2 = s0^2 + (s1 I)^2 by non-negative least squares of e^2 on (1, I^2), with I the
 // model intensity of the best flexible fit and e its residual (the caller corrects for the
-// degrees of freedom the fit took; a sample censored at a ceiling has the residual its fit
-// gave it, 0 where the model reaches the ceiling). Returns false when every residual is 0:
-// there is no noise to estimate, and s0 is only the floor that keeps the weights finite.
+// degrees of freedom the fit took). Samples censored at a ceiling are left out: their
+// residual, 0 wherever the model reaches the ceiling, tells nothing of the noise, and as the
+// brightest samples they would pull the relative term down. Returns false when every residual
+// is 0: there is no noise to estimate, and s0 is only the floor that keeps the weights finite.
 using Predictions = std::array<std::vector<double>, kMaxChannels>;
 
 bool estimate_noise(const Dataset& data, const Predictions& pred, const Censoring& censor,
@@ -120,11 +121,8 @@ bool estimate_noise(const Dataset& data, const Predictions& pred, const Censorin
     if (!data.usable(i)) continue;
     for (int c = 0; c < data.channels; ++c) {
       const double x = pred[c][i] * pred[c][i];
-      double e = pred[c][i] - data.intensity(i, c);
-      if (data.brdf[c][i] >= censor.from[c]) {
-        const double ceiling = intensity_from_brdf(censor.ceiling[c], data.lz[i]);
-        e = std::min(pred[c][i] - std::min(data.intensity(i, c), ceiling), 0.0);
-      }
+      if (data.brdf[c][i] >= censor.from[c]) continue;
+      const double e = pred[c][i] - data.intensity(i, c);
       s11 += 1, s1x += x, sxx += x * x, sy += e * e, sxy += x * e * e;
     }
   }

@@ -163,6 +163,48 @@ TEST(Saturation, AGivenCeilingCensorsTheSamplesAtOrAboveIt) {
   EXPECT_EQ(find(fit(d, given), WarningCode::kSaturated), nullptr);
 }
 
+// Property: the test and the censoring are per channel. RGB data (ks 0.8, 0.4, 0.2) with
+// only the red channel clipped at 30 % of its peak: one warning, for channel 0 of 3, with the
+// count of red samples at the ceiling; the shared lobe's a/c and b/c within 4 standard errors
+// of the truth, and each channel's ks*c too (the general loop, not the vector pass, fits RGB).
+TEST(Saturation, OnlyTheSaturatedChannelIsCensored) {
+  ModelParams t = truth();
+  t.channels = 3;
+  t.ks = {0.8, 0.4, 0.2};
+  t.kd = {0.1, 0.1, 0.1};
+  Design design;
+  design.kind = DesignKind::kRandom;
+  design.count = 3000;
+  Noise n;
+  n.relative = 0.01;
+  Dataset d = synthesize(t, design, n, 9);
+  const double ceiling = 0.3 * peak(), step = ceiling / 255;
+  std::size_t at = 0;
+  for (double& v : d.brdf[0]) {
+    v = std::round(std::min(v, ceiling) / step) * step;
+    at += v == 255 * step;
+  }
+  ASSERT_GE(at, 100u);
+  const FitResult r = fit(d, FitOptions{});
+  std::vector<const Warning*> found;
+  for (const Warning& w : r.warnings) {
+    if (w.code == WarningCode::kSaturated) found.push_back(&w);
+  }
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0]->number("channel"), 0.0);
+  EXPECT_EQ(found[0]->number("channels"), 3.0);
+  EXPECT_EQ(found[0]->number("count"), static_cast<double>(at));
+  EXPECT_NE(warning_message(*found[0]).find("of channel 0"), std::string::npos);
+  for (int q = 0; q < 2; ++q) {
+    EXPECT_NEAR(r.invariants[q].values[0], kTrue[q], 4.0 * r.invariant_stderrs[q].values[0])
+        << kNames[q];
+  }
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(r.invariants[2].values[c], t.ks[c], 4.0 * r.invariant_stderrs[2].values[c])
+        << "ks*c of channel " << c;
+  }
+}
+
 // Property: censoring keeps the analytic derivatives right. At parameters where some
 // censored samples are below the ceiling and others above it, J^T r of the pass matches
 // central differences of its cost: the vector pass (one channel) on direct targets and on

@@ -116,6 +116,9 @@ def outputs(tmp_path_factory):
                                                              "--free", "psi"))
     add("fit", "fit of RGB samples, ohira", printed_json("fit", rgb, "--model", "ohira"))
     add("fit", "fit, lambert", printed_json("fit", samples, "--model", "lambert"))
+    censored = printed_json("fit", samples, "--model", "takagi", "--ceiling", "0.5")
+    assert [w["code"] for w in censored["warnings"]].count("saturated") == 1
+    add("fit", "fit --ceiling 0.5: a saturated warning", censored)
     add("eval", "eval --json-out, a fit file as --model", written_json(
         d / "eval.json", "eval", "--model", d / "fit.json", "--theta-i", "30", "--phi-i", "0",
         "--theta-o", "30", "--phi-o", "180"))
