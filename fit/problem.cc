@@ -516,6 +516,7 @@ double residual_loop(const ResidualData& rd, const Parametrization& p, const dou
   double g[kNumShapeParams * kMaxSolverVariables];
   if (kJacobian && kHasLobe) p.shape_jacobian(y, g);
   double rtr = 0.0;
+  const bool censors = rd.censor.any();
   double shape_grad[kNumShapeParams];
   double dlobe[kMaxSolverVariables];  // d lobe / d y
   for (std::size_t i = begin; i < end; ++i) {
@@ -538,8 +539,12 @@ double residual_loop(const ResidualData& rd, const Parametrization& p, const dou
       if (w == 0.0) continue;
       const double ks = x[index_ks(channels, c)];
       const double model = channel_intensity(x, channels, c, cos_i, lobe);
-      const bool censored = rd.censored_at(c, i);
-      const double target = censored ? rd.censored_target(c, i) : rd.target_at(c, i);
+      double target = rd.target_at(c, i);
+      bool censored = false;
+      if (censors) [[unlikely]] {  // kept off the path of every other fit
+        censored = rd.censored_at(c, i);
+        if (censored) target = rd.censored_target(c, i);
+      }
       double r, dr_dmodel;
       if (rd.space == ResidualSpace::kLinear) {
         r = w * (model - target);
