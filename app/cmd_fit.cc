@@ -90,13 +90,14 @@ void register_fit(CLI::App& root) {
 
     ReadOptions read = to_read_options(args->read);
     read.threads = args->threads;
+    read.sha256 = manifest_may_lie_beside(args->data);  // hashed as read, not read again
     const auto t0 = std::chrono::steady_clock::now();
     ReadReport report;
     const Dataset data = read_dataset(args->data, read, &report);
     const double load_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const std::string& w : report.warnings) warn(w);
-    const std::string mismatch = manifest_mismatch(args->data);
+    const std::string mismatch = manifest_mismatch(args->data, report.sha256);
     if (!mismatch.empty()) warn(mismatch);
     if (report.format != "csv" || report.kept != report.records) say.line(report.domain);
     for (const std::string& c : report.checks) say.line(c);

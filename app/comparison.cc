@@ -9,7 +9,6 @@
 #include "core/format.h"
 #include "io/atomic_file.h"
 #include "io/formats.h"
-#include "io/sha256.h"
 
 namespace anisofit::app {
 namespace {
@@ -85,20 +84,22 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Compari
     }
   }
   refuse_input_among_report_files(request.data_path, request.out_dir);
-  // The file's content, for a batch to tell a changed file from a current report.
-  std::string data_sha256;
+  // The file's content, for a batch to tell a changed file from a current report: its
+  // SHA-256 computed by the reader from the bytes it parses.
   std::uintmax_t data_bytes = 0;
   {
     std::error_code ec;
     if (request.data_path != "-" && fs::is_regular_file(request.data_path, ec)) {
       data_bytes = fs::file_size(request.data_path, ec);
-      data_sha256 = sha256_file_hex(request.data_path);
     }
   }
   auto t0 = Clock::now();
   if (progress) progress("loading " + request.data_path + "...");
   ReadReport csv;
-  const Dataset data = read_dataset(request.data_path, request.read, &csv);
+  ReadOptions read = request.read;
+  read.sha256 = true;
+  const Dataset data = read_dataset(request.data_path, read, &csv);
+  const std::string data_sha256 = csv.sha256;
   outcome.load_seconds = seconds_since(t0);
   try {
     validate_folds(request.compare.folds, data.size());  // before any fit

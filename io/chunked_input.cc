@@ -104,6 +104,7 @@ void LineSource::fill() {
     buffer_.resize(buffer_.size() * 2);
   }
   const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
+  if (hash_ != nullptr && got > 0) hash_->update(buffer_.data() + end_, got);
   if (got == 0) {
     if (std::ferror(file_)) {
       throw Error("cannot read '" + path_ + "': " + std::generic_category().message(errno));
@@ -121,6 +122,7 @@ void LineSource::read_ahead() {
     ahead_.resize(buffer_.size());
     std::memcpy(ahead_.data(), buffer_.data() + begin_, rest);
     const std::size_t got = std::fread(ahead_.data() + rest, 1, ahead_.size() - rest, file_);
+    if (hash_ != nullptr && got > 0) hash_->update(ahead_.data() + rest, got);
     if (got == 0 && std::ferror(file_)) {
       throw Error("cannot read '" + path_ + "': " + std::generic_category().message(errno));
     }

@@ -16,6 +16,8 @@
 #include <string_view>
 #include <vector>
 
+#include "io/sha256.h"
+
 namespace anisofit {
 
 // Physical lines of a file, without their "\n" or "\r\n". A returned view is valid until
@@ -28,6 +30,14 @@ class LineSource {
   ~LineSource();
   LineSource(const LineSource&) = delete;
   LineSource& operator=(const LineSource&) = delete;
+
+  // Every byte of the file, as it is read, also goes to *hash: the file's SHA-256 without
+  // reading it a second time, once the whole file has been read through this source. Called
+  // before the first line is taken (the bytes already buffered are given first).
+  void hash_into(Sha256* hash) {
+    hash_ = hash;
+    if (end_ > 0) hash_->update(buffer_.data(), end_);
+  }
 
   // The next line (a UTF-8 byte order mark removed from the first), and whether a line end
   // followed it; false at the end of the file. Throws Error for a line longer than 64 MiB or
@@ -112,6 +122,7 @@ class LineSource {
 
   std::string path_;
   std::FILE* file_ = nullptr;
+  Sha256* hash_ = nullptr;
   std::vector<char> buffer_;
   std::vector<char> ahead_;  // read_ahead()'s buffer: the unread bytes, then the chunk
   std::size_t ahead_end_ = 0;

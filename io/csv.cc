@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <ostream>
 #include <string_view>
 #include <system_error>
@@ -21,6 +22,7 @@
 #include "io/atomic_file.h"
 #include "io/chunked_input.h"
 #include "io/lines.h"
+#include "io/sha256.h"
 
 namespace anisofit {
 namespace {
@@ -567,11 +569,14 @@ void warn_if_radians(const std::string& path, const Dataset& data, CsvReadReport
 
 // -----------------------------------------------------------------------------------------
 
-Dataset read_samples_csv(const std::string& path, CsvReadReport* report, int threads) {
+Dataset read_samples_csv(const std::string& path, CsvReadReport* report, int threads,
+                         bool hash_file) {
   CsvReadReport local;
   CsvReadReport& rep = report != nullptr ? *report : local;
   rep = CsvReadReport{};
   LineSource src(path);
+  std::optional<Sha256> hash;
+  if (hash_file && report != nullptr) src.hash_into(&hash.emplace());
 
   const std::string_view header = find_header(src, path, [&](LineKind kind, std::string_view line) {
     if (kind == LineKind::kComment) {
@@ -597,6 +602,14 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report, int thr
   }
   warn_if_radians(path, data, &rep);
   for (auto* v : sample_arrays(data)) shrink_if_loose(*v);
+  if (hash) {
+    // read_rows reads to the end of the file; the digest is of the whole file only there.
+    std::string_view rest;
+    bool newline = false;
+    while (src.next(&rest, &newline)) {
+    }
+    rep.sha256 = hash->hex();
+  }
   return data;
 }
 

@@ -37,6 +37,8 @@ struct CsvReadReport {
   std::vector<std::string> comments;         // text of '#' lines, '#' and one space removed
   // Messages worth showing the user ("FILE:LINE:COLUMN: ..." for ignored columns).
   std::vector<std::string> warnings;
+  // With hash_file: the SHA-256 of the file's bytes as they were read (64 hex digits).
+  std::string sha256;
 };
 
 // Reads a sample file into a Dataset (directions converted once, as Dataset::add_sample
@@ -45,9 +47,12 @@ struct CsvReadReport {
 // core), split at line ends, each part into its own rows of arrays reserved once for the
 // whole file; of a pipe or a device in the calling thread. The result and the error (the
 // first in the file) are the same whatever the thread count and the kind of file; memory is
-// that of the Dataset. report may be null. Throws Error as described above, or when the file
-// cannot be read.
-Dataset read_samples_csv(const std::string& path, CsvReadReport* report = nullptr, int threads = 0);
+// that of the Dataset. report may be null. With hash_file (and a report), report->sha256 is
+// the SHA-256 of every byte read, computed as the blocks are read (the next block's hash
+// beside the parsing of this one), not by reading the file again. Throws Error as described
+// above, or when the file cannot be read.
+Dataset read_samples_csv(const std::string& path, CsvReadReport* report = nullptr, int threads = 0,
+                         bool hash_file = false);
 
 // Writes a Dataset as a sample file, atomically (io/atomic_file.h): comment lines first (each
 // prefixed "# "; embedded line breaks start new comment lines), then the header

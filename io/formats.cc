@@ -21,6 +21,7 @@
 #include "io/merl.h"
 #include "io/mit.h"
 #include "io/rgl.h"
+#include "io/sha256.h"
 #include "io/tensor_file.h"
 #include "io/utia.h"
 
@@ -512,7 +513,8 @@ Dataset read_in_format(const std::string& path, SampleFormat format, const ReadO
   switch (format) {
     case SampleFormat::kCsv: {
       CsvReadReport csv;
-      Dataset all = read_samples_csv(path, &csv, options.threads);
+      Dataset all = read_samples_csv(path, &csv, options.threads, options.sha256);
+      rep.sha256 = csv.sha256;
       rep.records = all.size();
       rep.warnings = csv.warnings;
       rep.comments = csv.comments;
@@ -616,6 +618,14 @@ Dataset read_dataset(const std::string& path, const ReadOptions& options, ReadRe
     throw Error(std::string(e.what()) + format_mixup_hint(path, format));
   }
   if (data.source.empty()) data.source = path;
+  if (options.sha256) {
+    std::error_code ec;
+    if (path == "-" || !std::filesystem::is_regular_file(path, ec)) {
+      rep.sha256.clear();  // a stream's bytes are gone: nothing to tie to a file
+    } else if (rep.sha256.empty()) {
+      rep.sha256 = sha256_file_hex(path);  // a reader that does not hash as it reads
+    }
+  }
 
   if (data.isotropic) {
     rep.warnings.push_back(

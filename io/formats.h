@@ -103,6 +103,9 @@ struct ReadOptions {
   AngleUnit angles = AngleUnit::kRadians;  // ALTA and ASTM only
   DomainOptions domain;
   int threads = 0;  // threads that parse a CSV file (<= 0: every core)
+  // Also the SHA-256 of the file (ReadReport::sha256): of the bytes a CSV reader reads, as it
+  // reads them; the other formats' files are read for it again. Not for standard input.
+  bool sha256 = false;
 };
 
 struct ReadReport {
@@ -118,6 +121,7 @@ struct ReadReport {
   std::vector<std::string> warnings;       // worth showing the user
   std::vector<std::string> comments;       // header text of the file (csv comments, astm keys)
   std::vector<std::string> checks;         // what the reader measured of the file (rgl)
+  std::string sha256;                      // with ReadOptions::sha256, of a regular file
   std::vector<std::string> notes() const;  // domain, checks, then warnings, for reports
 };
 

@@ -15,7 +15,16 @@
 
 namespace anisofit {
 
-std::string manifest_mismatch(const std::string& samples_path) {
+bool manifest_may_lie_beside(const std::string& samples_path) {
+  if (samples_path == "-") return false;
+  std::filesystem::path manifest(samples_path);
+  if (manifest.extension() == ".json") return false;
+  manifest.replace_extension(".json");
+  std::error_code ec;
+  return std::filesystem::is_regular_file(manifest, ec);
+}
+
+std::string manifest_mismatch(const std::string& samples_path, const std::string& samples_sha256) {
   namespace fs = std::filesystem;
   if (samples_path == "-") return "";
   fs::path manifest(samples_path);
@@ -35,7 +44,9 @@ std::string manifest_mismatch(const std::string& samples_path) {
   if (m.value("format", "") != kManifestFormat) return "";
   if (m.value("samples_file", "") != fs::path(samples_path).filename().string()) return "";
   if (!m.contains("samples_sha256") || !m["samples_sha256"].is_string()) return "";
-  if (m["samples_sha256"].get<std::string>() == sha256_file_hex(samples_path)) return "";
+  const std::string actual =
+      samples_sha256.empty() ? sha256_file_hex(samples_path) : samples_sha256;
+  if (m["samples_sha256"].get<std::string>() == actual) return "";
   return "the manifest '" + manifest.string() + "' does not describe this file (its SHA-256 of " +
          "the samples differs): the two were not written by the same run; regenerate them";
 }

@@ -16,7 +16,13 @@ inline constexpr const char* kManifestFormat = "anisofit synthetic dataset 1";
 // and records a different SHA-256, or is of a newer schema_version than this anisofit reads
 // (io/json_schema.h); empty when there is no such manifest (a JSON of another kind there,
 // "schema" naming it, is none) or it matches.
-std::string manifest_mismatch(const std::string& samples_path);
+// samples_sha256, when not empty, is the file's SHA-256 already known (ReadReport::sha256 of
+// the read): the file is then not read again.
+std::string manifest_mismatch(const std::string& samples_path,
+                              const std::string& samples_sha256 = "");
+// Whether a file lies where the manifest of `samples_path` would (same name, .json): the
+// cheap test of whether manifest_mismatch will need the file's SHA-256.
+bool manifest_may_lie_beside(const std::string& samples_path);
 
 // Throws Error, in a sentence naming `manifest_path` and why it is kept, unless the path is
 // free (nothing there, or a symbolic link to nothing) or holds a manifest of the samples file

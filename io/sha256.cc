@@ -12,39 +12,30 @@
 #include "core/error.h"
 
 namespace anisofit {
-namespace {
-
-// OpenSSL's SHA-256 (with the processor's SHA instructions where it has them).
-class Sha256 {
- public:
-  Sha256() : context_(EVP_MD_CTX_new(), &EVP_MD_CTX_free) {
-    if (!context_ || EVP_DigestInit_ex(context_.get(), EVP_sha256(), nullptr) != 1) {
-      throw Error("SHA-256 is not available from OpenSSL");
-    }
+Sha256::Sha256() : context_(EVP_MD_CTX_new(), &EVP_MD_CTX_free) {
+  if (!context_ || EVP_DigestInit_ex(context_.get(), EVP_sha256(), nullptr) != 1) {
+    throw Error("SHA-256 is not available from OpenSSL");
   }
-  void update(const void* data, std::size_t n) {
-    if (EVP_DigestUpdate(context_.get(), data, n) != 1) throw Error("SHA-256 failed");
-  }
-  std::string hex() {
-    std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
-    unsigned int size = 0;
-    if (EVP_DigestFinal_ex(context_.get(), digest.data(), &size) != 1) {
-      throw Error("SHA-256 failed");
-    }
-    static const char* digits = "0123456789abcdef";
-    std::string out;
-    for (unsigned int k = 0; k < size; ++k) {
-      out += digits[digest[k] >> 4];
-      out += digits[digest[k] & 0xf];
-    }
-    return out;
-  }
+}
 
- private:
-  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context_;
-};
+void Sha256::update(const void* data, std::size_t n) {
+  if (EVP_DigestUpdate(context_.get(), data, n) != 1) throw Error("SHA-256 failed");
+}
 
-}  // namespace
+std::string Sha256::hex() {
+  std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
+  unsigned int size = 0;
+  if (EVP_DigestFinal_ex(context_.get(), digest.data(), &size) != 1) {
+    throw Error("SHA-256 failed");
+  }
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (unsigned int k = 0; k < size; ++k) {
+    out += digits[digest[k] >> 4];
+    out += digits[digest[k] & 0xf];
+  }
+  return out;
+}
 
 std::string sha256_hex(std::string_view bytes) {
   Sha256 h;

@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "io/chunked_input.h"
 #include "io/csv.h"
+#include "io/sha256.h"
 #include "samples/dataset.h"
 
 namespace anisofit {
@@ -177,6 +178,27 @@ TEST(CsvThreads, SameDatasetForALargeFile) {
   ASSERT_GT(run_count(body.size(), 2), 7);  // more runs than threads for every count
   const std::string path = dir.write("large.csv", std::string(kHeader) + body);
   expect_same_for_every_thread_count(path, kRows);
+}
+
+// The SHA-256 the reader computes of what it reads is the file's, for every thread count,
+// for a file of several 8 MiB blocks (the next one read beside the parsing) with comments,
+// blank lines and CRLF line ends, ending in comment lines without a final line end; and none
+// is computed unless asked.
+TEST(CsvThreads, TheHashOfTheBytesReadIsTheFilesSha256) {
+  TempDir dir;
+  const std::string body = large_body(340000);
+  ASSERT_GT(body.size(), std::size_t{16} << 20);  // three blocks at least
+  const std::string path =
+      dir.write("hashed.csv", std::string(kHeader) + body + "# the end\r\n\n# really");
+  const std::string want = sha256_file_hex(path);
+  for (const int threads : kThreadCounts) {
+    CsvReadReport report;
+    read_samples_csv(path, &report, threads, /*hash_file=*/true);
+    EXPECT_EQ(report.sha256, want) << threads << " threads";
+  }
+  CsvReadReport report;
+  read_samples_csv(path, &report, 2);
+  EXPECT_TRUE(report.sha256.empty());
 }
 
 // Errors in several runs: every thread count reports the first in the file, at its line and
