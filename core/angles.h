@@ -18,9 +18,21 @@ inline double wrap_degrees_360(double deg) {
   return r + 0.0;
 }
 
-// Degrees into (-180, 180].
+// Degrees into (-180, 180]. remainder(deg, 360) is deg - 360 n, n the integer nearest deg / 360
+// (ties to even); within a turn and a half either way n is 0 or +-1 and deg -+ 360 is exact
+// (Sterbenz's lemma), so the common case (a difference of two azimuths in [0, 360)) gives the
+// same number without the library call, which a pass over every sample would feel.
 inline double wrap_degrees_180(double deg) {
-  const double d = std::remainder(deg, 360.0);
+  double d;
+  if (std::fabs(deg) <= 180.0) {
+    d = deg;
+  } else if (deg > 180.0 && deg < 540.0) {
+    d = deg - 360.0;
+  } else if (deg < -180.0 && deg > -540.0) {
+    d = -(-deg - 360.0);  // -0 at -360, as remainder gives
+  } else {
+    d = std::remainder(deg, 360.0);
+  }
   return d <= -180.0 ? d + 360.0 : d;
 }
 

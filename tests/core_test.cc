@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "core/angles.h"
 #include "core/format.h"
@@ -167,6 +168,44 @@ TEST(CoreAngles, WrappingConventions) {
   EXPECT_NEAR(wrap_psi(kPi + 0.1), 0.1, 1e-12);
   EXPECT_EQ(azimuth_difference_deg(350.0, 10.0), 20.0);
   EXPECT_EQ(azimuth_difference_deg(0.0, 180.0), 180.0);
+}
+
+// Property: wrap_degrees_180's shortcut within a turn and a half gives bit for bit what
+// remainder(deg, 360) (folded into (-180, 180]) gives, at the cases' edges (+-180, +-540 and
+// their neighbouring doubles, where the nearest multiple of 360 changes or ties) and at random
+// angles inside and beyond them.
+TEST(CoreAngles, WrappingTo180IsTheRemainders) {
+  auto reference = [](double deg) {
+    const double d = std::remainder(deg, 360.0);
+    return d <= -180.0 ? d + 360.0 : d;
+  };
+  auto same = [](double a, double b) {
+    return (std::isnan(a) && std::isnan(b)) || (a == b && std::signbit(a) == std::signbit(b));
+  };
+  std::vector<double> angles = {0.0,
+                                -0.0,
+                                360.0,
+                                -360.0,
+                                720.0,
+                                1e300,
+                                -1e300,
+                                std::numeric_limits<double>::infinity(),
+                                std::numeric_limits<double>::quiet_NaN()};
+  for (double edge : {180.0, 540.0, 900.0}) {
+    for (double sign : {1.0, -1.0}) {
+      const double e = sign * edge;
+      angles.push_back(e);
+      angles.push_back(std::nextafter(e, 0.0));
+      angles.push_back(std::nextafter(e, 2.0 * e));
+    }
+  }
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> near(-600.0, 600.0), far(-1e6, 1e6);
+  for (int k = 0; k < 100000; ++k) angles.push_back(k % 2 ? near(rng) : far(rng));
+  for (double deg : angles) {
+    EXPECT_TRUE(same(wrap_degrees_180(deg), reference(deg)))
+        << deg << ": " << wrap_degrees_180(deg) << " against " << reference(deg);
+  }
 }
 
 }  // namespace
