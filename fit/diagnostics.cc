@@ -17,63 +17,40 @@
 #include "core/warning.h"
 #include "fit/polish.h"
 #include "fit/solver.h"
+#include "fit/vector_pass.h"
 #include "samples/regions.h"
 
 namespace anisofit {
-namespace {
-
-// Sums over a part of the samples, added in part order: the same whatever the threads.
-struct RegionSums {
-  std::array<double, kNumRegions> se{}, sd{};
-  std::array<std::size_t, kNumRegions> count{};
-  double se_all = 0.0;
-  std::size_t used = 0, shoulder = 0;
-};
-
-}  // namespace
 
 void region_errors(const Dataset& data, const ResidualData& rd, FitResult* result, int threads,
                    std::size_t* shoulder) {
-  // The model's intensities (predict()'s, to rounding), computed where they are used.
+  // The model's intensities (predict()'s, to rounding), computed where they are used: four
+  // samples at a time (fit/vector_pass.h), the regions exactly classify_sample()'s.
   ModelParams mp = in_unit_gauge(result->params);
   mp.channels = data.channels;
   const bool has_lobe = member_has_lobe(result->model);
   mp = member_params(result->model, mp);
   const std::vector<double> x = mp.full_vector();
-  const int channels = data.channels;
+  RegionErrorModel model;
+  model.x = x.data();
+  model.has_lobe = has_lobe;
+  model.lobe = mp.lobe;
+  model.shoulder_low = kShoulderLow * mp.s3, model.shoulder_high = kShoulderHigh * mp.s3;
   const std::size_t n = data.size();
-  std::vector<RegionSums> parts(range_parts(n));
+  // Sums over a part of the samples, added in part order: the same whatever the threads.
+  std::vector<RegionErrorSums> parts(range_parts(n));
   parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
     // Summed here and stored once: parts side by side in memory, written by two threads
     // sample by sample, would share cache lines.
-    RegionSums sums;
-    with_lobe(mp.lobe, mp.s1, mp.s2, mp.s3, mp.psi, [&](const auto& lobe_type) {
-      for (std::size_t i = begin; i < end; ++i) {
-        if (rd.weight_at(0, i) == 0.0) continue;
-        const int region = static_cast<int>(classify_sample(data, i));
-        double lobe = 0.0;
-        if (has_lobe) {
-          lobe = lobe_type.value(data.light(i), data.view(i), data.half(i));
-          sums.shoulder += lobe >= kShoulderLow * mp.s3 && lobe <= kShoulderHigh * mp.s3;
-        }
-        const double cos_i = diffuse_cosine(data.lz[i]);
-        for (int c = 0; c < channels; ++c) {
-          const double model = channel_intensity(x.data(), channels, c, cos_i, lobe);
-          const double measured = data.intensity(i, c);
-          const double e = model - measured;
-          sums.se[region] += e * e, sums.sd[region] += measured * measured, sums.se_all += e * e;
-          ++sums.count[region];
-          ++sums.used;
-        }
-      }
-    });
+    RegionErrorSums sums;
+    vector_region_sums(rd, model, begin, end, &sums);
     parts[part] = sums;
   });
   std::array<double, kNumRegions> se{}, sd{};
   double se_all = 0.0;
   std::size_t used = 0;
   if (shoulder != nullptr) *shoulder = 0;
-  for (const RegionSums& part : parts) {
+  for (const RegionErrorSums& part : parts) {
     if (shoulder != nullptr) *shoulder += part.shoulder;
     for (int r = 0; r < kNumRegions; ++r) {
       se[r] += part.se[r], sd[r] += part.sd[r];

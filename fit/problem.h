@@ -128,7 +128,7 @@ struct Accumulation {
   Eigen::VectorXd jtr;
   double rtr = 0.0;
 };
-// Models T and O of one channel with linear residuals and no loss take the vector pass
+// Models T and O with at most kMaxFixedSize free variables take the vector pass
 // (fit/vector_pass.h); every other case, the general loop, accumulate_general().
 void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
                 std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,

@@ -35,4 +35,9 @@ bool is_grazing_same_side(double theta_i_deg, double phi_i_deg, double theta_o_d
 
 Region classify_sample(const Dataset& data, std::size_t i);
 
+// classify_sample() of samples [begin, end) into out[0 ... end - begin - 1], the same
+// arithmetic in loops a pass over many samples runs faster: the cones for every sample
+// first, then the grazing test where both polar angles reach kGrazingThetaDeg.
+void classify_samples(const Dataset& data, std::size_t begin, std::size_t end, Region* out);
+
 }  // namespace anisofit

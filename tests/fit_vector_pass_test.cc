@@ -1,30 +1,42 @@
 // The vector pass (fit/vector_pass.h) is the general loop's pass, written another way: for
 // every shape of problem it takes (models T, its isotropic member, and O; psi held or free, ka
 // free, the ks gauge; a file with sigma, whose residuals are stored, and one without, whose
-// targets are read from the file), over ranges that end inside a group of lanes, with
-// samples at theta_i = 90 (left out) among them, accumulate() gives the sums of
+// targets are read from the file; one channel or three; linear or log residuals; no loss,
+// Huber's or Cauchy's, and Cauchy's curvature rows), over ranges that end inside a group of
+// lanes, with samples at theta_i = 90 (left out) among them, accumulate() gives the sums of
 // accumulate_general() to rounding. Residuals without sigma are the file's values: the
 // direct targets are I / F and the weights 1, 0 where a sample is left out.
+#include <ceres/loss_function.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "fit/options.h"
 #include "fit/problem.h"
+#include "fit/sums.h"
 #include "fit/vector_pass.h"
 #include "samples/synthetic.h"
 
 namespace anisofit {
 namespace {
 
+// kCauchyCurvature: the M-estimator's curvature rows (ResidualData::curvature_rows). Cauchy's:
+// beyond Huber's scale psi' = rho' + 2 r^2 rho'' is 0 up to the rounding of its two terms, and
+// the row's factor sqrt(psi') ~ 1e-8 then differs between any two orders of evaluation.
+enum class Loss { kNone, kHuber, kCauchy, kCauchyCurvature };
+
 struct Case {
   std::string name;
   FamilyMember model;
   bool free_psi, free_ka, sigma;
   Gauge::Kind gauge = Gauge::Kind::kShapeScale;
+  int channels = 1;
+  ResidualSpace space = ResidualSpace::kLinear;
+  Loss loss = Loss::kNone;
 };
 
 const Case kCases[] = {
@@ -37,7 +49,46 @@ const Case kCases[] = {
     {"ohira, psi held", FamilyMember::kOhira, false, false, false},
     {"ohira, sigma, psi and ka free", FamilyMember::kOhira, true, true, true},
     {"ohira, ks gauge, psi free", FamilyMember::kOhira, true, false, false, Gauge::Kind::kSpecular},
+    {"takagi RGB, psi held", FamilyMember::kTakagi, false, false, false, Gauge::Kind::kShapeScale,
+     3},
+    {"takagi RGB, sigma, psi free", FamilyMember::kTakagi, true, false, true,
+     Gauge::Kind::kShapeScale, 3},
+    {"ohira RGB, ks gauge, psi free", FamilyMember::kOhira, true, false, false,
+     Gauge::Kind::kSpecular, 3},
+    {"takagi, log, psi held", FamilyMember::kTakagi, false, false, false, Gauge::Kind::kShapeScale,
+     1, ResidualSpace::kLog},
+    {"takagi RGB, log, sigma", FamilyMember::kTakagi, false, false, true, Gauge::Kind::kShapeScale,
+     3, ResidualSpace::kLog},
+    {"takagi, log, sigma, ka free", FamilyMember::kTakagi, false, true, true,
+     Gauge::Kind::kShapeScale, 1, ResidualSpace::kLog},
+    {"ohira, log, psi free", FamilyMember::kOhira, true, false, false, Gauge::Kind::kShapeScale, 1,
+     ResidualSpace::kLog},
+    {"takagi, huber, psi held", FamilyMember::kTakagi, false, false, false,
+     Gauge::Kind::kShapeScale, 1, ResidualSpace::kLinear, Loss::kHuber},
+    {"takagi, cauchy, sigma, psi free", FamilyMember::kTakagi, true, false, true,
+     Gauge::Kind::kShapeScale, 1, ResidualSpace::kLinear, Loss::kCauchy},
+    {"takagi RGB, log, cauchy", FamilyMember::kTakagi, false, false, false,
+     Gauge::Kind::kShapeScale, 3, ResidualSpace::kLog, Loss::kCauchy},
+    {"ohira, cauchy's curvature rows, psi free", FamilyMember::kOhira, true, false, false,
+     Gauge::Kind::kShapeScale, 1, ResidualSpace::kLinear, Loss::kCauchyCurvature},
+    {"takagi RGB, cauchy's curvature rows", FamilyMember::kTakagi, false, false, true,
+     Gauge::Kind::kShapeScale, 3, ResidualSpace::kLinear, Loss::kCauchyCurvature},
 };
+
+// A scale within the residuals' range (internal units: intensities of order 1, relative noise
+// 2 %, the point of comparison away from the truth), so that some residuals are beyond it.
+std::unique_ptr<ceres::LossFunction> loss_of(Loss loss) {
+  switch (loss) {
+    case Loss::kNone:
+      return nullptr;
+    case Loss::kHuber:
+      return std::make_unique<ceres::HuberLoss>(0.05);
+    case Loss::kCauchy:
+    case Loss::kCauchyCurvature:
+      return std::make_unique<ceres::CauchyLoss>(0.05);
+  }
+  return nullptr;
+}
 
 // psi where the sums are compared, when it is free (held, it is 0).
 constexpr double kPsiAt = 0.25;
@@ -47,7 +98,8 @@ Dataset dataset_for(const Case& c) {
   ModelParams truth = ModelParams::defaults(ohira ? Lobe::kOhira : Lobe::kTakagi);
   truth.s1 = c.model == FamilyMember::kTakagiIso ? 0.2 : 0.1;
   truth.s2 = 0.2, truth.s3 = 1.0, truth.psi = c.free_psi ? 0.4 : 0.0;
-  truth.ks = {0.9, 0, 0}, truth.kd = {0.2, 0, 0};
+  truth.channels = c.channels;
+  truth.ks = {0.9, 0.7, 0.5}, truth.kd = {0.2, 0.3, 0.1};
   Design design;
   design.kind = DesignKind::kRandom;
   design.count = 2001;  // not a multiple of the lanes
@@ -65,17 +117,21 @@ Dataset dataset_for(const Case& c) {
     // two passes agree there only to that.
     for (std::size_t k = 0; k < 2; ++k) {
       const std::size_t i = 11 + k;
-      const double value = d.brdf[0][i], sigma = c.sigma ? d.sigma[0][i] : 0.0;
+      double value[kMaxChannels], sigma[kMaxChannels];
+      for (int ch = 0; ch < c.channels; ++ch)
+        value[ch] = d.brdf[ch][i], sigma[ch] = c.sigma ? d.sigma[ch][i] : 0.0;
       const double psi_deg = (c.free_psi ? kPsiAt : 0.0) * 180.0 / 3.141592653589793;
-      d.set_sample(i, k == 0 ? 90.0 - 2.9e-9 : 90.0 - 0.06, psi_deg + 180.0, 60.0, 40.0, &value,
-                   c.sigma ? &sigma : nullptr);
+      d.set_sample(i, k == 0 ? 90.0 - 2.9e-9 : 90.0 - 0.06, psi_deg + 180.0, 60.0, 40.0, value,
+                   c.sigma ? sigma : nullptr);
       if (!d.usable(i)) throw std::logic_error("the singular sample must be used");
     }
   }
   // Samples the fit leaves out (theta_i = 90 deg), at the start, inside and at the end.
   for (std::size_t i : {std::size_t{0}, std::size_t{7}, d.size() / 2, d.size() - 1}) {
-    const double value = d.brdf[0][i], sigma = c.sigma ? d.sigma[0][i] : 0.0;
-    d.set_sample(i, 90.0, d.phi_i[i], d.theta_o[i], d.phi_o[i], &value, c.sigma ? &sigma : nullptr);
+    double value[kMaxChannels], sigma[kMaxChannels];
+    for (int ch = 0; ch < c.channels; ++ch)
+      value[ch] = d.brdf[ch][i], sigma[ch] = c.sigma ? d.sigma[ch][i] : 0.0;
+    d.set_sample(i, 90.0, d.phi_i[i], d.theta_o[i], d.phi_o[i], value, c.sigma ? sigma : nullptr);
   }
   return d;
 }
@@ -91,10 +147,11 @@ TEST(VectorPass, GivesTheGeneralLoopsSums) {
     FitOptions o;
     o.model = c.model, o.free_psi = c.free_psi, o.free_ka = c.free_ka, o.gauge.kind = c.gauge;
     if (c.gauge == Gauge::Kind::kSpecular) o.gauge.value = 1.0;
-    const ResidualData rd =
-        make_residual_data(d, c.model, ResidualSpace::kLinear, nullptr, nullptr, 0.7);
-    EXPECT_EQ(rd.direct, !c.sigma);
-    const Parametrization p(c.model, 1, o, 0.0);
+    const std::unique_ptr<ceres::LossFunction> loss = loss_of(c.loss);
+    ResidualData rd = make_residual_data(d, c.model, c.space, loss.get(), nullptr, 0.7);
+    rd.curvature_rows = c.loss == Loss::kCauchyCurvature;
+    EXPECT_EQ(rd.direct, !c.sigma && c.space == ResidualSpace::kLinear);
+    const Parametrization p(c.model, c.channels, o, 0.0);
     ASSERT_TRUE(vector_pass_applies(rd, p));
     // A point away from the truth, so that the residuals and the gradient are not small, and
     // anisotropic (s1 != s2), so that the lobe turns with psi.
@@ -154,28 +211,27 @@ TEST(VectorPass, DirectResidualsAreTheFilesValues) {
   EXPECT_EQ(used, d.size() - 4);
 }
 
-// Log residuals, three channels and Lambert's model keep the general loop.
+// Lambert's model (no lobe), and more free variables than the fixed-size sums take (three
+// channels with psi and ka free: 12), keep the general loop.
 TEST(VectorPass, LeavesOtherProblemsToTheGeneralLoop) {
   const Dataset d = dataset_for(kCases[0]);
-  FitOptions o;
-  o.model = FamilyMember::kTakagi;
-  const Parametrization p(FamilyMember::kTakagi, 1, o, 0.0);
+  FitOptions lambert;
+  lambert.model = FamilyMember::kLambert;
   EXPECT_FALSE(vector_pass_applies(
-      make_residual_data(d, FamilyMember::kTakagi, ResidualSpace::kLog, nullptr, nullptr), p));
+      make_residual_data(d, FamilyMember::kLambert, ResidualSpace::kLinear, nullptr, nullptr),
+      Parametrization(FamilyMember::kLambert, 1, lambert, 0.0)));
   Design design;
   design.kind = DesignKind::kRandom;
   design.count = 100;
   ModelParams rgb = ModelParams::defaults(Lobe::kTakagi);
   rgb.channels = 3;
   const Dataset d3 = synthesize(rgb, design, Noise{}, 1);
+  FitOptions wide;
+  wide.model = FamilyMember::kTakagi, wide.free_psi = true, wide.free_ka = true;
+  const Parametrization p3(FamilyMember::kTakagi, 3, wide, 0.0);
+  ASSERT_GT(p3.n(), kMaxFixedSize);
   EXPECT_FALSE(vector_pass_applies(
-      make_residual_data(d3, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr),
-      Parametrization(FamilyMember::kTakagi, 3, o, 0.0)));
-  FitOptions lambert;
-  lambert.model = FamilyMember::kLambert;
-  EXPECT_FALSE(vector_pass_applies(
-      make_residual_data(d, FamilyMember::kLambert, ResidualSpace::kLinear, nullptr, nullptr),
-      Parametrization(FamilyMember::kLambert, 1, lambert, 0.0)));
+      make_residual_data(d3, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr), p3));
 }
 
 }  // namespace
