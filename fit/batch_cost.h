@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <utility>
+#include <vector>
 
+#include "core/parallel.h"
 #include "fit/problem.h"
 
 namespace anisofit {
@@ -18,10 +21,19 @@ namespace anisofit {
 // same gradient J^T r and the same Gauss-Newton model as the samples themselves, at the price
 // of one pass over them. R is formed from J^T J = V L V^T as L^(1/2) V^T and Q^T r as
 // L^(-1/2) V^T J^T r (exact where L > 0; J^T r has no component where L = 0).
+//
+// With `ranges` and `threads`, one block covers every range: the ranges' sums are formed on
+// `threads` threads and added in range order, so that the block's residuals do not depend on
+// the thread count. (Ceres adds the costs and gradients of many blocks evaluated on several
+// threads in the order the threads happen to take them: the rounding of that sum, and with it
+// the solver's path to the last bits, would depend on the threads.)
 class BatchCost final : public ceres::CostFunction {
  public:
   BatchCost(const ResidualData* rd, const Parametrization* p, std::size_t begin, std::size_t end)
-      : rd_(rd), p_(p), begin_(begin), end_(end) {
+      : BatchCost(rd, p, {{begin, end}}, 1) {}
+  BatchCost(const ResidualData* rd, const Parametrization* p,
+            std::vector<std::pair<std::size_t, std::size_t>> ranges, int threads)
+      : rd_(rd), p_(p), ranges_(std::move(ranges)), threads_(threads) {
     set_num_residuals(p->n() + 1);
     mutable_parameter_block_sizes()->push_back(p->n());
   }
@@ -31,7 +43,21 @@ class BatchCost final : public ceres::CostFunction {
     const int k = p_->n();
     const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
     Accumulation acc;
-    accumulate(*rd_, *p_, parameters[0], begin_, end_, want_jacobian, false, &acc);
+    if (ranges_.size() == 1) {
+      accumulate(*rd_, *p_, parameters[0], ranges_[0].first, ranges_[0].second, want_jacobian,
+                 false, &acc);
+    } else {
+      std::vector<Accumulation> partial(ranges_.size());
+      parallel_for(static_cast<int>(ranges_.size()), threads_, [&](int t) {
+        accumulate(*rd_, *p_, parameters[0], ranges_[t].first, ranges_[t].second, want_jacobian,
+                   false, &partial[t]);
+      });
+      acc = std::move(partial[0]);
+      for (std::size_t t = 1; t < partial.size(); ++t) {
+        acc.rtr += partial[t].rtr;
+        if (want_jacobian) acc.jtj += partial[t].jtj, acc.jtr += partial[t].jtr;
+      }
+    }
     if (!std::isfinite(acc.rtr)) return false;
     std::fill(residuals, residuals + k + 1, 0.0);
     if (!want_jacobian) {
@@ -62,7 +88,8 @@ class BatchCost final : public ceres::CostFunction {
  private:
   const ResidualData* rd_;
   const Parametrization* p_;
-  std::size_t begin_, end_;
+  std::vector<std::pair<std::size_t, std::size_t>> ranges_;
+  int threads_;
 };
 
 }  // namespace anisofit

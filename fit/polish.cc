@@ -28,11 +28,11 @@ std::vector<std::pair<std::size_t, std::size_t>> batches(std::size_t n) {
   return out;
 }
 
+// One residual block over every batch, its batches summed in order on the fit's threads (so
+// the same whatever their number: fit/batch_cost.h).
 void add_blocks(ceres::Problem* problem, const ResidualData& rd, const Parametrization& p,
-                double* y) {
-  for (auto [b, e] : batches(rd.data->size())) {
-    problem->AddResidualBlock(new BatchCost(&rd, &p, b, e), nullptr, y);
-  }
+                double* y, int threads) {
+  problem->AddResidualBlock(new BatchCost(&rd, &p, batches(rd.data->size()), threads), nullptr, y);
 }
 
 }  // namespace
@@ -92,7 +92,7 @@ Polish polish(const ResidualData& rd, const Parametrization& p, std::vector<doub
   ceres::Problem::Options po;
   po.enable_fast_removal = false;
   ceres::Problem problem(po);
-  add_blocks(&problem, rd, p, y.data());
+  add_blocks(&problem, rd, p, y.data(), thread_count(options));
   for (int j = 0; j < p.n(); ++j) {
     if (std::isfinite(p.lower[j])) problem.SetParameterLowerBound(y.data(), j, p.lower[j]);
     if (std::isfinite(p.upper[j])) problem.SetParameterUpperBound(y.data(), j, p.upper[j]);
@@ -223,8 +223,14 @@ bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
 
 Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametrization& p,
                      const std::vector<Start>& starts_in, const FitOptions& options,
-                     const ceres::LossFunction* loss) {
+                     const ceres::LossFunction* loss, bool near_solution) {
   std::vector<Start> starts = starts_in;
+  if (near_solution && starts.size() == 1) {
+    Polish finished;
+    if (gauss_newton_finish(rd, p, starts[0].y, options, needs_meat(data, options), &finished)) {
+      return finished;
+    }
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t m = std::max<std::size_t>(options.polish_subsample, 64);
   if (data.size() > 2 * m) {

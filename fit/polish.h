@@ -1,8 +1,8 @@
 // Stage 2 of a fit: polishing starts with Ceres and putting the winner in canonical form.
 //
 // Each start is polished by Levenberg-Marquardt (DENSE_QR, box bounds of the domain, no
-// projected line search) over batched residual blocks (fit/batch_cost.h). When the data has
-// more than twice FitOptions::polish_subsample samples (16384 by default), every start is
+// projected line search) over one residual block of batched samples (fit/batch_cost.h). When the
+// data has more than twice FitOptions::polish_subsample samples (16384 by default), every start is
 // polished on an evenly spaced subsample of that many first and only the best is finished on
 // every sample: by Gauss-Newton
 // steps, one pass over the samples each (the subsample's solution is close, so a full Newton
@@ -71,9 +71,12 @@ bool gauss_newton_finish(const ResidualData& rd, const Parametrization& p,
                          Polish* out);
 
 // Every start polished (on the subsample first when the data is large); the best on all data.
+// `near_solution`: the one start is the solution of a nested problem of the same data (the
+// held-psi fit that a psi-free refit tests), already near this one's; it goes straight to the
+// Gauss-Newton finish on every sample, and only where that stalls is it polished as any start.
 Polish polish_starts(const Dataset& data, const ResidualData& rd, const Parametrization& p,
                      const std::vector<Start>& starts, const FitOptions& options,
-                     const ceres::LossFunction* loss);
+                     const ceres::LossFunction* loss, bool near_solution = false);
 
 // The first-order (Karush-Kuhn-Tucker) conditions at y, from J^T J, J^T r and r^T r there. A
 // variable at a bound whose gradient pushes it outwards is held there (as is one that a
