@@ -134,7 +134,9 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   const std::vector<Start> starts = find_starts(data, rd, p, internal);
   result.starts_tried = static_cast<int>(starts.size());
   stage("starts");
-  const Polish winner = polish_starts(data, rd, p, starts, internal, rd.loss);
+  // A refit from the solution of the fit it tests (the psi-free refit) starts near its own.
+  const bool near_solution = shared != nullptr && !options.init.empty();
+  const Polish winner = polish_starts(data, rd, p, starts, internal, rd.loss, near_solution);
   if (winner.subsample_seconds > 0.0) {
     stage_start += std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(winner.subsample_seconds));
