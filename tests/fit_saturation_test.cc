@@ -14,6 +14,7 @@
 #include "fit/problem.h"
 #include "fit/saturation.h"
 #include "fit/solver.h"
+#include "fit/vector_pass.h"
 #include "samples/regions.h"
 #include "samples/synthetic.h"
 
@@ -207,8 +208,9 @@ TEST(Saturation, OnlyTheSaturatedChannelIsCensored) {
 
 // Property: censoring keeps the analytic derivatives right. At parameters where some
 // censored samples are below the ceiling and others above it, J^T r of the pass matches
-// central differences of its cost: the vector pass (one channel) on direct targets and on
-// stored ones (a file with sigma), and the general loop.
+// central differences of its cost, through accumulate() (which hands censored data to the
+// general loop, not to the vector pass) on direct targets and on stored ones (a file with
+// sigma), and through the general loop called directly.
 TEST(Saturation, CensoredResidualsHaveTheirDerivatives) {
   Dataset plain = clean(5, 600);
   const double ceiling = saturate(&plain, 0.3, 255);
@@ -224,8 +226,10 @@ TEST(Saturation, CensoredResidualsHaveTheirDerivatives) {
     ResidualData rd =
         make_residual_data(d, FamilyMember::kTakagi, ResidualSpace::kLinear, nullptr, nullptr, 1.0);
     ASSERT_EQ(rd.direct, variant != 1);
+    EXPECT_TRUE(vector_pass_applies(rd, p));
     rd.censor.from[0] = ceiling * (1.0 - kTieTolerance);
     rd.censor.ceiling[0] = ceiling;
+    EXPECT_FALSE(vector_pass_applies(rd, p));
     // b/c, a/b, ks, kd: the peak 2 ks c = 1.4 crosses the ceiling's intensity at some of the
     // censored samples and not at others.
     const std::vector<double> y = {0.35, 0.3, 0.7, 0.12};
