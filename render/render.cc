@@ -589,6 +589,13 @@ Render render(const MicrofacetMaterial& material, const TracedView& traced,
   return out;
 }
 
+std::size_t traced_view_bytes(const RenderOptions& options) {
+  const std::size_t per_pixel =
+      options.samples <= 1 ? 1 : 1 + static_cast<std::size_t>(options.samples) * options.samples;
+  return static_cast<std::size_t>(std::max(options.width, 0)) *
+         static_cast<std::size_t>(std::max(options.height, 0)) * per_pixel * sizeof(RayHit);
+}
+
 TracedView trace_view(const Scene& scene, const Vec3<double>& light, const Vec3<double>& view,
                       const RenderOptions& options) {
   check_scene_and_size(scene, options.width, options.height);

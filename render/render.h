@@ -190,6 +190,9 @@ struct TracedView {
   }
 };
 
+// The bytes trace_view takes for a view of options' size and samples.
+std::size_t traced_view_bytes(const RenderOptions& options);
+
 // Traces the rays of a view as render() would: throws what render() throws of the scene, the
 // size, the samples and the directions, OutOfMemory when the rays do not fit, Interrupted
 // when options.interrupted asks it to stop.

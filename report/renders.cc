@@ -188,18 +188,24 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
     }
   }
   // Each view's rays traced once, then shaded under every candidate (render/render.h
-  // TracedView: the same pixels as tracing them for each).
+  // TracedView: the same pixels as tracing them for each), when they take little memory (the
+  // default 256 x 256 pixels of 2 x 2 samples: 21 MB a view); a larger render traces its
+  // rays as it shades them, in the memory of its image.
+  const bool trace_once = traced_view_bytes(ro) <= kTracedViewBudget;
   std::array<TracedView, 2> traced;
-  parallel_for(set.has_sphere ? 2 : 1, threads, [&](int k) {
-    traced[k] = trace_view(k == 0 ? scene : sphere, set.light, set.view, ro);
-  });
+  if (trace_once) {
+    parallel_for(set.has_sphere ? 2 : 1, threads, [&](int k) {
+      traced[k] = trace_view(k == 0 ? scene : sphere, set.light, set.view, ro);
+    });
+  }
   std::vector<Render> renders(n), spheres(set.has_sphere ? n : 0);
   std::mutex say;
   parallel_for(n + static_cast<int>(spheres.size()), threads, [&](int part) {
     const int i = part % n;
     const Candidate& c = ctx.sel.candidates[set.cells[i]];
     if (part >= n) {
-      spheres[i] = render(shown[i], traced[1], ro);
+      spheres[i] = trace_once ? render(shown[i], traced[1], ro)
+                              : render(shown[i], sphere, set.light, set.view, ro);
       return;
     }
     if (progress) {
@@ -207,9 +213,10 @@ RenderSet make_renders(const Context& ctx, const ReportOptions& options,
       progress("rendering the " + std::string(scene_name(scene.kind)) + " under " + c.label +
                "...");
     }
-    renders[i] = render(shown[i], traced[0], ro);
+    renders[i] = trace_once ? render(shown[i], traced[0], ro)
+                            : render(shown[i], scene, set.light, set.view, ro);
   });
-  set.traced = std::make_shared<const TracedView>(std::move(traced[0]));
+  if (trace_once) set.traced = std::make_shared<const TracedView>(std::move(traced[0]));
   std::vector<float> lit, lit_sphere;
   for (const Render& r : renders) collect_lit(r, &lit);
   for (const Render& r : spheres) collect_lit(r, &lit_sphere);

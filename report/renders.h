@@ -73,6 +73,8 @@ struct RenderSet {
 };
 
 inline constexpr double kRenderRange = 1e30;
+// The memory a report's view may take traced once (render/render.h TracedView), in bytes.
+inline constexpr std::size_t kTracedViewBudget = std::size_t{64} << 20;
 
 RenderSet make_renders(const Context& ctx, const ReportOptions& options,
                        const ProgressFn& progress);
