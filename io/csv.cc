@@ -602,14 +602,7 @@ Dataset read_samples_csv(const std::string& path, CsvReadReport* report, int thr
   }
   warn_if_radians(path, data, &rep);
   for (auto* v : sample_arrays(data)) shrink_if_loose(*v);
-  if (hash) {
-    // read_rows reads to the end of the file; the digest is of the whole file only there.
-    std::string_view rest;
-    bool newline = false;
-    while (src.next(&rest, &newline)) {
-    }
-    rep.sha256 = hash->hex();
-  }
+  if (hash) rep.sha256 = hash->hex();  // read_rows read the file to its end
   return data;
 }
 
