@@ -365,18 +365,26 @@ namespace {
 
 // A render's image and buffers, sized and cleared, and its scene, directions and camera; the
 // checks render() makes of the scene, the size and the sample count.
-Render blank_render(const Scene& scene, const Vec3<double>& light, const Vec3<double>& view,
-                    const RenderOptions& options) {
+// What a render and a traced view both hold of their view: render()'s checks of the scene, the
+// size and the sample count, the unit directions and the camera.
+template <typename View>
+void set_view(const Scene& scene, const Vec3<double>& light, const Vec3<double>& view,
+              const RenderOptions& options, View* out) {
   check_scene_and_size(scene, options.width, options.height);
   if (options.samples < 1 || options.samples > 64) {
     throw Error("samples per pixel axis must be between 1 and 64, got " +
                 std::to_string(options.samples));
   }
+  out->scene = scene;
+  out->light = unit_or_throw(light, "light");
+  out->view = unit_or_throw(view, "view");
+  out->camera = make_camera(scene, out->view, options.width, options.height);
+}
+
+Render blank_render(const Scene& scene, const Vec3<double>& light, const Vec3<double>& view,
+                    const RenderOptions& options) {
   Render out;
-  out.scene = scene;
-  out.light = unit_or_throw(light, "light");
-  out.view = unit_or_throw(view, "view");
-  out.camera = make_camera(scene, out.view, options.width, options.height);
+  set_view(scene, light, view, options, &out);
   const size_t n = static_cast<size_t>(options.width) * options.height;
   allocate_or_explain(
       static_cast<double>(n) * (3 * sizeof(float) + sizeof(Face) + 2 * sizeof(double)),
@@ -598,16 +606,8 @@ std::size_t traced_view_bytes(const RenderOptions& options) {
 
 TracedView trace_view(const Scene& scene, const Vec3<double>& light, const Vec3<double>& view,
                       const RenderOptions& options) {
-  check_scene_and_size(scene, options.width, options.height);
-  if (options.samples < 1 || options.samples > 64) {
-    throw Error("samples per pixel axis must be between 1 and 64, got " +
-                std::to_string(options.samples));
-  }
   TracedView out;
-  out.scene = scene;
-  out.light = unit_or_throw(light, "light");
-  out.view = unit_or_throw(view, "view");
-  out.camera = make_camera(scene, out.view, options.width, options.height);
+  set_view(scene, light, view, options, &out);
   out.width = options.width;
   out.height = options.height;
   out.samples = options.samples;
