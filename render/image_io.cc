@@ -135,18 +135,15 @@ std::vector<unsigned char> encode_png(const cv::Mat& image) {
   if (image.empty()) throw Error("cannot encode an image as PNG: the image is empty");
   png.width = static_cast<png_uint_32>(image.cols);
   png.height = static_cast<png_uint_32>(image.rows);
-  png.flags = PNG_IMAGE_FLAG_FAST;  // the reports' images: speed before the last bytes
   // The stride in components; rows of a view into a larger Mat are not contiguous.
   const auto stride = static_cast<png_int_32>(image.step[0] / image.elemSize1());
-  png_alloc_size_t size = 0;
-  std::vector<unsigned char> bytes;
-  // First call sizes the buffer, second one fills it.
-  if (png_image_write_to_memory(&png, nullptr, &size, 0, image.data, stride, nullptr) != 0) {
+  // One call into a buffer of the largest size the image can take (libpng's bound): asked
+  // for its size first, libpng would compress the image twice.
+  std::vector<unsigned char> bytes(PNG_IMAGE_PNG_SIZE_MAX(png));
+  png_alloc_size_t size = bytes.size();
+  if (png_image_write_to_memory(&png, bytes.data(), &size, 0, image.data, stride, nullptr) != 0) {
     bytes.resize(size);
-    if (png_image_write_to_memory(&png, bytes.data(), &size, 0, image.data, stride, nullptr) != 0) {
-      bytes.resize(size);
-      return bytes;
-    }
+    return bytes;
   }
   const std::string why = png.message;
   png_image_free(&png);
