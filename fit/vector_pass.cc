@@ -369,7 +369,8 @@ ANISOFIT_VECTOR_CLONES void region_pass(const ResidualData& rd, const RegionErro
         load_lanes(w, rd.weight[0].data(), i, n, 0.0);
       }
       const auto used = (w != zero) & (g >= zero);
-      for (int r = 0; r < kNumRegions; ++r) count[r] += used & (g == zero + r) ? zero + 1.0 : zero;
+      for (int r = 0; r < kNumRegions; ++r)
+        count[r] += (used & (g == zero + r)) ? zero + 1.0 : zero;
       Lanes lobe = zero;
       if (model.has_lobe) {
         Lanes grad[kNumShapeParams];
