@@ -20,7 +20,8 @@ fi
 # build trees' binaries (an installed build, configured without this script, keeps it).
 if command -v mold > /dev/null; then
   ANISOFIT_TOOL_ARGS+=("-DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=mold -Wl,-z,norelro"
-                       "-DCMAKE_SHARED_LINKER_FLAGS=-fuse-ld=mold -Wl,-z,norelro")
+                       "-DCMAKE_SHARED_LINKER_FLAGS=-fuse-ld=mold -Wl,-z,norelro"
+                       "-DCMAKE_CXX_LINKER_LAUNCHER=$ANISOFIT_ROOT/scripts/link-retry.sh")
 fi
 
 # configure_build DIR [CMAKE_ARGS...]: configures DIR (a folder of the clone) from the clone.
