@@ -88,6 +88,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "lobe_unresolved";
     case WarningCode::kSaturated:
       return "saturated";
+    case WarningCode::kKaHeldMisfits:
+      return "ka_held_misfits";
   }
   return "unknown";
 }
@@ -142,9 +144,12 @@ std::string warning_message(const Warning& w) {
     case WarningCode::kPsiHeldMisfits:
       return "the scratch direction psi is held at " + format_sig(w.number("psi_held_deg"), 3) +
              " deg, but freeing it moves it to " + format_sig(w.number("psi_free_deg"), 3) +
-             " deg and lowers BIC by " + format_sig(w.number("delta_bic"), 3) + " (more than " +
-             format_sig(w.number("threshold"), 3) +
-             "): the held psi biases the lobe's shape; fit with --free psi";
+             " deg and lowers BIC by " + format_sig(w.number("delta_bic"), 3) +
+             (std::isnan(w.number("p_value"))
+                  ? " (more than " + format_sig(w.number("threshold"), 3) + ")"
+                  : " (score test of the held psi: p = " + format_sig(w.number("p_value"), 2) +
+                        ", below " + format_sig(w.number("p_threshold"), 2) + ")") +
+             ": the held psi biases the lobe's shape; fit with --free psi";
     case WarningCode::kNothingSelected:
       return "no model selected: " + w.text("reason");
     case WarningCode::kNotOptimal:
@@ -198,6 +203,15 @@ std::string warning_message(const Warning& w) {
              "asked to reach the ceiling there, not to equal it); --ceiling none fits them as "
              "measured";
     }
+    case WarningCode::kKaHeldMisfits:
+      return "the data have an offset the model holds at 0 (ka; score test p = " +
+             format_sig(w.number("p_value"), 2) + ", below " + format_sig(w.number("threshold"), 2) +
+             "): freeing it fits ka = " + format_sig(w.number("ka"), 3) + " +- " +
+             format_sig(w.number("ka_error"), 2) + " and moves " + w.text("moved") + " from " +
+             format_sig(w.number("held_value"), 4) + " to " + format_sig(w.number("free_value"), 4) +
+             " (" + format_sig(w.number("shift"), 2) +
+             " of its errors); a dark level or stray light not subtracted biases the fit: fit "
+             "with --free ka (or subtract the offset from the data)";
   }
   return "unknown warning";
 }

@@ -24,7 +24,8 @@ enum class WarningCode {
   kSigmaInconsistent,      // ratio, reduced_chi2, sigma_source ("file"|"estimated")
   kLobeUnresolved,         // shoulder (count), width1_deg, width2_deg, around ("mirror"|"half")
   kLobeNotSignificant,     // delta_bic: BIC of the lambert fit minus the member's, threshold
-  kPsiHeldMisfits,         // psi_held_deg, psi_free_deg, delta_bic (held minus free), threshold
+  kPsiHeldMisfits,         // psi_held_deg, psi_free_deg, delta_bic (held minus free), threshold,
+                           //   p_value (score test; NaN with a robust loss), p_threshold
   kNothingSelected,        // reason: a model comparison that selects no candidate, and why
   kNotOptimal,             // decrement (noise variances), threshold, termination: the first-order
                            //   conditions fail at the solution
@@ -37,6 +38,10 @@ enum class WarningCode {
   kSaturated,              // count, share (of the channel's usable samples), ceiling (BRDF,
                            //   1/sr), channel (0-based), channels, source ("detected"|"given"):
                            //   samples censored at the instrument's ceiling
+  kKaHeldMisfits,          // ka, ka_error (intensity units; from the refit with ka free),
+                           //   channel, p_value (score test of ka = 0), threshold, moved (the
+                           //   quantity freeing ka moves most), held_value, free_value, shift
+                           //   (in its held errors)
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -47,7 +52,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kNothingSelected,    WarningCode::kNotOptimal,
     WarningCode::kHeavyTails,         WarningCode::kResidualsConcentrated,
     WarningCode::kFewSamples,         WarningCode::kNoSignal,
-    WarningCode::kSaturated,
+    WarningCode::kSaturated,          WarningCode::kKaHeldMisfits,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

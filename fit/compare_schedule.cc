@@ -358,6 +358,7 @@ class Schedule {
         c.options.threads = 1;  // tasks run side by side instead
         // The comparison itself weighs the lobe against lambert and psi held against free.
         c.options.test_alternatives = false;
+        c.options.test_held_ka = true;  // an offset is no candidate of the comparison
         c.options.interrupted = options_.interrupted;
         if (guess) {
           // A dropped guess stops its fits at once.

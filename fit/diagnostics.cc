@@ -15,6 +15,7 @@
 #include "core/format.h"
 #include "core/parallel.h"
 #include "core/warning.h"
+#include "fit/held_tests.h"
 #include "fit/polish.h"
 #include "fit/solver.h"
 #include "fit/vector_pass.h"
@@ -324,11 +325,13 @@ void lobe_significance(const ResidualData& rd, bool has_sigma, const FitOptions&
   }
 }
 
-void held_psi_test(const Dataset& data, const FitOptions& options, const RefitFn& refit,
-                   FitResult* result) {
+void held_psi_test(const Dataset& data, const FitOptions& options, const HeldScores& scores,
+                   const RefitFn& refit, FitResult* result) {
   const bool anisotropic =
       options.model == FamilyMember::kTakagi || options.model == FamilyMember::kOhira;
   if (!anisotropic || options.free_psi || !options.test_alternatives) return;
+  // Where the score test applies, no evidence against the held psi means no refit.
+  if (scores.psi_tested && !(scores.psi.p_value < kHeldTestAlpha)) return;
   FitOptions o = options;
   o.free_psi = true;
   o.test_alternatives = false;
@@ -360,16 +363,22 @@ void held_psi_test(const Dataset& data, const FitOptions& options, const RefitFn
   }
   const double rms = std::sqrt(sum / static_cast<double>(std::max<std::size_t>(n, 1)));
   const double delta = result->bic - freed.bic;
+  // The score test's evidence where it applies (its level holds under unequal noise); the
+  // BIC's otherwise (a robust loss).
+  const bool evidence = scores.psi_tested || delta > kLobeEvidence;
   // A turn too small to matter (a narrow lobe can make 0.02 deg significant) is not a
   // misalignment worth a warning.
   const double turn_deg = std::fabs(wrap_psi(freed.params.psi - result->params.psi)) * kRadToDeg;
-  if (delta > kLobeEvidence && turn_deg >= kPsiMaterialDeg &&
-      result->rmse - freed.rmse > 1e-9 * rms) {
-    result->warnings.push_back(
-        Warning(WarningCode::kPsiHeldMisfits, {{"psi_held_deg", result->params.psi * kRadToDeg},
-                                               {"psi_free_deg", freed.params.psi * kRadToDeg},
-                                               {"delta_bic", delta},
-                                               {"threshold", kLobeEvidence}}));
+  if (evidence && turn_deg >= kPsiMaterialDeg && result->rmse - freed.rmse > 1e-9 * rms) {
+    result->warnings.push_back(Warning(
+        WarningCode::kPsiHeldMisfits,
+        {{"psi_held_deg", result->params.psi * kRadToDeg},
+         {"psi_free_deg", freed.params.psi * kRadToDeg},
+         {"delta_bic", delta},
+         {"threshold", kLobeEvidence},
+         {"p_value", scores.psi_tested ? scores.psi.p_value
+                                       : std::numeric_limits<double>::quiet_NaN()},
+         {"p_threshold", kHeldTestAlpha}}));
   }
 }
 

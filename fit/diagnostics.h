@@ -67,12 +67,15 @@ void lobe_significance(const ResidualData& rd, bool has_sigma, const FitOptions&
 // residuals, a robust loss) or has no usable residual.
 double lambert_bic(const ResidualData& rd, bool has_sigma, bool free_ka, int threads);
 
-// For takagi and ohira with psi held: refits with psi free from the solution and warns when
-// that lowers BIC by more than kLobeEvidence and turns psi by kPsiMaterialDeg or more (the
-// held direction then biases the shape).
+// For takagi and ohira with psi held: where the score test of the held psi (`scores`,
+// fit/held_tests.h) finds evidence below kHeldTestAlpha, refits with psi free from the
+// solution and warns when that turns psi by kPsiMaterialDeg or more (the held direction then
+// biases the shape). Where the score test does not apply (a robust loss), the refit is made
+// and its evidence is a BIC lower by more than kLobeEvidence.
 // A held psi is reported only when the free fit turns it by at least this much.
 inline constexpr double kPsiMaterialDeg = 0.5;
-void held_psi_test(const Dataset& data, const FitOptions& options, const RefitFn& refit,
-                   FitResult* result);
+struct HeldScores;
+void held_psi_test(const Dataset& data, const FitOptions& options, const HeldScores& scores,
+                   const RefitFn& refit, FitResult* result);
 
 }  // namespace anisofit

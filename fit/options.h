@@ -63,9 +63,13 @@ struct FitOptions {
   bool paper_domain = true;  // 0 < a <= b <= c; p, q <= r
   int max_iterations = 200;
   // Test the result against the nearest alternatives, each one more fit of the same data:
-  // the lobe against lambert, a held psi against psi free (fit/diagnostics.h). Held-out
-  // refits, which only need the parameters, skip them.
+  // the lobe against lambert, a held psi against psi free (fit/diagnostics.h), a held ka
+  // against an offset (fit/held_tests.h). Held-out refits, which only need the parameters,
+  // skip them.
   bool test_alternatives = true;
+  // The held ka's test even where test_alternatives is off (compare's candidates: the
+  // comparison weighs the lobe against lambert and psi held against free, not an offset).
+  bool test_held_ka = false;
   // Compute only what a refit's caller reads: the parameters, the cost, rmse, AIC and BIC.
   // No sandwich covariance, regions or solution warnings (held-out refits and the
   // alternatives' refits, which read nothing else).

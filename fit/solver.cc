@@ -13,6 +13,7 @@
 #include "core/test_hooks.h"
 #include "core/warning.h"
 #include "fit/diagnostics.h"
+#include "fit/held_tests.h"
 #include "fit/polish.h"
 #include "fit/problem.h"
 #include "fit/robust.h"
@@ -202,6 +203,8 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
     result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return result;
   }
+  const HeldScores scores = held_scores(rd, p, internal, y, thread_count(options));
+  stage("score tests of held parameters");
   std::size_t shoulder = 0;
   region_errors(data, rd, &result, thread_count(options), &shoulder);
   solution_warnings(p, y, shoulder, &result);
@@ -211,8 +214,10 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   const RefitFn refit = [&](const FitOptions& o) { return fit_with(data, o, &mine); };
   lobe_significance(rd, data.has_sigma, options, refit, &result);
   stage("lambert refit");
-  held_psi_test(data, options, refit, &result);
+  held_psi_test(data, options, scores, refit, &result);
   stage("psi-free refit");
+  held_ka_test(options, scores, refit, &result);
+  stage("ka-free refit");
   require_finite_in_user_units(data, result);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

@@ -132,6 +132,11 @@ void add_weak_data(std::vector<Condition>& out) {
       "and lower (--ceiling none); the fit finds the pile-up, warns saturated and fits them as "
       "censored, the model only asked to reach the ceiling there")
       .saturate_at = 0.3;
+  add(out, "offset 0.03",
+      "as clean with 0.03 added to every intensity (a dark level or stray light not "
+      "subtracted, 3 % of the lobe's peak): the fits that hold ka at 0 take it into kd and "
+      "the lobe's tails; the score test of the held ka warns ka_held_misfits and says --free ka")
+      .truth.model.ka[0] = 0.03;
 }
 
 // Lobes at the edges of what the model and the sampling resolve, and data made by other

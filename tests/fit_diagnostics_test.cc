@@ -6,6 +6,7 @@
 #include <string>
 
 #include "fit/diagnostics.h"
+#include "fit/held_tests.h"
 #include "fit/problem.h"
 #include "fit/selection.h"
 #include "fit/solver.h"
@@ -189,24 +190,36 @@ TEST(FitDiagnostics, AMisalignedHeldPsiIsReported) {
 
 // A request to stop (Interrupted) that reaches the refit of an alternative stops the fit: it is
 // not taken for a refit that failed, which the fit goes on without (before, Ctrl-C during the
-// psi-free refit of a fit with psi held was lost and the fit returned as if never asked).
+// psi-free refit of a fit with psi held was lost and the fit returned as if never asked). The
+// same for the ka-free refit. Both refit only where their score test found evidence.
 TEST(FitDiagnostics, AnInterruptedRefitIsNotAFailedOne) {
   FitOptions o;
-  o.model = FamilyMember::kTakagi;  // psi held: its test refits with psi free
+  o.model = FamilyMember::kTakagi;  // psi and ka held: their tests refit with them free
   const Dataset data = random_design(takagi(0.05, 0.2, 0.5, 0.1), 0.01, 1, 200);
   FitResult result;
+  HeldScores evidence;
+  evidence.psi_tested = evidence.ka_tested = true;
+  evidence.psi.p_value = evidence.ka.p_value = 0.0;
   int refits = 0;
   const RefitFn stopped = [&](const FitOptions&) -> FitResult {
     ++refits;
     throw Interrupted();
   };
-  EXPECT_THROW(held_psi_test(data, o, stopped, &result), Interrupted);
+  EXPECT_THROW(held_psi_test(data, o, evidence, stopped, &result), Interrupted);
+  EXPECT_THROW(held_ka_test(o, evidence, stopped, &result), Interrupted);
   const RefitFn failed = [&](const FitOptions&) -> FitResult {
     ++refits;
     throw Error("the refit failed");
   };
-  EXPECT_NO_THROW(held_psi_test(data, o, failed, &result));
-  EXPECT_EQ(refits, 2);
+  EXPECT_NO_THROW(held_psi_test(data, o, evidence, failed, &result));
+  EXPECT_NO_THROW(held_ka_test(o, evidence, failed, &result));
+  EXPECT_EQ(refits, 4);
+  // No evidence: no refit.
+  HeldScores none = evidence;
+  none.psi.p_value = none.ka.p_value = 0.5;
+  held_psi_test(data, o, none, failed, &result);
+  held_ka_test(o, none, failed, &result);
+  EXPECT_EQ(refits, 4);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-// The warnings that test the data (heavy_tails, residuals_concentrated, saturated) on clean,
+// The warnings that test the data (heavy_tails, residuals_concentrated, saturated,
+// psi_held_misfits, ka_held_misfits, lobe_not_significant) on clean,
 // correctly specified fits: they must fire on at most 5 % of them at every size, from 30
 // samples up, and on the measurement designs, with noise proportional to the signal (the
 // case where bright samples are far noisier than dark ones, which a noise level of the whole
@@ -32,7 +33,7 @@ bool warns(const FitResult& r, WarningCode code) {
 }
 
 struct Rates {
-  int fits = 0, heavy = 0, concentrated = 0, saturated = 0;
+  int fits = 0, heavy = 0, concentrated = 0, saturated = 0, psi_held = 0, ka_held = 0, no_lobe = 0;
   std::size_t most_tied = 0;  // the most samples tied at the largest value in one fit
 };
 
@@ -44,9 +45,11 @@ void quantise(Dataset* d, int levels) {
   for (double& v : d->brdf[0]) v = std::round(v / top * levels) * top / levels;
 }
 
-Rates over_seeds(const Design& design, double relative, int seeds, int levels = 0) {
+Rates over_seeds(const Design& design, double relative, int seeds, int levels = 0,
+                 LossSpec loss = LossSpec{}) {
   Rates out;
   FitOptions o;  // the default fit: model T, psi held, linear residuals, no robust loss
+  o.loss = loss;
   for (int seed = 1; seed <= seeds; ++seed) {
     Noise n;
     n.relative = relative;
@@ -60,15 +63,32 @@ Rates over_seeds(const Design& design, double relative, int seeds, int levels = 
     out.heavy += warns(r, WarningCode::kHeavyTails);
     out.concentrated += warns(r, WarningCode::kResidualsConcentrated);
     out.saturated += warns(r, WarningCode::kSaturated);
+    out.psi_held += warns(r, WarningCode::kPsiHeldMisfits);
+    out.ka_held += warns(r, WarningCode::kKaHeldMisfits);
+    out.no_lobe += warns(r, WarningCode::kLobeNotSignificant);
   }
   return out;
 }
 
-// Property: over 100 seeds a cell, neither warning fires on more than 5 % of clean fits of
+// Every test of the data fires on at most 5 of 100 clean fits.
+void expect_rare(const Rates& r, const std::string& cell) {
+  EXPECT_LE(r.heavy, 5) << "heavy_tails at " << cell;
+  EXPECT_LE(r.concentrated, 5) << "residuals_concentrated at " << cell;
+  EXPECT_LE(r.saturated, 5) << "saturated at " << cell;
+  EXPECT_LE(r.psi_held, 5) << "psi_held_misfits at " << cell;
+  EXPECT_LE(r.ka_held, 5) << "ka_held_misfits at " << cell;
+  EXPECT_LE(r.no_lobe, 5) << "lobe_not_significant at " << cell;
+  std::printf("%s: of %d fits heavy_tails %d, residuals_concentrated %d, saturated %d, "
+              "psi_held_misfits %d, ka_held_misfits %d, lobe_not_significant %d\n",
+              cell.c_str(), r.fits, r.heavy, r.concentrated, r.saturated, r.psi_held, r.ka_held,
+              r.no_lobe);
+}
+
+// Property: over 100 seeds a cell, no warning fires on more than 5 % of clean fits of
 // the random design at 30 to 2000 samples with 1 % to 5 % relative noise. (With the noise
 // level taken in bins of 100 residuals, heavy_tails fired on 6 of 10 fits at 100 samples.)
 TEST(FalseAlarms, ResidualWarningsAreRareOnCleanFitsOfAnySize) {
-  for (const std::size_t count : {30, 60, 100, 300, 2000}) {
+  for (const std::size_t count : {30, 60, 100, 300, 2000, 20000}) {
     for (const double relative : {0.01, 0.05}) {
       Design d;
       d.kind = DesignKind::kRandom;
@@ -76,10 +96,7 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnCleanFitsOfAnySize) {
       const Rates r = over_seeds(d, relative, 100);
       const std::string cell =
           std::to_string(count) + " samples, " + std::to_string(relative) + " relative noise";
-      EXPECT_LE(r.heavy, 5) << "heavy_tails at " << cell;
-      EXPECT_LE(r.concentrated, 5) << "residuals_concentrated at " << cell;
-      EXPECT_LE(r.saturated, 5) << "saturated at " << cell;
-      std::printf("%s: saturated on %d of %d fits\n", cell.c_str(), r.saturated, r.fits);
+      expect_rare(r, cell);
     }
   }
 }
@@ -91,9 +108,28 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnEveryDesign) {
     d.kind = kind;
     d.rings = 8;
     const Rates r = over_seeds(d, 0.03, 100);
-    EXPECT_LE(r.heavy, 5) << "heavy_tails on " << design_kind_name(kind);
-    EXPECT_LE(r.concentrated, 5) << "residuals_concentrated on " << design_kind_name(kind);
-    EXPECT_LE(r.saturated, 5) << "saturated on " << design_kind_name(kind);
+    expect_rare(r, std::string(design_kind_name(kind)));
+  }
+}
+
+// Property: the tests of the held parameters keep their rate under a robust loss (their sums
+// are then the robustified residuals'), with the scale found from the data.
+TEST(FalseAlarms, HeldParameterTestsAreRareUnderARobustLoss) {
+  for (const LossSpec::Kind kind : {LossSpec::Kind::kHuber, LossSpec::Kind::kCauchy}) {
+    for (const std::size_t count : {60, 300}) {
+      Design d;
+      d.kind = DesignKind::kRandom;
+      d.count = count;
+      LossSpec loss;
+      loss.kind = kind, loss.auto_scale = true;
+      const Rates r = over_seeds(d, 0.03, 100, 0, loss);
+      const std::string cell = std::string(kind == LossSpec::Kind::kHuber ? "huber" : "cauchy") +
+                               ":auto, " + std::to_string(count) + " samples";
+      EXPECT_LE(r.psi_held, 5) << "psi_held_misfits at " << cell;
+      EXPECT_LE(r.ka_held, 5) << "ka_held_misfits at " << cell;
+      std::printf("%s: of %d fits psi_held_misfits %d, ka_held_misfits %d\n", cell.c_str(), r.fits,
+                  r.psi_held, r.ka_held);
+    }
   }
 }
 

@@ -53,6 +53,7 @@ const std::vector<std::string> kAssertedConditions = {
     "outliers 10%",
     "N = 50",
     "saturated 30%",
+    "offset 0.03",
 };
 
 constexpr int kSeeds = 5;         // per cell, default fit

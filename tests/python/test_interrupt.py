@@ -92,7 +92,10 @@ def test_fit_stops_at_ctrl_c_in_the_refit_of_its_alternative(held_psi_data, monk
                                 lambda: fit_held_psi(held_psi_data), monkeypatch),
                       KeyboardInterrupt)
     stages = [s["stage"] for s in json.loads(fit_held_psi(held_psi_data).to_json())["stage_seconds"]]
-    assert stages[-2:] == ["lambert refit", "psi-free refit"], stages
+    assert stages[-3:] == ["lambert refit", "psi-free refit", "ka-free refit"], stages
+    # psi is held at 0 for scratches at 20 deg: its score test finds it, so the refit is made.
+    warnings = json.loads(fit_held_psi(held_psi_data).to_json())["warnings"]
+    assert "psi_held_misfits" in [w["code"] for w in warnings], warnings
 
 
 def test_compare_stops_at_ctrl_c_while_fitting_and_while_writing_its_report(tmp_path):
