@@ -131,16 +131,16 @@ void held_ka_test(const FitOptions& options, const HeldScores& scores, const Ref
   auto named = [&](const std::string& n, std::size_t c) {
     return rgb ? n + "[" + std::to_string(c) + "]" : n;
   };
-  result->warnings.push_back(Warning(WarningCode::kKaHeldMisfits,
-                                     {{"ka", ka.value},
-                                      {"ka_error", ka.error},
-                                      {"channel", static_cast<double>(channel)},
-                                      {"p_value", scores.ka.p_value},
-                                      {"threshold", kHeldTestAlpha},
-                                      {"moved", named(moved, moved_channel)},
-                                      {"held_value", before.value},
-                                      {"free_value", after.value},
-                                      {"shift", shift}}));
+  result->warnings.push_back(
+      Warning(WarningCode::kKaHeldMisfits, {{"ka", ka.value},
+                                            {"ka_error", ka.error},
+                                            {"channel", static_cast<double>(channel)},
+                                            {"p_value", scores.ka.p_value},
+                                            {"threshold", kHeldTestAlpha},
+                                            {"moved", named(moved, moved_channel)},
+                                            {"held_value", before.value},
+                                            {"free_value", after.value},
+                                            {"shift", shift}}));
 }
 
 }  // namespace anisofit

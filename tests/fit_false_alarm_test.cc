@@ -78,10 +78,10 @@ void expect_rare(const Rates& r, const std::string& cell) {
   EXPECT_LE(r.psi_held, 5) << "psi_held_misfits at " << cell;
   EXPECT_LE(r.ka_held, 5) << "ka_held_misfits at " << cell;
   EXPECT_LE(r.no_lobe, 5) << "lobe_not_significant at " << cell;
-  std::printf("%s: of %d fits heavy_tails %d, residuals_concentrated %d, saturated %d, "
-              "psi_held_misfits %d, ka_held_misfits %d, lobe_not_significant %d\n",
-              cell.c_str(), r.fits, r.heavy, r.concentrated, r.saturated, r.psi_held, r.ka_held,
-              r.no_lobe);
+  std::printf(
+      "%s: of %d fits heavy_tails %d, residuals_concentrated %d, saturated %d, "
+      "psi_held_misfits %d, ka_held_misfits %d, lobe_not_significant %d\n",
+      cell.c_str(), r.fits, r.heavy, r.concentrated, r.saturated, r.psi_held, r.ka_held, r.no_lobe);
 }
 
 // Property: over 100 seeds a cell, no warning fires on more than 5 % of clean fits of

@@ -57,8 +57,7 @@ TEST(Offset, IsFoundNamedAndTakenOutByFreeKa) {
     const FitResult held = fit(d, o);
     const double bias = (value(held, "kd") - 0.1) / error(held, "kd");
     std::printf("seed %llu: held kd %.4f +- %.4f (%.0f errors off)",
-                static_cast<unsigned long long>(seed), value(held, "kd"), error(held, "kd"),
-                bias);
+                static_cast<unsigned long long>(seed), value(held, "kd"), error(held, "kd"), bias);
     EXPECT_GT(bias, 10.0) << "the offset no longer biases the held fit: the test proves nothing";
     ASSERT_TRUE(testing::has_warning(held, WarningCode::kKaHeldMisfits))
         << testing::warning_list(held);
