@@ -11,6 +11,7 @@
 #include "brdf/family.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "fit/light_scale.h"
 #include "fit/solver.h"
 #include "io/atomic_file.h"
 #include "io/fit_json.h"
@@ -41,7 +42,9 @@ void register_fit(CLI::App& root) {
   add_sample_options(cmd, &args->read);
   cmd->add_option("--model", args->model, "takagi | ohira | takagi-iso | lambert")
       ->capture_default_str();
-  cmd->add_option("--free", args->free, "also fit psi (scratch angle) or ka (ambient)");
+  cmd->add_option("--free", args->free,
+                  "also fit psi (scratch angle), ka (ambient) or light-scale (one scale per "
+                  "fixed light, the brightest held at 1: docs/fitting.md)");
   cmd->add_option("--gauge", args->gauge, "hold c=V (r=V for ohira; default c=1 / r=1) or ks=V");
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
   cmd->add_option(
@@ -108,6 +111,10 @@ void register_fit(CLI::App& root) {
     if (report.format != "csv" || report.kept != report.records) say.line(report.domain);
     for (const std::string& c : report.checks) say.line(c);
 
+    if (options.free_light_scale) {  // an option the data cannot take: a usage error
+      const std::string refusal = light_scale_refusal(data, options);
+      if (!refusal.empty()) throw CLI::ValidationError(refusal);
+    }
     const FitResult result = fit(data, options);
     for (const Warning& w : result.warnings) warn(warning_message(w));
     const nlohmann::ordered_json j = fit_file_json(result, args->data, load_seconds);

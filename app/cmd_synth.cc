@@ -117,7 +117,7 @@ void run(const CLI::App& cmd, SynthOptions& o) {
       {"--theta-step", DesignOption::kThetaStep}, {"--phi-step", DesignOption::kPhiStep},
       {"--theta-max", DesignOption::kThetaMax},   {"--rings", DesignOption::kRings},
       {"--scan-step", DesignOption::kScanStep},   {"--phi-i", DesignOption::kPlanePhiI},
-      {"--count", DesignOption::kCount},
+      {"--count", DesignOption::kCount},          {"--light-theta", DesignOption::kLightTheta},
   };
   for (const auto& [flag, option] : design_flags) {
     if (cmd.count(flag) > 0 && !design_uses(o.d.kind, option)) {
@@ -215,7 +215,8 @@ void register_synth(CLI::App& root) {
                   "take 1 or 3 (r,g,b) values")
       ->expected(1)
       ->take_all();
-  cmd->add_option("--design", o->design, "grid, planes, utia, random or halfdiff")->required();
+  cmd->add_option("--design", o->design, "grid, planes, utia, random, halfdiff or lights")
+      ->required();
   cmd->add_option("--theta-step", o->d.theta_step,
                   "grid: light and view polar step; planes: incidence step; halfdiff: theta_d "
                   "step (deg)")
@@ -232,10 +233,15 @@ void register_synth(CLI::App& root) {
   cmd->add_option("--scan-step", o->d.scan_step, "planes: view polar step along each scan (deg)")
       ->capture_default_str();
   cmd->add_option("--phi-i", o->d.plane_phi_i,
-                  "planes: light azimuths, comma-separated (deg; default 0,45,90)")
+                  "planes, lights: light azimuths, comma-separated (deg; default 0,45,90)")
       ->delimiter(',')
       ->check(kFiniteNumber);
-  cmd->add_option("--count", o->d.count, "random: number of samples")
+  cmd->add_option("--light-theta", o->d.light_theta,
+                  "lights: light polar angles, comma-separated (deg; default 30,50): one light "
+                  "at each of these and each --phi-i")
+      ->delimiter(',')
+      ->check(kFiniteNumber);
+  cmd->add_option("--count", o->d.count, "random, lights: number of samples")
       ->check(kWholeNumber)
       ->capture_default_str();
   cmd->add_option("--retro-cone", o->d.retro_cone,

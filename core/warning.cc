@@ -88,6 +88,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "lobe_unresolved";
     case WarningCode::kSaturated:
       return "saturated";
+    case WarningCode::kLightScaleDiffers:
+      return "light_scale_differs";
   }
   return "unknown";
 }
@@ -197,6 +199,19 @@ std::string warning_message(const Warning& w) {
              ": the instrument saturated there; they are treated as censored (the model is only "
              "asked to reach the ceiling there, not to equal it); --ceiling none fits them as "
              "measured";
+    }
+    case WarningCode::kLightScaleDiffers: {
+      std::string lights;
+      for (const std::string& l : w.names("lights")) lights += (lights.empty() ? "" : "; ") + l;
+      return "the " + count(w.number("count")) +
+             " lights are not equally bright (score test of one scale per light: chi-square " +
+             format_sig(w.number("statistic"), 3) + " with " + count(w.number("df")) +
+             " degrees of freedom, p = " + format_sig(w.number("p_value"), 2) + " < " +
+             format_sig(w.number("threshold"), 2) +
+             "); their scales, the brightest held at 1: " + lights +
+             "; held at one calibration they bias the lobe's shape by " +
+             format_sig(w.number("bias_se"), 2) +
+             " standard errors; --free light-scale fits one scale per light";
     }
   }
   return "unknown warning";

@@ -37,6 +37,10 @@ enum class WarningCode {
   kSaturated,              // count, share (of the channel's usable samples), ceiling (BRDF,
                            //   1/sr), channel (0-based), channels, source ("detected"|"given"):
                            //   samples censored at the instrument's ceiling
+  kLightScaleDiffers,      // lights (names: each light's direction, scale +- error, samples),
+                           //   count (lights), statistic, df, p_value, largest_deviation (of a
+                           //   scale from 1), bias_se (largest shape bias, standard errors),
+                           //   threshold (of the p-value): one light brighter than the others
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -47,7 +51,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kNothingSelected,    WarningCode::kNotOptimal,
     WarningCode::kHeavyTails,         WarningCode::kResidualsConcentrated,
     WarningCode::kFewSamples,         WarningCode::kNoSignal,
-    WarningCode::kSaturated,
+    WarningCode::kSaturated,          WarningCode::kLightScaleDiffers,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

@@ -158,6 +158,8 @@ void free_parameter(std::string_view name, FamilyMember model, FitOptions* optio
     options->free_psi = true;
   } else if (name == "ka") {
     options->free_ka = true;
+  } else if (name == "light-scale") {
+    options->free_light_scale = true;
   } else if (name == scale || name == "all") {
     throw Error(scale + " and ks cannot both be free. " +
                 "The lobe is homogeneous of degree 1 in its semi-axes, so scaling the semi-axes "
@@ -167,8 +169,8 @@ void free_parameter(std::string_view name, FamilyMember model, FitOptions* optio
                 scale + " or ks).");
   } else {
     throw Error(
-        "cannot be freed (expected psi or ka; the other parameters of the model are always "
-        "free)");
+        "cannot be freed (expected psi, ka or light-scale; the other parameters of the model "
+        "are always free)");
   }
 }
 

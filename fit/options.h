@@ -51,6 +51,8 @@ struct FitOptions {
   FamilyMember model = FamilyMember::kTakagi;
   bool free_psi = false;  // psi stays at its initial value (0 unless --init psi=...) otherwise
   bool free_ka = false;   // the ambient term is a scene hack: held at 0 unless freed
+  // One scale per fixed light, the brightest held at 1 (fit/light_scale.h, --free light-scale).
+  bool free_light_scale = false;
   Gauge gauge;
   ResidualSpace residual = ResidualSpace::kLinear;
   LossSpec loss;
@@ -102,8 +104,9 @@ std::string gauge_reason(FamilyMember model);
 // must be finite and positive. Refuses any other parameter, and ks for lambert.
 Gauge gauge_holding(std::string_view name, double value, FamilyMember model);
 std::string gauge_name(const Gauge& gauge, FamilyMember model);  // "c=1", "ks=0.5"
-// Frees psi or ka. Refuses, with the reason, the shape scale (or "all"), which cannot be free
-// with ks; psi of an isotropic member; and any other name (those parameters are always free).
+// Frees psi, ka or light-scale (one scale per fixed light). Refuses, with the reason, the shape
+// scale (or "all"), which cannot be free with ks; psi of an isotropic member; and any other name
+// (those parameters are always free).
 void free_parameter(std::string_view name, FamilyMember model, FitOptions* options);
 // Starts the fit from `values` of parameter `name` (psi in degrees; one value, or three for a
 // per-channel parameter). A name the member does not have (member_param_names: ohira's a,

@@ -499,6 +499,30 @@ struct LeverageSums {
   }
 };
 
+// Rows [j, u] of each group of samples (accumulate_by_group), each group's sums made when its
+// first residual comes.
+struct GroupSums {
+  const std::vector<int>* group;
+  int k;
+  std::vector<std::unique_ptr<DynamicSums>> sums;
+  std::vector<double> rtr;
+  double buffer[kMaxSolverVariables];
+
+  GroupSums(const std::vector<int>* g, int groups, int k_in)
+      : group(g), k(k_in), sums(groups), rtr(groups, 0.0) {}
+  double* row() { return buffer; }
+  void commit_sample(double r, std::size_t i, double u) {
+    const int g = (*group)[i];
+    if (g < 0) return;
+    if (!sums[g]) sums[g] = std::make_unique<DynamicSums>(k + 1, true);
+    double* to = sums[g]->row();
+    std::copy(buffer, buffer + k, to);
+    to[k] = u;
+    sums[g]->commit(r);
+    rtr[g] += r * r;
+  }
+};
+
 // Lambert's members: no lobe, ks held at 0, no shape variables.
 struct NoLobe {};
 
@@ -582,7 +606,11 @@ double residual_loop(const ResidualData& rd, const Parametrization& p, const dou
         if (p.i_ks[c] >= 0) row[p.i_ks[c]] = f * lobe;
         row[p.i_kd[c]] = f * cos_i;
         if (p.i_ka[c] >= 0) row[p.i_ka[c]] = f;
-        sums->commit(r);
+        if constexpr (requires { sums->commit_sample(r, i, f * model); }) {
+          sums->commit_sample(r, i, f * model);  // the rows of a scale per group of samples
+        } else {
+          sums->commit(r);
+        }
       }
     }
   }
@@ -663,6 +691,39 @@ void accumulate_all(const ResidualData& rd, const Parametrization& p, const doub
       acc->jtj += partial[t].jtj;
       acc->jtr += partial[t].jtr;
       if (with_meat) acc->meat += partial[t].meat;
+    }
+  }
+}
+
+void accumulate_by_group(const ResidualData& rd, const Parametrization& p, const double* y,
+                         const std::vector<int>& group, int groups, int threads,
+                         std::vector<Accumulation>* out) {
+  ANISOFIT_DCHECK(rd.data != nullptr && group.size() == rd.data->size());
+  const std::size_t n = rd.data->size();
+  const int k = p.n();
+  std::vector<std::vector<Accumulation>> partial(range_parts(n));
+  parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
+    GroupSums sums(&group, groups, k);
+    residual_pass<GroupSums, true>(rd, p, y, begin, end, &sums);
+    partial[part].resize(groups);
+    for (int g = 0; g < groups; ++g) {
+      if (!sums.sums[g]) continue;
+      sums.sums[g]->finish(&partial[part][g]);
+      partial[part][g].rtr = sums.rtr[g];
+    }
+  });
+  out->assign(groups, Accumulation{});
+  for (Accumulation& a : *out) {
+    a.jtj = Eigen::MatrixXd::Zero(k + 1, k + 1);
+    a.meat = Eigen::MatrixXd::Zero(k + 1, k + 1);
+    a.jtr = Eigen::VectorXd::Zero(k + 1);
+  }
+  for (const std::vector<Accumulation>& part : partial) {  // in part order: thread-independent
+    for (int g = 0; g < groups; ++g) {
+      if (part[g].jtj.size() == 0) continue;
+      Accumulation& a = (*out)[g];
+      a.jtj += part[g].jtj, a.meat += part[g].meat, a.jtr += part[g].jtr;
+      a.rtr += part[g].rtr;
     }
   }
 }

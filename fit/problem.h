@@ -156,6 +156,17 @@ void accumulate_general(const ResidualData& rd, const Parametrization& p, const 
 void accumulate_all(const ResidualData& rd, const Parametrization& p, const double* y,
                     bool with_jacobian, bool with_meat, int threads, Accumulation* acc);
 
+// The same sums split by groups of samples (group[i] in [0, groups), -1 for a sample left
+// out), each over rows of k + 1 entries: the k of the solver variables, then u = f * I_model,
+// the residual's derivative with respect to a scale of the model's value on that sample
+// (d r / d s of r(s I_model) at s = 1: w I_model for linear residuals). The column of a
+// scale held per group (fit/light_scale.h), summed in the same pass, with the same analytic
+// rows as accumulate_general. Every entry of `out` has jtj, jtr and meat of size k + 1 and the
+// group's rtr (zero where the group has no residual).
+void accumulate_by_group(const ResidualData& rd, const Parametrization& p, const double* y,
+                         const std::vector<int>& group, int groups, int threads,
+                         std::vector<Accumulation>* out);
+
 // With a robust loss rho (cost 1/2 sum rho(r^2)): the curvature H = sum psi'(r) j j^T of the
 // M-estimator, psi(r) = rho'(r^2) r, psi'(r) = rho' + 2 r^2 rho'' (clamped at 0), j the row of
 // the plain residual. With the meat M = sum psi(r)^2 j j^T (accumulate's, robustified), the

@@ -60,6 +60,15 @@ struct Censoring {
   }
 };
 
+// With --free light-scale (fit/light_scale.h): a light's direction, its fitted scale
+// (measured / true, the brightest light held at 1) and standard error, and its samples.
+struct LightScale {
+  double theta_i_deg = 0.0, phi_i_deg = 0.0;
+  double scale = 1.0, error = 0.0;  // error 0 for the light held at 1
+  std::size_t samples = 0;
+  bool held = false;
+};
+
 struct FitResult {
   FamilyMember model = FamilyMember::kTakagi;
   std::string gauge;                   // e.g. "c=1"
@@ -100,8 +109,10 @@ struct FitResult {
   // beyond 5 local noise levels (fit/robust.h); NaN when not computed.
   double noise_level = std::numeric_limits<double>::quiet_NaN();
   double tail_share = std::numeric_limits<double>::quiet_NaN();
-  Censoring censoring;            // the samples fitted as censored at a ceiling
-  std::vector<Warning> warnings;  // in the order they arose; words only at output
+  Censoring censoring;                   // the samples fitted as censored at a ceiling
+  std::vector<LightScale> light_scales;  // --free light-scale only: one per light
+  int light_scale_rounds = 0;            // the fits --free light-scale took
+  std::vector<Warning> warnings;         // in the order they arose; words only at output
 };
 
 }  // namespace anisofit

@@ -13,6 +13,7 @@
 #include "core/test_hooks.h"
 #include "core/warning.h"
 #include "fit/diagnostics.h"
+#include "fit/light_scale.h"
 #include "fit/polish.h"
 #include "fit/problem.h"
 #include "fit/robust.h"
@@ -86,7 +87,18 @@ struct Shared {
   const ResidualData* rd = nullptr;
 };
 
-FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared* shared) {
+// One fit of --free light-scale's rounds: the data's lights already divided by `scale`, the
+// `reference` light held at 1; the test at the solution says whether the scales have settled.
+struct LightScaleRound {
+  const LightGroups* groups = nullptr;
+  int reference = 0;
+  bool last = false;  // no round after this one
+  LightScaleTest test;
+  bool settled = false;
+};
+
+FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared* shared,
+                   LightScaleRound* round = nullptr) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto stage_start = t0;
@@ -190,13 +202,28 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   const LeverageMeatFn meat_for = [&](const Eigen::MatrixXd& bread) {
     return leverage_meat(rd, p, y.data(), bread, thread_count(options));
   };
-  estimate_uncertainty(data, p, internal, y, acc, &result, meat_for);
+  // A file's sigma without a loss: the covariance is (J^T W J)^-1, not a sandwich.
+  const bool plain = data.has_sigma && rd.loss == nullptr;
+  Eigen::MatrixXd added;
+  if (round != nullptr) {
+    round->test =
+        light_scale_test(rd, p, y, *round->groups, thread_count(options), round->reference, plain);
+    const ScoreTest& t = round->test.test;
+    round->settled = true;
+    for (int j = 0; j < t.step.size(); ++j) {
+      if (std::fabs(t.step(j)) >= kLightScaleSettled * t.step_se(j)) round->settled = false;
+    }
+    if (round->settled || round->last) added = round->test.added_covariance;
+  }
+  estimate_uncertainty(data, p, internal, y, acc, &result, meat_for,
+                       added.size() > 0 ? &added : nullptr);
   to_user_units(scaling, data.has_sigma, &result);
   stage("uncertainty");
 
   // Diagnostics, in the user's units.
   information_criteria(data.has_sigma, &result);
-  if (options.essentials_only) {
+  const bool next_round = round != nullptr && !round->settled && !round->last;
+  if (options.essentials_only || next_round) {
     essential_rmse(data, rd, &result, thread_count(options));
     require_finite_in_user_units(data, result);
     result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -206,6 +233,9 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   region_errors(data, rd, &result, thread_count(options), &shoulder);
   solution_warnings(p, y, shoulder, &result);
   heavy_tail_test(data, options, &result);
+  if (round == nullptr && !options.free_light_scale) {
+    light_scale_diagnostic(rd, p, y, thread_count(options), plain, &result);
+  }
   stage("diagnostics");
   const Shared mine{scaling, &rd};
   const RefitFn refit = [&](const FitOptions& o) { return fit_with(data, o, &mine); };
@@ -218,10 +248,58 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   return result;
 }
 
+// --free light-scale (fit/light_scale.h): rounds of fits of the data with each light divided
+// by its scale, the scales stepping by the test's estimate after each, the brightest held at 1.
+FitResult fit_light_scales(const Dataset& data, const FitOptions& options) {
+  const std::string refusal = light_scale_refusal(data, options);
+  if (!refusal.empty()) throw Error(refusal);
+  const LightGroups groups = light_groups(data);
+  std::vector<double> scale(groups.size(), 1.0);
+  FitOptions o = options;
+  LightScaleRound round;
+  round.groups = &groups;
+  FitResult result;
+  for (int r = 1;; ++r) {
+    round.reference =
+        static_cast<int>(std::max_element(scale.begin(), scale.end()) - scale.begin());
+    round.last = r == kLightScaleRounds;
+    result = fit_with(scaled_by_light(data, groups, scale), o, nullptr, &round);
+    result.light_scale_rounds = r;
+    if (round.settled || round.last) break;
+    for (int g = 0; g < groups.size(); ++g) scale[g] *= round.test.scale[g];
+    const double brightest = *std::max_element(scale.begin(), scale.end());
+    for (double& v : scale) v /= brightest;
+    o.init = start_at(result, options);
+  }
+  for (int g = 0; g < groups.size(); ++g) {
+    LightScale l;
+    l.theta_i_deg = groups.theta_deg[g], l.phi_i_deg = groups.phi_deg[g];
+    l.scale = scale[g], l.error = scale[g] * round.test.error[g];
+    l.samples = groups.samples[g];
+    l.held = g == round.reference;
+    result.light_scales.push_back(l);
+  }
+  // The cost of the model with the scales, s_g I_model against the data as measured: with a
+  // file's sigma the divided sigmas make the fit's residuals exactly those; without, each
+  // light's residuals are 1 / s_g times them (linear residuals; log residuals are left as
+  // fitted). The scales count as free parameters.
+  if (!data.has_sigma && options.residual == ResidualSpace::kLinear) {
+    double joint = 0.0, fitted = 0.0;
+    for (int g = 0; g < groups.size(); ++g) {
+      joint += scale[g] * scale[g] * round.test.rtr[g], fitted += round.test.rtr[g];
+    }
+    if (fitted > 0.0 && std::isfinite(joint)) result.cost *= joint / fitted;
+  }
+  result.n_free += groups.size() - 1;
+  information_criteria(data.has_sigma, &result);
+  return result;
+}
+
 }  // namespace
 
 FitResult fit(const Dataset& data, const FitOptions& options) {
   ANISOFIT_DCHECK(data.coherent());
+  if (options.free_light_scale) return fit_light_scales(data, options);
   if (options.loss.kind != LossSpec::Kind::kNone && options.loss.auto_scale) {
     return fit_auto_scale(data, options, [](const Dataset& d, const FitOptions& o) {
       return fit_with(d, o, nullptr);

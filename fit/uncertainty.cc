@@ -356,9 +356,13 @@ void gauge_invariants(const Parametrization& p, const FullCovariance& full, FitR
 
 void estimate_uncertainty(const Dataset& data, const Parametrization& p, const FitOptions& options,
                           const std::vector<double>& y, const Accumulation& acc, FitResult* result,
-                          const LeverageMeatFn& leverage_meat) {
+                          const LeverageMeatFn& leverage_meat, const Eigen::MatrixXd* added) {
   const Inside inside(p, y);
   Eigen::MatrixXd cov_y = solver_covariance(data, options, acc, inside, leverage_meat, result);
+  if (added != nullptr && added->rows() == cov_y.rows() && added->cols() == cov_y.cols()) {
+    cov_y += *added;
+    result->covariance_kind += "; with the uncertainty of the lights' scales fitted beside them";
+  }
   mark_undetermined(p, y, acc, &cov_y, result);
   note_bounds(p, inside, result);
 

@@ -46,8 +46,11 @@ RankCheck check_rank(const Eigen::MatrixXd& jtj, const std::vector<double>& y);
 // sandwich instead of HC1: `leverage_meat` gives its meat for a bread (problem.h).
 inline constexpr std::size_t kLeverageResiduals = 65536;
 using LeverageMeatFn = std::function<Eigen::MatrixXd(const Eigen::MatrixXd& bread)>;
+// With `added` (p.n() square), that is added to the solver variables' covariance: the
+// uncertainty of nuisance parameters fitted beside them (fit/light_scale.h).
 void estimate_uncertainty(const Dataset& data, const Parametrization& p, const FitOptions& options,
                           const std::vector<double>& y, const Accumulation& acc, FitResult* result,
-                          const LeverageMeatFn& leverage_meat = {});
+                          const LeverageMeatFn& leverage_meat = {},
+                          const Eigen::MatrixXd* added = nullptr);
 
 }  // namespace anisofit

@@ -122,6 +122,19 @@ nlohmann::json fit_result_json(const FitResult& r) {
   j["first_order"] = {{"decrement", number(r.first_order_decrement)},
                       {"threshold", kOptimalityTolerance},
                       {"ok", r.first_order_ok}};
+  if (!r.light_scales.empty()) {  // --free light-scale
+    nlohmann::json lights = nlohmann::json::array();
+    for (const LightScale& l : r.light_scales) {
+      lights.push_back({{"theta_i_deg", l.theta_i_deg},
+                        {"phi_i_deg", l.phi_i_deg},
+                        {"scale", number(l.scale)},
+                        {"error", number(l.error)},
+                        {"samples", l.samples},
+                        {"held", l.held}});
+    }
+    j["light_scales"] = lights;
+    j["light_scale_rounds"] = r.light_scale_rounds;
+  }
   j["warnings"] = warnings_json(r.warnings);
   return j;
 }
@@ -173,6 +186,14 @@ std::string fit_result_summary(const FitResult& r, SummaryWarnings warnings) {
         os << " " << num(r.invariants[i].values[c]) << " +- "
            << num(r.invariant_stderrs[i].values[c]);
       }
+    }
+    os << "\n";
+  }
+  if (!r.light_scales.empty()) {
+    os << "light scales (the brightest held at 1; " << r.light_scale_rounds << " fits):";
+    for (const LightScale& l : r.light_scales) {
+      os << "  theta_i " << num(l.theta_i_deg) << " phi_i " << num(l.phi_i_deg) << ": "
+         << num(l.scale) << (l.held ? " (held)" : " +- " + num(l.error));
     }
     os << "\n";
   }

@@ -87,6 +87,12 @@ inline Json design_to_json(const Design& d) {
       out["count"] = d.count;
       out["theta_max_deg"] = d.theta_max;
       break;
+    case DesignKind::kLights:
+      out["count"] = d.count;
+      out["theta_max_deg"] = d.theta_max;
+      out["light_theta_deg"] = d.light_theta;
+      out["phi_i_deg"] = d.plane_phi_i;
+      break;
     case DesignKind::kHalfDiff:
       out["rings"] = d.rings;
       out["theta_d_step_deg"] = d.theta_step;

@@ -167,7 +167,7 @@ const std::map<std::string, DesignOption>& design_keywords() {
       {"theta_step", DesignOption::kThetaStep}, {"phi_step", DesignOption::kPhiStep},
       {"theta_max", DesignOption::kThetaMax},   {"rings", DesignOption::kRings},
       {"scan_step", DesignOption::kScanStep},   {"plane_phi_i", DesignOption::kPlanePhiI},
-      {"count", DesignOption::kCount},
+      {"count", DesignOption::kCount},          {"light_theta", DesignOption::kLightTheta},
   };
   return keywords;
 }
@@ -201,6 +201,8 @@ DatasetPtr synth(const std::string& model, const py::object& params, const std::
       d.scan_step = number();
     else if (name == "plane_phi_i")
       d.plane_phi_i = py::cast<std::vector<double>>(value);
+    else if (name == "light_theta")
+      d.light_theta = py::cast<std::vector<double>>(value);
     else if (name == "count")
       d.count = count();
     else if (name == "rings")
@@ -355,10 +357,10 @@ naming FILE:LINE:COLUMN, for content the reader refuses.)");
 
 model, params   as eval(): a member of the family ("takagi", "ohira", "takagi-iso",
                 "lambert") and a dict of its parameters (psi in degrees).
-design          "grid", "planes", "utia", "random" or "halfdiff".
+design          "grid", "planes", "utia", "random", "halfdiff" or "lights".
 seed            the seed of the design's and the noise's random streams (same seed, same bits).
 Options (keywords, as the command's flags with '_' for '-'): count, theta_step, phi_step,
-theta_max, scan_step, plane_phi_i (list), rings, retro_cone, grazing, theta_ceiling,
+theta_max, scan_step, plane_phi_i (list), light_theta (list), rings, retro_cone, grazing, theta_ceiling,
 noise_rel, noise_floor, noise_photon, outliers, outlier_mode, outlier_factor, write_sigma.
 A design option the design does not use is refused (ValueError). Runs without the GIL;
 Ctrl-C stops it and raises KeyboardInterrupt.)");

@@ -124,6 +124,7 @@ double expected_regular_count(const Design& d) {
     case DesignKind::kUtia:
       return 241.0 * 241.0;
     case DesignKind::kRandom:
+    case DesignKind::kLights:
       return static_cast<double>(d.count);
     case DesignKind::kHalfDiff:
       return static_cast<double>(d.rings) * std::ceil(360.0 / d.phi_step) *
@@ -150,17 +151,19 @@ std::string_view design_kind_name(DesignKind kind) {
       return "random";
     case DesignKind::kHalfDiff:
       return "halfdiff";
+    case DesignKind::kLights:
+      return "lights";
   }
   return "grid";
 }
 
 DesignKind design_kind_from_name(std::string_view name) {
   for (DesignKind k : {DesignKind::kGrid, DesignKind::kPlanes, DesignKind::kUtia,
-                       DesignKind::kRandom, DesignKind::kHalfDiff}) {
+                       DesignKind::kRandom, DesignKind::kHalfDiff, DesignKind::kLights}) {
     if (design_kind_name(k) == name) return k;
   }
   throw Error("unknown design '" + std::string(name) +
-              "' (expected grid, planes, utia, random or halfdiff)");
+              "' (expected grid, planes, utia, random, halfdiff or lights)");
 }
 
 bool design_uses(DesignKind kind, DesignOption option) {
@@ -175,10 +178,13 @@ bool design_uses(DesignKind kind, DesignOption option) {
     case DesignOption::kRings:
       return kind == DesignKind::kHalfDiff;
     case DesignOption::kScanStep:
-    case DesignOption::kPlanePhiI:
       return kind == DesignKind::kPlanes;
+    case DesignOption::kPlanePhiI:
+      return kind == DesignKind::kPlanes || kind == DesignKind::kLights;
     case DesignOption::kCount:
-      return kind == DesignKind::kRandom;
+      return kind == DesignKind::kRandom || kind == DesignKind::kLights;
+    case DesignOption::kLightTheta:
+      return kind == DesignKind::kLights;
   }
   return false;
 }
@@ -217,6 +223,22 @@ void validate(const Design& d) {
   }
   if (d.kind == DesignKind::kRandom && d.count == 0) {
     throw Error("random design needs a sample count > 0");
+  }
+  if (d.kind == DesignKind::kLights) {
+    if (d.plane_phi_i.empty() || d.light_theta.empty())
+      throw Error("lights design needs at least one light polar angle and one light azimuth");
+    for (double p : d.plane_phi_i) require_finite(p, "lights design light azimuth");
+    for (double t : d.light_theta) {
+      if (!(t >= 0.0 && t <= d.theta_ceiling)) {
+        throw Error("lights design light polar angle must be in [0, theta ceiling " +
+                    format_sig(d.theta_ceiling, 10) + "] deg, got " + format_sig(t, 10));
+      }
+    }
+    if (d.count < d.plane_phi_i.size() * d.light_theta.size()) {
+      throw Error("lights design needs a sample count of at least one per light (" +
+                  std::to_string(d.plane_phi_i.size() * d.light_theta.size()) + "), got " +
+                  std::to_string(d.count));
+    }
   }
   if (d.grazing > 0 && d.theta_ceiling <= kGrazingLow) {
     throw Error("grazing samples need theta ceiling above " + format_sig(kGrazingLow, 10) +
@@ -305,6 +327,28 @@ std::vector<SampleAngles> design_samples(const Design& d, std::uint64_t seed,
             return s;
           },
           &out, &poll);
+      break;
+    }
+    case DesignKind::kLights: {
+      RandomStream rng(derived_seed(seed, 1));
+      const double cap = std::min(d.theta_max, d.theta_ceiling);
+      const std::size_t lights = d.light_theta.size() * d.plane_phi_i.size();
+      std::size_t k = 0;
+      for (double ti : d.light_theta) {
+        for (double pi : d.plane_phi_i) {
+          const std::size_t share = d.count / lights + (k++ < d.count % lights ? 1 : 0);
+          draw_outside_retro_cone(
+              share, d.retro_cone,
+              [&] {
+                SampleAngles s;
+                s.theta_i = ti, s.phi_i = pi;
+                s.theta_o = uniform_polar_in_cap(rng, cap);
+                s.phi_o = rng.uniform(0.0, 360.0);
+                return s;
+              },
+              &out, &poll);
+        }
+      }
       break;
     }
   }

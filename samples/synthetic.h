@@ -30,6 +30,11 @@
 //   random  `count` samples, light and view each uniform in solid angle over the cap
 //           theta <= min(theta_max, theta_ceiling); retro-cone draws are redrawn, so exactly
 //           `count` samples result.
+//   lights  a gonioreflectometer with a few fixed lights: one light at each (theta_i in
+//           light_theta, phi_i in plane_phi_i), `count` samples in all shared evenly among
+//           them (the first lights take one more where they do not divide), each view uniform
+//           in solid angle over the cap theta <= min(theta_max, theta_ceiling), retro-cone
+//           draws redrawn.
 //
 // Noise is applied to the BRDF value f (1/sr) of each channel as one Gaussian draw whose
 // variance is the sum of the enabled terms (independent sources add variances):
@@ -72,15 +77,24 @@ struct SampleAngles {
   double theta_i, phi_i, theta_o, phi_o;
 };
 
-enum class DesignKind { kGrid, kPlanes, kUtia, kRandom, kHalfDiff };
+enum class DesignKind { kGrid, kPlanes, kUtia, kRandom, kHalfDiff, kLights };
 
 std::string_view design_kind_name(
-    DesignKind kind);  // "grid", "planes", "utia", "random", "halfdiff"
+    DesignKind kind);  // "grid", "planes", "utia", "random", "halfdiff", "lights"
 DesignKind design_kind_from_name(std::string_view name);  // throws Error
 
 // The options of a design beyond its kind (the Design fields below) and which designs use
 // them: a tool refuses an option the chosen design does not use rather than ignore it.
-enum class DesignOption { kThetaStep, kPhiStep, kThetaMax, kRings, kScanStep, kPlanePhiI, kCount };
+enum class DesignOption {
+  kThetaStep,
+  kPhiStep,
+  kThetaMax,
+  kRings,
+  kScanStep,
+  kPlanePhiI,
+  kCount,
+  kLightTheta
+};
 bool design_uses(DesignKind kind, DesignOption option);
 
 struct Design {
@@ -89,8 +103,9 @@ struct Design {
   double phi_step = 30.0;    // grid: azimuth step (deg)
   double theta_max = 90.0;   // grid, planes, random: largest polar angle (deg)
   double scan_step = 5.0;    // planes: view polar step along each scan (deg)
-  std::vector<double> plane_phi_i = {0.0, 45.0, 90.0};  // planes: light azimuths (deg)
-  std::size_t count = 1000;                             // random: number of samples
+  std::vector<double> plane_phi_i = {0.0, 45.0, 90.0};  // planes, lights: light azimuths (deg)
+  std::size_t count = 1000;                             // random, lights: number of samples
+  std::vector<double> light_theta = {30.0, 50.0};       // lights: light polar angles (deg)
   std::size_t rings = 24;                               // halfdiff: number of theta_h values
   // Shared by every design (see the top of this file).
   double retro_cone = 5.0;      // deg, in [0, 90)

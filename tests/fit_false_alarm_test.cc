@@ -1,4 +1,5 @@
-// The warnings that test the data (heavy_tails, residuals_concentrated, saturated) on clean,
+// The warnings that test the data (heavy_tails, residuals_concentrated, saturated,
+// light_scale_differs) on clean,
 // correctly specified fits: they must fire on at most 5 % of them at every size, from 30
 // samples up, and on the measurement designs, with noise proportional to the signal (the
 // case where bright samples are far noisier than dark ones, which a noise level of the whole
@@ -32,7 +33,7 @@ bool warns(const FitResult& r, WarningCode code) {
 }
 
 struct Rates {
-  int fits = 0, heavy = 0, concentrated = 0, saturated = 0;
+  int fits = 0, heavy = 0, concentrated = 0, saturated = 0, lights = 0;
   std::size_t most_tied = 0;  // the most samples tied at the largest value in one fit
 };
 
@@ -44,9 +45,11 @@ void quantise(Dataset* d, int levels) {
   for (double& v : d->brdf[0]) v = std::round(v / top * levels) * top / levels;
 }
 
-Rates over_seeds(const Design& design, double relative, int seeds, int levels = 0) {
+Rates over_seeds(const Design& design, double relative, int seeds, int levels = 0,
+                 bool free_psi = false) {
   Rates out;
   FitOptions o;  // the default fit: model T, psi held, linear residuals, no robust loss
+  o.free_psi = free_psi;
   for (int seed = 1; seed <= seeds; ++seed) {
     Noise n;
     n.relative = relative;
@@ -60,6 +63,7 @@ Rates over_seeds(const Design& design, double relative, int seeds, int levels = 
     out.heavy += warns(r, WarningCode::kHeavyTails);
     out.concentrated += warns(r, WarningCode::kResidualsConcentrated);
     out.saturated += warns(r, WarningCode::kSaturated);
+    out.lights += warns(r, WarningCode::kLightScaleDiffers);
   }
   return out;
 }
@@ -79,6 +83,7 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnCleanFitsOfAnySize) {
       EXPECT_LE(r.heavy, 5) << "heavy_tails at " << cell;
       EXPECT_LE(r.concentrated, 5) << "residuals_concentrated at " << cell;
       EXPECT_LE(r.saturated, 5) << "saturated at " << cell;
+      EXPECT_EQ(r.lights, 0) << "light_scale_differs at " << cell;  // one light a sample
       std::printf("%s: saturated on %d of %d fits\n", cell.c_str(), r.saturated, r.fits);
     }
   }
@@ -94,6 +99,38 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnEveryDesign) {
     EXPECT_LE(r.heavy, 5) << "heavy_tails on " << design_kind_name(kind);
     EXPECT_LE(r.concentrated, 5) << "residuals_concentrated on " << design_kind_name(kind);
     EXPECT_LE(r.saturated, 5) << "saturated on " << design_kind_name(kind);
+    EXPECT_LE(r.lights, 5) << "light_scale_differs on " << design_kind_name(kind);
+    std::printf("%s: light_scale_differs on %d of %d fits\n",
+                std::string(design_kind_name(kind)).c_str(), r.lights, r.fits);
+  }
+}
+
+// Property: light_scale_differs fires on at most 5 % of clean fits of a few fixed lights
+// whose lamps are equally bright: 4 lights at 60 (too few a light: no test), 200 and 2000
+// samples, 8 lights at 400, psi held and free, relative noise 1 % and 5 %.
+TEST(FalseAlarms, EqualLightsAreNotTakenForMiscalibrated) {
+  struct Cell {
+    std::vector<double> theta;
+    std::vector<double> phi;
+    std::size_t count;
+  };
+  for (const Cell& cell : {Cell{{30, 50}, {0, 90}, 60}, Cell{{30, 50}, {0, 90}, 200},
+                           Cell{{30, 50}, {0, 90}, 2000}, Cell{{20, 40, 60, 70}, {45, 135}, 400}}) {
+    for (const bool free_psi : {false, true}) {
+      for (const double relative : {0.01, 0.05}) {
+        Design d;
+        d.kind = DesignKind::kLights;
+        d.light_theta = cell.theta;
+        d.plane_phi_i = cell.phi;
+        d.count = cell.count;
+        const Rates r = over_seeds(d, relative, 100, 0, free_psi);
+        std::printf(
+            "%zu lights, %zu samples, psi %s, %.2f noise: light_scale_differs on %d of %d\n",
+            cell.theta.size() * cell.phi.size(), cell.count, free_psi ? "free" : "held", relative,
+            r.lights, r.fits);
+        EXPECT_LE(r.lights, 5) << cell.count << " samples, psi free " << free_psi;
+      }
+    }
   }
 }
 
