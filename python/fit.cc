@@ -391,8 +391,9 @@ warnings. to_json() is the file `anisofit fit --json` writes for the same sample
 needed). Returns a FitResult.
 
 model     "takagi", "ohira", "takagi-iso" or "lambert".
-free      parameters freed beyond the always-free ones: "psi" (the scratch angle) and/or "ka"
-          (ambient). None: ("psi",) for takagi and ohira, () for the isotropic members;
+free      parameters freed beyond the always-free ones: "psi" (the scratch angle), "ka"
+          (ambient) and/or "light-scale" (one scale per fixed light, the brightest held at 1:
+          to_json()["light_scales"]; docs/fitting.md). None: ("psi",) for takagi and ohira, () for the isotropic members;
           () holds psi at 0 (or at init's psi), as the command line does without --free.
 gauge     the parameter held: "c=1" (takagi; "r=1" for ohira; the default) or "ks=V".
 residual  "linear" or "log".

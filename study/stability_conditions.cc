@@ -132,6 +132,22 @@ void add_weak_data(std::vector<Condition>& out) {
       "and lower (--ceiling none); the fit finds the pile-up, warns saturated and fits them as "
       "censored, the model only asked to reach the ceiling there")
       .saturate_at = 0.3;
+  Condition& bright = add(
+      out, "one light 5% bright",
+      "model T with a weak lobe (a/c 0.1, b/c 0.4, ks 0.1, kd 0.5, psi 20 deg) under four fixed "
+      "lights (theta_i 30 and 50, phi_i 0 and 90; 400 samples, 1 % noise), the light at "
+      "theta_i 30, phi_i 0 5 % brighter than the others: fitted with one calibration the "
+      "excess is read as reflectance; the fit warns light_scale_differs, naming the light, and "
+      "--free light-scale fits one scale per light");
+  bright.truth.model.s1 = 0.1, bright.truth.model.s2 = 0.4, bright.truth.model.s3 = 1.0;
+  bright.truth.model.ks[0] = 0.1, bright.truth.model.kd[0] = 0.5;
+  bright.truth.model.psi = 20.0 * kDegToRad;
+  bright.design.kind = DesignKind::kLights;
+  bright.design.light_theta = {30.0, 50.0};
+  bright.design.plane_phi_i = {0.0, 90.0};
+  bright.design.count = 400;
+  bright.force_free_psi = true;
+  bright.bright_light = 0.05;
 }
 
 // Lobes at the edges of what the model and the sampling resolve, and data made by other
@@ -200,6 +216,13 @@ Dataset make_data(const Condition& c, std::uint64_t seed) {
     const double ceiling = c.saturate_at * (t.kd[0] + 2.0 * t.ks[0] * t.s3), step = ceiling / 255;
     for (int ch = 0; ch < all.channels; ++ch) {
       for (double& v : all.brdf[ch]) v = std::round(std::min(v, ceiling) / step) * step;
+    }
+  }
+  if (c.bright_light > 0.0 && c.design.kind == DesignKind::kLights) {
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (all.theta_i[i] != c.design.light_theta[0] || all.phi_i[i] != c.design.plane_phi_i[0])
+        continue;
+      for (int ch = 0; ch < all.channels; ++ch) all.brdf[ch][i] *= 1.0 + c.bright_light;
     }
   }
   if (!c.keep) return all;

@@ -37,6 +37,9 @@ struct Condition {
   // > 0: the values clipped at this share of the lobe's peak kd + 2 ks c (model truths), then
   // quantised to 8 bits of that ceiling: an exposure that saturated.
   double saturate_at = 0.0;
+  // > 0: the samples of the design's first light (theta_i light_theta[0], phi_i
+  // plane_phi_i[0]; the lights design) this much brighter (x (1 + bright_light)).
+  double bright_light = 0.0;
 };
 
 // Every condition, in the doc's order (the reference "clean" first).

@@ -93,6 +93,10 @@ TEST(LightScale, SamplesAreGroupedByTheirLight) {
   EXPECT_NE(why.find("more than 32 light directions"), std::string::npos) << why;
   EXPECT_TRUE(light_groups(measured(1, 1.0, 60), &why).empty());  // 15 samples a light
   EXPECT_NE(why.find("fewer than the 20"), std::string::npos) << why;
+  Design planes;  // 19 lights: theta_i 0 once, 15 to 89.9 at three azimuths
+  planes.kind = DesignKind::kPlanes;
+  EXPECT_EQ(light_groups(synthesize(truth(), planes, Noise{}, 1), &why).size(), 19) << why;
+  EXPECT_NE(why.find("fewer than the 20"), std::string::npos) << why;
 }
 
 // Property: the warning fires on the 5 % bright light in at least 9 of 10 seeds, and names
