@@ -90,6 +90,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "saturated";
     case WarningCode::kKaHeldMisfits:
       return "ka_held_misfits";
+    case WarningCode::kLightScaleDiffers:
+      return "light_scale_differs";
   }
   return "unknown";
 }
@@ -205,13 +207,27 @@ std::string warning_message(const Warning& w) {
     }
     case WarningCode::kKaHeldMisfits:
       return "the data have an offset the model holds at 0 (ka; score test p = " +
-             format_sig(w.number("p_value"), 2) + ", below " + format_sig(w.number("threshold"), 2) +
+             format_sig(w.number("p_value"), 2) + ", below " +
+             format_sig(w.number("threshold"), 2) +
              "): freeing it fits ka = " + format_sig(w.number("ka"), 3) + " +- " +
              format_sig(w.number("ka_error"), 2) + " and moves " + w.text("moved") + " from " +
-             format_sig(w.number("held_value"), 4) + " to " + format_sig(w.number("free_value"), 4) +
-             " (" + format_sig(w.number("shift"), 2) +
+             format_sig(w.number("held_value"), 4) + " to " +
+             format_sig(w.number("free_value"), 4) + " (" + format_sig(w.number("shift"), 2) +
              " of its errors); a dark level or stray light not subtracted biases the fit: fit "
              "with --free ka (or subtract the offset from the data)";
+    case WarningCode::kLightScaleDiffers: {
+      std::string lights;
+      for (const std::string& l : w.names("lights")) lights += (lights.empty() ? "" : "; ") + l;
+      return "the " + count(w.number("count")) +
+             " lights are not equally bright (score test of one scale per light: chi-square " +
+             format_sig(w.number("statistic"), 3) + " with " + count(w.number("df")) +
+             " degrees of freedom, p = " + format_sig(w.number("p_value"), 2) + " < " +
+             format_sig(w.number("threshold"), 2) +
+             "); their scales, the brightest held at 1: " + lights +
+             "; held at one calibration they bias the lobe's shape by " +
+             format_sig(w.number("bias_se"), 2) +
+             " standard errors; --free light-scale fits one scale per light";
+    }
   }
   return "unknown warning";
 }

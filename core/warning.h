@@ -42,6 +42,10 @@ enum class WarningCode {
                            //   channel, p_value (score test of ka = 0), threshold, moved (the
                            //   quantity freeing ka moves most), held_value, free_value, shift
                            //   (in its held errors)
+  kLightScaleDiffers,      // lights (names: each light's direction, scale +- error, samples),
+                           //   count (lights), statistic, df, p_value, largest_deviation (of a
+                           //   scale from 1), bias_se (largest shape bias, standard errors),
+                           //   threshold (of the p-value): one light brighter than the others
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -53,6 +57,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kHeavyTails,         WarningCode::kResidualsConcentrated,
     WarningCode::kFewSamples,         WarningCode::kNoSignal,
     WarningCode::kSaturated,          WarningCode::kKaHeldMisfits,
+    WarningCode::kLightScaleDiffers,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

@@ -1,5 +1,5 @@
 // The warnings that test the data (heavy_tails, residuals_concentrated, saturated,
-// psi_held_misfits, ka_held_misfits, lobe_not_significant) on clean,
+// psi_held_misfits, ka_held_misfits, lobe_not_significant, light_scale_differs) on clean,
 // correctly specified fits: they must fire on at most 5 % of them at every size, from 30
 // samples up, and on the measurement designs, with noise proportional to the signal (the
 // case where bright samples are far noisier than dark ones, which a noise level of the whole
@@ -33,7 +33,8 @@ bool warns(const FitResult& r, WarningCode code) {
 }
 
 struct Rates {
-  int fits = 0, heavy = 0, concentrated = 0, saturated = 0, psi_held = 0, ka_held = 0, no_lobe = 0;
+  int fits = 0, heavy = 0, concentrated = 0, saturated = 0, psi_held = 0, ka_held = 0, no_lobe = 0,
+      lights = 0;
   std::size_t most_tied = 0;  // the most samples tied at the largest value in one fit
 };
 
@@ -46,10 +47,11 @@ void quantise(Dataset* d, int levels) {
 }
 
 Rates over_seeds(const Design& design, double relative, int seeds, int levels = 0,
-                 LossSpec loss = LossSpec{}) {
+                 LossSpec loss = LossSpec{}, bool free_psi = false) {
   Rates out;
   FitOptions o;  // the default fit: model T, psi held, linear residuals, no robust loss
   o.loss = loss;
+  o.free_psi = free_psi;
   for (int seed = 1; seed <= seeds; ++seed) {
     Noise n;
     n.relative = relative;
@@ -66,6 +68,7 @@ Rates over_seeds(const Design& design, double relative, int seeds, int levels = 
     out.psi_held += warns(r, WarningCode::kPsiHeldMisfits);
     out.ka_held += warns(r, WarningCode::kKaHeldMisfits);
     out.no_lobe += warns(r, WarningCode::kLobeNotSignificant);
+    out.lights += warns(r, WarningCode::kLightScaleDiffers);
   }
   return out;
 }
@@ -78,10 +81,12 @@ void expect_rare(const Rates& r, const std::string& cell) {
   EXPECT_LE(r.psi_held, 5) << "psi_held_misfits at " << cell;
   EXPECT_LE(r.ka_held, 5) << "ka_held_misfits at " << cell;
   EXPECT_LE(r.no_lobe, 5) << "lobe_not_significant at " << cell;
+  EXPECT_LE(r.lights, 5) << "light_scale_differs at " << cell;
   std::printf(
       "%s: of %d fits heavy_tails %d, residuals_concentrated %d, saturated %d, "
-      "psi_held_misfits %d, ka_held_misfits %d, lobe_not_significant %d\n",
-      cell.c_str(), r.fits, r.heavy, r.concentrated, r.saturated, r.psi_held, r.ka_held, r.no_lobe);
+      "psi_held_misfits %d, ka_held_misfits %d, lobe_not_significant %d, light_scale_differs %d\n",
+      cell.c_str(), r.fits, r.heavy, r.concentrated, r.saturated, r.psi_held, r.ka_held, r.no_lobe,
+      r.lights);
 }
 
 // Property: over 100 seeds a cell, no warning fires on more than 5 % of clean fits of
@@ -97,6 +102,7 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnCleanFitsOfAnySize) {
       const std::string cell =
           std::to_string(count) + " samples, " + std::to_string(relative) + " relative noise";
       expect_rare(r, cell);
+      EXPECT_EQ(r.lights, 0) << "light_scale_differs at " << cell;  // one light a sample
     }
   }
 }
@@ -129,6 +135,34 @@ TEST(FalseAlarms, HeldParameterTestsAreRareUnderARobustLoss) {
       EXPECT_LE(r.ka_held, 5) << "ka_held_misfits at " << cell;
       std::printf("%s: of %d fits psi_held_misfits %d, ka_held_misfits %d\n", cell.c_str(), r.fits,
                   r.psi_held, r.ka_held);
+    }
+  }
+}
+
+// Property: light_scale_differs fires on at most 5 % of clean fits of a few fixed lights
+// whose lamps are equally bright: 4 lights at 60 (too few a light: no test), 200 and 2000
+// samples, 8 lights at 400, psi held and free, relative noise 1 % and 5 %.
+TEST(FalseAlarms, EqualLightsAreNotTakenForMiscalibrated) {
+  struct Cell {
+    std::vector<double> theta;
+    std::vector<double> phi;
+    std::size_t count;
+  };
+  for (const Cell& cell : {Cell{{30, 50}, {0, 90}, 60}, Cell{{30, 50}, {0, 90}, 200},
+                           Cell{{30, 50}, {0, 90}, 2000}, Cell{{20, 40, 60, 70}, {45, 135}, 400}}) {
+    for (const bool free_psi : {false, true}) {
+      for (const double relative : {0.01, 0.05}) {
+        Design d;
+        d.kind = DesignKind::kLights;
+        d.light_theta = cell.theta;
+        d.plane_phi_i = cell.phi;
+        d.count = cell.count;
+        const Rates r = over_seeds(d, relative, 100, 0, LossSpec{}, free_psi);
+        expect_rare(r, std::to_string(cell.count) + " samples under " +
+                           std::to_string(cell.theta.size() * cell.phi.size()) + " lights, psi " +
+                           (free_psi ? "free" : "held") + ", " + std::to_string(relative) +
+                           " noise");
+      }
     }
   }
 }
