@@ -370,15 +370,15 @@ void held_psi_test(const Dataset& data, const FitOptions& options, const HeldSco
   // misalignment worth a warning.
   const double turn_deg = std::fabs(wrap_psi(freed.params.psi - result->params.psi)) * kRadToDeg;
   if (evidence && turn_deg >= kPsiMaterialDeg && result->rmse - freed.rmse > 1e-9 * rms) {
-    result->warnings.push_back(Warning(
-        WarningCode::kPsiHeldMisfits,
-        {{"psi_held_deg", result->params.psi * kRadToDeg},
-         {"psi_free_deg", freed.params.psi * kRadToDeg},
-         {"delta_bic", delta},
-         {"threshold", kLobeEvidence},
-         {"p_value", scores.psi_tested ? scores.psi.p_value
-                                       : std::numeric_limits<double>::quiet_NaN()},
-         {"p_threshold", kHeldTestAlpha}}));
+    result->warnings.push_back(
+        Warning(WarningCode::kPsiHeldMisfits,
+                {{"psi_held_deg", result->params.psi * kRadToDeg},
+                 {"psi_free_deg", freed.params.psi * kRadToDeg},
+                 {"delta_bic", delta},
+                 {"threshold", kLobeEvidence},
+                 {"p_value", scores.psi_tested ? scores.psi.p_value
+                                               : std::numeric_limits<double>::quiet_NaN()},
+                 {"p_threshold", kHeldTestAlpha}}));
   }
 }
 

@@ -98,6 +98,20 @@ struct LightScaleRound {
   bool settled = false;
 };
 
+// The light-scale test at a round's solution: whether the scales have settled, and the
+// covariance the scales add to the model's errors where this round is the result (else empty).
+Eigen::MatrixXd settle(const ResidualData& rd, const Parametrization& p,
+                       const std::vector<double>& y, int threads, bool plain,
+                       LightScaleRound* round) {
+  round->test = light_scale_test(rd, p, y, *round->groups, threads, round->reference, plain);
+  const ScoreTest& t = round->test.test;
+  round->settled = true;
+  for (int j = 0; j < t.step.size(); ++j) {
+    if (std::fabs(t.step(j)) >= kLightScaleSettled * t.step_se(j)) round->settled = false;
+  }
+  return round->settled || round->last ? round->test.added_covariance : Eigen::MatrixXd();
+}
+
 FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared* shared,
                    LightScaleRound* round = nullptr) {
   using Clock = std::chrono::steady_clock;
@@ -205,17 +219,8 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   };
   // A file's sigma without a loss: the covariance is (J^T W J)^-1, not a sandwich.
   const bool plain = data.has_sigma && rd.loss == nullptr;
-  Eigen::MatrixXd added;
-  if (round != nullptr) {
-    round->test =
-        light_scale_test(rd, p, y, *round->groups, thread_count(options), round->reference, plain);
-    const ScoreTest& t = round->test.test;
-    round->settled = true;
-    for (int j = 0; j < t.step.size(); ++j) {
-      if (std::fabs(t.step(j)) >= kLightScaleSettled * t.step_se(j)) round->settled = false;
-    }
-    if (round->settled || round->last) added = round->test.added_covariance;
-  }
+  const Eigen::MatrixXd added =
+      round != nullptr ? settle(rd, p, y, thread_count(options), plain, round) : Eigen::MatrixXd();
   estimate_uncertainty(data, p, internal, y, acc, &result, meat_for,
                        added.size() > 0 ? &added : nullptr);
   to_user_units(scaling, data.has_sigma, &result);
