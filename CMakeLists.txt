@@ -330,7 +330,7 @@ if(ANISOFIT_BUILD_TESTS)
   # export_material_choice_test: a dozen GGX fits with their renders for the diffuse rule (90 s
   # under the sanitizer); fit_microfacet_test and export_renderer_test run that code there.
   set(ANISOFIT_SLOW_UNIT_TESTS fit_calibration_test fit_recovery_test fit_selection_test
-      fit_false_alarm_test export_material_choice_test)
+      fit_false_alarm_test export_material_choice_test study_false_alarm_test)
   # Suites whose cases share one costly fixture (SetUpTestSuite): one CTest test for the whole
   # binary, so the fixture is made once, not once a case in a process of its own.
   # cli_blender_test: one Blender render for all its cases.

@@ -35,6 +35,10 @@ void register_stability(CLI::App& root) {
   cmd->add_option("--conditions", args->only_conditions, "only these conditions (by name)")
       ->delimiter(';');
   cmd->add_option("--methods", args->only_methods, "only these methods (by name)")->delimiter(';');
+  cmd->add_option("--false-alarms", args->alarm_seeds,
+                  "also count the warnings that test the data on clean default fits over this "
+                  "many seeds a design (docs/stability.md's false-alarm table)")
+      ->check(kPositiveWholeNumber);
   cmd->add_option("--doc", args->doc, "write the map as Markdown to this file");
   cmd->add_option("--chart", args->chart, "write the map's chart (SVG) to this file");
   add_json_options(cmd, &all->json, "the counts", /*legacy_file=*/true);

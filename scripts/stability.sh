@@ -12,5 +12,5 @@ if [ ! -x build/anisofit ]; then
 fi
 cmake --build build -j"$jobs" --target anisofit
 mkdir -p docs/figures
-./build/anisofit stability --seeds "$seeds" --jobs "$jobs" \
+./build/anisofit stability --seeds "$seeds" --jobs "$jobs" --false-alarms 100 \
   --doc docs/stability.md --chart docs/figures/stability.svg

@@ -11,6 +11,7 @@
 #include "core/format.h"
 #include "io/atomic_file.h"
 #include "io/json_util.h"
+#include "study/false_alarms.h"
 #include "study/stability_conditions.h"
 #include "study/stability_map.h"
 #include "study/stability_trial.h"
@@ -88,12 +89,30 @@ void run_stability(const StabilityOptions& options) {
   const auto conds = select(conditions(), options.only_conditions, "condition");
   const auto meths = select(methods(), options.only_methods, "method");
   const auto cells = sweep(conds, meths, options);
+  std::vector<AlarmCell> alarms;
+  if (options.alarm_seeds > 0) {
+    alarms = alarm_cells();
+    count_alarms(&alarms, options.alarm_seeds, options.jobs);
+  }
   if (!options.chart.empty()) {
     const std::string svg = draw_map(conds, meths, cells, options.seeds).document();
     write_file_atomically(options.chart, [&](std::ostream& out) { out << svg; });
   }
-  if (!options.doc.empty()) write_doc(options, conds, meths, cells);
-  const Json json = to_json(conds, meths, cells, options.seeds);
+  if (!options.doc.empty()) {
+    write_doc(options, conds, meths, cells, alarms.empty() ? std::string() : alarm_table(alarms));
+  }
+  Json json = to_json(conds, meths, cells, options.seeds);
+  if (!alarms.empty()) {
+    Json& a = json["false_alarms"];
+    a = Json::array();
+    for (const AlarmCell& cell : alarms) {
+      Json row;
+      row["design"] = cell.name;
+      row["fits"] = cell.fits;
+      for (const auto& [code, count] : cell.fired) row["fired"][code] = count;
+      a.push_back(row);
+    }
+  }
   if (!options.json.empty()) {
     write_file_atomically(options.json, [&](std::ostream& out) { out << json.dump(2) << "\n"; });
   }
@@ -109,6 +128,8 @@ void run_stability(const StabilityOptions& options) {
     }
     std::cout << "\n";
   }
+  if (!alarms.empty())
+    std::cout << "\nFalse alarms on clean default fits:\n" << alarm_table(alarms);
 }
 
 }  // namespace anisofit::study

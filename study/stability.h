@@ -18,6 +18,8 @@ namespace anisofit::study {
 struct StabilityOptions {
   int seeds = 10;        // seeds 1 .. seeds per (condition, method) cell; at least 1
   int jobs = 1;          // fits run at once, each on one thread; at least 1
+  // > 0: also the false-alarm table (study/false_alarms.h) over this many seeds a cell.
+  int alarm_seeds = 0;
   bool verbose = false;  // describe every fit on stderr as it ends
 
   // Only these conditions and methods, by name and in this order; empty: every one.

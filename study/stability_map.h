@@ -46,8 +46,10 @@ Json to_json(const std::vector<Condition>& conds, const std::vector<Method>& met
 svg::Canvas draw_map(const std::vector<Condition>& conds, const std::vector<Method>& meths,
                      const CellGrid& cells, int seeds);
 
-// Writes the doc to options.doc (atomically), linking options.chart when there is one.
+// Writes the doc to options.doc (atomically), linking options.chart when there is one, with
+// the false-alarm table `alarms` (Markdown, study/false_alarms.h) when it is not empty.
 void write_doc(const StabilityOptions& options, const std::vector<Condition>& conds,
-               const std::vector<Method>& meths, const CellGrid& cells);
+               const std::vector<Method>& meths, const CellGrid& cells,
+               const std::string& alarms = {});
 
 }  // namespace anisofit::study
