@@ -16,8 +16,8 @@
 namespace anisofit::study {
 
 struct StabilityOptions {
-  int seeds = 10;        // seeds 1 .. seeds per (condition, method) cell; at least 1
-  int jobs = 1;          // fits run at once, each on one thread; at least 1
+  int seeds = 10;  // seeds 1 .. seeds per (condition, method) cell; at least 1
+  int jobs = 1;    // fits run at once, each on one thread; at least 1
   // > 0: also the false-alarm table (study/false_alarms.h) over this many seeds a cell.
   int alarm_seeds = 0;
   bool verbose = false;  // describe every fit on stderr as it ends
