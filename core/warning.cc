@@ -88,6 +88,8 @@ std::string_view warning_code_name(WarningCode code) {
       return "lobe_unresolved";
     case WarningCode::kSaturated:
       return "saturated";
+    case WarningCode::kAngleOffset:
+      return "angle_offset";
   }
   return "unknown";
 }
@@ -197,6 +199,23 @@ std::string warning_message(const Warning& w) {
              ": the instrument saturated there; they are treated as censored (the model is only "
              "asked to reach the ceiling there, not to equal it); --ceiling none fits them as "
              "measured";
+    }
+    case WarningCode::kAngleOffset: {
+      static constexpr std::pair<const char*, const char*> kOffsets[] = {
+          {"dtheta_i", "dtheta-i"}, {"dtheta_o", "dtheta-o"}, {"dphi", "dphi"}};
+      std::string offsets, options;
+      for (const auto& [key, name] : kOffsets) {
+        const double v = w.number(std::string(key) + "_deg");
+        if (std::isnan(v)) continue;
+        offsets += std::string(offsets.empty() ? "" : ", ") + name + " = " + format_sig(v, 2) +
+                   " +- " + format_sig(w.number(std::string(key) + "_se_deg"), 2) + " deg";
+      }
+      for (const std::string& n : w.names("suggested")) options += " --free " + n;
+      return "the residuals follow the model's change with the angles: the instrument's angles "
+             "look offset (" +
+             offsets + "; score test p = " + format_sig(w.number("p_value"), 2) +
+             "), which would move " + w.text("parameter") + " by " +
+             format_sig(w.number("bias"), 2) + " standard errors;" + options + " fits the offsets";
     }
   }
   return "unknown warning";

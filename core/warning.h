@@ -37,6 +37,10 @@ enum class WarningCode {
   kSaturated,              // count, share (of the channel's usable samples), ceiling (BRDF,
                            //   1/sr), channel (0-based), channels, source ("detected"|"given"):
                            //   samples censored at the instrument's ceiling
+  kAngleOffset,            // dtheta_i_deg, dtheta_i_se_deg (and dtheta_o_, dphi_ of those
+                           //   tested), tested, suggested (offset names), statistic, p_value,
+                           //   threshold, parameter (the most biased), bias (its shift in
+                           //   standard errors): the instrument's angles look offset
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -47,7 +51,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kNothingSelected,    WarningCode::kNotOptimal,
     WarningCode::kHeavyTails,         WarningCode::kResidualsConcentrated,
     WarningCode::kFewSamples,         WarningCode::kNoSignal,
-    WarningCode::kSaturated,
+    WarningCode::kSaturated,          WarningCode::kAngleOffset,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

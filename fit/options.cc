@@ -158,6 +158,15 @@ void free_parameter(std::string_view name, FamilyMember model, FitOptions* optio
     options->free_psi = true;
   } else if (name == "ka") {
     options->free_ka = true;
+  } else if (name == "dtheta-i" || name == "dtheta-o" || name == "dphi") {
+    const int j = name == "dtheta-i" ? 0 : name == "dtheta-o" ? 1 : 2;
+    if (model == FamilyMember::kLambert && j > 0) {
+      throw Error(
+          "model lambert depends on the light's polar angle alone (kd cos theta_i), so "
+          "an offset of the view's angles (" +
+          std::string(name) + ") cannot be fitted");
+    }
+    options->angles.free[j] = true;
   } else if (name == scale || name == "all") {
     throw Error(scale + " and ks cannot both be free. " +
                 "The lobe is homogeneous of degree 1 in its semi-axes, so scaling the semi-axes "
@@ -167,9 +176,19 @@ void free_parameter(std::string_view name, FamilyMember model, FitOptions* optio
                 scale + " or ks).");
   } else {
     throw Error(
-        "cannot be freed (expected psi or ka; the other parameters of the model are always "
-        "free)");
+        "cannot be freed (expected psi, ka, or an angle offset dtheta-i, dtheta-o or dphi; the "
+        "other parameters of the model are always free)");
   }
+}
+
+std::string_view angle_offset_name(int j) {
+  static constexpr std::string_view kNames[kAngleOffsetCount] = {"dtheta-i", "dtheta-o", "dphi"};
+  return kNames[j];
+}
+
+std::string_view angle_offset_key(int j) {
+  static constexpr std::string_view kKeys[kAngleOffsetCount] = {"dtheta_i", "dtheta_o", "dphi"};
+  return kKeys[j];
 }
 
 void set_initial_value(std::string_view name, const std::vector<double>& values, FamilyMember model,

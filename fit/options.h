@@ -3,6 +3,7 @@
 // (each throws Error with a message naming the bad value).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <map>
@@ -47,6 +48,22 @@ struct Ceiling {
   double value = 0.0;  // kGiven: finite and > 0
 };
 
+// The instrument's angle zero errors (docs/fitting.md "Angle offsets"): offsets its encoders
+// read above the truth on every sample, the light's polar angle (dtheta-i), the view's
+// (dtheta-o), and the azimuth between the light's and the view's arms (dphi, split evenly
+// between the two: a turn of both together is psi's). The true angles are theta_i - dtheta_i,
+// theta_o - dtheta_o, phi_i + dphi / 2 and phi_o - dphi / 2.
+inline constexpr int kAngleOffsetCount = 3;
+struct AngleOffsets {
+  std::array<bool, kAngleOffsetCount> free{};  // fitted (--free dtheta-i, dtheta-o, dphi)
+  std::array<double, kAngleOffsetCount> at{};  // radians: applied to every sample's angles
+  bool any_free() const { return free[0] || free[1] || free[2]; }
+  bool any_applied() const { return at[0] != 0.0 || at[1] != 0.0 || at[2] != 0.0; }
+};
+// "dtheta-i", "dtheta-o", "dphi" (the --free names), and their JSON keys "dtheta_i", ...
+std::string_view angle_offset_name(int j);
+std::string_view angle_offset_key(int j);
+
 struct FitOptions {
   FamilyMember model = FamilyMember::kTakagi;
   bool free_psi = false;  // psi stays at its initial value (0 unless --init psi=...) otherwise
@@ -55,6 +72,7 @@ struct FitOptions {
   ResidualSpace residual = ResidualSpace::kLinear;
   LossSpec loss;
   Ceiling ceiling;
+  AngleOffsets angles;
   int starts = 4;  // grid starts polished by Ceres
   // The starts are polished on an evenly spaced subsample of this many samples when the data
   // has more than twice as many (fit/polish.h); the benchmark varies it.
@@ -102,8 +120,10 @@ std::string gauge_reason(FamilyMember model);
 // must be finite and positive. Refuses any other parameter, and ks for lambert.
 Gauge gauge_holding(std::string_view name, double value, FamilyMember model);
 std::string gauge_name(const Gauge& gauge, FamilyMember model);  // "c=1", "ks=0.5"
-// Frees psi or ka. Refuses, with the reason, the shape scale (or "all"), which cannot be free
-// with ks; psi of an isotropic member; and any other name (those parameters are always free).
+// Frees psi, ka or an angle offset (dtheta-i, dtheta-o, dphi). Refuses, with the reason, the shape
+// scale (or "all"), which cannot be free with ks; psi of an isotropic member; dtheta-o and dphi of
+// lambert, whose intensity does not depend on the view; and any other name (those parameters are
+// always free).
 void free_parameter(std::string_view name, FamilyMember model, FitOptions* options);
 // Starts the fit from `values` of parameter `name` (psi in degrees; one value, or three for a
 // per-channel parameter). A name the member does not have (member_param_names: ohira's a,

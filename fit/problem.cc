@@ -554,7 +554,8 @@ double residual_loop(const ResidualData& rd, const Parametrization& p, const dou
         r = w * (std::log(one_plus) - target);
         dr_dmodel = w / one_plus;
       }
-      if (censored && r > 0.0) r = 0.0, dr_dmodel = 0.0;  // the model reaches the ceiling
+      const bool reached = censored && r > 0.0;
+      if (reached) r = 0.0, dr_dmodel = 0.0;  // the model reaches the ceiling
       double scale = 1.0;
       if (rd.loss != nullptr) {
         // Robustified residual sign(r) sqrt(rho(r^2)): its square is exactly rho(r^2), so the
@@ -582,6 +583,12 @@ double residual_loop(const ResidualData& rd, const Parametrization& p, const dou
         if (p.i_ks[c] >= 0) row[p.i_ks[c]] = f * lobe;
         row[p.i_kd[c]] = f * cos_i;
         if (p.i_ka[c] >= 0) row[p.i_ka[c]] = f;
+        if constexpr (requires { sums->visit(i, c, f, f); }) {
+          // d r / d log cos theta_i of the measured intensity (and of a censored one's ceiling,
+          // which scales with it): -w d target / d log I, times the loss's factor.
+          const double dlog = rd.space == ResidualSpace::kLinear ? target : -std::expm1(-target);
+          sums->visit(i, c, f, reached ? 0.0 : -w * scale * dlog);
+        }
         sums->commit(r);
       }
     }
@@ -622,7 +629,30 @@ void accumulate_fixed(const ResidualData& rd, const Parametrization& p, const do
   }
 }
 
+// Hands each residual and its row to a visitor (visit_residuals).
+struct VisitSums {
+  const ResidualVisitor* visitor;
+  double buffer[kMaxSolverVariables];
+  ResidualRow current;
+  double* row() { return buffer; }
+  void visit(std::size_t i, int c, double d_model, double d_log_cos) {
+    current.sample = i, current.channel = c;
+    current.d_model = d_model, current.d_log_cos = d_log_cos;
+  }
+  void commit(double r) {
+    current.row = buffer, current.residual = r;
+    (*visitor)(current);
+  }
+};
+
 }  // namespace
+
+void visit_residuals(const ResidualData& rd, const Parametrization& p, const double* y,
+                     std::size_t begin, std::size_t end, const ResidualVisitor& visitor) {
+  ANISOFIT_DCHECK(rd.data != nullptr && begin <= end && end <= rd.data->size());
+  VisitSums sums{&visitor, {}, {}};
+  residual_pass<VisitSums, true>(rd, p, y, begin, end, &sums);
+}
 
 void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
                 std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,

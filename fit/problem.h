@@ -15,6 +15,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -151,6 +152,23 @@ void accumulate(const ResidualData& rd, const Parametrization& p, const double* 
 void accumulate_general(const ResidualData& rd, const Parametrization& p, const double* y,
                         std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
                         Accumulation* acc);
+
+// One residual of visit_residuals: its sample and channel, its row (p.n() values, those
+// accumulate() sums), the residual, and its derivatives with respect to the model's intensity
+// (internal units) and to log cos theta_i of the measured intensity (the target I = f cos
+// theta_i, and a censored sample's ceiling, scale with it). Both are times the loss's factor,
+// as the row is, and 0 where a censored sample's model reaches the ceiling.
+struct ResidualRow {
+  std::size_t sample = 0;
+  int channel = 0;
+  const double* row = nullptr;
+  double residual = 0.0, d_model = 0.0, d_log_cos = 0.0;
+};
+using ResidualVisitor = std::function<void(const ResidualRow&)>;
+// Calls `visitor` with every used residual of samples [begin, end), in order (the general
+// loop's rows, accumulate_general's to rounding): for sums over rows with columns appended.
+void visit_residuals(const ResidualData& rd, const Parametrization& p, const double* y,
+                     std::size_t begin, std::size_t end, const ResidualVisitor& visitor);
 
 // The same over every sample, split across `threads` threads and summed.
 void accumulate_all(const ResidualData& rd, const Parametrization& p, const double* y,

@@ -11,6 +11,7 @@
 #include "brdf/family.h"
 #include "brdf/params.h"
 #include "core/warning.h"
+#include "fit/options.h"
 #include "samples/regions.h"
 
 namespace anisofit {
@@ -60,6 +61,19 @@ struct Censoring {
   }
 };
 
+// The angle offsets of a fit that freed them (fit/angle_offsets.h), in degrees.
+struct AngleOffsetFit {
+  std::array<bool, kAngleOffsetCount> free{};
+  std::array<double, kAngleOffsetCount> deg{};  // the offsets applied (0 where held)
+  std::array<double, kAngleOffsetCount> se_deg{kNaNValue, kNaNValue, kNaNValue};
+  // The last score step from `deg` (what one more round would add) and the rounds made.
+  std::array<double, kAngleOffsetCount> step_deg{};
+  std::array<double, kAngleOffsetCount> step_se_deg{};  // the step's own (HC1) error
+  int rounds = 0;
+  bool converged = true;  // the last step below kAngleStepTolerance of its error
+  static constexpr double kNaNValue = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct FitResult {
   FamilyMember model = FamilyMember::kTakagi;
   std::string gauge;                   // e.g. "c=1"
@@ -101,6 +115,7 @@ struct FitResult {
   double noise_level = std::numeric_limits<double>::quiet_NaN();
   double tail_share = std::numeric_limits<double>::quiet_NaN();
   Censoring censoring;            // the samples fitted as censored at a ceiling
+  AngleOffsetFit angle_offsets;   // with --free dtheta-i, dtheta-o or dphi
   std::vector<Warning> warnings;  // in the order they arose; words only at output
 };
 

@@ -12,6 +12,7 @@
 #include "core/format.h"
 #include "core/test_hooks.h"
 #include "core/warning.h"
+#include "fit/angle_offsets.h"
 #include "fit/diagnostics.h"
 #include "fit/polish.h"
 #include "fit/problem.h"
@@ -84,9 +85,59 @@ void require_finite_in_user_units(const Dataset& data, const FitResult& r) {
 struct Shared {
   FitScaling scaling;
   const ResidualData* rd = nullptr;
+  const Dataset* data = nullptr;  // the samples with their angles corrected, as rd has them
 };
 
-FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared* shared) {
+// The freed offsets at a fit's solution (fit/angle_offsets.h): their step and errors in the
+// result, and the model's normal matrix and meat with them profiled out (in *acc). The errors
+// take the sandwich the model's do: HC4 for small samples without sigma, its leverages with the
+// offsets' columns in each row, HC1 for large ones, the bread alone with the file's sigma.
+constexpr const char* kWithOffsets =
+    "; with the angle offsets' uncertainty (the joint sandwich over the model's variables and "
+    "the offsets, its model block)";
+struct FreedOffsets {
+  ProfiledOffsets profiled;
+  Eigen::MatrixXd joint_meat;  // HC4's, over [model variables, offsets]; empty otherwise
+  LeverageMeatFn meat_for() const {
+    if (joint_meat.size() == 0) return {};
+    return [this](const Eigen::MatrixXd&) { return profiled.profile(joint_meat); };
+  }
+};
+
+FreedOffsets free_offsets(const Dataset& recorded, const FitOptions& options,
+                          const ResidualData& rd, const Parametrization& p,
+                          const std::vector<double>& y, const OffsetSums& sums, Accumulation* acc,
+                          FitResult* result) {
+  FreedOffsets out;
+  out.profiled = profile_angle_offsets(sums, p, y, rd.n_used, options.angles, acc, result);
+  const std::size_t k = out.profiled.inside.size() + out.profiled.offsets.size();
+  const bool sigma = rd.data->has_sigma;
+  const bool hc4 = !sigma && rd.n_used <= kLeverageResiduals;
+  if (hc4) {
+    out.joint_meat =
+        angle_offset_leverage_meat(recorded, options.angles.at, rd, p, y,
+                                   out.profiled.joint_bread(sums), thread_count(options));
+  }
+  const double n = static_cast<double>(rd.n_used);
+  const Eigen::MatrixXd& meat = hc4 ? out.joint_meat : sums.meat;
+  angle_offset_errors(sums, out.profiled, sigma ? Eigen::MatrixXd() : meat,
+                      hc4 ? 1.0 : n / std::max(n - static_cast<double>(k), 1.0), result);
+  return out;
+}
+
+// The samples a fit fits: the refit's (`shared`), or `recorded` corrected for the angle offsets
+// options.angles.at into *corrected where any are applied.
+const Dataset& fitted_samples(const Dataset& recorded, const FitOptions& options,
+                              const Shared* shared, Dataset* corrected) {
+  if (shared != nullptr) return *shared->data;
+  if (!options.angles.any_applied()) return recorded;
+  *corrected = with_angle_offsets(recorded, options.angles.at);
+  return *corrected;
+}
+
+// `recorded` holds the file's angles; the fit is of its samples corrected for the angle
+// offsets options.angles.at (fit/angle_offsets.h), the same samples where none are applied.
+FitResult fit_with(const Dataset& recorded, const FitOptions& options, const Shared* shared) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto stage_start = t0;
@@ -101,6 +152,8 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
     // The outer fit only: a refit's stages are not the steps a test names.
     if (shared == nullptr) test_signal_point((std::string("fit: after ") + name).c_str());
   };
+  Dataset corrected;
+  const Dataset& data = fitted_samples(recorded, options, shared, &corrected);
   validate(data, options);
   result.model = options.model;
   result.gauge = gauge_name(options.gauge, options.model);
@@ -187,10 +240,20 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   result.cost = 0.5 * acc.rtr;
   result.n_residuals = rd.n_used;
   result.n_free = p.n();
-  const LeverageMeatFn meat_for = [&](const Eigen::MatrixXd& bread) {
+  LeverageMeatFn meat_for = [&](const Eigen::MatrixXd& bread) {
     return leverage_meat(rd, p, y.data(), bread, thread_count(options));
   };
-  estimate_uncertainty(data, p, internal, y, acc, &result, meat_for);
+  // The offsets' sums at the solution (the freed offsets' step, the held ones' test).
+  const bool offsets_free = options.angles.any_free() && !options.essentials_only;
+  const OffsetSums offset_sums =
+      offsets_free || (options.test_alternatives && !options.essentials_only)
+          ? angle_offset_sums(recorded, options.angles.at, rd, p, y, thread_count(options))
+          : OffsetSums{};
+  FreedOffsets freed;
+  if (offsets_free) freed = free_offsets(recorded, options, rd, p, y, offset_sums, &acc, &result);
+  estimate_uncertainty(data, p, internal, y, acc, &result,
+                       offsets_free ? freed.meat_for() : meat_for);
+  if (offsets_free) result.covariance_kind += kWithOffsets;
   to_user_units(scaling, data.has_sigma, &result);
   stage("uncertainty");
 
@@ -206,9 +269,14 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   region_errors(data, rd, &result, thread_count(options), &shoulder);
   solution_warnings(p, y, shoulder, &result);
   heavy_tail_test(data, options, &result);
+  if (options.test_alternatives) {
+    const AngleOffsetTest test =
+        angle_offset_test(offset_sums, p, y, rd.n_used, {0, 1, 2}, options.angles);
+    angle_offset_warning(test, p, &result);
+  }
   stage("diagnostics");
-  const Shared mine{scaling, &rd};
-  const RefitFn refit = [&](const FitOptions& o) { return fit_with(data, o, &mine); };
+  const Shared mine{scaling, &rd, &data};
+  const RefitFn refit = [&](const FitOptions& o) { return fit_with(recorded, o, &mine); };
   lobe_significance(rd, data.has_sigma, options, refit, &result);
   stage("lambert refit");
   held_psi_test(data, options, refit, &result);
@@ -220,14 +288,63 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
 
 }  // namespace
 
-FitResult fit(const Dataset& data, const FitOptions& options) {
-  ANISOFIT_DCHECK(data.coherent());
+namespace {
+
+FitResult fit_once(const Dataset& data, const FitOptions& options) {
   if (options.loss.kind != LossSpec::Kind::kNone && options.loss.auto_scale) {
     return fit_auto_scale(data, options, [](const Dataset& d, const FitOptions& o) {
       return fit_with(d, o, nullptr);
     });
   }
   return fit_with(data, options, nullptr);
+}
+
+// Variable projection of the freed angle offsets: the samples corrected by the offsets, the
+// model refitted from the previous solution, the offsets' score step at its solution taken,
+// until that step is within kAngleStepTolerance of its error (at most kAngleRounds fits).
+FitResult fit_angle_offsets(const Dataset& data, const FitOptions& options) {
+  if (options.loss.kind != LossSpec::Kind::kNone) {
+    throw Error("--free " +
+                std::string(angle_offset_name(options.angles.free[0]   ? 0
+                                              : options.angles.free[1] ? 1
+                                                                       : 2)) +
+                " fits the offsets by least squares and takes the model's errors from its "
+                "sandwich, which a robust loss would change; drop --loss, or hold the offsets");
+  }
+  FitOptions o = options;
+  FitResult r;
+  for (int round = 1;; ++round) {
+    r = fit_once(data, o);
+    AngleOffsetFit& a = r.angle_offsets;
+    a.rounds = round;
+    bool small = true;
+    for (int j = 0; j < kAngleOffsetCount; ++j) {
+      if (a.free[j])
+        small = small && std::fabs(a.step_deg[j]) <= kAngleStepTolerance * a.step_se_deg[j];
+    }
+    if (small) return r;
+    if (round == kAngleRounds) {
+      a.converged = false;
+      r.warnings.push_back(
+          Warning(WarningCode::kNotConverged,
+                  {{"termination", "the angle offsets still move by more than " +
+                                       format_sig(kAngleStepTolerance) + " of their errors after " +
+                                       std::to_string(kAngleRounds) + " refits"}}));
+      return r;
+    }
+    for (int j = 0; j < kAngleOffsetCount; ++j) {
+      if (a.free[j]) o.angles.at[j] += a.step_deg[j] * kDegToRad;
+    }
+    o.init = start_at(r, options);
+  }
+}
+
+}  // namespace
+
+FitResult fit(const Dataset& data, const FitOptions& options) {
+  ANISOFIT_DCHECK(data.coherent());
+  if (options.angles.any_free()) return fit_angle_offsets(data, options);
+  return fit_once(data, options);
 }
 
 }  // namespace anisofit

@@ -122,6 +122,23 @@ nlohmann::json fit_result_json(const FitResult& r) {
   j["first_order"] = {{"decrement", number(r.first_order_decrement)},
                       {"threshold", kOptimalityTolerance},
                       {"ok", r.first_order_ok}};
+  if (r.angle_offsets.free[0] || r.angle_offsets.free[1] || r.angle_offsets.free[2]) {
+    const AngleOffsetFit& a = r.angle_offsets;
+    nlohmann::json free = nlohmann::json::array(), values = nlohmann::json::object(),
+                   errors = nlohmann::json::object();
+    for (int k = 0; k < kAngleOffsetCount; ++k) {
+      const std::string key(angle_offset_key(k));
+      values[key] = number(a.deg[k]);
+      if (!a.free[k]) continue;
+      free.push_back(std::string(angle_offset_name(k)));
+      errors[key] = number(a.se_deg[k]);
+    }
+    j["angle_offsets_deg"] = {{"free", free},
+                              {"values", values},
+                              {"stderr", errors},
+                              {"rounds", a.rounds},
+                              {"converged", a.converged}};
+  }
   j["warnings"] = warnings_json(r.warnings);
   return j;
 }
@@ -175,6 +192,15 @@ std::string fit_result_summary(const FitResult& r, SummaryWarnings warnings) {
       }
     }
     os << "\n";
+  }
+  if (r.angle_offsets.free[0] || r.angle_offsets.free[1] || r.angle_offsets.free[2]) {
+    os << "angle offsets (deg, the encoders' reading above the truth):";
+    for (int k = 0; k < kAngleOffsetCount; ++k) {
+      os << "  " << angle_offset_name(k) << " = " << num(r.angle_offsets.deg[k]);
+      os << (r.angle_offsets.free[k] ? " +- " + num(r.angle_offsets.se_deg[k]) : " (held)");
+    }
+    os << "  (" << r.angle_offsets.rounds << " refits"
+       << (r.angle_offsets.converged ? "" : ", NOT converged") << ")\n";
   }
   os << "standard errors: " << r.covariance_kind << "\n";
   os << "rmse " << num(r.rmse) << " (intensity units); by region:";
