@@ -1,4 +1,5 @@
-// The warnings that test the data (heavy_tails, residuals_concentrated, saturated) on clean,
+// The warnings that test the data (heavy_tails, residuals_concentrated, saturated,
+// angle_offset) on clean,
 // correctly specified fits: they must fire on at most 5 % of them at every size, from 30
 // samples up, and on the measurement designs, with noise proportional to the signal (the
 // case where bright samples are far noisier than dark ones, which a noise level of the whole
@@ -12,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "brdf/params.h"
+#include "core/angles.h"
 #include "fit/robust.h"
 #include "fit/saturation.h"
 #include "fit/solver.h"
@@ -32,7 +35,7 @@ bool warns(const FitResult& r, WarningCode code) {
 }
 
 struct Rates {
-  int fits = 0, heavy = 0, concentrated = 0, saturated = 0;
+  int fits = 0, heavy = 0, concentrated = 0, saturated = 0, angle = 0;
   std::size_t most_tied = 0;  // the most samples tied at the largest value in one fit
 };
 
@@ -44,13 +47,32 @@ void quantise(Dataset* d, int levels) {
   for (double& v : d->brdf[0]) v = std::round(v / top * levels) * top / levels;
 }
 
-Rates over_seeds(const Design& design, double relative, int seeds, int levels = 0) {
+// Samples of a few fixed lights (theta_i 15, 40 and 65 deg at phi_i 0), views random over
+// the hemisphere (uniform in solid angle), `count` in all, with relative noise.
+Dataset fixed_lights(std::size_t count, double relative, std::uint64_t seed) {
+  RandomStream rng(seed);
+  Dataset d;
+  const double lights[] = {15.0, 40.0, 65.0};
+  for (std::size_t i = 0; i < count; ++i) {
+    const double ti = lights[i % 3];
+    const double to = std::acos(rng.uniform(0.05, 1.0)) * kRadToDeg, po = rng.uniform(0.0, 360.0);
+    const Vec3<double> l = direction_from_degrees(ti, 0.0), v = direction_from_degrees(to, po);
+    const double f = intensity(truth(), l, v)[0] / l.z();
+    const double value = f * (1.0 + relative * rng.gaussian());
+    d.add_sample(ti, 0.0, to, po, &value);
+  }
+  return d;
+}
+
+Rates over_seeds(const Design& design, double relative, int seeds, int levels = 0,
+                 bool lights = false) {
   Rates out;
   FitOptions o;  // the default fit: model T, psi held, linear residuals, no robust loss
   for (int seed = 1; seed <= seeds; ++seed) {
     Noise n;
     n.relative = relative;
-    Dataset d = synthesize(truth(), design, n, static_cast<std::uint64_t>(seed));
+    Dataset d = lights ? fixed_lights(design.count, relative, static_cast<std::uint64_t>(seed))
+                       : synthesize(truth(), design, n, static_cast<std::uint64_t>(seed));
     if (levels > 0) quantise(&d, levels);
     std::vector<ChannelSaturation> tied;
     find_saturation(d, Ceiling{}, 1, &tied);
@@ -60,6 +82,7 @@ Rates over_seeds(const Design& design, double relative, int seeds, int levels = 
     out.heavy += warns(r, WarningCode::kHeavyTails);
     out.concentrated += warns(r, WarningCode::kResidualsConcentrated);
     out.saturated += warns(r, WarningCode::kSaturated);
+    out.angle += warns(r, WarningCode::kAngleOffset);
   }
   return out;
 }
@@ -79,7 +102,9 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnCleanFitsOfAnySize) {
       EXPECT_LE(r.heavy, 5) << "heavy_tails at " << cell;
       EXPECT_LE(r.concentrated, 5) << "residuals_concentrated at " << cell;
       EXPECT_LE(r.saturated, 5) << "saturated at " << cell;
-      std::printf("%s: saturated on %d of %d fits\n", cell.c_str(), r.saturated, r.fits);
+      EXPECT_LE(r.angle, 5) << "angle_offset at " << cell;
+      std::printf("%s: saturated on %d, angle_offset on %d of %d fits\n", cell.c_str(), r.saturated,
+                  r.angle, r.fits);
     }
   }
 }
@@ -94,6 +119,23 @@ TEST(FalseAlarms, ResidualWarningsAreRareOnEveryDesign) {
     EXPECT_LE(r.heavy, 5) << "heavy_tails on " << design_kind_name(kind);
     EXPECT_LE(r.concentrated, 5) << "residuals_concentrated on " << design_kind_name(kind);
     EXPECT_LE(r.saturated, 5) << "saturated on " << design_kind_name(kind);
+    EXPECT_LE(r.angle, 5) << "angle_offset on " << design_kind_name(kind);
+    std::printf("%s: angle_offset on %d of %d fits\n", std::string(design_kind_name(kind)).c_str(),
+                r.angle, r.fits);
+  }
+}
+
+// Property: angle_offset, a score test at p < 1e-3, fires on at most 5 of 100 clean fits of a
+// few fixed lights (three incidences, views random), at 60, 300 and 2000 samples, where
+// dtheta-i moves every sample of a light alike.
+TEST(FalseAlarms, AngleOffsetsAreRareWithFixedLights) {
+  for (const std::size_t count : {60, 300, 2000}) {
+    Design d;
+    d.count = count;
+    const Rates r = over_seeds(d, 0.02, 100, 0, true);
+    EXPECT_LE(r.angle, 5) << "angle_offset with fixed lights, " << count << " samples";
+    std::printf("fixed lights, %zu samples: angle_offset on %d of %d fits\n", count, r.angle,
+                r.fits);
   }
 }
 
