@@ -41,7 +41,9 @@ void register_fit(CLI::App& root) {
   add_sample_options(cmd, &args->read);
   cmd->add_option("--model", args->model, "takagi | ohira | takagi-iso | lambert")
       ->capture_default_str();
-  cmd->add_option("--free", args->free, "also fit psi (scratch angle) or ka (ambient)");
+  cmd->add_option("--free", args->free,
+                  "also fit psi (scratch angle), ka (ambient), or the instrument's angle offsets "
+                  "dtheta-i, dtheta-o, dphi (docs/fitting.md \"Angle offsets\"); repeatable");
   cmd->add_option("--gauge", args->gauge, "hold c=V (r=V for ohira; default c=1 / r=1) or ks=V");
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
   cmd->add_option(

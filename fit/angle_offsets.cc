@@ -14,19 +14,13 @@
 #include "core/error.h"
 #include "core/parallel.h"
 #include "core/warning.h"
+#include "fit/starts.h"
 
 namespace anisofit {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using Dual = ceres::Jet<double, kAngleOffsetCount>;
-
-// A direction at polar angle theta and azimuth phi (radians; theta may be negative: through
-// the normal), in dual numbers.
-Vec3<Dual> arm_direction(const Dual& theta, const Dual& phi) {
-  const Dual s = sin(theta);
-  return {s * cos(phi), s * sin(phi), cos(theta)};
-}
 
 // The true polar angle (degrees) of one recorded at `deg` under offset `off_deg`, and the
 // azimuth turned by half a turn where it passes through the normal.
@@ -42,21 +36,39 @@ struct SampleDerivatives {
   double lobe[kAngleOffsetCount] = {}, lz[kAngleOffsetCount] = {};
 };
 
-SampleDerivatives sample_derivatives(const Dataset& recorded, std::size_t i,
-                                     const std::array<double, kAngleOffsetCount>& at,
+// Direction d (unit, the corrected sample's) in dual numbers: its derivatives with respect to
+// the offset of its polar angle (slot `theta_slot`) and to dphi, which turns its azimuth by
+// `phi_sign` / 2, formed from d itself (no trig function: d dir / d theta = (cos theta cos phi,
+// cos theta sin phi, -sin theta), d dir / d phi = (-d_y, d_x, 0)). The true polar angle is the
+// recorded one less the offset, so its derivative is -d dir / d theta, turned where the
+// correction took the direction through the normal; none where the polar angle is held
+// (normal, or unusable: corrected_polar).
+Vec3<Dual> dual_direction(const Vec3<double>& d, double recorded_deg, double corrected_phi_deg,
+                          double off_deg, int theta_slot, double phi_sign) {
+  Vec3<Dual> out(Dual(d.x()), Dual(d.y()), Dual(d.z()));
+  const double rho = std::hypot(d.x(), d.y());
+  if (!(recorded_deg < kNormalThetaDeg || recorded_deg >= 90.0)) {
+    Vec3<double> dtheta;
+    if (rho > 1e-12) {
+      dtheta = {d.z() * d.x() / rho, d.z() * d.y() / rho, -rho};
+    } else {  // at the normal: along the arm's azimuth
+      const double phi = corrected_phi_deg * kDegToRad;
+      dtheta = {std::cos(phi), std::sin(phi), 0.0};
+    }
+    const double sign = recorded_deg - off_deg < 0.0 ? 1.0 : -1.0;
+    for (int a = 0; a < 3; ++a) out[a].v[theta_slot] = sign * dtheta[a];
+  }
+  out[0].v[2] = -0.5 * phi_sign * d.y(), out[1].v[2] = 0.5 * phi_sign * d.x();
+  return out;
+}
+
+SampleDerivatives sample_derivatives(const Dataset& recorded, const Dataset& corrected,
+                                     std::size_t i, const std::array<double, kAngleOffsetCount>& at,
                                      const Parametrization& p, const double* x) {
-  Dual off[kAngleOffsetCount];
-  for (int j = 0; j < kAngleOffsetCount; ++j) off[j] = Dual(at[j], j);
-  auto polar = [&](double deg, const Dual& o) {
-    // A normal (or unusable) direction keeps its recorded angle: no derivative.
-    if (deg < kNormalThetaDeg || deg >= 90.0) return Dual(deg * kDegToRad);
-    return Dual(deg * kDegToRad) - o;
-  };
-  const Dual half_dphi = 0.5 * off[2];
-  const Vec3<Dual> l = arm_direction(polar(recorded.theta_i[i], off[0]),
-                                     Dual(recorded.phi_i[i] * kDegToRad) + half_dphi);
-  const Vec3<Dual> v = arm_direction(polar(recorded.theta_o[i], off[1]),
-                                     Dual(recorded.phi_o[i] * kDegToRad) - half_dphi);
+  const Vec3<Dual> l = dual_direction(corrected.light(i), recorded.theta_i[i], corrected.phi_i[i],
+                                      at[0] * kRadToDeg, 0, 1.0);
+  const Vec3<Dual> v = dual_direction(corrected.view(i), recorded.theta_o[i], corrected.phi_o[i],
+                                      at[1] * kRadToDeg, 1, -1.0);
   SampleDerivatives out;
   const bool lit = l.z().a > 0.0;  // diffuse_cosine's derivative is 0 below the horizon
   for (int j = 0; j < kAngleOffsetCount; ++j) out.lz[j] = lit ? l.z().v[j] : 0.0;
@@ -144,7 +156,7 @@ void offset_rows(const Dataset& recorded, const std::array<double, kAngleOffsetC
   SampleDerivatives d;
   visit_residuals(rd, p, y.data(), begin, end, [&](const ResidualRow& row) {
     const std::size_t i = row.sample;
-    if (i != cached) d = sample_derivatives(recorded, i, at, p, x), cached = i;
+    if (i != cached) d = sample_derivatives(recorded, data, i, at, p, x), cached = i;
     const int c = row.channel;
     const double ks = p.mode != ShapeMode::kNone ? x[index_ks(channels, c)] : 0.0;
     const double kd = x[index_kd(channels, c)];
@@ -170,11 +182,27 @@ OffsetSums angle_offset_sums(const Dataset& recorded,
   std::vector<OffsetSums> parts(range_parts(n));
   parallel_ranges(n, threads, [&](int part, std::size_t begin, std::size_t end) {
     OffsetSums s = zero_sums(size);
+    // Rows buffered and added a block at a time (rank-k updates, as the fit's general sums).
+    constexpr int kBlock = 256;
+    Eigen::MatrixXd rows(size, kBlock), scaled(size, kBlock);
+    Eigen::VectorXd res(kBlock);
+    int filled = 0;
+    auto flush = [&] {
+      if (filled == 0) return;
+      const auto zb = rows.leftCols(filled);
+      const auto rb = res.head(filled);
+      s.jtj.selfadjointView<Eigen::Lower>().rankUpdate(zb);
+      s.jtr.noalias() += zb * rb;
+      scaled.leftCols(filled).noalias() = zb * rb.asDiagonal();
+      s.meat.selfadjointView<Eigen::Lower>().rankUpdate(scaled.leftCols(filled));
+      filled = 0;
+    };
     offset_rows(recorded, at, rd, p, y, x, begin, end, [&](const Eigen::VectorXd& z, double r) {
-      s.jtj.selfadjointView<Eigen::Lower>().rankUpdate(z);
-      s.meat.selfadjointView<Eigen::Lower>().rankUpdate(z, r * r);
-      s.jtr += z * r;
+      rows.col(filled) = z;
+      res[filled] = r;
+      if (++filled == kBlock) flush();
     });
+    flush();
     parts[part] = std::move(s);
   });
   OffsetSums out = zero_sums(size);
@@ -184,6 +212,25 @@ OffsetSums angle_offset_sums(const Dataset& recorded,
   out.jtj.triangularView<Eigen::StrictlyUpper>() = out.jtj.transpose();
   out.meat.triangularView<Eigen::StrictlyUpper>() = out.meat.transpose();
   return out;
+}
+
+OffsetSums angle_offset_test_sums(const Dataset& recorded,
+                                  const std::array<double, kAngleOffsetCount>& at,
+                                  const ResidualData& rd, const Parametrization& p,
+                                  const std::vector<double>& y, int threads,
+                                  std::size_t* n_residuals) {
+  if (rd.data->size() <= kAngleTestSubsample) {
+    *n_residuals = rd.n_used;
+    return angle_offset_sums(recorded, at, rd, p, y, threads);
+  }
+  // The subsample's own residual data: the same targets, weights, scale, loss and censoring.
+  const std::vector<std::size_t> rows = subsample_indices(rd.data->size(), kAngleTestSubsample);
+  const Dataset sub = rd.data->subset(rows), sub_recorded = recorded.subset(rows);
+  ResidualData sub_rd =
+      make_residual_data(sub, p.model, rd.space, rd.loss, nullptr, rd.intensity_scale, threads);
+  sub_rd.censor = rd.censor;
+  *n_residuals = sub_rd.n_used;
+  return angle_offset_sums(sub_recorded, at, sub_rd, p, y, threads);
 }
 
 AngleOffsetTest angle_offset_test(const OffsetSums& sums, const Parametrization& p,

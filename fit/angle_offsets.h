@@ -50,6 +50,19 @@ OffsetSums angle_offset_sums(const Dataset& recorded,
                              const ResidualData& rd, const Parametrization& p,
                              const std::vector<double>& y, int threads);
 
+// The default fit's test looks at an evenly spaced subsample of at most this many samples (a
+// pass with the offsets' derivatives costs several of the fit's own; at 4096 samples an offset
+// that moves a parameter by half its error at the full size is still found far beyond p 1e-3).
+inline constexpr std::size_t kAngleTestSubsample = 4096;
+
+// The sums of angle_offset_sums over that subsample of rd's samples (all of them when there are
+// few enough); *n_residuals the residuals summed.
+OffsetSums angle_offset_test_sums(const Dataset& recorded,
+                                  const std::array<double, kAngleOffsetCount>& at,
+                                  const ResidualData& rd, const Parametrization& p,
+                                  const std::vector<double>& y, int threads,
+                                  std::size_t* n_residuals);
+
 // The default fit's test of the three offsets held at 0, joint (one chi-square test of
 // those the samples determine, each estimate adjusted for the others, so that one warning gives
 // all three): warns (angle_offset) when p < kAngleOffsetAlpha and the offsets, freed, would

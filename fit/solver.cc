@@ -245,9 +245,12 @@ FitResult fit_with(const Dataset& recorded, const FitOptions& options, const Sha
   };
   // The offsets' sums at the solution (the freed offsets' step, the held ones' test).
   const bool offsets_free = options.angles.any_free() && !options.essentials_only;
+  std::size_t offset_residuals = rd.n_used;
   const OffsetSums offset_sums =
-      offsets_free || (options.test_alternatives && !options.essentials_only)
-          ? angle_offset_sums(recorded, options.angles.at, rd, p, y, thread_count(options))
+      offsets_free ? angle_offset_sums(recorded, options.angles.at, rd, p, y, thread_count(options))
+      : options.test_alternatives && !options.essentials_only
+          ? angle_offset_test_sums(recorded, options.angles.at, rd, p, y, thread_count(options),
+                                   &offset_residuals)
           : OffsetSums{};
   FreedOffsets freed;
   if (offsets_free) freed = free_offsets(recorded, options, rd, p, y, offset_sums, &acc, &result);
@@ -271,7 +274,7 @@ FitResult fit_with(const Dataset& recorded, const FitOptions& options, const Sha
   heavy_tail_test(data, options, &result);
   if (options.test_alternatives) {
     const AngleOffsetTest test =
-        angle_offset_test(offset_sums, p, y, rd.n_used, {0, 1, 2}, options.angles);
+        angle_offset_test(offset_sums, p, y, offset_residuals, {0, 1, 2}, options.angles);
     angle_offset_warning(test, p, &result);
   }
   stage("diagnostics");
