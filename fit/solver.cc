@@ -125,6 +125,18 @@ FreedOffsets free_offsets(const Dataset& recorded, const FitOptions& options,
   return out;
 }
 
+// The offsets' sums at a solution: over every sample where offsets are freed, over the test's
+// subsample where the held ones are tested (*n_residuals the residuals summed), else none.
+OffsetSums offsets_at_solution(const Dataset& recorded, const FitOptions& options,
+                               const ResidualData& rd, const Parametrization& p,
+                               const std::vector<double>& y, bool offsets_free,
+                               std::size_t* n_residuals) {
+  const int threads = thread_count(options);
+  if (offsets_free) return angle_offset_sums(recorded, options.angles.at, rd, p, y, threads);
+  if (!options.test_alternatives || options.essentials_only) return {};
+  return angle_offset_test_sums(recorded, options.angles.at, rd, p, y, threads, n_residuals);
+}
+
 // The samples a fit fits: the refit's (`shared`), or `recorded` corrected for the angle offsets
 // options.angles.at into *corrected where any are applied.
 const Dataset& fitted_samples(const Dataset& recorded, const FitOptions& options,
@@ -247,11 +259,7 @@ FitResult fit_with(const Dataset& recorded, const FitOptions& options, const Sha
   const bool offsets_free = options.angles.any_free() && !options.essentials_only;
   std::size_t offset_residuals = rd.n_used;
   const OffsetSums offset_sums =
-      offsets_free ? angle_offset_sums(recorded, options.angles.at, rd, p, y, thread_count(options))
-      : options.test_alternatives && !options.essentials_only
-          ? angle_offset_test_sums(recorded, options.angles.at, rd, p, y, thread_count(options),
-                                   &offset_residuals)
-          : OffsetSums{};
+      offsets_at_solution(recorded, options, rd, p, y, offsets_free, &offset_residuals);
   FreedOffsets freed;
   if (offsets_free) freed = free_offsets(recorded, options, rd, p, y, offset_sums, &acc, &result);
   estimate_uncertainty(data, p, internal, y, acc, &result,
@@ -273,9 +281,9 @@ FitResult fit_with(const Dataset& recorded, const FitOptions& options, const Sha
   solution_warnings(p, y, shoulder, &result);
   heavy_tail_test(data, options, &result);
   if (options.test_alternatives) {
-    const AngleOffsetTest test =
-        angle_offset_test(offset_sums, p, y, offset_residuals, {0, 1, 2}, options.angles);
-    angle_offset_warning(test, p, &result);
+    angle_offset_warning(
+        angle_offset_test(offset_sums, p, y, offset_residuals, {0, 1, 2}, options.angles), p,
+        &result);
   }
   stage("diagnostics");
   const Shared mine{scaling, &rd, &data};

@@ -136,6 +136,8 @@ TEST(AngleOffsets, TheDefaultFitFindsAThetaIOffset) {
   }
   EXPECT_GE(found, 9);
   EXPECT_EQ(clean_warned, 0);
+  std::printf("angle_offset on %d of 10 seeds with the offset, %d of 10 without\n", found,
+              clean_warned);
 }
 
 // Property: --free dtheta-i on the same data recovers the offset within 3 of its errors and
