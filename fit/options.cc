@@ -181,16 +181,6 @@ void free_parameter(std::string_view name, FamilyMember model, FitOptions* optio
   }
 }
 
-std::string_view angle_offset_name(int j) {
-  static constexpr std::string_view kNames[kAngleOffsetCount] = {"dtheta-i", "dtheta-o", "dphi"};
-  return kNames[j];
-}
-
-std::string_view angle_offset_key(int j) {
-  static constexpr std::string_view kKeys[kAngleOffsetCount] = {"dtheta_i", "dtheta_o", "dphi"};
-  return kKeys[j];
-}
-
 void set_initial_value(std::string_view name, const std::vector<double>& values, FamilyMember model,
                        FitOptions* options) {
   if (!member_has_param(model, name)) {

@@ -61,8 +61,15 @@ struct AngleOffsets {
   bool any_applied() const { return at[0] != 0.0 || at[1] != 0.0 || at[2] != 0.0; }
 };
 // "dtheta-i", "dtheta-o", "dphi" (the --free names), and their JSON keys "dtheta_i", ...
-std::string_view angle_offset_name(int j);
-std::string_view angle_offset_key(int j);
+// (inline: the output layers name them without linking the fit).
+inline std::string_view angle_offset_name(int j) {
+  constexpr std::string_view kNames[kAngleOffsetCount] = {"dtheta-i", "dtheta-o", "dphi"};
+  return kNames[j];
+}
+inline std::string_view angle_offset_key(int j) {
+  constexpr std::string_view kKeys[kAngleOffsetCount] = {"dtheta_i", "dtheta_o", "dphi"};
+  return kKeys[j];
+}
 
 struct FitOptions {
   FamilyMember model = FamilyMember::kTakagi;
