@@ -43,8 +43,9 @@ void register_fit(CLI::App& root) {
   cmd->add_option("--model", args->model, "takagi | ohira | takagi-iso | lambert")
       ->capture_default_str();
   cmd->add_option("--free", args->free,
-                  "also fit psi (scratch angle), ka (ambient) or light-scale (one scale per "
-                  "fixed light, the brightest held at 1: docs/fitting.md)");
+                  "also fit psi (scratch angle), ka (ambient), light-scale (one scale per fixed "
+                  "light, the brightest held at 1), or the instrument's angle offsets dtheta-i, "
+                  "dtheta-o, dphi (docs/fitting.md); repeatable");
   cmd->add_option("--gauge", args->gauge, "hold c=V (r=V for ohira; default c=1 / r=1) or ks=V");
   cmd->add_option("--residual", args->residual, "linear | log")->capture_default_str();
   cmd->add_option(

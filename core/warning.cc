@@ -92,9 +92,64 @@ std::string_view warning_code_name(WarningCode code) {
       return "ka_held_misfits";
     case WarningCode::kLightScaleDiffers:
       return "light_scale_differs";
+    case WarningCode::kAngleOffset:
+      return "angle_offset";
   }
   return "unknown";
 }
+
+namespace {
+
+// The sentences of the instrument's systematics: an offset, unequal lights, angle offsets.
+std::string instrument_message(const Warning& w) {
+  switch (w.code) {
+    case WarningCode::kKaHeldMisfits:
+      return "the data have an offset the model holds at 0 (ka; score test p = " +
+             format_sig(w.number("p_value"), 2) + ", below " +
+             format_sig(w.number("threshold"), 2) +
+             "): freeing it fits ka = " + format_sig(w.number("ka"), 3) + " +- " +
+             format_sig(w.number("ka_error"), 2) + " and moves " + w.text("moved") + " from " +
+             format_sig(w.number("held_value"), 4) + " to " +
+             format_sig(w.number("free_value"), 4) + " (" + format_sig(w.number("shift"), 2) +
+             " of its errors); a dark level or stray light not subtracted biases the fit: fit "
+             "with --free ka (or subtract the offset from the data)";
+    case WarningCode::kLightScaleDiffers: {
+      std::string lights;
+      for (const std::string& l : w.names("lights")) lights += (lights.empty() ? "" : "; ") + l;
+      return "the " + count(w.number("count")) +
+             " lights are not equally bright (score test of one scale per light: chi-square " +
+             format_sig(w.number("statistic"), 3) + " with " + count(w.number("df")) +
+             " degrees of freedom, p = " + format_sig(w.number("p_value"), 2) + " < " +
+             format_sig(w.number("threshold"), 2) +
+             "); their scales, the brightest held at 1: " + lights +
+             "; held at one calibration they bias the lobe's shape by " +
+             format_sig(w.number("bias_se"), 2) +
+             " standard errors; --free light-scale fits one scale per light";
+    }
+    case WarningCode::kAngleOffset: {
+      static constexpr std::pair<const char*, const char*> kOffsets[] = {
+          {"dtheta_i", "dtheta-i"}, {"dtheta_o", "dtheta-o"}, {"dphi", "dphi"}};
+      std::string offsets, options;
+      for (const auto& [key, name] : kOffsets) {
+        const double v = w.number(std::string(key) + "_deg");
+        if (std::isnan(v)) continue;
+        offsets += std::string(offsets.empty() ? "" : ", ") + name + " = " + format_sig(v, 2) +
+                   " +- " + format_sig(w.number(std::string(key) + "_se_deg"), 2) + " deg";
+      }
+      for (const std::string& n : w.names("suggested")) options += " --free " + n;
+      return "the residuals follow the model's change with the angles: the instrument's angles "
+             "look offset (" +
+             offsets + "; score test p = " + format_sig(w.number("p_value"), 2) +
+             "), which would move " + w.text("parameter") + " by " +
+             format_sig(w.number("bias"), 2) + " standard errors;" + options + " fits the offsets";
+    }
+    default:
+      break;
+  }
+  return "unknown warning";
+}
+
+}  // namespace
 
 std::string warning_message(const Warning& w) {
   switch (w.code) {
@@ -206,28 +261,9 @@ std::string warning_message(const Warning& w) {
              "measured";
     }
     case WarningCode::kKaHeldMisfits:
-      return "the data have an offset the model holds at 0 (ka; score test p = " +
-             format_sig(w.number("p_value"), 2) + ", below " +
-             format_sig(w.number("threshold"), 2) +
-             "): freeing it fits ka = " + format_sig(w.number("ka"), 3) + " +- " +
-             format_sig(w.number("ka_error"), 2) + " and moves " + w.text("moved") + " from " +
-             format_sig(w.number("held_value"), 4) + " to " +
-             format_sig(w.number("free_value"), 4) + " (" + format_sig(w.number("shift"), 2) +
-             " of its errors); a dark level or stray light not subtracted biases the fit: fit "
-             "with --free ka (or subtract the offset from the data)";
-    case WarningCode::kLightScaleDiffers: {
-      std::string lights;
-      for (const std::string& l : w.names("lights")) lights += (lights.empty() ? "" : "; ") + l;
-      return "the " + count(w.number("count")) +
-             " lights are not equally bright (score test of one scale per light: chi-square " +
-             format_sig(w.number("statistic"), 3) + " with " + count(w.number("df")) +
-             " degrees of freedom, p = " + format_sig(w.number("p_value"), 2) + " < " +
-             format_sig(w.number("threshold"), 2) +
-             "); their scales, the brightest held at 1: " + lights +
-             "; held at one calibration they bias the lobe's shape by " +
-             format_sig(w.number("bias_se"), 2) +
-             " standard errors; --free light-scale fits one scale per light";
-    }
+    case WarningCode::kLightScaleDiffers:
+    case WarningCode::kAngleOffset:
+      return instrument_message(w);
   }
   return "unknown warning";
 }

@@ -46,6 +46,10 @@ enum class WarningCode {
                            //   count (lights), statistic, df, p_value, largest_deviation (of a
                            //   scale from 1), bias_se (largest shape bias, standard errors),
                            //   threshold (of the p-value): one light brighter than the others
+  kAngleOffset,            // dtheta_i_deg, dtheta_i_se_deg (and dtheta_o_, dphi_ of those
+                           //   tested), tested, suggested (offset names), statistic, p_value,
+                           //   threshold, parameter (the most biased), bias (its shift in
+                           //   standard errors): the instrument's angles look offset
 };
 
 inline constexpr WarningCode kWarningCodes[] = {
@@ -57,7 +61,7 @@ inline constexpr WarningCode kWarningCodes[] = {
     WarningCode::kHeavyTails,         WarningCode::kResidualsConcentrated,
     WarningCode::kFewSamples,         WarningCode::kNoSignal,
     WarningCode::kSaturated,          WarningCode::kKaHeldMisfits,
-    WarningCode::kLightScaleDiffers,
+    WarningCode::kLightScaleDiffers,  WarningCode::kAngleOffset,
 };
 
 // A value: a number, a word or text, or a list of names (parameters, regions).

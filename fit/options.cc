@@ -160,6 +160,15 @@ void free_parameter(std::string_view name, FamilyMember model, FitOptions* optio
     options->free_ka = true;
   } else if (name == "light-scale") {
     options->free_light_scale = true;
+  } else if (name == "dtheta-i" || name == "dtheta-o" || name == "dphi") {
+    const int j = name == "dtheta-i" ? 0 : name == "dtheta-o" ? 1 : 2;
+    if (model == FamilyMember::kLambert && j > 0) {
+      throw Error(
+          "model lambert depends on the light's polar angle alone (kd cos theta_i), so "
+          "an offset of the view's angles (" +
+          std::string(name) + ") cannot be fitted");
+    }
+    options->angles.free[j] = true;
   } else if (name == scale || name == "all") {
     throw Error(scale + " and ks cannot both be free. " +
                 "The lobe is homogeneous of degree 1 in its semi-axes, so scaling the semi-axes "
@@ -169,8 +178,8 @@ void free_parameter(std::string_view name, FamilyMember model, FitOptions* optio
                 scale + " or ks).");
   } else {
     throw Error(
-        "cannot be freed (expected psi, ka or light-scale; the other parameters of the model "
-        "are always free)");
+        "cannot be freed (expected psi, ka, light-scale, or an angle offset dtheta-i, dtheta-o "
+        "or dphi; the other parameters of the model are always free)");
   }
 }
 

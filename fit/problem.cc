@@ -578,7 +578,8 @@ double residual_loop(const ResidualData& rd, const Parametrization& p, const dou
         r = w * (std::log(one_plus) - target);
         dr_dmodel = w / one_plus;
       }
-      if (censored && r > 0.0) r = 0.0, dr_dmodel = 0.0;  // the model reaches the ceiling
+      const bool reached = censored && r > 0.0;
+      if (reached) r = 0.0, dr_dmodel = 0.0;  // the model reaches the ceiling
       double scale = 1.0;
       if (rd.loss != nullptr) {
         // Robustified residual sign(r) sqrt(rho(r^2)): its square is exactly rho(r^2), so the
@@ -606,6 +607,12 @@ double residual_loop(const ResidualData& rd, const Parametrization& p, const dou
         if (p.i_ks[c] >= 0) row[p.i_ks[c]] = f * lobe;
         row[p.i_kd[c]] = f * cos_i;
         if (p.i_ka[c] >= 0) row[p.i_ka[c]] = f;
+        if constexpr (requires { sums->visit(i, c, f, f); }) {
+          // d r / d log cos theta_i of the measured intensity (and of a censored one's ceiling,
+          // which scales with it): -w d target / d log I, times the loss's factor.
+          const double dlog = rd.space == ResidualSpace::kLinear ? target : -std::expm1(-target);
+          sums->visit(i, c, f, reached ? 0.0 : -w * scale * dlog);
+        }
         if constexpr (requires { sums->commit_sample(r, i, f * model); }) {
           sums->commit_sample(r, i, f * model);  // the rows of a scale per group of samples
         } else {
@@ -650,7 +657,30 @@ void accumulate_fixed(const ResidualData& rd, const Parametrization& p, const do
   }
 }
 
+// Hands each residual and its row to a visitor (visit_residuals).
+struct VisitSums {
+  const ResidualVisitor* visitor;
+  double buffer[kMaxSolverVariables];
+  ResidualRow current;
+  double* row() { return buffer; }
+  void visit(std::size_t i, int c, double d_model, double d_log_cos) {
+    current.sample = i, current.channel = c;
+    current.d_model = d_model, current.d_log_cos = d_log_cos;
+  }
+  void commit(double r) {
+    current.row = buffer, current.residual = r;
+    (*visitor)(current);
+  }
+};
+
 }  // namespace
+
+void visit_residuals(const ResidualData& rd, const Parametrization& p, const double* y,
+                     std::size_t begin, std::size_t end, const ResidualVisitor& visitor) {
+  ANISOFIT_DCHECK(rd.data != nullptr && begin <= end && end <= rd.data->size());
+  VisitSums sums{&visitor, {}, {}};
+  residual_pass<VisitSums, true>(rd, p, y, begin, end, &sums);
+}
 
 void accumulate(const ResidualData& rd, const Parametrization& p, const double* y,
                 std::size_t begin, std::size_t end, bool with_jacobian, bool with_meat,
@@ -751,28 +781,6 @@ Eigen::MatrixXd robust_curvature(const ResidualData& rd, const Parametrization& 
   Accumulation acc;
   accumulate_all(curvature, p, y, true, false, threads, &acc);
   return acc.jtj;
-}
-
-std::array<std::vector<double>, kMaxChannels> predict(const Dataset& data, FamilyMember model,
-                                                      const ModelParams& params) {
-  std::array<std::vector<double>, kMaxChannels> out;
-  const int channels = data.channels;
-  for (int c = 0; c < channels; ++c) out[c].resize(data.size());
-  ModelParams p = params;
-  p.channels = channels;
-  p = member_params(model, p);
-  const std::vector<double> x = p.full_vector();
-  const bool has_lobe = member_has_lobe(model);
-  const double cp = std::cos(p.psi), sp = std::sin(p.psi);
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    const double lobe = has_lobe ? lobe_value(p.lobe, data.light(i), data.view(i), data.half(i),
-                                              p.s1, p.s2, p.s3, cp, sp)
-                                 : 0.0;
-    const double cos_i = diffuse_cosine(data.lz[i]);
-    for (int c = 0; c < channels; ++c)
-      out[c][i] = channel_intensity(x.data(), channels, c, cos_i, lobe);
-  }
-  return out;
 }
 
 }  // namespace anisofit

@@ -11,6 +11,7 @@
 #include "brdf/family.h"
 #include "brdf/params.h"
 #include "core/warning.h"
+#include "fit/options.h"
 #include "samples/regions.h"
 
 namespace anisofit {
@@ -69,6 +70,19 @@ struct LightScale {
   bool held = false;
 };
 
+// The angle offsets of a fit that freed them (fit/angle_offsets.h), in degrees.
+struct AngleOffsetFit {
+  std::array<bool, kAngleOffsetCount> free{};
+  std::array<double, kAngleOffsetCount> deg{};  // the offsets applied (0 where held)
+  std::array<double, kAngleOffsetCount> se_deg{kNaNValue, kNaNValue, kNaNValue};
+  // The last score step from `deg` (what one more round would add) and the rounds made.
+  std::array<double, kAngleOffsetCount> step_deg{};
+  std::array<double, kAngleOffsetCount> step_se_deg{};  // the step's own (HC1) error
+  int rounds = 0;
+  bool converged = true;  // the last step below kAngleStepTolerance of its error
+  static constexpr double kNaNValue = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct FitResult {
   FamilyMember model = FamilyMember::kTakagi;
   std::string gauge;                   // e.g. "c=1"
@@ -112,6 +126,7 @@ struct FitResult {
   Censoring censoring;                   // the samples fitted as censored at a ceiling
   std::vector<LightScale> light_scales;  // --free light-scale only: one per light
   int light_scale_rounds = 0;            // the fits --free light-scale took
+  AngleOffsetFit angle_offsets;          // with --free dtheta-i, dtheta-o or dphi
   std::vector<Warning> warnings;         // in the order they arose; words only at output
 };
 

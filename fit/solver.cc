@@ -12,6 +12,7 @@
 #include "core/format.h"
 #include "core/test_hooks.h"
 #include "core/warning.h"
+#include "fit/angle_offsets.h"
 #include "fit/diagnostics.h"
 #include "fit/held_tests.h"
 #include "fit/light_scale.h"
@@ -86,6 +87,7 @@ void require_finite_in_user_units(const Dataset& data, const FitResult& r) {
 struct Shared {
   FitScaling scaling;
   const ResidualData* rd = nullptr;
+  const Dataset* data = nullptr;  // the samples with their angles corrected, as rd has them
 };
 
 // One fit of --free light-scale's rounds: the data's lights already divided by `scale`, the
@@ -112,7 +114,96 @@ Eigen::MatrixXd settle(const ResidualData& rd, const Parametrization& p,
   return round->settled || round->last ? round->test.added_covariance : Eigen::MatrixXd();
 }
 
-FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared* shared,
+// The freed offsets at a fit's solution (fit/angle_offsets.h): their step and errors in the
+// result, and the model's normal matrix and meat with them profiled out (in *acc). The errors
+// take the sandwich the model's do: HC4 for small samples without sigma, its leverages with the
+// offsets' columns in each row, HC1 for large ones, the bread alone with the file's sigma.
+constexpr const char* kWithOffsets =
+    "; with the angle offsets' uncertainty (the joint sandwich over the model's variables and "
+    "the offsets, its model block)";
+struct FreedOffsets {
+  ProfiledOffsets profiled;
+  Eigen::MatrixXd joint_meat;  // HC4's, over [model variables, offsets]; empty otherwise
+  LeverageMeatFn meat_for() const {
+    if (joint_meat.size() == 0) return {};
+    return [this](const Eigen::MatrixXd&) { return profiled.profile(joint_meat); };
+  }
+};
+
+FreedOffsets free_offsets(const Dataset& recorded, const FitOptions& options,
+                          const ResidualData& rd, const Parametrization& p,
+                          const std::vector<double>& y, const OffsetSums& sums, Accumulation* acc,
+                          FitResult* result) {
+  FreedOffsets out;
+  out.profiled = profile_angle_offsets(sums, p, y, rd.n_used, options.angles, acc, result);
+  const std::size_t k = out.profiled.inside.size() + out.profiled.offsets.size();
+  const bool sigma = rd.data->has_sigma;
+  const bool hc4 = !sigma && rd.n_used <= kLeverageResiduals;
+  if (hc4) {
+    out.joint_meat =
+        angle_offset_leverage_meat(recorded, options.angles.at, rd, p, y,
+                                   out.profiled.joint_bread(sums), thread_count(options));
+  }
+  const double n = static_cast<double>(rd.n_used);
+  const Eigen::MatrixXd& meat = hc4 ? out.joint_meat : sums.meat;
+  angle_offset_errors(sums, out.profiled, sigma ? Eigen::MatrixXd() : meat,
+                      hc4 ? 1.0 : n / std::max(n - static_cast<double>(k), 1.0), result);
+  return out;
+}
+
+// The offsets' sums at a solution: over every sample where offsets are freed, over the test's
+// subsample where the held ones are tested (*n_residuals the residuals summed), else none.
+OffsetSums offsets_at_solution(const Dataset& recorded, const FitOptions& options,
+                               const ResidualData& rd, const Parametrization& p,
+                               const std::vector<double>& y, bool offsets_free,
+                               std::size_t* n_residuals) {
+  const int threads = thread_count(options);
+  if (offsets_free) return angle_offset_sums(recorded, options.angles.at, rd, p, y, threads);
+  if (!options.test_alternatives || options.essentials_only) return {};
+  return angle_offset_test_sums(recorded, options.angles.at, rd, p, y, threads, n_residuals);
+}
+
+// The samples a fit fits: the refit's (`shared`), or `recorded` corrected for the angle offsets
+// options.angles.at into *corrected where any are applied.
+const Dataset& fitted_samples(const Dataset& recorded, const FitOptions& options,
+                              const Shared* shared, Dataset* corrected) {
+  if (shared != nullptr) return *shared->data;
+  if (!options.angles.any_applied()) return recorded;
+  *corrected = with_angle_offsets(recorded, options.angles.at);
+  return *corrected;
+}
+
+// The warnings of the instrument's systematics at the solution: lights of unequal brightness
+// (where `lights` asks for the test) and angle offsets.
+void instrument_warnings(const ResidualData& rd, const Parametrization& p,
+                         const std::vector<double>& y, const FitOptions& options, bool lights,
+                         bool plain, const OffsetSums& offset_sums, std::size_t offset_residuals,
+                         FitResult* result) {
+  if (lights) light_scale_diagnostic(rd, p, y, thread_count(options), plain, result);
+  if (options.test_alternatives) {
+    angle_offset_warning(
+        angle_offset_test(offset_sums, p, y, offset_residuals, {0, 1, 2}, options.angles), p,
+        result);
+  }
+}
+
+// The alternatives refitted where their tests ask (fit/diagnostics.h, fit/held_tests.h):
+// lambert, psi free, ka free, each a stage.
+template <class Stage>
+void refit_alternatives(const Dataset& data, const ResidualData& rd, const FitOptions& options,
+                        const HeldScores& scores, const RefitFn& refit, const Stage& stage,
+                        FitResult* result) {
+  lobe_significance(rd, data.has_sigma, options, refit, result);
+  stage("lambert refit");
+  held_psi_test(data, options, scores, refit, result);
+  stage("psi-free refit");
+  held_ka_test(options, scores, refit, result);
+  stage("ka-free refit");
+}
+
+// `recorded` holds the file's angles; the fit is of its samples corrected for the angle
+// offsets options.angles.at (fit/angle_offsets.h), the same samples where none are applied.
+FitResult fit_with(const Dataset& recorded, const FitOptions& options, const Shared* shared,
                    LightScaleRound* round = nullptr) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -128,6 +219,8 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
     // The outer fit only: a refit's stages are not the steps a test names.
     if (shared == nullptr) test_signal_point((std::string("fit: after ") + name).c_str());
   };
+  Dataset corrected;
+  const Dataset& data = fitted_samples(recorded, options, shared, &corrected);
   validate(data, options);
   result.model = options.model;
   result.gauge = gauge_name(options.gauge, options.model);
@@ -214,15 +307,24 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   result.cost = 0.5 * acc.rtr;
   result.n_residuals = rd.n_used;
   result.n_free = p.n();
-  const LeverageMeatFn meat_for = [&](const Eigen::MatrixXd& bread) {
+  LeverageMeatFn meat_for = [&](const Eigen::MatrixXd& bread) {
     return leverage_meat(rd, p, y.data(), bread, thread_count(options));
   };
   // A file's sigma without a loss: the covariance is (J^T W J)^-1, not a sandwich.
   const bool plain = data.has_sigma && rd.loss == nullptr;
   const Eigen::MatrixXd added =
       round != nullptr ? settle(rd, p, y, thread_count(options), plain, round) : Eigen::MatrixXd();
-  estimate_uncertainty(data, p, internal, y, acc, &result, meat_for,
+  // The offsets' sums at the solution (the freed offsets' step, the held ones' test).
+  const bool offsets_free = options.angles.any_free() && !options.essentials_only;
+  std::size_t offset_residuals = rd.n_used;
+  const OffsetSums offset_sums =
+      offsets_at_solution(recorded, options, rd, p, y, offsets_free, &offset_residuals);
+  FreedOffsets freed;
+  if (offsets_free) freed = free_offsets(recorded, options, rd, p, y, offset_sums, &acc, &result);
+  estimate_uncertainty(data, p, internal, y, acc, &result,
+                       offsets_free ? freed.meat_for() : meat_for,
                        added.size() > 0 ? &added : nullptr);
+  if (offsets_free) result.covariance_kind += kWithOffsets;
   to_user_units(scaling, data.has_sigma, &result);
   stage("uncertainty");
 
@@ -241,18 +343,12 @@ FitResult fit_with(const Dataset& data, const FitOptions& options, const Shared*
   region_errors(data, rd, &result, thread_count(options), &shoulder);
   solution_warnings(p, y, shoulder, &result);
   heavy_tail_test(data, options, &result);
-  if (round == nullptr && !options.free_light_scale) {
-    light_scale_diagnostic(rd, p, y, thread_count(options), plain, &result);
-  }
+  instrument_warnings(rd, p, y, options, round == nullptr && !options.free_light_scale, plain,
+                      offset_sums, offset_residuals, &result);
   stage("diagnostics");
-  const Shared mine{scaling, &rd};
-  const RefitFn refit = [&](const FitOptions& o) { return fit_with(data, o, &mine); };
-  lobe_significance(rd, data.has_sigma, options, refit, &result);
-  stage("lambert refit");
-  held_psi_test(data, options, scores, refit, &result);
-  stage("psi-free refit");
-  held_ka_test(options, scores, refit, &result);
-  stage("ka-free refit");
+  const Shared mine{scaling, &rd, &data};
+  const RefitFn refit = [&](const FitOptions& o) { return fit_with(recorded, o, &mine); };
+  refit_alternatives(data, rd, options, scores, refit, stage, &result);
   require_finite_in_user_units(data, result);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
@@ -307,15 +403,72 @@ FitResult fit_light_scales(const Dataset& data, const FitOptions& options) {
 
 }  // namespace
 
-FitResult fit(const Dataset& data, const FitOptions& options) {
-  ANISOFIT_DCHECK(data.coherent());
-  if (options.free_light_scale) return fit_light_scales(data, options);
+namespace {
+
+FitResult fit_once(const Dataset& data, const FitOptions& options) {
   if (options.loss.kind != LossSpec::Kind::kNone && options.loss.auto_scale) {
     return fit_auto_scale(data, options, [](const Dataset& d, const FitOptions& o) {
       return fit_with(d, o, nullptr);
     });
   }
   return fit_with(data, options, nullptr);
+}
+
+// Variable projection of the freed angle offsets: the samples corrected by the offsets, the
+// model refitted from the previous solution, the offsets' score step at its solution taken,
+// until that step is within kAngleStepTolerance of its error (at most kAngleRounds fits).
+FitResult fit_angle_offsets(const Dataset& data, const FitOptions& options) {
+  if (options.loss.kind != LossSpec::Kind::kNone) {
+    throw Error("--free " +
+                std::string(angle_offset_name(options.angles.free[0]   ? 0
+                                              : options.angles.free[1] ? 1
+                                                                       : 2)) +
+                " fits the offsets by least squares and takes the model's errors from its "
+                "sandwich, which a robust loss would change; drop --loss, or hold the offsets");
+  }
+  FitOptions o = options;
+  FitResult r;
+  for (int round = 1;; ++round) {
+    r = fit_once(data, o);
+    AngleOffsetFit& a = r.angle_offsets;
+    a.rounds = round;
+    bool small = true;
+    for (int j = 0; j < kAngleOffsetCount; ++j) {
+      if (a.free[j])
+        small = small && std::fabs(a.step_deg[j]) <= kAngleStepTolerance * a.step_se_deg[j];
+    }
+    if (small) return r;
+    if (round == kAngleRounds) {
+      a.converged = false;
+      r.warnings.push_back(
+          Warning(WarningCode::kNotConverged,
+                  {{"termination", "the angle offsets still move by more than " +
+                                       format_sig(kAngleStepTolerance) + " of their errors after " +
+                                       std::to_string(kAngleRounds) + " refits"}}));
+      return r;
+    }
+    for (int j = 0; j < kAngleOffsetCount; ++j) {
+      if (a.free[j]) o.angles.at[j] += a.step_deg[j] * kDegToRad;
+    }
+    o.init = start_at(r, options);
+  }
+}
+
+}  // namespace
+
+FitResult fit(const Dataset& data, const FitOptions& options) {
+  ANISOFIT_DCHECK(data.coherent());
+  if (options.free_light_scale) {
+    if (options.angles.any_free()) {
+      throw Error(
+          "--free light-scale and the angle offsets (--free dtheta-i, dtheta-o, dphi) are "
+          "fitted by rounds of refits of their own and cannot yet be combined: free one of "
+          "them");
+    }
+    return fit_light_scales(data, options);
+  }
+  if (options.angles.any_free()) return fit_angle_offsets(data, options);
+  return fit_once(data, options);
 }
 
 }  // namespace anisofit

@@ -1,5 +1,6 @@
 // The warnings that test the data (heavy_tails, residuals_concentrated, saturated,
-// psi_held_misfits, ka_held_misfits, lobe_not_significant, light_scale_differs) on clean,
+// psi_held_misfits, ka_held_misfits, lobe_not_significant, light_scale_differs, angle_offset) on
+// clean,
 // correctly specified fits: they must fire on at most 5 % of them at every size, from 30
 // samples up, and on the measurement designs, with noise proportional to the signal (the
 // case where bright samples are far noisier than dark ones, which a noise level of the whole
@@ -34,7 +35,7 @@ bool warns(const FitResult& r, WarningCode code) {
 
 struct Rates {
   int fits = 0, heavy = 0, concentrated = 0, saturated = 0, psi_held = 0, ka_held = 0, no_lobe = 0,
-      lights = 0;
+      lights = 0, angle = 0;
   std::size_t most_tied = 0;  // the most samples tied at the largest value in one fit
 };
 
@@ -69,6 +70,7 @@ Rates over_seeds(const Design& design, double relative, int seeds, int levels = 
     out.ka_held += warns(r, WarningCode::kKaHeldMisfits);
     out.no_lobe += warns(r, WarningCode::kLobeNotSignificant);
     out.lights += warns(r, WarningCode::kLightScaleDiffers);
+    out.angle += warns(r, WarningCode::kAngleOffset);
   }
   return out;
 }
@@ -82,11 +84,13 @@ void expect_rare(const Rates& r, const std::string& cell) {
   EXPECT_LE(r.ka_held, 5) << "ka_held_misfits at " << cell;
   EXPECT_LE(r.no_lobe, 5) << "lobe_not_significant at " << cell;
   EXPECT_LE(r.lights, 5) << "light_scale_differs at " << cell;
+  EXPECT_LE(r.angle, 5) << "angle_offset at " << cell;
   std::printf(
       "%s: of %d fits heavy_tails %d, residuals_concentrated %d, saturated %d, "
-      "psi_held_misfits %d, ka_held_misfits %d, lobe_not_significant %d, light_scale_differs %d\n",
+      "psi_held_misfits %d, ka_held_misfits %d, lobe_not_significant %d, light_scale_differs %d, "
+      "angle_offset %d\n",
       cell.c_str(), r.fits, r.heavy, r.concentrated, r.saturated, r.psi_held, r.ka_held, r.no_lobe,
-      r.lights);
+      r.lights, r.angle);
 }
 
 // Property: over 100 seeds a cell, no warning fires on more than 5 % of clean fits of
@@ -133,6 +137,7 @@ TEST(FalseAlarms, HeldParameterTestsAreRareUnderARobustLoss) {
                                ":auto, " + std::to_string(count) + " samples";
       EXPECT_LE(r.psi_held, 5) << "psi_held_misfits at " << cell;
       EXPECT_LE(r.ka_held, 5) << "ka_held_misfits at " << cell;
+      EXPECT_LE(r.angle, 5) << "angle_offset at " << cell;
       std::printf("%s: of %d fits psi_held_misfits %d, ka_held_misfits %d\n", cell.c_str(), r.fits,
                   r.psi_held, r.ka_held);
     }
