@@ -14,6 +14,7 @@
 #include "app/progress.h"
 #include "app/sample_options.h"
 #include "core/error.h"
+#include "fit/light_scale.h"
 #include "fit/options.h"
 #include "io/manifest.h"
 #include "io/staged_dir.h"
@@ -30,6 +31,7 @@ void register_compare(CLI::App& root) {
   struct Args {
     std::vector<std::string> data;
     std::string out, residual = "linear", ceiling = "auto";
+    std::vector<std::string> free;
     int jobs = 1, task_index = 0, task_count = 1;
     bool merge = false;
     std::string scene = "cylinder", light = "60,0", view = "50,90";
@@ -55,6 +57,10 @@ void register_compare(CLI::App& root) {
                   "auto | none | V: samples at the instrument's ceiling V (BRDF, 1/sr) fitted as "
                   "censored in every candidate, as fit --ceiling (docs/fitting.md)")
       ->capture_default_str();
+  cmd->add_option("--free", args->free,
+                  "light-scale: one scale per fixed light, estimated once and divided out of "
+                  "the data every candidate sees (docs/fitting.md); psi is tried held and free "
+                  "by the comparison itself");
   add_threads_option(cmd, &args->threads);
   cmd->add_option("--jobs", args->jobs, "batch: materials compared at once")
       ->check(kPositiveWholeNumber)
@@ -115,13 +121,24 @@ void register_compare(CLI::App& root) {
     } catch (const Error& e) {
       throw CLI::ValidationError(e.what());
     }
+    for (const std::string& f : args->free) {
+      if (f != "light-scale") {
+        throw CLI::ValidationError(
+            "--free", "compare frees light-scale only, not '" + f +
+                          "': every anisotropic member is fitted with psi held and with psi "
+                          "free, and the other parameters are the models' own (use fit --free " +
+                          f + " to fit one model so)");
+      }
+      request.compare.free_light_scale = true;
+    }
     request.compare.threads = args->threads;
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
-    const std::string options_text = " --folds " + std::to_string(args->folds) + " --seed " +
-                                     std::to_string(args->seed) + " --residual " + args->residual +
-                                     " --ceiling " + args->ceiling +
-                                     sample_options_text(args->read) + " --scene " + args->scene +
-                                     " --light " + args->light + " --view " + args->view;
+    const std::string options_text =
+        " --folds " + std::to_string(args->folds) + " --seed " + std::to_string(args->seed) +
+        " --residual " + args->residual + " --ceiling " + args->ceiling +
+        (request.compare.free_light_scale ? " --free light-scale" : "") +
+        sample_options_text(args->read) + " --scene " + args->scene + " --light " + args->light +
+        " --view " + args->view;
     request.report.command_line = "anisofit compare " + data + " --out " + args->out + options_text;
     std::error_code ec;
     const bool batch = args->data.size() > 1 || std::filesystem::is_directory(data, ec) ||
@@ -150,6 +167,15 @@ void register_compare(CLI::App& root) {
       if (args->task_count == 1 || args->merge) std::cout << args->out << "/index.html\n";
       return;
     }
+    // An option the data cannot take is a usage error, said before any fit (a batch's
+    // material says it as its error instead).
+    request.check_data = [&request](const Dataset& d) {
+      if (!request.compare.free_light_scale) return;
+      FitOptions o;
+      o.loss = request.compare.loss;
+      const std::string refusal = light_scale_refusal(d, o);
+      if (!refusal.empty()) throw CLI::ValidationError(refusal + " ('" + request.data_path + "')");
+    };
     const ComparisonOutcome outcome = run_comparison(request, say.sink());
     say_report(outcome, args->json, say);
   });

@@ -106,6 +106,7 @@ ComparisonOutcome run_comparison(const ComparisonRequest& request, const Compari
   } catch (const Error& e) {
     throw Error("--" + std::string(e.what()) + " ('" + request.data_path + "')");
   }
+  if (request.check_data) request.check_data(data);
   if (progress) {
     progress("loaded " + std::to_string(data.size()) + " samples, " +
              std::to_string(data.channels) + (data.channels == 1 ? " channel" : " channels") +

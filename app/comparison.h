@@ -3,6 +3,7 @@
 // each stage.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,9 @@ struct ComparisonRequest {
   std::string out_dir;
   CompareOptions compare;
   ReportOptions report;
+  // Called on the loaded samples before any fit, when set: what it throws ends the comparison
+  // with nothing written (the command line's usage errors about the data).
+  std::function<void(const Dataset&)> check_data;
 };
 
 // Where run_comparison says what it is doing. Each may be empty (nothing is said); each may be

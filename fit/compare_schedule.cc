@@ -55,6 +55,7 @@ FoldError fold_error(const Dataset& data, const std::vector<int>& fold, int f, c
   if (warm) o.init = init_from(c.fit, c.options);
   o.test_alternatives = false;  // only the parameters are used
   o.essentials_only = true;
+  o.free_light_scale = false;  // the data are divided by the scales already
   FitResult r;
   try {
     r = fitter(train_set, o);
@@ -359,6 +360,10 @@ class Schedule {
         // The comparison itself weighs the lobe against lambert and psi held against free.
         c.options.test_alternatives = false;
         c.options.test_held_ka = true;  // an offset is no candidate of the comparison
+        // The data are divided by the scales already: one round at them, for the errors.
+        c.options.free_light_scale = options_.free_light_scale;
+        c.options.light_scale_rounds = 1;
+        c.options.light_scale_held = options_.light_scale_held;
         c.options.interrupted = options_.interrupted;
         if (guess) {
           // A dropped guess stops its fits at once.

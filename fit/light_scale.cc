@@ -231,11 +231,16 @@ void light_scale_diagnostic(const ResidualData& rd, const Parametrization& p,
 
 std::string light_scale_refusal(const Dataset& data, const FitOptions& options) {
   std::string why;
-  if (light_groups(data, &why).empty()) {
+  const LightGroups groups = light_groups(data, &why);
+  if (groups.empty()) {
     return "--free light-scale fits one scale per fixed light, but " + why +
            ", so the samples do not fall under a few fixed lights (2 to " +
            std::to_string(kMaxLightGroups) + ", each with at least " +
            std::to_string(kMinLightGroupSamples) + " usable samples); leave --free light-scale out";
+  }
+  if (options.light_scale_held >= groups.size()) {  // a caller's mistake, said all the same
+    return "--free light-scale: the light held at 1 (" + std::to_string(options.light_scale_held) +
+           ") is not one of the samples' " + std::to_string(groups.size()) + " lights";
   }
   if (options.loss.kind != LossSpec::Kind::kNone && options.loss.auto_scale) {
     return "--free light-scale does not combine with --loss " + loss_name(options.loss) +

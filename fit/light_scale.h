@@ -91,10 +91,10 @@ void light_scale_diagnostic(const ResidualData& rd, const Parametrization& p,
                             const std::vector<double>& y, int threads, bool plain,
                             FitResult* result);
 
-// --free light-scale: at most kLightScaleRounds fits, each of the data with every light's
-// values (and sigmas) divided by its scale, from the previous solution; after each, the
-// scales take the test's step, until every step is below kLightScaleSettled of its error.
-inline constexpr int kLightScaleRounds = 8;
+// --free light-scale: at most kLightScaleRounds fits (fit/options.h), each of the data with
+// every light's values (and sigmas) divided by its scale, from the previous solution; after
+// each, the scales take the test's step, until every step is below kLightScaleSettled of its
+// error.
 inline constexpr double kLightScaleSettled = 0.1;
 
 // Why --free light-scale cannot apply to `data` with `options` (the samples not under a few

@@ -47,12 +47,21 @@ struct Ceiling {
   double value = 0.0;  // kGiven: finite and > 0
 };
 
+// --free light-scale's fits at most (fit/light_scale.h).
+inline constexpr int kLightScaleRounds = 8;
+
 struct FitOptions {
   FamilyMember model = FamilyMember::kTakagi;
   bool free_psi = false;  // psi stays at its initial value (0 unless --init psi=...) otherwise
   bool free_ka = false;   // the ambient term is a scene hack: held at 0 unless freed
   // One scale per fixed light, the brightest held at 1 (fit/light_scale.h, --free light-scale).
   bool free_light_scale = false;
+  // --free light-scale's fits at most and the light held at 1 (-1: the brightest as the
+  // scales go). A comparison fits its candidates to data its
+  // estimate has already divided by the scales with 1 round and that estimate's held light:
+  // the scales stay where they are, and the candidates' errors take in their uncertainty.
+  int light_scale_rounds = kLightScaleRounds;
+  int light_scale_held = -1;
   Gauge gauge;
   ResidualSpace residual = ResidualSpace::kLinear;
   LossSpec loss;

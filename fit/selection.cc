@@ -4,10 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/warning.h"
 #include "fit/compare_schedule.h"
+#include "fit/light_scale.h"
+#include "fit/solver.h"
 
 namespace anisofit {
 
@@ -118,14 +122,73 @@ SelectionVerdict select_candidate(const std::vector<Candidate>& candidates) {
   return v;
 }
 
+namespace {
+
+// CompareOptions::free_light_scale: the scales of the better (lower cost) of takagi and ohira
+// with psi free and --free light-scale, as the noise model takes the better of the two: a
+// scale per light also takes in the share of a model's misfit that is the same under a whole
+// light, the less the better the model fits. Isotropic data: takagi-iso alone.
+FitResult estimate_light_scales(const Dataset& data, const CompareOptions& options) {
+  std::vector<FamilyMember> members = {FamilyMember::kTakagi, FamilyMember::kOhira};
+  if (data.isotropic) members = {FamilyMember::kTakagiIso};
+  std::optional<FitResult> best;
+  std::string errors;
+  for (FamilyMember m : members) {
+    FitOptions o;
+    o.model = m;
+    o.free_psi = member_is_anisotropic(m);
+    o.free_light_scale = true;
+    o.residual = options.residual;
+    o.loss = options.loss;
+    o.ceiling = options.ceiling;
+    o.threads = options.threads;
+    o.test_alternatives = false;  // only the scales are used
+    o.essentials_only = true;
+    o.interrupted = options.interrupted;
+    try {
+      FitResult r = fit(data, o);
+      if (!best || r.cost < best->cost) best = std::move(r);
+    } catch (const Interrupted&) {
+      throw;
+    } catch (const OutOfMemory&) {
+      throw;
+    } catch (const Error& e) {
+      errors +=
+          std::string(errors.empty() ? "" : "; ") + std::string(member_name(m)) + ": " + e.what();
+    }
+  }
+  if (!best) throw Error("the lights' scales (--free light-scale) could not be fitted: " + errors);
+  return std::move(*best);
+}
+
+}  // namespace
+
 // Fits every candidate the data allow (plan_candidates), each with its folds, on a schedule
 // (fit/compare_schedule.h), orders them by complexity and selects among them
-// (select_candidate).
+// (select_candidate). With free_light_scale, on the data divided by the lights' scales.
 Selection compare_models(const Dataset& data, const CompareOptions& options) {
   validate_folds(options.folds, data.size());
   const auto t0 = std::chrono::steady_clock::now();
-  const CandidatePlan plan = plan_candidates(data, options);
-  FittedCandidates fitted = fit_candidates(data, plan.candidates, plan.options);
+  CandidatePlan plan = plan_candidates(data, options);
+  const Dataset* fitted_data = &data;
+  Dataset divided;
+  FitResult scales;
+  if (options.free_light_scale) {
+    FitOptions refused;  // the comparison's own options, as a fit of it would have them
+    refused.loss = options.loss;
+    const std::string refusal = light_scale_refusal(data, refused);
+    if (!refusal.empty()) throw Error(refusal);
+    scales = estimate_light_scales(data, options);
+    const LightGroups groups = light_groups(data);
+    std::vector<double> factor;
+    for (const LightScale& l : scales.light_scales) {
+      if (l.held) plan.options.light_scale_held = static_cast<int>(factor.size());
+      factor.push_back(l.scale);
+    }
+    divided = scaled_by_light(data, groups, factor);
+    fitted_data = &divided;
+  }
+  FittedCandidates fitted = fit_candidates(*fitted_data, plan.candidates, plan.options);
   if (fitted.candidates.empty()) {
     std::string errors;
     for (const FailedCandidate& f : fitted.failed) errors += "; " + f.label + ": " + f.error;
@@ -138,6 +201,20 @@ Selection compare_models(const Dataset& data, const CompareOptions& options) {
   sel.noise_model = std::move(fitted.noise_model);
   sel.noise_floor = fitted.noise_floor;
   sel.noise_relative = fitted.noise_relative;
+  if (options.free_light_scale) {
+    sel.light_scales = scales.light_scales;
+    sel.light_scale_label = candidate_label(scales.model, member_is_anisotropic(scales.model));
+    sel.light_scale_rounds = scales.light_scale_rounds;
+    // A candidate's one round was at the scales, on the divided data: its scales are the
+    // estimate's, their errors its own (relative to them) in the data's units.
+    for (Candidate& c : sel.candidates) {
+      for (std::size_t g = 0; g < c.fit.light_scales.size() && g < sel.light_scales.size(); ++g) {
+        c.fit.light_scales[g].scale = sel.light_scales[g].scale;
+        c.fit.light_scales[g].error *= sel.light_scales[g].scale;
+      }
+      c.fit.light_scale_rounds = sel.light_scale_rounds;
+    }
+  }
   std::stable_sort(
       sel.candidates.begin(), sel.candidates.end(),
       [](const Candidate& a, const Candidate& b) { return a.fit.n_free < b.fit.n_free; });

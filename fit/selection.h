@@ -85,6 +85,15 @@ struct CompareOptions {
   // fit on one thread, so the numbers are the same whatever the count.
   int threads = 0;
   bool with_psi_free = true;  // also try psi free for the anisotropic members
+  // One scale per fixed light (fit/light_scale.h): estimated once, the better of takagi and
+  // ohira with psi free fitted with --free light-scale (takagi-iso for isotropic data), and
+  // every candidate, fold and noise fit then sees the data with each light divided by its
+  // scale. The candidates' errors take in the scales' uncertainty at those values (each is
+  // fitted with the scales free for one round, FitOptions::light_scale_rounds); BIC counts
+  // the scales in every candidate alike.
+  bool free_light_scale = false;
+  // Set by compare_models from its estimate: the light held at 1.
+  int light_scale_held = -1;
   // Members to try; empty means the whole family.
   std::vector<FamilyMember> members;
   // A fold's refit starts from its candidate's solution on every sample (FitOptions::init);
@@ -184,6 +193,11 @@ struct Selection {
   std::string noise_model;      // where the weights came from, in words
   double noise_floor = 0.0;     // s0 (intensity units), when estimated
   double noise_relative = 0.0;  // s1, when estimated
+  // CompareOptions::free_light_scale: the scales the data were divided by (the brightest held
+  // at 1), their errors from the fit that estimated them, its label and its fits.
+  std::vector<LightScale> light_scales;
+  std::string light_scale_label;
+  int light_scale_rounds = 0;
   double seconds = 0.0;
 };
 
@@ -193,7 +207,9 @@ struct Selection {
 void validate_folds(int folds, std::size_t samples);
 
 // Throws Error when no candidate can be fitted at all (every message is in the error), for
-// folds validate_folds refuses, and Interrupted when options.interrupted asks it to stop.
+// folds validate_folds refuses, where options.free_light_scale cannot apply to `data`
+// (light_scale_refusal's sentence) or its estimate cannot be fitted, and Interrupted when
+// options.interrupted asks it to stop.
 Selection compare_models(const Dataset& data, const CompareOptions& options);
 
 }  // namespace anisofit

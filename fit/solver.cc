@@ -269,10 +269,13 @@ FitResult fit_light_scales(const Dataset& data, const FitOptions& options) {
   LightScaleRound round;
   round.groups = &groups;
   FitResult result;
+  const int rounds = std::clamp(options.light_scale_rounds, 1, kLightScaleRounds);
   for (int r = 1;; ++r) {
     round.reference =
-        static_cast<int>(std::max_element(scale.begin(), scale.end()) - scale.begin());
-    round.last = r == kLightScaleRounds;
+        options.light_scale_held >= 0
+            ? options.light_scale_held
+            : static_cast<int>(std::max_element(scale.begin(), scale.end()) - scale.begin());
+    round.last = r == rounds;
     result = fit_with(scaled_by_light(data, groups, scale), o, nullptr, &round);
     result.light_scale_rounds = r;
     if (round.settled || round.last) break;

@@ -58,6 +58,19 @@ nlohmann::json warnings_json(const std::vector<Warning>& warnings) {
   return a;
 }
 
+nlohmann::json light_scales_json(const std::vector<LightScale>& lights) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const LightScale& l : lights) {
+    out.push_back({{"theta_i_deg", l.theta_i_deg},
+                   {"phi_i_deg", l.phi_i_deg},
+                   {"scale", number(l.scale)},
+                   {"error", number(l.error)},
+                   {"samples", l.samples},
+                   {"held", l.held}});
+  }
+  return out;
+}
+
 nlohmann::json fit_result_json(const FitResult& r) {
   nlohmann::json j;
   j["model"] = std::string(member_name(r.model));
@@ -123,16 +136,7 @@ nlohmann::json fit_result_json(const FitResult& r) {
                       {"threshold", kOptimalityTolerance},
                       {"ok", r.first_order_ok}};
   if (!r.light_scales.empty()) {  // --free light-scale
-    nlohmann::json lights = nlohmann::json::array();
-    for (const LightScale& l : r.light_scales) {
-      lights.push_back({{"theta_i_deg", l.theta_i_deg},
-                        {"phi_i_deg", l.phi_i_deg},
-                        {"scale", number(l.scale)},
-                        {"error", number(l.error)},
-                        {"samples", l.samples},
-                        {"held", l.held}});
-    }
-    j["light_scales"] = lights;
+    j["light_scales"] = light_scales_json(r.light_scales);
     j["light_scale_rounds"] = r.light_scale_rounds;
   }
   j["warnings"] = warnings_json(r.warnings);

@@ -24,6 +24,9 @@ nlohmann::json fit_result_json(const FitResult& result);
 nlohmann::ordered_json fit_file_json(const FitResult& result, const std::string& data,
                                      double load_seconds);
 
+// --free light-scale's scales, one object a light (the fit's "light_scales").
+nlohmann::json light_scales_json(const std::vector<LightScale>& lights);
+
 // One warning, and a list of them, in that form.
 nlohmann::json warning_json(const Warning& warning);
 nlohmann::json warnings_json(const std::vector<Warning>& warnings);

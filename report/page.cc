@@ -213,6 +213,29 @@ void dataset_section(std::ostringstream& h, const PageInput& in) {
                                            : "Hover a grazing sample for its angles."));
 }
 
+// compare --free light-scale: the scales every candidate's data were divided by.
+void light_scales_table(std::ostringstream& h, const Selection& sel) {
+  if (sel.light_scales.empty()) return;
+  h << "<h3>Light scales</h3>\n<p>One scale per fixed light (measured / true, the brightest "
+       "held at 1), estimated once by "
+    << esc(sel.light_scale_label) << " with the scales free (" << sel.light_scale_rounds
+    << (sel.light_scale_rounds == 1 ? " fit" : " fits")
+    << "). Every candidate and fold was fitted to the data with each light divided by its "
+       "scale; each candidate&rsquo;s standard errors include the scales&rsquo; uncertainty, "
+       "and its BIC counts them.</p>\n"
+    << table_open(
+           "<th>&theta;<sub>i</sub></th><th>&phi;<sub>i</sub></th><th>samples</th>"
+           "<th>scale</th>");
+  for (const LightScale& l : sel.light_scales) {
+    h << "<tr><td class=\"num\">" << deg(l.theta_i_deg) << "</td><td class=\"num\">"
+      << deg(l.phi_i_deg) << "</td><td class=\"num\">" << l.samples << "</td><td class=\"num\">"
+      << (l.held ? std::string("1 (held)")
+                 : format_fixed(l.scale, 4) + " &plusmn; " + format_fixed(l.error, 4))
+      << "</td></tr>\n";
+  }
+  h << kTableClose;
+}
+
 void models_section(std::ostringstream& h, const PageInput& in) {
   const Context& ctx = *in.ctx;
   const Selection& sel = ctx.sel;
@@ -255,6 +278,7 @@ void models_section(std::ostringstream& h, const PageInput& in) {
     h << "</td></tr>\n";
   }
   h << kTableClose;
+  light_scales_table(h, sel);
 
   h << "<h3>Error by region</h3>\n";
   std::string head = "<th>model</th>";

@@ -162,6 +162,11 @@ nlohmann::json report_json(const Context& ctx, const ReportOptions& options,
   j["noise"] = {{"from_file", d.has_sigma},
                 {"floor", number(sel.noise_floor)},
                 {"relative", number(sel.noise_relative)}};
+  if (!sel.light_scales.empty()) {  // compare --free light-scale
+    j["light_scales"] = {{"estimated_by", sel.light_scale_label},
+                         {"rounds", sel.light_scale_rounds},
+                         {"lights", light_scales_json(sel.light_scales)}};
+  }
   j["dataset"] = dataset_json(ctx);
   nlohmann::json highlights = nlohmann::json::array();
   for (std::size_t i = 0; i < renders.highlights.size(); ++i) {
@@ -197,6 +202,7 @@ nlohmann::json report_json(const Context& ctx, const ReportOptions& options,
                   {"loss", loss_name(ctx.in.compare.loss)},
                   {"threads", ctx.in.compare.threads},
                   {"with_psi_free", ctx.in.compare.with_psi_free},
+                  {"free_light_scale", ctx.in.compare.free_light_scale},
                   {"render_size", options.render_size},
                   {"render_samples", options.render_samples}};
   j["seconds"] = sel.seconds;

@@ -165,6 +165,19 @@ std::vector<std::string> summary_lines(const Selection& sel) {
     if (significant) add(*kd, e, "");
   }
   lines.push_back(params);
+  if (!sel.light_scales.empty()) {  // compare --free light-scale
+    std::string lights = "light scales (estimated once by " + sel.light_scale_label +
+                         "; every candidate fitted to the data divided by them, its errors "
+                         "with their uncertainty):";
+    for (const LightScale& l : sel.light_scales) {
+      lights += " theta_i " + format_sig(l.theta_i_deg, 4) + " phi_i " +
+                format_sig(l.phi_i_deg, 4) + " " +
+                (l.held ? std::string("1 (held)")
+                        : format_fixed(l.scale, 4) + " +- " + format_fixed(l.error, 4)) +
+                (&l == &sel.light_scales.back() ? "" : ",");
+    }
+    lines.push_back(lights);
+  }
 
   const int rival = main_rival(sel);
   if (rival < 0) {
