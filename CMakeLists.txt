@@ -310,7 +310,8 @@ if(ANISOFIT_BUILD_TESTS)
   set(ANISOFIT_CLI_TESTS cli_blender_test cli_compare_batch_test cli_compare_progress_test cli_degenerate_test cli_eval_test
       cli_grammar_test
       cli_export_test cli_memory_test cli_report_swap_test cli_rgl_test cli_safety_test
-      cli_light_scale_test cli_saturation_test fit_stability_test render_test
+      cli_compare_light_scale_test cli_light_scale_test cli_saturation_test fit_stability_test
+      render_test
       report_test synthetic_test)
   set(ANISOFIT_STUDY_TESTS fit_stability_test)
   # Suites of whole comparisons whose property is not the memory behaviour of the code they
