@@ -58,3 +58,25 @@ def test_a_random_design_is_refused():
     data = anisofit.synth("takagi", TRUTH, "random", count=400, noise_rel=0.01, seed=1)
     with pytest.raises(ValueError, match="do not fall under a few fixed lights.*leave --free light-scale out"):
         anisofit.fit(data, "takagi", free=["psi", "light-scale"])
+
+
+def test_compare_report_with_the_scales_is_valid(tmp_path):
+    # Property: `compare --free light-scale` on the same samples writes a report.json valid
+    # against docs/schemas/compare-report.schema.json, with the four lights' scales, the bright
+    # one held at 1, and options.free_light_scale true.
+    from conftest import run_cli
+    from test_json_schemas import errors
+
+    samples = tmp_path / "lights.csv"
+    lights(1.05).to_csv(samples)
+    out = tmp_path / "report.json"
+    run_cli("compare", samples, "--out", tmp_path / "rep", "--folds", "0", "--threads", "2",
+            "--free", "light-scale", "--json-out", out)
+    doc = json.loads(out.read_text())
+    assert errors("compare-report", doc) == []
+    assert doc["options"]["free_light_scale"] is True
+    lights_json = doc["light_scales"]["lights"]
+    assert len(lights_json) == 4
+    assert [l["held"] for l in lights_json].count(True) == 1
+    held = next(l for l in lights_json if l["held"])
+    assert (held["theta_i_deg"], held["phi_i_deg"], held["scale"]) == (30.0, 0.0, 1.0)
