@@ -22,6 +22,34 @@
 
 namespace anisofit::app {
 
+namespace {
+
+// --free: light-scale alone (psi is tried held and free by the comparison itself).
+void apply_free_options(const std::vector<std::string>& free, ComparisonRequest* request) {
+  for (const std::string& f : free) {
+    if (f != "light-scale") {
+      throw CLI::ValidationError(
+          "--free", "compare frees light-scale only, not '" + f +
+                        "': every anisotropic member is fitted with psi held and with psi free, "
+                        "and the other parameters are the models' own (use fit --free " +
+                        f + " to fit one model so)");
+    }
+    request->compare.free_light_scale = true;
+  }
+}
+
+// --free light-scale on samples it cannot apply to is a usage error, said before any fit (a
+// batch's material says it as its error instead, from compare_models).
+void refuse_light_scale(const ComparisonRequest& request, const Dataset& data) {
+  if (!request.compare.free_light_scale) return;
+  FitOptions o;
+  o.loss = request.compare.loss;
+  const std::string refusal = light_scale_refusal(data, o);
+  if (!refusal.empty()) throw CLI::ValidationError(refusal + " ('" + request.data_path + "')");
+}
+
+}  // namespace
+
 void register_compare(CLI::App& root) {
   auto* cmd = root.add_subcommand(
       "compare",
@@ -121,16 +149,7 @@ void register_compare(CLI::App& root) {
     } catch (const Error& e) {
       throw CLI::ValidationError(e.what());
     }
-    for (const std::string& f : args->free) {
-      if (f != "light-scale") {
-        throw CLI::ValidationError(
-            "--free", "compare frees light-scale only, not '" + f +
-                          "': every anisotropic member is fitted with psi held and with psi "
-                          "free, and the other parameters are the models' own (use fit --free " +
-                          f + " to fit one model so)");
-      }
-      request.compare.free_light_scale = true;
-    }
+    apply_free_options(args->free, &request);
     request.compare.threads = args->threads;
     request.report.generator = std::string("anisofit ") + ANISOFIT_VERSION;
     const std::string options_text =
@@ -167,15 +186,7 @@ void register_compare(CLI::App& root) {
       if (args->task_count == 1 || args->merge) std::cout << args->out << "/index.html\n";
       return;
     }
-    // An option the data cannot take is a usage error, said before any fit (a batch's
-    // material says it as its error instead).
-    request.check_data = [&request](const Dataset& d) {
-      if (!request.compare.free_light_scale) return;
-      FitOptions o;
-      o.loss = request.compare.loss;
-      const std::string refusal = light_scale_refusal(d, o);
-      if (!refusal.empty()) throw CLI::ValidationError(refusal + " ('" + request.data_path + "')");
-    };
+    request.check_data = [&request](const Dataset& d) { refuse_light_scale(request, d); };
     const ComparisonOutcome outcome = run_comparison(request, say.sink());
     say_report(outcome, args->json, say);
   });
