@@ -50,10 +50,12 @@ OffsetSums angle_offset_sums(const Dataset& recorded,
                              const ResidualData& rd, const Parametrization& p,
                              const std::vector<double>& y, int threads);
 
-// The default fit's test looks at an evenly spaced subsample of at most this many samples (a
-// pass with the offsets' derivatives costs several of the fit's own; at 4096 samples an offset
-// that moves a parameter by half its error at the full size is still found far beyond p 1e-3).
-inline constexpr std::size_t kAngleTestSubsample = 4096;
+// The default fit's test looks at an evenly spaced subsample of at most this many samples: a
+// pass with the offsets' derivatives (dual numbers) costs about ten of the fit's own, and at
+// 4096 it added 15 % to the default fit of 10^4 samples (0.8 ms); at 2048 theta_i read 0.5 deg
+// high on the reference data is still found on 10 of 10 seeds (9 of 10 at 1024), and the fit
+// of 10^3 to 10^6 samples costs what it did before the test within noise (fit_bench).
+inline constexpr std::size_t kAngleTestSubsample = 2048;
 
 // The sums of angle_offset_sums over that subsample of rd's samples (all of them when there are
 // few enough); *n_residuals the residuals summed.
