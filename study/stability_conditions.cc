@@ -7,6 +7,7 @@
 #include "brdf/family.h"
 #include "brdf/params.h"
 #include "core/angles.h"
+#include "fit/angle_offsets.h"
 
 namespace anisofit::study {
 namespace {
@@ -137,6 +138,11 @@ void add_weak_data(std::vector<Condition>& out) {
       "subtracted, 3 % of the lobe's peak): the fits that hold ka at 0 take it into kd and "
       "the lobe's tails; the score test of the held ka warns ka_held_misfits and says --free ka")
       .truth.model.ka[0] = 0.03;
+  add(out, "theta_i +0.5 deg",
+      "as clean with every theta_i recorded 0.5 deg above the truth (an encoder's zero error): "
+      "the narrow lobe moves against the samples and ks c comes out a few per cent low; the "
+      "score test of the angle offsets warns angle_offset and says --free dtheta-i")
+      .theta_i_offset_deg = 0.5;
   Condition& bright = add(
       out, "one light 5% bright",
       "model T with a weak lobe (a/c 0.1, b/c 0.4, ks 0.1, kd 0.5, psi 20 deg) under four fixed "
@@ -153,6 +159,17 @@ void add_weak_data(std::vector<Condition>& out) {
   bright.design.count = 400;
   bright.force_free_psi = true;
   bright.bright_light = 0.05;
+  Condition& weak = add(out, "weak lobe, 4 lights",
+                        "model T with a weak lobe (a/c 0.1, b/c 0.4, ks 0.01, kd 0.5: ks c is 2 % "
+                        "of kd) under four fixed lights (theta_i 30 and 50, phi_i 0 and 90; 400 "
+                        "samples, 1 % noise), the lights equally bright: few samples see the "
+                        "lobe, whose shape the data barely determine");
+  weak.truth.model.ks[0] = 0.01, weak.truth.model.kd[0] = 0.5;
+  weak.truth.model.s1 = 0.1, weak.truth.model.s2 = 0.4;
+  weak.design.kind = DesignKind::kLights;
+  weak.design.light_theta = {30.0, 50.0};
+  weak.design.plane_phi_i = {0.0, 90.0};
+  weak.design.count = 400;
 }
 
 // Lobes at the edges of what the model and the sampling resolve, and data made by other
@@ -229,6 +246,15 @@ Dataset make_data(const Condition& c, std::uint64_t seed) {
         continue;
       for (int ch = 0; ch < all.channels; ++ch) all.brdf[ch][i] *= 1.0 + c.bright_light;
     }
+  }
+  if (c.theta_i_offset_deg != 0.0) {
+    // The recorded angles are the truth plus the offset: the correction of the offset's negative.
+    all = with_angle_offsets(all, {-c.theta_i_offset_deg * kDegToRad, 0.0, 0.0});
+    std::vector<std::size_t> rows;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (all.theta_i[i] < 89.9) rows.push_back(i);
+    }
+    all = all.subset(rows);
   }
   if (!c.keep) return all;
   std::vector<std::size_t> rows;

@@ -40,6 +40,9 @@ struct Condition {
   // > 0: the samples of the design's first light (theta_i light_theta[0], phi_i
   // plane_phi_i[0]; the lights design) this much brighter (x (1 + bright_light)).
   double bright_light = 0.0;
+  // != 0: every sample's theta_i recorded this much above the truth (deg; an encoder's zero
+  // error), the samples it takes to 89.9 deg or beyond left out.
+  double theta_i_offset_deg = 0.0;
 };
 
 // Every condition, in the doc's order (the reference "clean" first).

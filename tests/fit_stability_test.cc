@@ -54,6 +54,9 @@ const std::vector<std::string> kAssertedConditions = {
     "N = 50",
     "saturated 30%",
     "offset 0.03",
+    "theta_i +0.5 deg",
+    "weak lobe, 4 lights",
+    "one light 5% bright",
 };
 
 constexpr int kSeeds = 5;         // per cell, default fit
