@@ -13,10 +13,11 @@ namespace anisofit::study {
 
 std::vector<std::string> alarm_codes() {
   std::vector<std::string> out;
-  for (const WarningCode c : {WarningCode::kHeavyTails, WarningCode::kResidualsConcentrated,
-                              WarningCode::kLobeNotSignificant, WarningCode::kPsiHeldMisfits,
-                              WarningCode::kKaHeldMisfits, WarningCode::kSigmaInconsistent,
-                              WarningCode::kSaturated, WarningCode::kLightScaleDiffers}) {
+  for (const WarningCode c :
+       {WarningCode::kHeavyTails, WarningCode::kResidualsConcentrated,
+        WarningCode::kLobeNotSignificant, WarningCode::kPsiHeldMisfits, WarningCode::kKaHeldMisfits,
+        WarningCode::kSigmaInconsistent, WarningCode::kSaturated, WarningCode::kLightScaleDiffers,
+        WarningCode::kAngleOffset}) {
     out.emplace_back(warning_code_name(c));
   }
   return out;
