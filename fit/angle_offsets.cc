@@ -87,33 +87,14 @@ OffsetSums zero_sums(int size) {
           Eigen::VectorXd::Zero(size)};
 }
 
-Eigen::MatrixXd select(const Eigen::MatrixXd& m, const std::vector<int>& rows,
-                       const std::vector<int>& cols) {
-  Eigen::MatrixXd out(rows.size(), cols.size());
-  for (std::size_t a = 0; a < rows.size(); ++a) {
-    for (std::size_t b = 0; b < cols.size(); ++b) out(a, b) = m(rows[a], cols[b]);
-  }
-  return out;
-}
-
-// The solver variables inside their bounds (a variable at a bound is held there).
-std::vector<int> inside_variables(const Parametrization& p, const std::vector<double>& y) {
-  const std::vector<int> sides = bound_sides(p, y);
-  std::vector<int> out;
-  for (int j = 0; j < p.n(); ++j) {
-    if (sides[j] == 0) out.push_back(j);
-  }
-  return out;
-}
-
 // Whether column `candidate` keeps more than kAngleOffsetIdentified of its size with the
 // `fitted` columns projected out (its Schur complement against theirs).
 bool identified(const Eigen::MatrixXd& jtj, const std::vector<int>& fitted, int candidate) {
   const double own = jtj(candidate, candidate);
   if (!(own > 0.0) || !std::isfinite(own)) return false;
   if (fitted.empty()) return true;
-  const Eigen::MatrixXd a = select(jtj, fitted, fitted);
-  const Eigen::VectorXd b = select(jtj, fitted, {candidate});
+  const Eigen::MatrixXd a = jtj(fitted, fitted);
+  const Eigen::VectorXd b = jtj(fitted, std::vector<int>{candidate});
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(a);
   if (ldlt.info() != Eigen::Success) return false;
   const double projected = own - b.dot(ldlt.solve(b));
@@ -239,7 +220,7 @@ AngleOffsetTest angle_offset_test(const OffsetSums& sums, const Parametrization&
   AngleOffsetTest out;
   out.se_deg.fill(kNaN);
   const int k = p.n();
-  std::vector<int> fitted = inside_variables(p, y);
+  std::vector<int> fitted = inside_bounds(p, y);
   for (int j = 0; j < kAngleOffsetCount; ++j) {
     if (angles.free[j]) fitted.push_back(k + j);  // fitted already: a regressor, not tested
   }
@@ -259,17 +240,17 @@ AngleOffsetTest angle_offset_test(const OffsetSums& sums, const Parametrization&
   }
   // The first-order shift of the fitted variables when the offsets take their step, against
   // the variables' own HC1 sandwich errors.
-  const Eigen::MatrixXd a = select(sums.jtj, fitted, fitted);
+  const Eigen::MatrixXd a = sums.jtj(fitted, fitted);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(a);
   if (ldlt.info() != Eigen::Success || fitted.empty()) return out;
-  const Eigen::VectorXd shift = -ldlt.solve(select(sums.jtj, fitted, tested) * out.score.step);
+  const Eigen::VectorXd shift = -ldlt.solve(sums.jtj(fitted, tested) * out.score.step);
   const Eigen::MatrixXd a_inv = ldlt.solve(Eigen::MatrixXd::Identity(a.rows(), a.cols()));
   const std::size_t used = fitted.size() + tested.size();
   const double hc1 = n_residuals > used ? static_cast<double>(n_residuals) /
                                               static_cast<double>(n_residuals - used)
                                         : kNaN;
   const Eigen::VectorXd se =
-      (hc1 * a_inv * select(sums.meat, fitted, fitted) * a_inv).diagonal().cwiseSqrt();
+      (hc1 * a_inv * sums.meat(fitted, fitted) * a_inv).diagonal().cwiseSqrt();
   for (std::size_t f = 0; f < fitted.size(); ++f) {
     if (fitted[f] >= k || !(se[f] > 0.0)) continue;  // a freed offset is not the model's
     const double b = std::fabs(shift[f]) / se[f];
@@ -358,13 +339,13 @@ Eigen::MatrixXd ProfiledOffsets::profile(const Eigen::MatrixXd& joint_meat) cons
   all.insert(all.end(), offsets.begin(), offsets.end());
   Eigen::MatrixXd l(k, k + m);
   l << Eigen::MatrixXd::Identity(k, k), -bc;
-  return l * select(joint_meat, all, all) * l.transpose();
+  return l * joint_meat(all, all) * l.transpose();
 }
 
 Eigen::MatrixXd ProfiledOffsets::joint_bread(const OffsetSums& sums) const {
   std::vector<int> all = inside;
   all.insert(all.end(), offsets.begin(), offsets.end());
-  const Eigen::MatrixXd j = select(sums.jtj, all, all);
+  const Eigen::MatrixXd j = sums.jtj(all, all);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(j);
   const Eigen::MatrixXd inverse = ldlt.solve(Eigen::MatrixXd::Identity(j.rows(), j.cols()));
   const int size = static_cast<int>(sums.jtj.rows());
@@ -381,7 +362,7 @@ ProfiledOffsets profile_angle_offsets(const OffsetSums& sums, const Parametrizat
                                       FitResult* result) {
   const int k = p.n();
   ProfiledOffsets prof;
-  const std::vector<int> fitted = inside_variables(p, y);
+  const std::vector<int> fitted = inside_bounds(p, y);
   prof.inside = fitted;
   std::vector<int>& offsets = prof.offsets;
   std::vector<int> with = fitted;
@@ -408,11 +389,11 @@ ProfiledOffsets profile_angle_offsets(const OffsetSums& sums, const Parametrizat
   // The model's estimating equations with the offsets profiled out, over every variable.
   std::vector<int> model(k);
   for (int j = 0; j < k; ++j) model[j] = j;
-  const Eigen::MatrixXd b = select(sums.jtj, model, offsets);
-  const Eigen::MatrixXd c = select(sums.jtj, offsets, offsets);
+  const Eigen::MatrixXd b = sums.jtj(model, offsets);
+  const Eigen::MatrixXd c = sums.jtj(offsets, offsets);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(c);
   prof.bc = ldlt.solve(b.transpose()).transpose();  // B C^-1
-  acc->jtj = select(sums.jtj, model, model) - prof.bc * b.transpose();
+  acc->jtj = sums.jtj(model, model) - prof.bc * b.transpose();
   acc->meat = prof.profile(sums.meat);
   return prof;
 }

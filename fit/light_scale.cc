@@ -13,15 +13,6 @@
 namespace anisofit {
 namespace {
 
-Eigen::MatrixXd select(const Eigen::MatrixXd& m, const std::vector<int>& rows,
-                       const std::vector<int>& cols) {
-  Eigen::MatrixXd out(rows.size(), cols.size());
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    for (std::size_t j = 0; j < cols.size(); ++j) out(i, j) = m(rows[i], cols[j]);
-  }
-  return out;
-}
-
 // The sums over rows [solver variables, one scale column per light] from the lights' own
 // sums: a sample's row has its light's column alone, so the lights' columns are orthogonal.
 struct JointSums {
@@ -130,11 +121,7 @@ LightScaleTest light_scale_test(const ResidualData& rd, const Parametrization& p
   const JointSums s = joint_sums(acc, k);
   out.rtr.resize(n_groups);
   for (int g = 0; g < n_groups; ++g) out.rtr[g] = acc[g].rtr;
-  const std::vector<int> sides = bound_sides(p, y);
-  std::vector<int> fitted;
-  for (int j = 0; j < k; ++j) {
-    if (sides[j] == 0) fitted.push_back(j);
-  }
+  const std::vector<int> fitted = inside_bounds(p, y);
   const std::size_t n = rd.n_used;
   if (reference < 0) {  // the brightest: the largest one-step scale with light 0 held
     const ScoreTest first = score_test(s.jtj, s.jtr, s.meat, fitted, all_but(n_groups, k, 0), n);
@@ -159,15 +146,14 @@ LightScaleTest light_scale_test(const ResidualData& rd, const Parametrization& p
   out.made = true;
   // The fitted variables' covariance with the scales held (A^-1, or A^-1 M A^-1 n/(n - kf))
   // and the bias the one-step scales put into them: A^-1 B step.
-  const Eigen::MatrixXd a = select(s.jtj, fitted, fitted);
+  const Eigen::MatrixXd a = s.jtj(fitted, fitted);
   const Eigen::LDLT<Eigen::MatrixXd> a_ldlt(a);
   if (a_ldlt.info() != Eigen::Success) return out;
   const Eigen::MatrixXd a_inv = a_ldlt.solve(Eigen::MatrixXd::Identity(nf, nf));
   const double dn = static_cast<double>(n);
   const Eigen::MatrixXd held =
-      plain ? a_inv
-            : Eigen::MatrixXd(a_inv * select(s.meat, fitted, fitted) * a_inv * (dn / (dn - nf)));
-  const Eigen::VectorXd bias = a_inv * select(s.jtj, fitted, tested) * out.test.step;
+      plain ? a_inv : Eigen::MatrixXd(a_inv * s.meat(fitted, fitted) * a_inv * (dn / (dn - nf)));
+  const Eigen::VectorXd bias = a_inv * s.jtj(fitted, tested) * out.test.step;
   for (int f = 0; f < nf; ++f) {
     const int j = fitted[f];
     if (j != p.i_r1 && j != p.i_r2 && j != p.i_psi) continue;
@@ -177,13 +163,12 @@ LightScaleTest light_scale_test(const ResidualData& rd, const Parametrization& p
   // With the scales fitted: the fitted block of the joint covariance.
   std::vector<int> both = fitted;
   both.insert(both.end(), tested.begin(), tested.end());
-  const Eigen::MatrixXd h = select(s.jtj, both, both);
+  const Eigen::MatrixXd h = s.jtj(both, both);
   const Eigen::LDLT<Eigen::MatrixXd> h_ldlt(h);
   if (h_ldlt.info() != Eigen::Success) return out;
   const Eigen::MatrixXd h_inv = h_ldlt.solve(Eigen::MatrixXd::Identity(nf + nt, nf + nt));
   const Eigen::MatrixXd joint =
-      plain ? h_inv
-            : Eigen::MatrixXd(h_inv * select(s.meat, both, both) * h_inv * (dn / (dn - nf - nt)));
+      plain ? h_inv : Eigen::MatrixXd(h_inv * s.meat(both, both) * h_inv * (dn / (dn - nf - nt)));
   const Eigen::MatrixXd added = joint.topLeftCorner(nf, nf) - held;
   if (!added.allFinite()) return out;
   for (int f = 0; f < nf; ++f) {

@@ -94,6 +94,15 @@ std::vector<int> bound_sides(const Parametrization& p, const std::vector<double>
   return side;
 }
 
+std::vector<int> inside_bounds(const Parametrization& p, const std::vector<double>& y) {
+  const std::vector<int> side = bound_sides(p, y);
+  std::vector<int> out;
+  for (int j = 0; j < p.n(); ++j) {
+    if (side[j] == 0) out.push_back(j);
+  }
+  return out;
+}
+
 void Parametrization::to_full(const double* y, double* x) const {
   const double scale = i_scale >= 0 ? y[i_scale] : gauge.value;
   switch (mode) {

@@ -73,6 +73,9 @@ class Parametrization {
 // kAtBoundTolerance of the bound, relative to max(1, |y|)).
 inline constexpr double kAtBoundTolerance = 1e-7;
 std::vector<int> bound_sides(const Parametrization& p, const std::vector<double>& y);
+// The solver variables inside their bounds (bound_sides 0), in order: those a test's
+// projection fits (a variable at a bound is held there).
+std::vector<int> inside_bounds(const Parametrization& p, const std::vector<double>& y);
 
 // The data as the residuals see it: target, weight per residual, and the loss.
 struct ResidualData {

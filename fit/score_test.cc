@@ -6,24 +6,7 @@
 #include <numbers>
 
 namespace anisofit {
-namespace {
-
-Eigen::MatrixXd select(const Eigen::MatrixXd& m, const std::vector<int>& rows,
-                       const std::vector<int>& cols) {
-  Eigen::MatrixXd out(rows.size(), cols.size());
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    for (std::size_t j = 0; j < cols.size(); ++j) out(i, j) = m(rows[i], cols[j]);
-  }
-  return out;
-}
-
-Eigen::VectorXd select(const Eigen::VectorXd& v, const std::vector<int>& rows) {
-  Eigen::VectorXd out(rows.size());
-  for (std::size_t i = 0; i < rows.size(); ++i) out(i) = v(rows[i]);
-  return out;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 double chi_square_survival(double x, int n) {
   if (n < 1 || !(x > 0.0)) return 1.0;
@@ -64,19 +47,19 @@ ScoreTest score_test(const Eigen::MatrixXd& jtj, const Eigen::VectorXd& jtr,
   // u = L s with L = [-B^T A^-1, I]; its variance L M L^T (M the meat over the same rows).
   Eigen::MatrixXd proj(m, p);  // B^T A^-1
   if (p > 0) {
-    const Eigen::MatrixXd a = select(jtj, fitted, fitted);
+    const Eigen::MatrixXd a = jtj(fitted, fitted);
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(a);
     if (ldlt.info() != Eigen::Success) return out;
-    proj = ldlt.solve(select(jtj, fitted, tested)).transpose();
+    proj = ldlt.solve(jtj(fitted, tested)).transpose();
   }
   std::vector<int> all = fitted;
   all.insert(all.end(), tested.begin(), tested.end());
   Eigen::MatrixXd l(m, p + m);
   l << -proj, Eigen::MatrixXd::Identity(m, m);
-  const Eigen::VectorXd u = l * select(jtr, all);
-  const Eigen::MatrixXd s = l * select(jtj, all, tested);  // C - B^T A^-1 B
+  const Eigen::VectorXd u = l * jtr(all);
+  const Eigen::MatrixXd s = l * jtj(all, tested);  // C - B^T A^-1 B
   const double hc1 = static_cast<double>(n_residuals) / static_cast<double>(n_residuals - k);
-  const Eigen::MatrixXd v = hc1 * l * select(meat, all, all) * l.transpose();
+  const Eigen::MatrixXd v = hc1 * l * meat(all, all) * l.transpose();
   const Eigen::LDLT<Eigen::MatrixXd> v_ldlt(v), s_ldlt(s);
   if (v_ldlt.info() != Eigen::Success || s_ldlt.info() != Eigen::Success) return out;
   if (!(v_ldlt.vectorD().minCoeff() > 0.0) || !(s_ldlt.vectorD().minCoeff() > 0.0)) return out;
