@@ -294,6 +294,18 @@ double lambert_bic(const ResidualData& rd, bool has_sigma, bool free_ka, int thr
   return lambert.bic;
 }
 
+std::optional<FitResult> refit_alternative(const RefitFn& refit, const FitOptions& options) {
+  try {
+    return refit(options);
+  } catch (const Interrupted&) {
+    throw;  // a request to stop the fit, not a failure of the alternative
+  } catch (const OutOfMemory&) {
+    throw;
+  } catch (const Error&) {
+    return std::nullopt;
+  }
+}
+
 void lobe_significance(const ResidualData& rd, bool has_sigma, const FitOptions& options,
                        const RefitFn& refit, FitResult* result) {
   if (!member_has_lobe(options.model) || !options.test_alternatives) return;
@@ -308,15 +320,9 @@ void lobe_significance(const ResidualData& rd, bool has_sigma, const FitOptions&
     o.threads = options.threads;
     o.essentials_only = true;  // only its BIC is read
     o.interrupted = options.interrupted;
-    try {
-      lambert = refit(o);
-    } catch (const Interrupted&) {
-      throw;  // a request to stop the fit, not a failure of the alternative
-    } catch (const OutOfMemory&) {
-      throw;
-    } catch (const Error&) {
-      return;  // nothing to compare with
-    }
+    std::optional<FitResult> fitted = refit_alternative(refit, o);
+    if (!fitted) return;  // nothing to compare with
+    lambert = std::move(*fitted);
   }
   const double delta = lambert.bic - result->bic;
   if (delta < kLobeEvidence) {
@@ -342,16 +348,9 @@ void held_psi_test(const Dataset& data, const FitOptions& options, const HeldSco
     if (v.name == held && options.gauge.kind == Gauge::Kind::kShapeScale) continue;
     o.init[v.name] = v.values;  // psi is in degrees here, as --init takes it
   }
-  FitResult freed;
-  try {
-    freed = refit(o);
-  } catch (const Interrupted&) {
-    throw;  // a request to stop the fit, not a failure of the alternative
-  } catch (const OutOfMemory&) {
-    throw;
-  } catch (const Error&) {
-    return;
-  }
+  const std::optional<FitResult> fitted = refit_alternative(refit, o);
+  if (!fitted) return;
+  const FitResult& freed = *fitted;
   // An improvement at the level of rounding (noise-free data, where both fits are exact)
   // is no evidence, however large its ratio: ask the rmse to drop by more than 1e-9 of the
   // data's RMS intensity.

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "fit/options.h"
@@ -55,6 +56,10 @@ inline constexpr double kLobeEvidence = 10.0;  // also for a held psi
 // kLobeEvidence (likelihood with sigma, or with the estimated noise variance without).
 // A refit of the same data with other options (fit() on the same dataset, reusing its arrays).
 using RefitFn = std::function<FitResult(const FitOptions&)>;
+// The refit of an alternative, or nothing where it failed with an Error (its test is then not
+// made); a request to stop (Interrupted) and OutOfMemory go on to the caller: they are not
+// failures of the alternative.
+std::optional<FitResult> refit_alternative(const RefitFn& refit, const FitOptions& options);
 // Where the lambert fit is linear least squares (linear residuals, no loss) it is solved in
 // closed form from the fit's own residual arrays, in two passes (lambert_bic); otherwise it is
 // refitted.

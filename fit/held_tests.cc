@@ -32,11 +32,7 @@ HeldScores held_scores(const ResidualData& rd, const Parametrization& p, const F
   // may differ from p's, e.g. ordered against free ratios, but span the same directions).
   const Eigen::MatrixXd dq = q.full_jacobian(z.data());
   const Eigen::MatrixXd t = dq.colPivHouseholderQr().solve(p.full_jacobian(y.data()));
-  const std::vector<int> side = bound_sides(p, y);
-  std::vector<int> inside;
-  for (int j = 0; j < p.n(); ++j) {
-    if (side[j] == 0) inside.push_back(j);
-  }
+  const std::vector<int> inside = inside_bounds(p, y);
   const int nf = static_cast<int>(inside.size());
   auto test = [&](const std::vector<int>& held) {
     // Rows [fitted variables inside their bounds, held parameters] as combinations of q's.
@@ -86,22 +82,14 @@ Quantity quantity(const FitResult& r, const std::string& name, std::size_t c) {
 void held_ka_test(const FitOptions& options, const HeldScores& scores, const RefitFn& refit,
                   FitResult* result) {
   if (!scores.ka_tested || !(scores.ka.p_value < kHeldTestAlpha)) return;
-  if (!options.test_alternatives && !options.test_held_ka) return;
   FitOptions o = options;
   o.free_ka = true;
   o.test_alternatives = o.test_held_ka = false;
   o.essentials_only = false;  // its errors and invariants are read
   o.init = start_at(*result, options);
-  FitResult freed;
-  try {
-    freed = refit(o);
-  } catch (const Interrupted&) {
-    throw;  // a request to stop the fit, not a failure of the alternative
-  } catch (const OutOfMemory&) {
-    throw;
-  } catch (const Error&) {
-    return;
-  }
+  const std::optional<FitResult> fitted = refit_alternative(refit, o);
+  if (!fitted) return;
+  const FitResult& freed = *fitted;
   // The quantity freeing ka moves most, in the held fit's errors.
   std::vector<std::string> names{"kd"};
   for (const NamedValue& v : result->invariants) names.push_back(v.name);
