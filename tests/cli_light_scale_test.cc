@@ -12,6 +12,7 @@
 #include "io/csv.h"
 #include "samples/synthetic.h"
 #include "tests/cli_test_util.h"
+#include "tests/light_scale_test_util.h"
 
 namespace {
 
@@ -21,24 +22,11 @@ using anisofit::testing::read_all;
 
 class CliLightScale : public Cli {
  protected:
-  // Model T with a weak lobe, 400 samples under lights at theta_i 30, 50 and phi_i 0, 90, 1 %
-  // noise; the light at (30, 0) `factor` times too bright (the random design: no lights).
+  // The shared light-scale samples (tests/light_scale_test_util.h), seed 2, the light at
+  // (30, 0) `factor` times too bright (the random design: no lights).
   void make(const std::string& name, double factor, bool lights = true) {
-    anisofit::ModelParams t = anisofit::ModelParams::defaults(anisofit::Lobe::kTakagi);
-    t.s1 = 0.1, t.s2 = 0.4, t.s3 = 1.0, t.ks[0] = 0.1, t.kd[0] = 0.5;
-    t.psi = 20.0 * anisofit::kDegToRad;
-    anisofit::Design d;
-    d.kind = lights ? anisofit::DesignKind::kLights : anisofit::DesignKind::kRandom;
-    d.light_theta = {30.0, 50.0};
-    d.plane_phi_i = {0.0, 90.0};
-    d.count = 400;
-    anisofit::Noise n;
-    n.relative = 0.01;
-    anisofit::Dataset data = anisofit::synthesize(t, d, n, 2);
-    for (std::size_t i = 0; i < data.size(); ++i) {
-      if (data.theta_i[i] == 30.0 && data.phi_i[i] == 0.0) data.brdf[0][i] *= factor;
-    }
-    anisofit::write_samples_csv((work() / name).string(), data);
+    anisofit::write_samples_csv((work() / name).string(),
+                                anisofit::testing::four_light_samples(2, factor, 400, lights));
   }
 
   nlohmann::json fit_json(const std::vector<std::string>& extra) {

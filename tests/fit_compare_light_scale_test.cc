@@ -14,35 +14,14 @@
 #include "fit/light_scale.h"
 #include "fit/selection.h"
 #include "samples/synthetic.h"
+#include "tests/light_scale_test_util.h"
 
 namespace anisofit {
 namespace {
 
-// A weak lobe (ks * 2c = 0.2 against kd = 0.5) turned by psi = 20 deg: the setting of
-// fit_light_scale_test.
-ModelParams truth() {
-  ModelParams t = ModelParams::defaults(Lobe::kTakagi);
-  t.s1 = 0.1, t.s2 = 0.4, t.s3 = 1.0, t.ks[0] = 0.1, t.kd[0] = 0.5;
-  t.psi = 20.0 * kDegToRad;
-  return t;
-}
-constexpr double kTrueBc = 0.4, kTruePsiDeg = 20.0;
-
-// 400 samples under lights at theta_i 30, 50 and phi_i 0, 90, 1 % noise; the light at (30, 0)
-// `factor` times too bright.
+constexpr double kTrueBc = testing::kLightScaleTrueBc, kTruePsiDeg = testing::kLightScaleTruePsiDeg;
 Dataset measured(std::uint64_t seed, double factor) {
-  Design d;
-  d.kind = DesignKind::kLights;
-  d.light_theta = {30.0, 50.0};
-  d.plane_phi_i = {0.0, 90.0};
-  d.count = 400;
-  Noise n;
-  n.relative = 0.01;
-  Dataset data = synthesize(truth(), d, n, seed);
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    if (data.theta_i[i] == 30.0 && data.phi_i[i] == 0.0) data.brdf[0][i] *= factor;
-  }
-  return data;
+  return testing::four_light_samples(seed, factor);
 }
 
 CompareOptions options(int folds) {
@@ -140,7 +119,7 @@ TEST(CompareLightScale, RefusedWithoutFixedLights) {
   Noise n;
   n.relative = 0.01;
   try {
-    compare_models(synthesize(truth(), random, n, 1), options(0));
+    compare_models(synthesize(testing::light_scale_truth(), random, n, 1), options(0));
     FAIL() << "a random design was compared with free_light_scale";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("not fall under a few fixed lights"), std::string::npos)

@@ -13,37 +13,16 @@
 #include "fit/light_scale.h"
 #include "fit/solver.h"
 #include "samples/synthetic.h"
+#include "tests/light_scale_test_util.h"
 
 namespace anisofit {
 namespace {
 
-// A weak lobe (ks * 2c = 0.2 against kd = 0.5) turned by psi = 20 deg.
-ModelParams truth() {
-  ModelParams t = ModelParams::defaults(Lobe::kTakagi);
-  t.s1 = 0.1, t.s2 = 0.4, t.s3 = 1.0, t.ks[0] = 0.1, t.kd[0] = 0.5;
-  t.psi = 20.0 * kDegToRad;
-  return t;
-}
-constexpr double kTrueBc = 0.4, kTruePsiDeg = 20.0;
-
-Design four_lights(std::size_t count) {
-  Design d;
-  d.kind = DesignKind::kLights;
-  d.light_theta = {30.0, 50.0};
-  d.plane_phi_i = {0.0, 90.0};
-  d.count = count;
-  return d;
-}
-
-// The samples of the light at theta_i 30, phi_i 0 made `factor` times too bright.
+using testing::four_lights;
+constexpr double kTrueBc = testing::kLightScaleTrueBc, kTruePsiDeg = testing::kLightScaleTruePsiDeg;
+ModelParams truth() { return testing::light_scale_truth(); }
 Dataset measured(std::uint64_t seed, double factor, std::size_t count = 400) {
-  Noise n;
-  n.relative = 0.01;
-  Dataset d = synthesize(truth(), four_lights(count), n, seed);
-  for (std::size_t i = 0; i < d.size(); ++i) {
-    if (d.theta_i[i] == 30.0 && d.phi_i[i] == 0.0) d.brdf[0][i] *= factor;
-  }
-  return d;
+  return testing::four_light_samples(seed, factor, count);
 }
 
 const Warning* find(const FitResult& r, WarningCode code) {
